@@ -1,0 +1,3 @@
+from graspcert.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,255 @@
+"""The paper's Algorithm, Algorithm 1, Procedure1 and Procedure2, step by step.
+
+Read this beside the paper: each function is one of its programs and each STEP is a
+labelled block.  Every action that the proof relies on is written to the trace
+(:class:`traces.io.TraceWriter`) as it happens; the verifier re-checks them.
+
+Choices the paper leaves open (documented in docs/model.md):
+
+* the known forbidden set persists across Algorithm 1 calls (``memory =
+  "persistent"``, the world is static); ``"per-call"`` keeps only the union of
+  Q(q^i) of the current call, as the paper's STEP 3 literally says;
+* the robot probes the next point of its path before each move (STEP 4 case 2);
+* STEP 4 case 1 also counts the point the robot stands on when it starts to follow
+  a path (this matters only when q0 itself is in B_T);
+* ``target_order = "nearest"`` picks the target of B_T closest in moves to the
+  robot instead of the first (an option beyond the paper).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from reference import __version__
+from reference.lattice import IntArray, Point
+from reference.planner import AStarPlanner, Path
+from reference.scenario import Scenario
+from reference.sensor import Sensor
+from traces.io import TraceWriter
+
+PRODUCER = "graspcert.reference"
+
+
+def _pt(p: Point) -> list[int]:
+    return list(p)
+
+
+def _pts(rows: IntArray | list[Point]) -> list[list[int]]:
+    if isinstance(rows, np.ndarray):
+        out: list[list[int]] = rows.tolist()
+        return out
+    return [list(p) for p in rows]
+
+
+@dataclass
+class Counts:
+    """What the run did, for the ``end`` record and the command line."""
+
+    moves: int = 0
+    path_changes: int = 0
+    sensor_calls: int = 0
+    plans: int = 0
+    algorithm1_calls: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    claim: str  # "grasped" or "cannot-grasp"
+    grasp: Point | None
+    counts: Counts
+    known_forbidden: int
+    targets_left: int
+    events: int
+
+
+@dataclass
+class Run:
+    """One execution of the Algorithm: the robot's state and the pieces it calls."""
+
+    scenario: Scenario
+    trace: TraceWriter
+    planner: AStarPlanner | None = None
+    on_progress: Callable[[Run], None] | None = None
+    position: Point = ()
+    targets: list[Point] = field(default_factory=list)  # B_T, in order
+    known: set[int] = field(default_factory=set)  # flat indices of known forbidden points
+    learned: set[int] = field(default_factory=set)  # everything ever sensed forbidden
+    counts: Counts = field(default_factory=Counts)
+
+    def __post_init__(self) -> None:
+        sc = self.scenario
+        self.lattice = sc.lattice
+        self.sensor = Sensor(sc.lattice, sc.world, sc.stencil)
+        if self.planner is None:
+            self.planner = AStarPlanner(sc.lattice)
+        self.position = sc.q0
+        self.targets = list(sc.targets)
+
+    # ------------------------------------------------------------------ the Algorithm
+
+    def algorithm(self) -> RunResult:
+        """The Algorithm: explore the targets of B_T one Algorithm 1 call at a time."""
+        self.trace.header(self._header())
+        if not self.targets:  # N_BT = 0: the object cannot be grasped
+            return self._end("cannot-grasp", None)
+        q_t = self._select_target()
+        while True:
+            # STEP 1: from the current configuration q^c, ask Algorithm 1 about q^T.
+            forbidden, reached = self.algorithm1(self.position, q_t)
+            if not forbidden:
+                return self._end("grasped", reached)
+            # STEP 2: B_T empty -> the object cannot be grasped; else next target.
+            if not self.targets:
+                return self._end("cannot-grasp", None)
+            q_t = self._select_target()
+
+    def _select_target(self) -> Point:
+        """q^T := the first point of B_T (or, as an option, the nearest)."""
+        index = 0
+        if self.scenario.options.target_order == "nearest":
+            dist = [self.lattice.distance(self.position, t) for t in self.targets]
+            index = dist.index(min(dist))
+        q_t = self.targets[index]
+        self.trace.emit("select", target=_pt(q_t), index=index, n_bt=len(self.targets))
+        return q_t
+
+    # ---------------------------------------------------------------- Algorithm 1
+
+    def algorithm1(self, q_c: Point, q_t: Point) -> tuple[bool, Point | None]:
+        """Algorithm 1(q^n, q^T, B_T, N_BT): is q^T reachable from q^c?
+
+        Returns (target_point_is_forbidden, the target reached or None).
+        """
+        self.counts.algorithm1_calls += 1
+        self.trace.emit("algorithm1", call=self.counts.algorithm1_calls,
+                        **{"from": _pt(q_c)}, target=_pt(q_t))
+        if self.scenario.options.memory == "per-call":
+            self.known = set()  # the union in STEP 3 runs over this call's q^i only
+        q_n = q_c  # n := 0, q^n := q^c
+        while True:
+            # STEP 1: the robot is at the path-changing point q^n; SS reports Q(q^n).
+            q_forbidden = self._sense(q_n)
+            # STEP 2: Procedure1 drops the targets in Q(q^n).
+            self.procedure1(q_forbidden)
+            if not self.targets or q_t not in self.targets:
+                return True, None
+            # STEP 3: PI plans L(q^n, q^T) avoiding the known forbidden points.
+            plan = self._plan(q_n, q_t)
+            if not isinstance(plan, Path):
+                self.procedure2(q_t)
+                return True, None
+            # STEP 4: follow L(q^n, q^T) point by point.
+            reached, stop = self._follow(plan.points)
+            if reached is not None:  # case 1: a target of B_T is reached
+                return False, reached
+            assert stop is not None
+            q_n = stop  # case 2: n := n + 1, q^n := q*; back to STEP 1
+            if self.on_progress is not None:
+                self.on_progress(self)
+
+    def _sense(self, c: Point) -> IntArray:
+        """STEP 1 of Algorithm 1: one sensor call; Q(c) joins the known set."""
+        q = self.sensor.sense(c)
+        self.counts.sensor_calls += 1
+        flats = self.lattice.flat_many(q).tolist()
+        self.known.update(flats)
+        self.learned.update(flats)
+        self.trace.emit("sense", at=_pt(c), forbidden=_pts(q))
+        return q
+
+    def _plan(self, q_n: Point, q_t: Point) -> Any:
+        """STEP 3 of Algorithm 1: PI on known information, logged with its evidence."""
+        assert self.planner is not None
+        self.counts.plans += 1
+        result = self.planner.plan(q_n, q_t, self.known)
+        ends = {"from": _pt(q_n), "to": _pt(q_t)}
+        if isinstance(result, Path):
+            self.trace.emit("plan", **ends, result="path", path=_pts(result.points),
+                            expanded=result.expanded)
+        else:
+            self.trace.emit("plan", **ends, result="unreachable",
+                            certificate={"contains": result.contains,
+                                         "points": _pts(result.points)},
+                            expanded=result.expanded)
+        return result
+
+    def _follow(self, path: list[Point]) -> tuple[Point | None, Point | None]:
+        """STEP 4 of Algorithm 1: move along the path, probing each next point.
+
+        Returns (target reached, None) for case 1 or (None, q*) for case 2.
+        """
+        in_bt = set(self.targets)
+        here = path[0]
+        if here in in_bt:  # case 1 at the very first point of the path
+            return here, None
+        ahead = self.sensor.probe(np.array(path[1:], dtype=np.int64))
+        moved: list[Point] = []
+        for nxt, blocked in zip(path[1:], ahead.tolist(), strict=True):
+            if blocked:  # case 2: the next point is forbidden; q* := here
+                self._moved(moved)
+                self.counts.path_changes += 1
+                self.trace.emit("blocked", at=_pt(here), next=_pt(nxt))
+                return None, here
+            here = nxt
+            moved.append(here)
+            if here in in_bt:  # case 1: q^T := q_i^T
+                self._moved(moved)
+                return here, None
+        raise AssertionError("a path ends at its target, which is in B_T")
+
+    def _moved(self, moved: list[Point]) -> None:
+        if moved:
+            self.position = moved[-1]
+            self.counts.moves += len(moved)
+            self.trace.emit("moves", points=_pts(moved))
+
+    # ---------------------------------------------------------------- Procedures
+
+    def procedure1(self, q_forbidden: IntArray) -> None:
+        """Procedure1(B_T, N_BT, Q(q^n)): drop the targets that lie in Q(q^n)."""
+        q_set = set(self.lattice.flat_many(q_forbidden).tolist())
+        flat = self.lattice.flat
+        removed = [t for t in self.targets if flat(t) in q_set]
+        if removed:
+            gone = set(removed)
+            self.targets = [t for t in self.targets if t not in gone]
+        self.trace.emit("procedure1", removed=_pts(removed), n_bt=len(self.targets))
+
+    def procedure2(self, q_t: Point) -> None:
+        """Procedure2(B_T, N_BT, q^T): drop q^T, which PI proved unreachable."""
+        self.targets.remove(q_t)
+        self.trace.emit("procedure2", removed=_pt(q_t), n_bt=len(self.targets))
+
+    # ---------------------------------------------------------------- the record
+
+    def _header(self) -> dict[str, Any]:
+        sc = self.scenario
+        return {
+            "producer": {"name": PRODUCER, "version": __version__},
+            "scenario": sc.spec,
+            "stencil": sc.stencil.tolist(),
+            "q0": _pt(sc.q0),
+            "targets": _pts(list(sc.targets)),
+        }
+
+    def _end(self, claim: str, grasp: Point | None) -> RunResult:
+        totals = {**self.counts.as_dict(), "known_forbidden": len(self.learned),
+                  "targets_left": len(self.targets)}
+        self.trace.emit("end", claim=claim, grasp=None if grasp is None else _pt(grasp),
+                        totals=totals)
+        return RunResult(claim, grasp, self.counts, len(self.learned), len(self.targets),
+                         self.trace.seq)
+
+
+def run(scenario: Scenario, trace: TraceWriter | None = None,
+        on_progress: Callable[[Run], None] | None = None) -> RunResult:
+    """Run the Algorithm on a scenario, writing its proof trace to ``trace``."""
+    writer = trace if trace is not None else TraceWriter(None)
+    return Run(scenario, writer, on_progress=on_progress).algorithm()

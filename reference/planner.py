@@ -1,0 +1,185 @@
+"""PI: planning on known information (preliminary condition 2, Algorithm 1 STEP 3).
+
+Unknown points count as allowed; known forbidden points and points outside X are
+blocked.  The answer is either a shortest path (in moves) or "unreachable" with a
+certificate: a set S of lattice points that holds exactly one endpoint and is
+*closed*, i.e. every neighbour of every point of S is in S, known forbidden, or
+outside X.  A checker verifies S by looking at neighbours only.
+
+Search: two A* searches, one from each endpoint towards the other, advanced in
+lockstep (always the one that has expanded fewer points).  The first to reach its
+goal gives the path; the first to run out of open points has, as its closed set,
+the certificate, so both work and certificate are bounded by the smaller side.
+
+Each A* expands points in order of the key (f, h) with f = g + h, h the exact
+obstacle-free distance (L1 for axis moves, L-infinity for full moves: admissible
+and consistent).  With unit costs, g = f - h is fixed by the key, so points of one
+key can be expanded as a NumPy batch (at most ``batch`` at a time) without losing
+optimality; preferring small h among equal f makes the search dive towards the
+goal.  State is dictionaries keyed by the touched points only: memory grows with
+what the search touches, never with the lattice.  networkx is not used here
+because its searches need the graph materialised, and the lattice (up to 10^9
+points) must stay implicit.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Set as AbstractSet
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reference.lattice import IntArray, Lattice, Point
+
+
+@dataclass(frozen=True)
+class Path:
+    """PI result 1: a path from the current point to the target, both included."""
+
+    points: list[Point]
+    expanded: int
+
+
+@dataclass(frozen=True)
+class Unreachable:
+    """PI result 2: no path on known information; ``points`` is the closed set."""
+
+    contains: str  # "start" (the robot is sealed in) or "target" (the target is)
+    points: list[Point]
+    expanded: int
+
+
+def _first_new(flat: IntArray, *exclude: AbstractSet[int]) -> IntArray:
+    """Indices (ascending) of the first occurrence of each value not in ``exclude``.
+
+    Set intersections run in C, so the cost per candidate stays far below a
+    Python-level loop.
+    """
+    _, first = np.unique(flat, return_index=True)
+    idx = np.sort(first)
+    cand = set(flat.tolist())
+    bad: set[int] = set()
+    for ex in exclude:
+        bad.update(filter(ex.__contains__, cand))
+    if bad:
+        idx = idx[~np.isin(flat[idx], np.fromiter(bad, np.int64, len(bad)))]
+    return idx
+
+
+@dataclass
+class _Side:
+    """One A* search from ``root`` towards ``goal``."""
+
+    lattice: Lattice
+    root: int
+    goal: int
+    goal_coords: IntArray
+    batch: int
+    closed: dict[int, int] = field(default_factory=dict)  # point -> parent (-1: root)
+    buckets: dict[tuple[int, int], list[tuple[IntArray, IntArray]]] = field(default_factory=dict)
+    keys: list[tuple[int, int]] = field(default_factory=list)
+    expanded: int = 0
+    found: bool = False
+
+    def __post_init__(self) -> None:
+        h = self._h(self.lattice.unflat_many(np.array([self.root])))
+        self._push(int(h[0]), int(h[0]), np.array([self.root]), np.array([-1]))
+
+    def _h(self, coords: IntArray) -> IntArray:
+        d = np.abs(coords - self.goal_coords)
+        return d.sum(axis=-1) if self.lattice.adjacency == "axis" else d.max(axis=-1)
+
+    def _push(self, f: int, h: int, nodes: IntArray, parents: IntArray) -> None:
+        key = (f, h)
+        if key not in self.buckets:
+            self.buckets[key] = []
+            heapq.heappush(self.keys, key)
+        self.buckets[key].append((nodes, parents))
+
+    @property
+    def exhausted(self) -> bool:
+        return not self.keys
+
+    def step(self, known: set[int]) -> None:
+        """Expand up to ``batch`` open points of the smallest key."""
+        key = self.keys[0]
+        chunks = self.buckets[key]
+        nodes = np.concatenate([c[0] for c in chunks])
+        parents = np.concatenate([c[1] for c in chunks])
+        closed = self.closed
+        keep = _first_new(nodes, closed.keys())
+        nodes, parents = nodes[keep], parents[keep]
+        take, rest = slice(0, self.batch), slice(self.batch, None)
+        if len(nodes) > self.batch:
+            self.buckets[key] = [(nodes[rest], parents[rest])]
+        else:
+            del self.buckets[key]
+            heapq.heappop(self.keys)
+        nodes, parents = nodes[take], parents[take]
+        if len(nodes) == 0:
+            return
+        closed.update(zip(nodes.tolist(), parents.tolist(), strict=True))
+        self.expanded += len(nodes)
+        if self.goal in closed:
+            self.found = True
+            return
+        f, h = key
+        g = f - h
+        lat = self.lattice
+        coords = lat.unflat_many(nodes)
+        nb = coords[:, None, :] + lat.moves[None, :, :]
+        inside = lat.inside_mask(nb.reshape(-1, lat.dim))
+        flat = (nodes[:, None] + (lat.moves @ lat.strides)[None, :]).reshape(-1)
+        src = np.repeat(nodes, len(lat.moves))
+        nbc = nb.reshape(-1, lat.dim)
+        flat, src, nbc = flat[inside], src[inside], nbc[inside]
+        ok = _first_new(flat, closed.keys(), known)
+        flat, src, nbc = flat[ok], src[ok], nbc[ok]
+        if len(flat) == 0:
+            return
+        hn = self._h(nbc)
+        for hv in np.unique(hn).tolist():
+            sel = hn == hv
+            self._push(g + 1 + hv, hv, flat[sel], src[sel])
+
+    def path_to_goal(self) -> list[int]:
+        out = [self.goal]
+        while self.closed[out[-1]] != -1:
+            out.append(self.closed[out[-1]])
+        out.reverse()
+        return out
+
+
+@dataclass
+class AStarPlanner:
+    """PI as bidirectional lockstep A* on the implicit lattice."""
+
+    lattice: Lattice
+    batch: int = 256
+
+    def plan(self, start: Point, target: Point, known: set[int]) -> Path | Unreachable:
+        """Algorithm 1 STEP 3: L(q^n, q^T) avoiding ``known`` (flat indices), or a certificate."""
+        lat = self.lattice
+        s, t = lat.flat(start), lat.flat(target)
+        if s == t:
+            return Path([start], 0)
+        fwd = _Side(lat, s, t, np.array(target, dtype=np.int64), self.batch)
+        bwd = _Side(lat, t, s, np.array(start, dtype=np.int64), self.batch)
+        while True:
+            side = fwd if fwd.expanded <= bwd.expanded else bwd
+            if side.exhausted:
+                pts = lat.unflat_many(np.array(sorted(side.closed), dtype=np.int64))
+                return Unreachable(
+                    "start" if side is fwd else "target",
+                    [tuple(int(v) for v in row) for row in pts],
+                    fwd.expanded + bwd.expanded,
+                )
+            side.step(known)
+            if side.found:
+                flats = side.path_to_goal()
+                if side is bwd:
+                    flats.reverse()
+                pts = lat.unflat_many(np.array(flats, dtype=np.int64))
+                return Path([tuple(int(v) for v in row) for row in pts],
+                            fwd.expanded + bwd.expanded)

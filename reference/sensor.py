@@ -1,0 +1,99 @@
+"""The sensor system SS of preliminary condition 6, made exact on the lattice.
+
+Y(c) is the set of lattice points of X within Euclidean distance r of c, measured in
+joint units.  The ball is closed and is computed once, in exact rational arithmetic
+from the binary values of the scenario's floats, as a list of integer offsets (the
+*stencil*); from then on ``Y(c) = (c + stencil) ∩ X`` is integer arithmetic only.
+Q(c) are the points of Y(c) the world reports forbidden, Z(c) the rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from reference.lattice import IntArray, Lattice
+
+MAX_STENCIL = 250_000
+
+
+class StencilError(ValueError):
+    """The sensor radius does not fit the lattice (too small or too large)."""
+
+
+def _integer_scale(lattice: Lattice, radius: float) -> tuple[list[int], int]:
+    """Steps and radius multiplied by a common denominator: exact integers."""
+    r = Fraction(radius)
+    fr = [*lattice.steps, r]
+    den = math.lcm(*(f.denominator for f in fr))
+    ints = [int(f * den) for f in fr]
+    return ints[:-1], ints[-1]
+
+
+def ball_stencil(lattice: Lattice, radius: float) -> IntArray:
+    """Integer offsets d with sum_i (d_i * step_i)^2 <= r^2, in lexicographic order."""
+    steps, rr = _integer_scale(lattice, radius)
+    r2 = rr * rr
+    partial: list[tuple[int, tuple[int, ...]]] = [(0, ())]
+    for s in steps:
+        reach = rr // s
+        nxt: list[tuple[int, tuple[int, ...]]] = []
+        for acc, pre in partial:
+            for d in range(-reach, reach + 1):
+                v = acc + (d * s) ** 2
+                if v <= r2:
+                    nxt.append((v, (*pre, d)))
+        partial = nxt
+        if len(partial) > MAX_STENCIL:
+            raise StencilError(
+                f"the sensor ball holds more than {MAX_STENCIL} lattice points; use a smaller radius"
+            )
+    rows = sorted(off for _, off in partial)
+    return np.array(rows, dtype=np.int64).reshape(-1, lattice.dim)
+
+
+def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
+    """The theorem needs the blocked next point inside Y(q*): every move within r."""
+    steps, rr = _integer_scale(lattice, radius)
+    worst = max(sum((m * s) ** 2 for m, s in zip(row, steps, strict=True))
+                for row in lattice.moves.tolist())
+    if worst > rr * rr:
+        move = max(float(np.sqrt(np.sum((row * lattice.steps_f) ** 2))) for row in lattice.moves)
+        raise StencilError(
+            f"radius {radius} is smaller than one lattice move ({move:.6g}); "
+            "the blocked next point must lie inside the sensor ball"
+        )
+
+
+class World(Protocol):
+    """Ground truth, seen by the algorithm only through the sensor."""
+
+    def forbidden(self, pts: IntArray) -> npt.NDArray[np.bool_]:
+        """For index rows inside X: True where the configuration is forbidden."""
+        ...
+
+
+@dataclass
+class Sensor:
+    """SS: reads the world over the stencil at the current point (one numpy call)."""
+
+    lattice: Lattice
+    world: World
+    stencil: IntArray
+    calls: int = 0
+
+    def sense(self, c: tuple[int, ...]) -> IntArray:
+        """Algorithm 1 STEP 1: return Q(c) as index rows, lexicographically sorted."""
+        self.calls += 1
+        y = np.asarray(c, dtype=np.int64)[None, :] + self.stencil
+        y = y[self.lattice.inside_mask(y)]
+        return y[self.world.forbidden(y)]
+
+    def probe(self, pts: IntArray) -> npt.NDArray[np.bool_]:
+        """STEP 4: is each next point of the path forbidden? (contact check ahead)."""
+        return self.world.forbidden(pts)

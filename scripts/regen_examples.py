@@ -1,0 +1,32 @@
+"""Regenerate traces/examples/: the proof traces of the small built-in scenarios.
+
+Run ``python scripts/regen_examples.py`` after a change that alters traces on purpose;
+``tests/test_examples.py`` checks that the stored files equal a fresh run byte for byte.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import graspcert  # noqa: E402
+import scenarios  # noqa: E402
+
+# the 6-joint scene is a benchmark, not an example: its trace is about 1 MB
+EXAMPLES = [n for n in scenarios.names() if n != "six-joint-giga"]
+
+
+def main() -> int:
+    out = ROOT / "traces" / "examples"
+    out.mkdir(exist_ok=True)
+    for name in EXAMPLES:
+        res = graspcert.run(graspcert.load_scenario(name), out / f"{name}.jsonl")
+        print(f"{name}: {res.claim}, {res.events} events")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
