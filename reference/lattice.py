@@ -19,6 +19,16 @@ import numpy as np
 import numpy.typing as npt
 
 Point = tuple[int, ...]
+
+
+def exact(x: float) -> Fraction:
+    """The exact rational a scenario number stands for: its shortest decimal form.
+
+    ``0.4`` in a scenario means 2/5, not the nearby binary float, so that a box
+    face, a sensor radius or a joint limit written in decimals lands exactly where
+    the user wrote it relative to the lattice.
+    """
+    return Fraction(repr(float(x)))
 IntArray = npt.NDArray[np.int64]
 
 ADJACENCIES = ("axis", "full")
@@ -44,9 +54,9 @@ class Lattice:
 
     @cached_property
     def steps(self) -> tuple[Fraction, ...]:
-        """Exact lattice steps, from the binary values of the scenario's floats."""
+        """Exact lattice steps, from the decimal values of the scenario's numbers."""
         return tuple(
-            (Fraction(u) - Fraction(lo)) / (p - 1)
+            (exact(u) - exact(lo)) / (p - 1)
             for lo, u, p in zip(self.lower, self.upper, self.points, strict=True)
         )
 

@@ -2,7 +2,7 @@
 
 Y(c) is the set of lattice points of X within Euclidean distance r of c, measured in
 joint units.  The ball is closed and is computed once, in exact rational arithmetic
-from the binary values of the scenario's floats, as a list of integer offsets (the
+on the decimal values of the scenario's numbers, as a list of integer offsets (the
 *stencil*); from then on ``Y(c) = (c + stencil) ∩ X`` is integer arithmetic only.
 Q(c) are the points of Y(c) the world reports forbidden, Z(c) the rest.
 """
@@ -17,7 +17,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from reference.lattice import IntArray, Lattice
+from reference.lattice import IntArray, Lattice, exact
 
 MAX_STENCIL = 250_000
 
@@ -28,7 +28,7 @@ class StencilError(ValueError):
 
 def _integer_scale(lattice: Lattice, radius: float) -> tuple[list[int], int]:
     """Steps and radius multiplied by a common denominator: exact integers."""
-    r = Fraction(radius)
+    r = exact(radius)
     fr = [*lattice.steps, r]
     den = math.lcm(*(f.denominator for f in fr))
     ints = [int(f * den) for f in fr]
@@ -58,15 +58,23 @@ def ball_stencil(lattice: Lattice, radius: float) -> IntArray:
 
 
 def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
-    """The theorem needs the blocked next point inside Y(q*): every move within r."""
-    steps, rr = _integer_scale(lattice, radius)
-    worst = max(sum((m * s) ** 2 for m, s in zip(row, steps, strict=True))
-                for row in lattice.moves.tolist())
-    if worst > rr * rr:
-        move = max(float(np.sqrt(np.sum((row * lattice.steps_f) ** 2))) for row in lattice.moves)
+    """The theorem needs the blocked next point inside Y(q*): every move within r.
+
+    The comparison is exact, so a radius written as the decimal step (0.3 for a
+    step of exactly 3/10) can fall short of it; the message names the smallest
+    float radius that is enough.
+    """
+    worst = max(
+        sum((m * s) ** 2 for m, s in zip(row, lattice.steps, strict=True))
+        for row in lattice.moves.tolist()
+    )
+    if exact(radius) ** 2 < worst:
+        need = math.sqrt(float(worst))
+        while exact(need) ** 2 < worst:
+            need = math.nextafter(need, math.inf)
         raise StencilError(
-            f"radius {radius} is smaller than one lattice move ({move:.6g}); "
-            "the blocked next point must lie inside the sensor ball"
+            f"{radius!r} is less than one lattice move (the ball must hold the blocked "
+            f"next point); use at least {need!r}"
         )
 
 

@@ -22,7 +22,7 @@ from fractions import Fraction
 import numpy as np
 import numpy.typing as npt
 
-from reference.lattice import IntArray, Lattice
+from reference.lattice import IntArray, Lattice, exact
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -59,9 +59,9 @@ def _box_index_ranges(lattice: Lattice, box: Box) -> tuple[IntArray, IntArray]:
     """Closed box -> the integer index range it covers on each axis (exact)."""
     lo_k, hi_k = [], []
     for i in range(lattice.dim):
-        base, step = Fraction(lattice.lower[i]), lattice.steps[i]
-        lo_k.append(math.ceil((Fraction(box.lower[i]) - base) / step))
-        hi_k.append(math.floor((Fraction(box.upper[i]) - base) / step))
+        base, step = exact(lattice.lower[i]), lattice.steps[i]
+        lo_k.append(math.ceil((exact(box.lower[i]) - base) / step))
+        hi_k.append(math.floor((exact(box.upper[i]) - base) / step))
     return np.array(lo_k, dtype=np.int64), np.array(hi_k, dtype=np.int64)
 
 
@@ -105,9 +105,9 @@ class CSpaceWorld:
         lat = self.lattice
         total = Fraction(0)
         for i, k in enumerate(p.tolist()):
-            v = Fraction(lat.lower[i]) + k * lat.steps[i]
-            total += (v - Fraction(ball.center[i])) ** 2
-        return total <= Fraction(ball.radius) ** 2
+            v = exact(lat.lower[i]) + k * lat.steps[i]
+            total += (v - exact(ball.center[i])) ** 2
+        return total <= exact(ball.radius) ** 2
 
 
 # --------------------------------------------------------------------------------------
