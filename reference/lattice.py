@@ -88,8 +88,8 @@ class Lattice:
                     rows.append(r)
             rows.sort()
             return np.array(rows, dtype=np.int64).reshape(-1, self.dim)
-        rows = [r for r in itertools.product((-1, 0, 1), repeat=self.dim) if any(r)]
-        return np.array(rows, dtype=np.int64).reshape(-1, self.dim)
+        full = [r for r in itertools.product((-1, 0, 1), repeat=self.dim) if any(r)]
+        return np.array(full, dtype=np.int64).reshape(-1, self.dim)
 
     # --- encoding -------------------------------------------------------------------
 
@@ -116,7 +116,8 @@ class Lattice:
         return len(p) == self.dim and all(0 <= k < n for k, n in zip(p, self.points, strict=True))
 
     def inside_mask(self, pts: IntArray) -> npt.NDArray[np.bool_]:
-        return np.all((pts >= 0) & (pts < self.points_arr[None, :]), axis=1)
+        out: npt.NDArray[np.bool_] = np.all((pts >= 0) & (pts < self.points_arr[None, :]), axis=1)
+        return out
 
     def values(self, pts: IntArray) -> npt.NDArray[np.float64]:
         """Joint values of index rows (float64; used only by world geometry)."""

@@ -53,17 +53,16 @@ class Unreachable:
 def _first_new(flat: IntArray, *exclude: AbstractSet[int]) -> IntArray:
     """Indices (ascending) of the first occurrence of each value not in ``exclude``.
 
-    Set intersections run in C, so the cost per candidate stays far below a
-    Python-level loop.
+    Dictionary and ``filter`` calls run in C, so the cost per candidate stays far
+    below a Python-level loop and there is no NumPy call overhead on small batches.
     """
-    _, first = np.unique(flat, return_index=True)
-    idx = np.sort(first)
-    cand = set(flat.tolist())
-    bad: set[int] = set()
+    lst = flat.tolist()
+    first = dict(zip(reversed(lst), range(len(lst) - 1, -1, -1), strict=True))
     for ex in exclude:
-        bad.update(filter(ex.__contains__, cand))
-    if bad:
-        idx = idx[~np.isin(flat[idx], np.fromiter(bad, np.int64, len(bad)))]
+        for x in list(filter(ex.__contains__, first)):
+            del first[x]
+    idx = np.fromiter(first.values(), np.int64, len(first))
+    idx.sort()
     return idx
 
 
@@ -88,7 +87,8 @@ class _Side:
 
     def _h(self, coords: IntArray) -> IntArray:
         d = np.abs(coords - self.goal_coords)
-        return d.sum(axis=-1) if self.lattice.adjacency == "axis" else d.max(axis=-1)
+        h: IntArray = d.sum(axis=-1) if self.lattice.adjacency == "axis" else d.max(axis=-1)
+        return h
 
     def _push(self, f: int, h: int, nodes: IntArray, parents: IntArray) -> None:
         key = (f, h)

@@ -188,7 +188,9 @@ def snap(lattice: Lattice, key: str, values: tuple[float, ...]) -> Point:
     return tuple(out)
 
 
-def _read_obstacles(data: dict[str, Any], kind: str, n: int) -> tuple[list[Any], list[dict[str, Any]]]:
+def _read_obstacles(
+    data: dict[str, Any], kind: str, n: int
+) -> tuple[list[Any], list[dict[str, Any]]]:
     raw = data.get("obstacles", [])
     if not isinstance(raw, list):
         raise ScenarioError("obstacles: expected an array of tables ([[obstacles]])")
@@ -241,7 +243,9 @@ def _read_obstacles(data: dict[str, Any], kind: str, n: int) -> tuple[list[Any],
     return shapes, norm
 
 
-def _read_robot(data: dict[str, Any], lattice: Lattice) -> tuple[World, dict[str, Any], list[dict[str, Any]]]:
+def _read_robot(
+    data: dict[str, Any], lattice: Lattice
+) -> tuple[World, dict[str, Any], list[dict[str, Any]]]:
     rb = _table(data, "robot", {"kind", "links", "base", "self_collision"})
     kind = _check_choice("robot.kind", _require(rb, "kind", "robot"), ROBOT_KINDS)
     shapes, norm = _read_obstacles(data, kind, lattice.dim)
@@ -306,7 +310,9 @@ def _object_targets(lattice: Lattice, world: PlanarArmWorld, obj: tuple[float, f
     return [tuple(int(x) for x in row) for row in allp]
 
 
-def _read_targets(data: dict[str, Any], lattice: Lattice, world: World) -> tuple[list[Point], dict[str, Any]]:
+def _read_targets(
+    data: dict[str, Any], lattice: Lattice, world: World
+) -> tuple[list[Point], dict[str, Any]]:
     tg = _table(data, "targets", {"configurations", "object", "tolerance", "max_targets"})
     spec: dict[str, Any] = {}
     if ("configurations" in tg) == ("object" in tg):

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Protocol
 
 import numpy as np
@@ -51,7 +50,8 @@ def ball_stencil(lattice: Lattice, radius: float) -> IntArray:
         partial = nxt
         if len(partial) > MAX_STENCIL:
             raise StencilError(
-                f"the sensor ball holds more than {MAX_STENCIL} lattice points; use a smaller radius"
+                f"the sensor ball holds more than {MAX_STENCIL} lattice points; "
+                "use a smaller radius"
             )
     rows = sorted(off for _, off in partial)
     return np.array(rows, dtype=np.int64).reshape(-1, lattice.dim)

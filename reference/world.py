@@ -92,7 +92,7 @@ class CSpaceWorld:
         c = np.array(ball.center, dtype=np.float64)
         d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
         r2 = ball.radius**2
-        inside = d2 <= r2
+        inside: BoolArray = d2 <= r2
         # float rounding can only matter within a tiny band round the sphere:
         # decide those points exactly.
         scale = float(np.sum(c**2)) + r2 + float(np.max(np.abs(vals))) ** 2 * len(c) + 1.0
@@ -158,7 +158,8 @@ def segment_meets_circle(p1: FloatArray, p2: FloatArray, circle: Circle) -> Bool
     dd = np.sum(d * d, axis=-1)
     t = np.clip(np.sum((c - p1) * d, axis=-1) / np.maximum(dd, 1e-300), 0.0, 1.0)
     closest = p1 + t[..., None] * d
-    return np.sum((closest - c) ** 2, axis=-1) <= circle.radius**2
+    hit: BoolArray = np.sum((closest - c) ** 2, axis=-1) <= circle.radius**2
+    return hit
 
 
 def point_in_polygon(p: FloatArray, poly: Polygon) -> BoolArray:

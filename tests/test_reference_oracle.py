@@ -10,6 +10,7 @@ modes, both target rules) and random 2- and 3-link arms, the run must
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import jsonschema
@@ -53,7 +54,7 @@ def _check_against_oracle(sc: Scenario) -> None:
         if r["type"] == "moves":
             trajectory.extend(tuple(p) for p in r["points"])
     lat = sc.lattice
-    for a, b in zip(trajectory, trajectory[1:], strict=False):
+    for a, b in itertools.pairwise(trajectory):
         assert lat.adjacent(a, b), f"trajectory jumps from {a} to {b}"
     forb = sc.world.forbidden(np.array(trajectory, dtype=np.int64))
     assert not forb.any(), "the robot entered a truly forbidden point"

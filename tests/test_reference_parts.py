@@ -7,7 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from reference.lattice import Lattice, exact
@@ -53,6 +53,7 @@ def test_exact_reads_decimals() -> None:
 def test_stencil_is_the_exact_ball(n: int, pts: int, r_tenths: int, span: int) -> None:
     lat = Lattice((0.0,) * n, (float(span),) * n, (pts,) * n)
     r = r_tenths / 10
+    assume(Fraction(r_tenths, 10) <= 5 * Fraction(span, pts - 1))  # a ball of at most 11^n
     st_ = {tuple(d) for d in ball_stencil(lat, r).tolist()}
     step = Fraction(span, pts - 1)
     reach = int(Fraction(r_tenths, 10) / step)
@@ -74,7 +75,7 @@ def test_stencil_boundary_is_included() -> None:
 def test_radius_must_cover_a_move() -> None:
     lat = Lattice((0.0, 0.0), (1.0, 1.0), (11, 11), "full")
     check_radius_covers_moves(lat, 0.15)  # the diagonal is 0.1414…
-    with pytest.raises(StencilError, match="use at least 0.1414"):
+    with pytest.raises(StencilError, match=r"use at least 0\.1414"):
         check_radius_covers_moves(lat, 0.14)
 
 

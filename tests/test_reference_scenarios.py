@@ -113,4 +113,5 @@ def test_trace_header_rebuilds_the_same_run(tmp_path: Path) -> None:
     recs = read_all(EXAMPLES / "walled-target.jsonl")
     sc = parse(recs[0]["scenario"])
     graspcert.run(sc, tmp_path / "again.jsonl")
-    assert (tmp_path / "again.jsonl").read_bytes() == (EXAMPLES / "walled-target.jsonl").read_bytes()
+    again = (tmp_path / "again.jsonl").read_bytes()
+    assert again == (EXAMPLES / "walled-target.jsonl").read_bytes()

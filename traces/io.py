@@ -45,7 +45,7 @@ def _open_write(path: Path) -> IO[str]:
         raw = open(path, "wb")  # noqa: SIM115 - closed by the wrapper
         gz = gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0)
         return io.TextIOWrapper(gz, encoding="utf-8", newline="\n")
-    return open(path, "w", encoding="utf-8", newline="\n")  # noqa: SIM115
+    return open(path, "w", encoding="utf-8", newline="\n")
 
 
 class TraceWriter:
@@ -89,7 +89,7 @@ def _open_read(path: Path) -> IO[str]:
         magic = f.read(2)
     if magic == b"\x1f\x8b":
         return io.TextIOWrapper(gzip.open(path, "rb"), encoding="utf-8")
-    return open(path, encoding="utf-8")  # noqa: SIM115
+    return open(path, encoding="utf-8")
 
 
 def read_trace(path: str | Path) -> Iterator[Record]:
@@ -106,7 +106,7 @@ def read_trace(path: str | Path) -> Iterator[Record]:
     with f:
         line_no = 0
         try:
-            for line_no, line in enumerate(f, start=1):  # noqa: B007
+            for line_no, line in enumerate(f, start=1):
                 if not line.strip():
                     continue
                 try:
