@@ -157,6 +157,8 @@ def _read_lattice(data: dict[str, Any]) -> Lattice:
             raise ScenarioError(
                 f"space.lower[{i}]: must be below space.upper[{i}] ({lower[i]} >= {upper[i]})"
             )
+        if not math.isfinite(upper[i] - lower[i]):
+            raise ScenarioError(f"space.upper[{i}]: the joint range is too large for float64")
     if math.prod(pts) >= MAX_FLAT:
         raise ScenarioError(f"space.points: the lattice has {math.prod(pts)} points, over 2^62")
     adj = _check_choice("space.adjacency", sp.get("adjacency", "axis"), ADJACENCIES)

@@ -35,12 +35,21 @@ def _integer_scale(lattice: Lattice, radius: float) -> tuple[list[int], int]:
 
 
 def ball_stencil(lattice: Lattice, radius: float) -> IntArray:
-    """Integer offsets d with sum_i (d_i * step_i)^2 <= r^2, in lexicographic order."""
+    """Integer offsets d with sum_i (d_i * step_i)^2 <= r^2, in lexicographic order.
+
+    Offsets with |d_i| >= points_i can never land in X and are left out, so a huge
+    radius on a small lattice stays a small stencil.
+    """
     steps, rr = _integer_scale(lattice, radius)
     r2 = rr * rr
     partial: list[tuple[int, tuple[int, ...]]] = [(0, ())]
-    for s in steps:
-        reach = rr // s
+    for s, n in zip(steps, lattice.points, strict=True):
+        reach = min(rr // s, n - 1)
+        if len(partial) * (2 * reach + 1) > 50 * MAX_STENCIL:
+            raise StencilError(
+                f"the sensor ball holds more than {MAX_STENCIL} lattice points; "
+                "use a smaller radius"
+            )
         nxt: list[tuple[int, tuple[int, ...]]] = []
         for acc, pre in partial:
             for d in range(-reach, reach + 1):
