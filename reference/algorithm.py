@@ -26,7 +26,7 @@ import numpy as np
 
 from reference import __version__
 from reference.lattice import IntArray, Point
-from reference.planner import AStarPlanner, Path
+from reference.planner import AStarPlanner, Path, Unreachable
 from reference.scenario import Scenario
 from reference.sensor import Sensor
 from traces.io import TraceWriter
@@ -164,7 +164,7 @@ class Run:
         self.trace.emit("sense", at=_pt(c), forbidden=_pts(q))
         return q
 
-    def _plan(self, q_n: Point, q_t: Point) -> Any:
+    def _plan(self, q_n: Point, q_t: Point) -> Path | Unreachable:
         """STEP 3 of Algorithm 1: PI on known information, logged with its evidence."""
         assert self.planner is not None
         self.counts.plans += 1
