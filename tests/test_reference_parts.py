@@ -60,6 +60,7 @@ def test_stencil_is_the_exact_ball(n: int, pts: int, r_tenths: int, span: int) -
     brute = {
         d for d in itertools.product(range(-reach - 1, reach + 2), repeat=n)
         if sum((x * step) ** 2 for x in d) <= Fraction(r_tenths, 10) ** 2
+        and all(abs(x) < pts for x in d)  # offsets that can land in X
     }
     assert st_ == brute
     assert (0,) * n in st_
