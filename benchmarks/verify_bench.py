@@ -1,0 +1,229 @@
+"""Benchmark the verifier: verify time / run time per built-in, and a 10^6-event trace.
+
+    python benchmarks/verify_bench.py                  # table on stdout, results file
+    python benchmarks/verify_bench.py --events 200000  # a smaller synthetic trace
+
+Part 1, per built-in scenario (in this process): the reference run time (writing
+its trace), the verify time of that trace, and their ratio (the aim is <= 0.3);
+best of ``--repeat`` runs each.
+
+Part 2: a synthetic trace of ``--events`` events (default 10^6) that the verifier
+must ACCEPT: a cspace lattice of two rows, y = 0 free and y = 1 a box obstacle
+except at x = 0; B_T is the row of forbidden points (i, 1).  For every target the
+robot plans one step along y = 0 and one up, is blocked, senses the target
+forbidden and Procedure1 drops it: 9 events per target (select, algorithm1, sense,
+procedure1, plan, moves, blocked, sense, procedure1), many short plans, a long walk,
+and a final "cannot grasp" that ground truth re-checks with a full-knowledge search
+(the lattice has about 2.2e5 points).  It is verified in a child process so that
+its peak resident memory (ru_maxrss, including ~30 MB of Python and NumPy) is its own;
+events per second are counted over the whole check.
+
+Results go to ``benchmarks/results/verify.md`` with the command that produced them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import graspcert  # noqa: E402
+import scenarios  # noqa: E402
+import verifier  # noqa: E402
+
+
+def synthetic_trace(path: Path, events: int) -> int:
+    """Write the synthetic trace of about ``events`` events; returns the count written."""
+    n_targets = max(1, (events - 1) // 9)
+    width = n_targets + 1
+    header = {
+        "type": "header", "format": "graspcert-trace", "version": 1,
+        "producer": {"name": "benchmarks.verify_bench", "version": "1"},
+        "scenario": {
+            "name": "synthetic-row", "description": "a long walk past a row of forbidden targets",
+            "space": {"lower": [0.0, 0.0], "upper": [float(width - 1), 1.0],
+                      "points": [width, 2], "adjacency": "axis"},
+            "robot": {"kind": "cspace"},
+            "obstacles": [{"box": {"lower": [1.0, 1.0], "upper": [float(n_targets), 1.0]}}],
+            "sensor": {"radius": 1.0},
+            "start": {"q": [0.0, 0.0]},
+            "targets": {"configurations": [[float(i), 1.0] for i in range(1, n_targets + 1)]},
+            "options": {"memory": "persistent", "target_order": "first"},
+        },
+        "stencil": [[-1, 0], [0, -1], [0, 0], [0, 1], [1, 0]],
+        "q0": [0, 0],
+        "targets": [[i, 1] for i in range(1, n_targets + 1)],
+    }
+    seq = 0
+
+    def rec(kind: str, **fields: Any) -> str:
+        nonlocal seq
+        seq += 1
+        return json.dumps({"seq": seq, "type": kind, **fields}, separators=(",", ":"))
+
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(json.dumps(header, separators=(",", ":")) + "\n")
+        for i in range(1, n_targets + 1):
+            here, step, target = [i - 1, 0], [i, 0], [i, 1]
+            before = [[i - 1, 1]] if i > 1 else []
+            left = n_targets - i + 1
+            out = [
+                rec("select", target=target, index=0, n_bt=left),
+                rec("algorithm1", call=i, **{"from": here}, target=target),
+                rec("sense", at=here, forbidden=before),
+                rec("procedure1", removed=[], n_bt=left),
+                rec("plan", **{"from": here}, to=target, result="path",
+                    path=[here, step, target], expanded=3),
+                rec("moves", points=[step]),
+                rec("blocked", at=step, next=target),
+                rec("sense", at=step, forbidden=[target]),
+                rec("procedure1", removed=[target], n_bt=left - 1),
+            ]
+            f.write("\n".join(out) + "\n")
+        totals = {"moves": n_targets, "path_changes": n_targets, "sensor_calls": 2 * n_targets,
+                  "plans": n_targets, "algorithm1_calls": n_targets,
+                  "known_forbidden": n_targets, "targets_left": 0}
+        f.write(rec("end", claim="cannot-grasp", grasp=None, totals=totals) + "\n")
+    return seq
+
+
+def best(fn: Any, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
+    rows = []
+    for name in scenarios.names():
+        sc = graspcert.load_scenario(name)
+        trace = folder / f"{name}.jsonl"
+        reps = 1 if name == "six-joint-giga" else repeat
+        t_run = best(lambda sc=sc, trace=trace: graspcert.run(sc, trace), reps)
+        report = verifier.check(trace)
+        assert report.accepted, (name, report.violations[:3])
+        t_ver = best(lambda trace=trace: verifier.check(trace), repeat)
+        rows.append({"scenario": name, "events": report.events, "run_s": t_run,
+                     "verify_s": t_ver, "ratio": t_ver / t_run})
+        print(f"  {name:22s} {report.events:6d} events  run {t_run:8.4f} s  verify "
+              f"{t_ver:8.4f} s  ratio {t_ver / t_run:5.2f}", flush=True)
+    return rows
+
+
+CHILD = """
+import json, resource, sys, time
+import verifier
+t = time.perf_counter()
+report = verifier.check(sys.argv[1])
+dt = time.perf_counter() - t
+print(json.dumps({"accepted": report.accepted, "events": report.events, "seconds": dt,
+                  "notes": report.notes, "first": [v.message for v in report.violations[:3]],
+                  "maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+"""
+
+
+def synthetic(folder: Path, events: int) -> dict[str, Any]:
+    trace = folder / "synthetic.jsonl"
+    t = time.perf_counter()
+    written = synthetic_trace(trace, events)
+    t_gen = time.perf_counter() - t
+    size = trace.stat().st_size
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    res = subprocess.run([sys.executable, "-c", CHILD, str(trace)], capture_output=True,
+                         text=True, env=env, check=True)
+    out: dict[str, Any] = json.loads(res.stdout)
+    out.update({"written": written, "bytes": size, "generate_s": t_gen,
+                "events_per_s": out["events"] / out["seconds"]})
+    baseline = subprocess.run([sys.executable, "-c", "import resource, verifier; print("
+                               "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+                              capture_output=True, text=True, env=env, check=True)
+    out["baseline_kb"] = int(baseline.stdout)
+    trace.unlink()
+    return out
+
+
+def write_results(path: Path, command: str, rows: list[dict[str, Any]],
+                  syn: dict[str, Any]) -> None:
+    lines = [
+        "# Verifier benchmark",
+        "",
+        f"Command: `{command}`",
+        "",
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
+        f"{platform.python_version()}, {platform.system()} {platform.release()}.",
+        "",
+        "## Verify time against run time, per built-in scenario",
+        "",
+        "Run = the reference run writing its trace; verify = `verifier.check` of that trace "
+        "with ground truth (best of several runs, in one process; the aim is a ratio <= 0.3).",
+        "",
+        "| scenario | events | run (s) | verify (s) | verify / run |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(f"| {r['scenario']} | {r['events']} | {r['run_s']:.4f} | "
+                     f"{r['verify_s']:.4f} | {r['ratio']:.2f} |")
+    lines += [
+        "",
+        "## A synthetic trace of many events",
+        "",
+        "A valid trace (the verifier accepts it) of a long walk past a row of forbidden "
+        "targets: 9 events per target, each target a short plan, a stop and a Procedure1 "
+        "removal; a final 'cannot grasp' re-checked by the full-knowledge search. Verified "
+        "in a child process; peak memory is that process's ru_maxrss.",
+        "",
+        "| events | file size | verify (s) | events / s | peak RSS | RSS of `import verifier` "
+        "alone | accepted |",
+        "|---:|---:|---:|---:|---:|---:|---|",
+        f"| {syn['events']:,} | {syn['bytes'] / 1e6:.1f} MB | {syn['seconds']:.1f} | "
+        f"{syn['events_per_s']:,.0f} | {syn['maxrss_kb'] / 1024:.0f} MB | "
+        f"{syn['baseline_kb'] / 1024:.0f} MB | {syn['accepted']} |",
+        "",
+        "Memory is the checker's state: the known forbidden set, the sensor centres and the "
+        "path-changing points (one each per target here), B_T, and the current plan; it does "
+        "not grow with the trace's length otherwise.",
+        "",
+    ]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines), "utf-8")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0] if __doc__ else None)
+    ap.add_argument("--events", type=int, default=1_000_000,
+                    help="events in the synthetic trace (default 10^6)")
+    ap.add_argument("--repeat", type=int, default=3, help="best of N timings (default 3)")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "verify.md"))
+    a = ap.parse_args()
+    command = "python benchmarks/verify_bench.py" + "".join(
+        f" {x}" for x in sys.argv[1:])
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        print("built-in scenarios:")
+        rows = builtins(folder, a.repeat)
+        print(f"synthetic trace of {a.events:,} events:")
+        syn = synthetic(folder, a.events)
+    print(f"  {syn['events']:,} events, {syn['bytes'] / 1e6:.1f} MB, verified in "
+          f"{syn['seconds']:.1f} s: {syn['events_per_s']:,.0f} events/s, peak RSS "
+          f"{syn['maxrss_kb'] / 1024:.0f} MB (import alone {syn['baseline_kb'] / 1024:.0f} MB), "
+          f"accepted {syn['accepted']} {syn['first'] or ''}")
+    write_results(Path(a.out), command, rows, syn)
+    print(f"results written to {a.out}")
+    return 0 if syn["accepted"] else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

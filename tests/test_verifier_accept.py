@@ -1,0 +1,151 @@
+"""No false rejections: every trace the reference produces is accepted.
+
+All built-in scenarios (with both memory modes and both target orders on the small
+ones), the example traces, gzip traces, and hypothesis-generated random worlds.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+
+import graspcert
+import scenarios
+import verifier
+from reference.scenario import ScenarioError
+from tests.verifier_support import arm_worlds, cspace_worlds, produce, read, scenario, verify
+
+ROOT = Path(__file__).resolve().parent.parent
+SMALL = [n for n in scenarios.names() if n != "six-joint-giga"]
+
+
+def _explain(report: verifier.Report) -> str:
+    return "; ".join(f"{v.invariant} seq {v.seq}: {v.message}" for v in report.violations[:5])
+
+
+@pytest.mark.parametrize("name", scenarios.names())
+def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
+    out = tmp_path / f"{name}.jsonl"
+    res = graspcert.run(graspcert.load_scenario(name), out)
+    report = verifier.check(out)
+    assert report.accepted, _explain(report)
+    assert report.events == res.events
+    assert report.header is not None and report.header["scenario"]["name"] == name
+
+
+@pytest.mark.parametrize("memory", ["persistent", "per-call"])
+@pytest.mark.parametrize("order", ["first", "nearest"])
+@pytest.mark.parametrize("name", SMALL)
+def test_builtin_options_accepted(name: str, memory: str, order: str, tmp_path: Path) -> None:
+    sc = graspcert.load_scenario(name).with_options(memory=memory, target_order=order)
+    produce(sc, tmp_path / "t.jsonl")
+    report = verifier.check(tmp_path / "t.jsonl")
+    assert report.accepted, _explain(report)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "traces" / "examples").glob("*.jsonl")),
+                         ids=lambda p: p.stem)
+def test_example_traces_accepted(path: Path) -> None:
+    report = verifier.check(path)
+    assert report.accepted, _explain(report)
+
+
+def test_gzip_trace_accepted(tmp_path: Path) -> None:
+    out = tmp_path / "t.jsonl.gz"
+    graspcert.run(graspcert.load_scenario("two-link-detour"), out)
+    assert out.read_bytes()[:2] == b"\x1f\x8b"
+    assert verifier.check(out).accepted
+    plain = tmp_path / "plain.jsonl"  # gzip is recognised by its bytes, not its name
+    with gzip.open(out, "rb") as src, open(plain, "wb") as dst:
+        shutil.copyfileobj(src, dst)
+    renamed = tmp_path / "t.jsonl"
+    shutil.copy(out, renamed)
+    assert verifier.check(renamed).accepted and verifier.check(plain).accepted
+
+
+def test_check_lines_api_and_notes(tmp_path: Path) -> None:
+    recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
+    report = verify(recs)
+    assert report.accepted and report.events == len(recs) - 1
+    assert not any("skipped" in n for n in report.notes)
+    blind = verify(recs, world=False)
+    assert blind.accepted and any("--no-world" in n for n in blind.notes)
+
+
+def test_trace_without_world_is_checked_without_ground_truth(tmp_path: Path) -> None:
+    """Another producer's robot kind (a real robot): everything but ground truth."""
+    recs = produce(graspcert.load_scenario("two-link-detour"), tmp_path / "t.jsonl")
+    recs[0]["scenario"]["robot"] = {"kind": "ur5-on-ros"}
+    recs[0]["scenario"]["obstacles"] = []
+    report = verify(recs)
+    assert report.accepted, _explain(report)
+    assert any("no world" in n for n in report.notes)
+
+
+def test_search_limit_gives_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A cannot-grasp claim on a lattice over the search limit: a note, not a failure."""
+    recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
+    report = verify(recs)
+    assert report.accepted and not any("search skipped" in n for n in report.notes)
+    from verifier import world
+
+    monkeypatch.setattr(world, "MAX_SEARCH", 10)
+    report = verify(recs)
+    assert report.accepted and any("search skipped" in n for n in report.notes)
+
+
+def test_json_output_of_accepted_trace(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "t.jsonl"
+    graspcert.run(graspcert.load_scenario("two-link-reach"), out)
+    from verifier.cli import main
+
+    assert main(["--json", str(out)]) == 0
+    obj = json.loads(capsys.readouterr().out)
+    assert obj["status"] == "ACCEPTED" and obj["accepted"] is True
+    assert obj["violations"] == [] and obj["events"] == len(read(out)) - 1
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(spec=cspace_worlds())
+def test_random_cspace_worlds_accepted(spec: dict[str, object], tmp_path_factory:
+                                       pytest.TempPathFactory) -> None:
+    try:
+        sc = scenario(spec)
+    except ScenarioError:
+        assume(False)
+        return
+    recs = produce(sc, tmp_path_factory.mktemp("w") / "t.jsonl")
+    report = verify(recs)
+    assert report.accepted, _explain(report)
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(spec=arm_worlds())
+def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
+                                    pytest.TempPathFactory) -> None:
+    try:
+        sc = scenario(spec)
+    except ScenarioError:
+        assume(False)
+        return
+    recs = produce(sc, tmp_path_factory.mktemp("w") / "t.jsonl")
+    report = verify(recs)
+    assert report.accepted, _explain(report)
+
+
+def test_graspcert_verify_subcommand(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``graspcert verify`` passes everything, options first or last, to graspcert-verify."""
+    from graspcert.cli import main
+
+    out = tmp_path / "t.jsonl"
+    graspcert.run(graspcert.load_scenario("two-link-reach"), out)
+    assert main(["verify", "--json", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out)["accepted"] is True
+    assert main(["verify", str(out), "--no-world"]) == 0
+    assert capsys.readouterr().out.startswith("ACCEPTED")
+    assert main(["verify"]) == 2

@@ -1,0 +1,635 @@
+"""The mutation suite: every corrupted trace is rejected, with the invariant it breaks.
+
+Each test takes valid reference traces, lets hypothesis pick the event and the
+corruption, and asserts that the verifier names the expected invariant among its
+violations (a corruption may break more than one rule; the expected one must be
+there).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import graspcert
+from tests.verifier_support import (
+    Record,
+    ball,
+    clone,
+    invariants,
+    produce,
+    renumber,
+    replay,
+    verify,
+)
+
+BASES = ["two-link-detour", "colliding-object", "walled-target", "sealed-start",
+         "three-link-clutter", "four-joint-maze", "two-link-reach"]
+VARIANTS = [("sealed-start", "per-call", "first"), ("walled-target", "per-call", "nearest"),
+            ("colliding-object", "persistent", "nearest")]
+
+Traces = dict[str, list[Record]]
+Mutant = Callable[[list[Record], st.DataObject], list[Record] | None]
+
+MUTATION = settings(max_examples=15, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow,
+                                           HealthCheck.function_scoped_fixture])
+
+
+@pytest.fixture(scope="module")
+def traces(tmp_path_factory: pytest.TempPathFactory) -> Traces:
+    folder = tmp_path_factory.mktemp("mutations")
+    out: Traces = {}
+    for name in BASES:
+        out[name] = produce(graspcert.load_scenario(name), folder / f"{name}.jsonl")
+    for name, memory, order in VARIANTS:
+        sc = graspcert.load_scenario(name).with_options(memory=memory, target_order=order)
+        out[f"{name}/{memory}/{order}"] = produce(sc, folder / f"{name}-{memory}-{order}.jsonl")
+    return out
+
+
+def where(recs: list[Record], pred: Callable[[int, Record], bool]) -> list[int]:
+    return [i for i, r in enumerate(recs) if i > 0 and pred(i, r)]
+
+
+def mutate_and_check(traces: Traces, data: st.DataObject, mutant: Mutant, expected: str,
+                     world: bool = True) -> None:
+    """Draw a base trace the mutant applies to, corrupt it, check the verdict."""
+    names = sorted(traces)
+    order = data.draw(st.permutations(names))
+    for name in order:
+        recs = mutant(clone(traces[name]), data)
+        if recs is None:
+            continue
+        report = verify(recs, world=world)
+        assert not report.accepted, f"{name}: mutant accepted"
+        assert expected in invariants(report), (
+            f"{name}: expected {expected}, got "
+            + "; ".join(f"{v.invariant}@{v.seq}: {v.message}" for v in report.violations[:4]))
+        return
+    pytest.fail("no base trace fits this mutation")
+
+
+# ------------------------------------------------------------------------ plan
+
+
+def path_point_into_known(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    states = replay(recs)
+    idx = where(recs, lambda i, r: r["type"] == "plan" and r["result"] == "path"
+                and len(r["path"]) >= 3 and bool(states[i]["known"]))
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    j = data.draw(st.integers(1, len(recs[i]["path"]) - 2))
+    q = data.draw(st.sampled_from(sorted(states[i]["known"])))
+    recs[i]["path"][j] = list(q)
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_path_point_moved_into_known_q(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, path_point_into_known, "plan")
+
+
+def path_jumps(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "plan" and r["result"] == "path"
+                and len(r["path"]) >= 3)
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    j = data.draw(st.integers(1, len(recs[i]["path"]) - 2))
+    del recs[i]["path"][j]
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_path_that_jumps_is_rejected(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, path_jumps, "plan")
+
+
+# ------------------------------------------------------------------------ sensor
+
+
+def drop_sense(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "sense")
+    i = data.draw(st.sampled_from(idx))
+    del recs[i]
+    return renumber(recs)
+
+
+@MUTATION
+@given(data=st.data())
+def test_sensor_call_dropped(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, drop_sense, "sensor")
+
+
+def shrink_reading(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "sense" and bool(r["forbidden"]))
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    del recs[i]["forbidden"][data.draw(st.integers(0, len(recs[i]["forbidden"]) - 1))]
+    return recs
+
+
+def flip_reading(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    def free_in_y(r: Record) -> list[list[int]]:
+        return [p for p in ball(recs, r["at"]) if p not in r["forbidden"] and p != r["at"]]
+
+    idx = where(recs, lambda i, r: r["type"] == "sense" and bool(free_in_y(r)))
+    i = data.draw(st.sampled_from(idx))
+    p = data.draw(st.sampled_from(free_in_y(recs[i])))
+    recs[i]["forbidden"] = sorted([*recs[i]["forbidden"], p])
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_sensor_reading_shrunk(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, shrink_reading, "ground-truth")
+
+
+@MUTATION
+@given(data=st.data())
+def test_sensor_reading_flipped(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, flip_reading, "ground-truth")
+
+
+def forget_known_point(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    """A later reading leaves out a point an earlier one reported forbidden."""
+    states = replay(recs)
+    cands = []
+    for i, r in enumerate(recs):
+        if r.get("type") == "sense":
+            old = [p for p in r["forbidden"] if tuple(p) in states[i]["learned"]]
+            if old:
+                cands.append((i, old))
+    if not cands:
+        return None
+    i, old = data.draw(st.sampled_from(cands))
+    recs[i]["forbidden"].remove(data.draw(st.sampled_from(old)))
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_reading_that_forgets_a_forbidden_point(traces: Traces, data: st.DataObject) -> None:
+    """Without the world, the static-world invariant alone catches it."""
+    mutate_and_check(traces, data, forget_known_point, "static-world", world=False)
+
+
+def stencil_shrunk(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    st_ = recs[0]["stencil"]
+    del st_[data.draw(st.integers(0, len(st_) - 1))]
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_header_stencil_not_the_ball(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, stencil_shrunk, "sensor")
+
+
+def sense_elsewhere(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "sense")
+    i = data.draw(st.sampled_from(idx))
+    at = recs[i]["at"]
+    recs[i]["at"] = [at[0] + (1 if at[0] == 0 else -1), *at[1:]]
+    recs[i]["forbidden"] = [p for p in recs[i]["forbidden"]
+                            if [a - b for a, b in zip(p, recs[i]["at"], strict=True)]
+                            in recs[0]["stencil"]]
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_sensor_call_away_from_the_robot(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, sense_elsewhere, "sensor", world=False)
+
+
+# ------------------------------------------------------------------------ bounds
+
+
+def point_outside_x(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    dims = recs[0]["scenario"]["space"]["points"]
+    idx = where(recs, lambda i, r: r["type"] in ("moves", "plan", "sense", "blocked"))
+    i = data.draw(st.sampled_from(idx))
+    r = recs[i]
+    bad = data.draw(st.sampled_from([-1, dims[0], dims[0] + 7, 10**30]))
+    if r["type"] == "moves":
+        r["points"][-1][0] = bad
+    elif r["type"] == "plan":
+        r["to"][0] = bad
+    elif r["type"] == "sense":
+        r["at"][0] = bad
+    else:
+        r["next"][0] = bad
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_point_outside_x(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, point_outside_x, "bounds")
+
+
+# ------------------------------------------------------------------------ follow
+
+
+def skip_move(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "moves" and len(r["points"]) >= 2)
+    i = data.draw(st.sampled_from(idx))
+    del recs[i]["points"][data.draw(st.integers(0, len(recs[i]["points"]) - 2))]
+    return recs
+
+
+def leave_plan(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    states = replay(recs)
+    idx = where(recs, lambda i, r: r["type"] == "moves")
+    i = data.draw(st.sampled_from(idx))
+    pts = recs[i]["points"]
+    j = data.draw(st.integers(0, len(pts) - 1))
+    here = list(states[i]["robot"]) if j == 0 else pts[j - 1]
+    dims = recs[0]["scenario"]["space"]["points"]
+    options = []
+    for axis in range(len(here)):
+        for d in (-1, 1):
+            q = list(here)
+            q[axis] += d
+            if 0 <= q[axis] < dims[axis] and q != pts[j]:
+                options.append(q)
+    pts[j] = data.draw(st.sampled_from(options))
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_move_that_skips_a_plan_point(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, skip_move, "follow")
+
+
+@MUTATION
+@given(data=st.data())
+def test_move_that_leaves_the_plan(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, leave_plan, "follow")
+
+
+def blocked_unsensed(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    """The stop is reported, but the next sensor reading does not contain the blocked point."""
+    idx = where(recs, lambda i, r: r["type"] == "blocked")
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    nxt = recs[i]["next"]
+    recs[i + 1]["forbidden"] = [p for p in recs[i + 1]["forbidden"] if p != nxt]
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_stop_whose_blocked_point_is_not_sensed(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, blocked_unsensed, "follow", world=False)
+
+
+# ------------------------------------------------------------------------ distinct
+
+
+def repeat_turn(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    """Stop again at the same path-changing point, re-sense, re-plan.
+
+    The loop the proof excludes."""
+    idx = [i for i in where(recs, lambda i, r: r["type"] == "blocked")
+           if i + 3 < len(recs) and recs[i + 2]["type"] == "procedure1"
+           and not recs[i + 2]["removed"] and recs[i + 3]["type"] == "plan"
+           and recs[i + 3]["result"] == "path" and len(recs[i + 3]["path"]) >= 2]
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    at = recs[i]["at"]
+    plan = recs[i + 3]
+    again = [{"seq": 0, "type": "blocked", "at": at, "next": plan["path"][1]},
+             dict(recs[i + 1]), dict(recs[i + 2]), dict(plan)]
+    recs[i + 4:i + 4] = again
+    return renumber(recs)
+
+
+@MUTATION
+@given(data=st.data())
+def test_path_changing_point_repeated(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, repeat_turn, "distinct")
+
+
+# ------------------------------------------------------------------------ pruning
+
+
+def prune_without_cause(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    states = replay(recs)
+    cands = []
+    for i, r in enumerate(recs):
+        if r.get("type") == "procedure1":
+            q = {tuple(p) for p in recs[i - 1]["forbidden"]}
+            innocent = [t for t in states[i]["B_T"] if t not in q]
+            if innocent:
+                cands.append((i, innocent))
+    i, innocent = data.draw(st.sampled_from(cands))
+    victim = data.draw(st.sampled_from(innocent))
+    bt = states[i]["B_T"]
+    gone = {tuple(p) for p in recs[i]["removed"]} | {victim}
+    recs[i]["removed"] = [list(t) for t in bt if t in gone]
+    recs[i]["n_bt"] = len(bt) - len(gone)
+    return recs
+
+
+def keep_sensed_target(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "procedure1" and bool(r["removed"]))
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    del recs[i]["removed"][data.draw(st.integers(0, len(recs[i]["removed"]) - 1))]
+    recs[i]["n_bt"] += 1
+    return recs
+
+
+def drop_without_failed_plan(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    states = replay(recs)
+    idx = where(recs, lambda i, r: r["type"] == "plan" and r["result"] == "path")
+    i = data.draw(st.sampled_from(idx))
+    s = states[i]
+    recs.insert(i, {"seq": 0, "type": "procedure2", "removed": list(s["q_T"]),
+                    "n_bt": len(s["B_T"]) - 1})
+    return renumber(recs)
+
+
+def wrong_target_chosen(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    states = replay(recs)
+    idx = where(recs, lambda i, r: r["type"] == "select" and len(states[i]["B_T"]) >= 2)
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    bt = states[i]["B_T"]
+    other = [t for t in bt if list(t) != recs[i]["target"]]
+    t = data.draw(st.sampled_from(other))
+    recs[i]["target"], recs[i]["index"] = list(t), bt.index(t)
+    recs[i + 1]["target"] = list(t)
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_target_pruned_without_cause(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, prune_without_cause, "pruning")
+
+
+@MUTATION
+@given(data=st.data())
+def test_target_kept_when_sensed_forbidden(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, keep_sensed_target, "pruning")
+
+
+@MUTATION
+@given(data=st.data())
+def test_target_dropped_without_a_failed_plan(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, drop_without_failed_plan, "pruning")
+
+
+@MUTATION
+@given(data=st.data())
+def test_target_chosen_against_the_rule(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, wrong_target_chosen, "pruning")
+
+
+# ------------------------------------------------------------------------ certificate
+
+
+def certificate_leak(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "plan" and r["result"] == "unreachable"
+                and len(r["certificate"]["points"]) >= 2)
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    c = recs[i]["certificate"]
+    inner = recs[i]["from"] if c["contains"] == "start" else recs[i]["to"]
+    others = [p for p in c["points"] if p != inner]
+    c["points"].remove(data.draw(st.sampled_from(others)))
+    return recs
+
+
+def certificate_both_ends(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    idx = where(recs, lambda i, r: r["type"] == "plan" and r["result"] == "unreachable")
+    if not idx:
+        return None
+    i = data.draw(st.sampled_from(idx))
+    c = recs[i]["certificate"]
+    outer = recs[i]["to"] if c["contains"] == "start" else recs[i]["from"]
+    c["points"] = sorted([*c["points"], outer])
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_certificate_with_a_leak(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, certificate_leak, "certificate")
+
+
+@MUTATION
+@given(data=st.data())
+def test_certificate_holding_both_endpoints(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, certificate_both_ends, "certificate")
+
+
+# ------------------------------------------------------------------------ claim
+
+
+def grasp_elsewhere(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    end = recs[-1]
+    if end["claim"] != "grasped":
+        return None
+    states = replay(recs)
+    hdr = recs[0]
+    choices = [list(t) for t in states[-1]["B_T"] if list(t) != end["grasp"]]  # unreached
+    choices.append(hdr["q0"] if hdr["q0"] not in hdr["targets"] else [0] * len(hdr["q0"]))
+    end["grasp"] = data.draw(st.sampled_from(choices))
+    return recs
+
+
+def cannot_grasp_with_targets_left(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    end = recs[-1]
+    if end["claim"] != "grasped":
+        return None
+    end["claim"], end["grasp"] = "cannot-grasp", None
+    return recs
+
+
+def totals_altered(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    totals = recs[-1]["totals"]
+    key = data.draw(st.sampled_from(sorted(totals)))
+    totals[key] += data.draw(st.integers(1, 1000))
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_grasp_claimed_at_a_non_target_or_unreached_point(traces: Traces,
+                                                          data: st.DataObject) -> None:
+    mutate_and_check(traces, data, grasp_elsewhere, "claim")
+
+
+@MUTATION
+@given(data=st.data())
+def test_cannot_grasp_with_targets_left(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, cannot_grasp_with_targets_left, "claim")
+
+
+@MUTATION
+@given(data=st.data())
+def test_totals_altered(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, totals_altered, "claim")
+
+
+def cannot_grasp_early(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    """Stop the run after some event and claim 'cannot grasp' with the right totals."""
+    if len(recs) < 5:
+        return None
+    i = data.draw(st.integers(2, len(recs) - 3))
+    cut = recs[:i + 1]
+    cut.append({"seq": i + 1, "type": "end", "claim": "cannot-grasp", "grasp": None,
+                "totals": recs[-1]["totals"]})
+    return cut
+
+
+@MUTATION
+@given(data=st.data())
+def test_claim_before_the_algorithm_ends(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, cannot_grasp_early, "claim")
+
+
+# ------------------------------------------------------------------------ format
+
+
+def reorder(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    i = data.draw(st.integers(1, len(recs) - 2))
+    recs[i], recs[i + 1] = recs[i + 1], recs[i]
+    return recs
+
+
+def duplicate(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    i = data.draw(st.integers(1, len(recs) - 1))
+    recs.insert(i + 1, dict(recs[i]))
+    return recs
+
+
+def delete(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    i = data.draw(st.integers(1, len(recs) - 2))
+    del recs[i]
+    return recs
+
+
+def drop_end(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    return recs[:-1]
+
+
+def truncate(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    return recs[:data.draw(st.integers(1, len(recs) - 1))]
+
+
+@MUTATION
+@given(data=st.data())
+def test_events_reordered(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, reorder, "format")
+
+
+@MUTATION
+@given(data=st.data())
+def test_event_duplicated(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, duplicate, "format")
+
+
+@MUTATION
+@given(data=st.data())
+def test_event_deleted(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, delete, "format")
+
+
+@MUTATION
+@given(data=st.data())
+def test_end_record_removed(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, drop_end, "format")
+
+
+@MUTATION
+@given(data=st.data())
+def test_truncated_anywhere(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, truncate, "format")
+
+
+def ill_typed(recs: list[Record], data: st.DataObject) -> list[Record] | None:
+    i = data.draw(st.integers(1, len(recs) - 1))
+    r = recs[i]
+    key = data.draw(st.sampled_from(sorted(k for k in r if k != "type")))
+    bad: list[Any] = [None, "x", 1.5, True, {"a": 1}, [[1.5]], [[]]]
+    r[key] = data.draw(st.sampled_from([v for v in bad if v != r[key]]))
+    return recs
+
+
+@MUTATION
+@given(data=st.data())
+def test_ill_typed_field(traces: Traces, data: st.DataObject) -> None:
+    mutate_and_check(traces, data, ill_typed, "format")
+
+
+def test_every_invariant_id_is_reachable(traces: Traces) -> None:
+    """The ids the suite above expects are exactly the documented top-level ids."""
+    import verifier
+
+    assert set(verifier.INVARIANTS) == {
+        "format", "bounds", "sensor", "static-world", "plan", "follow", "distinct", "pruning",
+        "certificate", "claim", "ground-truth"}
+
+
+def test_first_violation_has_context(traces: Traces) -> None:
+    recs = clone(traces["two-link-detour"])
+    plans = [i for i, r in enumerate(recs) if r.get("type") == "plan"]
+    i = plans[1]
+    known = sorted(replay(recs)[i]["known"])
+    recs[i]["path"][1] = list(known[0])
+    report = verify(recs)
+    first = report.violations[0]
+    assert first.invariant == "plan" and first.seq == recs[i]["seq"]
+    assert first.point is not None and first.context is not None
+    assert first.context["event"]["type"] == "plan"
+    assert first.context["known_forbidden"]["count"] == len(known)
+    assert all(v.context is None for v in report.violations[1:])
+    assert "\n" not in first.message
+    json.dumps(report.as_dict())
+
+
+def _trace_path(tmp_path: Path, recs: list[Record]) -> Path:
+    p = tmp_path / "m.jsonl"
+    p.write_text("".join(json.dumps(r) + "\n" for r in recs), "utf-8")
+    return p
+
+
+def test_cli_reports_rejection(traces: Traces, tmp_path: Path,
+                               capsys: pytest.CaptureFixture[str]) -> None:
+    from verifier.cli import main
+
+    recs = clone(traces["sealed-start"])
+    recs[-1]["totals"]["moves"] += 1
+    p = _trace_path(tmp_path, recs)
+    assert main([str(p)]) == 1
+    cap = capsys.readouterr()
+    assert cap.out.startswith("REJECTED") and cap.out.count("\n") == 1
+    assert "claim at seq" in cap.err and "totals.moves" in cap.err
+    assert main(["--json", str(p)]) == 1
+    obj: dict[str, Any] = json.loads(capsys.readouterr().out)
+    assert obj["status"] == "REJECTED"
+    assert obj["violations"][0]["invariant"] == "claim"
+    assert obj["violations"][0]["context"]["event"]["type"] == "end"

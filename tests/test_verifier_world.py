@@ -1,0 +1,198 @@
+"""The verifier's own geometry (ground truth) and its exact sensor ball.
+
+They are written independently of the reference; these tests compare the two on
+whole lattices.  cspace answers must agree exactly; planar-arm answers must agree
+wherever the verifier is sure (it may say UNSURE within its tolerance).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import deque
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import graspcert
+from reference.scenario import Scenario, ScenarioError
+from reference.sensor import ball_stencil
+from tests.verifier_support import cspace_worlds, scenario
+from verifier import world as vw
+from verifier.lattice import Ball, Lattice, exact
+from verifier.records import Header, type_header
+
+PLANAR = ["two-link-reach", "two-link-detour", "colliding-object", "walled-target",
+          "three-link-clutter"]
+
+
+def header_of(sc: Scenario) -> Header:
+    rec: dict[str, Any] = {
+        "type": "header", "format": "graspcert-trace", "version": 1,
+        "producer": {"name": "test", "version": "0"}, "scenario": sc.spec,
+        "stencil": sc.stencil.tolist(), "q0": list(sc.q0),
+        "targets": [list(t) for t in sc.targets]}
+    hdr, problems = type_header(rec)
+    assert hdr is not None and not problems, problems
+    return hdr
+
+
+def all_rows(points: tuple[int, ...]) -> np.ndarray:
+    return np.array(list(itertools.product(*(range(p) for p in points))), dtype=np.int64)
+
+
+# ------------------------------------------------------------------------ the sensor ball
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(1, 3), data=st.data())
+def test_ball_count_matches_brute_force(n: int, data: st.DataObject) -> None:
+    lower = [data.draw(st.sampled_from([0.0, -1.0, 0.3, -2.5])) for _ in range(n)]
+    span = [data.draw(st.sampled_from([1.0, 0.7, 3.0, 6.0, 0.25])) for _ in range(n)]
+    points = [data.draw(st.integers(2, 40)) for _ in range(n)]
+    lat = Lattice(tuple(lower), tuple(round(lo + s, 10) for lo, s in zip(lower, span,
+                                                                           strict=True)),
+                  tuple(points), "axis")
+    radius = data.draw(st.sampled_from([0.1, 0.15, 0.25, 0.3, 0.5, 1.0, 1.5]))
+    ball = Ball.of(lat, radius)
+    r2 = exact(radius) ** 2
+    reach = [min(int(exact(radius) / s) + 1, p - 1) for s, p in zip(lat.steps, points,
+                                                                     strict=True)]
+    brute = {d for d in itertools.product(*(range(-k, k + 1) for k in reach))
+             if sum((x * s) ** 2 for x, s in zip(d, lat.steps, strict=True)) <= r2}
+    assume(len(brute) < 5000)
+    assert ball.count(10**6) == len(brute)  # clipped to |d_i| <= points_i - 1
+    assert all(ball.contains(d) for d in brute)
+    assert ball.first_missing(brute, 10**6) is None
+    if len(brute) > 1:
+        some = sorted(brute)[len(brute) // 2]
+        assert ball.first_missing(brute - {some}, 10**6) == some
+    assert ball.count(len(brute) - 1) is None or len(brute) == 0
+
+
+def test_stencil_reads_header_numbers_as_decimals() -> None:
+    """0.3 is 3/10: a radius of exactly two steps of 0.15 holds the points two steps away."""
+    lat = Lattice((-3.0,), (3.0,), (41,), "axis")
+    assert lat.steps[0] == Fraction(3, 20)
+    ball = Ball.of(lat, 0.3)
+    assert ball.contains((2,)) and not ball.contains((3,))
+    assert ball.count(100) == 5
+
+
+@pytest.mark.parametrize("name", sorted(set(PLANAR) | {"four-joint-maze", "sealed-start",
+                                                       "six-joint-giga"}))
+def test_stencil_agrees_with_reference(name: str) -> None:
+    sc = graspcert.load_scenario(name)
+    hdr = header_of(sc)
+    ball = Ball.of(hdr.lattice, hdr.radius)
+    ref = {tuple(int(x) for x in r) for r in ball_stencil(sc.lattice, sc.radius).tolist()}
+    assert ball.count(10**6) == len(ref)
+    assert ball.first_missing(ref, 10**6) is None
+
+
+# ------------------------------------------------------------------------ cspace
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(spec=cspace_worlds())
+def test_cspace_world_agrees_exactly(spec: dict[str, Any]) -> None:
+    try:
+        sc = scenario(spec)
+    except ScenarioError:
+        assume(False)
+        return
+    hdr = header_of(sc)
+    assert hdr.world is not None
+    mine = vw.build(hdr.world, hdr.lattice)
+    rows = all_rows(sc.lattice.points)
+    ref = sc.world.forbidden(rows)
+    got = mine.classify(rows)
+    assert not np.any(got == vw.UNSURE)
+    bad = np.flatnonzero((got == vw.FORBIDDEN) != ref)
+    assert len(bad) == 0, f"disagree at {rows[bad[:5]].tolist()}"
+
+
+def _bfs(sc: Scenario) -> set[tuple[int, ...]]:
+    lat = sc.lattice
+    free = {tuple(int(v) for v in r): not f
+            for r, f in zip(all_rows(lat.points), sc.world.forbidden(all_rows(lat.points)),
+                            strict=True)}
+    seen = {sc.q0} if free[sc.q0] else set()
+    todo = deque(seen)
+    moves = [tuple(m) for m in lat.moves.tolist()]
+    while todo:
+        p = todo.popleft()
+        for m in moves:
+            q = tuple(a + b for a, b in zip(p, m, strict=True))
+            if q in free and free[q] and q not in seen:
+                seen.add(q)
+                todo.append(q)
+    return seen
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(spec=cspace_worlds())
+def test_full_knowledge_search_agrees_with_bfs(spec: dict[str, Any]) -> None:
+    try:
+        sc = scenario(spec)
+    except ScenarioError:
+        assume(False)
+        return
+    hdr = header_of(sc)
+    assert hdr.world is not None
+    found = vw.reachable_targets(vw.build(hdr.world, hdr.lattice), hdr.lattice, hdr.q0,
+                                 list(hdr.targets))
+    comp = _bfs(sc)
+    assert found == [t for t in hdr.targets if t in comp]
+
+
+# ------------------------------------------------------------------------ planar arm
+
+
+@pytest.mark.parametrize("name", PLANAR)
+def test_planar_world_agrees_where_sure(name: str) -> None:
+    sc = graspcert.load_scenario(name)
+    hdr = header_of(sc)
+    assert hdr.world is not None
+    mine = vw.build(hdr.world, hdr.lattice)
+    rows = all_rows(sc.lattice.points)
+    ref = sc.world.forbidden(rows)
+    got = mine.classify(rows)
+    wrong = np.flatnonzero(((got == vw.FORBIDDEN) & ~ref) | ((got == vw.FREE) & ref))
+    assert len(wrong) == 0, f"disagree at {rows[wrong[:5]].tolist()}"
+    assert np.count_nonzero(got == vw.UNSURE) <= len(rows) // 1000
+
+
+def _arm(links: list[float], obstacles: list[dict[str, Any]], selfc: bool = True) -> vw.World:
+    from verifier.records import WorldSpec
+
+    lat = Lattice((-3.0,) * len(links), (3.0,) * len(links), (61,) * len(links), "axis")
+    circles = tuple((tuple(o["circle"]["center"]), o["circle"]["radius"])
+                    for o in obstacles if "circle" in o)
+    polys = tuple(tuple(tuple(v) for v in o["polygon"]) for o in obstacles if "polygon" in o)
+    spec = WorldSpec("planar-arm", circles=circles, polygons=polys,
+                     links=tuple(links), base=(0.0, 0.0), self_collision=selfc)
+    return vw.build(spec, lat)
+
+
+def test_planar_geometry_cases() -> None:
+    straight = np.array([[30, 30]])  # both joints at 0: the arm lies on the x axis to (1.8, 0)
+    touch = _arm([1.0, 0.8], [{"circle": {"center": [1.0, 0.5], "radius": 0.5}}])
+    assert touch.classify(straight)[0] == vw.UNSURE  # tangent to the circle
+    hit = _arm([1.0, 0.8], [{"circle": {"center": [1.0, 0.4], "radius": 0.5}}])
+    assert hit.classify(straight)[0] == vw.FORBIDDEN
+    miss = _arm([1.0, 0.8], [{"circle": {"center": [1.0, 0.6], "radius": 0.5}}])
+    assert miss.classify(straight)[0] == vw.FREE
+    around = _arm([1.0, 0.8], [{"polygon": [[-1, -1], [3, -1], [3, 1], [-1, 1]]}])
+    assert around.classify(straight)[0] == vw.FORBIDDEN  # the whole arm inside, no crossing
+    cross = _arm([1.0, 0.8], [{"polygon": [[0.5, -1], [0.6, -1], [0.6, 1], [0.5, 1]]}])
+    assert cross.classify(straight)[0] == vw.FORBIDDEN
+    beside = _arm([1.0, 0.8], [{"polygon": [[0.5, 0.1], [0.6, 0.1], [0.6, 1], [0.5, 1]]}])
+    assert beside.classify(straight)[0] == vw.FREE
+    # joints (0, 2.5, 2.5): link 3 comes back across link 1 (non-adjacent links meet)
+    crossing = np.array([[30, 55, 55]])
+    assert _arm([1.0, 0.8, 1.0], [], selfc=True).classify(crossing)[0] == vw.FORBIDDEN
+    assert _arm([1.0, 0.8, 1.0], [], selfc=False).classify(crossing)[0] == vw.FREE

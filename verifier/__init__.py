@@ -1,0 +1,91 @@
+"""graspcert's independent trace verifier: is this run a correct execution of the paper's
+Algorithm, and is its final claim proved?
+
+The producer is untrusted; the verifier reads its proof trace in one streaming pass,
+makes local checks only (one function per invariant, in :mod:`verifier.core`), and
+never patches or guesses.  It imports nothing from the producer (``reference``), the
+trace tools (``traces``), ``graspcert`` or ``scenarios``.
+
+    import verifier
+    report = verifier.check("run.trace.jsonl")
+    if not report.accepted:
+        for v in report.violations:
+            print(v.invariant, v.seq, v.message)
+
+See docs/verifier.md (use) and docs/invariants.md (what is checked, and why).
+"""
+
+from __future__ import annotations
+
+import gzip
+import os
+import zlib
+from collections.abc import Iterable
+
+from verifier.core import INVARIANTS, Checker
+from verifier.records import UnusableTrace
+from verifier.report import Report, Violation
+
+__all__ = ["INVARIANTS", "Report", "UnusableTrace", "Violation", "check", "check_lines"]
+
+GZIP_MAGIC = b"\x1f\x8b"
+
+
+def check_lines(lines: Iterable[str], *, world: bool = True) -> Report:
+    """Check a trace given as its lines (header first).  Raises UnusableTrace."""
+    checker = Checker(world=world)
+    for line in lines:
+        checker.feed(line)
+    return checker.finish()
+
+
+def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
+    """Check a trace file (JSON Lines, or gzip-compressed: detected by its magic bytes).
+
+    Raises :class:`UnusableTrace` when the file cannot be read or is not a trace.
+    """
+    p = os.fspath(path)
+    try:
+        f = open(p, "rb")  # noqa: SIM115 - closed below
+    except OSError as e:
+        raise UnusableTrace(f"{p}: cannot read the file ({e.strerror or e.__class__.__name__})") \
+            from None
+    with f:
+        try:
+            magic = f.read(2)
+            f.seek(0)
+        except OSError as e:
+            raise UnusableTrace(f"{p}: cannot read the file ({e.strerror or 'error'})") from None
+        stream: Iterable[bytes] = f
+        if magic == GZIP_MAGIC:
+            stream = gzip.GzipFile(fileobj=f, mode="rb")
+        checker = Checker(world=world)
+        _feed(checker, stream)
+    return checker.finish()
+
+
+def _feed(checker: Checker, stream: Iterable[bytes]) -> None:
+    """Decode line by line; a broken stream or a line that is not UTF-8 is reported."""
+    it = iter(stream)
+    while True:
+        try:
+            raw = next(it)
+        except StopIteration:
+            return
+        except (OSError, EOFError, zlib.error) as e:
+            checker.broken(f"unreadable ({_why(e)})")
+            return
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            checker.undecodable("not UTF-8 text (binary data?)")
+            continue
+        checker.feed(text)
+
+
+def _why(e: BaseException) -> str:
+    if isinstance(e, gzip.BadGzipFile | zlib.error):
+        return "corrupt gzip data"
+    if isinstance(e, EOFError):
+        return "the gzip stream ends early"
+    return str(e) or e.__class__.__name__

@@ -1,0 +1,85 @@
+"""The ``graspcert-verify`` command (also ``python -m verifier`` and ``graspcert verify``).
+
+    graspcert-verify [--json] [--no-world] TRACE...
+
+For each trace: the status line (ACCEPTED / REJECTED) on stdout, the violations and
+notes on stderr; with ``--json`` one JSON object per trace on stdout instead.
+Exit status: 0 every trace accepted; 1 some trace rejected; 2 some input unusable
+(unreadable, not a trace, unknown version) or bad command line - 2 wins over 1;
+3 an internal error of the verifier.  Unusable input prints one line
+``graspcert-verify: error: <message>`` on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import NoReturn
+
+from verifier import check
+from verifier.records import UnusableTrace
+
+PROG = "graspcert-verify"
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog=PROG, description="Check graspcert proof traces against the theorem: "
+                "is each a correct run of the paper's Algorithm, with its claim proved?")
+    p.add_argument("traces", nargs="+", metavar="TRACE", help="a trace file (.jsonl or gzip)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object per trace on stdout (see docs/verifier.md)")
+    p.add_argument("--no-world", action="store_true",
+                   help="skip ground truth (for traces recorded from a real robot)")
+    return p
+
+
+def _error(message: str) -> None:
+    print(f"{PROG}: error: {' '.join(message.split())}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command; returns the exit status."""
+    try:
+        a = build_parser().parse_args(argv)
+    except _UsageError as e:
+        _error(str(e))
+        return 2
+    worst = 0
+    for path in a.traces:
+        try:
+            report = check(path, world=not a.no_world)
+        except UnusableTrace as e:
+            msg = str(e)
+            if not msg.startswith(path):
+                msg = f"{path}: {msg}"
+            _error(msg)
+            if a.json:
+                print(json.dumps({"trace": path, "status": "UNUSABLE", "accepted": False,
+                                  "error": msg}))
+            worst = max(worst, 2)
+            continue
+        except Exception as e:  # a bug in the verifier: one line, exit 3
+            print(f"{PROG}: internal error on {path}: {e.__class__.__name__}: "
+                  f"{' '.join(str(e).split())[:200]}", file=sys.stderr)
+            return 3
+        if a.json:
+            print(json.dumps(report.as_dict(path), separators=(",", ":")))
+        else:
+            head, diag = report.lines(path)
+            print(head)
+            for line in diag:
+                print(line, file=sys.stderr)
+        if not report.accepted:
+            worst = max(worst, 1)
+    sys.stdout.flush()
+    return worst

@@ -1,0 +1,973 @@
+"""The trusted core: one streaming pass over a proof trace, one function per invariant.
+
+Read beside the paper and docs/invariants.md.  The checker keeps the state that
+the paper's Algorithm keeps - the robot's point, the list B_T, the current q^T, the
+known forbidden set (the union of the sensed Q, per Algorithm 1 call in the
+``per-call`` memory mode), the current plan - plus what the proof reasons about:
+the path-changing points.  For every event it runs, in order:
+
+    check_format        header complete, version, seq contiguous, typed, run shape
+    check_bounds        inequality (1): every point lies in X
+    check_sensor        Algorithm 1 STEP 1: a sense at the robot, Q(c) within Y(c)
+    check_static_world  conditions 3-4: no point both forbidden and allowed
+    check_plan          Algorithm 1 STEP 3 result 1: the path PI returned
+    check_follow        Algorithm 1 STEP 4: the moves follow the plan, stops are blocked
+    check_distinct      the proof: path-changing points distinct, at most |known|
+    check_pruning       Procedure1, Procedure2, the choice of q^T, N_BT
+    check_certificate   Algorithm 1 STEP 3 result 2: the closed set behind "unreachable"
+    check_claim         the Algorithm's final message and the totals
+    check_ground_truth  the world re-evaluated by the verifier's own geometry
+
+and then :meth:`Checker.advance`, the only place where the state changes.  Each
+check reads the state as it was *before* the event.  Checks are local: no search,
+except the full-knowledge search of ground truth, which judges the world and not
+the proof.  Nothing is patched or guessed: an event the checker cannot read ends
+the semantic checks (the rest of the file is still read for its format).
+"""
+
+from __future__ import annotations
+
+import enum
+import operator
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from verifier import world as gt
+from verifier.lattice import Ball, Codes, IntRows, Lattice, Point, exact
+from verifier.records import (
+    SNAP,
+    FormatError,
+    Header,
+    UnusableTrace,
+    event_points,
+    open_header,
+    parse_line,
+    type_event,
+    type_header,
+)
+from verifier.report import MAX_VIOLATIONS, Report, Violation, trim
+
+INVARIANTS = ("format", "bounds", "sensor", "static-world", "plan", "follow", "distinct",
+              "pruning", "certificate", "claim", "ground-truth")
+
+
+class Phase(enum.Enum):
+    """What the Algorithm does next; the trace's shape (docs/trace-format.md)."""
+
+    SELECT = "select"  # Algorithm STEP 2 (and the start): q^T := a point of B_T
+    CALL = "algorithm1"  # Algorithm STEP 1: call Algorithm 1 from q^c
+    SENSE = "sense"  # Algorithm 1 STEP 1 at a path-changing point
+    P1 = "procedure1"  # Algorithm 1 STEP 2
+    PLAN = "plan"  # Algorithm 1 STEP 3
+    P2 = "procedure2"  # Algorithm 1 STEP 3 result 2
+    FOLLOW = "follow"  # Algorithm 1 STEP 4
+    GRASPED = "grasped"  # STEP 4 case 1: the robot stands on a target of B_T
+    EMPTY = "empty"  # B_T is empty: the Algorithm ends, cannot grasp
+    ENDED = "ended"  # after the end record
+
+
+# phase -> (event types allowed, invariant that owns the rule, what the Algorithm does)
+SHAPE: dict[Phase, tuple[tuple[str, ...], str, str]] = {
+    Phase.SELECT: (("select",), "pruning",
+                   "the Algorithm takes its next q^T from B_T here (Algorithm STEP 2)"),
+    Phase.CALL: (("algorithm1",), "format", "a select is followed by its Algorithm 1 call"),
+    Phase.SENSE: (("sense",), "sensor",
+                  "the sensor must be called at the path-changing point (Algorithm 1 STEP 1)"),
+    Phase.P1: (("procedure1",), "pruning",
+               "Procedure1 must follow every sensor call (Algorithm 1 STEP 2)"),
+    Phase.PLAN: (("plan",), "plan", "PI must be called here (Algorithm 1 STEP 3)"),
+    Phase.P2: (("procedure2",), "pruning",
+               "Procedure2 must follow an unreachable plan (Algorithm 1 STEP 3 result 2)"),
+    Phase.FOLLOW: (("moves", "blocked"), "follow",
+                   "the robot follows its path until a blocked point or a target "
+                   "(Algorithm 1 STEP 4)"),
+    Phase.GRASPED: (("end",), "claim",
+                    "the robot stands on a target of B_T: the Algorithm ends with 'grasped' "
+                    "(Algorithm 1 STEP 4 case 1)"),
+    Phase.EMPTY: (("end",), "claim",
+                  "B_T is empty: the Algorithm ends with 'cannot grasp' (Algorithm STEP 2)"),
+    Phase.ENDED: ((), "format", "nothing may follow the end record"),
+}
+
+
+class Targets:
+    """B_T in order with O(1) membership and removal (preliminary conditions 1, 7, 8).
+
+    Removal marks a point dead; the first live point is found by a pointer that only
+    moves forward, so taking "the first point of B_T" stays cheap on long lists.
+    """
+
+    def __init__(self, pts: Iterable[Point]) -> None:
+        self.order: list[Point] = list(pts)
+        self.rank: dict[Point, int] = {p: i for i, p in enumerate(self.order)}
+        self.alive: set[Point] = set(self.order)
+        self._head = 0
+
+    def __len__(self) -> int:
+        return len(self.alive)
+
+    def __contains__(self, p: object) -> bool:
+        return p in self.alive
+
+    def first(self) -> Point | None:
+        while self._head < len(self.order) and self.order[self._head] not in self.alive:
+            self._head += 1
+        return self.order[self._head] if self._head < len(self.order) else None
+
+    def live(self) -> list[Point]:
+        return [p for p in self.order[self._head:] if p in self.alive]
+
+    def in_order(self, pts: Iterable[Point]) -> list[Point]:
+        """The points of B_T among ``pts``, in B_T order."""
+        return sorted((p for p in set(pts) if p in self.alive), key=self.rank.__getitem__)
+
+    def remove(self, p: Point) -> None:
+        self.alive.discard(p)
+
+
+@dataclass
+class State:
+    """What the Algorithm knows, and what the proof reasons about."""
+
+    hdr: Header
+    lat: Lattice
+    ball: Ball
+    stencil: frozenset[Point]
+    world: gt.World | None
+    codes: Codes
+    phase: Phase = Phase.SELECT
+    position: Point = ()
+    q_t: Point | None = None
+    targets: Targets = field(default_factory=lambda: Targets(()))
+    known: set[Point] = field(default_factory=set)  # planning knowledge, Algorithm 1 STEP 3
+    learned: dict[Point, int] = field(default_factory=dict)  # every Q point -> seq first seen
+    centres: dict[Point, int] = field(default_factory=dict)  # every sensor centre -> seq
+    centre_rows: list[Point] = field(default_factory=list)
+    centre_codes: set[int] = field(default_factory=set)
+    learned_codes: set[int] = field(default_factory=set)
+    y_cache: tuple[int, IntRows] | None = None
+    turns: dict[Point, int] = field(default_factory=dict)  # path-changing points in scope
+    stops: int = 0  # blocked stops in scope
+    plan: list[Point] | None = None
+    at_step: int = 0  # the robot is at plan[at_step]
+    last_q: list[Point] | None = None  # Q of the sensor call Procedure1 is about
+    pending_next: Point | None = None  # the blocked point the next sense must report
+    counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
+        ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
+    _moves: list[Point] | None = None
+
+    @property
+    def moves(self) -> list[Point]:
+        """The adjacency moves (made on first use: 3^n - 1 of them for full adjacency)."""
+        if self._moves is None:
+            self._moves = self.lat.moves()
+        return self._moves
+
+
+class Checker:
+    """Feed it the lines of a trace in order; :meth:`finish` gives the :class:`Report`."""
+
+    def __init__(self, *, world: bool = True) -> None:
+        self.use_world = world
+        self.violations: list[Violation] = []
+        self.extra_violations = 0
+        self.notes: list[str] = []
+        self.header: dict[str, Any] | None = None
+        self.st: State | None = None
+        self.line_no = 0
+        self.events = 0
+        self.expect_seq = 1
+        self.semantic = True
+        self.blank_at: int | None = None
+        self.ended = False
+        self.claim: str | None = None
+
+    # ------------------------------------------------------------------ plumbing
+
+    def add(self, inv: str, seq: int | None, message: str, point: Point | None = None,
+            check: str | None = None, ev: dict[str, Any] | None = None) -> None:
+        """Record a violation; the first one carries its context."""
+        if len(self.violations) >= MAX_VIOLATIONS:
+            self.extra_violations += 1
+            return
+        context = self.context(ev, point) if not self.violations else None
+        self.violations.append(Violation(inv, seq, message, None if point is None else
+                                         list(point), context, check))
+
+    def context(self, ev: dict[str, Any] | None, point: Point | None) -> dict[str, Any]:
+        ctx: dict[str, Any] = {}
+        if ev is not None:
+            ctx["event"] = trim(ev)
+        st = self.st
+        if st is None:
+            return ctx
+        ctx["robot"] = list(st.position)
+        ctx["q_T"] = None if st.q_t is None else list(st.q_t)
+        ctx["B_T"] = trim([list(p) for p in st.targets.live()])
+        known = list(st.known)
+        if point is not None and len(point) == st.lat.n:
+            known.sort(key=lambda q: (max(abs(a - b) for a, b in zip(q, point, strict=True)), q))
+        else:
+            known.sort()
+        ctx["known_forbidden"] = {"count": len(st.known),
+                                  "nearest" if point is not None else "first":
+                                  [list(p) for p in known[:12]]}
+        if st.plan is not None:
+            ctx["plan"] = {"robot_at_step": st.at_step,
+                           "path": trim([list(p) for p in st.plan])}
+        return ctx
+
+    def feed(self, line: str) -> None:
+        """One line of the trace (with or without its newline)."""
+        self.line_no += 1
+        if self.line_no == 1:
+            self._start(line)
+            return
+        if not line.strip():
+            if self.blank_at is None:
+                self.blank_at = self.line_no
+            return
+        if self.blank_at is not None:
+            self.add("format", None, f"line {self.blank_at}: blank line (one JSON object per "
+                     "line)", check="blank-line")
+            self.blank_at = None
+        self.events += 1
+        try:
+            rec = parse_line(line)
+        except FormatError as e:
+            self._unreadable(f"line {self.line_no}: {e}")
+            return
+        self.event(rec)
+
+    def undecodable(self, why: str) -> None:
+        """The next line cannot be decoded (not UTF-8)."""
+        self.line_no += 1
+        if self.line_no == 1:
+            raise UnusableTrace(f"line 1: {why}")
+        self.events += 1
+        self._unreadable(f"line {self.line_no}: {why}")
+
+    def broken(self, why: str) -> None:
+        """The input stream broke (corrupt gzip, read error) before the next line."""
+        if self.line_no == 0:
+            raise UnusableTrace(f"line 1: {why}")
+        self._unreadable(f"line {self.line_no + 1}: {why}")
+
+    def _unreadable(self, message: str, rec: Any = None) -> None:
+        seq = rec.get("seq") if isinstance(rec, dict) else None
+        at = seq if type(seq) is int and seq >= 1 else self.expect_seq
+        self.add("format", at, message, check="unreadable-line",
+                 ev=rec if isinstance(rec, dict) else None)
+        self.expect_seq = at + 1
+        self._stop_semantics(message)
+
+    def _stop_semantics(self, why: str) -> None:
+        if self.semantic:
+            self.semantic = False
+            self.notes.append(f"semantic checks stopped at {why.split(':')[0]}: the rest of the "
+                              "trace was read for its format only")
+
+    def _start(self, line: str) -> None:
+        if not line.strip():
+            raise UnusableTrace("empty input, not a trace")
+        try:
+            rec = parse_line(line)
+        except FormatError as e:
+            raise UnusableTrace(f"line 1: {e}") from None
+        self.header = open_header(rec)
+        hdr, problems = type_header(rec)
+        for p in problems:
+            self.add("format", None, f"header: {p}", check="header")
+        if hdr is None:
+            self._stop_semantics("the header: X cannot be read")
+            return
+        lat = hdr.lattice
+        st = State(hdr, lat, Ball.of(lat, hdr.radius), frozenset(hdr.stencil), None,
+                   Codes(lat, hdr.stencil))
+        st.position = hdr.q0
+        st.targets = Targets(hdr.targets)
+        self.st = st
+        if hdr.world is not None and self.use_world:
+            st.world = gt.build(hdr.world, lat)
+        elif not self.use_world:
+            self.notes.append("ground truth skipped: --no-world")
+        elif hdr.kind in ("cspace", "planar-arm"):
+            self.notes.append("ground truth skipped: the header's world is malformed")
+        else:
+            self.notes.append(f"ground truth skipped: no world (robot kind {hdr.kind!r})")
+        if st.world is not None and hdr.kind == "planar-arm":
+            self.notes.append(f"planar-arm geometry in float64: mismatches are flagged only "
+                              f"beyond {gt.TOLERANCE:g} distance units")
+        self.header_checks(st)
+
+    # ------------------------------------------------------------------ events
+
+    def event(self, rec: Any) -> None:
+        """Check one parsed event record, then apply it."""
+        st = self.st
+        if self.ended:
+            seq = rec.get("seq") if isinstance(rec, dict) else None
+            self.add("format", seq if type(seq) is int else None,
+                     "an event after the end record", check="after-end",
+                     ev=rec if isinstance(rec, dict) else None)
+        if st is None:
+            self.check_format_only(rec)
+            return
+        try:
+            ev = type_event(rec, st.lat.n)
+        except FormatError as e:
+            self._unreadable(f"line {self.line_no}: {e}", rec)
+            return
+        self.check_seq(ev, rec)
+        if ev["type"] == "end":
+            self.ended = True
+            self.claim = ev["claim"]
+        if not self.semantic:
+            return
+        self.check_format(st, ev, rec)
+        self.check_bounds(st, ev, rec)
+        self.check_sensor(st, ev, rec)
+        self.check_static_world(st, ev, rec)
+        self.check_plan(st, ev, rec)
+        self.check_follow(st, ev, rec)
+        self.check_distinct(st, ev, rec)
+        self.check_pruning(st, ev, rec)
+        self.check_certificate(st, ev, rec)
+        self.check_claim(st, ev, rec)
+        self.check_ground_truth(st, ev, rec)
+        self.advance(st, ev)
+
+    def check_format_only(self, rec: Any) -> None:
+        """Without a usable header only the sequence and the end record can be checked."""
+        if isinstance(rec, dict) and type(rec.get("seq")) is int:
+            self.check_seq({"seq": rec["seq"]}, rec)
+            if rec.get("type") == "end":
+                self.ended = True
+
+    def check_seq(self, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        seq = ev["seq"]
+        if seq != self.expect_seq:
+            self.add("format", seq, f"seq {seq} where {self.expect_seq} was due (events are "
+                     "numbered 1, 2, 3, ... without gaps)", check="seq", ev=rec)
+        self.expect_seq = seq + 1
+
+    def finish(self) -> Report:
+        """End of input: a trace without its end record is truncated."""
+        if self.line_no == 0:
+            raise UnusableTrace("empty input, not a trace")
+        if not self.ended:
+            self.add("format", None, f"no end record after {self.events} events: the trace is "
+                     "truncated and proves nothing", check="truncated")
+        elif self.semantic and self.st is not None and self.claim == "cannot-grasp":
+            self.full_knowledge(self.st)
+        if self.extra_violations:
+            self.notes.append(f"{self.extra_violations} more violations not listed")
+        return Report(not self.violations, self.violations, self.events, self.header,
+                      self.notes)
+
+    # ================================================================== the header
+
+    def header_checks(self, st: State) -> None:
+        """Header: bounds of q0 and B_T, the sensor stencil, q0 against start.q, ground truth."""
+        hdr, lat = st.hdr, st.lat
+        for label, pts in (("q0", [hdr.q0]), ("targets", list(hdr.targets))):
+            for p in pts:
+                if not lat.inside(p):
+                    self.add("bounds", None, f"header.{label}: {fmt(p)} is outside X "
+                             f"(0 <= k_i < {list(lat.points)})", p, "header")
+                    break
+        self.check_stencil(st)
+        for i, q in enumerate(hdr.start_q):
+            if abs(lat.value(i, hdr.q0[i]) - exact(q)) > SNAP * lat.steps[i]:
+                self.add("format", None, f"header.q0: {fmt(hdr.q0)} is not the lattice point of "
+                         f"scenario.start.q (joint {i})", hdr.q0, "header-q0")
+                break
+        if hdr.configurations is not None:
+            listed = [tuple(_snap(lat, q)) for q in hdr.configurations]
+            if listed != list(hdr.targets):
+                self.add("format", None, "header.targets: not the lattice points of "
+                         "scenario.targets.configurations, in order", None, "header-targets")
+        w = st.world
+        if (w is not None and lat.inside(hdr.q0)
+                and gt.classify_points(w, [hdr.q0], lat.n)[0] == gt.FORBIDDEN):
+            self.add("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world", hdr.q0,
+                     "start")
+        spec = hdr.world
+        if (isinstance(w, gt.PlanarArmWorld) and spec is not None
+                and spec.grasp_object is not None):
+            inside = [t for t in hdr.targets if lat.inside(t)]
+            gaps = w.tip_gaps(np.array(inside, dtype=np.int64).reshape(-1, lat.n),
+                              spec.grasp_object)
+            bad = np.flatnonzero(gaps > spec.grasp_tolerance + gt.TOLERANCE).tolist()
+            if bad:
+                t = inside[bad[0]]
+                self.add("ground-truth", None, f"target {fmt(t)} does not grasp the object: its "
+                         f"tip is {float(gaps[bad[0]]):.6g} from it (tolerance "
+                         f"{spec.grasp_tolerance:g})", t, "grasp-target")
+
+    def check_stencil(self, st: State) -> None:
+        """Invariant "sensor", header part: the stencil is exactly the lattice's r-ball.
+
+        Preliminary condition 6 (Y(q) is the r-ball) made exact, and the proof's use of
+        the blocked point, which must lie in Y of the stop: every adjacency move is in Y.
+        """
+        hdr, ball = st.hdr, st.ball
+        outside = [d for d in hdr.stencil if not ball.contains(d)]
+        if outside:
+            self.add("sensor", None, f"header.stencil: offset {list(outside[0])} lies outside the "
+                     f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
+                     None, "stencil")
+            return
+        total = ball.count(len(hdr.stencil))
+        if total is None or total != len(hdr.stencil):
+            miss = ball.first_missing(set(hdr.stencil), len(hdr.stencil) + 1)
+            where = f": offset {list(miss)} is missing" if miss is not None else ""
+            self.add("sensor", None, f"header.stencil: not the whole ball of radius "
+                     f"{hdr.radius:g} ({len(hdr.stencil)} offsets{where})", None, "stencil")
+        n = st.lat.n
+        if st.lat.adjacency == "axis":  # the longest moves: each axis's own
+            longest = [tuple(d if j == i else 0 for j in range(n))
+                       for i in range(n) for d in (-1, 1)]
+        else:  # every move lies inside the ball iff the diagonals do (the ball is convex)
+            longest = [tuple(1 if j == i else -1 for j in range(n)) for i in range(n)]
+            longest += [(1,) * n, (-1,) * n]
+        far = [m for m in longest if not ball.contains(m) or m not in st.stencil]
+        if far:
+            self.add("sensor", None, f"header.stencil: the adjacency move {list(far[0])} is not in "
+                     "the sensor ball (the blocked next point must be sensed)", None,
+                     "stencil-moves")
+
+    # ================================================================== invariants
+
+    def check_format(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "format": the run has the shape of the Algorithm (docs/trace-format.md).
+
+        The event must be one the Algorithm performs in the current phase.  A misplaced
+        event is charged to the invariant whose step is missing (see SHAPE), except a
+        misplaced ``end`` (claim) and a ``procedure2`` without a failed plan (pruning).
+        """
+        t = ev["type"]
+        allowed, owner, what = SHAPE[st.phase]
+        if t in allowed:
+            if t == "algorithm1" and ev["call"] != st.counts["algorithm1_calls"] + 1:
+                self.add("format", ev["seq"], f"Algorithm 1 call numbered {ev['call']}, "
+                         f"expected {st.counts['algorithm1_calls'] + 1}", None, "call-number",
+                         rec)
+            return
+        if st.phase is Phase.ENDED:
+            return  # reported as "an event after the end record"
+        if t == "end":
+            self.add("claim", ev["seq"], f"the trace ends with {ev['claim']!r} but the Algorithm "
+                     f"has not terminated: {what}", None, "premature-end", rec)
+        elif t == "procedure2":
+            self.add("pruning", ev["seq"], f"Procedure2 drops {fmt(ev['removed'])} without a "
+                     "failed plan (Algorithm 1 STEP 3 result 2)", ev["removed"], "procedure2-cause",
+                     rec)
+        else:
+            self.add(owner, ev["seq"], f"{t!r} out of turn: {what}", st.position, "shape", rec)
+
+    def check_bounds(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "bounds": inequality (1) - every point the event names lies in X."""
+        lat = st.lat
+        for label, pts in event_points(ev):
+            bad = [p for p in pts if not lat.inside(p)]
+            if bad:
+                self.add("bounds", ev["seq"], f"{ev['type']}.{label}: {fmt(bad[0])} is outside X "
+                         f"(0 <= k_i < {list(lat.points)}){_more(len(bad))}", bad[0], "in-X", rec)
+
+    def check_sensor(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "sensor": Algorithm 1 STEP 1 - the robot senses where it stands, Q within Y."""
+        if ev["type"] != "sense":
+            return
+        at, seq = ev["at"], ev["seq"]
+        if at != st.position:
+            self.add("sensor", seq, f"sensor call at {fmt(at)} but the robot is at "
+                     f"{fmt(st.position)}", at, "at-robot", rec)
+        out = [q for q in ev["forbidden"] if tuple(map(operator.sub, q, at)) not in st.stencil]
+        if out:
+            self.add("sensor", seq, f"Q({fmt(at)}) holds {fmt(out[0])}, outside Y({fmt(at)}) "
+                     f"(the sensor ball){_more(len(out))}", out[0], "q-in-y", rec)
+
+    def check_static_world(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "static-world": preliminary conditions 3-4, the obstacles never change.
+
+        (a) a point once reported forbidden is in Q of every later call whose Y holds
+        it; (b) a point once reported allowed (in some Y(c) but not in Q(c)) is never
+        reported forbidden; and the point the robot stands on is not reported forbidden.
+        """
+        if ev["type"] != "sense":
+            return
+        at, seq, q = ev["at"], ev["seq"], ev["forbidden"]
+        if not st.lat.inside(at):
+            return
+        codes = st.codes
+        inside = [p for p in q if st.lat.inside(p)]
+        qcodes = set(codes.codes(codes.rows(inside)).tolist())
+        if at == st.position and codes.code(at) in qcodes:
+            self.add("static-world", seq, f"Q({fmt(at)}) reports the robot's own point forbidden",
+                     at, "occupied", rec)
+        # (a) forbidden before, in Y(at) now, but not in Q(at)
+        lost = st.learned_codes.intersection(codes.codes(self.y_rows(st, ev)).tolist()) - qcodes
+        if lost:
+            p = codes.point(min(lost))
+            self.add("static-world", seq, f"{fmt(p)} was reported forbidden at seq "
+                     f"{st.learned[p]} but Q({fmt(at)}) reports it allowed{_more(len(lost))}",
+                     p, "stays-forbidden", rec)
+        # (b) new in Q(at) but inside Y of an earlier sensor call
+        new = [p for p in inside if p not in st.learned]
+        if new and st.centre_rows:
+            hit = self.earlier_centre(st, new)
+            if hit is not None:
+                p, c = hit
+                self.add("static-world", seq, f"Q({fmt(at)}) reports {fmt(p)} forbidden but the "
+                         f"sensor call at {fmt(c)} (seq {st.centres[c]}) reported it allowed", p,
+                         "stays-allowed", rec)
+
+    def y_rows(self, st: State, ev: dict[str, Any]) -> IntRows:
+        """Y(at) of a sense event as index rows (computed once per event)."""
+        if st.y_cache is None or st.y_cache[0] != ev["seq"]:
+            st.y_cache = (ev["seq"], st.codes.ball(ev["at"]))
+        return st.y_cache[1]
+
+    def earlier_centre(self, st: State, new: list[Point]) -> tuple[Point, Point] | None:
+        """A point of ``new`` inside Y(c) of an earlier sensor centre c, if any.
+
+        Two equivalent numpy batches, whichever is cheaper: compare every new point
+        with every centre (few centres), or look up the centres of the ball round each
+        new point (many centres).  Ball membership is exact either way.
+        """
+        codes, ball = st.codes, st.ball
+        pts = codes.rows(new)
+        if len(st.centre_rows) <= 4 * len(st.stencil):
+            centres = codes.rows(st.centre_rows)
+            reach = np.array(ball.reach(), dtype=np.int64)
+            steps = np.array([float(x) for x in st.lat.steps], dtype=np.float64)
+            r2 = float(exact(st.hdr.radius)) ** 2
+            for lo in range(0, len(pts), 256):
+                block = pts[lo:lo + 256]
+                diff = block[:, None, :] - centres[None, :, :]
+                i, j = np.nonzero((np.abs(diff) <= reach).all(axis=2))
+                d = diff[i, j]
+                d2 = np.sum((d * steps) ** 2, axis=1)
+                sure = d2 <= r2 * (1 - 1e-9)
+                band = np.flatnonzero(~sure & (d2 <= r2 * (1 + 1e-9))).tolist()
+                sure[band] = [ball.contains(d[b].tolist()) for b in band]
+                hits = np.flatnonzero(sure)
+                if len(hits):
+                    h = int(hits[0])
+                    return tuple(block[i[h]].tolist()), st.centre_rows[int(j[h])]
+            return None
+        for lo in range(0, len(pts), 256):
+            block = pts[lo:lo + 256]
+            cand = block[:, None, :] - codes.stencil[None, :, :]
+            ok = codes.inside(cand)
+            found = st.centre_codes.intersection(codes.codes(cand[ok]).tolist())
+            if found:
+                c = codes.point(min(found))
+                for p in block.tolist():
+                    if tuple(a - b for a, b in zip(p, c, strict=True)) in st.stencil:
+                        return tuple(p), c
+        return None
+
+    def check_plan(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "plan": Algorithm 1 STEP 3 result 1 - L(q^n, q^T) as PI must return it.
+
+        It starts at the robot, ends at q^T, moves between adjacent lattice points and
+        meets no point of the known forbidden set (the union of Q so far, or of this
+        Algorithm 1 call's Q in the per-call mode).  Staying in X is checked by bounds.
+        """
+        if ev["type"] != "plan":
+            return
+        seq, fr, to = ev["seq"], ev["from"], ev["to"]
+        if fr != st.position:
+            self.add("plan", seq, f"PI plans from {fmt(fr)} but the robot is at "
+                     f"{fmt(st.position)}", fr, "from-robot", rec)
+        if st.q_t is not None and to != st.q_t:
+            self.add("plan", seq, f"PI plans to {fmt(to)} but q^T is {fmt(st.q_t)}", to,
+                     "to-target", rec)
+        if ev["result"] != "path":
+            return
+        path = ev["path"]
+        if path[0] != fr or path[-1] != to:
+            end = path[0] if path[0] != fr else path[-1]
+            self.add("plan", seq, f"the path runs from {fmt(path[0])} to {fmt(path[-1])}, not "
+                     f"from {fmt(fr)} to {fmt(to)}", end, "ends", rec)
+        lat = st.lat
+        for i in range(1, len(path)):
+            if not lat.adjacent(path[i - 1], path[i]):
+                self.add("plan", seq, f"path step {i}: {fmt(path[i - 1])} -> {fmt(path[i])} is not "
+                         f"one {lat.adjacency} move", path[i], "adjacent", rec)
+                break
+        if not st.known.isdisjoint(path):
+            hits = [(i, p) for i, p in enumerate(path) if p in st.known]
+            i, p = hits[0]
+            self.add("plan", seq, f"path point {i} {fmt(p)} is known forbidden (reported at seq "
+                     f"{st.learned.get(p)}){_more(len(hits))}", p, "avoids-known", rec)
+
+    def check_follow(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "follow": Algorithm 1 STEP 4 - the robot follows L(q^n, q^T).
+
+        The trajectory starts at q0 and is connected (each Algorithm 1 call starts where
+        the robot stands); every move is the plan's next point and never a known
+        forbidden point; the robot stops at the first target of B_T it reaches (case 1)
+        or where the next point is blocked (case 2), and that point is then in Q of the
+        sensor call made at the stop.
+        """
+        t, seq = ev["type"], ev["seq"]
+        if t == "algorithm1" and ev["from"] != st.position:
+            self.add("follow", seq, f"Algorithm 1 starts at {fmt(ev['from'])} but the robot is at "
+                     f"{fmt(st.position)}", ev["from"], "connected", rec)
+        elif t == "moves":
+            here, plan, step = st.position, st.plan, st.at_step
+            pts = ev["points"]
+            for i, p in enumerate(pts):
+                if plan is not None and step + 1 < len(plan) and plan[step + 1] == p:
+                    step += 1
+                elif plan is not None:
+                    due = fmt(plan[step + 1]) if step + 1 < len(plan) else "nothing (path ended)"
+                    self.add("follow", seq, f"move {i} goes to {fmt(p)} but the plan's next point "
+                             f"is {due}", p, "on-plan", rec)
+                    break
+                elif not st.lat.adjacent(here, p):
+                    self.add("follow", seq, f"move {i}: {fmt(here)} -> {fmt(p)} is not one move",
+                             p, "connected", rec)
+                    break
+                here = p
+            entered = [p for p in pts if p in st.learned]
+            if entered:
+                self.add("follow", seq, f"the robot enters {fmt(entered[0])}, known forbidden "
+                         f"since seq {st.learned[entered[0]]}", entered[0], "enters-known", rec)
+            passed = [p for p in pts[:-1] if p in st.targets]
+            if passed:
+                self.add("follow", seq, f"the robot passes the target {fmt(passed[0])} of B_T "
+                         "without stopping (Algorithm 1 STEP 4 case 1)", passed[0],
+                         "stops-at-target", rec)
+        elif t == "blocked":
+            at, nxt = ev["at"], ev["next"]
+            if at != st.position:
+                self.add("follow", seq, f"blocked at {fmt(at)} but the robot is at "
+                         f"{fmt(st.position)}", at, "blocked-at", rec)
+            plan, step = st.plan, st.at_step
+            if plan is not None and (step + 1 >= len(plan) or plan[step + 1] != nxt):
+                due = fmt(plan[step + 1]) if step + 1 < len(plan) else "nothing (path ended)"
+                self.add("follow", seq, f"blocked next point {fmt(nxt)} is not the plan's next "
+                         f"point {due}", nxt, "blocked-next", rec)
+        elif t == "sense" and st.pending_next is not None and st.pending_next not in set(
+                ev["forbidden"]):
+            self.add("follow", seq, f"the robot stopped at {fmt(ev['at'])} before "
+                     f"{fmt(st.pending_next)}, but Q({fmt(ev['at'])}) does not report that point "
+                     "forbidden: the path change learns nothing", st.pending_next, "stop-learns",
+                     rec)
+
+    def check_distinct(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "distinct": the proof's two arguments, made concrete.
+
+        Every path-changing point differs from the earlier ones (those of this Algorithm 1
+        call; of the whole run when memory persists), and after each stop the number of
+        stops does not exceed the number of known forbidden points (each stop learns one).
+        """
+        t, seq = ev["type"], ev["seq"]
+        if t == "blocked" and ev["at"] in st.turns:
+            self.add("distinct", seq, f"path-changing point {fmt(ev['at'])} repeats the one of seq "
+                     f"{st.turns[ev['at']]} (the proof shows they are all different)", ev["at"],
+                     "different", rec)
+        elif t == "sense" and st.pending_next is not None:
+            known = len(st.known) + sum(1 for p in set(ev["forbidden"]) if p not in st.known)
+            if st.stops > known:
+                self.add("distinct", seq, f"{st.stops} stops but only {known} known forbidden "
+                         "points (each path change must learn a new one)", ev["at"], "finite",
+                         rec)
+
+    def check_pruning(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "pruning": Procedure1, Procedure2 and the choice of q^T.
+
+        Procedure1 (preliminary condition 7, Algorithm 1 STEP 2) removes exactly the
+        targets in the last Q, keeping B_T's order; Procedure2 (condition 8, STEP 3
+        result 2) removes exactly the target whose plan failed; the Algorithm takes the
+        first point of B_T (or the header's rule); N_BT is the length of B_T.
+        """
+        t, seq = ev["type"], ev["seq"]
+        tg = st.targets
+        if t == "select":
+            live_first = tg.first()
+            if st.hdr.target_order == "first":
+                want_index, want = 0, live_first
+            else:
+                live = tg.live()
+                dist = [st.lat.distance(st.position, p) for p in live]
+                want_index = dist.index(min(dist)) if dist else 0
+                want = live[want_index] if live else None
+            if want is not None and (ev["target"] != want or ev["index"] != want_index):
+                self.add("pruning", seq, f"q^T := {fmt(ev['target'])} (index {ev['index']}) but "
+                         f"the rule {st.hdr.target_order!r} takes {fmt(want)} (index "
+                         f"{want_index})", ev["target"], "select", rec)
+            if ev["n_bt"] != len(tg):
+                self.add("pruning", seq, f"n_bt {ev['n_bt']} but B_T holds {len(tg)}", None,
+                         "n_bt", rec)
+        elif t == "algorithm1" and st.q_t is not None and ev["target"] != st.q_t:
+            self.add("pruning", seq, f"Algorithm 1 is called for {fmt(ev['target'])} but q^T is "
+                     f"{fmt(st.q_t)}", ev["target"], "select", rec)
+        elif t == "procedure1":
+            due = tg.in_order(st.last_q or [])
+            got = ev["removed"]
+            if got != due:
+                extra = [p for p in got if p not in due]
+                kept = [p for p in due if p not in got]
+                culprit: Point | None = None
+                if extra:
+                    culprit = extra[0]
+                    why = (f"removes {fmt(culprit)}, which is not in the last Q" if culprit in tg
+                           else f"removes {fmt(culprit)}, which is not in B_T")
+                elif kept:
+                    culprit = kept[0]
+                    why = f"keeps {fmt(culprit)}, which the last Q reports forbidden"
+                else:
+                    why = "lists the removed targets out of B_T order"
+                self.add("pruning", seq, f"Procedure1 {why}", culprit, "procedure1", rec)
+            left = len(tg) - len({p for p in got if p in tg})
+            if ev["n_bt"] != left:
+                self.add("pruning", seq, f"n_bt {ev['n_bt']} but {left} targets are left", None,
+                         "n_bt", rec)
+        elif t == "procedure2" and st.phase is Phase.P2:
+            if ev["removed"] != st.q_t:
+                self.add("pruning", seq, f"Procedure2 removes {fmt(ev['removed'])} but the plan "
+                         f"that failed was for {fmt(st.q_t)}", ev["removed"], "procedure2", rec)
+            left = len(tg) - (1 if ev["removed"] in tg else 0)
+            if ev["n_bt"] != left:
+                self.add("pruning", seq, f"n_bt {ev['n_bt']} but {left} targets are left", None,
+                         "n_bt", rec)
+
+    def check_certificate(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "certificate": Algorithm 1 STEP 3 result 2 - "unreachable" is proved.
+
+        The set S holds exactly one endpoint and is closed: every neighbour of a point of
+        S is in S, known forbidden, or outside X.  Then every path from the point inside
+        to the point outside must cross a known forbidden point; checked by looking at
+        neighbours only, no search.
+        """
+        if ev["type"] != "plan" or ev["result"] != "unreachable":
+            return
+        seq, cert = ev["seq"], ev["certificate"]
+        s = cert["points"]
+        sset = set(s)
+        inner, outer = (ev["from"], ev["to"]) if cert["contains"] == "start" else (ev["to"],
+                                                                                    ev["from"])
+        if inner not in sset:
+            self.add("certificate", seq, f"the certificate says it contains the {cert['contains']} "
+                     f"{fmt(inner)} but does not", inner, "holds-endpoint", rec)
+        if outer in sset:
+            self.add("certificate", seq, f"the certificate holds both endpoints ({fmt(inner)} and "
+                     f"{fmt(outer)})", outer, "one-endpoint", rec)
+        lat, known = st.lat, st.known
+        for p in s:
+            for nb in lat.neighbours(p, st.moves):
+                if nb not in sset and nb not in known:
+                    self.add("certificate", seq, f"the certificate leaks: {fmt(p)} has the "
+                             f"neighbour {fmt(nb)}, which is neither in it nor known forbidden",
+                             nb, "closed", rec)
+                    return
+
+    def check_claim(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "claim": the Algorithm's final message, and the totals.
+
+        "grasped" only at a target of the current B_T on which the robot stands (Algorithm
+        1 STEP 4 case 1); "cannot be grasped" only with B_T empty (Algorithm STEP 2), every
+        removal having passed pruning and certificate; the totals match the events.
+        """
+        if ev["type"] != "end":
+            return
+        seq = ev["seq"]
+        if ev["claim"] == "grasped":
+            g = ev["grasp"]
+            if g not in st.targets:
+                self.add("claim", seq, f"grasped at {fmt(g)}, which is not a target of B_T", g,
+                         "grasp-target", rec)
+            elif g != st.position:
+                self.add("claim", seq, f"grasped at {fmt(g)} but the robot is at "
+                         f"{fmt(st.position)}", g, "grasp-reached", rec)
+        elif len(st.targets):
+            self.add("claim", seq, f"'cannot grasp' with {len(st.targets)} targets left in B_T",
+                     st.targets.first(), "targets-left", rec)
+        want = {**st.counts, "known_forbidden": len(st.learned), "targets_left": len(st.targets)}
+        wrong = [k for k, v in want.items() if ev["totals"][k] != v]
+        if wrong:
+            k = wrong[0]
+            self.add("claim", seq, f"totals.{k} is {ev['totals'][k]} but the events give {want[k]}"
+                     f"{_more(len(wrong), 'fields')}", None, "totals", rec)
+
+    def check_ground_truth(self, st: State, ev: dict[str, Any], rec: dict[str, Any]) -> None:
+        """Invariant "ground-truth": the sensor and the trajectory against the real world.
+
+        Every sensor reading Q(c) is exactly the forbidden part of Y(c) (preliminary
+        condition 6), and no point the robot moves into is forbidden.  "cannot be
+        grasped" is checked at the end by :meth:`full_knowledge`.
+        """
+        w = st.world
+        if w is None or ev["type"] not in ("sense", "moves"):
+            return
+        lat, seq = st.lat, ev["seq"]
+        if ev["type"] == "moves":
+            pts = [p for p in ev["points"] if lat.inside(p)]
+            verdict = gt.classify_points(w, pts, lat.n)
+            bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
+            if bad:
+                self.add("ground-truth", seq, f"the robot moves into {fmt(pts[bad[0]])}, which is "
+                         f"forbidden in the world{_more(len(bad))}", pts[bad[0]], "trajectory",
+                         rec)
+            return
+        at = ev["at"]
+        if not lat.inside(at):
+            return
+        rows = self.y_rows(st, ev)
+        verdict = w.classify(rows)
+        reported = set(ev["forbidden"])
+        ys = [tuple(r) for r in rows.tolist()]
+        missed = [p for p, v in zip(ys, verdict.tolist(), strict=True)
+                  if v == gt.FORBIDDEN and p not in reported]
+        wrong = [p for p, v in zip(ys, verdict.tolist(), strict=True)
+                 if v == gt.FREE and p in reported]
+        if missed:
+            self.add("ground-truth", seq, f"Q({fmt(at)}) misses {fmt(missed[0])}, which is "
+                     f"forbidden in the world{_more(len(missed))}", missed[0], "sensor-misses",
+                     rec)
+        if wrong:
+            self.add("ground-truth", seq, f"Q({fmt(at)}) reports {fmt(wrong[0])} forbidden, but it "
+                     f"is free in the world{_more(len(wrong))}", wrong[0], "sensor-false", rec)
+
+    def full_knowledge(self, st: State) -> None:
+        """Ground truth of "cannot be grasped": no target is reachable from q0 in the world."""
+        if st.world is None:
+            return
+        lat = st.lat
+        targets = [t for t in st.hdr.targets if lat.inside(t)]
+        if not lat.inside(st.hdr.q0):
+            return
+        moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
+        if moves > gt.MAX_MOVES:
+            self.notes.append(f"full-knowledge search skipped: {moves:,} moves per point "
+                              f"(limit {gt.MAX_MOVES:,})")
+            return
+        found = gt.reachable_targets(st.world, lat, st.hdr.q0, targets)
+        if found is None:
+            self.notes.append(f"full-knowledge search skipped: the lattice has {lat.size:,} "
+                              f"points (limit {gt.MAX_SEARCH:,})")
+        elif found:
+            self.add("ground-truth", None, f"'cannot grasp' is false: the target {fmt(found[0])} "
+                     f"is reachable from q0 in the world{_more(len(found))}", found[0],
+                     "cannot-grasp")
+
+    # ================================================================== the state
+
+    def advance(self, st: State, ev: dict[str, Any]) -> None:
+        """Apply the event to the state, as the Algorithm does (and only here)."""
+        t = ev["type"]
+        if t == "select":
+            st.q_t = ev["target"]
+            st.phase = Phase.CALL
+        elif t == "algorithm1":
+            st.counts["algorithm1_calls"] += 1
+            st.q_t = ev["target"]
+            st.plan = None
+            if st.hdr.memory == "per-call":  # STEP 3's union runs over this call's q^i
+                st.known = set()
+                st.turns = {}
+                st.stops = 0
+            st.turns.setdefault(st.position, ev["seq"])
+            st.phase = Phase.SENSE
+        elif t == "sense":
+            st.counts["sensor_calls"] += 1
+            q = ev["forbidden"]
+            st.known.update(q)
+            fresh = [p for p in q if p not in st.learned and st.lat.inside(p)]
+            for p in fresh:
+                st.learned[p] = ev["seq"]
+            st.learned_codes.update(st.codes.codes(st.codes.rows(fresh)).tolist())
+            at = ev["at"]
+            if at not in st.centres and st.lat.inside(at):
+                st.centres[at] = ev["seq"]
+                st.centre_rows.append(at)
+                st.centre_codes.add(st.codes.code(at))
+            st.last_q = q
+            st.pending_next = None
+            st.plan = None
+            st.phase = Phase.P1
+        elif t == "procedure1":
+            for p in ev["removed"]:
+                st.targets.remove(p)
+            st.last_q = None
+            if not len(st.targets):
+                st.phase = Phase.EMPTY
+            elif st.q_t not in st.targets:
+                st.phase = Phase.SELECT
+            else:
+                st.phase = Phase.PLAN
+        elif t == "plan":
+            st.counts["plans"] += 1
+            if ev["result"] == "path":
+                st.plan, st.at_step = ev["path"], 0
+                st.phase = Phase.GRASPED if st.position in st.targets else Phase.FOLLOW
+            else:
+                st.plan = None
+                st.phase = Phase.P2
+        elif t == "procedure2":
+            st.targets.remove(ev["removed"])
+            st.phase = Phase.EMPTY if not len(st.targets) else Phase.SELECT
+        elif t == "moves":
+            pts = ev["points"]
+            st.counts["moves"] += len(pts)
+            if st.plan is not None:
+                st.at_step = min(st.at_step + len(pts), len(st.plan) - 1)
+            st.position = pts[-1]
+            st.phase = Phase.GRASPED if st.position in st.targets else Phase.FOLLOW
+        elif t == "blocked":
+            st.counts["path_changes"] += 1
+            st.stops += 1
+            st.turns.setdefault(ev["at"], ev["seq"])
+            st.pending_next = ev["next"]
+            st.plan = None
+            st.phase = Phase.SENSE
+        elif t == "end":
+            st.phase = Phase.ENDED
+
+
+# ---------------------------------------------------------------------- small helpers
+
+
+def fmt(p: Point | None) -> str:
+    """A point for a one-line message (long numbers shortened)."""
+    if p is None:
+        return "null"
+    parts = [str(k) if -10**12 < k < 10**12 else f"{str(k)[:6]}...({len(str(k))} digits)"
+             for k in p]
+    return "[" + ",".join(parts) + "]"
+
+
+def _more(count: int, what: str = "such points") -> str:
+    return f" (and {count - 1} more {what})" if count > 1 else ""
+
+
+def _snap(lat: Lattice, q: tuple[float, ...]) -> list[int]:
+    """The lattice index of each joint value, or -1 where q is not a lattice value.
+
+    Within 10^-6 of a step, exactly; a float estimate settles the clear cases first.
+    """
+    out = []
+    for i, v in enumerate(q):
+        kf = (v - lat.lower[i]) / float(lat.steps[i])
+        kk = round(kf) if abs(kf) < 1e12 else 0
+        if abs(kf) < 1e6 and abs(kf - kk) < SNAP_F / 2:
+            out.append(int(kk))
+            continue
+        if abs(kf) < 1e6 and abs(kf - kk) > 2 * SNAP_F:
+            out.append(-1)
+            continue
+        k = (exact(v) - exact(lat.lower[i])) / lat.steps[i]
+        kk = round(k)
+        out.append(int(kk) if abs(k - kk) <= SNAP else -1)
+    return out
+
+
+SNAP_F = float(SNAP)

@@ -1,0 +1,233 @@
+"""The box X of inequality (1) as the trace's integer lattice, and the sensor ball Y.
+
+A trace names configurations by lattice indices: joint ``i`` takes the indices
+``0 .. points[i]-1`` and index ``k`` stands for the joint value
+``lower[i] + k * (upper[i] - lower[i]) / (points[i] - 1)``.  Everything in this
+module is integer or exact rational arithmetic, and every number of the header stands
+for the decimal it is written as (its shortest round-trip form, see :func:`exact`), so
+its answers carry no rounding.
+
+Written for the verifier from the trace contract (docs/trace-format.md); it shares
+no code with the producer.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import operator
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+import numpy.typing as npt
+
+Point = tuple[int, ...]
+IntRows = npt.NDArray[np.int64]
+
+ADJACENCIES = ("axis", "full")
+
+
+def exact(x: float) -> Fraction:
+    """The rational a header number stands for: its shortest decimal form.
+
+    The trace contract (docs/trace-format.md, ``stencil``) reads ``0.1`` as 1/10, not
+    as the binary float next to it.
+    """
+    return Fraction(repr(float(x)))
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """X = {lower <= q <= upper} sampled with ``points[i]`` values per joint (inequality (1))."""
+
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    points: tuple[int, ...]
+    adjacency: str
+    steps: tuple[Fraction, ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        steps = tuple(
+            (exact(u) - exact(lo)) / (p - 1)
+            for lo, u, p in zip(self.lower, self.upper, self.points, strict=True)
+        )
+        object.__setattr__(self, "steps", steps)
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.points)
+
+    @property
+    def size(self) -> int:
+        """Number of lattice points (a Python int: it may be astronomically large)."""
+        return math.prod(self.points)
+
+    def inside(self, p: Sequence[int]) -> bool:
+        """Inequality (1) on the lattice: ``0 <= p[i] < points[i]`` for every joint."""
+        return min(p) >= 0 and all(map(operator.lt, p, self.points))
+
+    def adjacent(self, a: Point, b: Point) -> bool:
+        """One lattice move: one joint by one step (axis) or any joints by one step (full)."""
+        if self.adjacency == "axis":
+            total = 0
+            for x, y in zip(a, b, strict=True):
+                total += abs(x - y)
+                if total > 1:
+                    return False
+            return total == 1
+        biggest = max(abs(x - y) for x, y in zip(a, b, strict=True))
+        return biggest == 1
+
+    def distance(self, a: Point, b: Point) -> int:
+        """Moves between a and b with no obstacles: L1 (axis) or L-infinity (full)."""
+        d = [abs(x - y) for x, y in zip(a, b, strict=True)]
+        return sum(d) if self.adjacency == "axis" else max(d)
+
+    def moves(self) -> list[Point]:
+        """The neighbour offsets: 2n (axis) or 3^n - 1 (full)."""
+        if self.adjacency == "axis":
+            out: list[Point] = []
+            for i in range(self.n):
+                for d in (-1, 1):
+                    out.append(tuple(d if j == i else 0 for j in range(self.n)))
+            return out
+        return [m for m in itertools.product((-1, 0, 1), repeat=self.n) if any(m)]
+
+    def neighbours(self, p: Point, moves: Sequence[Point]) -> Iterator[Point]:
+        """The lattice neighbours of p that lie in X."""
+        for m in moves:
+            q = tuple(a + b for a, b in zip(p, m, strict=True))
+            if self.inside(q):
+                yield q
+
+    def value(self, axis: int, k: int) -> Fraction:
+        """The exact joint value of index k on one axis."""
+        return exact(self.lower[axis]) + k * self.steps[axis]
+
+
+@dataclass(frozen=True)
+class Ball:
+    """The closed sensor ball of radius r in joint units, as integer offsets (condition 6).
+
+    An offset d is in the ball iff sum_i (d_i * step_i)^2 <= r^2, decided exactly: the
+    steps and r are scaled by a common denominator to integers ``scale[i]`` and
+    ``radius``.  As the trace contract says, offsets with |d_i| >= points_i are left
+    out: they can never land in X (``extent[i] = points_i - 1``).
+    """
+
+    scale: tuple[int, ...]
+    radius: int
+    extent: tuple[int, ...]
+
+    @staticmethod
+    def of(lattice: Lattice, r: float) -> Ball:
+        fr = [*lattice.steps, exact(r)]
+        den = math.lcm(*(f.denominator for f in fr))
+        ints = [int(f * den) for f in fr]
+        return Ball(tuple(ints[:-1]), ints[-1], tuple(p - 1 for p in lattice.points))
+
+    def contains(self, d: Sequence[int]) -> bool:
+        if any(abs(x) > e for x, e in zip(d, self.extent, strict=True)):
+            return False
+        r2 = self.radius * self.radius
+        return sum((x * s) ** 2 for x, s in zip(d, self.scale, strict=True)) <= r2
+
+    def reach(self) -> tuple[int, ...]:
+        """The largest |d_i| of an offset in the ball, per axis."""
+        return tuple(min(self.radius // s, e) for s, e in zip(self.scale, self.extent,
+                                                              strict=True))
+
+    def _top(self, room: int, axis: int) -> int:
+        """The largest x >= 0 with (x * scale)^2 <= room on this axis (within the extent)."""
+        s = self.scale[axis]
+        return min(math.isqrt(room // (s * s)), self.extent[axis])
+
+    def _prefixes(self, limit: int) -> Iterator[tuple[int, Point]] | None:
+        """(partial sum, offset) over the first n-1 axes, or None past ``limit`` prefixes."""
+        r2 = self.radius * self.radius
+        partial: list[tuple[int, Point]] = [(0, ())]
+        for axis in range(len(self.scale) - 1):
+            s = self.scale[axis]
+            grown: list[tuple[int, Point]] = []
+            for acc, pre in partial:
+                top = self._top(r2 - acc, axis)
+                for x in range(-top, top + 1):
+                    grown.append((acc + (x * s) ** 2, (*pre, x)))
+                if len(grown) > limit:
+                    return None
+            partial = grown
+        return iter(partial)
+
+    def count(self, limit: int) -> int | None:
+        """Number of offsets in the ball, or None if it exceeds ``limit``."""
+        prefixes = self._prefixes(limit)
+        if prefixes is None:
+            return None
+        r2 = self.radius * self.radius
+        last = len(self.scale) - 1
+        total = 0
+        for acc, _ in prefixes:
+            total += 2 * self._top(r2 - acc, last) + 1
+            if total > limit:
+                return None
+        return total
+
+    def first_missing(self, have: set[Point], limit: int) -> Point | None:
+        """An offset of the ball that is not in ``have`` (searching at most ``limit``)."""
+        prefixes = self._prefixes(limit)
+        if prefixes is None:
+            return None
+        r2 = self.radius * self.radius
+        last = len(self.scale) - 1
+        for acc, pre in prefixes:
+            top = self._top(r2 - acc, last)
+            for x in range(-top, top + 1):
+                d = (*pre, x)
+                if d not in have:
+                    return d
+        return None
+
+
+class Codes:
+    """Row-major integer codes of the lattice points, for batch set operations in numpy.
+
+    Only points inside X may be encoded (the caller checks bounds first); X has at most
+    2^62 points, so a code fits in int64.
+    """
+
+    def __init__(self, lattice: Lattice, stencil: Sequence[Point]) -> None:
+        n = lattice.n
+        self.n = n
+        self.dims = np.array(lattice.points, dtype=np.int64)
+        strides = [1] * n
+        for i in range(n - 2, -1, -1):
+            strides[i] = strides[i + 1] * lattice.points[i + 1]
+        self.strides_py = strides
+        self.strides = np.array(strides, dtype=np.int64)
+        self.stencil = np.array(stencil, dtype=np.int64).reshape(-1, n)
+
+    def rows(self, pts: Sequence[Point]) -> IntRows:
+        return np.array(pts, dtype=np.int64).reshape(-1, self.n)
+
+    def code(self, p: Point) -> int:
+        return sum(k * s for k, s in zip(p, self.strides_py, strict=True))
+
+    def codes(self, rows: IntRows) -> IntRows:
+        out: IntRows = rows @ self.strides
+        return out
+
+    def inside(self, rows: IntRows) -> npt.NDArray[np.bool_]:
+        out: npt.NDArray[np.bool_] = np.all((rows >= 0) & (rows < self.dims), axis=-1)
+        return out
+
+    def point(self, code: int) -> Point:
+        return tuple(int(x) for x in (code // self.strides) % self.dims)
+
+    def ball(self, c: Point) -> IntRows:
+        """Y(c): the rows c + stencil that lie in X."""
+        rows = np.array(c, dtype=np.int64)[None, :] + self.stencil
+        out: IntRows = rows[self.inside(rows)]
+        return out

@@ -1,0 +1,562 @@
+"""Reading trace lines and typing records: the verifier's own parser (invariant "format").
+
+Nothing here trusts the producer: every line is decoded strictly (UTF-8, one JSON
+object, no NaN/Infinity, no repeated keys, no numbers beyond Python's parsing
+limits), then typed field by field against the contract of docs/trace-format.md
+and traces/trace.schema.json.  A typed event is a plain ``dict`` whose point fields
+are tuples of ints; a typed header is a :class:`Header`.
+
+Problems are raised as :class:`FormatError` with a one-line message naming the
+field; the checker turns them into "format" violations.  Coordinates are only
+required to be integers here: whether they lie in X is the "bounds" invariant.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from verifier.lattice import ADJACENCIES, Lattice, Point
+
+FORMAT = "graspcert-trace"
+VERSION = 1
+MAX_LATTICE = 2**62  # the verifier's own limit on the number of lattice points
+SNAP = Fraction(1, 10**6)  # of a lattice step: how close q0 must be to start.q
+MEMORY_MODES = ("persistent", "per-call")
+TARGET_ORDERS = ("first", "nearest")
+EVENT_TYPES = ("select", "algorithm1", "sense", "procedure1", "plan", "procedure2",
+               "moves", "blocked", "end")
+TOTALS = ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls",
+          "known_forbidden", "targets_left")
+
+
+class FormatError(ValueError):
+    """A record that is not what the trace format says; the message names the field."""
+
+
+class UnusableTrace(ValueError):
+    """Input that is not a checkable trace at all (the command exits 2)."""
+
+
+# ------------------------------------------------------------------------ JSON lines
+
+
+def _object(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen: set[str] = set()
+        for k, _ in pairs:
+            if k in seen:
+                raise FormatError(f"key {k!r} appears twice in one object")
+            seen.add(k)
+    return out
+
+
+def _constant(name: str) -> Any:
+    raise FormatError(f"{name} is not a JSON number")
+
+
+def parse_line(text: str) -> Any:
+    """One line as JSON, strictly; FormatError (one line) for anything else."""
+    try:
+        return json.loads(text, object_pairs_hook=_object, parse_constant=_constant)
+    except FormatError:
+        raise
+    except RecursionError:
+        raise FormatError("not valid JSON (nested too deeply)") from None
+    except json.JSONDecodeError as e:
+        raise FormatError(f"not valid JSON ({e.msg} at column {e.colno})") from None
+    except ValueError as e:
+        if "integer string conversion" in str(e):
+            raise FormatError("a number with more than 4300 digits") from None
+        raise FormatError(f"not valid JSON ({str(e).splitlines()[0][:80]})") from None
+    except MemoryError:
+        raise FormatError("a line too large to read") from None
+
+
+def open_header(rec: Any) -> dict[str, Any]:
+    """Line 1 must be a graspcert-trace header of a known version (else: unusable)."""
+    if not isinstance(rec, dict):
+        raise UnusableTrace(f"line 1: not a {FORMAT} header (a JSON {_kind(rec)})")
+    if rec.get("type") != "header" or rec.get("format") != FORMAT:
+        raise UnusableTrace(f"line 1: not a {FORMAT} header")
+    v = rec.get("version")
+    if type(v) is not int or v != VERSION:
+        shown = repr(v) if len(repr(v)) < 40 else repr(v)[:37] + "..."
+        raise UnusableTrace(f"line 1: unknown {FORMAT} version {shown} "
+                            f"(this verifier reads {VERSION})")
+    return rec
+
+
+def _kind(v: Any) -> str:
+    return {dict: "object", list: "array", str: "string", bool: "boolean",
+            int: "number", float: "number"}.get(type(v), "null")
+
+
+# ------------------------------------------------------------------------ typed values
+
+
+def _num(v: Any, key: str) -> float:
+    if type(v) not in (int, float):
+        raise FormatError(f"{key}: expected a number, got {_short(v)}")
+    try:
+        f = float(v)
+    except OverflowError:
+        raise FormatError(f"{key}: number out of range") from None
+    if not math.isfinite(f):
+        raise FormatError(f"{key}: expected a finite number")
+    return f
+
+
+def _nums(v: Any, key: str, length: int | None = None) -> tuple[float, ...]:
+    if type(v) is not list or not v:
+        raise FormatError(f"{key}: expected a non-empty list of numbers")
+    if length is not None and len(v) != length:
+        raise FormatError(f"{key}: expected {length} numbers, got {len(v)}")
+    return tuple(_num(x, f"{key}[{i}]") for i, x in enumerate(v))
+
+
+def _str(v: Any, key: str) -> str:
+    if type(v) is not str:
+        raise FormatError(f"{key}: expected a string, got {_short(v)}")
+    return v
+
+
+def _choice(v: Any, key: str, choices: tuple[str, ...]) -> str:
+    if type(v) is not str or v not in choices:
+        raise FormatError(f"{key}: expected one of {', '.join(choices)}, got {_short(v)}")
+    return v
+
+
+def _obj(v: Any, key: str) -> dict[str, Any]:
+    if type(v) is not dict:
+        raise FormatError(f"{key}: expected an object, got {_short(v)}")
+    return v
+
+
+def _need(d: dict[str, Any], key: str, where: str) -> Any:
+    if key not in d:
+        raise FormatError(f"{where}.{key}: missing" if where else f"{key}: missing")
+    return d[key]
+
+
+def _short(v: Any) -> str:
+    try:
+        s = json.dumps(v)
+    except (ValueError, TypeError, RecursionError):
+        s = _kind(v)
+    return s if len(s) <= 40 else s[:37] + "..."
+
+
+def _count(v: Any, key: str, minimum: int = 0) -> int:
+    if type(v) is not int or v < minimum:
+        raise FormatError(f"{key}: expected a whole number >= {minimum}, got {_short(v)}")
+    return v
+
+
+def _point(v: Any, n: int, key: str) -> Point:
+    if type(v) is not list or len(v) != n:
+        raise FormatError(f"{key}: expected a point of {n} integers, got {_short(v)}")
+    for x in v:
+        if type(x) is not int:
+            raise FormatError(f"{key}: expected a point of {n} integers, got {_short(v)}")
+    return tuple(v)
+
+
+def _points(v: Any, n: int, key: str, *, nonempty: bool = False,
+            is_set: bool = False) -> list[Point]:
+    if type(v) is not list:
+        raise FormatError(f"{key}: expected a list of points, got {_short(v)}")
+    if nonempty and not v:
+        raise FormatError(f"{key}: expected at least one point")
+    out: list[Point] = []
+    for i, p in enumerate(v):
+        if type(p) is not list or len(p) != n:
+            raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {_short(p)}")
+        for x in p:
+            if type(x) is not int:
+                raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {_short(p)}")
+        out.append(tuple(p))
+    if is_set:
+        for i in range(1, len(out)):
+            if not out[i - 1] < out[i]:
+                what = "repeated" if out[i - 1] == out[i] else "out of lexicographic order"
+                raise FormatError(f"{key}[{i}]: point {list(out[i])} is {what} (a set is "
+                                  "listed in lexicographic order, each point once)")
+    return out
+
+
+# ------------------------------------------------------------------------ the header
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    """The world as the header states it (for ground truth only)."""
+
+    kind: str  # "cspace" or "planar-arm"
+    boxes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()
+    balls: tuple[tuple[tuple[float, ...], float], ...] = ()
+    circles: tuple[tuple[tuple[float, float], float], ...] = ()
+    polygons: tuple[tuple[tuple[float, float], ...], ...] = ()
+    links: tuple[float, ...] = ()
+    base: tuple[float, float] = (0.0, 0.0)
+    self_collision: bool = False
+    grasp_object: tuple[float, float] | None = None
+    grasp_tolerance: float = 0.0
+
+
+@dataclass(frozen=True)
+class Header:
+    """The typed header: X, its lattice, the sensor ball, q0, B_T and the run options."""
+
+    lattice: Lattice
+    radius: float
+    stencil: tuple[Point, ...]
+    q0: Point
+    targets: tuple[Point, ...]
+    memory: str
+    target_order: str
+    kind: str
+    world: WorldSpec | None  # None: no world in the trace (or not a kind we evaluate)
+    start_q: tuple[float, ...]
+    configurations: tuple[tuple[float, ...], ...] | None  # targets.configurations, if listed
+
+
+HEADER_KEYS = {"type", "format", "version", "producer", "scenario", "stencil", "q0", "targets"}
+SCENARIO_KEYS = {"name", "description", "space", "robot", "obstacles", "sensor", "start",
+                 "targets", "options"}
+
+
+def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
+    """Type the header.  Returns (header or None, problems); None if X itself is unusable.
+
+    Problems that only affect ground truth (the obstacles) leave the header usable
+    with ``world = None``.
+    """
+    problems: list[str] = []
+    extra = sorted(set(rec) - HEADER_KEYS)
+    if extra:
+        problems.append(f"header.{extra[0]}: unknown field")
+    try:
+        prod = _obj(_need(rec, "producer", "header"), "header.producer")
+        _str(_need(prod, "name", "header.producer"), "header.producer.name")
+        _str(_need(prod, "version", "header.producer"), "header.producer.version")
+    except FormatError as e:
+        problems.append(str(e))
+    try:
+        sc = _obj(_need(rec, "scenario", "header"), "header.scenario")
+        for key in sorted(SCENARIO_KEYS - {"description"}):
+            _need(sc, key, "scenario")
+        _str(sc["name"], "scenario.name")
+        if "description" in sc:
+            _str(sc["description"], "scenario.description")
+        lattice = _type_space(sc["space"])
+        n = lattice.n
+        sensor = _obj(sc["sensor"], "scenario.sensor")
+        radius = _num(_need(sensor, "radius", "scenario.sensor"), "scenario.sensor.radius")
+        if radius <= 0:
+            raise FormatError("scenario.sensor.radius: must be > 0")
+        opts = _obj(sc["options"], "scenario.options")
+        extra = sorted(set(opts) - {"memory", "target_order"})
+        if extra:
+            raise FormatError(f"scenario.options.{extra[0]}: unknown option")
+        memory = _choice(_need(opts, "memory", "scenario.options"), "scenario.options.memory",
+                         MEMORY_MODES)
+        order = _choice(_need(opts, "target_order", "scenario.options"),
+                        "scenario.options.target_order", TARGET_ORDERS)
+        start = _obj(sc["start"], "scenario.start")
+        start_q = _nums(_need(start, "q", "scenario.start"), "scenario.start.q", n)
+        tspec = _obj(sc["targets"], "scenario.targets")
+        robot = _obj(sc["robot"], "scenario.robot")
+        kind = _str(_need(robot, "kind", "scenario.robot"), "scenario.robot.kind")
+        stencil_raw = _need(rec, "stencil", "header")
+        if type(stencil_raw) is not list or not stencil_raw:
+            raise FormatError("header.stencil: expected a non-empty list of offsets")
+        stencil = tuple(_points(stencil_raw, n, "header.stencil", is_set=True))
+        q0 = _point(_need(rec, "q0", "header"), n, "header.q0")
+        targets = _points(_need(rec, "targets", "header"), n, "header.targets", nonempty=True)
+        if len(set(targets)) != len(targets):
+            seen: set[Point] = set()
+            for t in targets:
+                if t in seen:
+                    raise FormatError(f"header.targets: target {list(t)} is listed twice")
+                seen.add(t)
+        configurations = _type_configurations(tspec, n)
+    except FormatError as e:
+        problems.append(str(e))
+        return None, problems
+    world: WorldSpec | None = None
+    if kind in ("cspace", "planar-arm"):
+        try:
+            world = _type_world(kind, robot, sc["obstacles"], tspec, n)
+        except FormatError as e:
+            problems.append(str(e))
+    hdr = Header(lattice, radius, stencil, q0, tuple(targets), memory, order, kind, world,
+                 start_q, configurations)
+    return hdr, problems
+
+
+def _type_space(v: Any) -> Lattice:
+    sp = _obj(v, "scenario.space")
+    extra = sorted(set(sp) - {"lower", "upper", "points", "adjacency"})
+    if extra:
+        raise FormatError(f"scenario.space.{extra[0]}: unknown field")
+    lower = _nums(_need(sp, "lower", "scenario.space"), "scenario.space.lower")
+    n = len(lower)
+    upper = _nums(_need(sp, "upper", "scenario.space"), "scenario.space.upper", n)
+    pts = _need(sp, "points", "scenario.space")
+    if type(pts) is not list or len(pts) != n:
+        raise FormatError(f"scenario.space.points: expected {n} whole numbers")
+    for i, p in enumerate(pts):
+        _count(p, f"scenario.space.points[{i}]", 2)
+    for i in range(n):
+        if not lower[i] < upper[i]:
+            raise FormatError(f"scenario.space.lower[{i}]: must be below upper[{i}]")
+        if not math.isfinite(upper[i] - lower[i]):
+            raise FormatError(f"scenario.space.upper[{i}]: the joint range is too large")
+    if math.prod(pts) > MAX_LATTICE:
+        raise UnusableTrace(
+            f"the lattice has more than 2^62 points (this verifier's limit): {_short(pts)}")
+    adj = _choice(_need(sp, "adjacency", "scenario.space"), "scenario.space.adjacency",
+                  ADJACENCIES)
+    return Lattice(lower, upper, tuple(pts), adj)
+
+
+def _type_configurations(tspec: dict[str, Any], n: int) -> tuple[tuple[float, ...], ...] | None:
+    if "configurations" not in tspec or "max_targets" in tspec:
+        return None
+    raw = tspec["configurations"]
+    if type(raw) is not list:
+        raise FormatError("scenario.targets.configurations: expected a list")
+    return tuple(_nums(c, f"scenario.targets.configurations[{i}]", n) for i, c in enumerate(raw))
+
+
+def _xy(v: Any, key: str) -> tuple[float, float]:
+    a, b = _nums(v, key, 2)
+    return (a, b)
+
+
+def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
+                n: int) -> WorldSpec:
+    if type(obstacles) is not list:
+        raise FormatError("scenario.obstacles: expected a list")
+    boxes, balls, circles, polygons = [], [], [], []
+    allowed = ("box", "ball") if kind == "cspace" else ("circle", "polygon")
+    for j, ob in enumerate(obstacles):
+        key = f"scenario.obstacles[{j}]"
+        if type(ob) is not dict or len(ob) != 1:
+            raise FormatError(f"{key}: expected one of {', '.join(allowed)}")
+        ((shape, body),) = ob.items()
+        if shape not in allowed:
+            raise FormatError(f"{key}.{shape}: not an obstacle of a {kind} robot")
+        key = f"{key}.{shape}"
+        if shape == "polygon":
+            if type(body) is not list or len(body) < 3:
+                raise FormatError(f"{key}: expected at least 3 vertices")
+            poly = tuple(_xy(p, f"{key}[{i}]") for i, p in enumerate(body))
+            if not polygon_is_simple(poly):
+                raise FormatError(f"{key}: the polygon is not simple")
+            polygons.append(poly)
+            continue
+        b = _obj(body, key)
+        if shape == "box":
+            lo = _nums(_need(b, "lower", key), f"{key}.lower", n)
+            hi = _nums(_need(b, "upper", key), f"{key}.upper", n)
+            boxes.append((lo, hi))
+            continue
+        dim = n if shape == "ball" else 2
+        c = _nums(_need(b, "center", key), f"{key}.center", dim)
+        r = _num(_need(b, "radius", key), f"{key}.radius")
+        if r <= 0:
+            raise FormatError(f"{key}.radius: must be > 0")
+        if shape == "ball":
+            balls.append((c, r))
+        else:
+            circles.append(((c[0], c[1]), r))
+    if kind == "cspace":
+        return WorldSpec(kind, boxes=tuple(boxes), balls=tuple(balls))
+    links = _nums(_need(robot, "links", "scenario.robot"), "scenario.robot.links", n)
+    if any(x <= 0 for x in links):
+        raise FormatError("scenario.robot.links: every link must be > 0")
+    base = _xy(_need(robot, "base", "scenario.robot"), "scenario.robot.base")
+    selfc = _need(robot, "self_collision", "scenario.robot")
+    if type(selfc) is not bool:
+        raise FormatError("scenario.robot.self_collision: expected true or false")
+    obj: tuple[float, float] | None = None
+    tol = 0.0
+    if "object" in tspec:
+        obj = _xy(tspec["object"], "scenario.targets.object")
+        tol = _num(_need(tspec, "tolerance", "scenario.targets"), "scenario.targets.tolerance")
+    return WorldSpec(kind, circles=tuple(circles), polygons=tuple(polygons), links=links,
+                     base=base, self_collision=selfc, grasp_object=obj, grasp_tolerance=tol)
+
+
+def polygon_is_simple(poly: tuple[tuple[float, float], ...]) -> bool:
+    """No two non-adjacent edges of the polygon meet (and no edge is degenerate)."""
+    m = len(poly)
+    edges = [(poly[i], poly[(i + 1) % m]) for i in range(m)]
+    if any(a == b for a, b in edges):
+        return False
+    for i in range(m):
+        for j in range(i + 1, m):
+            if j == i + 1 or (i == 0 and j == m - 1):
+                continue
+            if _segments_meet(edges[i], edges[j]):
+                return False
+    return True
+
+
+def _segments_meet(e: tuple[tuple[float, float], tuple[float, float]],
+                   f: tuple[tuple[float, float], tuple[float, float]]) -> bool:
+    def orient(a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]) -> int:
+        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return (v > 0) - (v < 0)
+
+    def on(a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]) -> bool:
+        return (min(a[0], b[0]) <= c[0] <= max(a[0], b[0])
+                and min(a[1], b[1]) <= c[1] <= max(a[1], b[1]))
+
+    (p1, p2), (p3, p4) = e, f
+    d1, d2 = orient(p3, p4, p1), orient(p3, p4, p2)
+    d3, d4 = orient(p1, p2, p3), orient(p1, p2, p4)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return True
+    return ((d1 == 0 and on(p3, p4, p1)) or (d2 == 0 and on(p3, p4, p2))
+            or (d3 == 0 and on(p1, p2, p3)) or (d4 == 0 and on(p1, p2, p4)))
+
+
+# ------------------------------------------------------------------------ events
+
+
+def type_event(rec: Any, n: int) -> dict[str, Any]:
+    """Type one event record (dict with tuples for points) or raise FormatError."""
+    if type(rec) is not dict:
+        raise FormatError(f"not a JSON object (a JSON {_kind(rec)})")
+    seq = rec.get("seq")
+    if type(seq) is not int or seq < 1:
+        raise FormatError(f"seq: expected a whole number >= 1, got {_short(seq)}")
+    t = rec.get("type")
+    if t not in EVENT_TYPES:
+        raise FormatError(f"type: not an event type: {_short(t)}")
+    ev: dict[str, Any] = {"seq": seq, "type": t}
+    fields = _FIELDS[t]
+    for key in rec:
+        if key not in fields and key not in ("seq", "type"):
+            raise FormatError(f"{t}.{key}: unknown field")
+    for key, (reader, required) in fields.items():
+        if key not in rec:
+            if required:
+                raise FormatError(f"{t}.{key}: missing")
+            continue
+        ev[key] = reader(rec[key], n, f"{t}.{key}")
+    if t == "plan":
+        want, other = ("path", "certificate") if ev["result"] == "path" else ("certificate", "path")
+        if want not in ev:
+            raise FormatError(f"plan.{want}: missing (result {ev['result']!r})")
+        if other in ev:
+            raise FormatError(f"plan.{other}: not allowed with result {ev['result']!r}")
+    if t == "end" and (ev["claim"] == "grasped") != (ev["grasp"] is not None):
+        raise FormatError("end.grasp: a point with claim 'grasped', null with 'cannot-grasp'")
+    return ev
+
+
+def _r_point(v: Any, n: int, key: str) -> Point:
+    return _point(v, n, key)
+
+
+def _r_points(v: Any, n: int, key: str) -> list[Point]:
+    return _points(v, n, key)
+
+
+def _r_set(v: Any, n: int, key: str) -> list[Point]:
+    return _points(v, n, key, is_set=True)
+
+
+def _r_run(v: Any, n: int, key: str) -> list[Point]:
+    return _points(v, n, key, nonempty=True)
+
+
+def _r_count(v: Any, n: int, key: str) -> int:
+    return _count(v, key)
+
+
+def _r_call(v: Any, n: int, key: str) -> int:
+    return _count(v, key, 1)
+
+
+def _r_result(v: Any, n: int, key: str) -> str:
+    return _choice(v, key, ("path", "unreachable"))
+
+
+def _r_claim(v: Any, n: int, key: str) -> str:
+    return _choice(v, key, ("grasped", "cannot-grasp"))
+
+
+def _r_grasp(v: Any, n: int, key: str) -> Point | None:
+    return None if v is None else _point(v, n, key)
+
+
+def _r_certificate(v: Any, n: int, key: str) -> dict[str, Any]:
+    c = _obj(v, key)
+    extra = sorted(set(c) - {"contains", "points"})
+    if extra:
+        raise FormatError(f"{key}.{extra[0]}: unknown field")
+    contains = _choice(_need(c, "contains", key), f"{key}.contains", ("start", "target"))
+    pts = _points(_need(c, "points", key), n, f"{key}.points", nonempty=True, is_set=True)
+    return {"contains": contains, "points": pts}
+
+
+def _r_totals(v: Any, n: int, key: str) -> dict[str, int]:
+    t = _obj(v, key)
+    extra = sorted(set(t) - set(TOTALS))
+    if extra:
+        raise FormatError(f"{key}.{extra[0]}: unknown field")
+    return {k: _count(_need(t, k, key), f"{key}.{k}") for k in TOTALS}
+
+
+_Reader = Any  # Callable[[Any, int, str], Any], kept loose for the table below
+
+_FIELDS: dict[str, dict[str, tuple[_Reader, bool]]] = {
+    "select": {"target": (_r_point, True), "index": (_r_count, True), "n_bt": (_r_count, True)},
+    "algorithm1": {"call": (_r_call, True), "from": (_r_point, True),
+                   "target": (_r_point, True)},
+    "sense": {"at": (_r_point, True), "forbidden": (_r_set, True)},
+    "procedure1": {"removed": (_r_points, True), "n_bt": (_r_count, True)},
+    "plan": {"from": (_r_point, True), "to": (_r_point, True), "result": (_r_result, True),
+             "path": (_r_run, False), "certificate": (_r_certificate, False),
+             "expanded": (_r_count, False)},
+    "procedure2": {"removed": (_r_point, True), "n_bt": (_r_count, True)},
+    "moves": {"points": (_r_run, True)},
+    "blocked": {"at": (_r_point, True), "next": (_r_point, True)},
+    "end": {"claim": (_r_claim, True), "grasp": (_r_grasp, True), "totals": (_r_totals, True)},
+}
+
+
+def event_points(ev: dict[str, Any]) -> list[tuple[str, list[Point]]]:
+    """Every lattice point an event mentions, labelled by field (for the bounds check)."""
+    t = ev["type"]
+    if t == "select":
+        return [("target", [ev["target"]])]
+    if t == "algorithm1":
+        return [("from", [ev["from"]]), ("target", [ev["target"]])]
+    if t == "sense":
+        return [("at", [ev["at"]]), ("forbidden", ev["forbidden"])]
+    if t == "procedure1":
+        return [("removed", ev["removed"])]
+    if t == "plan":
+        out = [("from", [ev["from"]]), ("to", [ev["to"]])]
+        if "path" in ev:
+            out.append(("path", ev["path"]))
+        else:
+            out.append(("certificate.points", ev["certificate"]["points"]))
+        return out
+    if t == "procedure2":
+        return [("removed", [ev["removed"]])]
+    if t == "moves":
+        return [("points", ev["points"])]
+    if t == "blocked":
+        return [("at", [ev["at"]]), ("next", [ev["next"]])]
+    return [("grasp", [ev["grasp"]])] if ev["grasp"] is not None else []

@@ -1,0 +1,328 @@
+"""Ground truth (invariant "ground-truth"): the verifier's own model of the world.
+
+The header of a trace recorded in simulation holds the world: obstacles, and for a
+planar arm its links.  This module re-evaluates it independently of the producer,
+to confirm what the sensor reported (preliminary condition 6), that the robot never
+stood in a forbidden configuration, and that "cannot be grasped" is true.
+
+* ``cspace``: closed boxes and closed balls in joint units, decided **exactly**: every
+  header number stands for its decimal (:func:`verifier.lattice.exact`); a box becomes
+  an integer index interval per joint; a ball is evaluated in float64 and re-evaluated in Fractions
+  whenever the float result is within a safe margin of the boundary.
+* ``planar-arm``: joint i turns link i relative to link i-1 (the first from the x
+  axis), the chain starts at ``base``.  A configuration is forbidden iff a link
+  segment meets a closed circle or a closed simple polygon, or (self_collision) two
+  non-adjacent links meet.  This needs sines and cosines, so it runs in float64 and
+  answers FREE, FORBIDDEN or UNSURE: UNSURE when the geometry is within
+  :data:`TOLERANCE` (distance units) of touching.  The checker flags a mismatch only
+  against a sure answer.
+
+Every evaluation is a numpy batch over index rows; nothing is cached, so memory
+stays bounded by the batch.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from fractions import Fraction
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from verifier.lattice import Lattice, Point, exact
+from verifier.records import WorldSpec
+
+FREE, FORBIDDEN, UNSURE = 0, 1, 2
+TOLERANCE = 1e-9  # planar-arm geometry: distance units within which we do not judge
+MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
+MAX_MOVES = 100_000  # and with at most this many neighbours per point
+CHUNK = 1 << 16
+
+IntRows = npt.NDArray[np.int64]
+Verdicts = npt.NDArray[np.int8]
+Floats = npt.NDArray[np.float64]
+
+
+class World(Protocol):
+    """Classifies index rows (inside X) as FREE, FORBIDDEN or UNSURE."""
+
+    def classify(self, rows: IntRows) -> Verdicts: ...
+
+
+def build(spec: WorldSpec, lattice: Lattice) -> World:
+    """The world a header describes."""
+    if spec.kind == "cspace":
+        return CSpaceWorld(spec, lattice)
+    return PlanarArmWorld(spec, lattice)
+
+
+def _values(lattice: Lattice, rows: IntRows) -> Floats:
+    """Joint values of index rows in float64 (error ~1 ulp of the value)."""
+    lo = np.array(lattice.lower, dtype=np.float64)
+    st = np.array([float(s) for s in lattice.steps], dtype=np.float64)
+    out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
+    return out
+
+
+# ---------------------------------------------------------------------------- cspace
+
+
+class CSpaceWorld:
+    """Closed boxes and balls in joint units, decided exactly."""
+
+    def __init__(self, spec: WorldSpec, lattice: Lattice) -> None:
+        self.lattice = lattice
+        lows, highs = [], []
+        for lo, hi in spec.boxes:
+            a, b = [], []
+            for i in range(lattice.n):
+                # indices k with lo <= lower + k*step <= hi, exactly
+                base = exact(lattice.lower[i])
+                s = lattice.steps[i]
+                kmin = math.ceil((exact(lo[i]) - base) / s)
+                kmax = math.floor((exact(hi[i]) - base) / s)
+                top = lattice.points[i]
+                a.append(min(max(kmin, -1), top))
+                b.append(min(max(kmax, -1), top))
+            lows.append(a)
+            highs.append(b)
+        self.box_lo = np.array(lows, dtype=np.int64).reshape(-1, lattice.n)
+        self.box_hi = np.array(highs, dtype=np.int64).reshape(-1, lattice.n)
+        self.balls = [(tuple(exact(c) for c in center), exact(r) ** 2,
+                       np.array(center, dtype=np.float64), float(r))
+                      for center, r in spec.balls]
+
+    def classify(self, rows: IntRows) -> Verdicts:
+        hit = np.zeros(len(rows), dtype=bool)
+        for lo, hi in zip(self.box_lo, self.box_hi, strict=True):
+            hit |= ((rows >= lo) & (rows <= hi)).all(axis=1)
+        if self.balls and len(rows):
+            vals = _values(self.lattice, rows)
+            for exact_c, exact_r2, c, r in self.balls:
+                d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
+                scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + 1.0) ** 2, axis=1) + r * r
+                near = np.abs(d2 - r * r) <= 1e-9 * scale
+                hit |= (d2 <= r * r) & ~near
+                for j in np.flatnonzero(near & ~hit).tolist():
+                    hit[j] = self._in_ball(rows[j].tolist(), exact_c, exact_r2)
+        return hit.astype(np.int8)
+
+    def _in_ball(self, k: list[int], c: tuple[Fraction, ...], r2: Fraction) -> bool:
+        lat = self.lattice
+        return sum((lat.value(i, k[i]) - c[i]) ** 2 for i in range(lat.n)) <= r2
+
+
+# ---------------------------------------------------------------------------- planar arm
+
+
+def _cross(ax: Floats, ay: Floats, bx: Floats, by: Floats) -> Floats:
+    out: Floats = ax * by - ay * bx
+    return out
+
+
+def _point_segment(px: Floats, py: Floats, ax: Floats, ay: Floats, bx: Floats,
+                   by: Floats) -> Floats:
+    """Distance from points P to segments AB (broadcasting; a zero-length AB is a point)."""
+    dx, dy = bx - ax, by - ay
+    ll = dx * dx + dy * dy
+    t = ((px - ax) * dx + (py - ay) * dy) / np.where(ll > 0, ll, 1.0)
+    t = np.minimum(np.maximum(t, 0.0), 1.0)
+    ex, ey = ax + t * dx - px, ay + t * dy - py
+    out: Floats = np.sqrt(ex * ex + ey * ey)
+    return out
+
+
+def _segments(a: tuple[Floats, Floats, Floats, Floats], b: tuple[Floats, Floats, Floats, Floats]
+              ) -> tuple[Floats, npt.NDArray[np.bool_], Floats, Floats]:
+    """Segments a = AB and b = CD (broadcasting): (distance, robust proper crossing,
+    distance from A to b, distance from B to b).
+
+    The distance is 0 for a proper crossing and otherwise the least endpoint-to-segment
+    distance, which is exact for every other way two segments can meet.  A crossing is
+    *robust* when each segment's endpoints lie on opposite sides of the other's line by
+    more than TOLERANCE.
+    """
+    ax, ay, bx, by = a
+    cx, cy, dx, dy = b
+    abx, aby, cdx, cdy = bx - ax, by - ay, dx - cx, dy - cy
+    o1 = _cross(abx, aby, cx - ax, cy - ay)
+    o2 = _cross(abx, aby, dx - ax, dy - ay)
+    o3 = _cross(cdx, cdy, ax - cx, ay - cy)
+    o4 = _cross(cdx, cdy, bx - cx, by - cy)
+    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+    lab = np.sqrt(abx * abx + aby * aby)
+    lcd = np.sqrt(cdx * cdx + cdy * cdy)
+    robust = (proper & (np.minimum(np.abs(o1), np.abs(o2)) > TOLERANCE * lab)
+              & (np.minimum(np.abs(o3), np.abs(o4)) > TOLERANCE * lcd))
+    a_to_b = _point_segment(ax, ay, cx, cy, dx, dy)
+    b_to_b = _point_segment(bx, by, cx, cy, dx, dy)
+    dist = np.minimum(
+        np.minimum(_point_segment(cx, cy, ax, ay, bx, by), _point_segment(dx, dy, ax, ay, bx, by)),
+        np.minimum(a_to_b, b_to_b),
+    )
+    dist = np.where(proper, 0.0, dist)
+    return dist, robust, a_to_b, b_to_b
+
+
+class PlanarArmWorld:
+    """A planar serial arm among circles and simple polygons (float64, with a margin).
+
+    All circles, and all edges of all polygons, are tested at once per link: arrays of
+    shape (configurations, obstacles) or (configurations, edges).
+    """
+
+    def __init__(self, spec: WorldSpec, lattice: Lattice) -> None:
+        self.lattice = lattice
+        self.links = np.array(spec.links, dtype=np.float64)
+        self.base = spec.base
+        self.self_collision = spec.self_collision
+        self.cx = np.array([c[0][0] for c in spec.circles], dtype=np.float64)
+        self.cy = np.array([c[0][1] for c in spec.circles], dtype=np.float64)
+        self.cr = np.array([c[1] for c in spec.circles], dtype=np.float64)
+        ex1: list[float] = []
+        ey1: list[float] = []
+        ex2: list[float] = []
+        ey2: list[float] = []
+        first: list[int] = []
+        for poly in spec.polygons:
+            first.append(len(ex1))
+            m = len(poly)
+            for e in range(m):
+                (x1, y1), (x2, y2) = poly[e], poly[(e + 1) % m]
+                ex1.append(x1)
+                ey1.append(y1)
+                ex2.append(x2)
+                ey2.append(y2)
+        cols = [np.array(v, dtype=np.float64)[None, :] for v in (ex1, ey1, ex2, ey2)]
+        self.edges: tuple[Floats, Floats, Floats, Floats] = (cols[0], cols[1], cols[2], cols[3])
+        self.first_edge = np.array(first, dtype=np.int64)  # polygon j owns edges first[j]..
+
+    def joints(self, rows: IntRows) -> tuple[Floats, Floats]:
+        """Forward kinematics: x and y of the base and every link's far end, shape (k, n+1)."""
+        theta = np.cumsum(_values(self.lattice, rows), axis=1)
+        x = np.cumsum(self.links[None, :] * np.cos(theta), axis=1) + self.base[0]
+        y = np.cumsum(self.links[None, :] * np.sin(theta), axis=1) + self.base[1]
+        k = len(rows)
+        xs = np.concatenate([np.full((k, 1), self.base[0]), x], axis=1)
+        ys = np.concatenate([np.full((k, 1), self.base[1]), y], axis=1)
+        return xs, ys
+
+    def classify(self, rows: IntRows) -> Verdicts:
+        k = len(rows)
+        if k == 0:
+            return np.zeros(0, dtype=np.int8)
+        xs, ys = self.joints(rows)
+        n = self.lattice.n
+        # every link of every configuration as one column: shape (k * n, 1)
+        ax, ay = xs[:, :-1].reshape(-1, 1), ys[:, :-1].reshape(-1, 1)
+        bx, by = xs[:, 1:].reshape(-1, 1), ys[:, 1:].reshape(-1, 1)
+        sure = np.zeros(k * n, dtype=bool)
+        unsure = np.zeros(k * n, dtype=bool)
+        if len(self.cr):
+            gap = _point_segment(self.cx[None, :], self.cy[None, :], ax, ay, bx, by) - self.cr
+            sure |= (gap < -TOLERANCE).any(axis=1)
+            unsure |= (np.abs(gap) <= TOLERANCE).any(axis=1)
+        if len(self.first_edge):
+            s, u = self._polygons(ax, ay, bx, by)
+            sure |= s
+            unsure |= u
+        hit = sure.reshape(k, n).any(axis=1)
+        near = unsure.reshape(k, n).any(axis=1)
+        if self.self_collision:
+            for i in range(n):
+                for j in range(i + 2, n):
+                    seg_i = (xs[:, i], ys[:, i], xs[:, i + 1], ys[:, i + 1])
+                    seg_j = (xs[:, j], ys[:, j], xs[:, j + 1], ys[:, j + 1])
+                    d, robust, _, _ = _segments(seg_i, seg_j)
+                    hit |= robust
+                    near |= d <= TOLERANCE
+        out = np.where(hit, FORBIDDEN, np.where(near, UNSURE, FREE))
+        return out.astype(np.int8)
+
+    def _polygons(self, ax: Floats, ay: Floats, bx: Floats,
+                  by: Floats) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """(surely meets some polygon, too close to tell) for one link, shapes (k,)."""
+        x1, y1, x2, y2 = self.edges
+        first = self.first_edge
+        d, robust, a_edge, b_edge = _segments((ax, ay, bx, by), self.edges)
+        clear = np.minimum.reduceat(d, first, axis=1) > TOLERANCE  # (k, polygons)
+        crossing = np.logical_or.reduceat(robust, first, axis=1)
+
+        def deep(px: Floats, py: Floats, to_edges: Floats) -> npt.NDArray[np.bool_]:
+            # inside by the even-odd rule, and farther than TOLERANCE from every edge
+            straddle = (y1 > py) != (y2 > py)
+            xc = x1 + (py - y1) * (x2 - x1) / np.where(y1 != y2, y2 - y1, 1.0)
+            odd = np.add.reduceat((straddle & (px < xc)).astype(np.int64), first, axis=1) % 2
+            far = np.minimum.reduceat(to_edges, first, axis=1) > TOLERANCE
+            out: npt.NDArray[np.bool_] = (odd == 1) & far
+            return out
+
+        sure = crossing | deep(ax, ay, a_edge) | deep(bx, by, b_edge)
+        return np.any(sure, axis=1), np.any(~clear, axis=1)
+
+    def tip_gaps(self, rows: IntRows, obj: tuple[float, float]) -> Floats:
+        """Distance from the gripper tip (the last link's end) to the object."""
+        xs, ys = self.joints(rows)
+        out: Floats = np.hypot(xs[:, -1] - obj[0], ys[:, -1] - obj[1])
+        return out
+
+
+# ---------------------------------------------------------------------------- search
+
+
+def classify_points(world: World, pts: Sequence[Point], n: int) -> Verdicts:
+    """Verdicts for a list of lattice points (all inside X)."""
+    rows = np.array(pts, dtype=np.int64).reshape(-1, n)
+    return world.classify(rows)
+
+
+def reachable_targets(world: World, lattice: Lattice, q0: Point,
+                      targets: Sequence[Point]) -> list[Point] | None:
+    """Full-knowledge search: the targets reachable from q0 through surely-free points.
+
+    Breadth-first over the whole lattice with the true world (the one search the
+    verifier makes: it judges the world, not the proof).  None when the lattice is
+    larger than MAX_SEARCH points.  UNSURE points count as blocked, so a reported
+    target is reachable whatever the rounding.
+    """
+    size = lattice.size
+    if size > MAX_SEARCH:
+        return None
+    n = lattice.n
+    dims = np.array(lattice.points, dtype=np.int64)
+    strides = np.ones(n, dtype=np.int64)
+    for i in range(n - 2, -1, -1):
+        strides[i] = strides[i + 1] * dims[i + 1]
+    free = np.empty(size, dtype=bool)
+    for start in range(0, size, CHUNK):
+        flat = np.arange(start, min(start + CHUNK, size), dtype=np.int64)
+        rows = (flat[:, None] // strides[None, :]) % dims[None, :]
+        free[start:start + len(flat)] = world.classify(rows) == FREE
+    seen = np.zeros(size, dtype=bool)
+    found: list[IntRows] = []
+    s0 = int(np.dot(np.array(q0, dtype=np.int64), strides))
+    if not free[s0]:
+        return []
+    seen[s0] = True
+    frontier = np.array([s0], dtype=np.int64)
+    moves = np.array(lattice.moves(), dtype=np.int64).reshape(-1, n)
+    steps = moves @ strides
+    while len(frontier):
+        for lo in range(0, len(frontier), CHUNK // len(moves) + 1):
+            part = frontier[lo:lo + CHUNK // len(moves) + 1]
+            rows = (part[:, None] // strides[None, :]) % dims[None, :]
+            nb = rows[:, None, :] + moves[None, :, :]
+            ok = np.all((nb >= 0) & (nb < dims), axis=2)
+            flat = (part[:, None] + steps[None, :])[ok]
+            flat = np.unique(flat[free[flat] & ~seen[flat]])
+            seen[flat] = True
+            found.append(flat)
+        frontier = np.concatenate(found) if found else np.zeros(0, dtype=np.int64)
+        found = []
+    out = []
+    for t in targets:
+        if seen[int(np.dot(np.array(t, dtype=np.int64), strides))]:
+            out.append(t)
+    return out
