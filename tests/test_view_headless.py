@@ -1,0 +1,98 @@
+"""The recording as a person sees it: rendered by a headless Rerun viewer, read from pixels.
+
+Needs a software Vulkan driver when there is no GPU (Debian ``mesa-vulkan-drivers``,
+installed by ``.ci/run``).  Skips when the renderer genuinely cannot start, except in
+CI (the ``CI`` variable set), where that is a failure.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+from PIL import Image
+
+from traces import view_style as S
+from traces.io import read_all
+from traces.view import EVENT, save_rrd
+from traces.view_sinks import HeadlessUnavailable, HeadlessViewer
+
+ROOT = Path(__file__).resolve().parent.parent
+DETOUR = ROOT / "traces" / "examples" / "two-link-detour.jsonl"
+
+
+@pytest.fixture(scope="module")
+def viewer() -> Iterator[HeadlessViewer]:
+    hv = HeadlessViewer((1280, 800))
+    try:
+        hv.start()
+    except HeadlessUnavailable as e:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI: the headless Rerun viewer must start here, but: {e}")
+        pytest.skip(f"no headless renderer here (install mesa-vulkan-drivers): {e}")
+    try:
+        yield hv
+    finally:
+        hv.stop()
+
+
+def pixels(png: bytes) -> npt.NDArray[np.int16]:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def near(img: npt.NDArray[np.int16], color: S.Rgba, tol: int = 40) -> int:
+    """Pixels within ``tol`` (per channel) of a colour."""
+    d = np.abs(img - np.array(color[:3], dtype=np.int16)).max(axis=2)
+    return int((d <= tol).sum())
+
+
+def test_path_and_known_set_grow_on_screen(viewer: HeadlessViewer, tmp_path: Path) -> None:
+    rrd = tmp_path / "detour.rrd"
+    save_rrd(DETOUR, rrd)
+    recs = read_all(DETOUR)
+    first_moves = next(r["seq"] for r in recs if r.get("type") == "moves")
+    end = recs[-1]["seq"]
+    viewer.open(rrd)
+    view = viewer.view_id("Configuration space")
+    early = pixels(viewer.shot(EVENT, first_moves, view))
+    late = pixels(viewer.shot(EVENT, end, view))
+    assert early.shape == late.shape and early.shape[0] > 200
+    known = (near(early, S.KNOWN), near(late, S.KNOWN))
+    trajectory = (near(early, S.TRAJECTORY, 12), near(late, S.TRAJECTORY, 12))
+    plans = (sum(near(early, c, 30) for c in S.PLAN_PALETTE),
+             sum(near(late, c, 30) for c in S.PLAN_PALETTE))
+    truth = (near(early, S.TRUTH, 12), near(late, S.TRUTH, 12))
+    print(f"known {known} trajectory {trajectory} plans {plans} truth {truth}")
+    # 5 known points after the first sensor call, 32 at the end
+    assert known[0] > 20 and known[1] > 3 * known[0], known
+    # 3 moves, then 51
+    assert trajectory[1] > 3 * trajectory[0], trajectory
+    # one planned path, then six
+    assert plans[0] > 50 and plans[1] > 2 * plans[0], plans
+    # the true obstacles are drawn, faint, under the known set (which covers part of them)
+    assert truth[0] > 1000 and truth[1] < truth[0], truth
+    Image.fromarray(late.astype(np.uint8)).save(tmp_path / "late.png")
+
+
+def test_screenshot_script(tmp_path: Path) -> None:
+    """scripts/screenshot.py regenerates docs/images/detour.png (here into tmp)."""
+    out = tmp_path / "detour.png"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "screenshot.py"), "--out",
+                        str(out)], capture_output=True, text=True, timeout=120,
+                       env={**os.environ, "CI": os.environ.get("CI", "1")})
+    if r.returncode == 1 and "cannot start" in r.stderr and not os.environ.get("CI"):
+        pytest.skip(r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    size = out.stat().st_size
+    assert 10_000 < size < 300_000
+    img = Image.open(out)
+    assert img.width == 1600 and img.height > 800
+    committed = ROOT / "docs" / "images" / "detour.png"
+    assert committed.exists() and committed.stat().st_size < 300_000

@@ -1,0 +1,832 @@
+"""Rerun viewing of proof traces: the run drawn the way the paper's proof talks about it.
+
+:class:`TraceViewer` consumes trace records one at a time (header first) and logs them
+to a :class:`rerun.RecordingStream`.  The same object serves a trace file (feed it the
+records of :func:`traces.io.read_trace`) and a live run (pass its :meth:`observe` to
+:class:`traces.io.TraceWriter` as an observer).  What is drawn:
+
+* ``cspace/…`` the configuration space, one unit per lattice step: the faint true
+  obstacles (when the trace holds the world), the known forbidden set (the union of
+  the Q(q^i) that PI must avoid, Algorithm 1 STEP 3) growing, each sensor ball
+  Y(q^n) (STEP 1), the targets of B_T coloured by state (Procedure1 / Procedure2),
+  every planned path L(q^n, q^T) as its own line (STEP 3), the trajectory and the
+  path-changing points q^n with the blocked next point (STEP 4 case 2);
+* ``workspace/…`` for planar arms: obstacles, the object, the arm posed at every move;
+* ``events`` a text log of the events, ``stats/…`` time series of |known Q|, N_BT,
+  moves, plans, path changes, and ``joints/…`` per-joint series;
+* ``verify/…`` and ``cspace/violations`` when a verifier report is marked.
+
+Two timelines: ``event`` (the trace's ``seq``; the header is 0) and ``move`` (moves
+made so far).  docs/viewer.md describes every entity and colour.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import rerun as rr
+import rerun.blueprint as rrb
+import rerun.blueprint.encodings as rrbe
+
+from reference.scenario import Scenario
+from traces import view_style as S
+from traces.io import Record, read_trace
+from traces.view_truth import GroundTruth, rebuild, surface
+
+APP_ID = "graspcert"
+EVENT = "event"
+MOVE = "move"
+RUN_ROWS = 400  # at most this many prefix rows per run of moves (cspace/run)
+
+FloatArray = npt.NDArray[np.float32]
+IntArray = npt.NDArray[np.int64]
+Point = tuple[int, ...]
+
+
+class ViewError(ValueError):
+    """A trace the viewer cannot draw at all (no usable header); the message is one line."""
+
+
+def parse_joints(text: str, n: int) -> tuple[int, ...]:
+    """``"0,1,2"`` -> (0, 1, 2): two or three distinct joints of an n-joint space."""
+    try:
+        joints = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise ViewError(f"--joints {text}: expected joint numbers like 0,1,2") from None
+    if len(set(joints)) != len(joints):
+        raise ViewError(f"--joints {text}: a joint is named twice")
+    if not 2 <= len(joints) <= 3 and not (n == 1 and joints == (0,)):
+        raise ViewError(f"--joints {text}: give two or three joints")
+    bad = [j for j in joints if not 0 <= j < n]
+    if bad:
+        raise ViewError(f"--joints {text}: joint {bad[0]} does not exist (the space has {n})")
+    return joints
+
+
+def default_joints(n: int) -> tuple[int, ...]:
+    """All joints up to three; the first three of a bigger space."""
+    return tuple(range(min(n, 3)))
+
+
+@dataclass(frozen=True)
+class Projection:
+    """Lattice points -> display coordinates.
+
+    2-D: x = k[a0] + 1/2 and y = (extent - 1 - k[a1]) + 1/2, so that a point sits in
+    the middle of its pixel of the truth image and joint a1 grows upwards.
+    3-D: (k[a0], k[a1], k[a2]).  An axis of None (a 1-joint space) is constant.
+    """
+
+    sizes: tuple[int, ...]
+    axes: tuple[int | None, ...]
+
+    @property
+    def is3d(self) -> bool:
+        return len(self.axes) == 3
+
+    @property
+    def full(self) -> bool:
+        """The display shows every joint (so the true obstacles can be drawn)."""
+        return sorted(a for a in self.axes if a is not None) == list(range(len(self.sizes)))
+
+    def extent(self, i: int) -> int:
+        a = self.axes[i]
+        return 1 if a is None else self.sizes[a]
+
+    def __call__(self, pts: IntArray) -> FloatArray:
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, len(self.sizes))
+        out = np.zeros((len(pts), len(self.axes)), dtype=np.float32)
+        for i, a in enumerate(self.axes):
+            if a is not None:
+                out[:, i] = pts[:, a]
+        if not self.is3d:
+            out[:, 1] = self.extent(1) - 1 - out[:, 1]
+            out += 0.5
+        return out
+
+
+def _ws(xy: npt.ArrayLike) -> FloatArray:
+    """Workspace (x, y) -> 2-D view coordinates (the view's y axis points down)."""
+    a = np.asarray(xy, dtype=np.float32).copy()
+    a[..., 1] *= -1.0
+    return a
+
+
+def _fmt(p: Sequence[int] | None) -> str:
+    return "None" if p is None else "[" + ",".join(str(int(x)) for x in p) + "]"
+
+
+class TraceViewer:
+    """Turns trace records, one at a time, into a Rerun recording.
+
+    ``joints`` picks the joints drawn for a space of more than three (default 0,1,2);
+    ``scenario`` gives the ground truth directly (a live run); otherwise the header's
+    scenario is rebuilt with the reference when its robot kind is known.  With
+    ``blueprint`` the default layout is sent when the header arrives; ``compact``
+    collapses the side and time panels (for screenshots).
+    """
+
+    def __init__(
+        self,
+        rec: rr.RecordingStream,
+        *,
+        joints: Sequence[int] | None = None,
+        scenario: Scenario | None = None,
+        blueprint: bool = True,
+        compact: bool = False,
+    ) -> None:
+        self.rec = rec
+        self.joints = tuple(joints) if joints is not None else None
+        self._scenario = scenario
+        self._send_blueprint = blueprint
+        self._compact = compact
+        self.header: Record | None = None
+        self.truth: GroundTruth | None = None
+        self.truth_note = ""
+        self.proj = Projection((1, 1), (0, None))
+        self.n = 0
+        self.seq = 0
+        self.moves = 0
+        self.move_at_seq: dict[int, int] = {0: 0}
+        self.memory = "persistent"
+        self.known: set[Point] = set()
+        self.known_proj: set[tuple[float, ...]] = set()
+        self.learned: set[Point] = set()
+        self.learned_proj: set[tuple[float, ...]] = set()
+        self.targets: list[Point] = []
+        self.state: dict[Point, int] = {}
+        self.position: Point = ()
+        self.trajectory: list[Point] = []
+        self.balls: list[Point] = []
+        self.changes: list[Point] = []
+        self.blocked: list[tuple[Point, Point]] = []
+        self.plans = 0
+        self.path_changes = 0
+        self.n_bt = 0
+        self.q_t: Point | None = None
+        self.half_sizes = np.ones(2, dtype=np.float32)
+        self.ended = False
+        self.problems = 0
+
+    # ------------------------------------------------------------------ intake
+
+    def observe(self, record: Record) -> None:
+        """Draw one record (the :class:`traces.io.TraceWriter` observer signature)."""
+        if record.get("type") == "header":
+            self._header(record)
+            return
+        if self.header is None:
+            raise ViewError("the first record is not a header")
+        seq = record.get("seq")
+        if isinstance(seq, int) and not isinstance(seq, bool):
+            self.seq = seq
+        else:
+            self.seq += 1
+        handler = getattr(self, "_on_" + str(record.get("type")), None)
+        self._at(self.seq)
+        if handler is None:
+            self._problem(f"unknown event type {record.get('type')!r}: not drawn")
+        else:
+            try:
+                handler(record)
+            except (KeyError, TypeError, ValueError, IndexError) as e:
+                self._problem(f"{record.get('type')} event not drawn: malformed ({e!s:.80})")
+        self.move_at_seq[self.seq] = self.moves
+
+    __call__ = observe
+
+    def feed(self, records: Iterable[Record]) -> TraceViewer:
+        for r in records:
+            self.observe(r)
+        return self
+
+    def flush(self) -> None:
+        self.rec.flush()
+
+    # ------------------------------------------------------------------ helpers
+
+    def _at(self, seq: int) -> None:
+        self.rec.set_time(EVENT, sequence=seq)
+        self.rec.set_time(MOVE, sequence=self.move_at_seq.get(seq, self.moves))
+
+    def _problem(self, text: str) -> None:
+        self.problems += 1
+        self.rec.log("events", rr.TextLog(text, level="WARN"))
+
+    def _text(self, text: str, level: str = "INFO") -> None:
+        self.rec.log("events", rr.TextLog(text, level=level))
+
+    def _scalar(self, key: str, value: float) -> None:
+        self.rec.log(f"stats/{key}", rr.Scalars(value))
+
+    def _pts(self, raw: Any) -> IntArray:
+        a = np.asarray(raw, dtype=np.int64)
+        if a.size == 0:
+            return np.zeros((0, self.n), dtype=np.int64)
+        if a.ndim != 2 or a.shape[1] != self.n:
+            raise ValueError(f"points of {self.n} joints expected")
+        return a
+
+    def _pt(self, raw: Any) -> Point:
+        a = np.asarray(raw, dtype=np.int64)
+        if a.shape != (self.n,):
+            raise ValueError(f"a point of {self.n} joints expected")
+        return tuple(int(x) for x in a)
+
+    def _points(self, path: str, xy: FloatArray, *, color: S.Rgba, radius: float,
+                draw_order: float, labels: Sequence[str] | None = None) -> None:
+        if self.proj.is3d:
+            self.rec.log(path, rr.Points3D(xy, colors=color, radii=radius * S.SCALE_3D,
+                                           labels=labels,
+                                           show_labels=False))
+        else:
+            self.rec.log(path, rr.Points2D(xy, colors=color, radii=radius, labels=labels,
+                                           show_labels=False, draw_order=draw_order))
+
+    def _strips(self, path: str, strips: Sequence[FloatArray], *, color: S.Rgba | Sequence[S.Rgba],
+                radius: float, draw_order: float, labels: Sequence[str] | None = None) -> None:
+        if self.proj.is3d:
+            self.rec.log(path, rr.LineStrips3D(strips, colors=color, radii=radius,
+                                               labels=labels, show_labels=False))
+        else:
+            self.rec.log(path, rr.LineStrips2D(strips, colors=color, radii=radius, labels=labels,
+                                               show_labels=False, draw_order=draw_order))
+
+    def _proj_set(self, s: set[tuple[float, ...]]) -> FloatArray:
+        if not s:
+            return np.zeros((0, len(self.proj.axes)), dtype=np.float32)
+        return np.array(sorted(s), dtype=np.float32)
+
+    # ------------------------------------------------------------------ header
+
+    def _header(self, h: Record) -> None:
+        if self.header is not None:
+            raise ViewError("a second header record")
+        try:
+            space = h["scenario"]["space"]
+            sizes = tuple(int(p) for p in space["points"])
+            q0 = tuple(int(x) for x in h["q0"])
+            targets = [tuple(int(x) for x in t) for t in h["targets"]]
+        except (KeyError, TypeError, ValueError) as e:
+            raise ViewError(f"the header cannot be drawn: missing or malformed {e!s:.60}") from None
+        if not sizes or len(q0) != len(sizes) or any(len(t) != len(sizes) for t in targets):
+            raise ViewError("the header cannot be drawn: q0, targets and space disagree in size")
+        self.header = h
+        self.n = len(sizes)
+        joints = self.joints if self.joints is not None else default_joints(self.n)
+        if not joints or any(not 0 <= j < self.n for j in joints) or len(joints) > 3:
+            raise ViewError(f"joints {joints} cannot be drawn for a space of {self.n} joints")
+        axes: tuple[int | None, ...] = (joints[0], None) if len(joints) == 1 else joints
+        self.proj = Projection(sizes, axes)
+        if self._scenario is not None:
+            self.truth, self.truth_note = GroundTruth(self._scenario), ""
+        else:
+            self.truth, self.truth_note = rebuild(h)
+        opts = h["scenario"].get("options", {})
+        self.memory = opts.get("memory", "persistent") if isinstance(opts, dict) else "persistent"
+        self.half_sizes = self._ball_half_sizes(h)
+        self.targets = targets
+        self.state = {t: S.ACTIVE for t in targets}
+        self.n_bt = len(targets)
+        self.position = q0
+        self.trajectory = [q0]
+        if self._send_blueprint:
+            self.rec.send_blueprint(self.blueprint(), make_active=True, make_default=True)
+        self._at(0)
+        self._static()
+        self._log_targets()
+        self._points("cspace/start", self.proj(np.asarray([q0])), color=S.START,
+                     radius=S.R_ROBOT * 0.8, draw_order=S.D_START, labels=["q0"])
+        self._log_robot_moves([q0], [0])
+        self._scalar("n_bt", self.n_bt)
+        for key in ("known_q", "moves", "plans", "path_changes"):
+            self._scalar(key, 0)
+        name = h["scenario"].get("name", "?")
+        prod = h.get("producer")
+        prod = prod if isinstance(prod, dict) else {}
+        self._text(
+            f"header: scenario {name!r} by {prod.get('name', '?')} {prod.get('version', '')}; "
+            f"{self.n} joints, lattice {'x'.join(map(str, sizes))}; q0 {_fmt(q0)}; "
+            f"B_T has {len(targets)} targets (preliminary condition 1)"
+        )
+        if self.truth is None:
+            self._text(f"no ground truth drawn: {self.truth_note}")
+        elif not self.proj.full:
+            self._text(f"projection on joints {','.join(map(str, joints))}: "
+                       "the true obstacles are not drawn")
+
+    def _ball_half_sizes(self, h: Record) -> FloatArray:
+        """Half sizes of the sensor ball per display axis, in lattice steps."""
+        sc = h["scenario"]
+        try:
+            r = float(sc["sensor"]["radius"])
+            sp = sc["space"]
+            steps = [(float(u) - float(lo)) / (int(p) - 1)
+                     for lo, u, p in zip(sp["lower"], sp["upper"], sp["points"], strict=True)]
+            per_joint = [r / s for s in steps]
+        except (KeyError, TypeError, ValueError, ZeroDivisionError):
+            try:
+                st = np.asarray(h.get("stencil"), dtype=np.float64).reshape(-1, self.n)
+                per_joint = list(np.max(np.abs(st), axis=0) + 0.5)
+            except (TypeError, ValueError):
+                per_joint = [1.0] * self.n
+        return np.array([0.5 if a is None else per_joint[a] for a in self.proj.axes],
+                        dtype=np.float32)
+
+    def _static(self) -> None:
+        rec, proj = self.rec, self.proj
+        if proj.is3d:
+            rec.log("cspace", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            ext = np.array([proj.extent(i) for i in range(3)], dtype=np.float32)
+            rec.log("cspace/bounds", rr.Boxes3D(mins=[-0.5, -0.5, -0.5], sizes=[ext],
+                                                colors=S.BOUNDS, radii=0.03), static=True)
+        else:
+            w, hgt = proj.extent(0), proj.extent(1)
+            box = np.array([[0, 0], [w, 0], [w, hgt], [0, hgt], [0, 0]], dtype=np.float32)
+            rec.log("cspace/bounds", rr.LineStrips2D([box], colors=S.BOUNDS, radii=S.R_BOUNDS,
+                                                     draw_order=S.D_BOUNDS), static=True)
+        self._static_truth()
+        rec.log("cspace/targets", rr.AnnotationContext(
+            [rr.AnnotationInfo(id=i, label=label, color=color)
+             for i, label, color in S.TARGET_CLASSES]), static=True)
+        for key, name, color in S.SERIES:
+            rec.log(f"stats/{key}", rr.SeriesLines(names=name, colors=color, widths=2),
+                    static=True)
+        for j in range(self.n):
+            rec.log(f"joints/q{j}", rr.SeriesLines(names=f"joint {j}"), static=True)
+        self._static_workspace()
+
+    def _static_truth(self) -> None:
+        if self.truth is None or not self.proj.full:
+            return
+        axes = [a for a in self.proj.axes if a is not None]
+        grid = self.truth.forbidden_grid(axes)
+        if grid is None:
+            self._text("the lattice is too big to draw the true obstacles")
+            return
+        if self.proj.is3d:
+            cells = surface(grid)
+            self.rec.log("cspace/truth", rr.Points3D(cells.astype(np.float32), colors=S.TRUTH_3D,
+                                                     radii=S.R_TRUTH_3D), static=True)
+            return
+        if grid.ndim == 1:
+            grid = grid[:, None]
+        img = np.empty((grid.shape[1], grid.shape[0], 4), dtype=np.uint8)
+        img[:] = S.FREE
+        img[grid.T[::-1, :]] = S.TRUTH
+        self.rec.log("cspace/truth", rr.Image(img, draw_order=S.D_TRUTH), static=True)
+
+    def _static_workspace(self) -> None:
+        t = self.truth
+        if t is None or t.arm is None:
+            return
+        rec = self.rec
+        arm = t.arm
+        reach = t.reach()
+        base = _ws(np.array(arm.base))
+        rec.log("workspace/reach", rr.Ellipses2D(centers=[base], half_sizes=[[reach, reach]],
+                                                 colors=S.BOUNDS, line_radii=0.006,
+                                                 draw_order=1.0), static=True)
+        circles = t.circles()
+        if circles:
+            rec.log("workspace/obstacles/circles", rr.Ellipses2D(
+                centers=_ws([c.center for c in circles]),
+                half_sizes=[[c.radius, c.radius] for c in circles],
+                colors=S.OBSTACLE, line_radii=0.02, draw_order=5.0), static=True)
+        polys = t.polygons()
+        if polys:
+            strips = [_ws(np.array([*p.vertices, p.vertices[0]])) for p in polys]
+            rec.log("workspace/obstacles/polygons", rr.LineStrips2D(
+                strips, colors=S.OBSTACLE, radii=0.02, draw_order=5.0), static=True)
+        fill = t.obstacle_fill(step=0.03)
+        if len(fill):
+            rec.log("workspace/obstacles/fill", rr.Points2D(
+                _ws(fill), colors=S.OBSTACLE_FILL, radii=0.022, draw_order=4.0), static=True)
+        obj = t.object()
+        if obj is not None:
+            (ox, oy), tol = obj
+            rec.log("workspace/object", rr.Points2D(_ws([[ox, oy]]), colors=S.OBJECT,
+                                                    radii=max(tol, 0.04), labels=["object"],
+                                                    show_labels=False, draw_order=20.0),
+                    static=True)
+        rec.log("workspace/base", rr.Points2D([base], colors=S.ARM_JOINT, radii=0.06,
+                                              draw_order=30.0), static=True)
+
+    # ------------------------------------------------------------------ events
+
+    def _on_select(self, r: Record) -> None:
+        """The Algorithm takes q^T from B_T (STEP 1, or STEP 2 for the next target)."""
+        q_t = self._pt(r["target"])
+        self.q_t = q_t
+        self.n_bt = int(r["n_bt"])
+        self._points("cspace/target", self.proj(np.asarray([q_t])), color=S.CURRENT_TARGET,
+                     radius=S.R_CURRENT_TARGET, draw_order=S.D_CURRENT_TARGET, labels=["q^T"])
+        poses = self.truth.arm_joints(np.asarray([q_t])) if self.truth is not None else None
+        if poses is not None:
+            self.rec.log("workspace/target_arm", rr.LineStrips2D(
+                [_ws(poses[0])], colors=S.ARM_TARGET, radii=0.025, draw_order=15.0))
+        self._scalar("n_bt", self.n_bt)
+        self._text(f"select: q^T := B_T[{r['index']}] = {_fmt(q_t)}, N_BT = {self.n_bt} "
+                   "(the Algorithm, STEP 1)")
+
+    def _on_algorithm1(self, r: Record) -> None:
+        """Algorithm STEP 1 calls Algorithm 1(q^c, q^T); n := 0."""
+        if self.memory == "per-call":
+            self.known, self.known_proj = set(), set()
+        self._text(f"Algorithm 1 call {r['call']} from q^c = {_fmt(r['from'])} "
+                   f"towards q^T = {_fmt(r['target'])}")
+
+    def _on_sense(self, r: Record) -> None:
+        """Algorithm 1 STEP 1: SS reports Q(q^n) at the path-changing point q^n."""
+        at = self._pt(r["at"])
+        q = self._pts(r["forbidden"])
+        new = [tuple(int(x) for x in p) for p in q.tolist()]
+        qp = self.proj(q)
+        proj_new = [tuple(float(x) for x in p) for p in qp.tolist()]
+        self.known.update(new)
+        self.known_proj.update(proj_new)
+        self.learned.update(new)
+        self.learned_proj.update(proj_new)
+        self.balls.append(at)
+        self.changes.append(at)
+        self._points("cspace/known", self._proj_set(self.known_proj), color=S.KNOWN,
+                     radius=S.R_KNOWN, draw_order=S.D_KNOWN)
+        if self.memory == "per-call":
+            self._points("cspace/forgotten", self._proj_set(self.learned_proj - self.known_proj),
+                         color=S.FORGOTTEN, radius=S.R_KNOWN, draw_order=S.D_FORGOTTEN)
+        self._points("cspace/sensed", qp, color=S.SENSED, radius=S.R_SENSED,
+                     draw_order=S.D_SENSED)
+        self._log_balls()
+        self._points("cspace/path_changes", self.proj(np.asarray(self.changes)),
+                     color=S.PATH_CHANGE, radius=S.R_PATH_CHANGE, draw_order=S.D_PATH_CHANGE,
+                     labels=[f"q^n at {_fmt(c)}" for c in self.changes])
+        self._scalar("known_q", len(self.known))
+        self._text(f"sense at q^n = {_fmt(at)}: |Q(q^n)| = {len(new)}, |known Q| = "
+                   f"{len(self.known)} (Algorithm 1 STEP 1)")
+
+    def _log_balls(self) -> None:
+        centres = self.proj(np.asarray(self.balls))
+        half = np.broadcast_to(self.half_sizes, centres.shape)
+        if self.proj.is3d:
+            self.rec.log("cspace/sensor/balls", rr.Ellipsoids3D(
+                centers=centres[:-1], half_sizes=half[:-1], colors=S.BALL_PAST,
+                line_radii=0.02, fill_mode="MajorWireframe"))
+            self.rec.log("cspace/sensor/current", rr.Ellipsoids3D(
+                centers=centres[-1:], half_sizes=half[-1:], colors=S.BALL_NOW,
+                line_radii=0.05, fill_mode="MajorWireframe"))
+        else:
+            self.rec.log("cspace/sensor/balls", rr.Ellipses2D(
+                centers=centres[:-1], half_sizes=half[:-1], colors=S.BALL_PAST,
+                line_radii=S.R_BALL_LINE, draw_order=S.D_BALL_PAST))
+            self.rec.log("cspace/sensor/current", rr.Ellipses2D(
+                centers=centres[-1:], half_sizes=half[-1:], colors=S.BALL_NOW,
+                line_radii=S.R_BALL_LINE * 2, draw_order=S.D_BALL_NOW))
+
+    def _on_procedure1(self, r: Record) -> None:
+        """Algorithm 1 STEP 2: Procedure1 drops the targets that lie in Q(q^n)."""
+        removed = [tuple(int(x) for x in p) for p in self._pts(r["removed"]).tolist()]
+        for t in removed:
+            if t in self.state:
+                self.state[t] = S.PRUNED
+        self.n_bt = int(r["n_bt"])
+        if removed:
+            self._log_targets()
+        self._scalar("n_bt", self.n_bt)
+        what = ", ".join(_fmt(t) for t in removed[:6]) + (" …" if len(removed) > 6 else "")
+        self._text(f"Procedure1: {len(removed)} targets pruned{': ' + what if removed else ''}; "
+                   f"N_BT = {self.n_bt} (Algorithm 1 STEP 2)")
+
+    def _on_plan(self, r: Record) -> None:
+        """Algorithm 1 STEP 3: PI plans L(q^n, q^T) around the known forbidden set."""
+        self.plans += 1
+        k = self.plans
+        a, b = _fmt(r["from"]), _fmt(r["to"])
+        if r["result"] == "path":
+            path = self._pts(r["path"])
+            color = S.PLAN_PALETTE[(k - 1) % len(S.PLAN_PALETTE)]
+            self._strips(f"cspace/plans/{k:04d}", [self.proj(path)], color=color,
+                         radius=S.R_PLAN, draw_order=S.D_PLAN,
+                         labels=[f"plan {k}: L({a}, {b})"])
+            self._text(f"PI: plan {k}, a path of {len(path) - 1} moves from q^n = {a} to "
+                       f"q^T = {b} avoiding {len(self.known)} known forbidden points "
+                       "(Algorithm 1 STEP 3, result 1)")
+        else:
+            cert = r["certificate"]
+            pts = self._pts(cert["points"])
+            xy = np.unique(self.proj(pts), axis=0)
+            self._points(f"cspace/certificates/{k:04d}", xy, color=S.CERTIFICATE,
+                         radius=S.R_CERTIFICATE, draw_order=S.D_CERTIFICATE)
+            self._text(f"PI: plan {k}, q^T = {b} unreachable from {a}: a closed set of "
+                       f"{len(pts)} points holding the {cert['contains']} "
+                       "(Algorithm 1 STEP 3, result 2)", level="WARN")
+        self._scalar("plans", self.plans)
+
+    def _on_procedure2(self, r: Record) -> None:
+        """Algorithm 1 STEP 3 result 2: Procedure2 drops q^T, proved unreachable."""
+        t = self._pt(r["removed"])
+        if t in self.state:
+            self.state[t] = S.DROPPED
+        self.n_bt = int(r["n_bt"])
+        self._log_targets()
+        self._scalar("n_bt", self.n_bt)
+        self._text(f"Procedure2: q^T = {_fmt(t)} dropped; N_BT = {self.n_bt}")
+
+    def _on_moves(self, r: Record) -> None:
+        """Algorithm 1 STEP 4: the robot follows L(q^n, q^T), one lattice step per move."""
+        pts = [tuple(int(x) for x in p) for p in self._pts(r["points"]).tolist()]
+        if not pts:
+            raise ValueError("no points")
+        first = self.moves + 1
+        run_start = len(self.trajectory) - 1
+        self.trajectory.extend(pts)
+        self.moves += len(pts)
+        self.position = pts[-1]
+        numbers = list(range(first, self.moves + 1))
+        self._log_robot_moves(pts, numbers)
+        self._log_run(run_start, numbers)
+        self.rec.set_time(MOVE, sequence=self.moves)
+        self._strips("cspace/trajectory", [self.proj(np.asarray(self.trajectory))],
+                     color=S.TRAJECTORY, radius=S.R_TRAJECTORY, draw_order=S.D_TRAJECTORY)
+        if self.truth is not None and self.truth.arm is not None:
+            tips = self.truth.arm_joints(np.asarray(self.trajectory))
+            if tips is not None:
+                self.rec.log("workspace/tip_trail", rr.LineStrips2D(
+                    [_ws(tips[:, -1, :])], colors=S.TIP_TRAIL, radii=0.008, draw_order=10.0))
+        self._scalar("moves", self.moves)
+        self._text(f"moves: {len(pts)} along the path to {_fmt(pts[-1])} "
+                   f"(Algorithm 1 STEP 4; {self.moves} moves in all)")
+
+    def _log_robot_moves(self, pts: Sequence[Point], numbers: Sequence[int]) -> None:
+        """The robot (and arm, and joint series) at each move, batched into one call each."""
+        arr = np.asarray(pts, dtype=np.int64)
+        times = [rr.TimeColumn(MOVE, sequence=numbers),
+                 rr.TimeColumn(EVENT, sequence=[self.seq] * len(numbers))]
+        xy = self.proj(arr)
+        if self.proj.is3d:
+            cols = rr.Points3D.columns(positions=xy, colors=[S.ROBOT] * len(xy),
+                                       radii=[S.R_ROBOT * S.SCALE_3D] * len(xy))
+        else:
+            cols = rr.Points2D.columns(positions=xy, colors=[S.ROBOT] * len(xy),
+                                       radii=[S.R_ROBOT] * len(xy),
+                                       draw_order=[S.D_ROBOT] * len(xy))
+        self.rec.send_columns("cspace/robot", indexes=times, columns=cols)
+        for j in range(self.n):
+            self.rec.send_columns(f"joints/q{j}", indexes=times,
+                                  columns=rr.Scalars.columns(scalars=arr[:, j].astype(float)))
+        poses = self.truth.arm_joints(arr) if self.truth is not None else None
+        if poses is not None:
+            m, k = poses.shape[0], poses.shape[1]
+            strips = [_ws(p) for p in poses]
+            self.rec.send_columns("workspace/arm", indexes=times, columns=rr.LineStrips2D.columns(
+                strips=strips, colors=[S.ARM] * m, radii=[0.035] * m, draw_order=[25.0] * m))
+            self.rec.send_columns("workspace/joints", indexes=times, columns=rr.Points2D.columns(
+                positions=_ws(poses.reshape(-1, 2)), colors=[S.ARM_JOINT] * (m * k),
+                radii=[0.045] * (m * k), draw_order=[26.0] * (m * k)).partition([k] * m))
+
+    def _log_run(self, run_start: int, numbers: Sequence[int]) -> None:
+        """cspace/run: the current run of moves, grown move by move (on the move timeline)."""
+        k = len(numbers)
+        stride = max(1, math.ceil(k / RUN_ROWS))
+        idx = list(range(stride - 1, k, stride))
+        if idx[-1] != k - 1:
+            idx.append(k - 1)
+        run = self.proj(np.asarray(self.trajectory[run_start:]))
+        strips = [run[: i + 2] for i in idx]
+        times = [rr.TimeColumn(MOVE, sequence=[numbers[i] for i in idx]),
+                 rr.TimeColumn(EVENT, sequence=[self.seq] * len(idx))]
+        m = len(idx)
+        if self.proj.is3d:
+            cols = rr.LineStrips3D.columns(strips=strips, colors=[S.TRAJECTORY] * m,
+                                           radii=[S.R_TRAJECTORY] * m)
+        else:
+            cols = rr.LineStrips2D.columns(strips=strips, colors=[S.TRAJECTORY] * m,
+                                           radii=[S.R_TRAJECTORY] * m,
+                                           draw_order=[S.D_TRAJECTORY] * m)
+        self.rec.send_columns("cspace/run", indexes=times, columns=cols)
+
+    def _on_blocked(self, r: Record) -> None:
+        """Algorithm 1 STEP 4 case 2: the next point is forbidden; n := n + 1, q^n := q*."""
+        at, nxt = self._pt(r["at"]), self._pt(r["next"])
+        self.path_changes += 1
+        self.blocked.append((at, nxt))
+        origins = self.proj(np.asarray([a for a, _ in self.blocked]))
+        vectors = self.proj(np.asarray([b for _, b in self.blocked])) - origins
+        if self.proj.is3d:
+            self.rec.log("cspace/blocked", rr.Arrows3D(origins=origins, vectors=vectors,
+                                                       colors=S.BLOCKED, radii=0.08))
+        else:
+            self.rec.log("cspace/blocked", rr.Arrows2D(origins=origins, vectors=vectors,
+                                                       colors=S.BLOCKED, radii=0.12,
+                                                       draw_order=S.D_BLOCKED))
+        self._scalar("path_changes", self.path_changes)
+        self._text(f"blocked at {_fmt(at)}: the next path point {_fmt(nxt)} is forbidden; "
+                   f"path-changing point q^n := {_fmt(at)} (Algorithm 1 STEP 4, case 2)",
+                   level="WARN")
+
+    def _on_end(self, r: Record) -> None:
+        """The final claim: grasped at q^T, or cannot grasp (B_T empty)."""
+        self.ended = True
+        claim = r["claim"]
+        totals = r.get("totals")
+        summary = ""
+        if isinstance(totals, dict):
+            summary = "; " + ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in totals.items())
+        if claim == "grasped" and r.get("grasp") is not None:
+            g = self._pt(r["grasp"])
+            if g in self.state:
+                self.state[g] = S.GRASPED
+            self._log_targets()
+            self._text(f"end: grasped at {_fmt(g)}{summary}")
+        else:
+            self._text(f"end: {claim}: every target of B_T was pruned or proved "
+                       f"unreachable{summary}", level="WARN")
+
+    def _log_targets(self) -> None:
+        pts = np.asarray(self.targets, dtype=np.int64)
+        cls = [self.state[t] for t in self.targets]
+        radii = [S.R_TARGET_GRASPED if c == S.GRASPED else S.R_TARGET for c in cls]
+        xy = self.proj(pts)
+        labels = [f"{_fmt(t)} {S.STATE_NAMES[c]}" for t, c in zip(self.targets, cls, strict=True)]
+        if self.proj.is3d:
+            self.rec.log("cspace/targets", rr.Points3D(xy, class_ids=cls,
+                                                       radii=[r * S.SCALE_3D for r in radii],
+                                                       labels=labels, show_labels=False))
+        else:
+            self.rec.log("cspace/targets", rr.Points2D(xy, class_ids=cls, radii=radii,
+                                                       labels=labels, show_labels=False,
+                                                       draw_order=S.D_TARGET))
+
+    # ------------------------------------------------------------------ verification
+
+    def mark_report(self, report: Any) -> None:
+        """Mark a verifier report: a red marker at each violation's point, on its event,
+        and a text entry naming the invariant (``verify/violations``)."""
+        violations = list(getattr(report, "violations", []))
+        accepted = bool(getattr(report, "accepted", not violations))
+        last = self.seq
+        self._at(0)
+        if accepted and not violations:
+            self.rec.log("verify/summary", rr.TextLog("verifier: ACCEPTED, no violation",
+                                                      level="INFO"))
+        else:
+            names = sorted({str(getattr(v, "invariant", "?")) for v in violations})
+            self.rec.log("verify/summary", rr.TextLog(
+                f"verifier: REJECTED, {len(violations)} violations ({', '.join(names)})",
+                level="ERROR"))
+
+        def when(v: Any) -> int:
+            s = getattr(v, "seq", None)
+            return s if isinstance(s, int) and not isinstance(s, bool) and s >= 0 else last
+
+        marks: list[tuple[Point, str]] = []
+        for v in sorted(violations, key=when):
+            seq = when(v)
+            self._at(seq)
+            inv = str(getattr(v, "invariant", "?"))
+            point = getattr(v, "point", None)
+            where = ""
+            try:
+                p = self._pt(point) if point is not None else None
+            except (TypeError, ValueError):
+                p = None
+            if p is not None:
+                where = f" at {_fmt(p)}"
+                marks.append((p, inv))
+                self._log_marks(marks)
+            check = getattr(v, "check", None)
+            ctx = getattr(v, "context", None)
+            ctx_text = ""
+            if ctx:
+                ctx_text = " | context " + json.dumps(ctx, default=str, separators=(",", ":"))
+                ctx_text = ctx_text if len(ctx_text) <= 400 else ctx_text[:399] + "…"
+            self.rec.log("verify/violations", rr.TextLog(
+                f"VIOLATION {inv}{f' ({check})' if check else ''}{where}: "
+                f"{getattr(v, 'message', '')}{ctx_text}", level="ERROR"))
+
+    def _log_marks(self, marks: list[tuple[Point, str]]) -> None:
+        arr = np.asarray([p for p, _ in marks], dtype=np.int64)
+        labels = [inv for _, inv in marks]
+        xy = self.proj(arr)
+        if self.proj.is3d:
+            self.rec.log("cspace/violations", rr.Points3D(xy, colors=S.VIOLATION,
+                                                          radii=S.R_VIOLATION, labels=labels))
+        else:  # a dot at the point and a ring round it, so what is there stays visible
+            rings = np.full((len(xy), 2), S.R_VIOLATION_RING, dtype=np.float32)
+            self.rec.log("cspace/violations",
+                         rr.Points2D(xy, colors=S.VIOLATION, radii=S.R_VIOLATION, labels=labels,
+                                     draw_order=S.D_VIOLATION),
+                         rr.Ellipses2D(centers=xy, half_sizes=rings, colors=S.VIOLATION,
+                                       line_radii=0.18, draw_order=S.D_VIOLATION))
+        poses = self.truth.arm_joints(arr) if self.truth is not None else None
+        if poses is not None:
+            self.rec.log("workspace/violations", rr.LineStrips2D(
+                [_ws(p) for p in poses], colors=S.VIOLATION, radii=0.03, labels=labels,
+                draw_order=40.0))
+
+    # ------------------------------------------------------------------ layout
+
+    def blueprint(self) -> rrb.Blueprint:
+        """The default layout: configuration space | workspace, counts and the event log."""
+        proj = self.proj
+        title = "Configuration space (lattice steps)"
+        if not proj.full:
+            title = f"Configuration space: joints {','.join(str(a) for a in proj.axes)}"
+        cspace: rrb.View
+        if proj.is3d:
+            cspace = rrb.Spatial3DView(
+                origin="cspace", name=title, background=S.BACKGROUND[:3],
+                overrides={"cspace/sensor/balls": rrb.EntityBehavior(visible=False)})
+        else:
+            cspace = rrb.Spatial2DView(
+                origin="cspace", name=title, background=S.BACKGROUND[:3],
+                visual_bounds=rrb.VisualBounds2D(x_range=[-0.5, proj.extent(0) + 0.5],
+                                                 y_range=[-0.5, proj.extent(1) + 0.5]))
+        counts = rrb.Horizontal(
+            rrb.TimeSeriesView(origin="stats", name="|known Q|, moves",
+                               contents=["/stats/known_q", "/stats/moves"]),
+            rrb.TimeSeriesView(origin="stats", name="N_BT, plans, path changes",
+                               contents=["/stats/n_bt", "/stats/plans", "/stats/path_changes"]),
+        )
+        log = rrb.TextLogView(
+            origin="/", name="Events", contents=["/events", "/verify/**"],
+            columns=rrb.TextLogColumns(
+                timeline_columns=[rrbe.TimelineColumn(EVENT),
+                                  rrbe.TimelineColumn(MOVE, visible=False)],
+                text_log_columns=[rrbe.TextLogColumn("LogLevel"), rrbe.TextLogColumn("Body"),
+                                  rrbe.TextLogColumn("EntityPath", visible=False)]))
+        right: list[rrb.Container | rrb.View] = []
+        shares: list[float] = []
+        t = self.truth
+        if t is not None and t.arm is not None:
+            reach = t.reach() * 1.08
+            bx, by = float(t.arm.base[0]), -float(t.arm.base[1])
+            right.append(rrb.Spatial2DView(
+                origin="workspace", name="Workspace", background=S.BACKGROUND[:3],
+                visual_bounds=rrb.VisualBounds2D(x_range=[bx - reach, bx + reach],
+                                                 y_range=[by - reach, by + reach])))
+            shares.append(3.0)
+        if self.n > 3:
+            right.append(rrb.TimeSeriesView(origin="joints", name="Joints (lattice index)"))
+            shares.append(2.0)
+        right += [counts, log]
+        shares += [2.0, 2.0]
+        layout = rrb.Horizontal(cspace, rrb.Vertical(*right, row_shares=shares),
+                                column_shares=[3, 2])
+        return rrb.Blueprint(
+            layout,
+            rrb.BlueprintPanel(state="collapsed"),
+            rrb.SelectionPanel(state="collapsed"),
+            rrb.TimePanel(timeline=EVENT, state="collapsed" if self._compact else "expanded"),
+        )
+
+
+def app_id(scenario: Any, joints: Sequence[int] | None = None) -> str:
+    """The Rerun application id of a trace: ``graspcert <scenario name>`` (+ the joints).
+
+    The viewer keeps one blueprint per application id, so traces that need different
+    layouts (2-D or 3-D, with or without a workspace) must not share one.  Only
+    letters, digits, ``-``, ``_`` and ``.`` are kept (Rerun's rule for ids).
+    """
+    name = scenario.get("name") if isinstance(scenario, dict) else None
+    out = APP_ID
+    if isinstance(name, str) and name:
+        out += "-" + "".join(c if c.isalnum() or c in "-_." else "-" for c in name)[:60]
+    if joints is not None:
+        out += "-joints-" + "-".join(str(j) for j in joints)
+    return out
+
+
+def new_recording(app: str = APP_ID, recording_id: str | None = None) -> rr.RecordingStream:
+    """A recording stream for one trace; no wall-clock timeline (only event and move)."""
+    rec = rr.RecordingStream(app, recording_id=recording_id)
+    rec.set_log_time_enabled(False)
+    return rec
+
+
+def save_rrd(
+    trace: str | Path,
+    rrd: str | Path,
+    *,
+    joints: Sequence[int] | None = None,
+    report: Any = None,
+    compact: bool = False,
+) -> TraceViewer:
+    """Convert a trace file into an .rrd file (reads the whole trace first)."""
+    records = list(read_trace(trace))
+    rec = new_recording(app_id(records[0].get("scenario"), joints))
+    rec.save(Path(rrd))
+    try:
+        viewer = TraceViewer(rec, joints=joints, compact=compact).feed(records)
+        if report is not None:
+            viewer.mark_report(report)
+        rec.flush()
+    finally:
+        rec.disconnect()
+    return viewer
