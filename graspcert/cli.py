@@ -150,8 +150,17 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     print(f"graspcert demo: running the default scenario '{sc.name}'")
     code = _do_run(sc, out, as_json=False)
     if code == 0:
-        print(f"  the proof trace is in {out}")
+        import verifier
         from traces.view import save_rrd
+
+        report = verifier.check(out, world=True)
+        verdict = "ACCEPTED" if report.accepted else "REJECTED"
+        print(f"  independent verifier: {verdict} ({report.events} events checked; "
+              f"graspcert verify {out})")
+        if not report.accepted:
+            for v in report.violations[:5]:
+                print(f"    {v.invariant} at event {v.seq}: {v.message}")
+            code = 1
 
         rrd = folder / f"{sc.name}.rrd"
         save_rrd(out, rrd)
