@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import graspcert
 import verifier
 from reference.scenario import Scenario, parse
+from tests.oracle import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]
 
@@ -110,82 +111,14 @@ def ball(records: list[Record], at: list[int]) -> list[list[int]]:
 # ------------------------------------------------------------------------ random worlds
 
 
-@st.composite
-def cspace_worlds(draw: Any) -> dict[str, Any]:
-    """Small random cspace scenarios (n = 2..3) as TOML-shaped mappings.
-
-    Obstacle faces fall on quarter steps, so many of them lie exactly on lattice values:
-    the cases where an inexact evaluation would disagree with the exact one.
-    """
-    n = draw(st.integers(2, 3))
-    top = 11 if n == 2 else 6
-    points = [draw(st.integers(3, top)) for _ in range(n)]
-    scale = draw(st.sampled_from([1.0, 0.1, 0.3, 0.25]))
-    lower = [draw(st.sampled_from([0.0, -1.0, -0.7, 0.2])) for _ in range(n)]
-    upper = [round(lo + (p - 1) * scale, 10) for lo, p in zip(lower, points, strict=True)]
-    adjacency = draw(st.sampled_from(["axis", "full"]))
-
-    def coord(i: int) -> float:
-        quarter: int = draw(st.integers(-1, 4 * (points[i] - 1) + 1))
-        return float(round(lower[i] + quarter * scale / 4, 10))
-
-    obstacles: list[dict[str, Any]] = []
-    for _ in range(draw(st.integers(0, 6))):
-        if draw(st.booleans()):
-            a = [coord(i) for i in range(n)]
-            b = [coord(i) for i in range(n)]
-            obstacles.append({"box": {"lower": [min(x, y) for x, y in zip(a, b, strict=True)],
-                                      "upper": [max(x, y) for x, y in zip(a, b, strict=True)]}})
-        else:
-            obstacles.append({"ball": {"center": [coord(i) for i in range(n)],
-                                       "radius": draw(st.integers(1, 8)) * scale / 4}})
-    move = scale * (n**0.5 if adjacency == "full" else 1.0)
-    radius = round(move * draw(st.sampled_from([1.0, 1.5, 2.0, 2.5])), 10) + 1e-9
-    start = [draw(st.integers(0, p - 1)) for p in points]
-    targets = draw(st.lists(st.tuples(*(st.integers(0, p - 1) for p in points)),
-                            min_size=1, max_size=4, unique=True))
-    return {
-        "name": "random-cspace",
-        "space": {"lower": lower, "upper": upper, "points": points, "adjacency": adjacency},
-        "robot": {"kind": "cspace"},
-        "obstacles": obstacles,
-        "sensor": {"radius": radius},
-        "start": {"q": [round(lower[i] + start[i] * scale, 10) for i in range(n)]},
-        "targets": {"configurations": [[round(lower[i] + t[i] * scale, 10) for i in range(n)]
-                                       for t in targets]},
-        "options": {"memory": draw(st.sampled_from(["persistent", "per-call"])),
-                    "target_order": draw(st.sampled_from(["first", "nearest"]))},
-    }
+def cspace_worlds() -> st.SearchStrategy[dict[str, Any]]:
+    """Small random configuration-space worlds (the oracle tests' generator)."""
+    return cspace_scenarios(dims=(2, 3))
 
 
-@st.composite
-def arm_worlds(draw: Any) -> dict[str, Any]:
-    """Small random planar arms (2 links) among circles and triangles."""
-    points = draw(st.integers(13, 21))
-    lim = draw(st.sampled_from([3.0, 2.5]))
-    links = [draw(st.sampled_from([0.5, 0.8, 1.0])) for _ in range(2)]
-    obstacles: list[dict[str, Any]] = []
-    for _ in range(draw(st.integers(0, 3))):
-        cx, cy = draw(st.integers(-15, 15)) / 10, draw(st.integers(-15, 15)) / 10
-        if draw(st.booleans()):
-            obstacles.append({"circle": {"center": [cx, cy],
-                                         "radius": draw(st.integers(1, 4)) / 10}})
-        else:
-            w = draw(st.integers(1, 5)) / 10
-            obstacles.append({"polygon": [[cx, cy], [cx + w, cy], [cx + w / 2, cy + w]]})
-    step = 2 * lim / (points - 1)
-    start = [draw(st.integers(0, points - 1)) for _ in range(2)]
-    targets = draw(st.lists(st.tuples(st.integers(0, points - 1), st.integers(0, points - 1)),
-                            min_size=1, max_size=3, unique=True))
-    return {
-        "name": "random-arm",
-        "space": {"lower": [-lim] * 2, "upper": [lim] * 2, "points": [points] * 2},
-        "robot": {"kind": "planar-arm", "links": links, "self_collision": True},
-        "obstacles": obstacles,
-        "sensor": {"radius": step * 1.5},
-        "start": {"q": [-lim + k * step for k in start]},
-        "targets": {"configurations": [[-lim + k * step for k in t] for t in targets]},
-    }
+def arm_worlds() -> st.SearchStrategy[dict[str, Any]]:
+    """Small random planar arms (the oracle tests' generator)."""
+    return arm_scenarios()
 
 
 def scenario(spec: dict[str, Any]) -> Scenario:
