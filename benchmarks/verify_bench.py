@@ -193,8 +193,9 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         f"{syn['baseline_kb'] / 1024:.0f} MB | {syn['accepted']} |",
         "",
         "Memory is the checker's state: the known forbidden set, the sensor centres and the "
-        "path-changing points (one each per target here), B_T, and the current plan; it does "
-        "not grow with the trace's length otherwise.",
+        "path-changing points (one each per target here), the distinct points the robot has "
+        "stood on (one per target here: the walk never returns), B_T, and the current plan; "
+        "it does not grow with the trace's length otherwise.",
         "",
     ]
     path.parent.mkdir(parents=True, exist_ok=True)

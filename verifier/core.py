@@ -50,6 +50,8 @@ from verifier.records import (
 )
 from verifier.report import MAX_VIOLATIONS, Report, Violation, trim
 
+MAX_FULL_MOVES = 200_000  # full adjacency: the most moves (3^n - 1) the verifier builds
+
 INVARIANTS = ("format", "bounds", "sensor", "static-world", "plan", "follow", "distinct",
               "pruning", "certificate", "claim", "ground-truth")
 
@@ -149,6 +151,7 @@ class State:
     centre_codes: set[int] = field(default_factory=set)
     learned_codes: set[int] = field(default_factory=set)
     y_cache: tuple[int, IntRows] | None = None
+    visited: set[Point] = field(default_factory=set)  # every point the robot stood on
     turns: dict[Point, int] = field(default_factory=dict)  # path-changing points in scope
     stops: int = 0  # blocked stops in scope
     plan: list[Point] | None = None
@@ -288,6 +291,7 @@ class Checker:
         st = State(hdr, lat, Ball.of(lat, hdr.radius), frozenset(hdr.stencil), None,
                    Codes(lat, hdr.stencil))
         st.position = hdr.q0
+        st.visited.add(hdr.q0)
         st.targets = Targets(hdr.targets)
         self.st = st
         if hdr.world is not None and self.use_world:
@@ -301,7 +305,8 @@ class Checker:
         if st.world is not None and hdr.kind == "planar-arm":
             self.notes.append(f"planar-arm geometry in float64: mismatches are flagged only "
                               f"beyond {gt.TOLERANCE:g} distance units")
-        self.header_checks(st)
+        if not self.header_checks(st):
+            self._stop_semantics("the header: its stencil or lattice cannot be used")
 
     # ------------------------------------------------------------------ events
 
@@ -370,26 +375,37 @@ class Checker:
 
     # ================================================================== the header
 
-    def header_checks(self, st: State) -> None:
-        """Header: bounds of q0 and B_T, the sensor stencil, q0 against start.q, ground truth."""
+    def header_checks(self, st: State) -> bool:
+        """Header: bounds of q0 and B_T, the sensor stencil, q0 against start.q, ground truth.
+
+        False when the header is unusable for the events: a stencil that is not the sensor
+        ball (every sensor check would be measured against the wrong Y), or full adjacency
+        with more moves than this verifier builds.  The caller then stops the semantic
+        checks; the header is still checked in full.
+        """
         hdr, lat = st.hdr, st.lat
+        usable = True
+        moves = 3**lat.n - 1
+        if lat.adjacency == "full" and moves > MAX_FULL_MOVES:
+            self.add("format", None, f"header: scenario.space.adjacency: full adjacency in "
+                     f"{lat.n} joints has 3^{lat.n} - 1 = {moves:,} moves, more than this "
+                     f"verifier's limit of {MAX_FULL_MOVES:,} (at most 11 joints)", None,
+                     "header-adjacency")
+            usable = False
         for label, pts in (("q0", [hdr.q0]), ("targets", list(hdr.targets))):
             for p in pts:
                 if not lat.inside(p):
                     self.add("bounds", None, f"header.{label}: {fmt(p)} is outside X "
                              f"(0 <= k_i < {list(lat.points)})", p, "header")
                     break
-        self.check_stencil(st)
+        if not self.check_stencil(st):
+            usable = False
         for i, q in enumerate(hdr.start_q):
             if abs(lat.value(i, hdr.q0[i]) - exact(q)) > SNAP * lat.steps[i]:
                 self.add("format", None, f"header.q0: {fmt(hdr.q0)} is not the lattice point of "
                          f"scenario.start.q (joint {i})", hdr.q0, "header-q0")
                 break
-        if hdr.configurations is not None:
-            listed = [tuple(_snap(lat, q)) for q in hdr.configurations]
-            if listed != list(hdr.targets):
-                self.add("format", None, "header.targets: not the lattice points of "
-                         "scenario.targets.configurations, in order", None, "header-targets")
+        self.check_header_targets(st)
         w = st.world
         if (w is not None and lat.inside(hdr.q0)
                 and gt.classify_points(w, [hdr.q0], lat.n)[0] == gt.FORBIDDEN):
@@ -401,18 +417,59 @@ class Checker:
             inside = [t for t in hdr.targets if lat.inside(t)]
             gaps = w.tip_gaps(np.array(inside, dtype=np.int64).reshape(-1, lat.n),
                               spec.grasp_object)
-            bad = np.flatnonzero(gaps > spec.grasp_tolerance + gt.TOLERANCE).tolist()
+            bad = np.flatnonzero(~(gaps <= spec.grasp_tolerance + gt.TOLERANCE)).tolist()
             if bad:
                 t = inside[bad[0]]
                 self.add("ground-truth", None, f"target {fmt(t)} does not grasp the object: its "
                          f"tip is {float(gaps[bad[0]]):.6g} from it (tolerance "
                          f"{spec.grasp_tolerance:g})", t, "grasp-target")
+        return usable
 
-    def check_stencil(self, st: State) -> None:
+    def check_header_targets(self, st: State) -> None:
+        """Invariant "format", header part: B_T is the one the scenario's targets spec forms.
+
+        Preliminary condition 1 gives B_T; the header states how (docs/model.md): an
+        explicit list of configurations, snapped to the lattice, in order, and with
+        ``max_targets = m`` its deterministic subsample (ranks floor(i*N/m)); or, for a
+        planar arm, the grasps of an object (each checked by ground truth), at most m of
+        them.  No lattice is enumerated here.
+        """
+        hdr, lat = st.hdr, st.lat
+        if hdr.targets_problem is not None:
+            self.add("format", None, f"header: {hdr.targets_problem}", None, "header-targets")
+            return
+        m = hdr.max_targets
+        if hdr.configurations is not None:
+            listed = [tuple(_snap(lat, q)) for q in hdr.configurations]
+            bad = [i for i, p in enumerate(listed) if min(p, default=0) < 0]
+            if bad:
+                self.add("format", None, f"header: scenario.targets.configurations[{bad[0]}] is "
+                         "not a lattice point (to 10^-6 of a step)", None, "header-targets")
+                return
+            if len(set(listed)) != len(listed):
+                self.add("format", None, "header: scenario.targets.configurations lists a "
+                         "lattice point twice", None, "header-targets")
+                return
+            want = listed if m is None else subsample(listed, m)
+            if want != list(hdr.targets):
+                how = ("the lattice points of scenario.targets.configurations, in order"
+                       if m is None else f"the subsample of scenario.targets.configurations "
+                       f"at ranks floor(i*N/m), m = max_targets = {m}")
+                self.add("format", None, f"header.targets: not {how}", None, "header-targets")
+            return
+        if hdr.kind == "cspace":  # grasps of an object are defined for a planar arm only
+            self.add("format", None, "header: scenario.targets.object: only for a planar-arm "
+                     "robot", None, "header-targets")
+        if m is not None and len(hdr.targets) > m:
+            self.add("format", None, f"header.targets: {len(hdr.targets)} targets but "
+                     f"scenario.targets.max_targets is {m}", None, "header-targets")
+
+    def check_stencil(self, st: State) -> bool:
         """Invariant "sensor", header part: the stencil is exactly the lattice's r-ball.
 
         Preliminary condition 6 (Y(q) is the r-ball) made exact, and the proof's use of
         the blocked point, which must lie in Y of the stop: every adjacency move is in Y.
+        False if the stencil is wrong.
         """
         hdr, ball = st.hdr, st.ball
         outside = [d for d in hdr.stencil if not ball.contains(d)]
@@ -420,13 +477,15 @@ class Checker:
             self.add("sensor", None, f"header.stencil: offset {list(outside[0])} lies outside the "
                      f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
                      None, "stencil")
-            return
+            return False
+        ok = True
         total = ball.count(len(hdr.stencil))
         if total is None or total != len(hdr.stencil):
             miss = ball.first_missing(set(hdr.stencil), len(hdr.stencil) + 1)
             where = f": offset {list(miss)} is missing" if miss is not None else ""
             self.add("sensor", None, f"header.stencil: not the whole ball of radius "
                      f"{hdr.radius:g} ({len(hdr.stencil)} offsets{where})", None, "stencil")
+            ok = False
         n = st.lat.n
         if st.lat.adjacency == "axis":  # the longest moves: each axis's own
             longest = [tuple(d if j == i else 0 for j in range(n))
@@ -439,6 +498,8 @@ class Checker:
             self.add("sensor", None, f"header.stencil: the adjacency move {list(far[0])} is not in "
                      "the sensor ball (the blocked next point must be sensed)", None,
                      "stencil-moves")
+            ok = False
+        return ok
 
     # ================================================================== invariants
 
@@ -496,19 +557,29 @@ class Checker:
 
         (a) a point once reported forbidden is in Q of every later call whose Y holds
         it; (b) a point once reported allowed (in some Y(c) but not in Q(c)) is never
-        reported forbidden; and the point the robot stands on is not reported forbidden.
+        reported forbidden; (c) no point the robot has stood on (q0, every point it moved
+        into, the one it stands on now) is reported forbidden.  The converse of (c), that
+        the robot never enters a point reported forbidden, is "follow" (enters-known).
         """
         if ev["type"] != "sense":
             return
         at, seq, q = ev["at"], ev["seq"], ev["forbidden"]
+        # (c) whatever the memory mode: the world is static, so a point the robot occupied
+        # was allowed then and is allowed for ever
+        own = at == st.position and at in set(q)
+        if own:
+            self.add("static-world", seq, f"Q({fmt(at)}) reports the robot's own point forbidden",
+                     at, "occupied", rec)
+        stood = [p for p in q if p in st.visited and not (own and p == at)]
+        if stood:
+            self.add("static-world", seq, f"Q({fmt(at)}) reports {fmt(stood[0])} forbidden, "
+                     f"but the robot stood on it earlier{_more(len(stood))}", stood[0],
+                     "visited", rec)
         if not st.lat.inside(at):
             return
         codes = st.codes
         inside = [p for p in q if st.lat.inside(p)]
         qcodes = set(codes.codes(codes.rows(inside)).tolist())
-        if at == st.position and codes.code(at) in qcodes:
-            self.add("static-world", seq, f"Q({fmt(at)}) reports the robot's own point forbidden",
-                     at, "occupied", rec)
         # (a) forbidden before, in Y(at) now, but not in Q(at)
         lost = st.learned_codes.intersection(codes.codes(self.y_rows(st, ev)).tolist()) - qcodes
         if lost:
@@ -546,14 +617,21 @@ class Checker:
             reach = np.array(ball.reach(), dtype=np.int64)
             steps = np.array([float(x) for x in st.lat.steps], dtype=np.float64)
             r2 = float(exact(st.hdr.radius)) ** 2
+            # the float test only where it cannot underflow or overflow; else exact only
+            fast = bool(np.all((steps >= 1e-100) & (steps <= 1e100))) and 1e-200 <= r2 <= 1e200
             for lo in range(0, len(pts), 256):
                 block = pts[lo:lo + 256]
                 diff = block[:, None, :] - centres[None, :, :]
                 i, j = np.nonzero((np.abs(diff) <= reach).all(axis=2))
                 d = diff[i, j]
-                d2 = np.sum((d * steps) ** 2, axis=1)
-                sure = d2 <= r2 * (1 - 1e-9)
-                band = np.flatnonzero(~sure & (d2 <= r2 * (1 + 1e-9))).tolist()
+                with np.errstate(all="ignore"):  # only read when ``fast``
+                    d2 = np.sum((d * steps) ** 2, axis=1)
+                if fast:
+                    sure = d2 <= r2 * (1 - 1e-9)
+                    band = np.flatnonzero(~sure & (d2 <= r2 * (1 + 1e-9))).tolist()
+                else:
+                    sure = np.zeros(len(d), dtype=bool)
+                    band = list(range(len(d)))
                 sure[band] = [ball.contains(d[b].tolist()) for b in band]
                 hits = np.flatnonzero(sure)
                 if len(hits):
@@ -918,6 +996,7 @@ class Checker:
         elif t == "moves":
             pts = ev["points"]
             st.counts["moves"] += len(pts)
+            st.visited.update(pts)
             if st.plan is not None:
                 st.at_step = min(st.at_step + len(pts), len(st.plan) - 1)
             st.position = pts[-1]
@@ -949,6 +1028,14 @@ def _more(count: int, what: str = "such points") -> str:
     return f" (and {count - 1} more {what})" if count > 1 else ""
 
 
+def subsample(targets: list[Point], max_targets: int) -> list[Point]:
+    """The deterministic subsample of docs/model.md: the ranks floor(i*N/m), i = 0..m-1."""
+    total = len(targets)
+    if total <= max_targets:
+        return targets
+    return [targets[(i * total) // max_targets] for i in range(max_targets)]
+
+
 def _snap(lat: Lattice, q: tuple[float, ...]) -> list[int]:
     """The lattice index of each joint value, or -1 where q is not a lattice value.
 
@@ -956,14 +1043,18 @@ def _snap(lat: Lattice, q: tuple[float, ...]) -> list[int]:
     """
     out = []
     for i, v in enumerate(q):
-        kf = (v - lat.lower[i]) / float(lat.steps[i])
-        kk = round(kf) if abs(kf) < 1e12 else 0
-        if abs(kf) < 1e6 and abs(kf - kk) < SNAP_F / 2:
-            out.append(int(kk))
-            continue
-        if abs(kf) < 1e6 and abs(kf - kk) > 2 * SNAP_F:
-            out.append(-1)
-            continue
+        step_f = float(lat.steps[i])
+        # the float estimate only where its rounding is far below 10^-6 of a step (and
+        # never with a step that underflows): else decide exactly
+        if step_f > 0 and max(abs(v), abs(lat.lower[i])) < 1e6 * step_f:
+            kf = (v - lat.lower[i]) / step_f
+            kk = round(kf) if abs(kf) < 1e12 else 0
+            if abs(kf) < 1e6 and abs(kf - kk) < SNAP_F / 2:
+                out.append(int(kk))
+                continue
+            if abs(kf) < 1e6 and abs(kf - kk) > 2 * SNAP_F:
+                out.append(-1)
+                continue
         k = (exact(v) - exact(lat.lower[i])) / lat.steps[i]
         kk = round(k)
         out.append(int(kk) if abs(k - kk) <= SNAP else -1)

@@ -145,49 +145,58 @@ class Ball:
         s = self.scale[axis]
         return min(math.isqrt(room // (s * s)), self.extent[axis])
 
-    def _prefixes(self, limit: int) -> Iterator[tuple[int, Point]] | None:
-        """(partial sum, offset) over the first n-1 axes, or None past ``limit`` prefixes."""
+    def _prefixes(self) -> Iterator[tuple[int, Point]]:
+        """(partial sum, offset) over the first n-1 axes, lazily, in lexicographic order.
+
+        Every prefix extends to at least one offset (last coordinate 0), so a caller that
+        stops after ``limit`` offsets has looked at no more than ``limit`` prefixes: the
+        limit is checked inside the loops, never after a whole axis was enumerated.
+        """
         r2 = self.radius * self.radius
-        partial: list[tuple[int, Point]] = [(0, ())]
-        for axis in range(len(self.scale) - 1):
+        last = len(self.scale) - 1
+
+        def grow(axis: int, acc: int, pre: Point) -> Iterator[tuple[int, Point]]:
+            if axis == last:
+                yield acc, pre
+                return
             s = self.scale[axis]
-            grown: list[tuple[int, Point]] = []
-            for acc, pre in partial:
-                top = self._top(r2 - acc, axis)
-                for x in range(-top, top + 1):
-                    grown.append((acc + (x * s) ** 2, (*pre, x)))
-                if len(grown) > limit:
-                    return None
-            partial = grown
-        return iter(partial)
+            top = self._top(r2 - acc, axis)
+            for x in range(-top, top + 1):
+                yield from grow(axis + 1, acc + (x * s) ** 2, (*pre, x))
+
+        return grow(0, 0, ())
 
     def count(self, limit: int) -> int | None:
-        """Number of offsets in the ball, or None if it exceeds ``limit``."""
-        prefixes = self._prefixes(limit)
-        if prefixes is None:
+        """Number of offsets in the ball, or None if it exceeds ``limit``.
+
+        Time O(min(count, limit) * n): an axis whose own line through 0 (2 reach + 1
+        offsets, all in the ball) already exceeds the limit answers at once.
+        """
+        if any(2 * r + 1 > limit for r in self.reach()):
             return None
         r2 = self.radius * self.radius
         last = len(self.scale) - 1
         total = 0
-        for acc, _ in prefixes:
+        for acc, _ in self._prefixes():
             total += 2 * self._top(r2 - acc, last) + 1
             if total > limit:
                 return None
         return total
 
     def first_missing(self, have: set[Point], limit: int) -> Point | None:
-        """An offset of the ball that is not in ``have`` (searching at most ``limit``)."""
-        prefixes = self._prefixes(limit)
-        if prefixes is None:
-            return None
+        """An offset of the ball that is not in ``have`` (looking at most ``limit`` offsets)."""
         r2 = self.radius * self.radius
         last = len(self.scale) - 1
-        for acc, pre in prefixes:
+        seen = 0
+        for acc, pre in self._prefixes():
             top = self._top(r2 - acc, last)
             for x in range(-top, top + 1):
                 d = (*pre, x)
                 if d not in have:
                     return d
+                seen += 1
+                if seen >= limit:
+                    return None
         return None
 
 

@@ -24,6 +24,7 @@ from verifier.lattice import ADJACENCIES, Lattice, Point
 FORMAT = "graspcert-trace"
 VERSION = 1
 MAX_LATTICE = 2**62  # the verifier's own limit on the number of lattice points
+GEOMETRY_LIMIT = 1e100  # planar arm: the largest magnitude of a geometry number
 SNAP = Fraction(1, 10**6)  # of a lattice step: how close q0 must be to start.q
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
@@ -223,11 +224,16 @@ class Header:
     world: WorldSpec | None  # None: no world in the trace (or not a kind we evaluate)
     start_q: tuple[float, ...]
     configurations: tuple[tuple[float, ...], ...] | None  # targets.configurations, if listed
+    max_targets: int | None = None  # targets.max_targets, if given (and well-typed)
+    from_object: bool = False  # B_T was formed from targets.object
+    targets_problem: str | None = None  # what is wrong with scenario.targets, if anything
 
 
 HEADER_KEYS = {"type", "format", "version", "producer", "scenario", "stencil", "q0", "targets"}
+PRODUCER_KEYS = {"name", "version"}
 SCENARIO_KEYS = {"name", "description", "space", "robot", "obstacles", "sensor", "start",
                  "targets", "options"}
+TARGET_KEYS = {"configurations", "object", "tolerance", "max_targets"}
 
 
 def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
@@ -242,6 +248,9 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
         problems.append(f"header.{extra[0]}: unknown field")
     try:
         prod = _obj(_need(rec, "producer", "header"), "header.producer")
+        extra = sorted(set(prod) - PRODUCER_KEYS)
+        if extra:
+            problems.append(f"header.producer.{extra[0]}: unknown field")
         _str(_need(prod, "name", "header.producer"), "header.producer.name")
         _str(_need(prod, "version", "header.producer"), "header.producer.version")
     except FormatError as e:
@@ -250,6 +259,9 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
         sc = _obj(_need(rec, "scenario", "header"), "header.scenario")
         for key in sorted(SCENARIO_KEYS - {"description"}):
             _need(sc, key, "scenario")
+        extra = sorted(set(sc) - SCENARIO_KEYS)
+        if extra:
+            problems.append(f"scenario.{extra[0]}: unknown field")
         _str(sc["name"], "scenario.name")
         if "description" in sc:
             _str(sc["description"], "scenario.description")
@@ -284,18 +296,18 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
                 if t in seen:
                     raise FormatError(f"header.targets: target {list(t)} is listed twice")
                 seen.add(t)
-        configurations = _type_configurations(tspec, n)
+        configurations, max_targets, targets_problem = _type_targets(tspec, n)
     except FormatError as e:
         problems.append(str(e))
         return None, problems
     world: WorldSpec | None = None
     if kind in ("cspace", "planar-arm"):
         try:
-            world = _type_world(kind, robot, sc["obstacles"], tspec, n)
+            world = _type_world(kind, robot, sc["obstacles"], tspec, lattice)
         except FormatError as e:
             problems.append(str(e))
     hdr = Header(lattice, radius, stencil, q0, tuple(targets), memory, order, kind, world,
-                 start_q, configurations)
+                 start_q, configurations, max_targets, "object" in tspec, targets_problem)
     return hdr, problems
 
 
@@ -325,13 +337,38 @@ def _type_space(v: Any) -> Lattice:
     return Lattice(lower, upper, tuple(pts), adj)
 
 
-def _type_configurations(tspec: dict[str, Any], n: int) -> tuple[tuple[float, ...], ...] | None:
-    if "configurations" not in tspec or "max_targets" in tspec:
-        return None
-    raw = tspec["configurations"]
-    if type(raw) is not list:
-        raise FormatError("scenario.targets.configurations: expected a list")
-    return tuple(_nums(c, f"scenario.targets.configurations[{i}]", n) for i, c in enumerate(raw))
+def _type_targets(tspec: dict[str, Any], n: int) -> tuple[
+        tuple[tuple[float, ...], ...] | None, int | None, str | None]:
+    """scenario.targets: (configurations or None, max_targets or None, problem or None).
+
+    How B_T was formed (docs/scenarios.md): exactly one of ``configurations`` (an explicit
+    list of joint values) and ``object`` (a planar arm's grasps, with ``tolerance``), and
+    optionally ``max_targets``, a whole number >= 1.  A malformed list of configurations
+    is a FormatError (the header is unusable); the other faults are a problem to report.
+    """
+    problem: str | None = None
+    extra = sorted(set(tspec) - TARGET_KEYS)
+    if extra:
+        problem = f"scenario.targets.{extra[0]}: unknown field"
+    elif ("configurations" in tspec) == ("object" in tspec):
+        problem = "scenario.targets: expected exactly one of configurations and object"
+    elif "configurations" in tspec and "tolerance" in tspec:
+        problem = "scenario.targets.tolerance: only with targets.object"
+    max_targets: int | None = None
+    if "max_targets" in tspec:
+        m = tspec["max_targets"]
+        if type(m) is int and m >= 1:
+            max_targets = m
+        elif problem is None:
+            problem = f"scenario.targets.max_targets: expected a whole number >= 1, got {_short(m)}"
+    configurations = None
+    if "configurations" in tspec:
+        raw = tspec["configurations"]
+        if type(raw) is not list:
+            raise FormatError("scenario.targets.configurations: expected a list")
+        configurations = tuple(_nums(c, f"scenario.targets.configurations[{i}]", n)
+                               for i, c in enumerate(raw))
+    return configurations, max_targets, problem
 
 
 def _xy(v: Any, key: str) -> tuple[float, float]:
@@ -340,7 +377,8 @@ def _xy(v: Any, key: str) -> tuple[float, float]:
 
 
 def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
-                n: int) -> WorldSpec:
+                lattice: Lattice) -> WorldSpec:
+    n = lattice.n
     if type(obstacles) is not list:
         raise FormatError("scenario.obstacles: expected a list")
     boxes, balls, circles, polygons = [], [], [], []
@@ -390,8 +428,35 @@ def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[st
     if "object" in tspec:
         obj = _xy(tspec["object"], "scenario.targets.object")
         tol = _num(_need(tspec, "tolerance", "scenario.targets"), "scenario.targets.tolerance")
-    return WorldSpec(kind, circles=tuple(circles), polygons=tuple(polygons), links=links,
+    spec = WorldSpec(kind, circles=tuple(circles), polygons=tuple(polygons), links=links,
                      base=base, self_collision=selfc, grasp_object=obj, grasp_tolerance=tol)
+    _geometry_in_range(spec, lattice)
+    return spec
+
+
+def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
+    """Planar-arm geometry runs in float64: every number must keep it finite.
+
+    With every joint limit, link, coordinate, radius and tolerance within
+    GEOMETRY_LIMIT in magnitude, no sum, product or square the geometry forms can
+    overflow (and an angle stays a finite float), so no derived quantity is inf or NaN.
+    """
+    named: list[tuple[str, float]] = []
+    named += [(f"scenario.space.lower[{i}]", v) for i, v in enumerate(lattice.lower)]
+    named += [(f"scenario.space.upper[{i}]", v) for i, v in enumerate(lattice.upper)]
+    named += [(f"scenario.robot.links[{i}]", v) for i, v in enumerate(spec.links)]
+    named += [(f"scenario.robot.base[{i}]", v) for i, v in enumerate(spec.base)]
+    for j, ((cx, cy), r) in enumerate(spec.circles):
+        named += [(f"circle {j}", cx), (f"circle {j}", cy), (f"circle {j} radius", r)]
+    for j, poly in enumerate(spec.polygons):
+        named += [(f"polygon {j}", c) for xy in poly for c in xy]
+    if spec.grasp_object is not None:
+        named += [("scenario.targets.object", c) for c in spec.grasp_object]
+        named.append(("scenario.targets.tolerance", spec.grasp_tolerance))
+    for key, v in named:
+        if not abs(v) <= GEOMETRY_LIMIT:
+            raise FormatError(f"{key}: {v:g} is beyond {GEOMETRY_LIMIT:g} in magnitude (the "
+                              "planar-arm geometry, in float64, would overflow)")
 
 
 def polygon_is_simple(poly: tuple[tuple[float, float], ...]) -> bool:

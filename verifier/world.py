@@ -99,15 +99,26 @@ class CSpaceWorld:
         for lo, hi in zip(self.box_lo, self.box_hi, strict=True):
             hit |= ((rows >= lo) & (rows <= hi)).all(axis=1)
         if self.balls and len(rows):
-            vals = _values(self.lattice, rows)
-            for exact_c, exact_r2, c, r in self.balls:
-                d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
-                scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + 1.0) ** 2, axis=1) + r * r
-                near = np.abs(d2 - r * r) <= 1e-9 * scale
-                hit |= (d2 <= r * r) & ~near
-                for j in np.flatnonzero(near & ~hit).tolist():
-                    hit[j] = self._in_ball(rows[j].tolist(), exact_c, exact_r2)
+            with np.errstate(all="ignore"):
+                hit = self._balls(rows, hit)
         return hit.astype(np.int8)
+
+    def _balls(self, rows: IntRows, hit: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+        """Ball membership: float64 where it is clear, exact Fractions near the surface.
+
+        The float test decides only where it is clearly far from the surface (its band is
+        at least 1e-9 absolute, far above the float error of the values, also when a step
+        underflows); anything else (close, overflowed to inf, NaN) is decided exactly.
+        """
+        vals = _values(self.lattice, rows)
+        for exact_c, exact_r2, c, r in self.balls:
+            d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
+            scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + 1.0) ** 2, axis=1) + r * r
+            near = ~(np.abs(d2 - r * r) > 1e-9 * scale)  # NaN and inf land here
+            hit |= (d2 <= r * r) & ~near
+            for j in np.flatnonzero(near & ~hit).tolist():
+                hit[j] = self._in_ball(rows[j].tolist(), exact_c, exact_r2)
+        return hit
 
     def _in_ball(self, k: list[int], c: tuple[Fraction, ...], r2: Fraction) -> bool:
         lat = self.lattice
@@ -210,10 +221,16 @@ class PlanarArmWorld:
         return xs, ys
 
     def classify(self, rows: IntRows) -> Verdicts:
-        k = len(rows)
-        if k == 0:
+        """FREE, FORBIDDEN or UNSURE; UNSURE also wherever the float geometry is not finite."""
+        if len(rows) == 0:
             return np.zeros(0, dtype=np.int8)
+        with np.errstate(all="ignore"):
+            return self._classify(rows)
+
+    def _classify(self, rows: IntRows) -> Verdicts:
+        k = len(rows)
         xs, ys = self.joints(rows)
+        broken = ~(np.isfinite(xs).all(axis=1) & np.isfinite(ys).all(axis=1))
         n = self.lattice.n
         # every link of every configuration as one column: shape (k * n, 1)
         ax, ay = xs[:, :-1].reshape(-1, 1), ys[:, :-1].reshape(-1, 1)
@@ -223,7 +240,7 @@ class PlanarArmWorld:
         if len(self.cr):
             gap = _point_segment(self.cx[None, :], self.cy[None, :], ax, ay, bx, by) - self.cr
             sure |= (gap < -TOLERANCE).any(axis=1)
-            unsure |= (np.abs(gap) <= TOLERANCE).any(axis=1)
+            unsure |= (~(np.abs(gap) > TOLERANCE)).any(axis=1)  # NaN is unsure
         if len(self.first_edge):
             s, u = self._polygons(ax, ay, bx, by)
             sure |= s
@@ -237,8 +254,8 @@ class PlanarArmWorld:
                     seg_j = (xs[:, j], ys[:, j], xs[:, j + 1], ys[:, j + 1])
                     d, robust, _, _ = _segments(seg_i, seg_j)
                     hit |= robust
-                    near |= d <= TOLERANCE
-        out = np.where(hit, FORBIDDEN, np.where(near, UNSURE, FREE))
+                    near |= ~(d > TOLERANCE)  # NaN is unsure
+        out = np.where(broken, UNSURE, np.where(hit, FORBIDDEN, np.where(near, UNSURE, FREE)))
         return out.astype(np.int8)
 
     def _polygons(self, ax: Floats, ay: Floats, bx: Floats,
@@ -263,9 +280,10 @@ class PlanarArmWorld:
         return np.any(sure, axis=1), np.any(~clear, axis=1)
 
     def tip_gaps(self, rows: IntRows, obj: tuple[float, float]) -> Floats:
-        """Distance from the gripper tip (the last link's end) to the object."""
-        xs, ys = self.joints(rows)
-        out: Floats = np.hypot(xs[:, -1] - obj[0], ys[:, -1] - obj[1])
+        """Distance from the gripper tip (the last link's end) to the object (NaN: unknown)."""
+        with np.errstate(all="ignore"):
+            xs, ys = self.joints(rows)
+            out: Floats = np.hypot(xs[:, -1] - obj[0], ys[:, -1] - obj[1])
         return out
 
 

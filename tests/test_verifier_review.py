@@ -1,0 +1,378 @@
+"""Regression tests for the review's findings A-F: each forged trace is built here from
+traces/examples/*.jsonl (the logic of the reviewer's scripts) and must be rejected, or
+answered quickly and cleanly.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import verifier
+from reference.scenario import subsample as reference_subsample
+from tests.verifier_support import Record, invariants, verify
+from verifier import world as gt
+from verifier.core import subsample
+from verifier.lattice import Ball, Lattice
+from verifier.records import WorldSpec
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "traces" / "examples"
+
+
+def load(name: str) -> list[Record]:
+    with open(EXAMPLES / f"{name}.jsonl", encoding="utf-8") as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def checks(report: verifier.Report) -> set[tuple[str, str | None]]:
+    return {(v.invariant, v.check) for v in report.violations}
+
+
+def numbered(hdr: Record, events: list[Record]) -> list[Record]:
+    for i, e in enumerate(events, 1):
+        e["seq"] = i
+    return [hdr, *events]
+
+
+def run_cli(path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", "verifier", *args, str(path)],
+                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=20)
+
+
+# ------------------------------------------------------------------ A: static world, visited
+
+
+def sealed_in(memory: str = "persistent") -> list[Record]:
+    """two-link-reach: the robot walks 6 moves, then a sense reports a point it walked
+    through forbidden, sealing it in; every target is then 'proved' unreachable."""
+    recs = load("two-link-reach")
+    hdr = recs[0]
+    hdr["scenario"]["options"]["memory"] = memory
+    targets = [tuple(t) for t in hdr["targets"]]
+    path = recs[5]["path"]
+    ev = copy.deepcopy(recs[1:6])  # select, algorithm1, sense, procedure1, plan
+    ev.append({"type": "moves", "points": path[1:7]})  # (30,31) .. (30,36)
+    ev.append({"type": "blocked", "at": [30, 36], "next": [30, 37]})
+    q = [[29, 36], [30, 35], [30, 37], [31, 36]]  # (30,35) was just walked through
+    cert = {"contains": "start", "points": [[30, 36]]}
+    ev += [{"type": "sense", "at": [30, 36], "forbidden": q},
+           {"type": "procedure1", "removed": [], "n_bt": 3},
+           {"type": "plan", "from": [30, 36], "to": list(targets[0]), "result": "unreachable",
+            "certificate": cert, "expanded": 1},
+           {"type": "procedure2", "removed": list(targets[0]), "n_bt": 2}]
+    call = 1
+    for i, t in enumerate(targets[1:], start=1):
+        call += 1
+        ev += [{"type": "select", "target": list(t), "index": 0, "n_bt": 3 - i},
+               {"type": "algorithm1", "call": call, "from": [30, 36], "target": list(t)},
+               {"type": "sense", "at": [30, 36], "forbidden": q},
+               {"type": "procedure1", "removed": [], "n_bt": 3 - i},
+               {"type": "plan", "from": [30, 36], "to": list(t), "result": "unreachable",
+                "certificate": cert, "expanded": 1},
+               {"type": "procedure2", "removed": list(t), "n_bt": 2 - i}]
+    ev.append({"type": "end", "claim": "cannot-grasp", "grasp": None,
+               "totals": {"moves": 6, "path_changes": 1, "sensor_calls": 4, "plans": 4,
+                          "algorithm1_calls": 3, "known_forbidden": 4, "targets_left": 0}})
+    return numbered(hdr, ev)
+
+
+@pytest.mark.parametrize("memory", ["persistent", "per-call"])
+def test_a_visited_point_reported_forbidden(memory: str) -> None:
+    recs = sealed_in(memory)
+    for world in (True, False):
+        report = verify(recs, world=world)
+        assert not report.accepted
+        hits = [v for v in report.violations if (v.invariant, v.check) == ("static-world",
+                                                                            "visited")]
+        assert hits and hits[0].seq == 8 and hits[0].point == [30, 35]
+        # every later sense reports it again: the set of visited points is never reset
+        assert len(hits) == 3
+    real = copy.deepcopy(recs)
+    real[0]["scenario"]["robot"] = {"kind": "real-robot"}
+    report = verify(real)
+    assert not report.accepted and ("static-world", "visited") in checks(report)
+
+
+def test_a_q0_reported_forbidden_later() -> None:
+    recs = load("two-link-reach")
+    hdr = recs[0]
+    path = recs[5]["path"]
+    q0 = hdr["q0"]
+    ev = copy.deepcopy(recs[1:6])
+    ev.append({"type": "moves", "points": [path[1]]})
+    ev.append({"type": "blocked", "at": path[1], "next": path[2]})
+    ev.append({"type": "sense", "at": path[1], "forbidden": sorted([q0, path[2]])})
+    report = verify(numbered(hdr, ev), world=False)
+    hits = [v for v in report.violations if (v.invariant, v.check) == ("static-world", "visited")]
+    assert hits and hits[0].point == q0
+
+
+def test_a_forbidden_point_never_entered() -> None:
+    """The converse: a point reported forbidden may never be entered later (follow)."""
+    recs = load("two-link-detour")
+    i = next(k for k, r in enumerate(recs) if r.get("type") == "sense" and r["forbidden"])
+    bad = recs[i]["forbidden"][0]
+    j = next(k for k in range(i, len(recs)) if recs[k].get("type") == "moves")
+    forged = copy.deepcopy(recs)
+    forged[j]["points"] = [bad, *forged[j]["points"]]
+    report = verify(forged, world=False)
+    assert ("follow", "enters-known") in checks(report)
+
+
+# ------------------------------------------------------------------ B: header.targets
+
+
+def sealed_start_with(tspec: dict[str, Any]) -> list[Record]:
+    recs = load("sealed-start")
+    recs[0]["scenario"]["targets"] = tspec
+    return recs
+
+
+@pytest.mark.parametrize("tspec", [
+    {"configurations": [[1.5, 1.6]], "max_targets": 1},  # B_T is not that subsample
+    {},  # neither configurations nor object
+    {"configurations": [[1.5, 1.6]], "max_targets": "lots"},
+    {"configurations": [[1.5, 1.6]], "max_targets": True},
+    {"configurations": [[1.5, 1.6]], "max_targets": 0},
+    {"configurations": [[1.5, 1.6]], "object": [0.0, 0.0]},
+    {"configurations": [[1.5, 1.6]], "weights": [1]},
+    {"configurations": [[1.5, 1.6]]},  # the control: no max_targets
+], ids=["max_targets", "empty", "str", "bool", "zero", "both", "unknown", "control"])
+def test_b_header_targets_tied_to_scenario(tspec: dict[str, Any]) -> None:
+    report = verify(sealed_start_with(tspec))
+    assert not report.accepted
+    assert ("format", "header-targets") in checks(report)
+
+
+def test_b_max_targets_subsample() -> None:
+    recs = load("sealed-start")
+    configs = recs[0]["scenario"]["targets"]["configurations"]
+    n = len(configs)
+    for m in (n, n + 5):  # N <= m: the whole list
+        report = verify(sealed_start_with({"configurations": configs, "max_targets": m}))
+        assert report.accepted, [v.message for v in report.violations]
+    if n >= 2:  # m < N: header.targets (the whole list) is not the subsample
+        report = verify(sealed_start_with({"configurations": configs, "max_targets": n - 1}))
+        assert ("format", "header-targets") in checks(report)
+    for total in range(0, 30):
+        pts = [(i, 0) for i in range(total)]
+        for m in range(1, 12):
+            assert subsample(pts, m) == reference_subsample(pts, m)
+
+
+def test_b_object_targets_at_most_max_targets() -> None:
+    recs = load("three-link-clutter")
+    tspec = recs[0]["scenario"]["targets"]
+    assert "object" in tspec and tspec["max_targets"] == len(recs[0]["targets"])
+    assert verify(recs).accepted
+    tspec["max_targets"] = len(recs[0]["targets"]) - 1
+    report = verify(recs)
+    assert not report.accepted and ("format", "header-targets") in checks(report)
+    # an object's grasps are defined for a planar arm only
+    cs = sealed_start_with({"object": [0.0, 0.0], "tolerance": 0.1})
+    report = verify(cs)
+    assert not report.accepted and ("format", "header-targets") in checks(report)
+
+
+# ------------------------------------------------------------------ C: huge ball, no hang
+
+
+def test_c_huge_ball_answers_quickly(tmp_path: Path) -> None:
+    recs = load("sealed-start")
+    hdr = recs[0]
+    big = 2**31
+    hdr["scenario"]["space"] = {"lower": [0.0, 0.0], "upper": [float(big - 1)] * 2,
+                                "points": [big, big], "adjacency": "axis"}
+    hdr["scenario"]["sensor"]["radius"] = 1e12
+    hdr["scenario"]["obstacles"] = []
+    hdr["scenario"]["start"]["q"] = [15.0, 15.0]
+    hdr["scenario"]["targets"] = {"configurations": [[35.0, 35.0]]}
+    hdr["stencil"] = [[-1, 0], [0, -1], [0, 0], [0, 1], [1, 0]]
+    hdr["targets"] = [[35, 35]]
+    path = tmp_path / "c.jsonl"
+    path.write_text(json.dumps(hdr) + "\n" + json.dumps(
+        {"seq": 1, "type": "select", "target": [35, 35], "index": 0, "n_bt": 1}) + "\n")
+    res = run_cli(path)
+    assert res.returncode in (1, 2) and "Traceback" not in res.stderr
+    assert "header.stencil: not the whole ball" in res.stderr
+    # and the ball itself answers within its limit
+    lat = Lattice((0.0, 0.0), (float(big - 1),) * 2, (big, big), "axis")
+    ball = Ball.of(lat, 1e12)
+    assert ball.count(5) is None
+    assert ball.first_missing({(0, 0)}, 6) is not None
+
+
+# ------------------------------------------------------------------ D: a step that underflows
+
+
+def test_d_zero_float_step_does_not_crash() -> None:
+    recs = load("sealed-start")
+    hdr = recs[0]
+    sc = hdr["scenario"]
+    sc["space"] = {"lower": [0.0], "upper": [5e-324], "points": [4], "adjacency": "axis"}
+    sc["sensor"]["radius"] = 5e-324
+    sc["obstacles"] = []
+    sc["start"]["q"] = [0.0]
+    sc["targets"] = {"configurations": [[5e-324]]}
+    hdr["stencil"] = [[-3], [-2], [-1], [0], [1], [2], [3]]
+    hdr["q0"] = [0]
+    hdr["targets"] = [[3]]
+    report = verify([hdr, {"seq": 1, "type": "select", "target": [3], "index": 0, "n_bt": 1}])
+    # the exact snap finds q0 and the target; only the missing end record is wrong
+    assert checks(report) == {("format", "truncated")}
+
+
+def test_d_tiny_steps_sensor_ball_exact() -> None:
+    """Steps of 1e-170: squares underflow in float64, so ball membership must be exact.
+
+    (2,1) is outside Y((0,0)) (5 > 4 steps squared); a float test that underflows to 0
+    would call it inside and report a false 'stays-allowed'.
+    """
+    recs = load("sealed-start")
+    hdr = recs[0]
+    sc = hdr["scenario"]
+    sc["space"] = {"lower": [0.0, 0.0], "upper": [5e-170, 5e-170], "points": [6, 6],
+                   "adjacency": "axis"}
+    sc["sensor"]["radius"] = 2e-170
+    sc["obstacles"] = []
+    sc["start"]["q"] = [0.0, 0.0]
+    sc["targets"] = {"configurations": [[5e-170, 5e-170]]}
+    hdr["stencil"] = sorted([dx, dy] for dx in range(-2, 3) for dy in range(-2, 3)
+                            if dx * dx + dy * dy <= 4)
+    hdr["q0"] = [0, 0]
+    hdr["targets"] = [[5, 5]]
+    first = [[0, 0], [0, 1], [1, 1], [2, 1], [3, 1], [4, 1], [5, 1], [5, 2], [5, 3], [5, 4],
+             [5, 5]]
+    second = [[1, 1], [1, 2], [2, 2], [3, 2], [4, 2], [5, 2], [5, 3], [5, 4], [5, 5]]
+    ev = [{"type": "select", "target": [5, 5], "index": 0, "n_bt": 1},
+          {"type": "algorithm1", "call": 1, "from": [0, 0], "target": [5, 5]},
+          {"type": "sense", "at": [0, 0], "forbidden": []},
+          {"type": "procedure1", "removed": [], "n_bt": 1},
+          {"type": "plan", "from": [0, 0], "to": [5, 5], "result": "path", "path": first},
+          {"type": "moves", "points": first[1:3]},
+          {"type": "blocked", "at": [1, 1], "next": [2, 1]},
+          {"type": "sense", "at": [1, 1], "forbidden": [[2, 1]]},
+          {"type": "procedure1", "removed": [], "n_bt": 1},
+          {"type": "plan", "from": [1, 1], "to": [5, 5], "result": "path", "path": second},
+          {"type": "moves", "points": second[1:]},
+          {"type": "end", "claim": "grasped", "grasp": [5, 5],
+           "totals": {"moves": 10, "path_changes": 1, "sensor_calls": 2, "plans": 2,
+                      "algorithm1_calls": 1, "known_forbidden": 1, "targets_left": 1}}]
+    report = verify(numbered(hdr, ev), world=False)
+    assert report.accepted, [v.message for v in report.violations]
+    # and a point truly inside the earlier ball is still caught
+    ev[7]["forbidden"] = [[1, 0], [2, 1]]
+    report = verify(numbered(hdr, ev), world=False)
+    assert ("static-world", "stays-allowed") in checks(report)
+
+
+# ------------------------------------------------------------------ E: full adjacency, many joints
+
+
+def full_adjacency(n: int) -> list[Record]:
+    recs = load("sealed-start")
+    hdr = recs[0]
+    sc = hdr["scenario"]
+    sc["space"] = {"lower": [0.0] * n, "upper": [1.0] * n, "points": [2] * n,
+                   "adjacency": "full"}
+    sc["sensor"]["radius"] = 1.0
+    sc["obstacles"] = []
+    sc["start"]["q"] = [0.0] * n
+    sc["targets"] = {"configurations": [[1.0] * n]}
+    z, o = [0] * n, [1] * n
+    hdr["stencil"] = [z]  # wrong
+    hdr["q0"] = z
+    hdr["targets"] = [o]
+    ev = [{"type": "select", "target": o, "index": 0, "n_bt": 1},
+          {"type": "algorithm1", "call": 1, "from": z, "target": o},
+          {"type": "sense", "at": z, "forbidden": []},
+          {"type": "procedure1", "removed": [], "n_bt": 1},
+          {"type": "plan", "from": z, "to": o, "result": "unreachable",
+           "certificate": {"contains": "start", "points": [z]}, "expanded": 0}]
+    return numbered(hdr, ev)
+
+
+def test_e_full_adjacency_many_joints(tmp_path: Path) -> None:
+    path = tmp_path / "e.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in full_adjacency(18)))
+    res = run_cli(path)
+    assert res.returncode == 1 and "Traceback" not in res.stderr
+    report = verify(full_adjacency(18))
+    assert ("format", "header-adjacency") in checks(report)
+    assert any("semantic checks stopped at the header" in n for n in report.notes)
+    # no semantic check ran on the events: only the header and the missing end
+    assert all(v.seq is None for v in report.violations)
+    # 11 joints (177,146 moves) is within the limit; its bad stencil still ends the checks
+    report = verify(full_adjacency(11))
+    assert ("format", "header-adjacency") not in checks(report)
+    assert ("sensor", "stencil") in checks(report)
+    assert all(v.seq is None for v in report.violations)
+
+
+# ------------------------------------------------------------------ F: non-finite geometry
+
+
+def test_f_overflowing_planar_arm() -> None:
+    recs = load("two-link-reach")
+    hdr = recs[0]
+    sc = hdr["scenario"]
+    sc["space"] = {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "points": [2, 2],
+                   "adjacency": "axis"}
+    sc["robot"] = {"kind": "planar-arm", "links": [1e308, 1e308], "base": [0.0, 0.0],
+                   "self_collision": True}
+    sc["obstacles"] = [{"circle": {"center": [1.5e308, 0.0], "radius": 1e306}}]
+    sc["sensor"]["radius"] = 1.0
+    sc["start"]["q"] = [0.0, 0.0]
+    sc["targets"] = {"configurations": [[0.0, 0.0]]}
+    hdr["stencil"] = [[-1, 0], [0, -1], [0, 0], [0, 1], [1, 0]]
+    hdr["q0"] = [0, 0]
+    hdr["targets"] = [[0, 0]]
+    ev = [{"type": "select", "target": [0, 0], "index": 0, "n_bt": 1},
+          {"type": "algorithm1", "call": 1, "from": [0, 0], "target": [0, 0]},
+          {"type": "sense", "at": [0, 0], "forbidden": []},
+          {"type": "procedure1", "removed": [], "n_bt": 1},
+          {"type": "plan", "from": [0, 0], "to": [0, 0], "result": "path", "path": [[0, 0]],
+           "expanded": 0},
+          {"type": "end", "claim": "grasped", "grasp": [0, 0],
+           "totals": {"moves": 0, "path_changes": 0, "sensor_calls": 1, "plans": 1,
+                      "algorithm1_calls": 1, "known_forbidden": 0, "targets_left": 1}}]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy RuntimeWarning either
+        report = verify(numbered(hdr, ev))
+    assert not report.accepted
+    assert ("format", "header") in checks(report)
+    assert any("links[0]" in v.message for v in report.violations)
+    assert "ground truth skipped: the header's world is malformed" in report.notes
+
+
+def test_f_non_finite_geometry_is_unsure() -> None:
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (2, 2), "axis")
+    spec = WorldSpec("planar-arm", circles=(((1.5e308, 0.0), 1e306),), links=(1e308, 1e308))
+    w = gt.build(spec, lat)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        verdict = w.classify(np.array([[0, 0]], dtype=np.int64))
+    assert verdict.tolist() == [gt.UNSURE]
+
+
+# ------------------------------------------------------------------ header objects strict
+
+
+@pytest.mark.parametrize("where", ["producer", "scenario"])
+def test_unknown_header_keys_rejected(where: str) -> None:
+    recs = load("two-link-reach")
+    recs[0][where]["colour"] = "blue"
+    report = verify(recs)
+    assert not report.accepted and ("format", "header") in checks(report)
+    assert invariants(report) == {"format"}
