@@ -116,10 +116,13 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
         t_ver = best(lambda trace=trace: verifier.check(trace), repeat)
+        t_loc = best(lambda trace=trace: verifier.check(trace, world=False), repeat)
         rows.append({"scenario": name, "events": report.events, "run_s": t_run,
-                     "verify_s": t_ver, "ratio": t_ver / t_run})
+                     "verify_s": t_ver, "ratio": t_ver / t_run,
+                     "local_s": t_loc, "local_ratio": t_loc / t_run})
         print(f"  {name:22s} {report.events:6d} events  run {t_run:8.4f} s  verify "
-              f"{t_ver:8.4f} s  ratio {t_ver / t_run:5.2f}", flush=True)
+              f"{t_ver:8.4f} s  ratio {t_ver / t_run:5.2f}  --no-world ratio "
+              f"{t_loc / t_run:5.2f}", flush=True)
     return rows
 
 
@@ -168,14 +171,18 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "## Verify time against run time, per built-in scenario",
         "",
         "Run = the reference run writing its trace; verify = `verifier.check` of that trace "
-        "with ground truth (best of several runs, in one process; the aim is a ratio <= 0.3).",
+        "with ground truth (best of several runs, in one process; the aim is a ratio <= 0.3); "
+        "local = the same with `world=False` (`--no-world`): invariants 1-10 only, without "
+        "re-evaluating the world at every sensed point and without the full-knowledge "
+        "search that a 'cannot grasp' claim costs the checker but never the producer.",
         "",
-        "| scenario | events | run (s) | verify (s) | verify / run |",
-        "|---|---:|---:|---:|---:|",
+        "| scenario | events | run (s) | verify (s) | verify / run | local (s) | local / run |",
+        "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(f"| {r['scenario']} | {r['events']} | {r['run_s']:.4f} | "
-                     f"{r['verify_s']:.4f} | {r['ratio']:.2f} |")
+                     f"{r['verify_s']:.4f} | {r['ratio']:.2f} | {r['local_s']:.4f} | "
+                     f"{r['local_ratio']:.2f} |")
     lines += [
         "",
         "## A synthetic trace of many events",
