@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from reference.lattice import ADJACENCIES, Lattice, Point
+from reference.lattice import ADJACENCIES, Lattice, Point, exact
 from reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
 from reference.world import (
     Ball,
@@ -24,6 +24,7 @@ from reference.world import (
     CSpaceWorld,
     PlanarArmWorld,
     Polygon,
+    polygon_area2,
     polygon_is_simple,
 )
 
@@ -33,6 +34,8 @@ TARGET_ORDERS = ("first", "nearest")
 SNAP_TOLERANCE = 1e-6  # of a lattice step
 MAX_ENUMERATED = 20_000_000  # lattice points scanned for object targets
 MAX_FLAT = 2**62
+NUMBER_LIMIT = 1e100  # |x| <= this for every number: the verifier's GEOMETRY_LIMIT
+MIN_LINK = 1e-100  # shortest planar-arm link: keeps every square of an arm length normal
 
 
 class ScenarioError(ValueError):
@@ -104,12 +107,31 @@ def _no_unknown(t: dict[str, Any], allowed: set[str], where: str) -> None:
         )
 
 
+def _show_int(v: int) -> str:
+    s = str(v)
+    return s if len(s) <= 24 else f"{s[:8]}... (an integer of {len(s.lstrip('-'))} digits)"
+
+
 def _number(key: str, v: object) -> float:
+    """A finite number within NUMBER_LIMIT in magnitude, as a float.
+
+    The limit is the verifier's (verifier/records.py, GEOMETRY_LIMIT): within it no
+    square, sum or product the geometry forms overflows float64.
+    """
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ScenarioError(f"{key}: expected a number, got {v!r}")
-    f = float(v)
+    if isinstance(v, int):
+        if abs(v) > 10**101:  # far beyond the limit, and perhaps beyond float64
+            raise ScenarioError(f"{key}: {_show_int(v)} is beyond the limit |x| <= 1e100")
+        f = float(v)
+        shown = _show_int(v)
+    else:
+        f = v
+        shown = repr(v)
     if not math.isfinite(f):
         raise ScenarioError(f"{key}: expected a finite number, got {v!r}")
+    if not abs(f) <= NUMBER_LIMIT:
+        raise ScenarioError(f"{key}: {shown} is beyond the limit |x| <= 1e100")
     return f
 
 
@@ -166,28 +188,44 @@ def _read_lattice(data: dict[str, Any]) -> Lattice:
 
 
 def snap(lattice: Lattice, key: str, values: tuple[float, ...]) -> Point:
-    """Joint values -> lattice index, or an error naming the nearest lattice values."""
+    """Joint values -> lattice index, or an error naming the nearest lattice values.
+
+    Exact: the value, the joint's lower limit and the step are the decimals of the
+    scenario, so a value far outside a tiny lattice cannot overflow a float index.
+    """
     if len(values) != lattice.dim:
         raise ScenarioError(f"{key}: expected {lattice.dim} numbers, got {len(values)}")
+    tol = exact(SNAP_TOLERANCE)
     out = []
     for i, v in enumerate(values):
-        step = float(lattice.steps[i])
-        k = (v - lattice.lower[i]) / step
-        kk = round(k)
-        if k < -SNAP_TOLERANCE or k > lattice.points[i] - 1 + SNAP_TOLERANCE:
+        base, step = exact(lattice.lower[i]), lattice.steps[i]
+        k = (exact(v) - base) / step
+        if k < -tol or k > lattice.points[i] - 1 + tol:
             raise ScenarioError(
                 f"{key}[{i}]: {v} is outside X "
                 f"([{lattice.lower[i]}, {lattice.upper[i]}])"
             )
-        if abs(k - kk) > SNAP_TOLERANCE:
-            below = lattice.lower[i] + math.floor(k) * step
-            above = lattice.lower[i] + math.ceil(k) * step
+        kk = round(k)
+        if abs(k - kk) > tol:
+            below = float(base + math.floor(k) * step)
+            above = float(base + math.ceil(k) * step)
             raise ScenarioError(
                 f"{key}[{i}]: {v} is not a lattice value; nearest are "
                 f"{below:.9g} and {above:.9g}"
             )
         out.append(int(kk))
     return tuple(out)
+
+
+def _check_polygon_vertices(key: str, verts: tuple[tuple[float, ...], ...]) -> None:
+    """No vertex repeats the one before it (the last counts as before the first)."""
+    m = len(verts)
+    for i in range(m):
+        prev = (i - 1) % m
+        if [exact(c) for c in verts[i]] == [exact(c) for c in verts[prev]]:
+            why = (" (a polygon closes itself: do not repeat the first vertex at the end)"
+                   if i == 0 else "")
+            raise ScenarioError(f"{key}[{max(i, prev)}]: repeats vertex {min(i, prev)}{why}")
 
 
 def _read_obstacles(
@@ -218,9 +256,14 @@ def _read_obstacles(
             verts = tuple(
                 tuple(_numbers(f"{k}[{i}]", p, 2)) for i, p in enumerate(body)
             )
+            _check_polygon_vertices(k, verts)
             poly = Polygon(verts)  # type: ignore[arg-type]
             if not polygon_is_simple(poly):
                 raise ScenarioError(f"{k}: the polygon is not simple (its edges cross)")
+            if polygon_area2(poly) == 0:
+                raise ScenarioError(
+                    f"{k}: the polygon has zero area (its vertices lie on one line)"
+                )
             shapes.append(poly)
             norm.append({"polygon": [list(v) for v in verts]})
             continue
@@ -268,6 +311,11 @@ def _read_robot(
         )
     for i, ln in enumerate(links):
         _positive(f"robot.links[{i}]", ln)
+        if ln < MIN_LINK:
+            raise ScenarioError(
+                f"robot.links[{i}]: {ln!r} is shorter than 1e-100 (the planar-arm geometry "
+                "is float64: the squares of such lengths underflow)"
+            )
     base = _numbers("robot.base", rb.get("base", [0.0, 0.0]), 2)
     sc = rb.get("self_collision", True)
     if not isinstance(sc, bool):
@@ -415,6 +463,8 @@ def load(path: str | Path) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{p}: not valid TOML ({e})") from None
+    except ValueError as e:  # e.g. an integer of more than 4300 digits
+        raise ScenarioError(f"{p}: not valid TOML ({str(e).splitlines()[0][:100]})") from None
     try:
         return parse(data)
     except ScenarioError as e:

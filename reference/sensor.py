@@ -9,8 +9,11 @@ Q(c) are the points of Y(c) the world reports forbidden, Z(c) the rest.
 
 from __future__ import annotations
 
+import decimal
 import math
+import sys
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Protocol
 
 import numpy as np
@@ -66,6 +69,22 @@ def ball_stencil(lattice: Lattice, radius: float) -> IntArray:
     return np.array(rows, dtype=np.int64).reshape(-1, lattice.dim)
 
 
+def _sqrt_estimate(x: Fraction) -> float:
+    """A float within an ulp or two of sqrt(x), x > 0, however small or large x is.
+
+    ``math.sqrt(float(x))`` for ordinary x; when float(x) underflows (the square of a
+    tiny step) the root is taken in decimal arithmetic, which has no such limit, so the
+    caller's one-ulp-at-a-time search starts next to the answer.
+    """
+    f = float(x)
+    if f >= sys.float_info.min:
+        return math.sqrt(f)
+    with decimal.localcontext() as ctx:
+        ctx.prec = 40
+        root = (decimal.Decimal(x.numerator) / decimal.Decimal(x.denominator)).sqrt()
+    return float(root)
+
+
 def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
     """The theorem needs the blocked next point inside Y(q*): every move within r.
 
@@ -78,7 +97,7 @@ def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
         for row in lattice.moves.tolist()
     )
     if exact(radius) ** 2 < worst:
-        need = math.sqrt(float(worst))
+        need = _sqrt_estimate(worst)
         while exact(need) ** 2 < worst:
             need = math.nextafter(need, math.inf)
         raise StencilError(

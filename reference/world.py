@@ -59,9 +59,14 @@ def _box_index_ranges(lattice: Lattice, box: Box) -> tuple[IntArray, IntArray]:
     """Closed box -> the integer index range it covers on each axis (exact)."""
     lo_k, hi_k = [], []
     for i in range(lattice.dim):
-        base, step = exact(lattice.lower[i]), lattice.steps[i]
-        lo_k.append(math.ceil((exact(box.lower[i]) - base) / step))
-        hi_k.append(math.floor((exact(box.upper[i]) - base) / step))
+        base, step, n = exact(lattice.lower[i]), lattice.steps[i], lattice.points[i]
+        lo = math.ceil((exact(box.lower[i]) - base) / step)
+        hi = math.floor((exact(box.upper[i]) - base) / step)
+        # clamp to the lattice in Python ints (a huge box, or a tiny step, gives indices
+        # beyond int64): lo into [0, n], hi into [-1, n - 1], so an empty range stays
+        # empty and a range covering the whole axis becomes [0, n - 1]
+        lo_k.append(min(max(lo, 0), n))
+        hi_k.append(min(max(hi, -1), n - 1))
     return np.array(lo_k, dtype=np.int64), np.array(hi_k, dtype=np.int64)
 
 
@@ -148,8 +153,10 @@ def segments_meet(
         & (np.minimum(p1[..., 1], p2[..., 1]) <= np.maximum(p3[..., 1], p4[..., 1]))
         & (np.minimum(p3[..., 1], p4[..., 1]) <= np.maximum(p1[..., 1], p2[..., 1]))
     )
-    # the bounding-box test settles the collinear case without testing for zero
-    return (o1 * o2 <= 0) & (o3 * o4 <= 0) & boxes
+    # the bounding-box test settles the collinear case without testing for zero; the
+    # signs are multiplied, not the orientations, which could overflow or underflow
+    s1, s2, s3, s4 = np.sign(o1), np.sign(o2), np.sign(o3), np.sign(o4)
+    return (s1 * s2 <= 0) & (s3 * s4 <= 0) & boxes
 
 
 def segment_meets_circle(p1: FloatArray, p2: FloatArray, circle: Circle) -> BoolArray:
@@ -169,7 +176,9 @@ def point_in_polygon(p: FloatArray, poly: Polygon) -> BoolArray:
     x, y = p[..., 0], p[..., 1]
     for (xa, ya), (xb, yb) in zip(v, v[1:] + v[:1], strict=True):
         crosses = (ya > y) != (yb > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        # where the edge does not cross the point's row the quotient is unused, and may
+        # be inf or NaN; where it does, it lies between xa and xb
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             xi = xa + (y - ya) * (xb - xa) / (yb - ya)
         inside ^= crosses & (x < xi)
     return inside
@@ -183,6 +192,15 @@ def segment_meets_polygon(p1: FloatArray, p2: FloatArray, poly: Polygon) -> Bool
         pb = np.broadcast_to(np.array(b), p1.shape)
         hit |= segments_meet(p1, p2, pa, pb)
     return hit
+
+
+def polygon_area2(poly: Polygon) -> Fraction:
+    """Twice the signed area (shoelace), exact on the decimal values of the vertices."""
+    v = [(exact(x), exact(y)) for x, y in poly.vertices]
+    return sum(
+        (a[0] * b[1] - a[1] * b[0] for a, b in zip(v, v[1:] + v[:1], strict=True)),
+        Fraction(0),
+    )
 
 
 def polygon_is_simple(poly: Polygon) -> bool:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import warnings
 from fractions import Fraction
 
 import numpy as np
@@ -20,7 +21,9 @@ from reference.world import (
     CSpaceWorld,
     PlanarArmWorld,
     Polygon,
+    polygon_area2,
     polygon_is_simple,
+    segments_meet,
 )
 
 # ------------------------------------------------------------------------- lattice
@@ -80,6 +83,16 @@ def test_radius_must_cover_a_move() -> None:
         check_radius_covers_moves(lat, 0.14)
 
 
+def test_least_radius_for_a_tiny_step_is_found_at_once() -> None:
+    """A step whose square underflows float64: the least radius is still named (this
+    used to walk up from 0 one subnormal at a time, for ever)."""
+    lat = Lattice((0.0, 0.0), (1e-300, 1e-300), (41, 41))  # steps of 2.5e-302
+    with pytest.raises(StencilError, match=r"use at least 2\.5e-302$"):
+        check_radius_covers_moves(lat, 1e-303)
+    check_radius_covers_moves(lat, 2.5e-302)
+    assert len(ball_stencil(lat, 2.5e-302)) == 5
+
+
 # ------------------------------------------------------------------------- worlds
 
 
@@ -88,6 +101,32 @@ def test_cspace_box_faces_on_lattice_values_are_closed() -> None:
     w = CSpaceWorld(lat, boxes=(Box((0.3, 0.3), (0.5, 0.7)),))
     pts = np.array([[3, 3], [5, 7], [2, 3], [6, 7], [4, 8]])
     assert w.forbidden(pts).tolist() == [True, True, False, False, False]
+
+
+@pytest.mark.parametrize(
+    ("lattice", "box", "inside"),
+    [
+        # a box far larger than X covers the lattice (its indices do not fit int64)
+        (Lattice((0.0, 0.0), (4.0, 4.0), (41, 41)), Box((-1e20, 1.0), (1e20, 1.1)),
+         [False, True, True, True, False]),
+        (Lattice((0.0, 0.0), (4.0, 4.0), (41, 41)), Box((-1e100, -1e100), (1e100, 1e100)),
+         [True, True, True, True, True]),
+        # a tiny step: the box is ~1e300 steps away, beyond X, and covers nothing
+        (Lattice((0.0, 0.0), (1e-300, 4.0), (41, 41)), Box((1.0, 1.0), (2.0, 1.1)),
+         [False] * 5),
+        (Lattice((0.0, 0.0), (1e-300, 4.0), (41, 41)), Box((-1.0, 1.0), (2.0, 1.1)),
+         [False, True, True, True, False]),
+        # entirely below or above X on one axis
+        (Lattice((0.0, 0.0), (4.0, 4.0), (41, 41)), Box((-1e100, 1.0), (-1e99, 1.1)),
+         [False] * 5),
+        (Lattice((0.0, 0.0), (4.0, 4.0), (41, 41)), Box((1e99, 1.0), (1e100, 1.1)),
+         [False] * 5),
+    ],
+)
+def test_cspace_box_beyond_the_lattice(lattice: Lattice, box: Box, inside: list[bool]) -> None:
+    w = CSpaceWorld(lattice, boxes=(box,))
+    pts = np.array([[0, 9], [0, 10], [20, 11], [40, 10], [40, 12]])
+    assert w.forbidden(pts).tolist() == inside
 
 
 def test_cspace_ball_surface_is_exact() -> None:
@@ -140,6 +179,39 @@ def test_arm_self_collision() -> None:
     assert not w.forbidden(np.array([[4, 4, 4]]))[0]  # straight
     assert not w.forbidden(np.array([[4, 6, 6]]))[0]  # 0, 90, 90: a square, open at the base
     assert not _arm((1.0, 1.0, 1.0), self_collision=False).forbidden(crossing)[0]
+
+
+def test_segment_test_multiplies_signs_not_orientations() -> None:
+    """Orientations near 1e-170 have products that underflow to 0 (once read as "on
+    the line"), and near 1e200 products that overflow (a RuntimeWarning)."""
+    def seg(*xy: float) -> np.ndarray:
+        return np.array(xy, dtype=np.float64)
+
+    with np.errstate(all="raise"), warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # B lies just above A, never touching it; their bounding boxes overlap
+        assert not segments_meet(seg(0, 0), seg(1, 1e-170), seg(0.5, 1e-170), seg(0.6, 1e-170))
+        assert segments_meet(seg(0, 0), seg(1, 1e-170), seg(0.5, 1e-171), seg(0.6, 1e-170))
+        big = 1e100
+        assert segments_meet(seg(-big, -big), seg(big, big), seg(-big, big), seg(big, -big))
+        assert not segments_meet(seg(-big, -big), seg(big, big), seg(-big, big), seg(0, big))
+
+
+def test_arm_inside_a_huge_polygon() -> None:
+    """A triangle of vertices near 1e100 holds the whole arm: forbidden, no warning."""
+    tri = Polygon(((1e100, 1e100), (-1e100, 1e100), (0.0, -1e100)))
+    with np.errstate(all="raise"), warnings.catch_warnings():
+        warnings.simplefilter("error")
+        w = _arm((1.0, 1.0), polygons=(tri,))
+        assert w.forbidden(np.array([[4, 4], [0, 8], [6, 2]])).tolist() == [True] * 3
+        assert polygon_is_simple(tri)
+
+
+def test_polygon_area_is_exact() -> None:
+    assert polygon_area2(Polygon(((0.0, 0.0), (1.0, 0.0), (0.0, 1.0)))) == 1
+    assert polygon_area2(Polygon(((2.0, 2.0), (2.5, 2.0), (3.0, 2.0)))) == 0
+    # 0.1, 0.2, 0.3 are collinear as decimals, not as binary floats
+    assert polygon_area2(Polygon(((0.1, 0.1), (0.2, 0.2), (0.3, 0.3)))) == 0
 
 
 def test_polygon_simplicity() -> None:

@@ -3,14 +3,26 @@ the stored example traces equal a fresh run byte for byte and follow the schema.
 
 from __future__ import annotations
 
+import contextlib
+import copy
 import gzip
+import os
+import re
+import subprocess
+import sys
+import warnings
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import jsonschema
+import numpy as np
 import pytest
 
 import graspcert
 import scenarios
+import verifier
+from reference.scenario import ScenarioError, load, parse
 from traces.io import read_all, schema
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -115,3 +127,204 @@ def test_trace_header_rebuilds_the_same_run(tmp_path: Path) -> None:
     graspcert.run(sc, tmp_path / "again.jsonl")
     again = (tmp_path / "again.jsonl").read_bytes()
     assert again == (EXAMPLES / "walled-target.jsonl").read_bytes()
+
+
+# ------------------------------------------------------------ path changes as documented
+
+
+def _documented_path_changes(text: str) -> list[tuple[bool, int]]:
+    """(is "about", N) for every "N path changes" / "about N path changes" in a text."""
+    flat = re.sub(r"\s+", " ", text)
+    return [(bool(m.group(1)), int(m.group(2)))
+            for m in re.finditer(r"(about )?(\d+) path changes", flat)]
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_documented_path_changes_match_the_run(name: str, tmp_path: Path) -> None:
+    """The description (`graspcert scenarios`) and docs/scenarios.md say what the run does."""
+    sc = graspcert.load_scenario(name)
+    docs = (ROOT / "docs" / "scenarios.md").read_text(encoding="utf-8")
+    row = next(line for line in docs.splitlines() if line.startswith(f"| `{name}`"))
+    claims = _documented_path_changes(sc.spec["description"]) + _documented_path_changes(row)
+    if not claims:
+        return
+    graspcert.run(sc, tmp_path / "t.jsonl")
+    actual = read_all(tmp_path / "t.jsonl")[-1]["totals"]["path_changes"]
+    for about, n in claims:
+        assert (abs(n - actual) <= actual // 10) if about else n == actual, (name, n, actual)
+
+
+def test_six_joint_giga_says_93_path_changes() -> None:
+    sc = graspcert.load_scenario("six-joint-giga")
+    assert _documented_path_changes(sc.spec["description"]) == [(False, 93)]
+
+
+# ------------------------------------------------------------ extreme numbers
+
+CSPACE: dict[str, Any] = {
+    "name": "t",
+    "space": {"lower": [0.0, 0.0], "upper": [4.0, 4.0], "points": [41, 41]},
+    "robot": {"kind": "cspace"},
+    "obstacles": [{"box": {"lower": [1.0, 1.0], "upper": [2.0, 1.1]}},
+                  {"ball": {"center": [3.0, 1.0], "radius": 0.3}}],
+    "sensor": {"radius": 0.15},
+    "start": {"q": [0.5, 0.5]},
+    "targets": {"configurations": [[3.5, 3.5], [0.5, 3.0]]},
+}
+ARM: dict[str, Any] = {
+    "name": "a",
+    "space": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0], "points": [61, 61]},
+    "robot": {"kind": "planar-arm", "links": [1.0, 0.8], "base": [0.0, 0.0]},
+    "obstacles": [{"circle": {"center": [0.0, 1.5], "radius": 0.3}},
+                  {"polygon": [[1.2, -0.6], [1.6, -0.6], [1.6, -0.2]]}],
+    "sensor": {"radius": 0.25},
+    "start": {"q": [0.0, 0.0]},
+    "targets": {"object": [0.9, 1.1], "tolerance": 0.06},
+}
+
+
+def _with(base: dict[str, Any], *changes: tuple[str, Any]) -> dict[str, Any]:
+    """A copy of base with dotted keys set ("obstacles.0.box.lower.1")."""
+    d = copy.deepcopy(base)
+    for key, value in changes:
+        *path, last = [int(k) if k.isdigit() else k for k in key.split(".")]
+        t: Any = d
+        for k in path:
+            t = t[k]
+        t[last] = value
+    return d
+
+
+@contextlib.contextmanager
+def _no_float_trouble() -> Iterator[None]:
+    """Any RuntimeWarning, and any float overflow, invalid operation or division by
+    zero in NumPy, is an error."""
+    with warnings.catch_warnings(), np.errstate(over="raise", invalid="raise", divide="raise"):
+        warnings.simplefilter("error")
+        yield
+
+
+BEYOND = [
+    # every number is refused beyond the verifier's limit |x| <= 1e100
+    ("space.lower.0", -1e308, CSPACE, "space.lower[0]: -1e+308 is beyond the limit |x| <= 1e100"),
+    ("space.upper.0", 1e300, CSPACE, "space.upper[0]: 1e+300 is beyond the limit |x| <= 1e100"),
+    ("space.upper.1", 10**400, CSPACE, "space.upper[1]: 10000000... (an integer of 401 digits) "
+     "is beyond the limit"),
+    ("space.upper.1", 2 * 10**100, CSPACE, "space.upper[1]: 2" + "0" * 7),
+    ("obstacles.0.box.lower.0", -1.1e100, CSPACE, "obstacles[0].box.lower[0]: -1.1e+100 is beyond"),
+    ("obstacles.0.box.upper.1", 1e300, CSPACE, "obstacles[0].box.upper[1]: 1e+300 is beyond"),
+    ("obstacles.1.ball.center.0", 1e200, CSPACE, "obstacles[1].ball.center[0]: 1e+200 is beyond"),
+    ("obstacles.1.ball.radius", 1e308, CSPACE, "obstacles[1].ball.radius: 1e+308 is beyond"),
+    ("sensor.radius", 1e300, CSPACE, "sensor.radius: 1e+300 is beyond"),
+    ("start.q.0", 1e308, CSPACE, "start.q[0]: 1e+308 is beyond"),
+    ("targets.configurations.1.1", -1e308, CSPACE,
+     "targets.configurations[1][1]: -1e+308 is beyond"),
+    ("robot.links.1", 1e308, ARM, "robot.links[1]: 1e+308 is beyond"),
+    ("robot.base.0", 1e308, ARM, "robot.base[0]: 1e+308 is beyond"),
+    ("obstacles.0.circle.center.1", 1e308, ARM, "obstacles[0].circle.center[1]: 1e+308 is beyond"),
+    ("obstacles.0.circle.radius", 1e101, ARM, "obstacles[0].circle.radius: 1e+101 is beyond"),
+    ("obstacles.1.polygon", [[1e308, 1e308], [-1e308, 1e308], [0, -1e308]], ARM,
+     "obstacles[1].polygon[0][0]: 1e+308 is beyond"),
+    ("obstacles.1.polygon", [[1e150, 1e150], [-1e150, 1e150], [0, -1e150]], ARM,
+     "obstacles[1].polygon[0][0]: 1e+150 is beyond"),
+    ("targets.object.0", 1e308, ARM, "targets.object[0]: 1e+308 is beyond"),
+    ("targets.tolerance", 1e300, ARM, "targets.tolerance: 1e+300 is beyond"),
+    # too small for float64 arm geometry
+    ("robot.links.0", 1e-300, ARM, "robot.links[0]: 1e-300 is shorter than 1e-100"),
+    # degenerate polygons
+    ("obstacles.1.polygon", [[2, 2], [2.5, 2], [3, 2]], ARM,
+     "obstacles[1].polygon: the polygon has zero area"),
+    ("obstacles.1.polygon", [[0.1, 0.1], [0.2, 0.2], [0.3, 0.3]], ARM,
+     "obstacles[1].polygon: the polygon has zero area"),
+    ("obstacles.1.polygon", [[2, 2], [2, 2], [2.5, 2], [2, 2.5]], ARM,
+     "obstacles[1].polygon[1]: repeats vertex 0"),
+    ("obstacles.1.polygon", [[2, 2], [2.5, 2], [2, 2.5], [2, 2]], ARM,
+     "obstacles[1].polygon[3]: repeats vertex 0 (a polygon closes itself"),
+    ("obstacles.1.polygon", [[2, 2], [2.5, 2.5], [2.5, 2], [2, 2.5]], ARM,
+     "obstacles[1].polygon: the polygon is not simple"),
+]
+
+
+@pytest.mark.parametrize(("key", "value", "base", "needle"), BEYOND,
+                         ids=[f"{b[0]}={b[1]!r:.20}" for b in BEYOND])
+def test_extreme_number_is_refused_on_one_line(key: str, value: Any, base: dict[str, Any],
+                                               needle: str) -> None:
+    with _no_float_trouble(), pytest.raises(ScenarioError) as e:
+        parse(_with(base, (key, value)))
+    assert needle in str(e.value) and "\n" not in str(e.value), str(e.value)
+
+
+RUNS = [
+    # (what, scenario, claim): near the limit and tiny, each computed without overflow
+    ("box far beyond X", _with(CSPACE, ("obstacles.0.box.lower", [-1e20, 1.0]),
+                               ("obstacles.0.box.upper", [1e20, 1.1])), "cannot-grasp"),
+    ("box at the limit", _with(CSPACE, ("obstacles.0.box.lower", [-1e100, 1.0]),
+                               ("obstacles.0.box.upper", [1e100, 1.1])), "cannot-grasp"),
+    ("step 1e-300", _with(CSPACE, ("space.upper", [1e-300, 4.0]), ("start.q", [0.0, 0.5]),
+                          ("targets.configurations", [[1e-300, 3.5]])), "grasped"),
+    ("subnormal step", _with(CSPACE, ("space.upper", [5e-324 * 80, 4.0]),
+                             ("start.q", [0.0, 0.5]),
+                             ("targets.configurations", [[5e-324 * 80, 3.5]])), "grasped"),
+    ("huge lattice, huge radius", _with(
+        CSPACE, ("space.lower", [-1e100, 0.0]), ("space.upper", [1e100, 4.0]),
+        ("space.points", [3, 41]), ("sensor.radius", 1e100), ("start.q", [-1e100, 0.5]),
+        ("obstacles.1.ball", {"center": [1e100, 1e100], "radius": 1e100}),
+        ("targets.configurations", [[1e100, 3.5], [0.0, 3.0]])), "grasped"),
+    ("tiny ball", _with(CSPACE, ("obstacles.1.ball.radius", 1e-100)), "grasped"),
+    ("start value 1e-300", _with(CSPACE, ("start.q", [1e-300, 0.5])), "grasped"),
+    ("polygon at the limit, far off", _with(
+        ARM, ("obstacles.1.polygon", [[1e100, 1e100], [-1e100, 1e100], [0, 5e99]])), "grasped"),
+    ("circle at the limit", _with(ARM, ("obstacles.0.circle.center", [1e100, 0.0])), "grasped"),
+    ("links and tolerance at the limit", _with(
+        ARM, ("robot.links", [1e100, 1e100]), ("targets.tolerance", 1e100)), "grasped"),
+    ("joint limits at the limit", _with(
+        ARM, ("space.lower", [-1e100, -3.0]), ("space.upper", [1e100, 3.0]),
+        ("space.points", [3, 61]), ("sensor.radius", 1e100),
+        ("targets", {"configurations": [[0.0, 1.2], [1e100, 1.2]]})), "grasped"),
+    ("shortest links", _with(ARM, ("robot.links", [1e-100, 1e-100]), ("obstacles", []),
+                             ("targets.object", [0.0, 0.0])), "grasped"),
+]
+
+
+@pytest.mark.parametrize(("what", "data", "claim"), RUNS, ids=[r[0] for r in RUNS])
+def test_extreme_numbers_run_without_overflow(what: str, data: dict[str, Any], claim: str,
+                                              tmp_path: Path) -> None:
+    with _no_float_trouble():
+        res = graspcert.run(parse(data), tmp_path / "t.jsonl")
+    assert res.claim == claim
+    report = verifier.check(tmp_path / "t.jsonl")
+    assert report.accepted, report.violations[:3]
+
+
+def test_polygon_covering_the_workspace_forbids_the_start() -> None:
+    """Once: "grasped" with no forbidden point, as float64 orientations overflowed."""
+    data = _with(ARM, ("obstacles.1.polygon", [[1e100, 1e100], [-1e100, 1e100], [0, -1e100]]))
+    with _no_float_trouble(), pytest.raises(ScenarioError, match=r"start .* is forbidden"):
+        parse(data)
+
+
+def test_integer_too_long_for_python_is_one_line(tmp_path: Path) -> None:
+    p = tmp_path / "s.toml"
+    p.write_text(f"name = 't'\n[space]\nlower = [{'9' * 5000}]\n")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        load(p)
+
+
+@pytest.mark.parametrize(("text", "needle"), [
+    ('upper = [1e300, 4.0]', "space.upper[0]: 1e+300 is beyond the limit |x| <= 1e100"),
+    ('upper = [1e-300, 4.0]', "start.q[0]: 0.5 is outside X"),
+])
+def test_cli_refuses_extreme_numbers_on_one_line(text: str, needle: str, tmp_path: Path) -> None:
+    src = "\n".join([
+        'name = "t"', "[space]", "lower = [0.0, 0.0]", text, "points = [41, 41]",
+        "[robot]", 'kind = "cspace"', "[[obstacles]]",
+        "box = { lower = [1.0, 1.0], upper = [2.0, 1.1] }", "[sensor]", "radius = 0.15",
+        "[start]", "q = [0.5, 0.5]", "[targets]", "configurations = [[3.5, 3.5]]", ""])
+    (tmp_path / "s.toml").write_text(src)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r = subprocess.run([sys.executable, "-W", "error", "-m", "graspcert", "run",
+                        str(tmp_path / "s.toml"), "-o", str(tmp_path / "t.jsonl")],
+                       capture_output=True, text=True, env=env, timeout=120)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], r.stderr
+    assert not (tmp_path / "t.jsonl").exists()
