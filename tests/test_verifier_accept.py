@@ -135,7 +135,34 @@ def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
         return
     recs = produce(sc, tmp_path_factory.mktemp("w") / "t.jsonl")
     report = verify(recs)
-    assert report.accepted, _explain(report)
+    if not report.accepted:
+        # The one verdict an honest run may get here: a "cannot grasp" that holds only if
+        # configurations within 1e-9 of touching are forbidden (say, a link lying along a
+        # polygon's edge at angle 0), which float geometry cannot confirm: not proved.
+        # Everything else in the trace must check.
+        assert recs[-1]["claim"] == "cannot-grasp", _explain(report)
+        assert {(v.invariant, v.check) for v in report.violations} == {
+            ("ground-truth", "cannot-grasp-unsure")}, _explain(report)
+        assert verify(recs, world=False).accepted
+
+
+def test_touching_cannot_grasp_is_not_proved(tmp_path: Path) -> None:
+    """The case hypothesis found: the only target puts link 1 along a triangle's edge
+    (angle 0, edge on y = 0). The producer's closed obstacle makes it forbidden and the
+    claim is "cannot grasp"; the verifier's float geometry cannot tell touching from
+    missing by 1e-9, so it names the claim not proved rather than accept it."""
+    spec = {"name": "touching", "space": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0],
+                                          "points": [11, 11]},
+            "robot": {"kind": "planar-arm", "links": [0.5, 0.5], "self_collision": False},
+            "obstacles": [{"polygon": [[0.1, 0.0], [0.2, 0.0], [0.15, 0.1]]}],
+            "sensor": {"radius": 0.61}, "start": {"q": [-3.0, -3.0]},
+            "targets": {"configurations": [[0.0, -3.0]]}}
+    recs = produce(scenario(spec), tmp_path / "t.jsonl")
+    assert recs[-1]["claim"] == "cannot-grasp"
+    report = verify(recs)
+    assert {(v.invariant, v.check) for v in report.violations} == {
+        ("ground-truth", "cannot-grasp-unsure")}
+    assert verify(recs, world=False).accepted
 
 
 def test_graspcert_verify_subcommand(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -376,3 +376,126 @@ def test_unknown_header_keys_rejected(where: str) -> None:
     report = verify(recs)
     assert not report.accepted and ("format", "header") in checks(report)
     assert invariants(report) == {"format"}
+
+
+# ------------------------------------------- G: the second review (false "cannot grasp")
+
+NEAR_TOUCH = """
+name = "near-touch"
+[space]
+lower = [-1.0, -3.0]
+upper = [1.0, 3.0]
+points = [21, 61]
+[robot]
+kind = "planar-arm"
+links = [1.0, 0.5]
+[[obstacles]]
+circle = { center = [1.2000000005, 0.0], radius = 0.2 }
+%s
+[sensor]
+radius = 0.15
+[start]
+q = [-0.5, 2.5]
+[targets]
+configurations = [[0.5, 2.5]]
+"""
+
+
+def test_g_cannot_grasp_through_unsure_points_is_not_proved(tmp_path: Path) -> None:
+    """The first link's tip clears a circle by 5e-10 along the column k_0 = 10, which
+    float geometry cannot judge.  A trace run in a world with an extra tiny circle there
+    reports that column forbidden and claims 'cannot grasp'; with the header's world put
+    back to the honest one, the claim is true only if the unsure points are forbidden,
+    so it is not proved."""
+    import graspcert
+
+    honest, blocked = tmp_path / "honest.toml", tmp_path / "blocked.toml"
+    honest.write_text(NEAR_TOUCH % "", "utf-8")
+    blocked.write_text(NEAR_TOUCH % "[[obstacles]]\ncircle = { center = [0.5, 0.0], "
+                       "radius = 0.001 }", "utf-8")
+    good = graspcert.run(graspcert.load_scenario(honest), tmp_path / "honest.jsonl")
+    assert good.claim == "grasped"
+    assert verifier.check(tmp_path / "honest.jsonl").accepted
+    graspcert.run(graspcert.load_scenario(blocked), tmp_path / "blocked.jsonl")
+    recs = [json.loads(line) for line in
+            (tmp_path / "blocked.jsonl").read_text("utf-8").splitlines()]
+    assert recs[-1]["claim"] == "cannot-grasp"
+    recs[0]["scenario"]["obstacles"] = recs[0]["scenario"]["obstacles"][:1]
+    report = verify(recs)
+    assert not report.accepted
+    assert ("ground-truth", "cannot-grasp-unsure") in checks(report)
+    hit = next(v for v in report.violations if v.check == "cannot-grasp-unsure")
+    assert hit.seq == recs[-1]["seq"]  # named at the end record, not the header
+    # without ground truth the trace is a correct run on its own sensor readings
+    assert verify(recs, world=False).accepted
+
+
+OBJECT = """
+name = "object"
+[space]
+lower = [-3.0, -3.0]
+upper = [3.0, 3.0]
+points = [61, 61]
+[robot]
+kind = "planar-arm"
+links = [1.0, 0.8]
+[[obstacles]]
+circle = { center = [0.45, 0.95], radius = 0.15 }
+[sensor]
+radius = 0.25
+[start]
+q = [0.0, 0.0]
+[targets]
+%s
+"""
+
+
+def test_g_object_targets_must_be_every_grasp(tmp_path: Path) -> None:
+    """The object has three grasps and the arm reaches one; a run given only the two
+    sealed-off ones as explicit configurations, relabelled as the object's B_T, claims
+    'cannot grasp': rejected because B_T leaves a grasp out."""
+    import graspcert
+
+    full, part = tmp_path / "full.toml", tmp_path / "part.toml"
+    full.write_text(OBJECT % "object = [1.2, 0.8]\ntolerance = 0.06", "utf-8")
+    part.write_text(OBJECT % "configurations = [[1.1, -1.2], [1.2, -1.4]]", "utf-8")
+    res = graspcert.run(graspcert.load_scenario(full), tmp_path / "full.jsonl")
+    assert res.claim == "grasped"
+    honest = [json.loads(x) for x in (tmp_path / "full.jsonl").read_text("utf-8").splitlines()]
+    assert len(honest[0]["targets"]) == 3 and verify(honest).accepted
+    graspcert.run(graspcert.load_scenario(part), tmp_path / "part.jsonl")
+    recs = [json.loads(x) for x in (tmp_path / "part.jsonl").read_text("utf-8").splitlines()]
+    assert recs[-1]["claim"] == "cannot-grasp"
+    recs[0]["scenario"]["targets"] = {"object": [1.2, 0.8], "tolerance": 0.06}
+    report = verify(recs)
+    assert not report.accepted and ("ground-truth", "grasp-missing") in checks(report)
+    missing = next(v for v in report.violations if v.check == "grasp-missing")
+    assert missing.point is not None and missing.point not in [tuple(t) for t in recs[0]["targets"]]
+
+
+def test_g_object_targets_subsample_and_order() -> None:
+    """With max_targets, B_T must be the subsample of the scanned grasps; and the grasps
+    of an object are listed in lattice order."""
+    recs = load("two-link-detour")
+    hdr = recs[0]
+    assert "object" in hdr["scenario"]["targets"] and len(hdr["targets"]) == 4
+    assert verify(recs).accepted
+    sub = copy.deepcopy(recs)
+    sub[0]["scenario"]["targets"]["max_targets"] = 2
+    want = subsample([tuple(t) for t in hdr["targets"]], 2)
+    sub[0]["targets"] = [list(t) for t in want]
+    assert ("ground-truth", "grasp-subsample") not in checks(verify(sub))
+    wrong = copy.deepcopy(sub)
+    wrong[0]["targets"] = [hdr["targets"][1], hdr["targets"][3]]
+    assert ("ground-truth", "grasp-subsample") in checks(verify(wrong))
+    swapped = copy.deepcopy(recs)
+    swapped[0]["targets"] = [hdr["targets"][1], hdr["targets"][0], hdr["targets"][2]]
+    assert ("format", "header-targets") in checks(verify(swapped))
+
+
+def test_g_huge_stencil_offset_is_rejected_not_a_crash() -> None:
+    for k in (10**30, -(10**30), 2**63):
+        recs = load("two-link-detour")
+        recs[0]["stencil"] = sorted([*recs[0]["stencil"], [k, 0]])  # a set, in order
+        report = verify(recs)
+        assert not report.accepted and ("sensor", "stencil") in checks(report)

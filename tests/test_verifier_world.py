@@ -144,7 +144,7 @@ def test_full_knowledge_search_agrees_with_bfs(spec: dict[str, Any]) -> None:
     hdr = header_of(sc)
     assert hdr.world is not None
     found = vw.reachable_targets(vw.build(hdr.world, hdr.lattice), hdr.lattice, hdr.q0,
-                                 list(hdr.targets))
+                                 list(hdr.targets), unsure_free=False)
     comp = _bfs(sc)
     assert found == [t for t in hdr.targets if t in comp]
 

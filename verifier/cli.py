@@ -32,8 +32,8 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(message)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog=PROG, description="Check graspcert proof traces against the theorem: "
+def build_parser(prog: str = PROG) -> argparse.ArgumentParser:
+    p = _Parser(prog=prog, description="Check graspcert proof traces against the theorem: "
                 "is each a correct run of the paper's Algorithm, with its claim proved?")
     p.add_argument("traces", nargs="+", metavar="TRACE", help="a trace file (.jsonl or gzip)")
     p.add_argument("--json", action="store_true",
@@ -43,16 +43,16 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _error(message: str) -> None:
-    print(f"{PROG}: error: {' '.join(message.split())}", file=sys.stderr)
+def _error(prog: str, message: str) -> None:
+    print(f"{prog}: error: {' '.join(message.split())}", file=sys.stderr)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the command; returns the exit status."""
+def main(argv: list[str] | None = None, prog: str = PROG) -> int:
+    """Run the command; returns the exit status.  ``prog`` names it in messages."""
     try:
-        a = build_parser().parse_args(argv)
+        a = build_parser(prog).parse_args(argv)
     except _UsageError as e:
-        _error(str(e))
+        _error(prog, str(e))
         return 2
     worst = 0
     for path in a.traces:
@@ -62,15 +62,18 @@ def main(argv: list[str] | None = None) -> int:
             msg = str(e)
             if not msg.startswith(path):
                 msg = f"{path}: {msg}"
-            _error(msg)
+            _error(prog, msg)
             if a.json:
                 print(json.dumps({"trace": path, "status": "UNUSABLE", "accepted": False,
-                                  "error": msg}))
+                                  "error": msg}, separators=(",", ":")))
             worst = max(worst, 2)
             continue
         except Exception as e:  # a bug in the verifier: one line, exit 3
-            print(f"{PROG}: internal error on {path}: {e.__class__.__name__}: "
-                  f"{' '.join(str(e).split())[:200]}", file=sys.stderr)
+            msg = f"{e.__class__.__name__}: {' '.join(str(e).split())[:200]}"
+            print(f"{prog}: internal error on {path}: {msg}", file=sys.stderr)
+            if a.json:
+                print(json.dumps({"trace": path, "status": "INTERNAL-ERROR", "accepted": False,
+                                  "error": msg}, separators=(",", ":")))
             return 3
         if a.json:
             print(json.dumps(report.as_dict(path), separators=(",", ":")))

@@ -31,7 +31,7 @@ import enum
 import operator
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -49,6 +49,8 @@ from verifier.records import (
     type_header,
 )
 from verifier.report import MAX_VIOLATIONS, Report, Violation, trim
+
+_T = TypeVar("_T")
 
 MAX_FULL_MOVES = 200_000  # full adjacency: the most moves (3^n - 1) the verifier builds
 
@@ -187,6 +189,7 @@ class Checker:
         self.blank_at: int | None = None
         self.ended = False
         self.claim: str | None = None
+        self.end_seq: int | None = None
 
     # ------------------------------------------------------------------ plumbing
 
@@ -330,6 +333,7 @@ class Checker:
         if ev["type"] == "end":
             self.ended = True
             self.claim = ev["claim"]
+            self.end_seq = ev["seq"]
         if not self.semantic:
             return
         self.check_format(st, ev, rec)
@@ -371,7 +375,7 @@ class Checker:
         if self.extra_violations:
             self.notes.append(f"{self.extra_violations} more violations not listed")
         return Report(not self.violations, self.violations, self.events, self.header,
-                      self.notes)
+                      self.notes, self.st is not None and self.st.world is not None)
 
     # ================================================================== the header
 
@@ -423,7 +427,45 @@ class Checker:
                 self.add("ground-truth", None, f"target {fmt(t)} does not grasp the object: its "
                          f"tip is {float(gaps[bad[0]]):.6g} from it (tolerance "
                          f"{spec.grasp_tolerance:g})", t, "grasp-target")
+            self.check_grasp_set(st, w, spec.grasp_object, spec.grasp_tolerance)
         return usable
+
+    def check_grasp_set(self, st: State, w: gt.PlanarArmWorld, obj: tuple[float, float],
+                        tol: float) -> None:
+        """Invariant "ground-truth", header part: B_T holds every grasp of the object.
+
+        Preliminary condition 1: B_T is *the* set of grasp configurations.  A B_T that
+        left some out could make "cannot be grasped" true of the list and false of the
+        object, so the lattice is scanned once (a linear pass over X, no search), and
+        with ``max_targets = m`` B_T must be the subsample of that scan.
+        """
+        lat, hdr = st.lat, st.hdr
+        scan = gt.grasp_scan(w, lat, obj, tol)
+        if scan is None:
+            self.notes.append(f"grasp set of the object not checked: the lattice has "
+                              f"{lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})")
+            return
+        sure, maybe = scan
+        inside = [t for t in hdr.targets if lat.inside(t)]
+        have = st.codes.codes(st.codes.rows(inside))
+        m = hdr.max_targets
+        if m is None or len(maybe) <= m:
+            left_out = sure[~np.isin(sure, have)]
+            if len(left_out):
+                p = st.codes.point(int(left_out[0]))
+                self.add("ground-truth", None, f"B_T leaves out {fmt(p)}, whose tip is within "
+                         f"the tolerance of the object{_more(len(left_out))}", p,
+                         "grasp-missing")
+        elif len(sure) == len(maybe):
+            want = subsample(sure.tolist(), m)
+            if want != have.tolist():
+                self.add("ground-truth", None, f"header.targets: not the subsample at ranks "
+                         f"floor(i*N/m) of the object's {len(sure):,} grasps, m = "
+                         f"max_targets = {m}", None, "grasp-subsample")
+        else:
+            self.notes.append(f"max_targets subsample of the object's grasps not checked: "
+                              f"{len(maybe) - len(sure)} configurations lie within "
+                              f"{gt.TOLERANCE:g} of the tolerance")
 
     def check_header_targets(self, st: State) -> None:
         """Invariant "format", header part: B_T is the one the scenario's targets spec forms.
@@ -463,6 +505,10 @@ class Checker:
         if m is not None and len(hdr.targets) > m:
             self.add("format", None, f"header.targets: {len(hdr.targets)} targets but "
                      f"scenario.targets.max_targets is {m}", None, "header-targets")
+        if list(hdr.targets) != sorted(set(hdr.targets)):
+            self.add("format", None, "header.targets: the grasps of an object must be listed "
+                     "once each, in lattice (lexicographic index) order", None,
+                     "header-targets")
 
     def check_stencil(self, st: State) -> bool:
         """Invariant "sensor", header part: the stencil is exactly the lattice's r-ball.
@@ -928,14 +974,26 @@ class Checker:
             self.notes.append(f"full-knowledge search skipped: {moves:,} moves per point "
                               f"(limit {gt.MAX_MOVES:,})")
             return
-        found = gt.reachable_targets(st.world, lat, st.hdr.q0, targets)
-        if found is None:
+        # unsure points (too close to an obstacle for float geometry to judge) count as
+        # free: the claim stands only if no target is reachable whatever they are
+        maybe = gt.reachable_targets(st.world, lat, st.hdr.q0, targets, unsure_free=True)
+        if maybe is None:
             self.notes.append(f"full-knowledge search skipped: the lattice has {lat.size:,} "
                               f"points (limit {gt.MAX_SEARCH:,})")
-        elif found:
-            self.add("ground-truth", None, f"'cannot grasp' is false: the target {fmt(found[0])} "
-                     f"is reachable from q0 in the world{_more(len(found))}", found[0],
+            return
+        if not maybe:
+            return
+        found = gt.reachable_targets(st.world, lat, st.hdr.q0, targets, unsure_free=False)
+        if found:
+            self.add("ground-truth", self.end_seq, f"'cannot grasp' is false: the target "
+                     f"{fmt(found[0])} is reachable from q0 in the world{_more(len(found))}",
+                     found[0],
                      "cannot-grasp")
+        else:
+            self.add("ground-truth", self.end_seq, f"'cannot grasp' is not proved: the target "
+                     f"{fmt(maybe[0])} is reachable from q0 unless configurations within "
+                     f"{gt.TOLERANCE:g} distance units of touching an obstacle are forbidden"
+                     f"{_more(len(maybe))}", maybe[0], "cannot-grasp-unsure")
 
     # ================================================================== the state
 
@@ -1028,7 +1086,7 @@ def _more(count: int, what: str = "such points") -> str:
     return f" (and {count - 1} more {what})" if count > 1 else ""
 
 
-def subsample(targets: list[Point], max_targets: int) -> list[Point]:
+def subsample(targets: list[_T], max_targets: int) -> list[_T]:
     """The deterministic subsample of docs/model.md: the ranks floor(i*N/m), i = 0..m-1."""
     total = len(targets)
     if total <= max_targets:

@@ -216,7 +216,11 @@ class Codes:
             strides[i] = strides[i + 1] * lattice.points[i + 1]
         self.strides_py = strides
         self.strides = np.array(strides, dtype=np.int64)
-        self.stencil = np.array(stencil, dtype=np.int64).reshape(-1, n)
+        # offsets with |d_i| >= points_i never land in X (and may not fit in int64);
+        # the header check rejects them, Y(c) does not need them
+        near = [d for d in stencil
+                if all(-p < k < p for k, p in zip(d, lattice.points, strict=True))]
+        self.stencil = np.array(near, dtype=np.int64).reshape(-1, n)
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
         return np.array(pts, dtype=np.int64).reshape(-1, self.n)

@@ -428,6 +428,8 @@ def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[st
     if "object" in tspec:
         obj = _xy(tspec["object"], "scenario.targets.object")
         tol = _num(_need(tspec, "tolerance", "scenario.targets"), "scenario.targets.tolerance")
+        if not tol > 0:
+            raise FormatError(f"scenario.targets.tolerance: must be positive, got {tol:g}")
     spec = WorldSpec(kind, circles=tuple(circles), polygons=tuple(polygons), links=links,
                      base=base, self_collision=selfc, grasp_object=obj, grasp_tolerance=tol)
     _geometry_in_range(spec, lattice)

@@ -36,6 +36,7 @@ class Report:
     events: int = 0
     header: dict[str, Any] | None = None
     notes: list[str] = field(default_factory=list)
+    ground_truth: bool = False  # the header's world was evaluated (invariant 11)
 
     @property
     def status(self) -> str:
@@ -47,6 +48,7 @@ class Report:
         if trace is not None:
             out["trace"] = trace
         out.update({"status": self.status, "accepted": self.accepted, "events": self.events,
+                    "ground_truth": self.ground_truth,
                     "violations": [v.as_dict() for v in self.violations],
                     "notes": list(self.notes)})
         return out
@@ -54,7 +56,8 @@ class Report:
     def lines(self, trace: str) -> tuple[str, list[str]]:
         """(status line for stdout, diagnostic lines for stderr)."""
         if self.accepted:
-            head = f"ACCEPTED {trace} ({self.events} events)"
+            scope = "" if self.ground_truth else "; without ground truth"
+            head = f"ACCEPTED {trace} ({self.events} events{scope})"
         else:
             n = len(self.violations)
             head = (f"REJECTED {trace} ({n} violation{'s' if n != 1 else ''}, "

@@ -38,6 +38,7 @@ FREE, FORBIDDEN, UNSURE = 0, 1, 2
 TOLERANCE = 1e-9  # planar-arm geometry: distance units within which we do not judge
 MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
 MAX_MOVES = 100_000  # and with at most this many neighbours per point
+MAX_GRASP_SCAN = 20_000_000  # lattice points scanned for the grasps of an object
 CHUNK = 1 << 16
 
 IntRows = npt.NDArray[np.int64]
@@ -296,13 +297,50 @@ def classify_points(world: World, pts: Sequence[Point], n: int) -> Verdicts:
     return world.classify(rows)
 
 
+def strides_of(lattice: Lattice) -> IntRows:
+    """Row-major strides: the flat index of a point is its dot product with them."""
+    n = lattice.n
+    strides = np.ones(n, dtype=np.int64)
+    for i in range(n - 2, -1, -1):
+        strides[i] = strides[i + 1] * lattice.points[i + 1]
+    return strides
+
+
+def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float],
+               tol: float) -> tuple[IntRows, IntRows] | None:
+    """The grasps of an object, by a scan of the whole lattice (no search).
+
+    Returns the flat indices, in increasing (lexicographic) order, of the
+    configurations whose gripper tip is surely within ``tol`` of the object (closer
+    than tol - TOLERANCE) and of those possibly within it (not farther than
+    tol + TOLERANCE, or not computable).  None when X has more than MAX_GRASP_SCAN
+    points.
+    """
+    size = lattice.size
+    if size > MAX_GRASP_SCAN:
+        return None
+    dims = np.array(lattice.points, dtype=np.int64)
+    strides = strides_of(lattice)
+    sure: list[IntRows] = []
+    maybe: list[IntRows] = []
+    for start in range(0, size, CHUNK):
+        flat = np.arange(start, min(start + CHUNK, size), dtype=np.int64)
+        rows = (flat[:, None] // strides[None, :]) % dims[None, :]
+        gaps = world.tip_gaps(rows, obj)
+        sure.append(flat[gaps <= tol - TOLERANCE])
+        maybe.append(flat[~(gaps > tol + TOLERANCE)])  # NaN is possible
+    return np.concatenate(sure), np.concatenate(maybe)
+
+
 def reachable_targets(world: World, lattice: Lattice, q0: Point,
-                      targets: Sequence[Point]) -> list[Point] | None:
-    """Full-knowledge search: the targets reachable from q0 through surely-free points.
+                      targets: Sequence[Point], *, unsure_free: bool) -> list[Point] | None:
+    """Full-knowledge search: the targets reachable from q0 in the world.
 
     Breadth-first over the whole lattice with the true world (the one search the
     verifier makes: it judges the world, not the proof).  None when the lattice is
-    larger than MAX_SEARCH points.  UNSURE points count as blocked, so a reported
+    larger than MAX_SEARCH points.  With ``unsure_free`` the UNSURE points count as
+    free, so an empty answer proves that no target is reachable whatever the rounding
+    (the test for "cannot be grasped"); without, they count as blocked, so a reported
     target is reachable whatever the rounding.
     """
     size = lattice.size
@@ -310,14 +348,14 @@ def reachable_targets(world: World, lattice: Lattice, q0: Point,
         return None
     n = lattice.n
     dims = np.array(lattice.points, dtype=np.int64)
-    strides = np.ones(n, dtype=np.int64)
-    for i in range(n - 2, -1, -1):
-        strides[i] = strides[i + 1] * dims[i + 1]
+    strides = strides_of(lattice)
     free = np.empty(size, dtype=bool)
     for start in range(0, size, CHUNK):
         flat = np.arange(start, min(start + CHUNK, size), dtype=np.int64)
         rows = (flat[:, None] // strides[None, :]) % dims[None, :]
-        free[start:start + len(flat)] = world.classify(rows) == FREE
+        verdict = world.classify(rows)
+        free[start:start + len(flat)] = ((verdict == FREE) | (verdict == UNSURE)
+                                         if unsure_free else verdict == FREE)
     seen = np.zeros(size, dtype=bool)
     found: list[IntRows] = []
     s0 = int(np.dot(np.array(q0, dtype=np.int64), strides))
