@@ -1,7 +1,8 @@
 """The ``graspcert`` command: run scenarios, list them, run the demo.
 
 Exit status: 0 done, 2 bad input (one line on stderr naming the problem), 130
-interrupted (the trace written so far is kept, without its ``end`` record).
+interrupted by Ctrl-C or SIGTERM (the trace written so far is kept, without its ``end``
+record; a gzip trace is still a complete gzip file).
 """
 
 from __future__ import annotations
@@ -9,6 +10,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
+import re
 import sys
 import time
 from collections.abc import Sequence
@@ -19,7 +22,7 @@ import scenarios
 from graspcert import __version__, load_scenario, run
 from reference.algorithm import Run, RunResult
 from reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
-from traces.io import Observer
+from traces.io import Observer, deferred_interrupts
 
 
 class UsageError(Exception):
@@ -59,12 +62,91 @@ class _Progress:
         )
 
 
-def _output_path(arg: str | None, sc: Scenario) -> Path:
-    out = Path(arg) if arg else Path(f"{sc.name}.trace.jsonl")
-    if out.is_dir():
-        raise UsageError(f"-o {out}: is a directory")
-    if not out.parent.exists():
-        raise UsageError(f"-o {out}: folder {out.parent} does not exist")
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]")
+
+
+def safe_name(name: str, fallback: str = "scenario") -> str:
+    """A scenario name made into a plain file name for the current folder.
+
+    Letters, digits, ``.``, ``_`` and ``-`` are kept, anything else becomes ``-``; no
+    leading ``.`` or ``-`` (no hidden file, no option look-alike), at most 100
+    characters, and ``fallback`` when nothing is left.  So ``../x/y`` gives ``x-y``.
+    """
+    return _UNSAFE.sub("-", name).lstrip(".-")[:100] or fallback
+
+
+def _given(opt: str, arg: str | None, what: str = "file name") -> Path | None:
+    """The path of an option, or None when absent; an empty name is an error."""
+    if arg is None:
+        return None
+    if not arg.strip():
+        raise UsageError(f"{opt}: the {what} is empty")
+    return Path(arg)
+
+
+def _default(path: Path, what: str, hint: str) -> str:
+    """How a message names a default output path (no option was given for it)."""
+    return f"{path} (the default {what}; {hint})"
+
+
+def _check_out(path: Path, where: str) -> Path:
+    """A file to be written: not a folder, in a folder that exists.
+
+    ``where`` names it in the message: the option and the path (``-o x.jsonl``), or
+    :func:`_default` for a name the command chose.
+    """
+    if path.is_dir():
+        raise UsageError(f"{where}: is a directory")
+    if not path.parent.is_dir():
+        raise UsageError(f"{where}: folder {path.parent} does not exist")
+    return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
+def _scenario_file(arg: str) -> Path | None:
+    """The file a scenario argument names (as :func:`graspcert.load_scenario` finds it)."""
+    p = Path(arg)
+    if p.exists():
+        return p
+    return scenarios.path(arg) if arg in scenarios.names() else None
+
+
+def _not_a_scenario(label: str, path: Path, sc_file: Path | None) -> None:
+    """Refuse to write over the scenario being run or any built-in scenario file."""
+    if sc_file is not None and _same_file(path, sc_file):
+        raise UsageError(f"{label}: is the scenario file itself")
+    for name in scenarios.names():
+        if _same_file(path, scenarios.path(name)):
+            raise UsageError(f"{label}: is the file of the built-in scenario {name!r}")
+
+
+def _recording_path(opt: str, arg: str | None, trace: Path,
+                    sc_file: Path | None) -> Path | None:
+    """The .rrd an option names (or None): writable, and neither the trace nor a scenario."""
+    save = _given(opt, arg)
+    if save is not None:
+        _check_out(save, f"{opt} {save}")
+        if _same_file(save, trace):
+            raise UsageError(f"{opt} {save}: is the trace file itself")
+        _not_a_scenario(f"{opt} {save}", save, sc_file)
+    return save
+
+
+def _output_path(arg: str | None, sc: Scenario, sc_file: Path | None = None) -> Path:
+    given = _given("-o", arg)
+    if given is not None:
+        out, where = given, f"-o {given}"
+    else:
+        out = Path(f"{safe_name(sc.name)}.trace.jsonl")
+        where = _default(out, "trace file", "give another with -o FILE")
+    _check_out(out, where)
+    _not_a_scenario(where, out, sc_file)
     return out
 
 
@@ -106,11 +188,14 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
             observers: Sequence[Observer] = ()) -> int:
     progress = _Progress(enabled=not as_json and not quiet)
     try:
-        res = run(sc, out, observers=observers, on_progress=progress)
+        with deferred_interrupts():  # Ctrl-C never lands inside a record being written
+            res = run(sc, out, observers=observers, on_progress=progress)
     except KeyboardInterrupt:
         print(f"graspcert: interrupted; the trace so far (no end record) is in {out}",
               file=sys.stderr)
         return 130
+    except OSError as e:
+        raise UsageError(f"{out}: cannot write the trace ({e.strerror or e})") from None
     if as_json:
         print(json.dumps(_summary(sc, res, out)))
     elif not quiet:
@@ -120,14 +205,14 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
 
 def _cmd_run(a: argparse.Namespace) -> int:
     sc = load_scenario(a.scenario)
+    sc_file = _scenario_file(a.scenario)
     overrides = {k: v for k, v in (("memory", a.memory), ("target_order", a.order)) if v}
     if overrides:
         sc = sc.with_options(**overrides)
-    out = _output_path(a.output, sc)
-    if Path(a.scenario).exists() and out.resolve() == Path(a.scenario).resolve():
-        raise UsageError(f"-o {out}: is the scenario file itself")
-    if a.view is not None:
-        return _run_with_view(sc, out, a)
+    out = _output_path(a.output, sc, sc_file)
+    view = a.view if a.view is not None or a.rrd is None else "save"  # --rrd alone saves
+    if view is not None:
+        return _run_with_view(sc, out, view, a, sc_file)
     return _do_run(sc, out, a.json)
 
 
@@ -141,17 +226,22 @@ def _cmd_scenarios(a: argparse.Namespace) -> int:
 
 def _cmd_demo(a: argparse.Namespace) -> int:
     sc = load_scenario(scenarios.DEFAULT)
-    folder = Path(a.dir)
+    folder = _given("--dir", a.dir, "folder name") or Path("graspcert-demo")
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise UsageError(f"--dir {folder}: cannot create ({e.__class__.__name__})") from None
-    out = folder / f"{sc.name}.trace.jsonl"
+    stem = safe_name(sc.name)
+    hint = "choose another folder with --dir"
+    out, rrd = folder / f"{stem}.trace.jsonl", folder / f"{stem}.rrd"
+    _check_out(out, _default(out, "trace file", hint))
+    _check_out(rrd, _default(rrd, "recording", hint))
     print(f"graspcert demo: running the default scenario '{sc.name}'")
     code = _do_run(sc, out, as_json=False)
     if code == 0:
         import verifier
-        from traces.view import save_rrd
+        from traces.io import TraceError
+        from traces.view import RecordingError, ViewError, save_rrd
 
         report = verifier.check(out, world=True)
         verdict = "ACCEPTED" if report.accepted else "REJECTED"
@@ -162,8 +252,10 @@ def _cmd_demo(a: argparse.Namespace) -> int:
                 print(f"    {v.invariant} at event {v.seq}: {v.message}")
             code = 1
 
-        rrd = folder / f"{sc.name}.rrd"
-        save_rrd(out, rrd)
+        try:
+            save_rrd(out, rrd)
+        except (RecordingError, TraceError, ViewError) as e:
+            raise UsageError(str(e)) from None
         print(f"  the Rerun recording is in {rrd}; open it with: rerun {rrd}")
         print(f"  (or: graspcert view {out} --spawn, or --serve for a web viewer)")
     return code
@@ -172,19 +264,11 @@ def _cmd_demo(a: argparse.Namespace) -> int:
 # ---------------------------------------------------------------- Rerun viewing
 
 
-def _check_rrd(opt: str, path: Path) -> Path:
-    if path.is_dir():
-        raise UsageError(f"{opt} {path}: is a directory")
-    if not path.parent.exists():
-        raise UsageError(f"{opt} {path}: folder {path.parent} does not exist")
-    return path
-
-
 def _rrd_name(trace: Path) -> str:
     name = trace.name
     for ext in (".gz", ".jsonl", ".json"):
         name = name.removesuffix(ext)
-    return f"{name}.rrd"
+    return f"{name.lstrip('.') or 'trace'}.rrd"
 
 
 def _open_session(app: str, save: Path | None, spawn: bool, serve: bool) -> Any:
@@ -209,7 +293,10 @@ def _verify(trace: Path) -> Any:
     try:
         return verifier.check(trace, world=True)
     except verifier.UnusableTrace as e:
-        raise UsageError(f"--verify: {e}") from None
+        msg = " ".join(str(e).split())
+        if not msg.startswith(str(trace)):
+            msg = f"{trace}: {msg}"
+        raise UsageError(f"--verify: {msg}") from None
 
 
 def _after_view(session: Any, out: Any) -> None:
@@ -222,42 +309,62 @@ def _after_view(session: Any, out: Any) -> None:
 
 def _cmd_view(a: argparse.Namespace) -> int:
     from traces import view as tv
-    from traces.io import TraceError, read_all
+    from traces.io import BadLine, TraceError, scan_trace
 
     trace = Path(a.trace)
-    try:
-        records = read_all(trace)
+    try:  # lines that are not records are skipped later; no usable header is exit 2
+        items = list(scan_trace(trace))
     except TraceError as e:
         raise UsageError(str(e)) from None
-    header = records[0]
+    header = items[0]
+    assert not isinstance(header, BadLine)
     try:
-        n = len(header["q0"])
-        joints = tv.parse_joints(a.joints, n) if a.joints else None
-    except (KeyError, TypeError) as e:
-        raise UsageError(f"{trace}: line 1: the header has no usable q0 ({e})") from None
+        shape = tv.check_header(header)
+    except tv.ViewError as e:
+        raise UsageError(f"{trace}: line 1: {e}") from None
+    try:
+        joints = tv.parse_joints(a.joints, len(shape.sizes)) if a.joints else None
     except tv.ViewError as e:
         raise UsageError(str(e)) from None
     report = _verify(trace) if a.verify else None
-    save = _check_rrd("--save", Path(a.save)) if a.save else None
-    if save is not None and save.resolve() == trace.resolve():
-        raise UsageError(f"--save {save}: is the trace itself")
+    save = _recording_path("--save", a.save, trace, None)
     spawn, serve = a.spawn, a.serve
     if save is None and not spawn and not serve:
         from traces.view_sinks import has_display
 
         spawn = has_display()
-        save = None if spawn else Path(_rrd_name(trace))
+        if not spawn:
+            save = Path(_rrd_name(trace))
+            _check_out(save, _default(save, "recording", "give another with --save FILE.rrd"))
     session = _open_session(tv.app_id(header.get("scenario"), joints), save, spawn, serve)
     try:
-        viewer = tv.TraceViewer(session.rec, joints=joints).feed(records)
+        viewer = tv.TraceViewer(session.rec, joints=joints).feed(items)
+        viewer.finish()
         if report is not None:
             viewer.mark_report(report)
     except tv.ViewError as e:
         session.close()
         session.stop_server()
         raise UsageError(f"{trace}: {e}") from None
+    except BaseException:  # Ctrl-C while drawing: leave no web server behind
+        session.stop_server()
+        raise
     session.close()
-    print(f"{trace}: {len(records) - 1} events drawn")
+    for w in viewer.warnings[:10]:
+        print(f"graspcert: warning: {trace}: {w}", file=sys.stderr)
+    if viewer.problems > 10:
+        print(f"graspcert: warning: {trace}: {viewer.problems - 10} more WARN lines in the "
+              "recording's event log", file=sys.stderr)
+    skipped = [i for i in items if isinstance(i, BadLine)]
+    unreadable = sum(not b.fatal for b in skipped)
+    n_events = len(items) - 1 - len(skipped)
+    not_drawn = viewer.problems - len(skipped)
+    print(f"{trace}: {n_events - not_drawn} events drawn"
+          + (f", {not_drawn} not drawn (malformed)" if not_drawn else "")
+          + (f", {unreadable} unreadable line{'s' * (unreadable > 1)} skipped"
+             if unreadable else "")
+          + ("; the trace is truncated (cut off or corrupt at its end)" if viewer.truncated
+             else "" if viewer.ended else "; no end record (the run did not finish)"))
     if report is not None:
         bad = list(report.violations)
         names = ", ".join(sorted({str(v.invariant) for v in bad}))
@@ -270,19 +377,18 @@ def _cmd_view(a: argparse.Namespace) -> int:
     return 0
 
 
-def _run_with_view(sc: Scenario, out: Path, a: argparse.Namespace) -> int:
+def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
+                   sc_file: Path | None) -> int:
     """``run --view``: stream the run to a viewer while it happens (a TraceWriter observer)."""
     from traces import view as tv
     from traces.view_sinks import has_display
 
-    mode = a.view
     if mode == "auto":
         mode = "spawn" if has_display() else "save"
-    save = _check_rrd("--rrd", Path(a.rrd)) if a.rrd else None
-    if save is not None and save.resolve() == out.resolve():
-        raise UsageError(f"--rrd {save}: is the trace file itself")
+    save = _recording_path("--rrd", a.rrd, out, sc_file)
     if mode == "save" and save is None:
         save = out.parent / _rrd_name(out)
+        _check_out(save, _default(save, "recording", "give another with --rrd FILE.rrd"))
     session = _open_session(tv.app_id(sc.spec), save, mode == "spawn", mode == "serve")
     msg = sys.stderr if a.json else sys.stdout
     if session.url is not None:
@@ -290,6 +396,7 @@ def _run_with_view(sc: Scenario, out: Path, a: argparse.Namespace) -> int:
     viewer = tv.TraceViewer(session.rec, scenario=sc)
     try:
         code = _do_run(sc, out, a.json, observers=[viewer.observe])
+        viewer.finish()
     finally:
         session.close()
     if code == 0:
@@ -307,7 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run the Algorithm on a scenario and write its proof trace")
     r.add_argument("scenario", help="a scenario file, or a built-in name (graspcert scenarios)")
     r.add_argument("-o", "--output", help="trace file (.jsonl, or .jsonl.gz for gzip); "
-                   "default <name>.trace.jsonl")
+                   "default <name>.trace.jsonl here, the scenario name made a plain file name")
     r.add_argument("--json", action="store_true", help="print one JSON object with the result")
     r.add_argument("--memory", choices=MEMORY_MODES, help="override options.memory")
     r.add_argument("--order", choices=TARGET_ORDERS, help="override options.target_order")
@@ -315,8 +422,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stream the run to Rerun while it happens: spawn the native viewer, "
                    "serve the web viewer on 127.0.0.1, or save an .rrd (default: spawn when "
                    "there is a display, else save)")
-    r.add_argument("--rrd", metavar="FILE.rrd", help="with --view: also write the recording "
-                   "here (default for save: next to the trace)")
+    r.add_argument("--rrd", metavar="FILE.rrd", help="also write the recording here (alone, "
+                   "it means --view save; the default for save: next to the trace)")
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=_cmd_scenarios)
@@ -345,10 +452,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_verify(a: argparse.Namespace) -> int:
-    """``graspcert verify ARGS``: the verifier's own command line, unchanged."""
+    """``graspcert verify ARGS``: the verifier's own command line, named ``graspcert verify``."""
     from verifier.cli import main as verify_main
 
-    code: int = verify_main(list(a.args))
+    code: int = verify_main(list(a.args), prog="graspcert verify")
     return code
 
 
@@ -369,4 +476,8 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as e:
         return _fail(str(e))
     except OSError as e:
-        return _fail(f"{getattr(e, 'filename', '') or ''}: {e.strerror or e}")
+        name = getattr(e, "filename", None)
+        return _fail(f"{name}: {e.strerror or e}" if name else str(e.strerror or e))
+    except KeyboardInterrupt:
+        print("graspcert: interrupted", file=sys.stderr)
+        return 130

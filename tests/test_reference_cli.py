@@ -149,3 +149,183 @@ def test_unreadable_scenario_file(tmp_path: Path) -> None:
     r = cli("run", str(p))
     assert r.returncode == 2 and "cannot read the file" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+# ------------------------------------------------------------------ output paths (review)
+
+
+EXAMPLE = Path(__file__).resolve().parent.parent / "traces" / "examples" / "two-link-reach.jsonl"
+
+
+def named(text: str, name: str) -> str:
+    return text.replace('name = "t"', f"name = {json.dumps(name)}")
+
+
+@pytest.mark.parametrize(("name", "expected"), [
+    ("/tmp/x/abs", "tmp-x-abs.trace.jsonl"),
+    ("../../x/y", "x-y.trace.jsonl"),
+    ("...", "scenario.trace.jsonl"),
+    ("two link: détour", "two-link--d-tour.trace.jsonl"),
+])
+def test_default_trace_name_is_a_plain_file_here(name: str, expected: str,
+                                                 tmp_path: Path) -> None:
+    """Review item 4: the scenario name was used as a path (absolute, or with ..)."""
+    here = tmp_path / "a" / "b"
+    here.mkdir(parents=True)
+    (tmp_path / "s.toml").write_text(named(GOOD, name))
+    r = cli("run", str(tmp_path / "s.toml"), "--json", "--view", "save", cwd=here)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["trace"] == expected
+    stem = expected.removesuffix(".jsonl")
+    assert sorted(p.name for p in here.iterdir()) == sorted([expected, f"{stem}.rrd"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "s.toml"]
+
+
+def test_default_trace_name_errors_do_not_mention_an_absent_option(tmp_path: Path) -> None:
+    (tmp_path / "s.toml").write_text(named(GOOD, "x"))
+    (tmp_path / "x.trace.jsonl").mkdir()
+    r = cli("run", str(tmp_path / "s.toml"), cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr == ("graspcert: error: x.trace.jsonl (the default trace file; give another "
+                        "with -o FILE): is a directory\n")
+
+
+def test_output_cannot_be_a_builtin_scenario(tmp_path: Path) -> None:
+    """Review item 5: -o could replace a built-in scenario file with a trace."""
+    builtin = scenarios.path("two-link-reach")
+    before = builtin.read_bytes()
+    try:
+        roundabout = builtin.parent / ".." / builtin.parent.name / builtin.name
+        for args in (["two-link-reach", "-o", str(roundabout)],
+                     ["two-link-detour", "-o", str(builtin)],
+                     ["two-link-detour", "-o", str(tmp_path / "t.jsonl"), "--rrd", str(builtin)],
+                     ["view", str(EXAMPLE), "--save", str(builtin)]):
+            r = cli(*(args if args[0] == "view" else ["run", *args]))
+            assert r.returncode == 2, r.stderr
+            assert r.stderr.count("\n") == 1 and "scenario" in r.stderr, r.stderr
+            assert builtin.read_bytes() == before
+    finally:
+        builtin.write_bytes(before)
+
+
+def test_output_cannot_be_the_scenario_file(tmp_path: Path) -> None:
+    (tmp_path / "s.toml").write_text(GOOD)
+    r = cli("run", "s.toml", "-o", str(tmp_path / "s.toml"), cwd=tmp_path)
+    assert r.returncode == 2 and "is the scenario file itself" in r.stderr
+    assert (tmp_path / "s.toml").read_text() == GOOD
+
+
+def test_rrd_alone_means_view_save(tmp_path: Path) -> None:
+    r = cli("run", "two-link-reach", "-o", "t.jsonl", "--rrd", "z.rrd", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "z.rrd").stat().st_size > 0 and "z.rrd" in r.stdout
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "two-link-reach", "-o", ""],
+    ["run", "two-link-reach", "-o", "t.jsonl", "--rrd", ""],
+    ["view", str(EXAMPLE), "--save", ""],
+    ["demo", "--dir", ""],
+])
+def test_empty_file_names_are_refused(args: list[str], tmp_path: Path) -> None:
+    r = cli(*args, cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and "name is empty" in r.stderr, r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full here")
+def test_write_error_names_the_file() -> None:
+    r = cli("run", "two-link-reach", "-o", "/dev/full")
+    assert r.returncode == 2
+    assert r.stderr == ("graspcert: error: /dev/full: cannot write the trace "
+                        "(No space left on device)\n")
+
+
+def test_verify_is_labelled_graspcert_verify() -> None:
+    r = cli("verify", "--help")
+    assert r.returncode == 0 and r.stdout.startswith("usage: graspcert verify ")
+    r = cli("verify")
+    assert r.returncode == 2 and r.stderr.startswith("graspcert verify: error: ")
+    assert "graspcert-verify" not in r.stderr
+
+
+def test_sigint_closes_the_gzip_trace_cleanly(tmp_path: Path) -> None:
+    """Review item 3: Ctrl-C mid-run left a corrupt gzip stream; now a clean, shorter one."""
+    import gzip
+    import signal
+    import time
+
+    out = tmp_path / "int.jsonl.gz"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
+    p = subprocess.Popen([sys.executable, "-m", "graspcert", "run", "six-joint-giga", "-o",
+                          str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=env)
+    deadline = time.monotonic() + 60
+    while (not out.exists() or out.stat().st_size < 20_000) and time.monotonic() < deadline:
+        if p.poll() is not None:
+            break
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    if p.returncode == 0:
+        pytest.skip("the run finished before the interrupt")
+    assert p.returncode == 130, err
+    assert err.strip().splitlines()[-1] == (f"graspcert: interrupted; the trace so far (no end "
+                                            f"record) is in {out}"), err
+    assert "Traceback" not in err
+    with gzip.open(out, "rt") as f:  # a complete gzip stream: no error at its end
+        records = [json.loads(line) for line in f]
+    assert records[0]["type"] == "header" and records[-1]["type"] != "end"
+    assert [r["seq"] for r in records[1:]] == list(range(1, len(records)))
+
+
+def test_keyboard_interrupt_outside_a_run_is_one_line(monkeypatch: pytest.MonkeyPatch,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    from graspcert import cli as gc
+
+    def interrupted(a: object) -> int:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(gc, "_cmd_scenarios", interrupted)
+    try:
+        code = gc.main(["scenarios"])
+    except KeyboardInterrupt:
+        pytest.fail("KeyboardInterrupt escaped main()")
+    assert code == 130
+    assert capsys.readouterr().err == "graspcert: interrupted\n"
+
+
+def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
+    """A SIGINT that lands in the middle of writing a record (as in a gzip write, where it
+    broke the stream) is held until the record is written, then raised."""
+    import gzip
+    import signal
+    from typing import Any
+
+    from traces.io import TraceWriter, deferred_interrupts
+
+    out = tmp_path / "t.jsonl.gz"
+    writer = TraceWriter(out)
+    real: Any = writer._out
+
+    class Interrupted:
+        def write(self, s: str) -> int:
+            real.write(s[: len(s) // 2])
+            os.kill(os.getpid(), signal.SIGINT)  # its handler runs at the next bytecode
+            return int(real.write(s[len(s) // 2 :]))
+
+        def flush(self) -> None:
+            real.flush()
+
+        def close(self) -> None:
+            real.close()
+
+    writer._out = Interrupted()  # type: ignore[assignment]
+    with pytest.raises(KeyboardInterrupt), deferred_interrupts():
+        writer.header({"q0": [1, 2]})
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    writer.close()
+    with gzip.open(out, "rt") as f:
+        lines = f.read().splitlines()
+    assert [json.loads(ln)["q0"] for ln in lines] == [[1, 2]]

@@ -17,17 +17,20 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rerun.chunk import RrdReader
 
 import graspcert
 from graspcert.cli import main
 from traces import view_style as S
-from traces.io import read_all, write_all
+from traces.io import BadLine, read_all, scan_trace, write_all
 from traces.view import (
     Projection,
     TraceViewer,
     ViewError,
     app_id,
+    check_header,
     new_recording,
     parse_joints,
     save_rrd,
@@ -582,3 +585,315 @@ def test_header_that_does_not_rebuild_draws_without_truth(tmp_path: Path) -> Non
     assert viewer.truth is None and "does not rebuild" in viewer.truth_note
     assert viewer.half_sizes.tolist() == [1.5, 1.5]  # from the stencil's extent (1) + 1/2
     check_recording(rows, Expect.of(recs), world=False, arm=False)
+
+
+# ------------------------------------------------------------------ damaged traces (review)
+
+DETOUR = EXAMPLES / "two-link-detour.jsonl"
+
+
+def warn_texts(rows: Rows) -> list[tuple[int, str]]:
+    return [(r["event"], r["TextLog:text"][0]) for r in rows["/events"]
+            if r["TextLog:level"] == ["WARN"]]
+
+
+def with_lines(dst: Path, lines: dict[int, str], src: Path = DETOUR) -> Path:
+    """The lines of ``src`` with some replaced (index -> raw text, without newline)."""
+    text = src.read_text().splitlines()
+    for i, raw in lines.items():
+        text[i] = raw
+    dst.write_text("\n".join(text) + "\n")
+    return dst
+
+
+BIG = [
+    ("moves", "points", [[2**63, 0]]),
+    ("moves", "points", [[-(2**63) - 1, 0]]),
+    ("moves", "points", [[2**64 + 5, 1]]),
+    ("sense", "at", [2**63, 1]),
+    ("sense", "forbidden", [[1, 2**70]]),
+    ("plan", "path", [[0, 2**63]]),
+    ("plan", "from", [True, 1]),
+    ("blocked", "next", [1.5, 2]),
+    ("blocked", "at", ["3", 2]),
+    ("select", "n_bt", 2**64),
+    ("select", "n_bt", float("inf")),
+    ("procedure1", "n_bt", -1),
+    ("end", "grasp", [2**63, 0]),
+    ("end", "claim", {"a": 1}),
+]
+
+
+@pytest.mark.parametrize(("kind", "key", "value"), BIG,
+                         ids=[f"{k}.{f}={v!r:.20}" for k, f, v in BIG])
+def test_event_value_beyond_int64_or_of_the_wrong_type_is_skipped(
+        tmp_path: Path, kind: str, key: str, value: Any,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Review item 1: such events crashed `view` (OverflowError); now a WARN line each."""
+    recs = read_all(DETOUR)
+    target = events(recs, kind)[0]
+    target[key] = value
+    trace = tmp_path / "big.jsonl"
+    trace.write_text("".join(json.dumps(r) + "\n" for r in recs))  # allows inf
+    rrd = tmp_path / "big.rrd"
+    assert main(["view", str(trace), "--save", str(rrd)]) == 0
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert f"{kind} event not drawn (seq {target['seq']})" in err
+    warns = warn_texts(read_rrd(rrd))
+    assert any(s == target["seq"] and f"{kind} event not drawn" in t for s, t in warns)
+
+
+def test_a_number_too_long_to_read_is_an_unreadable_line(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A 5000-digit number (beyond Python's int-string limit) in `end`: line skipped."""
+    lines = DETOUR.read_text().splitlines()
+    trace = with_lines(tmp_path / "long.jsonl",
+                       {len(lines) - 1: lines[-1].replace('"moves":', '"moves":' + "9" * 5000
+                                                           + ',"x":')})
+    rrd = tmp_path / "long.rrd"
+    assert main(["view", str(trace), "--save", str(rrd)]) == 0
+    out = capsys.readouterr()
+    assert f"line {len(lines)}: not valid JSON (a number too long to read): skipped" in out.err
+    assert "1 unreadable line skipped" in out.out and "no end record" in out.out
+
+
+JSON = st.recursive(
+    st.none() | st.booleans() | st.floats(allow_nan=True, allow_infinity=True)
+    | st.integers() | st.integers(min_value=2**62, max_value=2**66)
+    | st.integers(min_value=-(2**66), max_value=-(2**62)) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner,
+                                                                 max_size=4),
+    max_leaves=12,
+)
+FIELDS = ["seq", "type", "target", "index", "n_bt", "call", "from", "at", "forbidden",
+          "removed", "to", "result", "path", "certificate", "points", "next", "claim",
+          "grasp", "totals"]
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(data=st.data())
+def test_fuzz_any_json_value_in_any_event_field(data: st.DataObject) -> None:
+    """The viewer survives any JSON value in any field of any event: it draws or warns."""
+    recs = read_all(EXAMPLES / "two-link-reach.jsonl")
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(1, len(recs) - 1))
+        key = data.draw(st.sampled_from(sorted(recs[i]) + FIELDS))
+        recs[i] = {**recs[i], key: data.draw(JSON)}
+    if data.draw(st.booleans()):
+        recs.insert(data.draw(st.integers(1, len(recs))), data.draw(
+            st.dictionaries(st.sampled_from(FIELDS), JSON, max_size=5)))
+    rec = new_recording()
+    rec.memory_recording()
+    viewer = TraceViewer(rec, blueprint=False)
+    viewer.feed(recs)  # never raises
+    viewer.finish()
+    odd: Any = FakeViolation("x", None, "m")
+    odd.seq, odd.point = data.draw(JSON), data.draw(JSON)
+    viewer.mark_report(FakeReport(False, [odd]))
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(key=st.sampled_from(["q0", "targets", "stencil", "version", "scenario", "producer"]),
+       sub=st.sampled_from([None, "space", "sensor", "name", "options", "robot", "points"]),
+       value=JSON)
+def test_fuzz_header_draws_or_is_a_view_error(key: str, sub: str | None, value: Any) -> None:
+    header = read_all(EXAMPLES / "two-link-reach.jsonl")[0]
+    if sub is None or key != "scenario":
+        header[key] = value
+    elif sub == "points":
+        header["scenario"]["space"]["points"] = value
+    else:
+        header["scenario"][sub] = value
+    rec = new_recording()
+    rec.memory_recording()
+    try:
+        check_header(header)
+    except ViewError:
+        with pytest.raises(ViewError):
+            TraceViewer(rec, blueprint=False).observe(header)
+        return
+    TraceViewer(rec).observe(header)
+
+
+def test_second_header_is_skipped_not_fatal(tmp_path: Path) -> None:
+    recs = read_all(DETOUR)
+    recs.insert(5, dict(recs[0]))
+    trace = tmp_path / "two-headers.jsonl"
+    write_all(trace, recs)
+    rows, viewer = convert(tmp_path, trace)
+    assert viewer.problems == 1 and viewer.ended
+    assert any("a second header record" in t for _, t in warn_texts(rows))
+
+
+def test_unreadable_line_mid_trace_is_skipped(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """Review item 3: a deeply nested line (RecursionError) no longer refuses the trace."""
+    trace = with_lines(tmp_path / "deep.jsonl", {5: "[" * 100_000 + "]" * 100_000, 9: "{oops"})
+    rrd = tmp_path / "deep.rrd"
+    assert main(["view", str(trace), "--save", str(rrd)]) == 0
+    out = capsys.readouterr()
+    assert "line 6: not valid JSON (nested too deeply): skipped" in out.err
+    assert "line 10: not valid JSON: skipped" in out.err
+    assert "Traceback" not in out.err and "2 unreadable lines skipped" in out.out
+    rows = read_rrd(rrd)
+    warns = warn_texts(rows)
+    assert (4, "line 6: not valid JSON (nested too deeply): skipped") in warns
+    assert max(r["event"] for r in rows["/events"]) == 32  # drawn to the end
+
+
+def test_non_utf8_line_mid_trace_is_skipped(tmp_path: Path) -> None:
+    raw = DETOUR.read_bytes().split(b"\n")
+    raw[3] = b'{"seq":3,"type":"sense","at":"\xff\xfe"}'
+    trace = tmp_path / "bin.jsonl"
+    trace.write_bytes(b"\n".join(raw))
+    items = list(scan_trace(trace))
+    assert BadLine(4, "unreadable (binary or not UTF-8)") in items
+    assert sum(not isinstance(i, BadLine) for i in items) == 32
+
+
+def gz_bytes(records: list[dict[str, Any]], tmp_path: Path) -> bytes:
+    p = tmp_path / "whole.jsonl.gz"
+    write_all(p, records)
+    return p.read_bytes()
+
+
+def test_truncated_gzip_ends_the_recording_with_a_warning(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    recs = read_all(DETOUR)
+    data = gz_bytes(recs, tmp_path)
+    cut = tmp_path / "cut.jsonl.gz"
+    cut.write_bytes(data[: len(data) - 40])  # the trailer and the last records' bytes
+    items = list(scan_trace(cut))
+    assert isinstance(items[-1], BadLine) and items[-1].fatal
+    assert "truncated" in items[-1].reason
+    rrd = tmp_path / "cut.rrd"
+    assert main(["view", str(cut), "--save", str(rrd)]) == 0
+    out = capsys.readouterr()
+    assert "the trace is truncated there" in out.err and "truncated" in out.out
+    warns = warn_texts(read_rrd(rrd))
+    assert any("the trace is truncated there" in t for _, t in warns)
+
+
+def test_gzip_with_a_bad_checksum_gives_every_record_before_it(tmp_path: Path) -> None:
+    """As an interrupted writer left it: all data there, the CRC wrong."""
+    recs = read_all(DETOUR)
+    data = bytearray(gz_bytes(recs, tmp_path))
+    data[-8] ^= 0xFF  # the CRC32 of the trailer
+    bad = tmp_path / "crc.jsonl.gz"
+    bad.write_bytes(bytes(data))
+    items = list(scan_trace(bad))
+    assert items[:-1] == recs
+    assert isinstance(items[-1], BadLine) and items[-1].fatal and "checksum" in items[-1].reason
+    # and a gzip file of two members (appended) reads as one trace
+    two = tmp_path / "two.jsonl.gz"
+    half = len(recs) // 2
+    two.write_bytes(gz_bytes(recs[:half], tmp_path) + gz_bytes(recs[half:], tmp_path))
+    assert list(scan_trace(two)) == recs
+
+
+def test_unfinished_last_line_is_a_truncation(tmp_path: Path) -> None:
+    text = DETOUR.read_text()
+    cut = tmp_path / "cut.jsonl"
+    cut.write_text(text[: len(text) - 30])
+    items = list(scan_trace(cut))
+    assert isinstance(items[-1], BadLine) and items[-1].fatal
+    _, viewer = convert(tmp_path, cut)
+    assert viewer.truncated and not viewer.ended
+
+
+def test_trace_without_end_says_so(tmp_path: Path) -> None:
+    recs = read_all(DETOUR)[:20]
+    trace = tmp_path / "cut.jsonl"
+    write_all(trace, recs)
+    rows, viewer = convert(tmp_path, trace)
+    assert viewer.problems == 0
+    assert (19, "the trace stops after event 19 without an end record: the run did not "
+            "finish (a truncated trace proves nothing)") in warn_texts(rows)
+
+
+def test_version_2_header_names_the_version(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    recs = read_all(DETOUR)
+    recs[0]["version"] = 2
+    trace = tmp_path / "v2.jsonl"
+    write_all(trace, recs)
+    rrd = tmp_path / "v2.rrd"
+    rrd.write_bytes(b"keep")
+    assert main(["view", str(trace), "--save", str(rrd)]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"graspcert: error: {trace}: line 1: trace format version 2 is not one "
+                   "this viewer reads (version 1)\n")
+    assert rrd.read_bytes() == b"keep"  # refused before the recording was opened
+
+
+def test_header_that_cannot_be_drawn_leaves_the_rrd(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    recs = read_all(DETOUR)
+    recs[0]["q0"] = [2**64, 0]
+    trace = tmp_path / "q0.jsonl"
+    write_all(trace, recs)
+    rrd = tmp_path / "q0.rrd"
+    rrd.write_bytes(b"keep")
+    assert main(["view", str(trace), "--save", str(rrd)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "line 1: the header cannot be drawn: q0" in err
+    assert rrd.read_bytes() == b"keep"
+
+
+def test_default_rrd_path_that_is_a_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """Review item 2: the default .rrd names went to Rerun unchecked (RuntimeError)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "detour.jsonl").write_bytes(DETOUR.read_bytes())
+    (tmp_path / "detour.rrd").mkdir()
+    assert main(["view", "detour.jsonl"]) == 2
+    err = capsys.readouterr().err
+    assert err == ("graspcert: error: detour.rrd (the default recording; give another with "
+                   "--save FILE.rrd): is a directory\n")
+    (tmp_path / "two-link-reach.trace.rrd").mkdir()
+    assert main(["run", "two-link-reach", "--view"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "two-link-reach.trace.rrd (the default recording" in err
+    assert not (tmp_path / "two-link-reach.trace.jsonl").exists()  # refused before the run
+    (tmp_path / "graspcert-demo" / "two-link-detour.rrd").mkdir(parents=True)
+    assert main(["demo"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a directory" in err
+    assert not (tmp_path / "graspcert-demo" / "two-link-detour.trace.jsonl").exists()
+
+
+def test_rerun_save_failure_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    import rerun as rr
+
+    def fail(path: str) -> None:
+        raise RuntimeError("Failed to create file: Permission denied (os error 13)")
+
+    monkeypatch.setattr(rr, "FileSink", fail)
+    rrd = tmp_path / "x.rrd"
+    assert main(["view", str(DETOUR), "--save", str(rrd)]) == 2
+    assert capsys.readouterr().err == (f"graspcert: error: {rrd}: cannot write the recording "
+                                       "(Failed to create file: Permission denied (os error "
+                                       "13))\n")
+
+
+def test_verify_unusable_message_names_the_trace(tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    mod = fake_verifier(None)
+
+    def check(path: Any, *, world: bool = True) -> FakeReport:
+        raise mod.UnusableTrace("line 1: NaN is not a JSON number")
+
+    mod.check = check  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "verifier", mod)
+    assert main(["view", str(DETOUR), "--verify", "--save", str(tmp_path / "v.rrd")]) == 2
+    assert capsys.readouterr().err == (f"graspcert: error: --verify: {DETOUR}: line 1: NaN is "
+                                       "not a JSON number\n")
+
+
+def test_app_id_has_only_what_rerun_keeps() -> None:
+    """Rerun 0.41 renames (and warns about) an application id with a '.' in it."""
+    assert app_id({"name": "../../x/y.z é"}) == "graspcert-------x-y-z--"

@@ -4,17 +4,25 @@ A trace is JSON Lines (gzip when the file name ends in ``.gz``): one header reco
 then one event per line with a contiguous ``seq`` starting at 1, the last of type
 ``end``.  The format is specified by ``traces/trace.schema.json`` and documented in
 ``docs/trace-format.md``.  Writing is streamed and flushed per record, so a run
-that stops early leaves a visibly truncated trace (no ``end``) rather than nothing.
+that stops early leaves a visibly truncated trace (no ``end``) rather than nothing;
+under :func:`deferred_interrupts` a Ctrl-C never lands in the middle of a record, so
+an interrupted gzip trace is still a well-formed gzip file.
 """
 
 from __future__ import annotations
 
+import contextlib
 import gzip
 import io
 import json
+import signal
+import threading
+import zlib
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from types import FrameType
 from typing import IO, Any
 
 FORMAT = "graspcert-trace"
@@ -48,6 +56,66 @@ def _open_write(path: Path) -> IO[str]:
     return open(path, "w", encoding="utf-8", newline="\n")
 
 
+# ------------------------------------------------------------------ interrupts
+
+
+class _Gate:
+    """The SIGINT / SIGTERM handler :func:`deferred_interrupts` installs.
+
+    It raises KeyboardInterrupt at once, except while a :class:`TraceWriter` writes a
+    record or closes its file (:meth:`hold`): then the interrupt waits until the file
+    holds whole records (and a gzip file is a valid stream).  Python runs signal
+    handlers in the main thread only, between bytecodes, so a counter is enough.
+    """
+
+    def __init__(self) -> None:
+        self.writing = 0
+        self.pending = False
+
+    def __call__(self, signum: int, frame: FrameType | None) -> None:
+        if self.writing:
+            self.pending = True
+        else:
+            raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def hold(self) -> Iterator[None]:
+        self.writing += 1
+        try:
+            yield
+        finally:
+            self.writing -= 1
+            if self.pending and not self.writing:
+                self.pending = False
+                raise KeyboardInterrupt
+
+
+def _whole_record() -> contextlib.AbstractContextManager[None]:
+    """Hold interrupts for one record, when the handler installed is a :class:`_Gate`
+    (the process's signal table is the only place the gate is kept)."""
+    handler = signal.getsignal(signal.SIGINT)
+    return handler.hold() if isinstance(handler, _Gate) else contextlib.nullcontext()
+
+
+@contextlib.contextmanager
+def deferred_interrupts() -> Iterator[None]:
+    """Turn SIGINT and SIGTERM into KeyboardInterrupt, never inside a record being written.
+
+    Only in the main thread (where Python runs signal handlers); elsewhere it does
+    nothing.  The handlers found are restored on the way out.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    gate = _Gate()
+    old = [(sig, signal.signal(sig, gate)) for sig in (signal.SIGINT, signal.SIGTERM)]
+    try:
+        yield
+    finally:
+        for sig, handler_before in old:
+            signal.signal(sig, handler_before)
+
+
 class TraceWriter:
     """Streams records to a file (or nowhere) and to observers, numbering events."""
 
@@ -67,15 +135,18 @@ class TraceWriter:
 
     def _write(self, record: Record) -> None:
         if self._out is not None:
-            self._out.write(encode(record) + "\n")
-            self._out.flush()
+            line = encode(record) + "\n"
+            with _whole_record():
+                self._out.write(line)
+                self._out.flush()
         for obs in self._observers:
             obs(record)
 
     def close(self) -> None:
         if self._out is not None:
-            self._out.close()
-            self._out = None
+            out, self._out = self._out, None
+            with _whole_record():
+                out.close()
 
     def __enter__(self) -> TraceWriter:
         return self
@@ -84,12 +155,171 @@ class TraceWriter:
         self.close()
 
 
-def _open_read(path: Path) -> IO[str]:
-    with open(path, "rb") as f:
-        magic = f.read(2)
-    if magic == b"\x1f\x8b":
-        return io.TextIOWrapper(gzip.open(path, "rb"), encoding="utf-8")
-    return open(path, encoding="utf-8")
+# ------------------------------------------------------------------ reading
+
+
+@dataclass(frozen=True)
+class BadLine:
+    """A line of a trace file that is not a record.
+
+    ``fatal``: nothing after it can be read (a corrupt or truncated gzip stream, a read
+    error, an incomplete last line): the trace is truncated there.
+    """
+
+    line: int
+    reason: str
+    fatal: bool = False
+
+
+class _Unreadable(Exception):
+    """The byte stream cannot go on (the reason is the message)."""
+
+
+_CHUNK = 1 << 16
+
+
+def _gzip_fault(e: zlib.error) -> str:
+    if "check" in str(e):  # "incorrect data check", "incorrect length check"
+        return "unreadable (the gzip checksum does not match: the file is damaged)"
+    return "unreadable (corrupt gzip data)"
+
+
+def _gunzip(f: IO[bytes]) -> Iterator[bytes]:
+    """The decompressed bytes of a gzip file, as far as they can be decompressed.
+
+    Unlike :mod:`gzip`, this gives every byte before a corrupt or truncated end (an
+    interrupted or killed writer), then raises :class:`_Unreadable`.
+    """
+    d = zlib.decompressobj(wbits=31)
+    started = False  # input given to the current gzip member
+    while True:
+        try:
+            raw = f.read(_CHUNK)
+        except OSError as e:
+            raise _Unreadable(f"unreadable ({e.strerror or e.__class__.__name__})") from None
+        if not raw:
+            break
+        while raw:
+            started = True
+            before = d.copy()
+            try:
+                out = d.decompress(raw)
+            except zlib.error:  # again byte by byte, to give all that comes before the fault
+                d = before
+                for i in range(len(raw)):
+                    try:
+                        out = d.decompress(raw[i : i + 1])
+                    except zlib.error as e:
+                        raise _Unreadable(_gzip_fault(e)) from None
+                    if out:
+                        yield out
+                raise _Unreadable("unreadable (corrupt gzip data)") from None
+            if out:
+                yield out
+            if d.eof:  # a member ended; another may follow
+                raw = d.unused_data
+                d = zlib.decompressobj(wbits=31)
+                started = False
+            else:
+                raw = b""
+    if started:
+        tail = d.flush()
+        if tail:
+            yield tail
+        raise _Unreadable("unreadable (the gzip data ends early: the file is truncated)")
+
+
+def _raw_lines(f: IO[bytes], gz: bool) -> Iterator[bytes]:
+    """The lines of the file, each with its ``\\n`` (the last one may lack it)."""
+    if not gz:
+        try:
+            yield from f
+        except OSError as e:
+            raise _Unreadable(f"unreadable ({e.strerror or e.__class__.__name__})") from None
+        return
+    buf = b""
+    for chunk in _gunzip(f):
+        buf += chunk
+        if b"\n" not in chunk:
+            continue
+        *lines, buf = buf.split(b"\n")
+        for ln in lines:
+            yield ln + b"\n"
+    if buf:
+        yield buf
+
+
+def _parse(raw: bytes) -> Record | str:
+    """A record, or the reason the line is not one."""
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return "unreadable (binary or not UTF-8)"
+    try:
+        rec = json.loads(text)
+    except RecursionError:
+        return "not valid JSON (nested too deeply)"
+    except json.JSONDecodeError:
+        return "not valid JSON"
+    except ValueError:  # e.g. an integer of more than sys.get_int_max_str_digits() digits
+        return "not valid JSON (a number too long to read)"
+    if not isinstance(rec, dict):
+        return "not a JSON object"
+    return rec
+
+
+def scan_trace(path: str | Path) -> Iterator[Record | BadLine]:
+    """Yield the records of a trace file in order (header first), and a :class:`BadLine`
+    for each line that is not a record, going on after it when it can.
+
+    Raises :class:`TraceError` when the file cannot be opened, holds no record, or its
+    first line is not a trace header (there is then nothing to read).  Checks no
+    semantics (that is the verifier's job).
+    """
+    p = Path(path)
+    try:
+        f = open(p, "rb")  # noqa: SIM115 - closed below
+    except OSError as e:
+        raise TraceError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
+    with f:
+        try:
+            gz = f.read(2) == b"\x1f\x8b"
+            f.seek(0)
+        except OSError as e:
+            raise TraceError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
+        line_no = 0
+        header = False
+        lines = _raw_lines(f, gz)
+        while True:
+            try:
+                raw = next(lines, None)
+            except _Unreadable as e:
+                if not header:
+                    raise TraceError(f"{p}: line {line_no + 1}: {e}") from None
+                yield BadLine(line_no + 1, str(e), fatal=True)
+                return
+            if raw is None:
+                break
+            line_no += 1
+            if not raw.strip():
+                continue
+            rec = _parse(raw)
+            if not header:
+                if isinstance(rec, str):
+                    raise TraceError(f"{p}: line {line_no}: {rec}")
+                if rec.get("type") != "header" or rec.get("format") != FORMAT:
+                    raise TraceError(f"{p}: line {line_no}: not a {FORMAT} header")
+                header = True
+            if isinstance(rec, str):
+                if not raw.endswith(b"\n"):  # an unfinished last line: a cut-off file
+                    yield BadLine(line_no, f"{rec}: an incomplete last line (the file is "
+                                  "truncated)", fatal=True)
+                    return
+                yield BadLine(line_no, rec)
+                continue
+            yield rec
+        if not header:
+            raise TraceError(f"{p}: empty file, not a trace")
 
 
 def read_trace(path: str | Path) -> Iterator[Record]:
@@ -97,31 +327,13 @@ def read_trace(path: str | Path) -> Iterator[Record]:
 
     Raises :class:`TraceError` naming the line for anything that is not a JSON
     object per line; it checks no semantics (that is the verifier's job).
+    :func:`scan_trace` reads on past such lines instead.
     """
     p = Path(path)
-    try:
-        f = _open_read(p)
-    except OSError as e:
-        raise TraceError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
-    with f:
-        line_no = 0
-        try:
-            for line_no, line in enumerate(f, start=1):
-                if not line.strip():
-                    continue
-                try:
-                    rec = json.loads(line)
-                except (json.JSONDecodeError, RecursionError):
-                    raise TraceError(f"{p}: line {line_no}: not valid JSON") from None
-                if not isinstance(rec, dict):
-                    raise TraceError(f"{p}: line {line_no}: not a JSON object")
-                if line_no == 1 and (rec.get("type") != "header" or rec.get("format") != FORMAT):
-                    raise TraceError(f"{p}: line 1: not a {FORMAT} header")
-                yield rec
-        except (UnicodeDecodeError, EOFError, gzip.BadGzipFile, OSError):
-            raise TraceError(f"{p}: line {line_no + 1}: unreadable (binary or corrupt)") from None
-        if line_no == 0:
-            raise TraceError(f"{p}: empty file, not a trace")
+    for item in scan_trace(p):
+        if isinstance(item, BadLine):
+            raise TraceError(f"{p}: line {item.line}: {item.reason}")
+        yield item
 
 
 def read_all(path: str | Path) -> list[Record]:

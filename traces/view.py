@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,13 +38,14 @@ import rerun.blueprint.encodings as rrbe
 
 from reference.scenario import Scenario
 from traces import view_style as S
-from traces.io import Record, read_trace
+from traces.io import VERSION, BadLine, Record, scan_trace
 from traces.view_truth import GroundTruth, rebuild, surface
 
 APP_ID = "graspcert"
 EVENT = "event"
 MOVE = "move"
 RUN_ROWS = 400  # at most this many prefix rows per run of moves (cspace/run)
+I64 = 2**63  # coordinates, counts and seq must fit in int64 (what numpy and Rerun take)
 
 FloatArray = npt.NDArray[np.float32]
 IntArray = npt.NDArray[np.int64]
@@ -52,6 +54,64 @@ Point = tuple[int, ...]
 
 class ViewError(ValueError):
     """A trace the viewer cannot draw at all (no usable header); the message is one line."""
+
+
+def _short(value: Any, width: int = 40) -> str:
+    """A JSON value as short text, for messages and the event log."""
+    try:
+        text = json.dumps(value, separators=(",", ":"))
+    except (TypeError, ValueError, RecursionError):
+        text = repr(value)
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def _int(x: Any, what: str, lo: int = -I64 + 1) -> int:
+    """A JSON integer (not a bool, not a float) in [lo, 2^63)."""
+    if type(x) is not int:
+        raise TypeError(f"{what} is not an integer: {_short(x)}")
+    if not lo <= x < I64:
+        raise ValueError(f"{what} is out of range: {_short(x)}")
+    return x
+
+
+def _int_list(raw: Any, what: str, n: int | None = None) -> tuple[int, ...]:
+    if not isinstance(raw, list | tuple) or (n is not None and len(raw) != n):
+        size = "" if n is None else f"{n} "
+        raise ValueError(f"{what}: a list of {size}integers expected, got {_short(raw)}")
+    return tuple(_int(x, what) for x in raw)
+
+
+@dataclass(frozen=True)
+class HeaderShape:
+    """What the viewer needs from a header: the lattice sizes, q0 and B_T."""
+
+    sizes: tuple[int, ...]
+    q0: tuple[int, ...]
+    targets: list[tuple[int, ...]]
+
+
+def check_header(h: Record) -> HeaderShape:
+    """The header's lattice, q0 and targets; :class:`ViewError` (one line) if unusable."""
+    version = h.get("version")
+    if type(version) is not int or version != VERSION:
+        raise ViewError(f"trace format version {_short(version)} is not one this viewer "
+                        f"reads (version {VERSION})")
+    try:
+        sc = h.get("scenario")
+        space = sc.get("space") if isinstance(sc, dict) else None
+        if not isinstance(space, dict):
+            raise ValueError("scenario.space is missing")
+        sizes = _int_list(space.get("points"), "scenario.space.points")
+        if not sizes or any(p < 1 for p in sizes):
+            raise ValueError(f"scenario.space.points: {_short(list(sizes))} is not a lattice")
+        q0 = _int_list(h.get("q0"), "q0", len(sizes))
+        raw_targets = h.get("targets")
+        if not isinstance(raw_targets, list):
+            raise ValueError(f"targets: a list of points expected, got {_short(raw_targets)}")
+        targets = [_int_list(t, "targets", len(sizes)) for t in raw_targets]
+    except (TypeError, ValueError) as e:
+        raise ViewError(f"the header cannot be drawn: {e}") from None
+    return HeaderShape(sizes, q0, targets)
 
 
 def parse_joints(text: str, n: int) -> tuple[int, ...]:
@@ -173,39 +233,73 @@ class TraceViewer:
         self.q_t: Point | None = None
         self.half_sizes = np.ones(2, dtype=np.float32)
         self.ended = False
+        self.truncated = False
         self.problems = 0
+        self.warnings: list[str] = []  # the WARN lines of records not drawn (the first 1000)
 
     # ------------------------------------------------------------------ intake
 
     def observe(self, record: Record) -> None:
-        """Draw one record (the :class:`traces.io.TraceWriter` observer signature)."""
-        if record.get("type") == "header":
+        """Draw one record (the :class:`traces.io.TraceWriter` observer signature).
+
+        Only a first record that is not a usable header raises (:class:`ViewError`);
+        any later record that cannot be drawn is skipped with a WARN line.
+        """
+        kind = record.get("type")
+        if self.header is None:
+            if kind != "header":
+                raise ViewError("the first record is not a header")
             self._header(record)
             return
-        if self.header is None:
-            raise ViewError("the first record is not a header")
         seq = record.get("seq")
-        if isinstance(seq, int) and not isinstance(seq, bool):
+        if type(seq) is int and 0 <= seq < I64:
             self.seq = seq
         else:
-            self.seq += 1
-        handler = getattr(self, "_on_" + str(record.get("type")), None)
+            self.seq = min(self.seq + 1, I64 - 1)
         self._at(self.seq)
-        if handler is None:
-            self._problem(f"unknown event type {record.get('type')!r}: not drawn")
+        handler = getattr(self, f"_on_{kind}", None) if isinstance(kind, str) else None
+        if kind == "header":
+            self._problem(f"a second header record (seq {self.seq}): not drawn")
+        elif handler is None:
+            self._problem(f"unknown event type {_short(kind)} (seq {self.seq}): not drawn")
         else:
             try:
                 handler(record)
-            except (KeyError, TypeError, ValueError, IndexError) as e:
-                self._problem(f"{record.get('type')} event not drawn: malformed ({e!s:.80})")
+            except Exception as e:  # any JSON value in any field: skip the event, go on
+                why = (f"no {_short(e.args[0])} field" if isinstance(e, KeyError) and e.args
+                       else " ".join(str(e).split())[:100] or e.__class__.__name__)
+                self._problem(f"{kind} event not drawn (seq {self.seq}): malformed ({why})")
         self.move_at_seq[self.seq] = self.moves
 
     __call__ = observe
 
-    def feed(self, records: Iterable[Record]) -> TraceViewer:
+    def skipped(self, bad: BadLine) -> None:
+        """A line of the trace file that is not a record (see :func:`traces.io.scan_trace`)."""
+        if self.header is None:
+            raise ViewError(f"line {bad.line}: {bad.reason}")
+        self._at(self.seq)
+        if bad.fatal:
+            self.truncated = True
+            self._problem(f"line {bad.line}: {bad.reason}; the trace is truncated there, "
+                          f"nothing after event {self.seq} is drawn")
+        else:
+            self._problem(f"line {bad.line}: {bad.reason}: skipped")
+
+    def feed(self, records: Iterable[Record | BadLine]) -> TraceViewer:
         for r in records:
-            self.observe(r)
+            if isinstance(r, BadLine):
+                self.skipped(r)
+            else:
+                self.observe(r)
         return self
+
+    def finish(self) -> None:
+        """After the last record: say so in the log when the trace has no ``end``."""
+        if self.header is not None and not self.ended and not self.truncated:
+            self._at(self.seq)
+            self._text(f"the trace stops after event {self.seq} without an end record: "
+                       "the run did not finish (a truncated trace proves nothing)",
+                       level="WARN")
 
     def flush(self) -> None:
         self.rec.flush()
@@ -218,6 +312,8 @@ class TraceViewer:
 
     def _problem(self, text: str) -> None:
         self.problems += 1
+        if len(self.warnings) < 1000:
+            self.warnings.append(text)
         self.rec.log("events", rr.TextLog(text, level="WARN"))
 
     def _text(self, text: str, level: str = "INFO") -> None:
@@ -226,19 +322,25 @@ class TraceViewer:
     def _scalar(self, key: str, value: float) -> None:
         self.rec.log(f"stats/{key}", rr.Scalars(value))
 
-    def _pts(self, raw: Any) -> IntArray:
-        a = np.asarray(raw, dtype=np.int64)
-        if a.size == 0:
-            return np.zeros((0, self.n), dtype=np.int64)
-        if a.ndim != 2 or a.shape[1] != self.n:
-            raise ValueError(f"points of {self.n} joints expected")
-        return a
+    def _pts(self, raw: Any, what: str = "points") -> IntArray:
+        """A list of lattice points: each a list of n JSON integers in int64."""
+        if not isinstance(raw, list):
+            raise TypeError(f"{what}: a list of points expected, got {_short(raw)}")
+        n = self.n
+        for p in raw:
+            if not isinstance(p, list) or len(p) != n or any(type(x) is not int for x in p):
+                raise ValueError(f"{what}: a point of {n} integers expected, got {_short(p)}")
+        try:
+            return np.array(raw, dtype=np.int64).reshape(len(raw), n)
+        except OverflowError:
+            raise ValueError(f"{what}: a coordinate beyond 64 bits") from None
 
-    def _pt(self, raw: Any) -> Point:
-        a = np.asarray(raw, dtype=np.int64)
-        if a.shape != (self.n,):
-            raise ValueError(f"a point of {self.n} joints expected")
-        return tuple(int(x) for x in a)
+    def _pt(self, raw: Any, what: str = "point") -> Point:
+        """One lattice point: a list of n JSON integers in int64."""
+        return _int_list(raw, what, self.n)
+
+    def _n_bt(self, r: Record) -> int:
+        return _int(r["n_bt"], "n_bt", lo=0)
 
     def _points(self, path: str, xy: FloatArray, *, color: S.Rgba, radius: float,
                 draw_order: float, labels: Sequence[str] | None = None) -> None:
@@ -267,17 +369,8 @@ class TraceViewer:
     # ------------------------------------------------------------------ header
 
     def _header(self, h: Record) -> None:
-        if self.header is not None:
-            raise ViewError("a second header record")
-        try:
-            space = h["scenario"]["space"]
-            sizes = tuple(int(p) for p in space["points"])
-            q0 = tuple(int(x) for x in h["q0"])
-            targets = [tuple(int(x) for x in t) for t in h["targets"]]
-        except (KeyError, TypeError, ValueError) as e:
-            raise ViewError(f"the header cannot be drawn: missing or malformed {e!s:.60}") from None
-        if not sizes or len(q0) != len(sizes) or any(len(t) != len(sizes) for t in targets):
-            raise ViewError("the header cannot be drawn: q0, targets and space disagree in size")
+        shape = check_header(h)
+        sizes, q0, targets = shape.sizes, shape.q0, shape.targets
         self.header = h
         self.n = len(sizes)
         joints = self.joints if self.joints is not None else default_joints(self.n)
@@ -309,10 +402,12 @@ class TraceViewer:
         for key in ("known_q", "moves", "plans", "path_changes"):
             self._scalar(key, 0)
         name = h["scenario"].get("name", "?")
+        name = name if isinstance(name, str) else _short(name)
         prod = h.get("producer")
         prod = prod if isinstance(prod, dict) else {}
+        by = " ".join(str(prod.get(k, "")) for k in ("name", "version")).strip() or "?"
         self._text(
-            f"header: scenario {name!r} by {prod.get('name', '?')} {prod.get('version', '')}; "
+            f"header: scenario {name[:80]!r} by {by[:80]}; "
             f"{self.n} joints, lattice {'x'.join(map(str, sizes))}; q0 {_fmt(q0)}; "
             f"B_T has {len(targets)} targets (preliminary condition 1)"
         )
@@ -325,18 +420,28 @@ class TraceViewer:
     def _ball_half_sizes(self, h: Record) -> FloatArray:
         """Half sizes of the sensor ball per display axis, in lattice steps."""
         sc = h["scenario"]
+        bad = (KeyError, TypeError, ValueError, ZeroDivisionError, OverflowError)
+
+        def usable(xs: Sequence[float]) -> bool:
+            return len(xs) == self.n and all(math.isfinite(x) and 0 < x < 1e9 for x in xs)
+
+        per_joint: list[float] = []
         try:
             r = float(sc["sensor"]["radius"])
             sp = sc["space"]
             steps = [(float(u) - float(lo)) / (int(p) - 1)
                      for lo, u, p in zip(sp["lower"], sp["upper"], sp["points"], strict=True)]
             per_joint = [r / s for s in steps]
-        except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        except bad:
+            pass
+        if not usable(per_joint):
             try:
                 st = np.asarray(h.get("stencil"), dtype=np.float64).reshape(-1, self.n)
-                per_joint = list(np.max(np.abs(st), axis=0) + 0.5)
-            except (TypeError, ValueError):
-                per_joint = [1.0] * self.n
+                per_joint = [float(x) for x in np.max(np.abs(st), axis=0) + 0.5]
+            except bad:
+                per_joint = []
+        if not usable(per_joint):
+            per_joint = [1.0] * self.n
         return np.array([0.5 if a is None else per_joint[a] for a in self.proj.axes],
                         dtype=np.float32)
 
@@ -423,9 +528,9 @@ class TraceViewer:
 
     def _on_select(self, r: Record) -> None:
         """The Algorithm takes q^T from B_T (STEP 1, or STEP 2 for the next target)."""
-        q_t = self._pt(r["target"])
+        q_t, n_bt = self._pt(r["target"], "target"), self._n_bt(r)
         self.q_t = q_t
-        self.n_bt = int(r["n_bt"])
+        self.n_bt = n_bt
         self._points("cspace/target", self.proj(np.asarray([q_t])), color=S.CURRENT_TARGET,
                      radius=S.R_CURRENT_TARGET, draw_order=S.D_CURRENT_TARGET, labels=["q^T"])
         poses = self.truth.arm_joints(np.asarray([q_t])) if self.truth is not None else None
@@ -433,20 +538,22 @@ class TraceViewer:
             self.rec.log("workspace/target_arm", rr.LineStrips2D(
                 [_ws(poses[0])], colors=S.ARM_TARGET, radii=0.025, draw_order=15.0))
         self._scalar("n_bt", self.n_bt)
-        self._text(f"select: q^T := B_T[{r['index']}] = {_fmt(q_t)}, N_BT = {self.n_bt} "
+        self._text(f"select: q^T := B_T[{_short(r.get('index'))}] = {_fmt(q_t)}, "
+                   f"N_BT = {self.n_bt} "
                    "(the Algorithm, STEP 1)")
 
     def _on_algorithm1(self, r: Record) -> None:
         """Algorithm STEP 1 calls Algorithm 1(q^c, q^T); n := 0."""
+        start, target = self._pt(r["from"], "from"), self._pt(r["target"], "target")
         if self.memory == "per-call":
             self.known, self.known_proj = set(), set()
-        self._text(f"Algorithm 1 call {r['call']} from q^c = {_fmt(r['from'])} "
-                   f"towards q^T = {_fmt(r['target'])}")
+        self._text(f"Algorithm 1 call {_short(r.get('call'))} from q^c = {_fmt(start)} "
+                   f"towards q^T = {_fmt(target)}")
 
     def _on_sense(self, r: Record) -> None:
         """Algorithm 1 STEP 1: SS reports Q(q^n) at the path-changing point q^n."""
-        at = self._pt(r["at"])
-        q = self._pts(r["forbidden"])
+        at = self._pt(r["at"], "at")
+        q = self._pts(r["forbidden"], "forbidden")
         new = [tuple(int(x) for x in p) for p in q.tolist()]
         qp = self.proj(q)
         proj_new = [tuple(float(x) for x in p) for p in qp.tolist()]
@@ -491,11 +598,12 @@ class TraceViewer:
 
     def _on_procedure1(self, r: Record) -> None:
         """Algorithm 1 STEP 2: Procedure1 drops the targets that lie in Q(q^n)."""
-        removed = [tuple(int(x) for x in p) for p in self._pts(r["removed"]).tolist()]
+        removed = [tuple(int(x) for x in p) for p in self._pts(r["removed"], "removed").tolist()]
+        n_bt = self._n_bt(r)
         for t in removed:
             if t in self.state:
                 self.state[t] = S.PRUNED
-        self.n_bt = int(r["n_bt"])
+        self.n_bt = n_bt
         if removed:
             self._log_targets()
         self._scalar("n_bt", self.n_bt)
@@ -505,11 +613,22 @@ class TraceViewer:
 
     def _on_plan(self, r: Record) -> None:
         """Algorithm 1 STEP 3: PI plans L(q^n, q^T) around the known forbidden set."""
+        a, b = _fmt(self._pt(r["from"], "from")), _fmt(self._pt(r["to"], "to"))
+        result = r["result"]
+        if result == "path":
+            path = self._pts(r["path"], "path")
+            if len(path) == 0:
+                raise ValueError("an empty path")
+        elif result == "unreachable":
+            cert = r["certificate"]
+            if not isinstance(cert, dict):
+                raise TypeError(f"certificate: an object expected, got {_short(cert)}")
+            pts = self._pts(cert["points"], "certificate.points")
+        else:
+            raise ValueError(f"result {_short(result)} is neither path nor unreachable")
         self.plans += 1
         k = self.plans
-        a, b = _fmt(r["from"]), _fmt(r["to"])
-        if r["result"] == "path":
-            path = self._pts(r["path"])
+        if result == "path":
             color = S.PLAN_PALETTE[(k - 1) % len(S.PLAN_PALETTE)]
             self._strips(f"cspace/plans/{k:04d}", [self.proj(path)], color=color,
                          radius=S.R_PLAN, draw_order=S.D_PLAN,
@@ -518,22 +637,20 @@ class TraceViewer:
                        f"q^T = {b} avoiding {len(self.known)} known forbidden points "
                        "(Algorithm 1 STEP 3, result 1)")
         else:
-            cert = r["certificate"]
-            pts = self._pts(cert["points"])
             xy = np.unique(self.proj(pts), axis=0)
             self._points(f"cspace/certificates/{k:04d}", xy, color=S.CERTIFICATE,
                          radius=S.R_CERTIFICATE, draw_order=S.D_CERTIFICATE)
             self._text(f"PI: plan {k}, q^T = {b} unreachable from {a}: a closed set of "
-                       f"{len(pts)} points holding the {cert['contains']} "
+                       f"{len(pts)} points holding the {_short(cert.get('contains'))} "
                        "(Algorithm 1 STEP 3, result 2)", level="WARN")
         self._scalar("plans", self.plans)
 
     def _on_procedure2(self, r: Record) -> None:
         """Algorithm 1 STEP 3 result 2: Procedure2 drops q^T, proved unreachable."""
-        t = self._pt(r["removed"])
+        t, n_bt = self._pt(r["removed"], "removed"), self._n_bt(r)
         if t in self.state:
             self.state[t] = S.DROPPED
-        self.n_bt = int(r["n_bt"])
+        self.n_bt = n_bt
         self._log_targets()
         self._scalar("n_bt", self.n_bt)
         self._text(f"Procedure2: q^T = {_fmt(t)} dropped; N_BT = {self.n_bt}")
@@ -543,6 +660,8 @@ class TraceViewer:
         pts = [tuple(int(x) for x in p) for p in self._pts(r["points"]).tolist()]
         if not pts:
             raise ValueError("no points")
+        if self.moves + len(pts) >= I64:
+            raise ValueError("more moves than a 64-bit count")
         first = self.moves + 1
         run_start = len(self.trajectory) - 1
         self.trajectory.extend(pts)
@@ -613,7 +732,7 @@ class TraceViewer:
 
     def _on_blocked(self, r: Record) -> None:
         """Algorithm 1 STEP 4 case 2: the next point is forbidden; n := n + 1, q^n := q*."""
-        at, nxt = self._pt(r["at"]), self._pt(r["next"])
+        at, nxt = self._pt(r["at"], "at"), self._pt(r["next"], "next")
         self.path_changes += 1
         self.blocked.append((at, nxt))
         origins = self.proj(np.asarray([a for a, _ in self.blocked]))
@@ -632,20 +751,24 @@ class TraceViewer:
 
     def _on_end(self, r: Record) -> None:
         """The final claim: grasped at q^T, or cannot grasp (B_T empty)."""
-        self.ended = True
         claim = r["claim"]
+        if not isinstance(claim, str):
+            raise TypeError(f"claim: a string expected, got {_short(claim)}")
         totals = r.get("totals")
         summary = ""
         if isinstance(totals, dict):
-            summary = "; " + ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in totals.items())
-        if claim == "grasped" and r.get("grasp") is not None:
-            g = self._pt(r["grasp"])
+            summary = "; " + ", ".join(f"{k.replace('_', ' ')[:40]} {_short(v, 20)}"
+                                       for k, v in list(totals.items())[:12])
+        g = self._pt(r["grasp"], "grasp") if claim == "grasped" and r.get("grasp") is not None \
+            else None
+        self.ended = True
+        if g is not None:
             if g in self.state:
                 self.state[g] = S.GRASPED
             self._log_targets()
             self._text(f"end: grasped at {_fmt(g)}{summary}")
         else:
-            self._text(f"end: {claim}: every target of B_T was pruned or proved "
+            self._text(f"end: {claim[:40]}: every target of B_T was pruned or proved "
                        f"unreachable{summary}", level="WARN")
 
     def _log_targets(self) -> None:
@@ -683,7 +806,7 @@ class TraceViewer:
 
         def when(v: Any) -> int:
             s = getattr(v, "seq", None)
-            return s if isinstance(s, int) and not isinstance(s, bool) and s >= 0 else last
+            return s if type(s) is int and 0 <= s < I64 else last
 
         marks: list[tuple[Point, str]] = []
         for v in sorted(violations, key=when):
@@ -791,13 +914,14 @@ def app_id(scenario: Any, joints: Sequence[int] | None = None) -> str:
     """The Rerun application id of a trace: ``graspcert <scenario name>`` (+ the joints).
 
     The viewer keeps one blueprint per application id, so traces that need different
-    layouts (2-D or 3-D, with or without a workspace) must not share one.  Only
-    letters, digits, ``-``, ``_`` and ``.`` are kept (Rerun's rule for ids).
+    layouts (2-D or 3-D, with or without a workspace) must not share one.  Only ASCII
+    letters, digits, ``-`` and ``_`` are kept, anything else becomes ``-`` (Rerun 0.41
+    renames, with a warning, an id holding anything else, even ``.``).
     """
     name = scenario.get("name") if isinstance(scenario, dict) else None
     out = APP_ID
     if isinstance(name, str) and name:
-        out += "-" + "".join(c if c.isalnum() or c in "-_." else "-" for c in name)[:60]
+        out += "-" + re.sub(r"[^A-Za-z0-9_-]", "-", name)[:60]
     if joints is not None:
         out += "-joints-" + "-".join(str(j) for j in joints)
     return out
@@ -818,15 +942,48 @@ def save_rrd(
     report: Any = None,
     compact: bool = False,
 ) -> TraceViewer:
-    """Convert a trace file into an .rrd file (reads the whole trace first)."""
-    records = list(read_trace(trace))
-    rec = new_recording(app_id(records[0].get("scenario"), joints))
-    rec.save(Path(rrd))
+    """Convert a trace file into an .rrd file (reads the whole trace first).
+
+    Lines that are not records are skipped, and a corrupt tail ends the recording,
+    each with a WARN line (:func:`traces.io.scan_trace`).  Raises :class:`traces.io.TraceError`
+    or :class:`ViewError` for a trace with no usable header, and
+    :class:`RecordingError` when the file cannot be written; then nothing is written.
+    """
+    items = list(scan_trace(trace))
+    header = items[0]
+    assert not isinstance(header, BadLine)
+    check_header(header)
+    rec = new_recording(app_id(header.get("scenario"), joints))
+    save_to(rec, Path(rrd))
     try:
-        viewer = TraceViewer(rec, joints=joints, compact=compact).feed(records)
+        viewer = TraceViewer(rec, joints=joints, compact=compact).feed(items)
+        viewer.finish()
         if report is not None:
             viewer.mark_report(report)
         rec.flush()
     finally:
         rec.disconnect()
     return viewer
+
+
+class RecordingError(OSError):
+    """An .rrd file that cannot be written; the message is one line naming it."""
+
+
+def check_rrd_path(path: Path) -> None:
+    """:class:`RecordingError` if ``path`` cannot be an .rrd file (a folder, no folder)."""
+    if path.is_dir():
+        raise RecordingError(f"{path}: is a directory")
+    if not path.parent.is_dir():
+        raise RecordingError(f"{path}: folder {path.parent} does not exist")
+
+
+def save_to(rec: rr.RecordingStream, path: Path) -> None:
+    """``rec.save(path)``, with a failure as :class:`RecordingError` rather than Rerun's own."""
+    check_rrd_path(path)
+    try:
+        rec.save(path)
+    except Exception as e:  # Rerun raises RuntimeError("Failed to create file: ...")
+        raise RecordingError(f"{path}: cannot write the recording "
+                             f"({' '.join(str(e).split())[:120]})") from None
+

@@ -27,7 +27,7 @@ from urllib.parse import quote
 
 import rerun as rr
 
-from traces.view import APP_ID, new_recording
+from traces.view import APP_ID, RecordingError, check_rrd_path, new_recording
 
 HOST = "127.0.0.1"
 GRPC_PORT = 9876  # the Rerun viewer's usual port
@@ -155,7 +155,14 @@ class Session:
         exe = rerun_binary() if (spawn or serve) else ""
         try:
             if save is not None:
-                sinks.append(rr.FileSink(str(save)))
+                try:
+                    check_rrd_path(save)
+                    sinks.append(rr.FileSink(str(save)))
+                except RecordingError as e:
+                    raise SinkError(str(e)) from None
+                except Exception as e:  # Rerun: RuntimeError("Failed to create file: ...")
+                    raise SinkError(f"{save}: cannot write the recording "
+                                    f"({' '.join(str(e).split())[:120]})") from None
             if spawn:
                 if not port_in_use(GRPC_PORT):
                     viewer = Child(spawn_command(exe, GRPC_PORT))
