@@ -3,9 +3,10 @@
     python benchmarks/verify_bench.py                  # table on stdout, results file
     python benchmarks/verify_bench.py --events 200000  # a smaller synthetic trace
 
-Part 1, per built-in scenario (in this process): the reference run time (writing
-its trace), the verify time of that trace, and their ratio (the aim is <= 0.3);
-best of ``--repeat`` runs each.
+Part 1, per built-in scenario (in this process): the reference's time from scenario
+to trace (loading the scenario, which forms B_T, and the run writing its trace), the
+verify time of that trace with and without ground truth, and their ratios (the aim
+is <= 0.3); best of ``--repeat`` runs each.
 
 Part 2: a synthetic trace of ``--events`` events (default 10^6) that the verifier
 must ACCEPT: a cspace lattice of two rows, y = 0 free and y = 1 a box obstacle
@@ -109,10 +110,12 @@ def best(fn: Any, repeat: int) -> float:
 def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
     rows = []
     for name in scenarios.names():
-        sc = graspcert.load_scenario(name)
         trace = folder / f"{name}.jsonl"
         reps = 1 if name == "six-joint-giga" else repeat
-        t_run = best(lambda sc=sc, trace=trace: graspcert.run(sc, trace), reps)
+        # the producer's whole job, scenario to trace: loading forms B_T (for an object,
+        # by a scan of X), which the verifier's ground truth re-derives from the header
+        t_run = best(lambda name=name, trace=trace:
+                     graspcert.run(graspcert.load_scenario(name), trace), reps)
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
         t_ver = best(lambda trace=trace: verifier.check(trace), repeat)
@@ -170,7 +173,9 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "",
         "## Verify time against run time, per built-in scenario",
         "",
-        "Run = the reference run writing its trace; verify = `verifier.check` of that trace "
+        "Run = the reference's whole job, scenario to trace: `load_scenario` (which forms "
+        "B_T, for an object by scanning X) and the run writing its trace; verify = "
+        "`verifier.check` of that trace "
         "with ground truth (best of several runs, in one process; the aim is a ratio <= 0.3); "
         "local = the same with `world=False` (`--no-world`): invariants 1-10 only, without "
         "re-evaluating the world at every sensed point and without the full-knowledge "

@@ -196,3 +196,39 @@ def test_planar_geometry_cases() -> None:
     crossing = np.array([[30, 55, 55]])
     assert _arm([1.0, 0.8, 1.0], [], selfc=True).classify(crossing)[0] == vw.FORBIDDEN
     assert _arm([1.0, 0.8, 1.0], [], selfc=False).classify(crossing)[0] == vw.FREE
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 4), data=st.data())
+def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObject) -> None:
+    """The prefix-broadcast scan of the object's grasps gives exactly the points whose
+    tip_gaps (the per-target check's geometry) fall within the tolerance bands."""
+    points = data.draw(st.lists(st.integers(2, 9), min_size=n, max_size=n))
+    links = data.draw(st.lists(st.sampled_from([0.3, 0.5, 1.0, 1.25]), min_size=n,
+                               max_size=n))
+    obj = (data.draw(st.sampled_from([0.0, 0.4, -1.1])), data.draw(st.sampled_from([0.0, 0.9])))
+    tol = data.draw(st.sampled_from([0.05, 0.3, 1.0]))
+    spec = {"name": "scan", "space": {"lower": [-3.0] * n, "upper": [3.0] * n,
+                                      "points": points},
+            "robot": {"kind": "planar-arm", "links": links, "base": [0.2, -0.1]},
+            "sensor": {"radius": 10.0}, "start": {"q": [-3.0] * n},
+            "targets": {"object": list(obj), "tolerance": tol}}
+    try:
+        sc = scenario(spec)
+    except ScenarioError:
+        assume(False)
+        return
+    hdr = header_of(sc)
+    assert hdr.world is not None
+    world = vw.build(hdr.world, hdr.lattice)
+    assert isinstance(world, vw.PlanarArmWorld)
+    scan = vw.grasp_scan(world, hdr.lattice, obj, tol)
+    assert scan is not None
+    rows = np.array(list(itertools.product(*[range(p) for p in points])), dtype=np.int64)
+    gaps = world.tip_gaps(rows, obj)
+    flat = np.arange(len(rows))
+    assert scan[0].tolist() == flat[gaps <= tol - vw.TOLERANCE].tolist()
+    assert scan[1].tolist() == flat[~(gaps > tol + vw.TOLERANCE)].tolist()
+    # and the producer's own B_T (its geometry, its scan) is the sure set here
+    codes = [int(np.dot(t, vw.strides_of(hdr.lattice))) for t in sc.targets]
+    assert set(scan[0].tolist()) <= set(codes) <= set(scan[1].tolist())

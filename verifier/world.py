@@ -314,21 +314,43 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
     configurations whose gripper tip is surely within ``tol`` of the object (closer
     than tol - TOLERANCE) and of those possibly within it (not farther than
     tol + TOLERANCE, or not computable).  None when X has more than MAX_GRASP_SCAN
-    points.
+    points.  The scan runs over the prefixes (all joints but the last), each joined
+    with every value of the last joint in one broadcast; the tip is summed in the
+    order of :meth:`PlanarArmWorld.tip_gaps`, so both give the same floats.
     """
     size = lattice.size
     if size > MAX_GRASP_SCAN:
         return None
-    dims = np.array(lattice.points, dtype=np.int64)
-    strides = strides_of(lattice)
+    n, last = lattice.n, lattice.points[-1]
+    v_last = _values(lattice, np.stack([np.zeros(last, dtype=np.int64)] * (n - 1)
+                                       + [np.arange(last, dtype=np.int64)], axis=1))[:, -1]
+    dims = np.array(lattice.points[:-1], dtype=np.int64)
+    strides = strides_of(lattice)[:-1] // last
+    n_prefix = size // last
+    step = max(1, CHUNK // last)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
-    for start in range(0, size, CHUNK):
-        flat = np.arange(start, min(start + CHUNK, size), dtype=np.int64)
-        rows = (flat[:, None] // strides[None, :]) % dims[None, :]
-        gaps = world.tip_gaps(rows, obj)
-        sure.append(flat[gaps <= tol - TOLERANCE])
-        maybe.append(flat[~(gaps > tol + TOLERANCE)])  # NaN is possible
+    with np.errstate(all="ignore"):
+        for start in range(0, n_prefix, step):
+            pflat = np.arange(start, min(start + step, n_prefix), dtype=np.int64)
+            k = len(pflat)
+            if n > 1:
+                prow = (pflat[:, None] // strides[None, :]) % dims[None, :]
+                theta = np.cumsum(_values(lattice, np.concatenate(
+                    [prow, np.zeros((k, 1), dtype=np.int64)], axis=1))[:, :-1], axis=1)
+                links = world.links[None, :-1]
+                px = np.cumsum(links * np.cos(theta), axis=1)[:, -1]
+                py = np.cumsum(links * np.sin(theta), axis=1)[:, -1]
+                a = theta[:, -1]
+            else:
+                px = py = a = np.zeros(k)
+            angle = a[:, None] + v_last[None, :]
+            x = (px[:, None] + world.links[-1] * np.cos(angle)) + world.base[0]
+            y = (py[:, None] + world.links[-1] * np.sin(angle)) + world.base[1]
+            gaps = np.hypot(x - obj[0], y - obj[1]).ravel()
+            flat = (pflat[:, None] * last + np.arange(last, dtype=np.int64)[None, :]).ravel()
+            sure.append(flat[gaps <= tol - TOLERANCE])
+            maybe.append(flat[~(gaps > tol + TOLERANCE)])  # NaN is possible
     return np.concatenate(sure), np.concatenate(maybe)
 
 
