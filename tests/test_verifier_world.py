@@ -40,6 +40,19 @@ def header_of(sc: Scenario) -> Header:
     return hdr
 
 
+def world_of(spec: dict[str, Any]) -> tuple[Scenario, Header]:
+    """The scenario of a drawn spec and its header as the verifier reads it (with its
+    world); a spec the scenario parser refuses is skipped."""
+    try:
+        sc = scenario(spec)
+    except ScenarioError:
+        assume(False)
+        raise
+    hdr = header_of(sc)
+    assert hdr.world is not None
+    return sc, hdr
+
+
 def all_rows(points: tuple[int, ...]) -> np.ndarray:
     return np.array(list(itertools.product(*(range(p) for p in points))), dtype=np.int64)
 
@@ -99,13 +112,7 @@ def test_stencil_agrees_with_reference(name: str) -> None:
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(spec=cspace_worlds())
 def test_cspace_world_agrees_exactly(spec: dict[str, Any]) -> None:
-    try:
-        sc = scenario(spec)
-    except ScenarioError:
-        assume(False)
-        return
-    hdr = header_of(sc)
-    assert hdr.world is not None
+    sc, hdr = world_of(spec)
     mine = vw.build(hdr.world, hdr.lattice)
     rows = all_rows(sc.lattice.points)
     ref = sc.world.forbidden(rows)
@@ -136,13 +143,7 @@ def _bfs(sc: Scenario) -> set[tuple[int, ...]]:
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(spec=cspace_worlds())
 def test_full_knowledge_search_agrees_with_bfs(spec: dict[str, Any]) -> None:
-    try:
-        sc = scenario(spec)
-    except ScenarioError:
-        assume(False)
-        return
-    hdr = header_of(sc)
-    assert hdr.world is not None
+    sc, hdr = world_of(spec)
     found = vw.reachable_targets(vw.build(hdr.world, hdr.lattice), hdr.lattice, hdr.q0,
                                  list(hdr.targets), unsure_free=False)
     comp = _bfs(sc)
@@ -213,13 +214,7 @@ def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObje
             "robot": {"kind": "planar-arm", "links": links, "base": [0.2, -0.1]},
             "sensor": {"radius": 10.0}, "start": {"q": [-3.0] * n},
             "targets": {"object": list(obj), "tolerance": tol}}
-    try:
-        sc = scenario(spec)
-    except ScenarioError:
-        assume(False)
-        return
-    hdr = header_of(sc)
-    assert hdr.world is not None
+    sc, hdr = world_of(spec)
     world = vw.build(hdr.world, hdr.lattice)
     assert isinstance(world, vw.PlanarArmWorld)
     scan = vw.grasp_scan(world, hdr.lattice, obj, tol)
