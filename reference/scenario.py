@@ -125,6 +125,8 @@ def _number(key: str, v: object) -> float:
             raise ScenarioError(f"{key}: {_show_int(v)} is beyond the limit |x| <= 1e100")
         f = float(v)
         shown = _show_int(v)
+        if int(f) != v and abs(f) <= NUMBER_LIMIT:  # e.g. 2^53 + 1: no float64 stands for it
+            raise ScenarioError(f"{key}: the integer {shown} has no exact float64 value")
     else:
         f = v
         shown = repr(v)

@@ -229,6 +229,9 @@ BEYOND = [
      "obstacles[1].polygon[0][0]: 1e+150 is beyond"),
     ("targets.object.0", 1e308, ARM, "targets.object[0]: 1e+308 is beyond"),
     ("targets.tolerance", 1e300, ARM, "targets.tolerance: 1e+300 is beyond"),
+    # an integer no float64 stands for (the verifier refuses it too)
+    ("space.upper.1", 2**53 + 1, CSPACE,
+     "space.upper[1]: the integer 9007199254740993 has no exact float64 value"),
     # too small for float64 arm geometry
     ("robot.links.0", 1e-300, ARM, "robot.links[0]: 1e-300 is shorter than 1e-100"),
     # degenerate polygons
@@ -293,7 +296,17 @@ def test_extreme_numbers_run_without_overflow(what: str, data: dict[str, Any], c
         res = graspcert.run(parse(data), tmp_path / "t.jsonl")
     assert res.claim == claim
     report = verifier.check(tmp_path / "t.jsonl")
-    assert report.accepted, report.violations[:3]
+    if what in UNJUDGEABLE:
+        # float64 cannot tell whether an arm of 1e100 (or turned through 1e100 radians)
+        # meets obstacles of size 1: the verifier may only say "not proved"
+        assert {(v.invariant, v.check) for v in report.violations} <= {
+            ("ground-truth", "unsure-trajectory"), ("ground-truth", "unsure-grasp")}
+        assert verifier.check(tmp_path / "t.jsonl", world=False).accepted
+    else:
+        assert report.accepted, report.violations[:3]
+
+
+UNJUDGEABLE = {"links and tolerance at the limit", "joint limits at the limit"}
 
 
 def test_polygon_covering_the_workspace_forbids_the_start() -> None:

@@ -124,6 +124,10 @@ def test_random_cspace_worlds_accepted(spec: dict[str, object], tmp_path_factory
     assert report.accepted, _explain(report)
 
 
+UNPROVED = {("ground-truth", "cannot-grasp-unsure"), ("ground-truth", "unsure-trajectory"),
+            ("ground-truth", "unsure-grasp")}
+
+
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(spec=arm_worlds())
 def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
@@ -136,13 +140,12 @@ def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
     recs = produce(sc, tmp_path_factory.mktemp("w") / "t.jsonl")
     report = verify(recs)
     if not report.accepted:
-        # The one verdict an honest run may get here: a "cannot grasp" that holds only if
-        # configurations within 1e-9 of touching are forbidden (say, a link lying along a
-        # polygon's edge at angle 0), which float geometry cannot confirm: not proved.
-        # Everything else in the trace must check.
-        assert recs[-1]["claim"] == "cannot-grasp", _explain(report)
-        assert {(v.invariant, v.check) for v in report.violations} == {
-            ("ground-truth", "cannot-grasp-unsure")}, _explain(report)
+        # The one verdict an honest run may get here: "not proved", when its claim rests
+        # on configurations float geometry cannot judge (within the margin of touching:
+        # say, a link lying along a polygon's edge at angle 0, which the generator makes
+        # often). Everything else in the trace must check.
+        assert {(v.invariant, v.check) for v in report.violations} <= UNPROVED, \
+            _explain(report)
         assert verify(recs, world=False).accepted
 
 

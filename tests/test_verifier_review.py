@@ -415,7 +415,11 @@ def test_g_cannot_grasp_through_unsure_points_is_not_proved(tmp_path: Path) -> N
                        "radius = 0.001 }", "utf-8")
     good = graspcert.run(graspcert.load_scenario(honest), tmp_path / "honest.jsonl")
     assert good.claim == "grasped"
-    assert verifier.check(tmp_path / "honest.jsonl").accepted
+    # the honest run walks along that column: its grasp is not proved either (strict:
+    # the robot stood where float geometry cannot tell free from touching)
+    honest = verifier.check(tmp_path / "honest.jsonl")
+    assert checks(honest) == {("ground-truth", "unsure-trajectory")}
+    assert verifier.check(tmp_path / "honest.jsonl", world=False).accepted
     graspcert.run(graspcert.load_scenario(blocked), tmp_path / "blocked.jsonl")
     recs = [json.loads(line) for line in
             (tmp_path / "blocked.jsonl").read_text("utf-8").splitlines()]
@@ -499,3 +503,102 @@ def test_g_huge_stencil_offset_is_rejected_not_a_crash() -> None:
         recs[0]["stencil"] = sorted([*recs[0]["stencil"], [k, 0]])  # a set, in order
         report = verify(recs)
         assert not report.accepted and ("sensor", "stencil") in checks(report)
+
+
+# ------------------------------------ H: the third review (what ground truth leaves open)
+
+
+def near_touch_forgery(tmp_path: Path) -> list[Record]:
+    """Test G's forgery: a trace run with an extra tiny circle, its header's world put
+    back to the honest one, claiming 'cannot grasp'."""
+    import graspcert
+
+    blocked = tmp_path / "blocked.toml"
+    blocked.write_text(NEAR_TOUCH % "[[obstacles]]\ncircle = { center = [0.5, 0.0], "
+                       "radius = 0.001 }", "utf-8")
+    graspcert.run(graspcert.load_scenario(blocked), tmp_path / "blocked.jsonl")
+    recs = [json.loads(line) for line in
+            (tmp_path / "blocked.jsonl").read_text("utf-8").splitlines()]
+    recs[0]["scenario"]["obstacles"] = recs[0]["scenario"]["obstacles"][:1]
+    return recs
+
+
+def test_h_unjudged_points_without_the_search(tmp_path: Path,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the full-knowledge search is skipped (a large lattice), 'cannot grasp' must
+    not rest on a point reported forbidden that float geometry cannot confirm."""
+    recs = near_touch_forgery(tmp_path)
+    monkeypatch.setattr(gt, "MAX_SEARCH", 10)
+    report = verify(recs)
+    hit = [v for v in report.violations if v.check == "cannot-grasp-unsure"]
+    assert hit and "reported forbidden" in hit[0].message and "skipped" in hit[0].message
+    assert any("search skipped" in n for n in report.notes)
+
+
+def test_h_object_grasps_unscanned_leave_cannot_grasp_unproved(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    recs = load("colliding-object")
+    assert recs[-1]["claim"] == "cannot-grasp" and verify(recs).accepted
+    monkeypatch.setattr(gt, "MAX_SEARCH", 10)
+    assert verify(recs).accepted  # every point it rests on is judged, all grasps in B_T
+    monkeypatch.setattr(gt, "MAX_GRASP_SCAN", 10)
+    report = verify(recs)
+    assert checks(report) == {("ground-truth", "cannot-grasp-unsure")}
+    assert "not scanned" in report.violations[0].message
+
+
+def scaled(recs: list[Record], k: float) -> list[Record]:
+    """The same trace in a workspace scaled by k: the joint lattice is unchanged, so an
+    honest trace stays honest."""
+    out = copy.deepcopy(recs)
+    sc = out[0]["scenario"]
+    sc["robot"]["links"] = [x * k for x in sc["robot"]["links"]]
+    sc["robot"]["base"] = [x * k for x in sc["robot"]["base"]]
+    for ob in sc["obstacles"]:
+        if "circle" in ob:
+            ob["circle"] = {"center": [x * k for x in ob["circle"]["center"]],
+                            "radius": ob["circle"]["radius"] * k}
+        else:
+            ob["polygon"] = [[x * k, y * k] for x, y in ob["polygon"]]
+    sc["targets"]["object"] = [x * k for x in sc["targets"]["object"]]
+    sc["targets"]["tolerance"] *= k
+    return out
+
+
+@pytest.mark.parametrize("k", [1e-10, 1e-40, 1e6, 1e40])
+def test_h_margin_is_relative_to_the_scene(k: float) -> None:
+    """A 1e-9 margin in absolute units made a scene of 1e-10 links all UNSURE, so any
+    reading passed; scaled by k, an honest trace is accepted and a sensor reading
+    that drops a forbidden point is caught."""
+    recs = scaled(load("two-link-detour"), k)
+    assert verify(recs).accepted
+    forged = copy.deepcopy(recs)
+    i = next(i for i, r in enumerate(forged) if r.get("type") == "sense" and r["forbidden"])
+    forged[i]["forbidden"] = forged[i]["forbidden"][1:]
+    assert ("ground-truth", "sensor-misses") in checks(verify(forged))
+
+
+def test_h_grasp_at_the_tolerance_is_not_proved() -> None:
+    """The tolerance set to the grasp's own tip distance: float geometry cannot tell
+    whether the tip is inside, so 'grasped' is not proved."""
+    recs = load("two-link-reach")
+    hdr = recs[0]
+    grasp = recs[-1]["grasp"]
+    spec = WorldSpec("planar-arm", links=tuple(hdr["scenario"]["robot"]["links"]),
+                     base=tuple(hdr["scenario"]["robot"]["base"]),
+                     grasp_object=tuple(hdr["scenario"]["targets"]["object"]))
+    sp = hdr["scenario"]["space"]
+    lat = Lattice(tuple(sp["lower"]), tuple(sp["upper"]), tuple(sp["points"]), "axis")
+    w = gt.PlanarArmWorld(spec, lat)
+    gap = float(w.tip_gaps(np.array([grasp], dtype=np.int64), spec.grasp_object)[0])
+    edge = copy.deepcopy(recs)
+    edge[0]["scenario"]["targets"]["tolerance"] = gap
+    assert ("ground-truth", "unsure-grasp") in checks(verify(edge))
+
+
+def test_h_integer_without_a_float64_is_refused() -> None:
+    recs = load("sealed-start")
+    recs[0]["scenario"]["space"]["upper"][0] = 2**53 + 1
+    report = verify(recs)
+    assert ("format", "header") in checks(report)
+    assert any("has no exact float64 value" in v.message for v in report.violations)

@@ -163,6 +163,12 @@ class State:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
     _moves: list[Point] | None = None
+    # ground truth the geometry could not settle (planar arm): the first such point, with
+    # its seq, and how many; a claim resting on them is not proved (check_unsure)
+    unsure_q: tuple[Point, int | None, int] | None = None  # reported forbidden, UNSURE
+    unsure_at: tuple[Point, int | None, int] | None = None  # stood on (q0, moves), UNSURE
+    grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
+    grasps_open: str | None = None  # why the object's grasps could not be settled
 
     @property
     def moves(self) -> list[Point]:
@@ -305,9 +311,10 @@ class Checker:
             self.notes.append("ground truth skipped: the header's world is malformed")
         else:
             self.notes.append(f"ground truth skipped: no world (robot kind {hdr.kind!r})")
-        if st.world is not None and hdr.kind == "planar-arm":
+        if isinstance(st.world, gt.PlanarArmWorld):
             self.notes.append(f"planar-arm geometry in float64: mismatches are flagged only "
-                              f"beyond {gt.TOLERANCE:g} distance units")
+                              f"beyond {st.world.margin:.3g} distance units (plus 1e-9 of "
+                              f"an obstacle's coordinates near it)")
         if not self.header_checks(st):
             self._stop_semantics("the header: its stencil or lattice cannot be used")
 
@@ -370,8 +377,8 @@ class Checker:
         if not self.ended:
             self.add("format", None, f"no end record after {self.events} events: the trace is "
                      "truncated and proves nothing", check="truncated")
-        elif self.semantic and self.st is not None and self.claim == "cannot-grasp":
-            self.full_knowledge(self.st)
+        elif self.semantic and self.st is not None:
+            self.check_claim_truth(self.st)
         if self.extra_violations:
             self.notes.append(f"{self.extra_violations} more violations not listed")
         return Report(not self.violations, self.violations, self.events, self.header,
@@ -411,17 +418,20 @@ class Checker:
                 break
         self.check_header_targets(st)
         w = st.world
-        if (w is not None and lat.inside(hdr.q0)
-                and gt.classify_points(w, [hdr.q0], lat.n)[0] == gt.FORBIDDEN):
-            self.add("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world", hdr.q0,
-                     "start")
+        if w is not None and lat.inside(hdr.q0):
+            v0 = gt.classify_points(w, [hdr.q0], lat.n)[0]
+            if v0 == gt.FORBIDDEN:
+                self.add("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world",
+                         hdr.q0, "start")
+            elif v0 == gt.UNSURE:
+                st.unsure_at = (hdr.q0, None, 1)
         spec = hdr.world
         if (isinstance(w, gt.PlanarArmWorld) and spec is not None
                 and spec.grasp_object is not None):
             inside = [t for t in hdr.targets if lat.inside(t)]
             gaps = w.tip_gaps(np.array(inside, dtype=np.int64).reshape(-1, lat.n),
                               spec.grasp_object)
-            bad = np.flatnonzero(~(gaps <= spec.grasp_tolerance + gt.TOLERANCE)).tolist()
+            bad = np.flatnonzero(~(gaps <= spec.grasp_tolerance + w.tip_margin)).tolist()
             if bad:
                 t = inside[bad[0]]
                 self.add("ground-truth", None, f"target {fmt(t)} does not grasp the object: its "
@@ -442,8 +452,9 @@ class Checker:
         lat, hdr = st.lat, st.hdr
         scan = gt.grasp_scan(w, lat, obj, tol)
         if scan is None:
-            self.notes.append(f"grasp set of the object not checked: the lattice has "
+            st.grasps_open = (f"the object's grasps were not scanned: the lattice has "
                               f"{lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})")
+            self.notes.append(f"grasp set of the object not checked: {st.grasps_open[30:]}")
             return
         sure, maybe = scan
         inside = [t for t in hdr.targets if lat.inside(t)]
@@ -456,16 +467,22 @@ class Checker:
                 self.add("ground-truth", None, f"B_T leaves out {fmt(p)}, whose tip is within "
                          f"the tolerance of the object{_more(len(left_out))}", p,
                          "grasp-missing")
+            # grasps the float geometry cannot rule out: "cannot grasp" must cover them too
+            st.grasp_extra = [st.codes.point(int(c)) for c in maybe[~np.isin(maybe, have)]]
         elif len(sure) == len(maybe):
             want = subsample(sure.tolist(), m)
             if want != have.tolist():
                 self.add("ground-truth", None, f"header.targets: not the subsample at ranks "
                          f"floor(i*N/m) of the object's {len(sure):,} grasps, m = "
                          f"max_targets = {m}", None, "grasp-subsample")
+            self.notes.append(f"max_targets = {m}: B_T is {m} of the object's {len(sure):,} "
+                              "grasps, and a claim is about those")
         else:
-            self.notes.append(f"max_targets subsample of the object's grasps not checked: "
-                              f"{len(maybe) - len(sure)} configurations lie within "
-                              f"{gt.TOLERANCE:g} of the tolerance")
+            st.grasps_open = (f"the max_targets subsample of the object's grasps is not "
+                              f"determined: {len(maybe) - len(sure)} configurations lie within "
+                              f"{w.tip_margin:.3g} of the tolerance")
+            self.notes.append(f"B_T not checked: {st.grasps_open[4:]}")
+            st.grasp_extra = [st.codes.point(int(c)) for c in maybe[~np.isin(maybe, have)]]
 
     def check_header_targets(self, st: State) -> None:
         """Invariant "format", header part: B_T is the one the scenario's targets spec forms.
@@ -937,6 +954,9 @@ class Checker:
             pts = [p for p in ev["points"] if lat.inside(p)]
             verdict = gt.classify_points(w, pts, lat.n)
             bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
+            near = np.flatnonzero(verdict == gt.UNSURE).tolist()
+            if near:
+                st.unsure_at = _tally(st.unsure_at, pts[near[0]], seq, len(near))
             if bad:
                 self.add("ground-truth", seq, f"the robot moves into {fmt(pts[bad[0]])}, which is "
                          f"forbidden in the world{_more(len(bad))}", pts[bad[0]], "trajectory",
@@ -953,6 +973,10 @@ class Checker:
                   if v == gt.FORBIDDEN and p not in reported]
         wrong = [p for p, v in zip(ys, verdict.tolist(), strict=True)
                  if v == gt.FREE and p in reported]
+        unsure = [p for p, v in zip(ys, verdict.tolist(), strict=True)
+                  if v == gt.UNSURE and p in reported]
+        if unsure:
+            st.unsure_q = _tally(st.unsure_q, unsure[0], seq, len(unsure))
         if missed:
             self.add("ground-truth", seq, f"Q({fmt(at)}) misses {fmt(missed[0])}, which is "
                      f"forbidden in the world{_more(len(missed))}", missed[0], "sensor-misses",
@@ -961,39 +985,92 @@ class Checker:
             self.add("ground-truth", seq, f"Q({fmt(at)}) reports {fmt(wrong[0])} forbidden, but it "
                      f"is free in the world{_more(len(wrong))}", wrong[0], "sensor-false", rec)
 
-    def full_knowledge(self, st: State) -> None:
-        """Ground truth of "cannot be grasped": no target is reachable from q0 in the world."""
-        if st.world is None:
+    def check_claim_truth(self, st: State) -> None:
+        """Invariant "ground-truth" at the end: the final claim holds in the world.
+
+        "grasped": the robot stood only on configurations surely free, and (for an
+        object) the grasp surely grasps it.  "cannot be grasped": a full-knowledge
+        search from q0, with the points the float geometry cannot judge counted as
+        free, reaches no target of the initial B_T and no configuration that may grasp
+        the object; where that search is skipped (lattice too large), the local proof
+        stands only if every point it rests on was judged: each reported forbidden point
+        surely forbidden, each point stood on surely free, and the object's grasps all
+        in B_T.
+        """
+        w = st.world
+        if w is None or self.claim is None:
+            return
+        seq, margin = self.end_seq, getattr(w, "margin", 0.0)
+        if self.claim == "grasped":
+            if st.unsure_at is not None:
+                p, at, count = st.unsure_at
+                self.add("ground-truth", seq, f"'grasped' is not proved: the robot stood on "
+                         f"{fmt(p)}{_at(at)}, within {margin:.3g} of touching an obstacle "
+                         f"(float geometry cannot tell){_more(count)}", p, "unsure-trajectory")
+            spec, grasp = st.hdr.world, st.position
+            if (isinstance(w, gt.PlanarArmWorld) and spec is not None
+                    and spec.grasp_object is not None and st.lat.inside(grasp)):
+                gap = float(w.tip_gaps(st.codes.rows([grasp]), spec.grasp_object)[0])
+                if not gap <= spec.grasp_tolerance - w.tip_margin:
+                    self.add("ground-truth", seq, f"'grasped' is not proved: the tip at "
+                             f"{fmt(grasp)} is {gap:.6g} from the object, too close to the "
+                             f"tolerance {spec.grasp_tolerance:g} to tell", grasp,
+                             "unsure-grasp")
             return
         lat = st.lat
-        targets = [t for t in st.hdr.targets if lat.inside(t)]
+        targets = [t for t in st.hdr.targets if lat.inside(t)] + st.grasp_extra
         if not lat.inside(st.hdr.q0):
             return
         moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
+        maybe: list[Point] | None = None
         if moves > gt.MAX_MOVES:
-            self.notes.append(f"full-knowledge search skipped: {moves:,} moves per point "
-                              f"(limit {gt.MAX_MOVES:,})")
-            return
-        # unsure points (too close to an obstacle for float geometry to judge) count as
-        # free: the claim stands only if no target is reachable whatever they are
-        maybe = gt.reachable_targets(st.world, lat, st.hdr.q0, targets, unsure_free=True)
+            skipped = f"{moves:,} moves per point (limit {gt.MAX_MOVES:,})"
+        else:
+            # unsure points (too close to an obstacle for float geometry to judge) count
+            # as free: the claim stands only if no target is reachable whatever they are
+            maybe = gt.reachable_targets(w, lat, st.hdr.q0, targets, unsure_free=True)
+            skipped = f"the lattice has {lat.size:,} points (limit {gt.MAX_SEARCH:,})"
         if maybe is None:
-            self.notes.append(f"full-knowledge search skipped: the lattice has {lat.size:,} "
-                              f"points (limit {gt.MAX_SEARCH:,})")
+            self.notes.append(f"full-knowledge search skipped: {skipped}")
+            why = self._unjudged(st, margin)
+            if why is not None:
+                text, point = why
+                self.add("ground-truth", seq, f"'cannot grasp' is not proved: {text}, and the "
+                         f"full-knowledge search that would settle it was skipped ({skipped})",
+                         point, "cannot-grasp-unsure")
             return
         if not maybe:
             return
-        found = gt.reachable_targets(st.world, lat, st.hdr.q0, targets, unsure_free=False)
+        found = gt.reachable_targets(w, lat, st.hdr.q0, targets, unsure_free=False)
         if found:
-            self.add("ground-truth", self.end_seq, f"'cannot grasp' is false: the target "
+            self.add("ground-truth", seq, f"'cannot grasp' is false: the target "
                      f"{fmt(found[0])} is reachable from q0 in the world{_more(len(found))}",
-                     found[0],
-                     "cannot-grasp")
+                     found[0], "cannot-grasp")
         else:
-            self.add("ground-truth", self.end_seq, f"'cannot grasp' is not proved: the target "
+            self.add("ground-truth", seq, f"'cannot grasp' is not proved: the target "
                      f"{fmt(maybe[0])} is reachable from q0 unless configurations within "
-                     f"{gt.TOLERANCE:g} distance units of touching an obstacle are forbidden"
+                     f"{margin:.3g} distance units of touching an obstacle are forbidden"
                      f"{_more(len(maybe))}", maybe[0], "cannot-grasp-unsure")
+
+    @staticmethod
+    def _unjudged(st: State, margin: float) -> tuple[str, Point | None] | None:
+        """The first thing a "cannot grasp" proof rests on that ground truth left open."""
+        if st.unsure_q is not None:
+            p, at, count = st.unsure_q
+            return (f"it rests on {fmt(p)} reported forbidden{_at(at)}, which lies within "
+                    f"{margin:.3g} of touching an obstacle (float geometry cannot confirm "
+                    f"it){_more(count)}"), p
+        if st.unsure_at is not None:
+            p, at, count = st.unsure_at
+            return (f"the robot stood on {fmt(p)}{_at(at)}, within {margin:.3g} of touching "
+                    f"an obstacle{_more(count)}"), p
+        if st.grasp_extra:
+            p = st.grasp_extra[0]
+            return (f"{fmt(p)} may grasp the object (its tip is within {margin:.3g} of the "
+                    f"tolerance) and is not in B_T{_more(len(st.grasp_extra))}"), p
+        if st.grasps_open is not None:
+            return st.grasps_open, None
+        return None
 
     # ================================================================== the state
 
@@ -1080,6 +1157,16 @@ def fmt(p: Point | None) -> str:
     parts = [str(k) if -10**12 < k < 10**12 else f"{str(k)[:6]}...({len(str(k))} digits)"
              for k in p]
     return "[" + ",".join(parts) + "]"
+
+
+def _tally(old: tuple[Point, int | None, int] | None, p: Point, seq: int | None,
+           count: int) -> tuple[Point, int | None, int]:
+    """Keep the first unsettled point (and its seq) and count them all."""
+    return (p, seq, count) if old is None else (old[0], old[1], old[2] + count)
+
+
+def _at(seq: int | None) -> str:
+    return " (q0)" if seq is None else f" at seq {seq}"
 
 
 def _more(count: int, what: str = "such points") -> str:

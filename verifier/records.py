@@ -109,6 +109,8 @@ def _num(v: Any, key: str) -> float:
         raise FormatError(f"{key}: number out of range") from None
     if not math.isfinite(f):
         raise FormatError(f"{key}: expected a finite number")
+    if type(v) is int and int(f) != v:  # e.g. 2^53 + 1: no float64 stands for it
+        raise FormatError(f"{key}: the integer {_short(v)} has no exact float64 value")
     return f
 
 

@@ -14,7 +14,8 @@ stood in a forbidden configuration, and that "cannot be grasped" is true.
   segment meets a closed circle or a closed simple polygon, or (self_collision) two
   non-adjacent links meet.  This needs sines and cosines, so it runs in float64 and
   answers FREE, FORBIDDEN or UNSURE: UNSURE when the geometry is within
-  :data:`TOLERANCE` (distance units) of touching.  The checker flags a mismatch only
+  :attr:`PlanarArmWorld.margin` of touching (TOLERANCE = 1e-9 relative to the scene's
+  largest magnitude, see :func:`_margin`).  The checker flags a mismatch only
   against a sure answer.
 
 Every evaluation is a numpy batch over index rows; nothing is cached, so memory
@@ -35,7 +36,7 @@ from verifier.lattice import Lattice, Point, exact
 from verifier.records import WorldSpec
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2
-TOLERANCE = 1e-9  # planar-arm geometry: distance units within which we do not judge
+TOLERANCE = 1e-9  # planar-arm geometry: relative margin within which we do not judge
 MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
 MAX_MOVES = 100_000  # and with at most this many neighbours per point
 MAX_GRASP_SCAN = 20_000_000  # lattice points scanned for the grasps of an object
@@ -146,15 +147,16 @@ def _point_segment(px: Floats, py: Floats, ax: Floats, ay: Floats, bx: Floats,
     return out
 
 
-def _segments(a: tuple[Floats, Floats, Floats, Floats], b: tuple[Floats, Floats, Floats, Floats]
-              ) -> tuple[Floats, npt.NDArray[np.bool_], Floats, Floats]:
+def _segments(a: tuple[Floats, Floats, Floats, Floats], b: tuple[Floats, Floats, Floats, Floats],
+              margin: float | Floats) -> tuple[Floats, npt.NDArray[np.bool_], Floats, Floats]:
     """Segments a = AB and b = CD (broadcasting): (distance, robust proper crossing,
     distance from A to b, distance from B to b).
 
     The distance is 0 for a proper crossing and otherwise the least endpoint-to-segment
     distance, which is exact for every other way two segments can meet.  A crossing is
     *robust* when each segment's endpoints lie on opposite sides of the other's line by
-    more than TOLERANCE.
+    more than ``margin``.  Signs are multiplied, not the orientations themselves, which
+    could overflow or underflow.
     """
     ax, ay, bx, by = a
     cx, cy, dx, dy = b
@@ -163,11 +165,11 @@ def _segments(a: tuple[Floats, Floats, Floats, Floats], b: tuple[Floats, Floats,
     o2 = _cross(abx, aby, dx - ax, dy - ay)
     o3 = _cross(cdx, cdy, ax - cx, ay - cy)
     o4 = _cross(cdx, cdy, bx - cx, by - cy)
-    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+    proper = (np.sign(o1) * np.sign(o2) < 0) & (np.sign(o3) * np.sign(o4) < 0)
     lab = np.sqrt(abx * abx + aby * aby)
     lcd = np.sqrt(cdx * cdx + cdy * cdy)
-    robust = (proper & (np.minimum(np.abs(o1), np.abs(o2)) > TOLERANCE * lab)
-              & (np.minimum(np.abs(o3), np.abs(o4)) > TOLERANCE * lcd))
+    robust = (proper & (np.minimum(np.abs(o1), np.abs(o2)) > margin * lab)
+              & (np.minimum(np.abs(o3), np.abs(o4)) > margin * lcd))
     a_to_b = _point_segment(ax, ay, cx, cy, dx, dy)
     b_to_b = _point_segment(bx, by, cx, cy, dx, dy)
     dist = np.minimum(
@@ -176,6 +178,23 @@ def _segments(a: tuple[Floats, Floats, Floats, Floats], b: tuple[Floats, Floats,
     )
     dist = np.where(proper, 0.0, dist)
     return dist, robust, a_to_b, b_to_b
+
+
+def _arm_margin(spec: WorldSpec, lattice: Lattice) -> float:
+    """The distance within which float64 geometry of the arm alone is not trusted.
+
+    Relative, not absolute: TOLERANCE (1e-9) times the arm's reach from the origin,
+    plus what an angle's rounding can move the arm (its reach times a few ulps of the
+    largest cumulative joint angle, per joint).  Each obstacle, and the object, adds
+    TOLERANCE times its own coordinates (:class:`PlanarArmWorld`).  Float64 rounds
+    ~1e-16 relative per operation, so a sure answer is many orders of magnitude clear
+    of rounding, at any scale.
+    """
+    reach = abs(spec.base[0]) + abs(spec.base[1]) + sum(spec.links)  # inf if beyond float64
+    theta = sum(max(abs(lo), abs(hi)) for lo, hi in zip(lattice.lower, lattice.upper,
+                                                         strict=True))
+    n = max(lattice.n, 1)
+    return TOLERANCE * reach + reach * 8 * n * float(np.spacing(max(theta, 1.0)))
 
 
 class PlanarArmWorld:
@@ -210,6 +229,18 @@ class PlanarArmWorld:
         cols = [np.array(v, dtype=np.float64)[None, :] for v in (ex1, ey1, ex2, ey2)]
         self.edges: tuple[Floats, Floats, Floats, Floats] = (cols[0], cols[1], cols[2], cols[3])
         self.first_edge = np.array(first, dtype=np.int64)  # polygon j owns edges first[j]..
+        # margins (distance units) within which an answer is UNSURE: the arm's own, and
+        # per circle / per edge / for the object, plus TOLERANCE times their coordinates
+        self.margin = _arm_margin(spec, lattice)
+        self.circle_margin = self.margin + TOLERANCE * (np.abs(self.cx) + np.abs(self.cy)
+                                                        + self.cr)
+        e_x1, e_y1, e_x2, e_y2 = self.edges
+        self.edge_margin: Floats = self.margin + TOLERANCE * np.maximum(
+            np.abs(e_x1) + np.abs(e_y1), np.abs(e_x2) + np.abs(e_y2))
+        obj = spec.grasp_object
+        self.tip_margin = self.margin + (TOLERANCE * (abs(obj[0]) + abs(obj[1])
+                                                      + spec.grasp_tolerance)
+                                         if obj is not None else 0.0)
 
     def joints(self, rows: IntRows) -> tuple[Floats, Floats]:
         """Forward kinematics: x and y of the base and every link's far end, shape (k, n+1)."""
@@ -240,8 +271,9 @@ class PlanarArmWorld:
         unsure = np.zeros(k * n, dtype=bool)
         if len(self.cr):
             gap = _point_segment(self.cx[None, :], self.cy[None, :], ax, ay, bx, by) - self.cr
-            sure |= (gap < -TOLERANCE).any(axis=1)
-            unsure |= (~(np.abs(gap) > TOLERANCE)).any(axis=1)  # NaN is unsure
+            m = self.circle_margin[None, :]
+            sure |= (gap < -m).any(axis=1)
+            unsure |= (~(np.abs(gap) > m)).any(axis=1)  # NaN is unsure
         if len(self.first_edge):
             s, u = self._polygons(ax, ay, bx, by)
             sure |= s
@@ -253,9 +285,9 @@ class PlanarArmWorld:
                 for j in range(i + 2, n):
                     seg_i = (xs[:, i], ys[:, i], xs[:, i + 1], ys[:, i + 1])
                     seg_j = (xs[:, j], ys[:, j], xs[:, j + 1], ys[:, j + 1])
-                    d, robust, _, _ = _segments(seg_i, seg_j)
+                    d, robust, _, _ = _segments(seg_i, seg_j, self.margin)
                     hit |= robust
-                    near |= ~(d > TOLERANCE)  # NaN is unsure
+                    near |= ~(d > self.margin)  # NaN is unsure
         out = np.where(broken, UNSURE, np.where(hit, FORBIDDEN, np.where(near, UNSURE, FREE)))
         return out.astype(np.int8)
 
@@ -264,16 +296,17 @@ class PlanarArmWorld:
         """(surely meets some polygon, too close to tell) for one link, shapes (k,)."""
         x1, y1, x2, y2 = self.edges
         first = self.first_edge
-        d, robust, a_edge, b_edge = _segments((ax, ay, bx, by), self.edges)
-        clear = np.minimum.reduceat(d, first, axis=1) > TOLERANCE  # (k, polygons)
+        em = self.edge_margin
+        d, robust, a_edge, b_edge = _segments((ax, ay, bx, by), self.edges, em)
+        clear = np.logical_and.reduceat(d > em, first, axis=1)  # (k, polygons); NaN: not
         crossing = np.logical_or.reduceat(robust, first, axis=1)
 
         def deep(px: Floats, py: Floats, to_edges: Floats) -> npt.NDArray[np.bool_]:
-            # inside by the even-odd rule, and farther than TOLERANCE from every edge
+            # inside by the even-odd rule, and farther than the margin from every edge
             straddle = (y1 > py) != (y2 > py)
             xc = x1 + (py - y1) * (x2 - x1) / np.where(y1 != y2, y2 - y1, 1.0)
             odd = np.add.reduceat((straddle & (px < xc)).astype(np.int64), first, axis=1) % 2
-            far = np.minimum.reduceat(to_edges, first, axis=1) > TOLERANCE
+            far = np.logical_and.reduceat(to_edges > em, first, axis=1)
             out: npt.NDArray[np.bool_] = (odd == 1) & far
             return out
 
@@ -312,11 +345,12 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
 
     Returns the flat indices, in increasing (lexicographic) order, of the
     configurations whose gripper tip is surely within ``tol`` of the object (closer
-    than tol - TOLERANCE) and of those possibly within it (not farther than
-    tol + TOLERANCE, or not computable).  None when X has more than MAX_GRASP_SCAN
-    points.  The scan runs over the prefixes (all joints but the last), each joined
-    with every value of the last joint in one broadcast; the tip is summed in the
-    order of :meth:`PlanarArmWorld.tip_gaps`, so both give the same floats.
+    than tol - margin) and of those possibly within it (not farther than tol +
+    margin, or not computable; margin: :attr:`PlanarArmWorld.tip_margin`).  None when X
+    has more than MAX_GRASP_SCAN points.  The scan runs over the prefixes (all joints
+    but the last), each joined with every value of the last joint in one broadcast;
+    the tip is summed in the order of :meth:`PlanarArmWorld.tip_gaps`, so both give
+    the same floats.
     """
     size = lattice.size
     if size > MAX_GRASP_SCAN:
@@ -349,8 +383,8 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
             y = (py[:, None] + world.links[-1] * np.sin(angle)) + world.base[1]
             gaps = np.hypot(x - obj[0], y - obj[1]).ravel()
             flat = (pflat[:, None] * last + np.arange(last, dtype=np.int64)[None, :]).ravel()
-            sure.append(flat[gaps <= tol - TOLERANCE])
-            maybe.append(flat[~(gaps > tol + TOLERANCE)])  # NaN is possible
+            sure.append(flat[gaps <= tol - world.tip_margin])
+            maybe.append(flat[~(gaps > tol + world.tip_margin)])  # NaN is possible
     return np.concatenate(sure), np.concatenate(maybe)
 
 
