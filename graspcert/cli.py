@@ -34,6 +34,10 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+def _count(k: int, noun: str) -> str:
+    return f"{k} {noun}{'' if k == 1 else 's'}"
+
+
 def _fail(msg: str) -> int:
     print(f"graspcert: error: {msg}", file=sys.stderr)
     return 2
@@ -369,7 +373,8 @@ def _cmd_view(a: argparse.Namespace) -> int:
         bad = list(report.violations)
         names = ", ".join(sorted({str(v.invariant) for v in bad}))
         print(f"  verifier: {'accepted' if report.accepted else 'REJECTED'}"
-              + (f", {len(bad)} violations ({names}) marked on the timeline" if bad else ""))
+              + (f", {_count(len(bad), 'violation')} ({names}) marked on the timeline"
+                 if bad else ""))
     if spawn:
         print("  sent to the Rerun viewer on 127.0.0.1")
     _after_view(session, sys.stdout)

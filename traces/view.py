@@ -801,7 +801,8 @@ class TraceViewer:
         else:
             names = sorted({str(getattr(v, "invariant", "?")) for v in violations})
             self.rec.log("verify/summary", rr.TextLog(
-                f"verifier: REJECTED, {len(violations)} violations ({', '.join(names)})",
+                f"verifier: REJECTED, {len(violations)} violation"
+                f"{'' if len(violations) == 1 else 's'} ({', '.join(names)})",
                 level="ERROR"))
 
         def when(v: Any) -> int:
