@@ -98,9 +98,13 @@ class CSpaceWorld:
         d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
         r2 = ball.radius**2
         inside: BoolArray = d2 <= r2
-        # float rounding can only matter within a tiny band round the sphere:
-        # decide those points exactly.
-        scale = float(np.sum(c**2)) + r2 + float(np.max(np.abs(vals))) ** 2 * len(c) + 1.0
+        # float rounding can only matter within a tiny band round the sphere: decide
+        # those points exactly.  The band is fixed by the lattice, not by the batch (the
+        # same point gets the same answer in any batch): a joint value lower + k*step is
+        # rounded by up to an ulp of |lower| + |upper|, however small the value is.
+        span = sum((abs(lo) + abs(hi)) ** 2 for lo, hi in zip(self.lattice.lower,
+                                                               self.lattice.upper, strict=True))
+        scale = float(np.sum(c**2)) + r2 + span * len(c) + 1.0
         near = np.abs(d2 - r2) <= 1e-9 * scale
         for j in np.flatnonzero(near):
             inside[j] = self._in_ball_exact(pts[j], ball)

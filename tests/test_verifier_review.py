@@ -602,3 +602,41 @@ def test_h_integer_without_a_float64_is_refused() -> None:
     report = verify(recs)
     assert ("format", "header") in checks(report)
     assert any("has no exact float64 value" in v.message for v in report.violations)
+
+
+def test_h_max_targets_note_says_the_object_can_be_grasped(tmp_path: Path) -> None:
+    """With max_targets the claim is about the subsample; when a grasp it left out is
+    reachable, the verdict says so (the third review's scene: the one grasp kept is
+    elbow-up and a small circle makes it forbidden; the elbow-down grasps are free)."""
+    import graspcert
+
+    sc = tmp_path / "sub.toml"
+    sc.write_text("""
+name = "subsample-cannot-grasp"
+[space]
+lower = [-3.0, -3.0]
+upper = [3.0, 3.0]
+points = [121, 121]
+[robot]
+kind = "planar-arm"
+links = [1.0, 1.0]
+[[obstacles]]
+circle = { center = [0.98, -0.18], radius = 0.1 }
+[sensor]
+radius = 0.25
+[start]
+q = [0.0, 0.0]
+[targets]
+object = [1.2, 0.8]
+tolerance = 0.06
+max_targets = 1
+""", "utf-8")
+    res = graspcert.run(graspcert.load_scenario(sc), tmp_path / "t.jsonl")
+    assert res.claim == "cannot-grasp"
+    recs = [json.loads(x) for x in (tmp_path / "t.jsonl").read_text("utf-8").splitlines()]
+    report = verify(recs)
+    assert report.accepted, report.violations[:2]
+    assert any("holds for B_T only" in n and "max_targets = 1" in n for n in report.notes)
+    whole = copy.deepcopy(recs)
+    del whole[0]["scenario"]["targets"]["max_targets"]  # B_T must then be every grasp
+    assert ("ground-truth", "grasp-missing") in checks(verify(whole))

@@ -227,3 +227,24 @@ def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObje
     # and the producer's own B_T (its geometry, its scan) is the sure set here
     codes = [int(np.dot(t, vw.strides_of(hdr.lattice))) for t in sc.targets]
     assert set(scan[0].tolist()) <= set(codes) <= set(scan[1].tolist())
+
+
+def test_ball_band_grows_with_the_joint_limits() -> None:
+    """Joint values lower + k*step are rounded by an ulp of |lower| + |upper|: with
+    lower = -1e15 and step 0.1 the float value of 0.3 is 0.5.  Both worlds must still
+    put the lattice point of 0.3 inside a ball of radius 0.05 round 0.3 (exactly), and
+    the reference the same in any batch."""
+    spec = {"name": "wide", "space": {"lower": [-1e15], "upper": [1e15],
+                                      "points": [2 * 10**16 + 1]},
+            "robot": {"kind": "cspace"},
+            "obstacles": [{"ball": {"center": [0.3], "radius": 0.05}}],
+            "sensor": {"radius": 0.1}, "start": {"q": [1.0]},
+            "targets": {"configurations": [[0.0]]}}
+    sc, hdr = world_of(spec)
+    k = 10**16 + 3  # the value 0.3 exactly
+    assert hdr.lattice.value(0, k) == Fraction(3, 10)
+    assert sc.world.forbidden(np.array([[k]])).tolist() == [True]
+    assert sc.world.forbidden(np.array([[0], [k], [k + 1]])).tolist() == [False, True, False]
+    mine = vw.build(hdr.world, hdr.lattice)
+    got = mine.classify(np.array([[k], [k + 1], [k - 1], [k + 6]], dtype=np.int64)).tolist()
+    assert got == [vw.FORBIDDEN, vw.FREE, vw.FREE, vw.FREE]

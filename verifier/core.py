@@ -169,6 +169,7 @@ class State:
     unsure_at: tuple[Point, int | None, int] | None = None  # stood on (q0, moves), UNSURE
     grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
     grasps_open: str | None = None  # why the object's grasps could not be settled
+    left_by_max: list[Point] = field(default_factory=list)  # targets max_targets left out
 
     @property
     def moves(self) -> list[Point]:
@@ -471,6 +472,7 @@ class Checker:
             st.grasp_extra = [st.codes.point(int(c)) for c in maybe[~np.isin(maybe, have)]]
         elif len(sure) == len(maybe):
             want = subsample(sure.tolist(), m)
+            st.left_by_max = [st.codes.point(int(c)) for c in sure[~np.isin(sure, have)]]
             if want != have.tolist():
                 self.add("ground-truth", None, f"header.targets: not the subsample at ranks "
                          f"floor(i*N/m) of the object's {len(sure):,} grasps, m = "
@@ -510,6 +512,8 @@ class Checker:
                          "lattice point twice", None, "header-targets")
                 return
             want = listed if m is None else subsample(listed, m)
+            kept = set(want)
+            st.left_by_max = [q for q in listed if q not in kept]
             if want != list(hdr.targets):
                 how = ("the lattice points of scenario.targets.configurations, in order"
                        if m is None else f"the subsample of scenario.targets.configurations "
@@ -1005,8 +1009,9 @@ class Checker:
             if st.unsure_at is not None:
                 p, at, count = st.unsure_at
                 self.add("ground-truth", seq, f"'grasped' is not proved: the robot stood on "
-                         f"{fmt(p)}{_at(at)}, within {margin:.3g} of touching an obstacle "
-                         f"(float geometry cannot tell){_more(count)}", p, "unsure-trajectory")
+                         f"{fmt(p)}{_at(at)}, within {margin:.3g} of touching an obstacle or "
+                         f"itself (float geometry cannot tell){_more(count)}", p,
+                         "unsure-trajectory")
             spec, grasp = st.hdr.world, st.position
             if (isinstance(w, gt.PlanarArmWorld) and spec is not None
                     and spec.grasp_object is not None and st.lat.inside(grasp)):
@@ -1040,6 +1045,13 @@ class Checker:
                          point, "cannot-grasp-unsure")
             return
         if not maybe:
+            if st.left_by_max:  # the claim is about B_T; say if the rest could be reached
+                out = gt.reachable_targets(w, lat, st.hdr.q0, st.left_by_max, unsure_free=False)
+                if out:
+                    self.notes.append(
+                        f"'cannot grasp' holds for B_T only: {fmt(out[0])}, left out by "
+                        f"max_targets = {st.hdr.max_targets}, is reachable from q0"
+                        f"{_more(len(out))}")
             return
         found = gt.reachable_targets(w, lat, st.hdr.q0, targets, unsure_free=False)
         if found:
@@ -1049,8 +1061,9 @@ class Checker:
         else:
             self.add("ground-truth", seq, f"'cannot grasp' is not proved: the target "
                      f"{fmt(maybe[0])} is reachable from q0 unless configurations within "
-                     f"{margin:.3g} distance units of touching an obstacle are forbidden"
-                     f"{_more(len(maybe))}", maybe[0], "cannot-grasp-unsure")
+                     f"{margin:.3g} distance units of touching an obstacle (or the arm "
+                     f"itself) are forbidden{_more(len(maybe))}", maybe[0],
+                     "cannot-grasp-unsure")
 
     @staticmethod
     def _unjudged(st: State, margin: float) -> tuple[str, Point | None] | None:
@@ -1058,12 +1071,12 @@ class Checker:
         if st.unsure_q is not None:
             p, at, count = st.unsure_q
             return (f"it rests on {fmt(p)} reported forbidden{_at(at)}, which lies within "
-                    f"{margin:.3g} of touching an obstacle (float geometry cannot confirm "
-                    f"it){_more(count)}"), p
+                    f"{margin:.3g} of touching an obstacle or itself (float geometry "
+                    f"cannot confirm it){_more(count)}"), p
         if st.unsure_at is not None:
             p, at, count = st.unsure_at
             return (f"the robot stood on {fmt(p)}{_at(at)}, within {margin:.3g} of touching "
-                    f"an obstacle{_more(count)}"), p
+                    f"an obstacle or itself{_more(count)}"), p
         if st.grasp_extra:
             p = st.grasp_extra[0]
             return (f"{fmt(p)} may grasp the object (its tip is within {margin:.3g} of the "

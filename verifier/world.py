@@ -109,13 +109,20 @@ class CSpaceWorld:
         """Ball membership: float64 where it is clear, exact Fractions near the surface.
 
         The float test decides only where it is clearly far from the surface (its band is
-        at least 1e-9 absolute, far above the float error of the values, also when a step
-        underflows); anything else (close, overflowed to inf, NaN) is decided exactly.
+        at least 1e-9 absolute, and 1e-9 relative to the joint limits, far above the float
+        error of the values, also when a step underflows); anything else (close,
+        overflowed to inf, NaN) is decided exactly.
         """
         vals = _values(self.lattice, rows)
+        # a value lower + k*step is rounded by up to an ulp of |lower| + |upper|, however
+        # small the value itself is: the band grows with the joint's limits
+        lat = self.lattice
+        span = np.array([abs(lo) + abs(hi) for lo, hi in zip(lat.lower, lat.upper, strict=True)],
+                        dtype=np.float64)
         for exact_c, exact_r2, c, r in self.balls:
             d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
-            scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + 1.0) ** 2, axis=1) + r * r
+            scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + span[None, :] + 1.0) ** 2,
+                           axis=1) + r * r
             near = ~(np.abs(d2 - r * r) > 1e-9 * scale)  # NaN and inf land here
             hit |= (d2 <= r * r) & ~near
             for j in np.flatnonzero(near & ~hit).tolist():
@@ -356,8 +363,8 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
     if size > MAX_GRASP_SCAN:
         return None
     n, last = lattice.n, lattice.points[-1]
-    v_last = _values(lattice, np.stack([np.zeros(last, dtype=np.int64)] * (n - 1)
-                                       + [np.arange(last, dtype=np.int64)], axis=1))[:, -1]
+    v_last = (float(lattice.lower[-1])
+              + np.arange(last, dtype=np.int64).astype(np.float64) * float(lattice.steps[-1]))
     dims = np.array(lattice.points[:-1], dtype=np.int64)
     strides = strides_of(lattice)[:-1] // last
     n_prefix = size // last
@@ -378,13 +385,16 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
                 a = theta[:, -1]
             else:
                 px = py = a = np.zeros(k)
-            angle = a[:, None] + v_last[None, :]
-            x = (px[:, None] + world.links[-1] * np.cos(angle)) + world.base[0]
-            y = (py[:, None] + world.links[-1] * np.sin(angle)) + world.base[1]
-            gaps = np.hypot(x - obj[0], y - obj[1]).ravel()
-            flat = (pflat[:, None] * last + np.arange(last, dtype=np.int64)[None, :]).ravel()
-            sure.append(flat[gaps <= tol - world.tip_margin])
-            maybe.append(flat[~(gaps > tol + world.tip_margin)])  # NaN is possible
+            for lo in range(0, last, CHUNK):  # the last joint in blocks: bounded memory
+                hi = min(lo + CHUNK, last)
+                angle = a[:, None] + v_last[None, lo:hi]
+                x = (px[:, None] + world.links[-1] * np.cos(angle)) + world.base[0]
+                y = (py[:, None] + world.links[-1] * np.sin(angle)) + world.base[1]
+                gaps = np.hypot(x - obj[0], y - obj[1]).ravel()
+                flat = (pflat[:, None] * last
+                        + np.arange(lo, hi, dtype=np.int64)[None, :]).ravel()
+                sure.append(flat[gaps <= tol - world.tip_margin])
+                maybe.append(flat[~(gaps > tol + world.tip_margin)])  # NaN is possible
     return np.concatenate(sure), np.concatenate(maybe)
 
 
