@@ -19,7 +19,7 @@ import pytest
 
 import verifier
 from reference.scenario import subsample as reference_subsample
-from tests.verifier_support import Record, invariants, verify
+from tests.verifier_support import Record, invariants, produce, verify
 from verifier import world as gt
 from verifier.core import subsample
 from verifier.lattice import Ball, Lattice
@@ -401,30 +401,38 @@ configurations = [[0.5, 2.5]]
 """
 
 
+def run_toml(tmp_path: Path, name: str, text: str) -> list[Record]:
+    """Run the reference on a scenario given as TOML text; the trace's records."""
+    import graspcert
+
+    sc = tmp_path / f"{name}.toml"
+    sc.write_text(text, "utf-8")
+    return produce(graspcert.load_scenario(sc), tmp_path / f"{name}.jsonl")
+
+
+def near_touch_forgery(tmp_path: Path) -> list[Record]:
+    """A trace run with an extra tiny circle on the near-touching column, its header's
+    world put back to the honest one, claiming 'cannot grasp'."""
+    recs = run_toml(tmp_path, "blocked", NEAR_TOUCH % "[[obstacles]]\ncircle = { center = "
+                    "[0.5, 0.0], radius = 0.001 }")
+    assert recs[-1]["claim"] == "cannot-grasp"
+    recs[0]["scenario"]["obstacles"] = recs[0]["scenario"]["obstacles"][:1]
+    return recs
+
+
 def test_g_cannot_grasp_through_unsure_points_is_not_proved(tmp_path: Path) -> None:
     """The first link's tip clears a circle by 5e-10 along the column k_0 = 10, which
     float geometry cannot judge.  A trace run in a world with an extra tiny circle there
     reports that column forbidden and claims 'cannot grasp'; with the header's world put
     back to the honest one, the claim is true only if the unsure points are forbidden,
     so it is not proved."""
-    import graspcert
-
-    honest, blocked = tmp_path / "honest.toml", tmp_path / "blocked.toml"
-    honest.write_text(NEAR_TOUCH % "", "utf-8")
-    blocked.write_text(NEAR_TOUCH % "[[obstacles]]\ncircle = { center = [0.5, 0.0], "
-                       "radius = 0.001 }", "utf-8")
-    good = graspcert.run(graspcert.load_scenario(honest), tmp_path / "honest.jsonl")
-    assert good.claim == "grasped"
+    honest = run_toml(tmp_path, "honest", NEAR_TOUCH % "")
+    assert honest[-1]["claim"] == "grasped"
     # the honest run walks along that column: its grasp is not proved either (strict:
     # the robot stood where float geometry cannot tell free from touching)
-    honest = verifier.check(tmp_path / "honest.jsonl")
-    assert checks(honest) == {("ground-truth", "unsure-trajectory")}
-    assert verifier.check(tmp_path / "honest.jsonl", world=False).accepted
-    graspcert.run(graspcert.load_scenario(blocked), tmp_path / "blocked.jsonl")
-    recs = [json.loads(line) for line in
-            (tmp_path / "blocked.jsonl").read_text("utf-8").splitlines()]
-    assert recs[-1]["claim"] == "cannot-grasp"
-    recs[0]["scenario"]["obstacles"] = recs[0]["scenario"]["obstacles"][:1]
+    assert checks(verify(honest)) == {("ground-truth", "unsure-trajectory")}
+    assert verify(honest, world=False).accepted
+    recs = near_touch_forgery(tmp_path)
     report = verify(recs)
     assert not report.accepted
     assert ("ground-truth", "cannot-grasp-unsure") in checks(report)
@@ -458,17 +466,10 @@ def test_g_object_targets_must_be_every_grasp(tmp_path: Path) -> None:
     """The object has three grasps and the arm reaches one; a run given only the two
     sealed-off ones as explicit configurations, relabelled as the object's B_T, claims
     'cannot grasp': rejected because B_T leaves a grasp out."""
-    import graspcert
-
-    full, part = tmp_path / "full.toml", tmp_path / "part.toml"
-    full.write_text(OBJECT % "object = [1.2, 0.8]\ntolerance = 0.06", "utf-8")
-    part.write_text(OBJECT % "configurations = [[1.1, -1.2], [1.2, -1.4]]", "utf-8")
-    res = graspcert.run(graspcert.load_scenario(full), tmp_path / "full.jsonl")
-    assert res.claim == "grasped"
-    honest = [json.loads(x) for x in (tmp_path / "full.jsonl").read_text("utf-8").splitlines()]
+    honest = run_toml(tmp_path, "full", OBJECT % "object = [1.2, 0.8]\ntolerance = 0.06")
+    assert honest[-1]["claim"] == "grasped"
     assert len(honest[0]["targets"]) == 3 and verify(honest).accepted
-    graspcert.run(graspcert.load_scenario(part), tmp_path / "part.jsonl")
-    recs = [json.loads(x) for x in (tmp_path / "part.jsonl").read_text("utf-8").splitlines()]
+    recs = run_toml(tmp_path, "part", OBJECT % "configurations = [[1.1, -1.2], [1.2, -1.4]]")
     assert recs[-1]["claim"] == "cannot-grasp"
     recs[0]["scenario"]["targets"] = {"object": [1.2, 0.8], "tolerance": 0.06}
     report = verify(recs)
@@ -506,21 +507,6 @@ def test_g_huge_stencil_offset_is_rejected_not_a_crash() -> None:
 
 
 # ------------------------------------ H: the third review (what ground truth leaves open)
-
-
-def near_touch_forgery(tmp_path: Path) -> list[Record]:
-    """Test G's forgery: a trace run with an extra tiny circle, its header's world put
-    back to the honest one, claiming 'cannot grasp'."""
-    import graspcert
-
-    blocked = tmp_path / "blocked.toml"
-    blocked.write_text(NEAR_TOUCH % "[[obstacles]]\ncircle = { center = [0.5, 0.0], "
-                       "radius = 0.001 }", "utf-8")
-    graspcert.run(graspcert.load_scenario(blocked), tmp_path / "blocked.jsonl")
-    recs = [json.loads(line) for line in
-            (tmp_path / "blocked.jsonl").read_text("utf-8").splitlines()]
-    recs[0]["scenario"]["obstacles"] = recs[0]["scenario"]["obstacles"][:1]
-    return recs
 
 
 def test_h_unjudged_points_without_the_search(tmp_path: Path,
@@ -608,10 +594,7 @@ def test_h_max_targets_note_says_the_object_can_be_grasped(tmp_path: Path) -> No
     """With max_targets the claim is about the subsample; when a grasp it left out is
     reachable, the verdict says so (the third review's scene: the one grasp kept is
     elbow-up and a small circle makes it forbidden; the elbow-down grasps are free)."""
-    import graspcert
-
-    sc = tmp_path / "sub.toml"
-    sc.write_text("""
+    recs = run_toml(tmp_path, "sub", """
 name = "subsample-cannot-grasp"
 [space]
 lower = [-3.0, -3.0]
@@ -630,10 +613,9 @@ q = [0.0, 0.0]
 object = [1.2, 0.8]
 tolerance = 0.06
 max_targets = 1
-""", "utf-8")
-    res = graspcert.run(graspcert.load_scenario(sc), tmp_path / "t.jsonl")
-    assert res.claim == "cannot-grasp"
-    recs = [json.loads(x) for x in (tmp_path / "t.jsonl").read_text("utf-8").splitlines()]
+""")
+
+    assert recs[-1]["claim"] == "cannot-grasp"
     report = verify(recs)
     assert report.accepted, report.violations[:2]
     assert any("holds for B_T only" in n and "max_targets = 1" in n for n in report.notes)

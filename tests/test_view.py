@@ -813,33 +813,32 @@ def test_trace_without_end_says_so(tmp_path: Path) -> None:
             "finish (a truncated trace proves nothing)") in warn_texts(rows)
 
 
-def test_version_2_header_names_the_version(tmp_path: Path,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+def _view_bad_header(tmp_path: Path, capsys: pytest.CaptureFixture[str], key: str,
+                     value: object) -> tuple[Path, str]:
+    """``view --save`` of the detour trace with one header field changed: it must exit 2
+    and leave an existing .rrd alone (refused before the recording is opened)."""
     recs = read_all(DETOUR)
-    recs[0]["version"] = 2
-    trace = tmp_path / "v2.jsonl"
+    recs[0][key] = value
+    trace = tmp_path / f"{key}.jsonl"
     write_all(trace, recs)
-    rrd = tmp_path / "v2.rrd"
+    rrd = tmp_path / f"{key}.rrd"
     rrd.write_bytes(b"keep")
     assert main(["view", str(trace), "--save", str(rrd)]) == 2
-    err = capsys.readouterr().err
+    assert rrd.read_bytes() == b"keep"
+    return trace, capsys.readouterr().err
+
+
+def test_version_2_header_names_the_version(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    trace, err = _view_bad_header(tmp_path, capsys, "version", 2)
     assert err == (f"graspcert: error: {trace}: line 1: trace format version 2 is not one "
                    "this viewer reads (version 1)\n")
-    assert rrd.read_bytes() == b"keep"  # refused before the recording was opened
 
 
 def test_header_that_cannot_be_drawn_leaves_the_rrd(tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str]) -> None:
-    recs = read_all(DETOUR)
-    recs[0]["q0"] = [2**64, 0]
-    trace = tmp_path / "q0.jsonl"
-    write_all(trace, recs)
-    rrd = tmp_path / "q0.rrd"
-    rrd.write_bytes(b"keep")
-    assert main(["view", str(trace), "--save", str(rrd)]) == 2
-    err = capsys.readouterr().err
+    _, err = _view_bad_header(tmp_path, capsys, "q0", [2**64, 0])
     assert err.count("\n") == 1 and "line 1: the header cannot be drawn: q0" in err
-    assert rrd.read_bytes() == b"keep"
 
 
 def test_default_rrd_path_that_is_a_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

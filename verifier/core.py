@@ -164,7 +164,7 @@ class State:
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
     _moves: list[Point] | None = None
     # ground truth the geometry could not settle (planar arm): the first such point, with
-    # its seq, and how many; a claim resting on them is not proved (check_unsure)
+    # its seq, and how many; a claim resting on them is not proved (check_claim_truth)
     unsure_q: tuple[Point, int | None, int] | None = None  # reported forbidden, UNSURE
     unsure_at: tuple[Point, int | None, int] | None = None  # stood on (q0, moves), UNSURE
     grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
@@ -438,11 +438,11 @@ class Checker:
                 self.add("ground-truth", None, f"target {fmt(t)} does not grasp the object: its "
                          f"tip is {float(gaps[bad[0]]):.6g} from it (tolerance "
                          f"{spec.grasp_tolerance:g})", t, "grasp-target")
-            self.check_grasp_set(st, w, spec.grasp_object, spec.grasp_tolerance)
+            self.check_grasp_set(st, w, inside, spec.grasp_object, spec.grasp_tolerance)
         return usable
 
-    def check_grasp_set(self, st: State, w: gt.PlanarArmWorld, obj: tuple[float, float],
-                        tol: float) -> None:
+    def check_grasp_set(self, st: State, w: gt.PlanarArmWorld, inside: list[Point],
+                        obj: tuple[float, float], tol: float) -> None:
         """Invariant "ground-truth", header part: B_T holds every grasp of the object.
 
         Preliminary condition 1: B_T is *the* set of grasp configurations.  A B_T that
@@ -453,26 +453,28 @@ class Checker:
         lat, hdr = st.lat, st.hdr
         scan = gt.grasp_scan(w, lat, obj, tol)
         if scan is None:
-            st.grasps_open = (f"the object's grasps were not scanned: the lattice has "
-                              f"{lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})")
-            self.notes.append(f"grasp set of the object not checked: {st.grasps_open[30:]}")
+            size = f"the lattice has {lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})"
+            st.grasps_open = f"the object's grasps were not scanned: {size}"
+            self.notes.append(f"grasp set of the object not checked: {size}")
             return
         sure, maybe = scan
-        inside = [t for t in hdr.targets if lat.inside(t)]
         have = st.codes.codes(st.codes.rows(inside))
+
+        def not_in_bt(codes: IntRows) -> list[Point]:
+            return [st.codes.point(int(c)) for c in codes[~np.isin(codes, have)]]
+
         m = hdr.max_targets
         if m is None or len(maybe) <= m:
-            left_out = sure[~np.isin(sure, have)]
-            if len(left_out):
-                p = st.codes.point(int(left_out[0]))
-                self.add("ground-truth", None, f"B_T leaves out {fmt(p)}, whose tip is within "
-                         f"the tolerance of the object{_more(len(left_out))}", p,
-                         "grasp-missing")
+            left_out = not_in_bt(sure)
+            if left_out:
+                self.add("ground-truth", None, f"B_T leaves out {fmt(left_out[0])}, whose tip "
+                         f"is within the tolerance of the object{_more(len(left_out))}",
+                         left_out[0], "grasp-missing")
             # grasps the float geometry cannot rule out: "cannot grasp" must cover them too
-            st.grasp_extra = [st.codes.point(int(c)) for c in maybe[~np.isin(maybe, have)]]
+            st.grasp_extra = not_in_bt(maybe)
         elif len(sure) == len(maybe):
             want = subsample(sure.tolist(), m)
-            st.left_by_max = [st.codes.point(int(c)) for c in sure[~np.isin(sure, have)]]
+            st.left_by_max = not_in_bt(sure)
             if want != have.tolist():
                 self.add("ground-truth", None, f"header.targets: not the subsample at ranks "
                          f"floor(i*N/m) of the object's {len(sure):,} grasps, m = "
@@ -480,11 +482,12 @@ class Checker:
             self.notes.append(f"max_targets = {m}: B_T is {m} of the object's {len(sure):,} "
                               "grasps, and a claim is about those")
         else:
-            st.grasps_open = (f"the max_targets subsample of the object's grasps is not "
-                              f"determined: {len(maybe) - len(sure)} configurations lie within "
-                              f"{w.tip_margin:.3g} of the tolerance")
-            self.notes.append(f"B_T not checked: {st.grasps_open[4:]}")
-            st.grasp_extra = [st.codes.point(int(c)) for c in maybe[~np.isin(maybe, have)]]
+            why = (f"the max_targets subsample of the object's grasps is not determined: "
+                   f"{len(maybe) - len(sure)} configurations lie within {w.tip_margin:.3g} "
+                   f"of the tolerance")
+            st.grasps_open = why
+            self.notes.append(f"B_T not checked: {why}")
+            st.grasp_extra = not_in_bt(maybe)
 
     def check_header_targets(self, st: State) -> None:
         """Invariant "format", header part: B_T is the one the scenario's targets spec forms.
@@ -1007,10 +1010,8 @@ class Checker:
         seq, margin = self.end_seq, getattr(w, "margin", 0.0)
         if self.claim == "grasped":
             if st.unsure_at is not None:
-                p, at, count = st.unsure_at
-                self.add("ground-truth", seq, f"'grasped' is not proved: the robot stood on "
-                         f"{fmt(p)}{_at(at)}, within {margin:.3g} of touching an obstacle or "
-                         f"itself (float geometry cannot tell){_more(count)}", p,
+                self.add("ground-truth", seq, f"'grasped' is not proved: "
+                         f"{_stood_on(st.unsure_at, margin)}", st.unsure_at[0],
                          "unsure-trajectory")
             spec, grasp = st.hdr.world, st.position
             if (isinstance(w, gt.PlanarArmWorld) and spec is not None
@@ -1074,9 +1075,7 @@ class Checker:
                     f"{margin:.3g} of touching an obstacle or itself (float geometry "
                     f"cannot confirm it){_more(count)}"), p
         if st.unsure_at is not None:
-            p, at, count = st.unsure_at
-            return (f"the robot stood on {fmt(p)}{_at(at)}, within {margin:.3g} of touching "
-                    f"an obstacle or itself{_more(count)}"), p
+            return _stood_on(st.unsure_at, margin), st.unsure_at[0]
         if st.grasp_extra:
             p = st.grasp_extra[0]
             return (f"{fmt(p)} may grasp the object (its tip is within {margin:.3g} of the "
@@ -1180,6 +1179,12 @@ def _tally(old: tuple[Point, int | None, int] | None, p: Point, seq: int | None,
 
 def _at(seq: int | None) -> str:
     return " (q0)" if seq is None else f" at seq {seq}"
+
+
+def _stood_on(tally: tuple[Point, int | None, int], margin: float) -> str:
+    p, seq, count = tally
+    return (f"the robot stood on {fmt(p)}{_at(seq)}, within {margin:.3g} of touching an "
+            f"obstacle or itself (float geometry cannot tell){_more(count)}")
 
 
 def _more(count: int, what: str = "such points") -> str:
