@@ -9,7 +9,11 @@ Choices the paper leaves open (documented in docs/model.md):
 * the known forbidden set persists across Algorithm 1 calls (``memory =
   "persistent"``, the world is static); ``"per-call"`` keeps only the union of
   Q(q^i) of the current call, as the paper's STEP 3 literally says;
-* the robot probes the next point of its path before each move (STEP 4 case 2);
+* the robot probes the next point of its path before each move (STEP 4 case 2).
+  The code probes the whole remaining path in one vectorised call and then acts
+  on the answers in order, stopping at the first forbidden point; the world is
+  static (preliminary conditions 3 and 4), so this is the same as probing one
+  point at a time, and only the points up to the stop are acted on or traced;
 * STEP 4 case 1 also counts the point the robot stands on when it starts to follow
   a path (this matters only when q0 itself is in B_T);
 * ``target_order = "nearest"`` picks the target of B_T closest in moves to the
@@ -182,6 +186,9 @@ class Run:
 
     def _follow(self, path: list[Point]) -> tuple[Point | None, Point | None]:
         """STEP 4 of Algorithm 1: move along the path, probing each next point.
+
+        The probes of the whole remaining path are made in one batch and read in
+        order; in a static world that equals probing before each move.
 
         Returns (target reached, None) for case 1 or (None, q*) for case 2.
         """
