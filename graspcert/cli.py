@@ -245,7 +245,7 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     if code == 0:
         import verifier
         from traces.io import TraceError
-        from traces.view import RecordingError, ViewError, save_rrd
+        from viewer.record import RecordingError, ViewError, save_rrd
 
         report = verifier.check(out, world=True)
         verdict = "ACCEPTED" if report.accepted else "REJECTED"
@@ -277,7 +277,7 @@ def _rrd_name(trace: Path) -> str:
 
 def _open_session(app: str, save: Path | None, spawn: bool, serve: bool) -> Any:
     """The recording's sinks; a viewer that cannot start is one line and exit 2."""
-    from traces.view_sinks import GRPC_PORT, Session, SinkError, has_display, port_in_use
+    from viewer.sinks import GRPC_PORT, Session, SinkError, has_display, port_in_use
 
     if spawn and not has_display() and not port_in_use(GRPC_PORT):
         raise UsageError("--spawn: no display (DISPLAY/WAYLAND_DISPLAY unset) and no viewer "
@@ -312,8 +312,8 @@ def _after_view(session: Any, out: Any) -> None:
 
 
 def _cmd_view(a: argparse.Namespace) -> int:
-    from traces import view as tv
     from traces.io import BadLine, TraceError, scan_trace
+    from viewer import record as tv
 
     trace = Path(a.trace)
     try:  # lines that are not records are skipped later; no usable header is exit 2
@@ -334,7 +334,7 @@ def _cmd_view(a: argparse.Namespace) -> int:
     save = _recording_path("--save", a.save, trace, None)
     spawn, serve = a.spawn, a.serve
     if save is None and not spawn and not serve:
-        from traces.view_sinks import has_display
+        from viewer.sinks import has_display
 
         spawn = has_display()
         if not spawn:
@@ -385,8 +385,8 @@ def _cmd_view(a: argparse.Namespace) -> int:
 def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
                    sc_file: Path | None) -> int:
     """``run --view``: stream the run to a viewer while it happens (a TraceWriter observer)."""
-    from traces import view as tv
-    from traces.view_sinks import has_display
+    from viewer import record as tv
+    from viewer.sinks import has_display
 
     if mode == "auto":
         mode = "spawn" if has_display() else "save"

@@ -28,8 +28,8 @@ from PIL import Image  # noqa: E402
 
 import graspcert  # noqa: E402
 from traces.io import read_all  # noqa: E402
-from traces.view import EVENT, save_rrd  # noqa: E402
-from traces.view_sinks import HeadlessUnavailable, HeadlessViewer  # noqa: E402
+from viewer.record import EVENT, save_rrd  # noqa: E402
+from viewer.sinks import HeadlessUnavailable, HeadlessViewer  # noqa: E402
 
 SIZE = (1600, 900)
 TOP_BAR = 38  # the viewer's menu bar, cropped away

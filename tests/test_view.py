@@ -23,9 +23,9 @@ from rerun.chunk import RrdReader
 
 import graspcert
 from graspcert.cli import main
-from traces import view_style as S
 from traces.io import BadLine, read_all, scan_trace, write_all
-from traces.view import (
+from viewer import style as S
+from viewer.record import (
     Projection,
     TraceViewer,
     ViewError,
@@ -35,7 +35,7 @@ from traces.view import (
     parse_joints,
     save_rrd,
 )
-from traces.view_sinks import headless_command, serve_command, spawn_command
+from viewer.sinks import headless_command, serve_command, spawn_command
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "traces" / "examples"

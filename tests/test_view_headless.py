@@ -19,10 +19,10 @@ import numpy.typing as npt
 import pytest
 from PIL import Image
 
-from traces import view_style as S
 from traces.io import read_all
-from traces.view import EVENT, save_rrd
-from traces.view_sinks import HeadlessUnavailable, HeadlessViewer
+from viewer import style as S
+from viewer.record import EVENT, save_rrd
+from viewer.sinks import HeadlessUnavailable, HeadlessViewer
 
 ROOT = Path(__file__).resolve().parent.parent
 DETOUR = ROOT / "traces" / "examples" / "two-link-detour.jsonl"

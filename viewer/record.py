@@ -37,9 +37,9 @@ import rerun.blueprint as rrb
 import rerun.blueprint.encodings as rrbe
 
 from reference.scenario import Scenario
-from traces import view_style as S
 from traces.io import VERSION, BadLine, Record, scan_trace
-from traces.view_truth import GroundTruth, rebuild, surface
+from viewer import style as S
+from viewer.truth import GroundTruth, rebuild, surface
 
 APP_ID = "graspcert"
 EVENT = "event"
