@@ -20,9 +20,9 @@ from typing import Any, NoReturn
 
 import scenarios
 from graspcert import __version__, load_scenario, run
-from reference.algorithm import Run, RunResult
+from reference.algorithm import Run, RunResult, header_fields
 from reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
-from traces.io import Observer, deferred_interrupts
+from traces.io import Observer, deferred_interrupts, header_record
 
 
 class UsageError(Exception):
@@ -394,11 +394,17 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
     if mode == "save" and save is None:
         save = out.parent / _rrd_name(out)
         _check_out(save, _default(save, "recording", "give another with --rrd FILE.rrd"))
-    session = _open_session(tv.app_id(sc.spec), save, mode == "spawn", mode == "serve")
+    header = header_record(header_fields(sc))  # line 1 of the trace the run will write
+    try:
+        tv.check_header(header)
+    except tv.ViewError as e:
+        raise UsageError(f"{sc.name}: {e}") from None
+    session = _open_session(tv.app_id(header["scenario"]), save, mode == "spawn",
+                            mode == "serve")
     msg = sys.stderr if a.json else sys.stdout
     if session.url is not None:
         print(f"graspcert: streaming to the web viewer at {session.url}", file=msg)
-    viewer = tv.TraceViewer(session.rec, scenario=sc)
+    viewer = tv.TraceViewer(session.rec, header=header)
     try:
         code = _do_run(sc, out, a.json, observers=[viewer.observe])
         viewer.finish()

@@ -230,14 +230,7 @@ class Run:
     # ---------------------------------------------------------------- the record
 
     def _header(self) -> dict[str, Any]:
-        sc = self.scenario
-        return {
-            "producer": {"name": PRODUCER, "version": __version__},
-            "scenario": sc.spec,
-            "stencil": sc.stencil.tolist(),
-            "q0": _pt(sc.q0),
-            "targets": _pts(list(sc.targets)),
-        }
+        return header_fields(self.scenario)
 
     def _end(self, claim: str, grasp: Point | None) -> RunResult:
         totals = {**self.counts.as_dict(), "known_forbidden": len(self.learned),
@@ -246,6 +239,17 @@ class Run:
                         totals=totals)
         return RunResult(claim, grasp, self.counts, len(self.learned), len(self.targets),
                          self.trace.seq)
+
+
+def header_fields(sc: Scenario) -> dict[str, Any]:
+    """What a run of ``sc`` writes into its trace header (:meth:`TraceWriter.header`)."""
+    return {
+        "producer": {"name": PRODUCER, "version": __version__},
+        "scenario": sc.spec,
+        "stencil": sc.stencil.tolist(),
+        "q0": _pt(sc.q0),
+        "targets": _pts(list(sc.targets)),
+    }
 
 
 def run(scenario: Scenario, trace: TraceWriter | None = None,

@@ -23,7 +23,8 @@ from rerun.chunk import RrdReader
 
 import graspcert
 from graspcert.cli import main
-from traces.io import BadLine, read_all, scan_trace, write_all
+from reference.algorithm import header_fields
+from traces.io import BadLine, header_record, read_all, scan_trace, write_all
 from viewer import style as S
 from viewer.record import (
     Projection,
@@ -293,9 +294,10 @@ def test_live_run_equals_file_conversion(tmp_path: Path) -> None:
     """The observer of a live run and the file conversion give the same recording."""
     sc = graspcert.load_scenario("walled-target")
     live = tmp_path / "live.rrd"
-    rec = new_recording(app_id(sc.spec))
+    header = header_record(header_fields(sc))
+    rec = new_recording(app_id(header["scenario"]))
     rec.save(live)
-    viewer = TraceViewer(rec, scenario=sc)
+    viewer = TraceViewer(rec, header=header)
     graspcert.run(sc, tmp_path / "w.jsonl", observers=[viewer.observe])
     rec.flush()
     rec.disconnect()

@@ -116,6 +116,11 @@ def deferred_interrupts() -> Iterator[None]:
             signal.signal(sig, handler_before)
 
 
+def header_record(fields: Record) -> Record:
+    """The header record (line 1 of a trace) that :meth:`TraceWriter.header` writes."""
+    return {"type": "header", "format": FORMAT, "version": VERSION, **fields}
+
+
 class TraceWriter:
     """Streams records to a file (or nowhere) and to observers, numbering events."""
 
@@ -126,7 +131,7 @@ class TraceWriter:
         self.seq = 0
 
     def header(self, fields: Record) -> None:
-        self._write({"type": "header", "format": FORMAT, "version": VERSION, **fields})
+        self._write(header_record(fields))
 
     def emit(self, kind: str, **fields: Any) -> None:
         """One event: ``{"seq": n, "type": kind, ...fields}``."""

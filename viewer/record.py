@@ -36,7 +36,6 @@ import rerun as rr
 import rerun.blueprint as rrb
 import rerun.blueprint.encodings as rrbe
 
-from reference.scenario import Scenario
 from traces.io import VERSION, BadLine, Record, scan_trace
 from viewer import style as S
 from viewer.truth import GroundTruth, rebuild, surface
@@ -186,11 +185,16 @@ def _fmt(p: Sequence[int] | None) -> str:
 class TraceViewer:
     """Turns trace records, one at a time, into a Rerun recording.
 
-    ``joints`` picks the joints drawn for a space of more than three (default 0,1,2);
-    ``scenario`` gives the ground truth directly (a live run); otherwise the header's
-    scenario is rebuilt with the reference when its robot kind is known.  With
-    ``blueprint`` the default layout is sent when the header arrives; ``compact``
-    collapses the side and time panels (for screenshots).
+    ``joints`` picks the joints drawn for a space of more than three (default 0,1,2).
+    The ground truth is rebuilt from the header with the verifier's parser and world
+    model (:mod:`viewer.truth`) when its robot kind is one the verifier evaluates.
+    ``header`` is the trace's header when it is known before the records arrive (a
+    live run: the record the trace writer writes as line 1): it is checked, and its
+    ground truth rebuilt, when the viewer is made, so a header that cannot be drawn
+    raises :class:`ViewError` before the run starts.  The header record is still the
+    first record to :meth:`observe`; if it differs from ``header``, its own truth is
+    rebuilt.  With ``blueprint`` the default layout is sent when the header arrives;
+    ``compact`` collapses the side and time panels (for screenshots).
     """
 
     def __init__(
@@ -198,13 +202,16 @@ class TraceViewer:
         rec: rr.RecordingStream,
         *,
         joints: Sequence[int] | None = None,
-        scenario: Scenario | None = None,
+        header: Record | None = None,
         blueprint: bool = True,
         compact: bool = False,
     ) -> None:
         self.rec = rec
         self.joints = tuple(joints) if joints is not None else None
-        self._scenario = scenario
+        self._early: tuple[Record, GroundTruth | None, str] | None = None
+        if header is not None:
+            check_header(header)
+            self._early = (header, *rebuild(header))
         self._send_blueprint = blueprint
         self._compact = compact
         self.header: Record | None = None
@@ -378,8 +385,8 @@ class TraceViewer:
             raise ViewError(f"joints {joints} cannot be drawn for a space of {self.n} joints")
         axes: tuple[int | None, ...] = (joints[0], None) if len(joints) == 1 else joints
         self.proj = Projection(sizes, axes)
-        if self._scenario is not None:
-            self.truth, self.truth_note = GroundTruth(self._scenario), ""
+        if self._early is not None and self._early[0] == h:
+            _, self.truth, self.truth_note = self._early
         else:
             self.truth, self.truth_note = rebuild(h)
         opts = h["scenario"].get("options", {})
@@ -493,21 +500,20 @@ class TraceViewer:
         if t is None or t.arm is None:
             return
         rec = self.rec
-        arm = t.arm
         reach = t.reach()
-        base = _ws(np.array(arm.base))
+        base = _ws(np.array(t.base))
         rec.log("workspace/reach", rr.Ellipses2D(centers=[base], half_sizes=[[reach, reach]],
                                                  colors=S.BOUNDS, line_radii=0.006,
                                                  draw_order=1.0), static=True)
         circles = t.circles()
         if circles:
             rec.log("workspace/obstacles/circles", rr.Ellipses2D(
-                centers=_ws([c.center for c in circles]),
-                half_sizes=[[c.radius, c.radius] for c in circles],
+                centers=_ws([center for center, _ in circles]),
+                half_sizes=[[r, r] for _, r in circles],
                 colors=S.OBSTACLE, line_radii=0.02, draw_order=5.0), static=True)
         polys = t.polygons()
         if polys:
-            strips = [_ws(np.array([*p.vertices, p.vertices[0]])) for p in polys]
+            strips = [_ws(np.array([*p, p[0]])) for p in polys]
             rec.log("workspace/obstacles/polygons", rr.LineStrips2D(
                 strips, colors=S.OBSTACLE, radii=0.02, draw_order=5.0), static=True)
         fill = t.obstacle_fill(step=0.03)
@@ -890,7 +896,7 @@ class TraceViewer:
         t = self.truth
         if t is not None and t.arm is not None:
             reach = t.reach() * 1.08
-            bx, by = float(t.arm.base[0]), -float(t.arm.base[1])
+            bx, by = float(t.base[0]), -float(t.base[1])
             right.append(rrb.Spatial2DView(
                 origin="workspace", name="Workspace", background=S.BACKGROUND[:3],
                 visual_bounds=rrb.VisualBounds2D(x_range=[bx - reach, bx + reach],

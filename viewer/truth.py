@@ -1,10 +1,17 @@
 """Ground truth for the viewer: the true obstacles and the arm, rebuilt from a trace header.
 
-The viewer is not part of the trusted core, so it may re-evaluate the world with the
-reference code: :func:`reference.scenario.parse` rebuilds the lattice and the world from
-``header["scenario"]``.  A trace from another producer may name a robot kind the
-reference does not know (a real robot, say); then there is no ground truth and the
-viewer draws only what the trace itself says (the known forbidden set, the paths, ...).
+The viewer does not use the producer.  It rebuilds the lattice and the world from the
+header with the verifier, used as a library: :func:`verifier.records.type_header`
+types the header (its lattice and the :class:`~verifier.records.WorldSpec` of the
+obstacles, the arm and the object), and :func:`verifier.world.build` gives the world
+that classifies lattice points and poses the arm.  A trace from another producer may
+name a robot kind the verifier does not evaluate (a real robot, say), or hold a world
+the verifier refuses to type; then there is no ground truth and the viewer draws only
+what the trace itself says (the known forbidden set, the paths, ...).
+
+The world answers FREE, FORBIDDEN or UNSURE (a planar arm within the verifier's float
+margin of touching an obstacle).  The picture draws UNSURE as forbidden: such a point
+lies on an obstacle's closed boundary to within rounding.
 
 Nothing here is used to judge a trace: that is the verifier's job.
 """
@@ -18,47 +25,60 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from reference.scenario import ROBOT_KINDS, Scenario, ScenarioError, parse
-from reference.world import Circle, PlanarArmWorld, Polygon, point_in_polygon
+from verifier import world as vw
+from verifier.lattice import Lattice
+from verifier.records import WorldSpec, type_header
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
+WORLD_KINDS = ("cspace", "planar-arm")  # the robot kinds whose world the verifier evaluates
 MAX_TRUTH_2D = 4_000_000  # lattice points evaluated for the 2-joint image
 MAX_TRUTH_3D = 2_000_000  # ... and for the 3-joint surface
 _CHUNK = 1 << 20
 
+Circle = tuple[tuple[float, float], float]  # (centre, radius)
+Polygon = tuple[tuple[float, float], ...]  # vertices, in order
+
 
 @dataclass(frozen=True)
 class GroundTruth:
-    """The scenario behind a trace, when the reference can rebuild it."""
+    """The world behind a trace, as the verifier rebuilds it from the header."""
 
-    scenario: Scenario
+    lattice: Lattice
+    spec: WorldSpec
+    world: vw.World
 
     @property
-    def arm(self) -> PlanarArmWorld | None:
-        w = self.scenario.world
-        return w if isinstance(w, PlanarArmWorld) else None
+    def arm(self) -> vw.PlanarArmWorld | None:
+        w = self.world
+        return w if isinstance(w, vw.PlanarArmWorld) else None
+
+    @property
+    def base(self) -> tuple[float, float]:
+        """The arm's base in the workspace."""
+        return self.spec.base
 
     def forbidden_grid(self, axes: Sequence[int]) -> BoolArray | None:
         """True forbidden set on the whole lattice, axes permuted to ``axes``.
 
         ``axes`` must name every joint once (a projection of the truth would be
         misleading, so none is drawn).  Returns None when the lattice is too big.
+        UNSURE points count as forbidden.
         """
-        lat = self.scenario.lattice
-        if sorted(axes) != list(range(lat.dim)):
+        lat = self.lattice
+        if sorted(axes) != list(range(lat.n)):
             return None
-        limit = MAX_TRUTH_2D if lat.dim <= 2 else MAX_TRUTH_3D
-        if lat.size > limit:
+        limit = MAX_TRUTH_2D if lat.n <= 2 else MAX_TRUTH_3D
+        size = lat.size
+        if size > limit:
             return None
-        out = np.zeros(lat.size, dtype=bool)
-        for start in range(0, lat.size, _CHUNK):
-            flats = np.arange(start, min(start + _CHUNK, lat.size), dtype=np.int64)
-            out[start : start + len(flats)] = self.scenario.world.forbidden(
-                lat.unflat_many(flats)
-            )
+        out = np.zeros(size, dtype=bool)
+        for start in range(0, size, _CHUNK):
+            flats = np.arange(start, min(start + _CHUNK, size), dtype=np.int64)
+            rows = np.stack(np.unravel_index(flats, lat.points), axis=1).astype(np.int64)
+            out[start : start + len(flats)] = self.world.classify(rows) != vw.FREE
         grid = out.reshape(lat.points)
         return np.transpose(grid, tuple(axes))
 
@@ -67,45 +87,58 @@ class GroundTruth:
         arm = self.arm
         if arm is None or len(pts) == 0:
             return None
-        return arm.joints(np.asarray(pts, dtype=np.int64).reshape(-1, arm.lattice.dim))
+        xs, ys = arm.joints(np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.n))
+        out: FloatArray = np.stack([xs, ys], axis=-1).astype(np.float64)
+        return out
 
     def circles(self) -> tuple[Circle, ...]:
-        arm = self.arm
-        return arm.circles if arm is not None else ()
+        return self.spec.circles if self.arm is not None else ()
 
     def polygons(self) -> tuple[Polygon, ...]:
-        arm = self.arm
-        return arm.polygons if arm is not None else ()
+        return self.spec.polygons if self.arm is not None else ()
 
     def reach(self) -> float:
-        arm = self.arm
-        return float(sum(arm.links)) if arm is not None else 0.0
+        return float(sum(self.spec.links)) if self.arm is not None else 0.0
 
     def obstacle_fill(self, step: float) -> FloatArray:
         """Workspace grid points (spacing ``step``) inside an obstacle, to shade them."""
-        arm = self.arm
-        if arm is None or not (arm.circles or arm.polygons):
+        circles, polygons = self.circles(), self.polygons()
+        if not (circles or polygons):
             return np.zeros((0, 2))
         r = self.reach() * 1.1
-        bx, by = arm.base
+        bx, by = self.base
         g = np.arange(-r, r + step / 2, step)
         xx, yy = np.meshgrid(g + bx, g + by)
         pts = np.stack([xx.ravel(), yy.ravel()], axis=1)
         inside = np.zeros(len(pts), dtype=bool)
-        for c in arm.circles:
-            inside |= np.sum((pts - np.array(c.center)) ** 2, axis=1) <= c.radius**2
-        for poly in arm.polygons:
+        for center, radius in circles:
+            inside |= np.sum((pts - np.array(center)) ** 2, axis=1) <= radius**2
+        for poly in polygons:
             inside |= point_in_polygon(pts, poly)
         out: FloatArray = pts[inside]
         return out
 
     def object(self) -> tuple[tuple[float, float], float] | None:
         """The object to grasp and its tolerance, when B_T was formed from one."""
-        tg = self.scenario.spec.get("targets", {})
-        obj = tg.get("object")
-        if not isinstance(obj, list) or len(obj) != 2:
+        obj = self.spec.grasp_object
+        if obj is None:
             return None
-        return (float(obj[0]), float(obj[1])), float(tg.get("tolerance", 0.0))
+        return (float(obj[0]), float(obj[1])), float(self.spec.grasp_tolerance)
+
+
+def point_in_polygon(pts: FloatArray, poly: Polygon) -> BoolArray:
+    """Even-odd rule: which workspace points (k, 2) lie inside a simple polygon (for shading)."""
+    x, y = pts[:, 0], pts[:, 1]
+    inside = np.zeros(len(pts), dtype=bool)
+    m = len(poly)
+    for i in range(m):
+        (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % m]
+        if y1 == y2:
+            continue
+        straddle = (y1 > y) != (y2 > y)
+        xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+        inside ^= straddle & (x < xc)
+    return inside
 
 
 def rebuild(header: dict[str, Any]) -> tuple[GroundTruth | None, str]:
@@ -115,15 +148,18 @@ def rebuild(header: dict[str, Any]) -> tuple[GroundTruth | None, str]:
         return None, "the header has no scenario"
     robot = spec.get("robot")
     kind = robot.get("kind") if isinstance(robot, dict) else None
-    if kind not in ROBOT_KINDS:
-        return None, f"robot kind {kind!r} is not one the reference can evaluate"
+    if kind not in WORLD_KINDS:
+        return None, f"robot kind {kind!r} is not one the verifier can evaluate"
     try:
-        sc = parse(spec)
-    except ScenarioError as e:
-        return None, f"the scenario in the header does not rebuild ({e})"
+        typed, problems = type_header(header)
+        if typed is None or typed.world is None:
+            why = problems[-1] if problems else "no world"
+            return None, f"the scenario in the header does not rebuild ({why})"
+        world = vw.build(typed.world, typed.lattice)
     except Exception as e:  # a malformed header from another producer: draw without truth
-        return None, f"the scenario in the header does not rebuild ({e.__class__.__name__})"
-    return GroundTruth(sc), ""
+        msg = " ".join(str(e).split())[:120] or e.__class__.__name__
+        return None, f"the scenario in the header does not rebuild ({msg})"
+    return GroundTruth(typed.lattice, typed.world, world), ""
 
 
 def surface(grid: BoolArray) -> IntArray:
