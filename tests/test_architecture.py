@@ -1,8 +1,15 @@
-"""The verifier is independent of the producer: enforced by import-linter and by a grep.
+"""The floors point one way: enforced by import-linter and by a grep.
 
-The contract "The verifier is independent of the producer and the viewer" lives in
-pyproject.toml ([tool.importlinter]): verifier may not import reference, traces,
-graspcert or scenarios.
+The contracts live in pyproject.toml ([tool.importlinter]), one per rule:
+
+* verifier imports nothing of reference, traces, viewer, graspcert or scenarios;
+* traces (the contract) imports none of reference, verifier, viewer, graspcert or
+  scenarios, and nothing outside the standard library;
+* viewer does not import reference, graspcert or scenarios (it reads traces and may
+  use the verifier as a library);
+* reference does not import verifier, viewer or graspcert (it writes traces).
+
+graspcert, the command line on top, may import everything.
 """
 
 from __future__ import annotations
@@ -12,13 +19,45 @@ import os
 import shutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
-FORBIDDEN = ("reference", "traces", "graspcert", "scenarios")
+PROJECT = ("reference", "traces", "verifier", "viewer", "graspcert", "scenarios")
+
+# package -> the project packages it may not import (what pyproject.toml's contracts say)
+RULES: dict[str, tuple[str, ...]] = {
+    "verifier": ("reference", "traces", "viewer", "graspcert", "scenarios"),
+    "traces": ("reference", "verifier", "viewer", "graspcert", "scenarios"),
+    "viewer": ("reference", "graspcert", "scenarios"),
+    "reference": ("verifier", "viewer", "graspcert"),
+}
 
 
-def test_import_linter_contract_holds() -> None:
+def _contracts() -> list[dict[str, object]]:
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    contracts: list[dict[str, object]] = cfg["tool"]["importlinter"]["contracts"]
+    return contracts
+
+
+def test_one_contract_per_rule() -> None:
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    assert set(cfg["tool"]["importlinter"]["root_packages"]) == set(PROJECT)
+    got: dict[str, tuple[str, ...]] = {}
+    for c in _contracts():
+        assert c["type"] == "forbidden", c["name"]
+        sources = c["source_modules"]
+        assert isinstance(sources, list) and len(sources) == 1, c["name"]
+        assert sources[0] not in got, f"two contracts for {sources[0]}"
+        forbidden = c["forbidden_modules"]
+        assert isinstance(forbidden, list)
+        got[sources[0]] = tuple(sorted(forbidden))
+    assert got == {k: tuple(sorted(v)) for k, v in RULES.items()}
+
+
+def test_import_linter_contracts_hold() -> None:
     exe = shutil.which("lint-imports", path=str(Path(sys.executable).parent)) or shutil.which(
         "lint-imports")
     assert exe is not None, "import-linter is not installed (pip install -e '.[test]')"
@@ -26,38 +65,58 @@ def test_import_linter_contract_holds() -> None:
     res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=ROOT, env=env,
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert "independent of the producer" in res.stdout and "KEPT" in res.stdout
+    out = " ".join(res.stdout.split())
+    names = [str(c["name"]) for c in _contracts()]
+    assert len(names) == len(RULES)
+    for name in names:
+        assert f"{name} KEPT" in out, (name, res.stdout)
+    assert f"{len(names)} kept, 0 broken" in out
 
 
-def test_no_verifier_module_imports_the_producer() -> None:
-    files = sorted((ROOT / "verifier").glob("*.py"))
+def _imports(f: Path) -> list[str]:
+    """The absolute modules a file imports (relative imports stay inside the package)."""
+    names: list[str] = []
+    for node in ast.walk(ast.parse(f.read_text("utf-8"), filename=str(f))):
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.append(node.module)
+    return names
+
+
+@pytest.mark.parametrize("package", sorted(RULES))
+def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
+    """A grep beside import-linter: also catches ``importlib.import_module("…")``."""
+    files = sorted((ROOT / package).glob("*.py"))
     assert files
+    forbidden = RULES[package]
     for f in files:
-        tree = ast.parse(f.read_text("utf-8"), filename=str(f))
-        for node in ast.walk(tree):
-            names: list[str] = []
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                names = [node.module]
-            for name in names:
-                assert name.split(".")[0] not in FORBIDDEN, f"{f.name} imports {name}"
+        for name in _imports(f):
+            assert name.split(".")[0] not in forbidden, f"{package}/{f.name} imports {name}"
         text = f.read_text("utf-8")
-        for word in FORBIDDEN:
+        for word in forbidden:
             assert f"import {word}" not in text and f"from {word}" not in text, (f.name, word)
-            assert f"importlib.import_module(\"{word}" not in text
+            assert f"importlib.import_module(\"{word}" not in text, (f.name, word)
+            assert f"import_module('{word}" not in text, (f.name, word)
 
 
 def test_verifier_dependencies_are_stdlib_and_numpy() -> None:
     allowed = set(sys.stdlib_module_names) | {"numpy", "verifier"}
     for f in sorted((ROOT / "verifier").glob("*.py")):
-        tree = ast.parse(f.read_text("utf-8"))
-        for node in ast.walk(tree):
-            if isinstance(node, ast.Import):
-                mods = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                mods = [node.module]
-            else:
-                continue
-            for m in mods:
-                assert m.split(".")[0] in allowed, f"{f.name} imports {m}"
+        for m in _imports(f):
+            assert m.split(".")[0] in allowed, f"{f.name} imports {m}"
+
+
+def test_trace_contract_depends_on_the_standard_library_only() -> None:
+    allowed = set(sys.stdlib_module_names) | {"traces"}
+    files = sorted((ROOT / "traces").glob("*.py"))
+    assert files
+    for f in files:
+        for m in _imports(f):
+            assert m.split(".")[0] in allowed, f"traces/{f.name} imports {m}"
+
+
+def test_viewer_lives_in_its_own_package() -> None:
+    assert not list((ROOT / "traces").glob("view*.py")), "the viewer belongs in viewer/"
+    assert {f.name for f in (ROOT / "viewer").glob("*.py")} >= {
+        "__init__.py", "record.py", "sinks.py", "style.py", "truth.py"}
