@@ -25,6 +25,7 @@ import graspcert
 from graspcert.cli import main
 from reference.algorithm import header_fields
 from traces.io import BadLine, header_record, read_all, scan_trace, write_all
+from verifier import world as vw
 from viewer import style as S
 from viewer.record import (
     Projection,
@@ -37,6 +38,7 @@ from viewer.record import (
     save_rrd,
 )
 from viewer.sinks import headless_command, serve_command, spawn_command
+from viewer.truth import rebuild
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "traces" / "examples"
@@ -317,6 +319,45 @@ def test_per_call_memory_shows_the_forgotten_points(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------ other producers, bad input
+
+
+def test_header_given_up_front(tmp_path: Path) -> None:
+    """A live viewer takes the header dict: checked at once, its truth rebuilt once."""
+    header = read_all(EXAMPLES / "two-link-detour.jsonl")[0]
+    with pytest.raises(ViewError, match="version"):
+        TraceViewer(new_recording(), header={**header, "version": 2})
+    rec = new_recording()
+    rec.save(tmp_path / "x.rrd")
+    viewer = TraceViewer(rec, header=header)
+    early = viewer._early
+    assert early is not None and early[1] is not None
+    viewer.observe(header)
+    assert viewer.truth is early[1]  # the same object: not rebuilt
+    other = TraceViewer(new_recording(), header=header)
+    changed = {**header, "scenario": {**header["scenario"], "obstacles": []}}
+    other.observe(changed)  # the header drawn is the one observed
+    assert other.truth is not None and other.truth.circles() == ()
+    rec.disconnect()
+
+
+def test_truth_is_the_verifiers_world() -> None:
+    """The ground truth comes from the verifier's parser and world, not the producer."""
+    header = read_all(EXAMPLES / "two-link-detour.jsonl")[0]
+    truth, note = rebuild(header)
+    assert truth is not None and note == ""
+    assert isinstance(truth.world, vw.PlanarArmWorld) and truth.arm is truth.world
+    grid = truth.forbidden_grid((0, 1))
+    assert grid is not None and grid.shape == (61, 61)
+    rows = np.argwhere(np.ones((61, 61), dtype=bool)).astype(np.int64)
+    assert np.array_equal(grid.ravel(), truth.world.classify(rows) != vw.FREE)
+    poses = truth.arm_joints(np.asarray([[30, 30]]))
+    assert poses is not None and poses.shape == (1, 3, 2)
+    assert np.allclose(poses[0, 0], (0.0, 0.0))  # the base
+    assert np.isclose(float(np.hypot(*poses[0, -1])), 1.8)  # straight arm: 1.0 + 0.8
+    bad = {**header, "scenario": {**header["scenario"], "obstacles": [
+        {"polygon": [[0, 0], [1, 1], [1, 0], [0, 1]]}]}}  # a bow tie: not simple
+    truth, note = rebuild(bad)
+    assert truth is None and "does not rebuild" in note and "not simple" in note
 
 
 def test_unknown_robot_kind_draws_without_truth(tmp_path: Path) -> None:
