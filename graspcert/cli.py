@@ -20,9 +20,9 @@ from typing import Any, NoReturn
 
 import scenarios
 from graspcert import __version__, load_scenario, run
-from reference.algorithm import Run, RunResult
+from reference.algorithm import Run, RunResult, header_fields
 from reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
-from traces.io import Observer, deferred_interrupts
+from traces.io import Observer, deferred_interrupts, header_record
 
 
 class UsageError(Exception):
@@ -245,7 +245,7 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     if code == 0:
         import verifier
         from traces.io import TraceError
-        from traces.view import RecordingError, ViewError, save_rrd
+        from viewer.record import RecordingError, ViewError, save_rrd
 
         report = verifier.check(out, world=True)
         verdict = "ACCEPTED" if report.accepted else "REJECTED"
@@ -277,7 +277,7 @@ def _rrd_name(trace: Path) -> str:
 
 def _open_session(app: str, save: Path | None, spawn: bool, serve: bool) -> Any:
     """The recording's sinks; a viewer that cannot start is one line and exit 2."""
-    from traces.view_sinks import GRPC_PORT, Session, SinkError, has_display, port_in_use
+    from viewer.sinks import GRPC_PORT, Session, SinkError, has_display, port_in_use
 
     if spawn and not has_display() and not port_in_use(GRPC_PORT):
         raise UsageError("--spawn: no display (DISPLAY/WAYLAND_DISPLAY unset) and no viewer "
@@ -312,8 +312,8 @@ def _after_view(session: Any, out: Any) -> None:
 
 
 def _cmd_view(a: argparse.Namespace) -> int:
-    from traces import view as tv
     from traces.io import BadLine, TraceError, scan_trace
+    from viewer import record as tv
 
     trace = Path(a.trace)
     try:  # lines that are not records are skipped later; no usable header is exit 2
@@ -334,7 +334,7 @@ def _cmd_view(a: argparse.Namespace) -> int:
     save = _recording_path("--save", a.save, trace, None)
     spawn, serve = a.spawn, a.serve
     if save is None and not spawn and not serve:
-        from traces.view_sinks import has_display
+        from viewer.sinks import has_display
 
         spawn = has_display()
         if not spawn:
@@ -385,8 +385,8 @@ def _cmd_view(a: argparse.Namespace) -> int:
 def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
                    sc_file: Path | None) -> int:
     """``run --view``: stream the run to a viewer while it happens (a TraceWriter observer)."""
-    from traces import view as tv
-    from traces.view_sinks import has_display
+    from viewer import record as tv
+    from viewer.sinks import has_display
 
     if mode == "auto":
         mode = "spawn" if has_display() else "save"
@@ -394,11 +394,17 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
     if mode == "save" and save is None:
         save = out.parent / _rrd_name(out)
         _check_out(save, _default(save, "recording", "give another with --rrd FILE.rrd"))
-    session = _open_session(tv.app_id(sc.spec), save, mode == "spawn", mode == "serve")
+    header = header_record(header_fields(sc))  # line 1 of the trace the run will write
+    try:
+        tv.check_header(header)
+    except tv.ViewError as e:
+        raise UsageError(f"{sc.name}: {e}") from None
+    session = _open_session(tv.app_id(header["scenario"]), save, mode == "spawn",
+                            mode == "serve")
     msg = sys.stderr if a.json else sys.stdout
     if session.url is not None:
         print(f"graspcert: streaming to the web viewer at {session.url}", file=msg)
-    viewer = tv.TraceViewer(session.rec, scenario=sc)
+    viewer = tv.TraceViewer(session.rec, header=header)
     try:
         code = _do_run(sc, out, a.json, observers=[viewer.observe])
         viewer.finish()
