@@ -8,8 +8,8 @@ Every trace the reference writes is honest, so the verifier must ACCEPT every on
 REJECTED honest run is a false rejection (today, typically ground truth that float
 geometry cannot decide). For each seed S in [--seed, --seed + --count) the scene is
 ``tests.scenes.scene(S)`` (fixed per seed, independent of the code under test): it is
-loaded (a scene the loader refuses with ScenarioError, such as a start inside an
-obstacle, is counted as skipped), run with ``graspcert.run`` to a temporary trace and
+loaded (a scene the loader refuses with ScenarioError, such as a forbidden start, is
+counted as skipped), run with ``graspcert.run`` to a temporary trace and
 checked with ``verifier.check``. The tally is per family (cspace n joints; planar arm
 links x joint limits x self-collision): scenes, skipped, runs, claims, ACCEPTED and
 REJECTED, CPU seconds (``time.process_time``) of the runs and of the checks; and for
@@ -190,7 +190,8 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
         "`tests.scenes.scene(seed)` (fixed per seed), each loaded, run by the reference to a "
         "trace and checked by the verifier with ground truth. Every run is honest, so every "
         "trace should be ACCEPTED. Skipped = refused by the loader (ScenarioError: "
-        "a start inside an obstacle, no grasp configuration near the object). "
+        "a start that meets an obstacle or the arm itself, no grasp configuration near the "
+        "object). "
         "CPU seconds are `time.process_time()` summed over the runs and over the checks; "
         f"the whole sweep took {wall:.1f} s wall time.",
         "",

@@ -10,8 +10,8 @@ larger 5- and 6-joint lattices with full adjacency, about 8 % of the scenes), th
 must also be the oracle's: grasped exactly when some initial target lies in q0's truly
 free component.
 
-A scene the loader refuses (a start inside an obstacle, no grasp configuration near
-the object) is skipped, by name, so the count of scenes really exercised shows.
+A scene the loader refuses (a forbidden start, no grasp configuration near the
+object) is skipped, by name, so the count of scenes really exercised shows.
 """
 
 from __future__ import annotations
