@@ -25,18 +25,21 @@ stays bounded by the batch.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from verifier.exact import XY, ExactArm, Scalar, IntervalCache, Undecided, sign
 from verifier.lattice import Lattice, Point, exact
 from verifier.records import WorldSpec
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2
-TOLERANCE = 1e-9  # planar-arm geometry: relative margin within which we do not judge
+TOLERANCE = 1e-9  # planar-arm float64 path: relative margin beyond which it judges
+PRECISION_CAP = 16384  # planar-arm exact path: interval bits before a sign is undecided
+KEEP_UNDECIDED = 5  # undecided configurations named per world
 MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
 MAX_MOVES = 100_000  # and with at most this many neighbours per point
 MAX_GRASP_SCAN = 20_000_000  # lattice points scanned for the grasps of an object
@@ -154,48 +157,73 @@ def _point_segment(px: Floats, py: Floats, ax: Floats, ay: Floats, bx: Floats,
     return out
 
 
-def _segments(a: tuple[Floats, Floats, Floats, Floats], b: tuple[Floats, Floats, Floats, Floats],
-              margin: float | Floats) -> tuple[Floats, npt.NDArray[np.bool_], Floats, Floats]:
-    """Segments a = AB and b = CD (broadcasting): (distance, robust proper crossing,
-    distance from A to b, distance from B to b).
+Seg = tuple[Floats, Floats, Floats, Floats]
+Mask = npt.NDArray[np.bool_]
 
-    The distance is 0 for a proper crossing and otherwise the least endpoint-to-segment
-    distance, which is exact for every other way two segments can meet.  A crossing is
-    *robust* when each segment's endpoints lie on opposite sides of the other's line by
-    more than ``margin``.  Signs are multiplied, not the orientations themselves, which
-    could overflow or underflow.
+
+def _segments(a: Seg, b: Seg, margin: float | Floats, lever_a: float,
+              lever_b: float) -> tuple[Mask, Mask, Floats, Floats]:
+    """Segments a = AB and b = CD (broadcasting): (surely apart, surely crossing,
+    distance from A to b, distance from B to b), in float64.
+
+    The float points may be off their exact positions by up to the arm's margin E
+    (:func:`_arm_margin`); ``lever_a`` (``lever_b``) is 2E when segment a (b) moves
+    with the arm, else 0.  An orientation o1 = AB x AC is *robust* when it exceeds
+    ``margin * |AB| + lever_a * |AC|``: moving A, B, C by up to E changes it by at
+    most 2E |AC| + 2E |AB|, and rounding by ~1e-16 |AB| |AC|, which the margins (1e-9
+    of every magnitude involved) dominate, so its sign is the exact sign.
+
+    *Surely crossing*: each segment's endpoints on opposite sides of the other's line,
+    robustly, so the exact segments cross too.  *Surely apart*: one segment on one side
+    of the other's line, robustly (so the exact segments do not meet and their
+    distance is the least endpoint-to-segment distance), and that distance beyond
+    ``margin`` (distances are 1-Lipschitz in the points).
     """
     ax, ay, bx, by = a
     cx, cy, dx, dy = b
     abx, aby, cdx, cdy = bx - ax, by - ay, dx - cx, dy - cy
-    o1 = _cross(abx, aby, cx - ax, cy - ay)
-    o2 = _cross(abx, aby, dx - ax, dy - ay)
-    o3 = _cross(cdx, cdy, ax - cx, ay - cy)
-    o4 = _cross(cdx, cdy, bx - cx, by - cy)
-    proper = (np.sign(o1) * np.sign(o2) < 0) & (np.sign(o3) * np.sign(o4) < 0)
     lab = np.sqrt(abx * abx + aby * aby)
     lcd = np.sqrt(cdx * cdx + cdy * cdy)
-    robust = (proper & (np.minimum(np.abs(o1), np.abs(o2)) > margin * lab)
-              & (np.minimum(np.abs(o3), np.abs(o4)) > margin * lcd))
+    acx, acy = cx - ax, cy - ay
+    lac = np.sqrt(acx * acx + acy * acy)
+    adx, ady = dx - ax, dy - ay
+    lad = np.sqrt(adx * adx + ady * ady)
+    bcx, bcy = cx - bx, cy - by
+    lbc = np.sqrt(bcx * bcx + bcy * bcy)
+
+    def side(o: Floats, thr: Floats) -> npt.NDArray[np.int8]:
+        out: npt.NDArray[np.int8] = np.where(o > thr, 1, np.where(o < -thr, -1, 0)).astype(np.int8)
+        return out
+
+    s1 = side(_cross(abx, aby, acx, acy), margin * lab + lever_a * lac)
+    s2 = side(_cross(abx, aby, adx, ady), margin * lab + lever_a * lad)
+    s3 = side(_cross(cdx, cdy, -acx, -acy), margin * lcd + lever_b * lac)
+    s4 = side(_cross(cdx, cdy, -bcx, -bcy), margin * lcd + lever_b * lbc)
+    crossing: Mask = (s1 * s2 < 0) & (s3 * s4 < 0)
+    separated = (s1 * s2 > 0) | (s3 * s4 > 0)
     a_to_b = _point_segment(ax, ay, cx, cy, dx, dy)
     b_to_b = _point_segment(bx, by, cx, cy, dx, dy)
     dist = np.minimum(
         np.minimum(_point_segment(cx, cy, ax, ay, bx, by), _point_segment(dx, dy, ax, ay, bx, by)),
         np.minimum(a_to_b, b_to_b),
     )
-    dist = np.where(proper, 0.0, dist)
-    return dist, robust, a_to_b, b_to_b
+    apart: Mask = separated & (dist > margin)  # NaN: not apart
+    return apart, crossing, a_to_b, b_to_b
 
 
 def _arm_margin(spec: WorldSpec, lattice: Lattice) -> float:
-    """The distance within which float64 geometry of the arm alone is not trusted.
+    """A bound E on how far the float64 joints of the arm lie from their exact positions.
 
     Relative, not absolute: TOLERANCE (1e-9) times the arm's reach from the origin,
-    plus what an angle's rounding can move the arm (its reach times a few ulps of the
-    largest cumulative joint angle, per joint).  Each obstacle, and the object, adds
-    TOLERANCE times its own coordinates (:class:`PlanarArmWorld`).  Float64 rounds
-    ~1e-16 relative per operation, so a sure answer is many orders of magnitude clear
-    of rounding, at any scale.
+    plus what an angle's rounding can move the arm (its reach times 8 ulps of the
+    largest cumulative joint angle, per joint).  The error it bounds: a joint value
+    lower + k*step is off its decimal by at most ~2 ulps of max(|lower|, |upper|), the
+    cumulative angle theta_i by at most ~3n ulps of sum_i max(|lower_i|, |upper_i|),
+    cos and sin by that plus an ulp, so the joints by reach * (3n ulps(theta) + (n+3)
+    * 1.1e-16).  Each obstacle, and the object, adds TOLERANCE times its own
+    coordinates (:class:`PlanarArmWorld`), which covers the rounding of distances and
+    orientations formed with them.  A float answer is taken only many orders of
+    magnitude clear of all this; anything closer goes to the exact path.
     """
     reach = abs(spec.base[0]) + abs(spec.base[1]) + sum(spec.links)  # inf if beyond float64
     theta = sum(max(abs(lo), abs(hi)) for lo, hi in zip(lattice.lower, lattice.upper,
@@ -205,10 +233,15 @@ def _arm_margin(spec: WorldSpec, lattice: Lattice) -> float:
 
 
 class PlanarArmWorld:
-    """A planar serial arm among circles and simple polygons (float64, with a margin).
+    """A planar serial arm among circles and simple polygons, decided exactly.
 
-    All circles, and all edges of all polygons, are tested at once per link: arrays of
-    shape (configurations, obstacles) or (configurations, edges).
+    The float64 fast path tests all circles, and all edges of all polygons, at once
+    per link (arrays of shape (configurations, links, obstacles)); each test is
+    settled (surely meets, surely apart) beyond its margin, or left open.  A
+    configuration no settled test makes forbidden and with an open test (or whose
+    float geometry is not finite) goes to the exact path, which decides exactly its
+    open tests (:mod:`verifier.exact`): UNSURE only if a sign is still undecided at
+    the precision cap.
     """
 
     def __init__(self, spec: WorldSpec, lattice: Lattice) -> None:
@@ -236,8 +269,9 @@ class PlanarArmWorld:
         cols = [np.array(v, dtype=np.float64)[None, :] for v in (ex1, ey1, ex2, ey2)]
         self.edges: tuple[Floats, Floats, Floats, Floats] = (cols[0], cols[1], cols[2], cols[3])
         self.first_edge = np.array(first, dtype=np.int64)  # polygon j owns edges first[j]..
-        # margins (distance units) within which an answer is UNSURE: the arm's own, and
-        # per circle / per edge / for the object, plus TOLERANCE times their coordinates
+        # margins (distance units) within which a float test is left open: the arm's
+        # own (a bound on its float error), and per circle / per edge / for the object
+        # plus TOLERANCE times their coordinates
         self.margin = _arm_margin(spec, lattice)
         self.circle_margin = self.margin + TOLERANCE * (np.abs(self.cx) + np.abs(self.cy)
                                                         + self.cr)
@@ -245,9 +279,30 @@ class PlanarArmWorld:
         self.edge_margin: Floats = self.margin + TOLERANCE * np.maximum(
             np.abs(e_x1) + np.abs(e_y1), np.abs(e_x2) + np.abs(e_y2))
         obj = spec.grasp_object
-        self.tip_margin = self.margin + (TOLERANCE * (abs(obj[0]) + abs(obj[1])
-                                                      + spec.grasp_tolerance)
-                                         if obj is not None else 0.0)
+        self.tip_margin = (self._tip_margin(obj, spec.grasp_tolerance) if obj is not None
+                           else self.margin)
+        # the exact model: every header number as its decimal
+        self.q_links = [exact(x) for x in spec.links]
+        self.q_base = (exact(spec.base[0]), exact(spec.base[1]))
+        self.q_circles = [(exact(c[0][0]), exact(c[0][1]), exact(c[1]) ** 2)
+                          for c in spec.circles]
+        self.q_polygons = [[(exact(x), exact(y)) for x, y in poly] for poly in spec.polygons]
+        self.trig = IntervalCache()
+        # counters of the exact path (per world: evaluations, not distinct points)
+        self.exact_decided = 0  # configurations (and grasp tests) decided exactly
+        self.undecided_count = 0  # ... left undecided at the precision cap
+        self.undecided: list[Point] = []  # the first few of those
+
+    def _tip_margin(self, obj: tuple[float, float], tol: float) -> float:
+        return self.margin + TOLERANCE * (abs(obj[0]) + abs(obj[1]) + tol)
+
+    def describe(self) -> str:
+        """One line for the verifier's note: how planar-arm geometry was decided."""
+        first = f", first {list(self.undecided[0])}" if self.undecided else ""
+        return (f"planar-arm geometry decided exactly: float64 where a margin settles it "
+                f"(the arm's {self.margin:.3g} plus 1e-9 of the coordinates involved), else "
+                f"interval arithmetic ({self.exact_decided} configurations; "
+                f"{self.undecided_count} undecided{first})")
 
     def joints(self, rows: IntRows) -> tuple[Floats, Floats]:
         """Forward kinematics: x and y of the base and every link's far end, shape (k, n+1)."""
@@ -260,72 +315,304 @@ class PlanarArmWorld:
         return xs, ys
 
     def classify(self, rows: IntRows) -> Verdicts:
-        """FREE, FORBIDDEN or UNSURE; UNSURE also wherever the float geometry is not finite."""
+        """FREE or FORBIDDEN, exactly; UNSURE only where a sign is undecided at the cap."""
         if len(rows) == 0:
             return np.zeros(0, dtype=np.int8)
         with np.errstate(all="ignore"):
             return self._classify(rows)
 
+    def _pairs(self) -> list[tuple[int, int]]:
+        n = self.lattice.n
+        return [(i, j) for i in range(n) for j in range(i + 2, n)] if self.self_collision else []
+
     def _classify(self, rows: IntRows) -> Verdicts:
         k = len(rows)
-        xs, ys = self.joints(rows)
-        broken = ~(np.isfinite(xs).all(axis=1) & np.isfinite(ys).all(axis=1))
         n = self.lattice.n
+        xs, ys = self.joints(rows)
+        broken = np.asarray(~(np.isfinite(xs) & np.isfinite(ys)).all(axis=1), dtype=bool)
         # every link of every configuration as one column: shape (k * n, 1)
         ax, ay = xs[:, :-1].reshape(-1, 1), ys[:, :-1].reshape(-1, 1)
         bx, by = xs[:, 1:].reshape(-1, 1), ys[:, 1:].reshape(-1, 1)
-        sure = np.zeros(k * n, dtype=bool)
-        unsure = np.zeros(k * n, dtype=bool)
+        hit = np.zeros(k, dtype=bool)
+        open_c = np.zeros((k, n, len(self.cr)), dtype=bool)
+        open_p = np.zeros((k, n, len(self.first_edge)), dtype=bool)
         if len(self.cr):
             gap = _point_segment(self.cx[None, :], self.cy[None, :], ax, ay, bx, by) - self.cr
             m = self.circle_margin[None, :]
-            sure |= (gap < -m).any(axis=1)
-            unsure |= (~(np.abs(gap) > m)).any(axis=1)  # NaN is unsure
+            hit |= (gap < -m).reshape(k, -1).any(axis=1)
+            open_c = ~(gap > m) & ~(gap < -m)  # NaN is open
+            open_c = open_c.reshape(k, n, -1)
         if len(self.first_edge):
-            s, u = self._polygons(ax, ay, bx, by)
-            sure |= s
-            unsure |= u
-        hit = sure.reshape(k, n).any(axis=1)
-        near = unsure.reshape(k, n).any(axis=1)
-        if self.self_collision:
-            for i in range(n):
-                for j in range(i + 2, n):
-                    seg_i = (xs[:, i], ys[:, i], xs[:, i + 1], ys[:, i + 1])
-                    seg_j = (xs[:, j], ys[:, j], xs[:, j + 1], ys[:, j + 1])
-                    d, robust, _, _ = _segments(seg_i, seg_j, self.margin)
-                    hit |= robust
-                    near |= ~(d > self.margin)  # NaN is unsure
-        out = np.where(broken, UNSURE, np.where(hit, FORBIDDEN, np.where(near, UNSURE, FREE)))
-        return out.astype(np.int8)
+            sure, apart = self._polygons(ax, ay, bx, by)
+            hit |= sure.reshape(k, -1).any(axis=1)
+            open_p = (~sure & ~apart).reshape(k, n, -1)
+        pairs = self._pairs()
+        open_s = np.zeros((k, len(pairs)), dtype=bool)
+        lever = 2 * self.margin
+        for col, (i, j) in enumerate(pairs):
+            seg_i = (xs[:, i], ys[:, i], xs[:, i + 1], ys[:, i + 1])
+            seg_j = (xs[:, j], ys[:, j], xs[:, j + 1], ys[:, j + 1])
+            apart, crossing, _, _ = _segments(seg_i, seg_j, lever, lever, lever)
+            hit |= crossing
+            open_s[:, col] = ~apart & ~crossing
+        hit &= ~broken  # a non-finite float answer settles nothing
+        out = np.where(hit, FORBIDDEN, FREE).astype(np.int8)
+        need = ~hit & (broken | open_c.any(axis=(1, 2)) | open_p.any(axis=(1, 2))
+                       | open_s.any(axis=1))
+        for r in np.flatnonzero(need).tolist():
+            if broken[r]:
+                tests = self._all_tests()
+            else:
+                tests = ([("c", int(i), int(c)) for i, c in zip(*np.nonzero(open_c[r]),
+                                                                strict=True)]
+                         + [("p", int(i), int(p)) for i, p in zip(*np.nonzero(open_p[r]),
+                                                                  strict=True)]
+                         + [("s", *pairs[int(c)]) for c in np.flatnonzero(open_s[r])])
+            out[r] = self._exact_verdict(rows[r].tolist(), tests)
+        return out
 
     def _polygons(self, ax: Floats, ay: Floats, bx: Floats,
-                  by: Floats) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
-        """(surely meets some polygon, too close to tell) for one link, shapes (k,)."""
+                  by: Floats) -> tuple[Mask, Mask]:
+        """(surely meets, surely apart) per link and polygon, shapes (k*n, polygons)."""
         x1, y1, x2, y2 = self.edges
         first = self.first_edge
         em = self.edge_margin
-        d, robust, a_edge, b_edge = _segments((ax, ay, bx, by), self.edges, em)
-        clear = np.logical_and.reduceat(d > em, first, axis=1)  # (k, polygons); NaN: not
-        crossing = np.logical_or.reduceat(robust, first, axis=1)
+        apart, crossing, a_edge, b_edge = _segments((ax, ay, bx, by), self.edges, em,
+                                                    2 * self.margin, 0.0)
+        clear = np.logical_and.reduceat(apart, first, axis=1)  # (k*n, polygons)
+        crosses = np.logical_or.reduceat(crossing, first, axis=1)
 
-        def deep(px: Floats, py: Floats, to_edges: Floats) -> npt.NDArray[np.bool_]:
-            # inside by the even-odd rule, and farther than the margin from every edge
+        def deep(px: Floats, py: Floats, to_edges: Floats) -> Mask:
+            # inside by the even-odd rule, and farther than the margin from every edge:
+            # the exact point is then inside too (the segment between them meets no
+            # edge), and the float ray test is right (its error is far below the
+            # horizontal distance to a straddled edge, which is at least the distance)
             straddle = (y1 > py) != (y2 > py)
             xc = x1 + (py - y1) * (x2 - x1) / np.where(y1 != y2, y2 - y1, 1.0)
             odd = np.add.reduceat((straddle & (px < xc)).astype(np.int64), first, axis=1) % 2
             far = np.logical_and.reduceat(to_edges > em, first, axis=1)
-            out: npt.NDArray[np.bool_] = (odd == 1) & far
+            out: Mask = (odd == 1) & far
             return out
 
-        sure = crossing | deep(ax, ay, a_edge) | deep(bx, by, b_edge)
-        return np.any(sure, axis=1), np.any(~clear, axis=1)
+        sure = crosses | deep(ax, ay, a_edge) | deep(bx, by, b_edge)
+        return sure, clear & ~sure
+
+    # ------------------------------------------------------------ the exact path
+
+    def _all_tests(self) -> list[tuple[str, int, int]]:
+        n = self.lattice.n
+        return ([("c", i, c) for i in range(n) for c in range(len(self.q_circles))]
+                + [("p", i, p) for i in range(n) for p in range(len(self.q_polygons))]
+                + [("s", i, j) for i, j in self._pairs()])
+
+    def _exact_arm(self, row: list[int]) -> ExactArm:
+        lat = self.lattice
+        thetas: list[Fraction] = []
+        acc = Fraction(0)
+        for i, k in enumerate(row):
+            acc += lat.value(i, k)
+            thetas.append(acc)
+        return ExactArm(thetas, self.q_links, self.q_base, self.trig)
+
+    def _undecided(self, row: list[int]) -> None:
+        self.undecided_count += 1
+        if len(self.undecided) < KEEP_UNDECIDED:
+            self.undecided.append(tuple(row))
+
+    def _exact_verdict(self, row: list[int], tests: list[tuple[str, int, int]]) -> int:
+        """FORBIDDEN if one of the tests meets, exactly; FREE if none; else UNSURE."""
+        arm = self._exact_arm(row)
+        cap = PRECISION_CAP
+        open_ = False
+        for kind, i, j in tests:
+            try:
+                if kind == "c":
+                    cx, cy, r2 = self.q_circles[j]
+                    meets = _disc_meets(arm, i, (cx, cy), r2, self.q_links[i] ** 2, cap)
+                elif kind == "p":
+                    meets = _polygon_meets(arm, i, self.q_polygons[j], cap)
+                else:
+                    meets = _segments_meet(arm, (_joint(i), _joint(i + 1)),
+                                           (_joint(j), _joint(j + 1)), cap)
+            except Undecided:
+                open_ = True
+                continue
+            if meets:
+                self.exact_decided += 1
+                return FORBIDDEN
+        if open_:
+            self._undecided(row)
+            return UNSURE
+        self.exact_decided += 1
+        return FREE
 
     def tip_gaps(self, rows: IntRows, obj: tuple[float, float]) -> Floats:
-        """Distance from the gripper tip (the last link's end) to the object (NaN: unknown)."""
+        """Distance from the gripper tip (the last link's end) to the object in float64
+        (NaN: unknown); within :attr:`tip_margin` of the exact distance."""
         with np.errstate(all="ignore"):
             xs, ys = self.joints(rows)
             out: Floats = np.hypot(xs[:, -1] - obj[0], ys[:, -1] - obj[1])
         return out
+
+    def grasp_verdicts(self, rows: IntRows, obj: tuple[float, float], tol: float) -> Verdicts:
+        """Per row: 1 if the tip is within ``tol`` of ``obj`` (|tip - obj| <= tol,
+        exactly), 0 if not, 2 if undecided at the precision cap."""
+        if len(rows) == 0:
+            return np.zeros(0, dtype=np.int8)
+        gaps = self.tip_gaps(rows, obj)
+        m = self._tip_margin(obj, tol)
+        out = np.where(gaps <= tol - m, 1, 0).astype(np.int8)
+        for r in np.flatnonzero(~(gaps <= tol - m) & ~(gaps > tol + m)).tolist():
+            out[r] = self._exact_grasp(rows[r].tolist(), obj, tol)
+        return out
+
+    def _exact_grasp(self, row: list[int], obj: tuple[float, float], tol: float) -> int:
+        arm = self._exact_arm(row)
+        ox, oy, t2 = exact(obj[0]), exact(obj[1]), exact(tol) ** 2
+        n = self.lattice.n
+
+        def gap(p: Sequence[XY]) -> Scalar:
+            dx, dy = p[n][0] - ox, p[n][1] - oy
+            return dx * dx + dy * dy - t2
+
+        try:
+            s = sign(gap, arm, PRECISION_CAP)
+        except Undecided:
+            self._undecided(row)
+            return 2
+        self.exact_decided += 1
+        return 1 if s <= 0 else 0
+
+
+# ------------------------------------------------------------ exact predicates
+# Each is a boolean function of exact signs (verifier.exact.sign) of polynomials in the
+# joints P_0..P_n of one configuration and rational constants; touching counts as
+# meeting (closed obstacles, closed links: invariant 11).
+
+PointOf = Callable[[Sequence[XY]], XY]
+
+
+def _joint(i: int) -> PointOf:
+    def get(p: Sequence[XY]) -> XY:
+        return p[i]
+    return get
+
+
+def _fixed(x: Fraction, y: Fraction) -> PointOf:
+    def get(p: Sequence[XY]) -> XY:
+        return (x, y)  # type: ignore[return-value]  # rationals mix with either system
+    return get
+
+
+def _orient(a: PointOf, b: PointOf, c: PointOf) -> Callable[[Sequence[XY]], Scalar]:
+    """(B - A) x (C - A): > 0 iff C lies left of the line AB."""
+    def q(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by), (cx, cy) = a(p), b(p), c(p)
+        return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    return q
+
+
+def _between(a: PointOf, b: PointOf, c: PointOf) -> Callable[[Sequence[XY]], Scalar]:
+    """(C - A) . (C - B): <= 0 iff C lies on the segment AB, given that it is on its line."""
+    def q(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by), (cx, cy) = a(p), b(p), c(p)
+        return (cx - ax) * (cx - bx) + (cy - ay) * (cy - by)
+    return q
+
+
+def _segments_meet(arm: ExactArm, s: tuple[PointOf, PointOf], t: tuple[PointOf, PointOf],
+                   cap: int) -> bool:
+    """Closed segments AB and CD share a point (every degenerate case included)."""
+    (a, b), (c, d) = s, t
+    o1 = sign(_orient(a, b, c), arm, cap)
+    o2 = sign(_orient(a, b, d), arm, cap)
+    if o1 * o2 > 0:
+        return False  # C and D strictly on one side of the line AB
+    o3 = sign(_orient(c, d, a), arm, cap)
+    o4 = sign(_orient(c, d, b), arm, cap)
+    if o3 * o4 > 0:
+        return False
+    if o1 * o2 < 0 and o3 * o4 < 0:
+        return True  # a proper crossing
+    return ((o1 == 0 and sign(_between(a, b, c), arm, cap) <= 0)
+            or (o2 == 0 and sign(_between(a, b, d), arm, cap) <= 0)
+            or (o3 == 0 and sign(_between(c, d, a), arm, cap) <= 0)
+            or (o4 == 0 and sign(_between(c, d, b), arm, cap) <= 0))
+
+
+def _disc_meets(arm: ExactArm, i: int, c: tuple[Fraction, Fraction], r2: Fraction,
+                l2: Fraction, cap: int) -> bool:
+    """Link i (P_i-1 P_i, of squared length l2 > 0) meets the closed disc |x - c|^2 <= r2.
+
+    With w = c - A and d = B - A: the nearest point is A if w.d <= 0, B if w.d >= d.d,
+    else the foot of the perpendicular, at squared distance (w x d)^2 / |d|^2.
+    """
+    cx, cy = c
+
+    def wd(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by) = p[i], p[i + 1]
+        return (cx - ax) * (bx - ax) + (cy - ay) * (by - ay)
+
+    def to(k: int) -> Callable[[Sequence[XY]], Scalar]:
+        def q(p: Sequence[XY]) -> Scalar:
+            dx, dy = cx - p[k][0], cy - p[k][1]
+            return dx * dx + dy * dy - r2
+        return q
+
+    def beyond(p: Sequence[XY]) -> Scalar:
+        return wd(p) - l2
+
+    def foot(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by) = p[i], p[i + 1]
+        cr = (cx - ax) * (by - ay) - (cy - ay) * (bx - ax)
+        return cr * cr - r2 * l2
+
+    if sign(wd, arm, cap) <= 0:
+        return sign(to(i), arm, cap) <= 0
+    if sign(beyond, arm, cap) >= 0:
+        return sign(to(i + 1), arm, cap) <= 0
+    return sign(foot, arm, cap) <= 0
+
+
+def _polygon_meets(arm: ExactArm, i: int, poly: list[tuple[Fraction, Fraction]],
+                   cap: int) -> bool:
+    """Link i meets the closed polygon region: it meets an edge, or an end lies inside.
+
+    Inside by the even-odd rule with exact signs: an edge straddles the horizontal
+    through P (sign of V.y - P.y) and P lies left of it directed upwards (orientation).
+    An end on no edge is never on the horizontal's crossing point, so this is exact.
+    """
+    m = len(poly)
+    a, b = _joint(i), _joint(i + 1)
+    for e in range(m):
+        v1, v2 = _fixed(*poly[e]), _fixed(*poly[(e + 1) % m])
+        if _segments_meet(arm, (a, b), (v1, v2), cap):
+            return True
+    return _inside(arm, i, poly, cap) or _inside(arm, i + 1, poly, cap)
+
+
+def _inside(arm: ExactArm, k: int, poly: list[tuple[Fraction, Fraction]], cap: int) -> bool:
+    m = len(poly)
+    odd = False
+    p = _joint(k)
+    for e in range(m):
+        (x1, y1), (x2, y2) = poly[e], poly[(e + 1) % m]
+
+        def above(vy: Fraction) -> Callable[[Sequence[XY]], Scalar]:
+            def q(pts: Sequence[XY]) -> Scalar:
+                return vy - pts[k][1]
+            return q
+
+        up1 = sign(above(y1), arm, cap) > 0
+        up2 = sign(above(y2), arm, cap) > 0
+        if up1 == up2:
+            continue
+        o = sign(_orient(_fixed(x1, y1), _fixed(x2, y2), p), arm, cap)
+        if o == 0:
+            return True  # on the edge (the callers have ruled it out)
+        if (o > 0) == up2:
+            odd = not odd
+    return odd
 
 
 # ---------------------------------------------------------------------------- search
@@ -348,16 +635,16 @@ def strides_of(lattice: Lattice) -> IntRows:
 
 def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float],
                tol: float) -> tuple[IntRows, IntRows] | None:
-    """The grasps of an object, by a scan of the whole lattice (no search).
+    """The grasps of an object, by a scan of the whole lattice (no search), exactly.
 
     Returns the flat indices, in increasing (lexicographic) order, of the
-    configurations whose gripper tip is surely within ``tol`` of the object (closer
-    than tol - margin) and of those possibly within it (not farther than tol +
-    margin, or not computable; margin: :attr:`PlanarArmWorld.tip_margin`).  None when X
-    has more than MAX_GRASP_SCAN points.  The scan runs over the prefixes (all joints
-    but the last), each joined with every value of the last joint in one broadcast;
-    the tip is summed in the order of :meth:`PlanarArmWorld.tip_gaps`, so both give
-    the same floats.
+    configurations whose gripper tip is within ``tol`` of the object (|tip - obj| <=
+    tol, decided exactly: :meth:`PlanarArmWorld.grasp_verdicts`), and of those possibly
+    within it: the same plus any left undecided at the precision cap (none expected).
+    None when X has more than MAX_GRASP_SCAN points.  The float64 scan runs over the
+    prefixes (all joints but the last), each joined with every value of the last joint
+    in one broadcast; configurations within the tip margin of the tolerance are
+    decided exactly.
     """
     size = lattice.size
     if size > MAX_GRASP_SCAN:
@@ -365,10 +652,12 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
     n, last = lattice.n, lattice.points[-1]
     v_last = (float(lattice.lower[-1])
               + np.arange(last, dtype=np.int64).astype(np.float64) * float(lattice.steps[-1]))
-    dims = np.array(lattice.points[:-1], dtype=np.int64)
-    strides = strides_of(lattice)[:-1] // last
+    dims = np.array(lattice.points, dtype=np.int64)
+    all_strides = strides_of(lattice)
+    strides = all_strides[:-1] // last
     n_prefix = size // last
     step = max(1, CHUNK // last)
+    margin = world._tip_margin(obj, tol)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
     with np.errstate(all="ignore"):
@@ -376,7 +665,7 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
             pflat = np.arange(start, min(start + step, n_prefix), dtype=np.int64)
             k = len(pflat)
             if n > 1:
-                prow = (pflat[:, None] // strides[None, :]) % dims[None, :]
+                prow = (pflat[:, None] // strides[None, :]) % dims[None, :-1]
                 theta = np.cumsum(_values(lattice, np.concatenate(
                     [prow, np.zeros((k, 1), dtype=np.int64)], axis=1))[:, :-1], axis=1)
                 links = world.links[None, :-1]
@@ -393,8 +682,18 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float]
                 gaps = np.hypot(x - obj[0], y - obj[1]).ravel()
                 flat = (pflat[:, None] * last
                         + np.arange(lo, hi, dtype=np.int64)[None, :]).ravel()
-                sure.append(flat[gaps <= tol - world.tip_margin])
-                maybe.append(flat[~(gaps > tol + world.tip_margin)])  # NaN is possible
+                yes = gaps <= tol - margin
+                near = flat[~yes & ~(gaps > tol + margin)]  # NaN is near
+                if len(near):
+                    rows = (near[:, None] // all_strides[None, :]) % dims[None, :]
+                    verdict = np.zeros(len(flat), dtype=np.int8)
+                    verdict[yes] = 1
+                    verdict[np.searchsorted(flat, near)] = world.grasp_verdicts(rows, obj, tol)
+                    sure.append(flat[verdict == 1])
+                    maybe.append(flat[verdict >= 1])
+                else:
+                    sure.append(flat[yes])
+                    maybe.append(flat[yes])
     return np.concatenate(sure), np.concatenate(maybe)
 
 
