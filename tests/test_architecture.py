@@ -49,7 +49,8 @@ def test_no_verifier_module_imports_the_producer() -> None:
 
 
 def test_verifier_dependencies_are_stdlib_and_numpy() -> None:
-    allowed = set(sys.stdlib_module_names) | {"numpy", "verifier"}
+    """And mpmath, for exact planar-arm signs; never python-flint (the producer's)."""
+    allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath", "verifier"}
     for f in sorted((ROOT / "verifier").glob("*.py")):
         tree = ast.parse(f.read_text("utf-8"))
         for node in ast.walk(tree):

@@ -149,11 +149,11 @@ def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
         assert verify(recs, world=False).accepted
 
 
-def test_touching_cannot_grasp_is_not_proved(tmp_path: Path) -> None:
+def test_touching_cannot_grasp_is_proved(tmp_path: Path) -> None:
     """The case hypothesis found: the only target puts link 1 along a triangle's edge
     (angle 0, edge on y = 0). The producer's closed obstacle makes it forbidden and the
-    claim is "cannot grasp"; the verifier's float geometry cannot tell touching from
-    missing by 1e-9, so it names the claim not proved rather than accept it."""
+    claim is "cannot grasp"; float geometry cannot tell touching from missing by 1e-9,
+    but the verifier's exact path can (the link touches the edge): accepted."""
     spec = {"name": "touching", "space": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0],
                                           "points": [11, 11]},
             "robot": {"kind": "planar-arm", "links": [0.5, 0.5], "self_collision": False},
@@ -162,9 +162,7 @@ def test_touching_cannot_grasp_is_not_proved(tmp_path: Path) -> None:
             "targets": {"configurations": [[0.0, -3.0]]}}
     recs = produce(scenario(spec), tmp_path / "t.jsonl")
     assert recs[-1]["claim"] == "cannot-grasp"
-    report = verify(recs)
-    assert {(v.invariant, v.check) for v in report.violations} == {
-        ("ground-truth", "cannot-grasp-unsure")}
+    assert verify(recs).accepted, _explain(verify(recs))
     assert verify(recs, world=False).accepted
 
 

@@ -356,14 +356,21 @@ def test_f_overflowing_planar_arm() -> None:
     assert "ground truth skipped: the header's world is malformed" in report.notes
 
 
-def test_f_non_finite_geometry_is_unsure() -> None:
+def test_f_non_finite_geometry_is_decided_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Float geometry overflows here (the arm reaches 2e308); the exact path decides it:
+    the straight arm runs through the circle's centre.  Without the exact path (cap
+    below the first precision) the answer is UNSURE, never FREE."""
     lat = Lattice((0.0, 0.0), (1.0, 1.0), (2, 2), "axis")
     spec = WorldSpec("planar-arm", circles=(((1.5e308, 0.0), 1e306),), links=(1e308, 1e308))
-    w = gt.build(spec, lat)
+    off = WorldSpec("planar-arm", circles=(((1.5e308, 2e306), 1e306),), links=(1e308, 1e308))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        verdict = w.classify(np.array([[0, 0]], dtype=np.int64))
-    assert verdict.tolist() == [gt.UNSURE]
+        assert gt.build(spec, lat).classify(np.array([[0, 0]])).tolist() == [gt.FORBIDDEN]
+        assert gt.build(off, lat).classify(np.array([[0, 0]])).tolist() == [gt.FREE]
+        monkeypatch.setattr(gt, "PRECISION_CAP", 0)
+        w = gt.build(spec, lat)
+        assert w.classify(np.array([[0, 0]], dtype=np.int64)).tolist() == [gt.UNSURE]
+        assert isinstance(w, gt.PlanarArmWorld) and w.undecided == [(0, 0)]
 
 
 # ------------------------------------------------------------------ header objects strict
@@ -420,12 +427,23 @@ def near_touch_forgery(tmp_path: Path) -> list[Record]:
     return recs
 
 
-def test_g_cannot_grasp_through_unsure_points_is_not_proved(tmp_path: Path) -> None:
+def test_g_near_touch_is_decided_exactly(tmp_path: Path) -> None:
     """The first link's tip clears a circle by 5e-10 along the column k_0 = 10, which
-    float geometry cannot judge.  A trace run in a world with an extra tiny circle there
-    reports that column forbidden and claims 'cannot grasp'; with the header's world put
-    back to the honest one, the claim is true only if the unsure points are forbidden,
-    so it is not proved."""
+    float geometry cannot judge but the exact path can: the honest run is accepted, and
+    the forgery (that column reported forbidden, 'cannot grasp') is caught."""
+    honest = run_toml(tmp_path, "honest", NEAR_TOUCH % "")
+    assert honest[-1]["claim"] == "grasped"
+    assert verify(honest).accepted
+    report = verify(near_touch_forgery(tmp_path))
+    assert checks(report) == {("ground-truth", "sensor-false"), ("ground-truth", "cannot-grasp")}
+
+
+def test_g_cannot_grasp_through_unsure_points_is_not_proved(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The same traces with the exact path switched off (precision cap 0), so that the
+    near-touching column stays UNSURE, as a sign undecided at the cap would: a
+    'cannot grasp' true only if the unsure points are forbidden is not proved."""
+    monkeypatch.setattr(gt, "PRECISION_CAP", 0)
     honest = run_toml(tmp_path, "honest", NEAR_TOUCH % "")
     assert honest[-1]["claim"] == "grasped"
     # the honest run walks along that column: its grasp is not proved either (strict:
@@ -512,9 +530,11 @@ def test_g_huge_stencil_offset_is_rejected_not_a_crash() -> None:
 def test_h_unjudged_points_without_the_search(tmp_path: Path,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
     """Where the full-knowledge search is skipped (a large lattice), 'cannot grasp' must
-    not rest on a point reported forbidden that float geometry cannot confirm."""
+    not rest on a point reported forbidden that ground truth cannot confirm (modelled
+    with the exact path switched off)."""
     recs = near_touch_forgery(tmp_path)
     monkeypatch.setattr(gt, "MAX_SEARCH", 10)
+    monkeypatch.setattr(gt, "PRECISION_CAP", 0)
     report = verify(recs)
     hit = [v for v in report.violations if v.check == "cannot-grasp-unsure"]
     assert hit and "reported forbidden" in hit[0].message and "skipped" in hit[0].message

@@ -2,7 +2,8 @@
 
 They are written independently of the reference; these tests compare the two on
 whole lattices.  cspace answers must agree exactly; planar-arm answers must agree
-wherever the verifier is sure (it may say UNSURE within its tolerance).
+wherever the verifier is sure (it decides every configuration exactly; the
+reference's float answers may differ only within its own tolerance).
 """
 
 from __future__ import annotations
@@ -182,7 +183,7 @@ def _arm(links: list[float], obstacles: list[dict[str, Any]], selfc: bool = True
 def test_planar_geometry_cases() -> None:
     straight = np.array([[30, 30]])  # both joints at 0: the arm lies on the x axis to (1.8, 0)
     touch = _arm([1.0, 0.8], [{"circle": {"center": [1.0, 0.5], "radius": 0.5}}])
-    assert touch.classify(straight)[0] == vw.UNSURE  # tangent to the circle
+    assert touch.classify(straight)[0] == vw.FORBIDDEN  # tangent to the circle: touching
     hit = _arm([1.0, 0.8], [{"circle": {"center": [1.0, 0.4], "radius": 0.5}}])
     assert hit.classify(straight)[0] == vw.FORBIDDEN
     miss = _arm([1.0, 0.8], [{"circle": {"center": [1.0, 0.6], "radius": 0.5}}])
@@ -222,8 +223,12 @@ def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObje
     rows = np.array(list(itertools.product(*[range(p) for p in points])), dtype=np.int64)
     gaps = world.tip_gaps(rows, obj)
     flat = np.arange(len(rows))
-    assert scan[0].tolist() == flat[gaps <= tol - vw.TOLERANCE].tolist()
-    assert scan[1].tolist() == flat[~(gaps > tol + vw.TOLERANCE)].tolist()
+    # exact: sure and possible grasps are the same set, the rows grasp_verdicts calls 1,
+    # and it lies between the float bands
+    assert scan[0].tolist() == scan[1].tolist()
+    assert scan[0].tolist() == flat[world.grasp_verdicts(rows, obj, tol) == 1].tolist()
+    assert set(flat[gaps <= tol - world.tip_margin].tolist()) <= set(scan[0].tolist())
+    assert set(scan[1].tolist()) <= set(flat[~(gaps > tol + world.tip_margin)].tolist())
     # and the producer's own B_T (its geometry, its scan) is the sure set here
     codes = [int(np.dot(t, vw.strides_of(hdr.lattice))) for t in sc.targets]
     assert set(scan[0].tolist()) <= set(codes) <= set(scan[1].tolist())

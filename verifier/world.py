@@ -32,7 +32,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from verifier.exact import XY, ExactArm, Scalar, IntervalCache, Undecided, sign
+from verifier.exact import XY, ExactArm, IntervalCache, Scalar, Undecided, sign
 from verifier.lattice import Lattice, Point, exact
 from verifier.records import WorldSpec
 
