@@ -10,13 +10,29 @@ stood in a forbidden configuration, and that "cannot be grasped" is true.
   an integer index interval per joint; a ball is evaluated in float64 and re-evaluated in Fractions
   whenever the float result is within a safe margin of the boundary.
 * ``planar-arm``: joint i turns link i relative to link i-1 (the first from the x
-  axis), the chain starts at ``base``.  A configuration is forbidden iff a link
-  segment meets a closed circle or a closed simple polygon, or (self_collision) two
-  non-adjacent links meet.  This needs sines and cosines, so it runs in float64 and
-  answers FREE, FORBIDDEN or UNSURE: UNSURE when the geometry is within
-  :attr:`PlanarArmWorld.margin` of touching (TOLERANCE = 1e-9 relative to the scene's
-  largest magnitude, see :func:`_margin`).  The checker flags a mismatch only
-  against a sure answer.
+  axis), the chain starts at ``base``.  A configuration is forbidden iff a closed link
+  segment meets a closed disc or a closed simple polygon region, or (self_collision)
+  two links i, j >= i+2 share a point; touching counts as meeting.  Decided
+  **exactly** (invariant 11, preliminary condition 6): a float64 pass settles each
+  test beyond a margin that bounds its error (TOLERANCE = 1e-9 of the magnitudes
+  involved, see :func:`_arm_margin` and :func:`_segments`); the tests it leaves open
+  are decided by :mod:`verifier.exact` (interval signs, symbolic zero test).  UNSURE
+  only where a sign is undecided at PRECISION_CAP bits (none expected).
+
+API of :class:`PlanarArmWorld` (besides :func:`build`, ``classify``, ``margin``,
+``tip_margin``, ``tip_gaps``, :func:`grasp_scan`, :func:`reachable_targets`):
+
+* ``grasp_verdicts(rows, obj, tol) -> int8 array``: 0 not a grasp, 1 a grasp
+  (|tip - obj| <= tol exactly), 2 undecided.
+* ``exact_decided: int``: configurations (and grasp tests) decided on the exact path;
+  ``undecided_count: int`` and ``undecided: list[Point]`` (the first KEEP_UNDECIDED)
+  those left undecided.  They count evaluations (a point classified twice counts
+  twice) and live on the world instance, never in the module.
+* ``describe() -> str``: one line for the verifier's note.
+* ``margin``: the arm's own float margin (a bound on its float error); the per-test
+  margins add 1e-9 of the obstacle's (``circle_margin``, ``edge_margin``) or the
+  object's (``tip_margin``) coordinates.  Beyond them the float answer stands; within
+  them the exact path decides.
 
 Every evaluation is a numpy batch over index rows; nothing is cached, so memory
 stays bounded by the batch.
