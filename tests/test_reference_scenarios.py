@@ -296,17 +296,18 @@ def test_extreme_numbers_run_without_overflow(what: str, data: dict[str, Any], c
         res = graspcert.run(parse(data), tmp_path / "t.jsonl")
     assert res.claim == claim
     report = verifier.check(tmp_path / "t.jsonl")
-    if what in UNJUDGEABLE:
-        # float64 cannot tell whether an arm of 1e100 (or turned through 1e100 radians)
-        # meets obstacles of size 1: the verifier may only say "not proved"
-        assert {(v.invariant, v.check) for v in report.violations} <= {
-            ("ground-truth", "unsure-trajectory"), ("ground-truth", "unsure-grasp")}
+    if what in FLOAT_ANGLES:
+        # the verifier decides the world exactly, for the decimals the header states; a
+        # float64 producer turns the arm through the float next to 1e100, 1.6e83 radians
+        # from 10^100, so ground truth may reject its readings (a disagreement about the
+        # world only: the run itself checks)
+        assert {v.invariant for v in report.violations} <= {"ground-truth"}
         assert verifier.check(tmp_path / "t.jsonl", world=False).accepted
     else:
         assert report.accepted, report.violations[:3]
 
 
-UNJUDGEABLE = {"links and tolerance at the limit", "joint limits at the limit"}
+FLOAT_ANGLES = {"joint limits at the limit"}
 
 
 def test_polygon_covering_the_workspace_forbids_the_start() -> None:
