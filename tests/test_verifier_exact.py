@@ -168,9 +168,8 @@ def test_exactly_collinear_links_and_zig_zag() -> None:
 
 def test_tip_exactly_at_the_tolerance_is_a_grasp() -> None:
     """The tip of the straight arm is (1.8, 0); an object at (2.0, 0) with tolerance 0.2
-    is grasped (|tip - obj| <= tol); with 0.1999999999 it is not.  The zig-zag tip (1 +
-    2 * 0.5 cos 2.5, 0) is exactly at distance 1 - 0.5 - cos 2.5... irrational, so a
-    rational tolerance is decided by intervals."""
+    is grasped (|tip - obj| <= tol, an exact zero of |tip - obj|^2 - tol^2); with
+    0.1999999999 it is not; and the scan of the object's grasps agrees."""
     w = arm([1.0, 0.8], obj=(2.0, 0.0), tol=0.2)
     rows = np.array([[30, 30], [30, 31], [31, 30]])
     assert w.grasp_verdicts(rows, (2.0, 0.0), 0.2).tolist() == [1, 0, 0]
