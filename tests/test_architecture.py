@@ -101,7 +101,8 @@ def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
 
 
 def test_verifier_dependencies_are_stdlib_and_numpy() -> None:
-    allowed = set(sys.stdlib_module_names) | {"numpy", "verifier"}
+    """And mpmath, for exact planar-arm signs; never python-flint (the producer's)."""
+    allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath", "verifier"}
     for f in sorted((ROOT / "verifier").glob("*.py")):
         for m in _imports(f):
             assert m.split(".")[0] in allowed, f"{f.name} imports {m}"
