@@ -344,7 +344,10 @@ def subsample(targets: list[Point], max_targets: int) -> list[Point]:
 
 def _object_targets(lattice: Lattice, world: PlanarArmWorld, obj: tuple[float, float],
                     tol: float) -> list[Point]:
-    """Every lattice configuration whose gripper tip lies within tol of the object."""
+    """Every lattice configuration whose gripper tip lies within tol of the object.
+
+    Exact (``PlanarArmWorld.grasps``): a tip at exactly the tolerance is a target.
+    """
     if lattice.size > MAX_ENUMERATED:
         raise ScenarioError(
             f"targets.object: the lattice has {lattice.size} points, more than the "
@@ -352,12 +355,10 @@ def _object_targets(lattice: Lattice, world: PlanarArmWorld, obj: tuple[float, f
         )
     found: list[np.ndarray] = []
     chunk = 1 << 20
-    o = np.array(obj)
     for start in range(0, lattice.size, chunk):
         flats = np.arange(start, min(start + chunk, lattice.size), dtype=np.int64)
         pts = lattice.unflat_many(flats)
-        d2 = np.sum((world.tips(pts) - o) ** 2, axis=1)
-        found.append(pts[d2 <= tol * tol])
+        found.append(pts[world.grasps(pts, obj, tol)])
     allp = np.concatenate(found) if found else np.zeros((0, lattice.dim), dtype=np.int64)
     return [tuple(int(x) for x in row) for row in allp]
 

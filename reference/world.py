@@ -10,7 +10,9 @@ answer is a boolean per integer point, and nothing downstream sees a float.
   once, exactly; balls are tested in float64 and, within a rounding margin of the
   boundary, again in exact rational arithmetic, so the answer is exact.
 * :class:`PlanarArmWorld`: an n-link planar arm among closed circles and simple
-  polygons in the workspace, with optional self-collision of non-adjacent links.
+  polygons in the workspace, with optional self-collision of non-adjacent links;
+  decided exactly too: float64 with rigorous error radii, and exact trigonometric
+  sums (:mod:`reference.exact_trig`) for the configurations float cannot settle.
 """
 
 from __future__ import annotations
@@ -22,6 +24,20 @@ from fractions import Fraction
 import numpy as np
 import numpy.typing as npt
 
+from reference.arm_geometry import (
+    ArmModel,
+    Check,
+    DiscCheck,
+    EdgeCheck,
+    ExactGeometry,
+    FloatGeometry,
+    GraspCheck,
+    SelfCheck,
+    exact_joints,
+    float_joints,
+    joint_radii,
+)
+from reference.exact_trig import UndecidedSign
 from reference.lattice import IntArray, Lattice, exact
 
 BoolArray = npt.NDArray[np.bool_]
@@ -163,16 +179,6 @@ def segments_meet(
     return (s1 * s2 <= 0) & (s3 * s4 <= 0) & boxes
 
 
-def segment_meets_circle(p1: FloatArray, p2: FloatArray, circle: Circle) -> BoolArray:
-    c = np.array(circle.center)
-    d = p2 - p1
-    dd = np.sum(d * d, axis=-1)
-    t = np.clip(np.sum((c - p1) * d, axis=-1) / np.maximum(dd, 1e-300), 0.0, 1.0)
-    closest = p1 + t[..., None] * d
-    hit: BoolArray = np.sum((closest - c) ** 2, axis=-1) <= circle.radius**2
-    return hit
-
-
 def point_in_polygon(p: FloatArray, poly: Polygon) -> BoolArray:
     """Even-odd rule (the boundary is caught by the edge test in the caller)."""
     inside = np.zeros(p.shape[:-1], dtype=bool)
@@ -186,16 +192,6 @@ def point_in_polygon(p: FloatArray, poly: Polygon) -> BoolArray:
             xi = xa + (y - ya) * (xb - xa) / (yb - ya)
         inside ^= crosses & (x < xi)
     return inside
-
-
-def segment_meets_polygon(p1: FloatArray, p2: FloatArray, poly: Polygon) -> BoolArray:
-    hit = point_in_polygon(p1, poly)
-    v = poly.vertices
-    for a, b in zip(v, v[1:] + v[:1], strict=True):
-        pa = np.broadcast_to(np.array(a), p1.shape)
-        pb = np.broadcast_to(np.array(b), p1.shape)
-        hit |= segments_meet(p1, p2, pa, pb)
-    return hit
 
 
 def polygon_area2(poly: Polygon) -> Fraction:
@@ -221,9 +217,49 @@ def polygon_is_simple(poly: Polygon) -> bool:
     return True
 
 
+def _point_in_polygon_exact(p: tuple[Fraction, Fraction],
+                            verts: list[tuple[Fraction, Fraction]]) -> bool:
+    """Even-odd rule in exact rationals, with orientation signs instead of a division.
+
+    Only used for the base, where a point on the boundary is caught by the edge checks
+    anyway (the first link starts there)."""
+    inside = False
+    x, y = p
+    for (xa, ya), (xb, yb) in zip(verts, verts[1:] + verts[:1], strict=True):
+        if (ya > y) == (yb > y):
+            continue
+        o = (xb - xa) * (y - ya) - (yb - ya) * (x - xa)
+        # left of an upward edge, or right of a downward one: the ray to +x crosses it
+        if (o > 0) if yb > ya else (o < 0):
+            inside = not inside
+    return inside
+
+
+EXACT_BLOCK = 1 << 16  # rows judged together: bounds the memory of the three-valued masks
+
+
 @dataclass
 class PlanarArmWorld:
-    """Forbidden = a link meets an obstacle, or two non-adjacent links meet."""
+    """Forbidden = a link meets an obstacle, or two non-adjacent links meet.
+
+    The answer is exact for the model of ``docs/model.md`` ("Worlds"): the scene's
+    numbers are their decimals, joint values lower + k·step exactly, links closed
+    segments, obstacles closed, touching counts as meeting.  Each configuration is
+    first judged in float64 with rigorous error radii (:mod:`reference.arm_geometry`);
+    the few that float cannot settle are judged exactly
+    (:mod:`reference.exact_trig`).  Counters (cumulative over the world's life):
+
+    * ``exact_decided``: configurations :meth:`forbidden` sent to the exact path;
+    * ``exact_grasps``: configurations :meth:`grasps` sent to the exact path;
+    * ``exact_checks``: single predicates (link vs disc, link vs edge, link vs link,
+      tip vs object) evaluated exactly;
+    * ``exact_signs``: exact signs computed (each one an arb evaluation, or none for
+      an exact zero).
+
+    A sign that 16384 bits cannot settle raises
+    :class:`reference.exact_trig.UndecidedSign` naming the configuration (never seen:
+    a run would not be trustworthy past it).
+    """
 
     lattice: Lattice
     links: tuple[float, ...]
@@ -231,26 +267,112 @@ class PlanarArmWorld:
     circles: tuple[Circle, ...] = ()
     polygons: tuple[Polygon, ...] = ()
     self_collision: bool = True
+    exact_decided: int = field(default=0, init=False, compare=False)
+    exact_grasps: int = field(default=0, init=False, compare=False)
+    exact_checks: int = field(default=0, init=False, compare=False)
+    exact_signs: int = field(default=0, init=False, compare=False)
+    _arm: ArmModel = field(init=False, repr=False, compare=False)
+    _radii: FloatArray = field(init=False, repr=False, compare=False)
+    _checks: tuple[Check, ...] = field(init=False, repr=False, compare=False)
+    _base_inside: bool = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        lat = self.lattice
+        self._arm = ArmModel(
+            lower=tuple(exact(x) for x in lat.lower),
+            steps=lat.steps,
+            links=tuple(exact(x) for x in self.links),
+            base=(exact(self.base[0]), exact(self.base[1])),
+        )
+        self._radii = joint_radii(lat.lower, lat.upper, self.links, self.base)
+        self._checks = self._make_checks()
+        verts = [[(exact(x), exact(y)) for x, y in p.vertices] for p in self.polygons]
+        self._base_inside = any(_point_in_polygon_exact(self._arm.base, v) for v in verts)
+
+    def _make_checks(self) -> tuple[Check, ...]:
+        n = len(self.links)
+        checks: list[Check] = []
+        for c in self.circles:
+            center = (exact(c.center[0]), exact(c.center[1]))
+            checks += [DiscCheck(i, center, exact(c.radius) ** 2) for i in range(n)]
+        for poly in self.polygons:
+            v = [(exact(x), exact(y)) for x, y in poly.vertices]
+            for a, b in zip(v, v[1:] + v[:1], strict=True):
+                checks += [EdgeCheck(i, a, b) for i in range(n)]
+        if self.self_collision:
+            checks += [SelfCheck(i, j) for i in range(n) for j in range(i + 2, n)]
+        return tuple(checks)
 
     def joints(self, pts: IntArray) -> FloatArray:
-        """Joint positions in the workspace for index rows, shape (m, n+1, 2)."""
+        """Joint positions in the workspace for index rows, shape (m, n+1, 2) (float64,
+        for display; decisions use :meth:`forbidden` and :meth:`grasps`)."""
         return forward_kinematics(self.lattice.values(pts), self.links, self.base)
 
     def tips(self, pts: IntArray) -> FloatArray:
         return self.joints(pts)[:, -1, :]
 
     def forbidden(self, pts: IntArray) -> BoolArray:
+        """Exact: some link meets a closed disc or a closed polygon region, or (with
+        self_collision) two links without a shared joint meet.
+
+        A polygon region is met iff some link meets one of its edges or the base lies
+        in it: the arm is connected and starts at the base, so an arm that crosses no
+        edge lies wholly inside or wholly outside.
+        """
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
-        pos = self.joints(pts)
-        a, b = pos[:, :-1, :], pos[:, 1:, :]
-        out = np.zeros(len(pts), dtype=bool)
-        for c in self.circles:
-            out |= np.any(segment_meets_circle(a, b, c), axis=1)
-        for poly in self.polygons:
-            out |= np.any(segment_meets_polygon(a, b, poly), axis=1)
-        if self.self_collision:
-            n = len(self.links)
-            for i in range(n):
-                for j in range(i + 2, n):
-                    out |= segments_meet(a[:, i], b[:, i], a[:, j], b[:, j])
+        if self._base_inside:
+            return np.ones(len(pts), dtype=bool)
+        out, sent = self._any_check(pts, self._checks)
+        self.exact_decided += sent
         return out
+
+    def grasps(self, pts: IntArray, obj: tuple[float, float], tolerance: float) -> BoolArray:
+        """Exact: the gripper tip P_n lies within ``tolerance`` of ``obj`` (closed)."""
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        check = GraspCheck((exact(obj[0]), exact(obj[1])), exact(tolerance) ** 2)
+        out, sent = self._any_check(pts, (check,))
+        self.exact_grasps += sent
+        return out
+
+    def _any_check(self, pts: IntArray, checks: tuple[Check, ...]) -> tuple[BoolArray, int]:
+        """Whether any check holds, per row, and how many rows needed the exact path."""
+        out = np.zeros(len(pts), dtype=bool)
+        sent = 0
+        for start in range(0, len(pts), EXACT_BLOCK):
+            block = pts[start:start + EXACT_BLOCK]
+            res, n_exact = self._any_check_block(block, checks)
+            out[start:start + len(block)] = res
+            sent += n_exact
+        return out, sent
+
+    def _any_check_block(self, pts: IntArray,
+                         checks: tuple[Check, ...]) -> tuple[BoolArray, int]:
+        if not checks or len(pts) == 0:
+            return np.zeros(len(pts), dtype=bool), 0
+        g = FloatGeometry(len(pts))
+        joints = float_joints(self.joints(pts), self._radii)
+        results = [c(g, joints) for c in checks]
+        out = np.any(np.stack([r.true for r in results]), axis=0)
+        unsure = np.stack([r.unsure for r in results], axis=1)  # (rows, checks)
+        rows = np.flatnonzero(~out & np.any(unsure, axis=1))
+        for row in rows.tolist():
+            todo = [c for c, u in zip(checks, unsure[row].tolist(), strict=True) if u]
+            out[row] = self._exact_any(pts[row], todo)
+        return out, len(rows)
+
+    def _exact_any(self, k: IntArray, checks: list[Check]) -> bool:
+        """The checks float left unsure, in exact arithmetic, for one configuration."""
+        g = ExactGeometry()
+        joints = exact_joints(self._arm, k.tolist())
+        try:
+            for c in checks:
+                self.exact_checks += 1
+                if c(g, joints):
+                    return True
+            return False
+        except UndecidedSign as e:
+            raise UndecidedSign(
+                f"planar arm: configuration {k.tolist()} cannot be decided ({e})"
+            ) from None
+        finally:
+            self.exact_signs += g.signs
