@@ -334,6 +334,16 @@ class PlanarArmWorld:
         self.exact_grasps += sent
         return out
 
+    def forbidden_exact(self, pts: IntArray) -> BoolArray:
+        """:meth:`forbidden` by the exact path alone, every check, no float (slow: for
+        tests and audits; counts nothing)."""
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        saved = (self.exact_checks, self.exact_signs)
+        out = np.array([self._base_inside or self._exact_any(k, list(self._checks))
+                        for k in pts], dtype=bool).reshape(len(pts))
+        self.exact_checks, self.exact_signs = saved
+        return out
+
     def _any_check(self, pts: IntArray, checks: tuple[Check, ...]) -> tuple[BoolArray, int]:
         """Whether any check holds, per row, and how many rows needed the exact path."""
         out = np.zeros(len(pts), dtype=bool)
