@@ -226,17 +226,23 @@ def _grow(r: FloatArray, v: FloatArray) -> FloatArray:
 
 
 class FloatGeometry(Geometry[Approx, FloatPoint, Tri]):
-    """float64 evaluation with rigorous radii (module docstring) over a batch."""
+    """float64 evaluation with rigorous radii (module docstring).
 
-    def __init__(self, size: int) -> None:
-        self.size = size
+    Arrays broadcast: a batch of configurations times a group of checks evaluates as
+    one (m, K) array per quantity (:func:`float_checks`)."""
 
     def const(self, c: Fraction) -> Approx:
-        v = np.full(self.size, float(c))  # correctly rounded: within u|c|
+        return self.consts([c])
+
+    def consts(self, cs: Sequence[Fraction]) -> Approx:
+        v = np.array([float(c) for c in cs], dtype=np.float64)  # correctly rounded
         return Approx(v, REL * np.abs(v) + TINY)
 
     def point(self, x: Fraction, y: Fraction) -> FloatPoint:
         return self.const(x), self.const(y)
+
+    def points(self, ps: Sequence[tuple[Fraction, Fraction]]) -> FloatPoint:
+        return self.consts([p[0] for p in ps]), self.consts([p[1] for p in ps])
 
     def _add(self, a: Approx, b: Approx, s: float) -> Approx:
         with np.errstate(over="ignore", invalid="ignore"):
@@ -412,10 +418,57 @@ def joint_radii(lower: Sequence[float], upper: Sequence[float], links: Sequence[
     return out
 
 
-def float_joints(pos: FloatArray, radii: FloatArray) -> list[FloatPoint]:
-    """Joint positions (m, n+1, 2) from forward kinematics, with their radii."""
-    m = pos.shape[0]
-    return [
-        (Approx(pos[:, i, 0], np.full(m, radii[i])), Approx(pos[:, i, 1], np.full(m, radii[i])))
-        for i in range(pos.shape[1])
-    ]
+def _joint_points(pos: FloatArray, radii: FloatArray, idx: Sequence[int]) -> FloatPoint:
+    """Joint positions idx[k] of every row, shape (m, K), with their radii."""
+    i = np.asarray(idx, dtype=np.int64)
+    r = radii[i]
+    return Approx(pos[:, i, 0], r), Approx(pos[:, i, 1], r)
+
+
+def _float_group(g: FloatGeometry, pos: FloatArray, radii: FloatArray,
+                 group: Sequence[Check]) -> Tri:
+    """One kind of check, all of them at once: a (m, K) three-valued answer."""
+    def joints(offset: int, attr: str) -> FloatPoint:
+        return _joint_points(pos, radii, [getattr(c, attr) + offset for c in group])
+
+    first = group[0]
+    if isinstance(first, DiscCheck):
+        discs = [c for c in group if isinstance(c, DiscCheck)]
+        return segment_meets_disc(g, joints(0, "link"), joints(1, "link"),
+                                  g.points([c.center for c in discs]),
+                                  g.consts([c.r2 for c in discs]))
+    if isinstance(first, EdgeCheck):
+        edges = [c for c in group if isinstance(c, EdgeCheck)]
+        return segments_meet(g, joints(0, "link"), joints(1, "link"),
+                             g.points([c.a for c in edges]), g.points([c.b for c in edges]))
+    if isinstance(first, SelfCheck):
+        return segments_meet(g, joints(0, "i"), joints(1, "i"), joints(0, "j"), joints(1, "j"))
+    grasps = [c for c in group if isinstance(c, GraspCheck)]
+    tip = _joint_points(pos, radii, [pos.shape[1] - 1] * len(grasps))
+    return within(g, tip, g.points([c.obj for c in grasps]), g.consts([c.tol2 for c in grasps]))
+
+
+def float_checks(pos: FloatArray, radii: FloatArray, checks: Sequence[Check]) -> Tri:
+    """Every check on every row in float64 with radii: a (m, len(checks)) answer.
+
+    ``pos`` are the float joint positions (m, n+1, 2) of forward kinematics and
+    ``radii`` their bounds from :func:`joint_radii`.  Checks of one kind that follow
+    each other are evaluated together, as one broadcast array.
+    """
+    g = FloatGeometry()
+    trues: list[BoolArray] = []
+    falses: list[BoolArray] = []
+    start = 0
+    while start < len(checks):
+        end = start
+        while end < len(checks) and type(checks[end]) is type(checks[start]):
+            end += 1
+        tri = _float_group(g, pos, radii, checks[start:end])
+        shape = (pos.shape[0], end - start)
+        trues.append(np.broadcast_to(tri.true, shape))
+        falses.append(np.broadcast_to(tri.false, shape))
+        start = end
+    if not trues:
+        empty = np.zeros((pos.shape[0], 0), dtype=bool)
+        return Tri(empty, empty)
+    return Tri(np.concatenate(trues, axis=1), np.concatenate(falses, axis=1))

@@ -30,11 +30,10 @@ from reference.arm_geometry import (
     DiscCheck,
     EdgeCheck,
     ExactGeometry,
-    FloatGeometry,
     GraspCheck,
     SelfCheck,
     exact_joints,
-    float_joints,
+    float_checks,
     joint_radii,
 )
 from reference.exact_trig import UndecidedSign
@@ -235,7 +234,7 @@ def _point_in_polygon_exact(p: tuple[Fraction, Fraction],
     return inside
 
 
-EXACT_BLOCK = 1 << 16  # rows judged together: bounds the memory of the three-valued masks
+EXACT_BLOCK = 1 << 12  # rows judged together: bounds the memory of the three-valued masks
 
 
 @dataclass
@@ -359,11 +358,9 @@ class PlanarArmWorld:
                          checks: tuple[Check, ...]) -> tuple[BoolArray, int]:
         if not checks or len(pts) == 0:
             return np.zeros(len(pts), dtype=bool), 0
-        g = FloatGeometry(len(pts))
-        joints = float_joints(self.joints(pts), self._radii)
-        results = [c(g, joints) for c in checks]
-        out = np.any(np.stack([r.true for r in results]), axis=0)
-        unsure = np.stack([r.unsure for r in results], axis=1)  # (rows, checks)
+        tri = float_checks(self.joints(pts), self._radii, checks)  # (rows, checks)
+        out: BoolArray = np.any(tri.true, axis=1)
+        unsure = tri.unsure
         rows = np.flatnonzero(~out & np.any(unsure, axis=1))
         for row in rows.tolist():
             todo = [c for c, u in zip(checks, unsure[row].tolist(), strict=True) if u]

@@ -20,10 +20,9 @@ from reference import exact_trig
 from reference.arm_geometry import (
     REL,
     ExactGeometry,
-    FloatGeometry,
     GraspCheck,
     exact_joints,
-    float_joints,
+    float_checks,
 )
 from reference.exact_trig import ExpSum, UndecidedSign, sign
 from reference.lattice import Lattice, exact
@@ -327,16 +326,13 @@ def scenes(draw: st.DrawFn) -> tuple[PlanarArmWorld, np.ndarray]:
 @given(scenes())
 def test_float_certainty_never_contradicts_exact(scene: tuple[PlanarArmWorld, np.ndarray]) -> None:
     world, rows = scene
-    g = FloatGeometry(len(rows))
-    joints = float_joints(world.joints(rows), world._radii)
-    checks = world._checks
-    for check in checks:
-        tri = check(g, joints)
-        for r, k in enumerate(rows.tolist()):
-            if tri.unsure[r]:
-                continue
-            ex = check(ExactGeometry(), exact_joints(world._arm, k))
-            assert bool(tri.true[r]) is ex, (check, k)
+    tri = float_checks(world.joints(rows), world._radii, world._checks)
+    assert tri.true.shape == (len(rows), len(world._checks))
+    for r, k in enumerate(rows.tolist()):
+        joints = exact_joints(world._arm, k)
+        for col, check in enumerate(world._checks):
+            if not tri.unsure[r, col]:
+                assert bool(tri.true[r, col]) is check(ExactGeometry(), joints), (check, k)
 
 
 @settings(max_examples=60, deadline=None)
@@ -354,14 +350,13 @@ def test_far_from_touching_float_decides_and_agrees(a1: float, a2: float, l1: fl
     floats, and the decision is the exact one."""
     w = fixed_arm([a1, a2], [l1, l2], circles=(Circle((0.3, 0.4), 0.25),),
                   polygons=(Polygon(((1.0, -1.0), (2.0, -1.0), (1.5, 0.5))),))
-    g = FloatGeometry(1)
-    joints = float_joints(w.joints(zero(2)), w._radii)
+    checks = (*w._checks, GraspCheck((exact(0.5), exact(0.5)), exact(0.3) ** 2))
+    tri = float_checks(w.joints(zero(2)), w._radii, checks)
     ex = exact_joints(w._arm, [0, 0])
-    for check in (*w._checks, GraspCheck((exact(0.5), exact(0.5)), exact(0.3) ** 2)):
-        tri = check(g, joints)
+    for col, check in enumerate(checks):
         exact_answer = check(ExactGeometry(), ex)
-        if not tri.unsure[0]:
-            assert bool(tri.true[0]) is exact_answer
+        if not tri.unsure[0, col]:
+            assert bool(tri.true[0, col]) is exact_answer
     # the world's answer is the exact one, and floats settled it unless it is close
     assert bool(w.forbidden(zero(2))[0]) == bool(w.forbidden_exact(zero(2))[0])
 
