@@ -21,7 +21,7 @@ import verifier
 from reference.scenario import subsample as reference_subsample
 from tests.verifier_support import Record, invariants, produce, verify
 from verifier import world as gt
-from verifier.core import subsample
+from verifier.header import subsample
 from verifier.lattice import Ball, Lattice
 from verifier.records import WorldSpec
 

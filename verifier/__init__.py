@@ -2,9 +2,11 @@
 Algorithm, and is its final claim proved?
 
 The producer is untrusted; the verifier reads its proof trace in one streaming pass,
-makes local checks only (one function per invariant, in :mod:`verifier.core`), and
-never patches or guesses.  It imports nothing from the producer (``reference``), the
-trace tools (``traces``), ``graspcert`` or ``scenarios``.
+makes local checks only (one function per invariant, in the kernel
+:mod:`verifier.kernel`; ground truth in :mod:`verifier.truth`; the driver in
+:mod:`verifier.checker`), and never patches or guesses.  It imports nothing from
+the producer (``reference``), the trace tools (``traces``), ``graspcert`` or
+``scenarios``.
 
     import verifier
     report = verifier.check("run.trace.jsonl")
@@ -22,7 +24,8 @@ import os
 import zlib
 from collections.abc import Iterable
 
-from verifier.core import INVARIANTS, Checker
+from verifier.checker import Checker
+from verifier.kernel import INVARIANTS
 from verifier.records import UnusableTrace
 from verifier.report import Report, Violation
 

@@ -221,6 +221,7 @@ class Codes:
         near = [d for d in stencil
                 if all(-p < k < p for k, p in zip(d, lattice.points, strict=True))]
         self.stencil = np.array(near, dtype=np.int64).reshape(-1, n)
+        self._last_ball: tuple[Point, IntRows] | None = None
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
         return np.array(pts, dtype=np.int64).reshape(-1, self.n)
@@ -240,7 +241,86 @@ class Codes:
         return tuple(int(x) for x in (code // self.strides) % self.dims)
 
     def ball(self, c: Point) -> IntRows:
-        """Y(c): the rows c + stencil that lie in X."""
+        """Y(c): the rows c + stencil that lie in X (read-only; the last one is kept, since
+        a sense event asks for its ball more than once)."""
+        if self._last_ball is not None and self._last_ball[0] == c:
+            return self._last_ball[1]
         rows = np.array(c, dtype=np.int64)[None, :] + self.stencil
         out: IntRows = rows[self.inside(rows)]
+        out.flags.writeable = False
+        self._last_ball = (c, out)
         return out
+
+
+class Centres:
+    """The distinct sensor centres so far (each with the seq of its first call), and the
+    question invariant 4 (``stays-allowed``) asks of them: does some earlier ball Y(c)
+    hold one of these new points?
+
+    Two equivalent numpy batches answer it, whichever is cheaper: compare every new
+    point with every centre (few centres), or look up the centres of the ball round
+    each new point (many centres).  Ball membership is exact either way.
+    """
+
+    BLOCK = 256
+
+    def __init__(self, lattice: Lattice, ball: Ball, codes: Codes, stencil: frozenset[Point],
+                 radius: float) -> None:
+        self.lattice, self.ball, self.codes, self.stencil = lattice, ball, codes, stencil
+        self.radius = radius
+        self.seq: dict[Point, int] = {}  # centre -> seq of the first sensor call there
+        self.order: list[Point] = []
+        self.code_set: set[int] = set()
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def add(self, c: Point, seq: int) -> None:
+        """Record a sensor call at ``c`` (a point of X)."""
+        if c not in self.seq:
+            self.seq[c] = seq
+            self.order.append(c)
+            self.code_set.add(self.codes.code(c))
+
+    def covering(self, new: Sequence[Point]) -> tuple[Point, Point] | None:
+        """(p, c): a point p of ``new`` inside Y(c) of a recorded centre c, if any."""
+        if not self.order or not new:
+            return None
+        codes, ball, pts = self.codes, self.ball, self.codes.rows(new)
+        if len(self.order) <= 4 * len(self.stencil):
+            centres = codes.rows(self.order)
+            reach = np.array(ball.reach(), dtype=np.int64)
+            steps = np.array([float(x) for x in self.lattice.steps], dtype=np.float64)
+            r2 = float(exact(self.radius)) ** 2
+            # the float test only where it cannot underflow or overflow; else exact only
+            fast = bool(np.all((steps >= 1e-100) & (steps <= 1e100))) and 1e-200 <= r2 <= 1e200
+            for lo in range(0, len(pts), self.BLOCK):
+                block = pts[lo:lo + self.BLOCK]
+                diff = block[:, None, :] - centres[None, :, :]
+                i, j = np.nonzero((np.abs(diff) <= reach).all(axis=2))
+                d = diff[i, j]
+                with np.errstate(all="ignore"):  # only read when ``fast``
+                    d2 = np.sum((d * steps) ** 2, axis=1)
+                if fast:
+                    sure = d2 <= r2 * (1 - 1e-9)
+                    band = np.flatnonzero(~sure & (d2 <= r2 * (1 + 1e-9))).tolist()
+                else:
+                    sure = np.zeros(len(d), dtype=bool)
+                    band = list(range(len(d)))
+                sure[band] = [ball.contains(d[b].tolist()) for b in band]
+                hits = np.flatnonzero(sure)
+                if len(hits):
+                    h = int(hits[0])
+                    return tuple(block[i[h]].tolist()), self.order[int(j[h])]
+            return None
+        for lo in range(0, len(pts), self.BLOCK):
+            block = pts[lo:lo + self.BLOCK]
+            cand = block[:, None, :] - codes.stencil[None, :, :]
+            ok = codes.inside(cand)
+            found = self.code_set.intersection(codes.codes(cand[ok]).tolist())
+            if found:
+                c = codes.point(min(found))
+                for p in block.tolist():
+                    if tuple(a - b for a, b in zip(p, c, strict=True)) in self.stencil:
+                        return tuple(p), c
+        return None

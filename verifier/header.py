@@ -1,0 +1,187 @@
+"""The header's checks: what the run starts from is what the scenario says.
+
+Invariants 1-3 as they bear on the header line (docs/invariants.md): the adjacency
+limit (``format``: ``header-adjacency``), q0 and B_T in X (``bounds``: ``header``),
+the stencil is exactly the sensor ball (``sensor``: ``stencil``, ``stencil-moves``),
+q0 is the lattice point of ``start.q`` (``header-q0``) and B_T is the list the
+scenario's targets spec forms (``header-targets``).  Like the kernel's checks, each
+yields :class:`~verifier.kernel.Bad` values against the start state and writes
+nothing.  Ground truth's header part (q0 free, the object's grasps) is in
+:mod:`verifier.truth`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TypeVar
+
+from verifier.kernel import Bad, State
+from verifier.lattice import Lattice, Point, exact
+from verifier.records import SNAP, Header
+from verifier.text import fmt
+
+_T = TypeVar("_T")
+
+MAX_FULL_MOVES = 200_000  # full adjacency: the most moves (3^n - 1) the verifier builds
+
+# header faults after which every event check would be measured against the wrong thing
+ENDS_SEMANTICS = frozenset({"header-adjacency", "stencil", "stencil-moves"})
+
+
+def check_header(st: State) -> Iterator[Bad]:
+    """The header against X, the sensor ball, ``start.q`` and the targets spec.
+
+    A violation whose check is in ENDS_SEMANTICS makes the header unusable for the
+    events: the driver then stops the semantic checks (the header is still checked in
+    full).
+    """
+    hdr, lat = st.hdr, st.lat
+    moves = 3**lat.n - 1
+    if lat.adjacency == "full" and moves > MAX_FULL_MOVES:
+        yield Bad("format", None, f"header: scenario.space.adjacency: full adjacency in "
+                  f"{lat.n} joints has 3^{lat.n} - 1 = {moves:,} moves, more than this "
+                  f"verifier's limit of {MAX_FULL_MOVES:,} (at most 11 joints)", None,
+                  "header-adjacency")
+    for label, pts in (("q0", [hdr.q0]), ("targets", list(hdr.targets))):
+        for p in pts:
+            if not lat.inside(p):
+                yield Bad("bounds", None, f"header.{label}: {fmt(p)} is outside X "
+                          f"(0 <= k_i < {list(lat.points)})", p, "header")
+                break
+    yield from check_stencil(st)
+    for i, q in enumerate(hdr.start_q):
+        if abs(lat.value(i, hdr.q0[i]) - exact(q)) > SNAP * lat.steps[i]:
+            yield Bad("format", None, f"header.q0: {fmt(hdr.q0)} is not the lattice point of "
+                      f"scenario.start.q (joint {i})", hdr.q0, "header-q0")
+            break
+    yield from check_header_targets(st)
+
+
+def check_stencil(st: State) -> Iterator[Bad]:
+    """Invariant 3 "sensor", header part: the stencil is exactly the lattice's r-ball.
+
+    Preliminary condition 6 (Y(q) is the r-ball) made exact (``stencil``), and the
+    proof's use of the blocked point, which must lie in Y of the stop: every adjacency
+    move is in Y (``stencil-moves``).
+    """
+    hdr, ball = st.hdr, st.ball
+    outside = [d for d in hdr.stencil if not ball.contains(d)]
+    if outside:
+        yield Bad("sensor", None, f"header.stencil: offset {list(outside[0])} lies outside the "
+                  f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
+                  None, "stencil")
+        return
+    total = ball.count(len(hdr.stencil))
+    if total is None or total != len(hdr.stencil):
+        miss = ball.first_missing(set(hdr.stencil), len(hdr.stencil) + 1)
+        where = f": offset {list(miss)} is missing" if miss is not None else ""
+        yield Bad("sensor", None, f"header.stencil: not the whole ball of radius "
+                  f"{hdr.radius:g} ({len(hdr.stencil)} offsets{where})", None, "stencil")
+    n = st.lat.n
+    if st.lat.adjacency == "axis":  # the longest moves: each axis's own
+        longest = [tuple(d if j == i else 0 for j in range(n))
+                   for i in range(n) for d in (-1, 1)]
+    else:  # every move lies inside the ball iff the diagonals do (the ball is convex)
+        longest = [tuple(1 if j == i else -1 for j in range(n)) for i in range(n)]
+        longest += [(1,) * n, (-1,) * n]
+    far = [m for m in longest if not ball.contains(m) or m not in st.stencil]
+    if far:
+        yield Bad("sensor", None, f"header.stencil: the adjacency move {list(far[0])} is not in "
+                  "the sensor ball (the blocked next point must be sensed)", None,
+                  "stencil-moves")
+
+
+def check_header_targets(st: State) -> Iterator[Bad]:
+    """Invariant 1 "format", header part (``header-targets``): B_T is what the spec forms.
+
+    Preliminary condition 1 gives B_T; the header states how (docs/model.md): an
+    explicit list of configurations, snapped to the lattice, in order, and with
+    ``max_targets = m`` its deterministic subsample (ranks floor(i*N/m)); or, for a
+    planar arm, the grasps of an object (each checked by ground truth), at most m of
+    them.  No lattice is enumerated here.
+    """
+    hdr, lat = st.hdr, st.lat
+    if hdr.targets_problem is not None:
+        yield Bad("format", None, f"header: {hdr.targets_problem}", None, "header-targets")
+        return
+    m = hdr.max_targets
+    if hdr.configurations is not None:
+        listed = snapped(hdr, lat)
+        bad = [i for i, p in enumerate(listed) if min(p, default=0) < 0]
+        if bad:
+            yield Bad("format", None, f"header: scenario.targets.configurations[{bad[0]}] is "
+                      "not a lattice point (to 10^-6 of a step)", None, "header-targets")
+            return
+        if len(set(listed)) != len(listed):
+            yield Bad("format", None, "header: scenario.targets.configurations lists a "
+                      "lattice point twice", None, "header-targets")
+            return
+        want = listed if m is None else subsample(listed, m)
+        if want != list(hdr.targets):
+            how = ("the lattice points of scenario.targets.configurations, in order"
+                   if m is None else f"the subsample of scenario.targets.configurations "
+                   f"at ranks floor(i*N/m), m = max_targets = {m}")
+            yield Bad("format", None, f"header.targets: not {how}", None, "header-targets")
+        return
+    if hdr.kind == "cspace":  # grasps of an object are defined for a planar arm only
+        yield Bad("format", None, "header: scenario.targets.object: only for a planar-arm "
+                  "robot", None, "header-targets")
+    if m is not None and len(hdr.targets) > m:
+        yield Bad("format", None, f"header.targets: {len(hdr.targets)} targets but "
+                  f"scenario.targets.max_targets is {m}", None, "header-targets")
+    if list(hdr.targets) != sorted(set(hdr.targets)):
+        yield Bad("format", None, "header.targets: the grasps of an object must be listed "
+                  "once each, in lattice (lexicographic index) order", None, "header-targets")
+
+
+def snapped(hdr: Header, lat: Lattice) -> list[Point]:
+    """The lattice points of ``targets.configurations`` (-1 where a value is off the lattice)."""
+    return [tuple(_snap(lat, q)) for q in hdr.configurations or ()]
+
+
+def left_out(hdr: Header, lat: Lattice) -> list[Point]:
+    """The listed configurations that ``max_targets`` left out of B_T (when they are valid)."""
+    if hdr.targets_problem is not None or hdr.configurations is None:
+        return []
+    listed = snapped(hdr, lat)
+    if min((min(p, default=0) for p in listed), default=0) < 0 or len(set(listed)) != len(
+            listed):
+        return []
+    kept = set(listed if hdr.max_targets is None else subsample(listed, hdr.max_targets))
+    return [q for q in listed if q not in kept]
+
+
+def subsample(targets: list[_T], max_targets: int) -> list[_T]:
+    """The deterministic subsample of docs/model.md: the ranks floor(i*N/m), i = 0..m-1."""
+    total = len(targets)
+    if total <= max_targets:
+        return targets
+    return [targets[(i * total) // max_targets] for i in range(max_targets)]
+
+
+def _snap(lat: Lattice, q: tuple[float, ...]) -> list[int]:
+    """The lattice index of each joint value, or -1 where q is not a lattice value.
+
+    Within 10^-6 of a step, exactly; a float estimate settles the clear cases first.
+    """
+    out = []
+    for i, v in enumerate(q):
+        step_f = float(lat.steps[i])
+        # the float estimate only where its rounding is far below 10^-6 of a step (and
+        # never with a step that underflows): else decide exactly
+        if step_f > 0 and max(abs(v), abs(lat.lower[i])) < 1e6 * step_f:
+            kf = (v - lat.lower[i]) / step_f
+            kk = round(kf) if abs(kf) < 1e12 else 0
+            if abs(kf) < 1e6 and abs(kf - kk) < SNAP_F / 2:
+                out.append(int(kk))
+                continue
+            if abs(kf) < 1e6 and abs(kf - kk) > 2 * SNAP_F:
+                out.append(-1)
+                continue
+        k = (exact(v) - exact(lat.lower[i])) / lat.steps[i]
+        kk = round(k)
+        out.append(int(kk) if abs(k - kk) <= SNAP else -1)
+    return out
+
+
+SNAP_F = float(SNAP)

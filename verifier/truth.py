@@ -1,0 +1,292 @@
+"""Invariant 11, ground truth: the run and its claim against the world the header states.
+
+Everything the verifier knows about the world is here, apart from the geometry itself
+(:mod:`verifier.world`).  Ground truth keeps its own state (:class:`Truth`: the world
+and what the float geometry could not settle) and reads the kernel's state without
+ever writing it.  It has four parts, each yielding :class:`~verifier.kernel.Bad`
+values (and, from the header and the end, notes as plain strings):
+
+    open_world     the no-world rule: a trace whose world cannot be judged is not
+                   accepted unless ground truth was switched off (--no-world)
+    check_header   q0 is free; the object's grasps are B_T (preliminary condition 1)
+    check_event    at every sense, Q(c) is the forbidden part of Y(c) (condition 6);
+                   at every move, the robot enters no forbidden point
+    check_claim    at the end, the claim holds in the world (docs/accepted.md)
+
+The one search the verifier makes, the full-knowledge search of "cannot be grasped",
+is made by :func:`check_claim`; it judges the world, not the proof.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from verifier import world as gt
+from verifier.header import left_out, subsample
+from verifier.kernel import Bad, Event, State
+from verifier.lattice import IntRows, Lattice, Point
+from verifier.records import Header
+from verifier.text import fmt, more
+
+Tally = tuple[Point, int | None, int]  # the first unsettled point, its seq (None: q0), count
+WORLD_KINDS = ("cspace", "planar-arm")
+
+
+@dataclass
+class Truth:
+    """Ground truth's own state: the world, and what its geometry left open (planar arm)."""
+
+    world: gt.World
+    unsure_q: Tally | None = None  # reported forbidden, UNSURE
+    unsure_at: Tally | None = None  # stood on (q0, moves), UNSURE
+    grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
+    grasps_open: str | None = None  # why the object's grasps could not be settled
+    left_by_max: list[Point] = field(default_factory=list)  # targets max_targets left out
+
+    @property
+    def margin(self) -> float:
+        return float(getattr(self.world, "margin", 0.0))
+
+
+def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None,
+                                                                      list[Bad | str]]:
+    """The world to judge the trace against, or None; and the rule ``no-world``.
+
+    A trace whose world the verifier cannot judge (a robot kind other than ``cspace``
+    and ``planar-arm``, or a malformed world of those kinds) is not accepted unless
+    ground truth is switched off: without a world a forged reading cannot be told from
+    a true one (docs/accepted.md, G4 and C5).
+    """
+    if not use_world:
+        return None, ["ground truth skipped: --no-world"]
+    if hdr.world is not None:
+        tr = Truth(gt.build(hdr.world, lat))
+        out: list[Bad | str] = []
+        if isinstance(tr.world, gt.PlanarArmWorld):
+            out.append(f"planar-arm geometry in float64: mismatches are flagged only beyond "
+                       f"{tr.world.margin:.3g} distance units (plus 1e-9 of an obstacle's "
+                       f"coordinates near it)")
+        return tr, out
+    if hdr.kind in WORLD_KINDS:
+        return None, ["ground truth skipped: the header's world is malformed"]
+    return None, [f"ground truth skipped: no world (robot kind {hdr.kind!r})"]
+
+
+def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
+    """Invariant 11, header part: q0 is free (``start``); B_T is the object's grasps.
+
+    ``grasp-target``: for a planar arm whose B_T came from an object, every target's
+    tip is within the tolerance; ``grasp-missing``, ``grasp-subsample``: B_T holds every
+    grasp, or with ``max_targets`` is their subsample (preliminary condition 1).
+    """
+    hdr, lat, w = st.hdr, st.lat, tr.world
+    tr.left_by_max = left_out(hdr, lat)
+    if lat.inside(hdr.q0):
+        v0 = gt.classify_points(w, [hdr.q0], lat.n)[0]
+        if v0 == gt.FORBIDDEN:
+            yield Bad("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world",
+                      hdr.q0, "start")
+        elif v0 == gt.UNSURE:
+            tr.unsure_at = (hdr.q0, None, 1)
+    spec = hdr.world
+    if not isinstance(w, gt.PlanarArmWorld) or spec is None or spec.grasp_object is None:
+        return
+    inside = [t for t in hdr.targets if lat.inside(t)]
+    gaps = w.tip_gaps(np.array(inside, dtype=np.int64).reshape(-1, lat.n), spec.grasp_object)
+    bad = np.flatnonzero(~(gaps <= spec.grasp_tolerance + w.tip_margin)).tolist()
+    if bad:
+        t = inside[bad[0]]
+        yield Bad("ground-truth", None, f"target {fmt(t)} does not grasp the object: its tip "
+                  f"is {float(gaps[bad[0]]):.6g} from it (tolerance {spec.grasp_tolerance:g})",
+                  t, "grasp-target")
+    yield from _check_grasp_set(tr, st, w, inside, spec.grasp_object, spec.grasp_tolerance)
+
+
+def _check_grasp_set(tr: Truth, st: State, w: gt.PlanarArmWorld, inside: list[Point],
+                     obj: tuple[float, float], tol: float) -> Iterator[Bad | str]:
+    """B_T holds every grasp of the object: one linear scan of X, no search.
+
+    A B_T that left some out could make "cannot be grasped" true of the list and false
+    of the object; with ``max_targets = m`` B_T must be the subsample of that scan.
+    """
+    lat, hdr = st.lat, st.hdr
+    scan = gt.grasp_scan(w, lat, obj, tol)
+    if scan is None:
+        size = f"the lattice has {lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})"
+        tr.grasps_open = f"the object's grasps were not scanned: {size}"
+        yield f"grasp set of the object not checked: {size}"
+        return
+    sure, maybe = scan
+    have = st.codes.codes(st.codes.rows(inside))
+
+    def not_in_bt(codes: IntRows) -> list[Point]:
+        return [st.codes.point(int(c)) for c in codes[~np.isin(codes, have)]]
+
+    m = hdr.max_targets
+    if m is None or len(maybe) <= m:
+        missing = not_in_bt(sure)
+        if missing:
+            yield Bad("ground-truth", None, f"B_T leaves out {fmt(missing[0])}, whose tip is "
+                      f"within the tolerance of the object{more(len(missing))}", missing[0],
+                      "grasp-missing")
+        # grasps the float geometry cannot rule out: "cannot grasp" must cover them too
+        tr.grasp_extra = not_in_bt(maybe)
+    elif len(sure) == len(maybe):
+        want = subsample(sure.tolist(), m)
+        tr.left_by_max = not_in_bt(sure)
+        if want != have.tolist():
+            yield Bad("ground-truth", None, f"header.targets: not the subsample at ranks "
+                      f"floor(i*N/m) of the object's {len(sure):,} grasps, m = max_targets = "
+                      f"{m}", None, "grasp-subsample")
+        yield (f"max_targets = {m}: B_T is {m} of the object's {len(sure):,} grasps, and a "
+               "claim is about those")
+    else:
+        why = (f"the max_targets subsample of the object's grasps is not determined: "
+               f"{len(maybe) - len(sure)} configurations lie within {w.tip_margin:.3g} of the "
+               f"tolerance")
+        tr.grasps_open = why
+        yield f"B_T not checked: {why}"
+        tr.grasp_extra = not_in_bt(maybe)
+
+
+def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
+    """Invariant 11 per event: the sensor and the trajectory against the world.
+
+    ``sensor-misses``, ``sensor-false``: every reading Q(c) is exactly the forbidden
+    part of Y(c) (preliminary condition 6); ``trajectory``: no point the robot moves
+    into is forbidden.  Points the geometry cannot judge are tallied, never flagged.
+    """
+    w, lat, seq = tr.world, st.lat, ev["seq"]
+    if ev["type"] == "moves":
+        pts = [p for p in ev["points"] if lat.inside(p)]
+        verdict = gt.classify_points(w, pts, lat.n)
+        bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
+        near = np.flatnonzero(verdict == gt.UNSURE).tolist()
+        if near:
+            tr.unsure_at = _tally(tr.unsure_at, pts[near[0]], seq, len(near))
+        if bad:
+            yield Bad("ground-truth", seq, f"the robot moves into {fmt(pts[bad[0]])}, which is "
+                      f"forbidden in the world{more(len(bad))}", pts[bad[0]], "trajectory")
+        return
+    if ev["type"] != "sense" or not lat.inside(ev["at"]):
+        return
+    at = ev["at"]
+    rows = st.codes.ball(at)
+    verdict = w.classify(rows).tolist()
+    reported = set(ev["forbidden"])
+    ys = [tuple(r) for r in rows.tolist()]
+    missed = [p for p, v in zip(ys, verdict, strict=True)
+              if v == gt.FORBIDDEN and p not in reported]
+    wrong = [p for p, v in zip(ys, verdict, strict=True) if v == gt.FREE and p in reported]
+    unsure = [p for p, v in zip(ys, verdict, strict=True) if v == gt.UNSURE and p in reported]
+    if unsure:
+        tr.unsure_q = _tally(tr.unsure_q, unsure[0], seq, len(unsure))
+    if missed:
+        yield Bad("ground-truth", seq, f"Q({fmt(at)}) misses {fmt(missed[0])}, which is "
+                  f"forbidden in the world{more(len(missed))}", missed[0], "sensor-misses")
+    if wrong:
+        yield Bad("ground-truth", seq, f"Q({fmt(at)}) reports {fmt(wrong[0])} forbidden, but it "
+                  f"is free in the world{more(len(wrong))}", wrong[0], "sensor-false")
+
+
+def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[Bad | str]:
+    """Invariant 11 at the end: the final claim holds in the world (docs/accepted.md).
+
+    "grasped" (``unsure-trajectory``, ``unsure-grasp``): the robot stood only on
+    configurations surely free, and (for an object) the grasp surely grasps it.
+    "cannot be grasped" (``cannot-grasp``, ``cannot-grasp-unsure``): a full-knowledge
+    search from q0, with the points the float geometry cannot judge counted as free,
+    reaches no target of the initial B_T and no configuration that may grasp the
+    object; where that search is skipped (lattice too large), the local proof stands
+    only if every point it rests on was judged: each reported forbidden point surely
+    forbidden, each point stood on surely free, and the object's grasps all in B_T.
+    """
+    w, lat, hdr, margin = tr.world, st.lat, st.hdr, tr.margin
+    if claim == "grasped":
+        if tr.unsure_at is not None:
+            yield Bad("ground-truth", seq, f"'grasped' is not proved: "
+                      f"{_stood_on(tr.unsure_at, margin)}", tr.unsure_at[0], "unsure-trajectory")
+        spec, grasp = hdr.world, st.position
+        if (isinstance(w, gt.PlanarArmWorld) and spec is not None
+                and spec.grasp_object is not None and lat.inside(grasp)):
+            gap = float(w.tip_gaps(st.codes.rows([grasp]), spec.grasp_object)[0])
+            if not gap <= spec.grasp_tolerance - w.tip_margin:
+                yield Bad("ground-truth", seq, f"'grasped' is not proved: the tip at "
+                          f"{fmt(grasp)} is {gap:.6g} from the object, too close to the "
+                          f"tolerance {spec.grasp_tolerance:g} to tell", grasp, "unsure-grasp")
+        return
+    targets = [t for t in hdr.targets if lat.inside(t)] + tr.grasp_extra
+    if not lat.inside(hdr.q0):
+        return
+    moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
+    maybe: list[Point] | None = None
+    if moves > gt.MAX_MOVES:
+        skipped = f"{moves:,} moves per point (limit {gt.MAX_MOVES:,})"
+    else:
+        # unsure points (too close to an obstacle for float geometry to judge) count as
+        # free: the claim stands only if no target is reachable whatever they are
+        maybe = gt.reachable_targets(w, lat, hdr.q0, targets, unsure_free=True)
+        skipped = f"the lattice has {lat.size:,} points (limit {gt.MAX_SEARCH:,})"
+    if maybe is None:
+        yield f"full-knowledge search skipped: {skipped}"
+        why = _unjudged(tr)
+        if why is not None:
+            text, point = why
+            yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: {text}, and the "
+                      f"full-knowledge search that would settle it was skipped ({skipped})",
+                      point, "cannot-grasp-unsure")
+        return
+    if not maybe:
+        if tr.left_by_max:  # the claim is about B_T; say if the rest could be reached
+            out = gt.reachable_targets(w, lat, hdr.q0, tr.left_by_max, unsure_free=False)
+            if out:
+                yield (f"'cannot grasp' holds for B_T only: {fmt(out[0])}, left out by "
+                       f"max_targets = {hdr.max_targets}, is reachable from q0{more(len(out))}")
+        return
+    found = gt.reachable_targets(w, lat, hdr.q0, targets, unsure_free=False)
+    if found:
+        yield Bad("ground-truth", seq, f"'cannot grasp' is false: the target {fmt(found[0])} "
+                  f"is reachable from q0 in the world{more(len(found))}", found[0],
+                  "cannot-grasp")
+    else:
+        yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: the target "
+                  f"{fmt(maybe[0])} is reachable from q0 unless configurations within "
+                  f"{margin:.3g} distance units of touching an obstacle (or the arm itself) "
+                  f"are forbidden{more(len(maybe))}", maybe[0], "cannot-grasp-unsure")
+
+
+def _unjudged(tr: Truth) -> tuple[str, Point | None] | None:
+    """The first thing a "cannot grasp" proof rests on that ground truth left open."""
+    margin = tr.margin
+    if tr.unsure_q is not None:
+        p, at, count = tr.unsure_q
+        return (f"it rests on {fmt(p)} reported forbidden{_at(at)}, which lies within "
+                f"{margin:.3g} of touching an obstacle or itself (float geometry cannot "
+                f"confirm it){more(count)}"), p
+    if tr.unsure_at is not None:
+        return _stood_on(tr.unsure_at, margin), tr.unsure_at[0]
+    if tr.grasp_extra:
+        p = tr.grasp_extra[0]
+        return (f"{fmt(p)} may grasp the object (its tip is within {margin:.3g} of the "
+                f"tolerance) and is not in B_T{more(len(tr.grasp_extra))}"), p
+    if tr.grasps_open is not None:
+        return tr.grasps_open, None
+    return None
+
+
+def _tally(old: Tally | None, p: Point, seq: int | None, count: int) -> Tally:
+    """Keep the first unsettled point (and its seq) and count them all."""
+    return (p, seq, count) if old is None else (old[0], old[1], old[2] + count)
+
+
+def _at(seq: int | None) -> str:
+    return " (q0)" if seq is None else f" at seq {seq}"
+
+
+def _stood_on(tally: Tally, margin: float) -> str:
+    p, seq, count = tally
+    return (f"the robot stood on {fmt(p)}{_at(seq)}, within {margin:.3g} of touching an "
+            f"obstacle or itself (float geometry cannot tell){more(count)}")
