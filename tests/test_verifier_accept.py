@@ -78,13 +78,23 @@ def test_check_lines_api_and_notes(tmp_path: Path) -> None:
 
 
 def test_trace_without_world_is_checked_without_ground_truth(tmp_path: Path) -> None:
-    """Another producer's robot kind (a real robot): everything but ground truth."""
+    """docs/accepted.md G4, C5: another producer's robot kind (a real robot).
+
+    With --no-world everything but ground truth is checked, and the trace is accepted
+    relative to its sensor readings; without it, a world the verifier cannot judge is
+    a violation (ground-truth, no-world), not an acceptance.
+    """
     recs = produce(graspcert.load_scenario("two-link-detour"), tmp_path / "t.jsonl")
     recs[0]["scenario"]["robot"] = {"kind": "ur5-on-ros"}
     recs[0]["scenario"]["obstacles"] = []
-    report = verify(recs)
+    report = verify(recs, world=False)
     assert report.accepted, _explain(report)
-    assert any("no world" in n for n in report.notes)
+    assert not report.ground_truth and "ground truth skipped: --no-world" in report.notes
+    judged = verify(recs)
+    assert not judged.accepted
+    assert [(v.invariant, v.check) for v in judged.violations] == [("ground-truth", "no-world")]
+    assert "'ur5-on-ros'" in judged.violations[0].message
+    assert any("no world (robot kind 'ur5-on-ros')" in n for n in judged.notes)
 
 
 def test_search_limit_gives_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -633,3 +633,73 @@ def test_cli_reports_rejection(traces: Traces, tmp_path: Path,
     assert obj["status"] == "REJECTED"
     assert obj["violations"][0]["invariant"] == "claim"
     assert obj["violations"][0]["context"]["event"]["type"] == "end"
+
+
+# ------------------------------------------------------------------------ a world it cannot judge
+
+
+def forge_unseen_reading(recs: list[Record]) -> list[Record] | None:
+    """Report forbidden, at the last sense, a free point no other record can contradict.
+
+    The point lies in Y of that sense only (no earlier ball saw it allowed), the robot
+    never stands on it, no later path crosses it and it is not a target: the proof alone
+    (invariants 1-10) cannot tell this forged reading from a true one.
+    """
+    senses = where(recs, lambda i, r: r["type"] == "sense")
+    last = senses[-1]
+    earlier = [tuple(p) for i in senses[:-1] for p in ball(recs, recs[i]["at"])]
+    later = {tuple(p) for r in recs[last:] for p in r.get("path", []) + r.get("points", [])}
+    stood = {tuple(recs[0]["q0"])} | {tuple(p) for r in recs for p in r.get("points", [])}
+    targets = {tuple(t) for t in recs[0]["targets"]}
+    r = recs[last]
+    cands = [p for p in ball(recs, r["at"]) if p not in r["forbidden"]
+             and tuple(p) not in set(earlier) | later | stood | targets]
+    if not cands:
+        return None
+    r["forbidden"] = sorted([*r["forbidden"], cands[0]])
+    recs[-1]["totals"]["known_forbidden"] += 1  # as a careful forger would
+    return recs
+
+
+@pytest.mark.parametrize("name", ["two-link-detour", "three-link-clutter", "four-joint-maze"])
+def test_renamed_robot_kind_does_not_hide_a_forged_reading(traces: Traces, name: str) -> None:
+    """docs/accepted.md G4, C5: a world the verifier cannot judge is no acceptance.
+
+    Renaming ``robot.kind`` used to switch ground truth off, so a forged reading passed.
+    Now the trace is REJECTED (ground-truth, no-world); with --no-world the verdict is
+    what the proof alone says, the same as for the trace with its own kind.
+    """
+    forged = forge_unseen_reading(clone(traces[name]))
+    assert forged is not None, "no point to forge"
+    caught = verify(forged)
+    assert ("ground-truth", "sensor-false") in {(v.invariant, v.check) for v in caught.violations}
+    renamed = clone(forged)
+    renamed[0]["scenario"]["robot"] = {**renamed[0]["scenario"]["robot"], "kind": "hexapod"}
+    report = verify(renamed)
+    assert not report.accepted
+    hits = [v for v in report.violations if (v.invariant, v.check) == ("ground-truth", "no-world")]
+    assert len(hits) == 1 and hits[0].seq is None
+    assert "'hexapod'" in hits[0].message and "--no-world" in hits[0].message
+    assert "relative to its sensor readings" in hits[0].message
+    alone = verify(renamed, world=False)
+    own_kind = verify(forged, world=False)
+    assert alone.accepted and own_kind.accepted, "the forged reading is consistent"
+    assert not alone.ground_truth and "ground truth skipped: --no-world" in alone.notes
+
+
+@MUTATION
+@given(data=st.data())
+def test_renamed_robot_kind_with_world_off_is_the_proof_alone(traces: Traces,
+                                                             data: st.DataObject) -> None:
+    """With --no-world, the robot kind's name changes nothing: the proof alone decides."""
+    name = data.draw(st.sampled_from(sorted(traces)))
+    recs = flip_reading(clone(traces[name]), data)
+    assert recs is not None
+    renamed = clone(recs)
+    renamed[0]["scenario"]["robot"] = {**renamed[0]["scenario"]["robot"], "kind": "real-robot"}
+    assert ("ground-truth", "no-world") in {(v.invariant, v.check)
+                                            for v in verify(renamed).violations}
+    alone, own = verify(renamed, world=False), verify(recs, world=False)
+    assert alone.accepted == own.accepted
+    assert [(v.invariant, v.check, v.seq) for v in alone.violations] == [
+        (v.invariant, v.check, v.seq) for v in own.violations]

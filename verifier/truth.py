@@ -71,8 +71,15 @@ def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None
                        f"coordinates near it)")
         return tr, out
     if hdr.kind in WORLD_KINDS:
-        return None, ["ground truth skipped: the header's world is malformed"]
-    return None, [f"ground truth skipped: no world (robot kind {hdr.kind!r})"]
+        note = "ground truth skipped: the header's world is malformed"
+        why = f"the header's {hdr.kind} world is malformed (see the format violations)"
+    else:
+        note = f"ground truth skipped: no world (robot kind {hdr.kind!r})"
+        why = (f"robot kind {hdr.kind!r} carries no world the verifier can evaluate (only "
+               f"{' and '.join(map(repr, WORLD_KINDS))})")
+    return None, [note, Bad("ground-truth", None, f"{why}, so no sensor reading can be "
+                            "checked against the world; --no-world checks the proof relative "
+                            "to its sensor readings", None, "no-world")]
 
 
 def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
