@@ -30,6 +30,7 @@ def _explain(report: verifier.Report) -> str:
 
 @pytest.mark.parametrize("name", scenarios.names())
 def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
+    """docs/accepted.md G1-G4 and C1-C5 hold of every honest run: no false rejection."""
     out = tmp_path / f"{name}.jsonl"
     res = graspcert.run(graspcert.load_scenario(name), out)
     report = verifier.check(out)
@@ -69,6 +70,7 @@ def test_gzip_trace_accepted(tmp_path: Path) -> None:
 
 
 def test_check_lines_api_and_notes(tmp_path: Path) -> None:
+    """docs/accepted.md C4: with --no-world the same claim is accepted, relative to the readings."""
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
     report = verify(recs)
     assert report.accepted and report.events == len(recs) - 1
@@ -98,7 +100,11 @@ def test_trace_without_world_is_checked_without_ground_truth(tmp_path: Path) -> 
 
 
 def test_search_limit_gives_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A cannot-grasp claim on a lattice over the search limit: a note, not a failure."""
+    """A cannot-grasp claim on a lattice over the search limit: a note, not a failure.
+
+    docs/accepted.md C5: where the search is skipped, every point the proof rests on was
+    decided surely (here a cspace world, decided exactly), so the claim still stands.
+    """
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
     report = verify(recs)
     assert report.accepted and not any("search skipped" in n for n in report.notes)
@@ -160,7 +166,9 @@ def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
 
 
 def test_touching_cannot_grasp_is_not_proved(tmp_path: Path) -> None:
-    """The case hypothesis found: the only target puts link 1 along a triangle's edge
+    """docs/accepted.md C5: no "cannot be grasped" rests on what the geometry cannot decide.
+
+    The case hypothesis found: the only target puts link 1 along a triangle's edge
     (angle 0, edge on y = 0). The producer's closed obstacle makes it forbidden and the
     claim is "cannot grasp"; the verifier's float geometry cannot tell touching from
     missing by 1e-9, so it names the claim not proved rather than accept it."""

@@ -77,6 +77,7 @@ def mutate_and_check(traces: Traces, data: st.DataObject, mutant: Mutant, expect
 
 
 # ------------------------------------------------------------------------ plan
+# docs/accepted.md A2, C3 (the known set the plans avoid)
 
 
 def path_point_into_known(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -116,6 +117,7 @@ def test_path_that_jumps_is_rejected(traces: Traces, data: st.DataObject) -> Non
 
 
 # ------------------------------------------------------------------------ sensor
+# docs/accepted.md A1, A2, G4, C5 (readings at the robot, within Y, true)
 
 
 def drop_sense(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -216,6 +218,7 @@ def test_sensor_call_away_from_the_robot(traces: Traces, data: st.DataObject) ->
 
 
 # ------------------------------------------------------------------------ bounds
+# docs/accepted.md A2 (inequality (1))
 
 
 def point_outside_x(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -242,6 +245,7 @@ def test_point_outside_x(traces: Traces, data: st.DataObject) -> None:
 
 
 # ------------------------------------------------------------------------ follow
+# docs/accepted.md G2, G3 (the trajectory from q0)
 
 
 def skip_move(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -300,6 +304,7 @@ def test_stop_whose_blocked_point_is_not_sensed(traces: Traces, data: st.DataObj
 
 
 # ------------------------------------------------------------------------ distinct
+# docs/accepted.md A2, C1 (termination)
 
 
 def repeat_turn(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -328,6 +333,7 @@ def test_path_changing_point_repeated(traces: Traces, data: st.DataObject) -> No
 
 
 # ------------------------------------------------------------------------ pruning
+# docs/accepted.md C2 (every target dropped for a reason)
 
 
 def prune_without_cause(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -407,6 +413,7 @@ def test_target_chosen_against_the_rule(traces: Traces, data: st.DataObject) -> 
 
 
 # ------------------------------------------------------------------------ certificate
+# docs/accepted.md C3 (every failure of PI proved)
 
 
 def certificate_leak(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -446,6 +453,7 @@ def test_certificate_holding_both_endpoints(traces: Traces, data: st.DataObject)
 
 
 # ------------------------------------------------------------------------ claim
+# docs/accepted.md G2, C1 (the final message)
 
 
 def grasp_elsewhere(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -512,6 +520,7 @@ def test_claim_before_the_algorithm_ends(traces: Traces, data: st.DataObject) ->
 
 
 # ------------------------------------------------------------------------ format
+# docs/accepted.md A1 (a complete, well-formed record)
 
 
 def reorder(recs: list[Record], data: st.DataObject) -> list[Record] | None:
