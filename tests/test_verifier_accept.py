@@ -30,6 +30,7 @@ def _explain(report: verifier.Report) -> str:
 
 @pytest.mark.parametrize("name", scenarios.names())
 def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
+    """docs/accepted.md G1-G4 and C1-C5 hold of every honest run: no false rejection."""
     out = tmp_path / f"{name}.jsonl"
     res = graspcert.run(graspcert.load_scenario(name), out)
     report = verifier.check(out)
@@ -69,6 +70,7 @@ def test_gzip_trace_accepted(tmp_path: Path) -> None:
 
 
 def test_check_lines_api_and_notes(tmp_path: Path) -> None:
+    """docs/accepted.md C4: with --no-world the same claim is accepted, relative to the readings."""
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
     report = verify(recs)
     assert report.accepted and report.events == len(recs) - 1
@@ -78,17 +80,31 @@ def test_check_lines_api_and_notes(tmp_path: Path) -> None:
 
 
 def test_trace_without_world_is_checked_without_ground_truth(tmp_path: Path) -> None:
-    """Another producer's robot kind (a real robot): everything but ground truth."""
+    """docs/accepted.md G4, C5: another producer's robot kind (a real robot).
+
+    With --no-world everything but ground truth is checked, and the trace is accepted
+    relative to its sensor readings; without it, a world the verifier cannot judge is
+    a violation (ground-truth, no-world), not an acceptance.
+    """
     recs = produce(graspcert.load_scenario("two-link-detour"), tmp_path / "t.jsonl")
     recs[0]["scenario"]["robot"] = {"kind": "ur5-on-ros"}
     recs[0]["scenario"]["obstacles"] = []
-    report = verify(recs)
+    report = verify(recs, world=False)
     assert report.accepted, _explain(report)
-    assert any("no world" in n for n in report.notes)
+    assert not report.ground_truth and "ground truth skipped: --no-world" in report.notes
+    judged = verify(recs)
+    assert not judged.accepted
+    assert [(v.invariant, v.check) for v in judged.violations] == [("ground-truth", "no-world")]
+    assert "'ur5-on-ros'" in judged.violations[0].message
+    assert any("no world (robot kind 'ur5-on-ros')" in n for n in judged.notes)
 
 
 def test_search_limit_gives_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A cannot-grasp claim on a lattice over the search limit: a note, not a failure."""
+    """A cannot-grasp claim on a lattice over the search limit: a note, not a failure.
+
+    docs/accepted.md C5: where the search is skipped, every point the proof rests on was
+    decided surely (here a cspace world, decided exactly), so the claim still stands.
+    """
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
     report = verify(recs)
     assert report.accepted and not any("search skipped" in n for n in report.notes)
@@ -150,7 +166,10 @@ def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
 
 
 def test_touching_cannot_grasp_is_proved(tmp_path: Path) -> None:
-    """The case hypothesis found: the only target puts link 1 along a triangle's edge
+    """docs/accepted.md C5: a "cannot be grasped" that rests on an exactly touching
+    configuration is decided, not left unproved.
+
+    The case hypothesis found: the only target puts link 1 along a triangle's edge
     (angle 0, edge on y = 0). The producer's closed obstacle makes it forbidden and the
     claim is "cannot grasp"; float geometry cannot tell touching from missing by 1e-9,
     but the verifier's exact path can (the link touches the edge): accepted."""
