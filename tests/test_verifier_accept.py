@@ -99,20 +99,24 @@ def test_trace_without_world_is_checked_without_ground_truth(tmp_path: Path) -> 
     assert any("no world (robot kind 'ur5-on-ros')" in n for n in judged.notes)
 
 
-def test_search_limit_gives_a_note(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """A cannot-grasp claim on a lattice over the search limit: a note, not a failure.
+def test_cannot_grasp_needs_no_search(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """docs/accepted.md C5: "cannot be grasped" rests on the local proof alone.
 
-    docs/accepted.md C5: where the search is skipped, every point the proof rests on was
-    decided surely (here a cspace world, decided exactly), so the claim still stands.
+    Every reading was decided exactly by the world, so the claim stands without a
+    full-knowledge search: accepted with the search limit at 10 points as at 2·10⁶, and
+    the search is never called.
     """
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
-    report = verify(recs)
-    assert report.accepted and not any("search skipped" in n for n in report.notes)
+    assert recs[-1]["claim"] == "cannot-grasp"
     from verifier import world
 
+    def no_search(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the verifier searched")
+
     monkeypatch.setattr(world, "MAX_SEARCH", 10)
+    monkeypatch.setattr(world, "reachable_targets", no_search)
     report = verify(recs)
-    assert report.accepted and any("search skipped" in n for n in report.notes)
+    assert report.accepted and not any("search" in n for n in report.notes)
 
 
 def test_json_output_of_accepted_trace(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

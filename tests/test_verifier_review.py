@@ -435,7 +435,8 @@ def test_g_near_touch_is_decided_exactly(tmp_path: Path) -> None:
     assert honest[-1]["claim"] == "grasped"
     assert verify(honest).accepted
     report = verify(near_touch_forgery(tmp_path))
-    assert checks(report) == {("ground-truth", "sensor-false"), ("ground-truth", "cannot-grasp")}
+    # the forged reading is caught where it is made; the claim needs no search
+    assert checks(report) == {("ground-truth", "sensor-false")}
 
 
 def test_g_cannot_grasp_through_unsure_points_is_not_proved(
@@ -584,21 +585,38 @@ def test_h_margin_is_relative_to_the_scene(k: float) -> None:
     assert ("ground-truth", "sensor-misses") in checks(verify(forged))
 
 
-def test_h_grasp_at_the_tolerance_is_not_proved() -> None:
-    """The tolerance set to the grasp's own tip distance: float geometry cannot tell
-    whether the tip is inside, so 'grasped' is not proved."""
+def test_h_grasp_at_the_tolerance_is_decided(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The tolerance set to the grasp's own float tip distance: float geometry cannot
+    tell whether the tip is inside, the exact path can (checked here against mpmath at
+    200 digits); with the exact path off (precision cap 0) 'grasped' is not proved."""
+    import mpmath
+
     recs = load("two-link-reach")
     hdr = recs[0]
     grasp = recs[-1]["grasp"]
-    spec = WorldSpec("planar-arm", links=tuple(hdr["scenario"]["robot"]["links"]),
-                     base=tuple(hdr["scenario"]["robot"]["base"]),
-                     grasp_object=tuple(hdr["scenario"]["targets"]["object"]))
+    robot, tspec = hdr["scenario"]["robot"], hdr["scenario"]["targets"]
+    spec = WorldSpec("planar-arm", links=tuple(robot["links"]), base=tuple(robot["base"]),
+                     grasp_object=tuple(tspec["object"]))
     sp = hdr["scenario"]["space"]
     lat = Lattice(tuple(sp["lower"]), tuple(sp["upper"]), tuple(sp["points"]), "axis")
     w = gt.PlanarArmWorld(spec, lat)
     gap = float(w.tip_gaps(np.array([grasp], dtype=np.int64), spec.grasp_object)[0])
     edge = copy.deepcopy(recs)
     edge[0]["scenario"]["targets"]["tolerance"] = gap
+    with mpmath.workdps(200):
+        theta = mpmath.mpf(0)
+        x, y = mpmath.mpf(repr(robot["base"][0])), mpmath.mpf(repr(robot["base"][1]))
+        for i, k in enumerate(grasp):
+            lo, hi, n = (mpmath.mpf(repr(sp["lower"][i])), mpmath.mpf(repr(sp["upper"][i])),
+                         sp["points"][i])
+            theta += lo + k * (hi - lo) / (n - 1)
+            x += mpmath.mpf(repr(robot["links"][i])) * mpmath.cos(theta)
+            y += mpmath.mpf(repr(robot["links"][i])) * mpmath.sin(theta)
+        ox, oy = (mpmath.mpf(repr(c)) for c in tspec["object"])
+        inside = (x - ox) ** 2 + (y - oy) ** 2 <= mpmath.mpf(repr(gap)) ** 2
+    want = set() if inside else {("ground-truth", "grasp-target")}
+    assert checks(verify(edge)) == want
+    monkeypatch.setattr(gt, "PRECISION_CAP", 0)
     assert ("ground-truth", "unsure-grasp") in checks(verify(edge))
 
 

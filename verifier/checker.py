@@ -231,6 +231,8 @@ class Checker:
         elif (self.semantic and self.st is not None and self.truth is not None
               and self.claim is not None):
             self.take(truth.check_claim(self.truth, self.st, self.claim, self.end_seq))
+        if self.truth is not None:
+            self.notes.extend(truth.final_notes(self.truth))
         if self.extra_violations:
             self.notes.append(f"{self.extra_violations} more violations not listed")
         return Report(not self.violations, self.violations, self.events, self.header,

@@ -2,7 +2,7 @@
 
 Everything the verifier knows about the world is here, apart from the geometry itself
 (:mod:`verifier.world`).  Ground truth keeps its own state (:class:`Truth`: the world
-and what the float geometry could not settle) and reads the kernel's state without
+and what its geometry left undecided) and reads the kernel's state without
 ever writing it.  It has four parts, each yielding :class:`~verifier.kernel.Bad`
 values (and, from the header and the end, notes as plain strings):
 
@@ -13,8 +13,11 @@ values (and, from the header and the end, notes as plain strings):
                    at every move, the robot enters no forbidden point
     check_claim    at the end, the claim holds in the world (docs/accepted.md)
 
-The one search the verifier makes, the full-knowledge search of "cannot be grasped",
-is made by :func:`check_claim`; it judges the world, not the proof.
+The geometry decides every configuration exactly, so the kernel's local proof, with
+each of its readings confirmed here, proves the claim about the world: ground truth
+makes no search.  Only a configuration left undecided at the precision cap (none is
+expected) calls for the full-knowledge search of :func:`check_claim`, which then
+judges the world, not the proof.
 """
 
 from __future__ import annotations
@@ -45,10 +48,13 @@ class Truth:
     grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
     grasps_open: str | None = None  # why the object's grasps could not be settled
     left_by_max: list[Point] = field(default_factory=list)  # targets max_targets left out
+    unsure_targets: set[Point] = field(default_factory=set)  # targets whose grasp is undecided
 
-    @property
-    def margin(self) -> float:
-        return float(getattr(self.world, "margin", 0.0))
+
+def final_notes(tr: Truth) -> list[str]:
+    """How the world was judged, for the report (planar arm: the exact path's counts)."""
+    w = tr.world
+    return [w.describe()] if isinstance(w, gt.PlanarArmWorld) else []
 
 
 def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None,
@@ -63,13 +69,7 @@ def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None
     if not use_world:
         return None, ["ground truth skipped: --no-world"]
     if hdr.world is not None:
-        tr = Truth(gt.build(hdr.world, lat))
-        out: list[Bad | str] = []
-        if isinstance(tr.world, gt.PlanarArmWorld):
-            out.append(f"planar-arm geometry in float64: mismatches are flagged only beyond "
-                       f"{tr.world.margin:.3g} distance units (plus 1e-9 of an obstacle's "
-                       f"coordinates near it)")
-        return tr, out
+        return Truth(gt.build(hdr.world, lat)), []
     if hdr.kind in WORLD_KINDS:
         note = "ground truth skipped: the header's world is malformed"
         why = f"the header's {hdr.kind} world is malformed (see the format violations)"
@@ -102,13 +102,16 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     if not isinstance(w, gt.PlanarArmWorld) or spec is None or spec.grasp_object is None:
         return
     inside = [t for t in hdr.targets if lat.inside(t)]
-    gaps = w.tip_gaps(np.array(inside, dtype=np.int64).reshape(-1, lat.n), spec.grasp_object)
-    bad = np.flatnonzero(~(gaps <= spec.grasp_tolerance + w.tip_margin)).tolist()
+    rows = np.array(inside, dtype=np.int64).reshape(-1, lat.n)
+    verdict = w.grasp_verdicts(rows, spec.grasp_object, spec.grasp_tolerance)
+    bad = np.flatnonzero(verdict == 0).tolist()
     if bad:
         t = inside[bad[0]]
+        gap = float(w.tip_gaps(rows[bad[0]:bad[0] + 1], spec.grasp_object)[0])
         yield Bad("ground-truth", None, f"target {fmt(t)} does not grasp the object: its tip "
-                  f"is {float(gaps[bad[0]]):.6g} from it (tolerance {spec.grasp_tolerance:g})",
+                  f"is {gap:.6g} from it (tolerance {spec.grasp_tolerance:g}){more(len(bad))}",
                   t, "grasp-target")
+    tr.unsure_targets = {inside[i] for i in np.flatnonzero(verdict == 2).tolist()}
     yield from _check_grasp_set(tr, st, w, inside, spec.grasp_object, spec.grasp_tolerance)
 
 
@@ -139,7 +142,7 @@ def _check_grasp_set(tr: Truth, st: State, w: gt.PlanarArmWorld, inside: list[Po
             yield Bad("ground-truth", None, f"B_T leaves out {fmt(missing[0])}, whose tip is "
                       f"within the tolerance of the object{more(len(missing))}", missing[0],
                       "grasp-missing")
-        # grasps the float geometry cannot rule out: "cannot grasp" must cover them too
+        # grasps the geometry left undecided: "cannot grasp" must cover them too
         tr.grasp_extra = not_in_bt(maybe)
     elif len(sure) == len(maybe):
         want = subsample(sure.tolist(), m)
@@ -152,8 +155,8 @@ def _check_grasp_set(tr: Truth, st: State, w: gt.PlanarArmWorld, inside: list[Po
                "claim is about those")
     else:
         why = (f"the max_targets subsample of the object's grasps is not determined: "
-               f"{len(maybe) - len(sure)} configurations lie within {w.tip_margin:.3g} of the "
-               f"tolerance")
+               f"{len(maybe) - len(sure)} configurations are undecided at {gt.PRECISION_CAP} "
+               f"bits")
         tr.grasps_open = why
         yield f"B_T not checked: {why}"
         tr.grasp_extra = not_in_bt(maybe)
@@ -202,56 +205,59 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
 def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[Bad | str]:
     """Invariant 11 at the end: the final claim holds in the world (docs/accepted.md).
 
-    "grasped" (``unsure-trajectory``, ``unsure-grasp``): the robot stood only on
-    configurations surely free, and (for an object) the grasp surely grasps it.
-    "cannot be grasped" (``cannot-grasp``, ``cannot-grasp-unsure``): a full-knowledge
-    search from q0, with the points the float geometry cannot judge counted as free,
-    reaches no target of the initial B_T and no configuration that may grasp the
-    object; where that search is skipped (lattice too large), the local proof stands
-    only if every point it rests on was judged: each reported forbidden point surely
-    forbidden, each point stood on surely free, and the object's grasps all in B_T.
+    Every reading, every point stood on and every grasp was decided exactly by the
+    world model, so the kernel's local proof is a proof about the world: "grasped" at
+    a target of B_T that is a grasp, reached through free points; "cannot be grasped"
+    with every target of B_T sensed forbidden or cut off by a closed certificate whose
+    known points are all forbidden, and B_T holding every grasp.  No search is needed.
+
+    Only where the geometry left something undecided at its precision cap (none is
+    expected) does the claim need more: "grasped" is then not proved
+    (``unsure-trajectory``, ``unsure-grasp``), and "cannot be grasped" is settled by
+    the full-knowledge search from q0 with the undecided points counted as free
+    (``cannot-grasp``, ``cannot-grasp-unsure``), or, where that search is too large,
+    not proved.
     """
-    w, lat, hdr, margin = tr.world, st.lat, st.hdr, tr.margin
+    w, lat, hdr = tr.world, st.lat, st.hdr
     if claim == "grasped":
         if tr.unsure_at is not None:
             yield Bad("ground-truth", seq, f"'grasped' is not proved: "
-                      f"{_stood_on(tr.unsure_at, margin)}", tr.unsure_at[0], "unsure-trajectory")
-        spec, grasp = hdr.world, st.position
-        if (isinstance(w, gt.PlanarArmWorld) and spec is not None
-                and spec.grasp_object is not None and lat.inside(grasp)):
-            gap = float(w.tip_gaps(st.codes.rows([grasp]), spec.grasp_object)[0])
-            if not gap <= spec.grasp_tolerance - w.tip_margin:
-                yield Bad("ground-truth", seq, f"'grasped' is not proved: the tip at "
-                          f"{fmt(grasp)} is {gap:.6g} from the object, too close to the "
-                          f"tolerance {spec.grasp_tolerance:g} to tell", grasp, "unsure-grasp")
+                      f"{_stood_on(tr.unsure_at)}", tr.unsure_at[0], "unsure-trajectory")
+        grasp = st.position
+        if grasp in tr.unsure_targets:
+            yield Bad("ground-truth", seq, f"'grasped' is not proved: whether the tip at "
+                      f"{fmt(grasp)} is within the tolerance of the object is undecided at "
+                      f"{gt.PRECISION_CAP} bits", grasp, "unsure-grasp")
         return
-    targets = [t for t in hdr.targets if lat.inside(t)] + tr.grasp_extra
     if not lat.inside(hdr.q0):
         return
+    why = _unjudged(tr)
+    if why is None:  # the local proof rests on exact judgements only: it stands
+        if tr.left_by_max and lat.size <= gt.MAX_SEARCH:
+            # the claim is about B_T; say if a target max_targets left out could be reached
+            out = gt.reachable_targets(w, lat, hdr.q0, tr.left_by_max, unsure_free=False)
+            if out:
+                yield (f"'cannot grasp' holds for B_T only: {fmt(out[0])}, left out by "
+                       f"max_targets = {hdr.max_targets}, is reachable from q0{more(len(out))}")
+        return
+    targets = [t for t in hdr.targets if lat.inside(t)] + tr.grasp_extra
     moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
     maybe: list[Point] | None = None
     if moves > gt.MAX_MOVES:
         skipped = f"{moves:,} moves per point (limit {gt.MAX_MOVES:,})"
     else:
-        # unsure points (too close to an obstacle for float geometry to judge) count as
-        # free: the claim stands only if no target is reachable whatever they are
+        # undecided points count as free: the claim stands only if no target is
+        # reachable whatever they are
         maybe = gt.reachable_targets(w, lat, hdr.q0, targets, unsure_free=True)
         skipped = f"the lattice has {lat.size:,} points (limit {gt.MAX_SEARCH:,})"
     if maybe is None:
         yield f"full-knowledge search skipped: {skipped}"
-        why = _unjudged(tr)
-        if why is not None:
-            text, point = why
-            yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: {text}, and the "
-                      f"full-knowledge search that would settle it was skipped ({skipped})",
-                      point, "cannot-grasp-unsure")
+        text, point = why
+        yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: {text}, and the "
+                  f"full-knowledge search that would settle it was skipped ({skipped})",
+                  point, "cannot-grasp-unsure")
         return
     if not maybe:
-        if tr.left_by_max:  # the claim is about B_T; say if the rest could be reached
-            out = gt.reachable_targets(w, lat, hdr.q0, tr.left_by_max, unsure_free=False)
-            if out:
-                yield (f"'cannot grasp' holds for B_T only: {fmt(out[0])}, left out by "
-                       f"max_targets = {hdr.max_targets}, is reachable from q0{more(len(out))}")
         return
     found = gt.reachable_targets(w, lat, hdr.q0, targets, unsure_free=False)
     if found:
@@ -260,25 +266,24 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
                   "cannot-grasp")
     else:
         yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: the target "
-                  f"{fmt(maybe[0])} is reachable from q0 unless configurations within "
-                  f"{margin:.3g} distance units of touching an obstacle (or the arm itself) "
-                  f"are forbidden{more(len(maybe))}", maybe[0], "cannot-grasp-unsure")
+                  f"{fmt(maybe[0])} is reachable from q0 unless configurations the geometry "
+                  f"left undecided are forbidden{more(len(maybe))}", maybe[0],
+                  "cannot-grasp-unsure")
 
 
 def _unjudged(tr: Truth) -> tuple[str, Point | None] | None:
-    """The first thing a "cannot grasp" proof rests on that ground truth left open."""
-    margin = tr.margin
+    """The first thing a "cannot grasp" proof rests on that ground truth left undecided."""
+    cap = f"undecided at {gt.PRECISION_CAP} bits"
     if tr.unsure_q is not None:
         p, at, count = tr.unsure_q
-        return (f"it rests on {fmt(p)} reported forbidden{_at(at)}, which lies within "
-                f"{margin:.3g} of touching an obstacle or itself (float geometry cannot "
-                f"confirm it){more(count)}"), p
+        return (f"it rests on {fmt(p)} reported forbidden{_at(at)}, which the geometry left "
+                f"{cap}{more(count)}"), p
     if tr.unsure_at is not None:
-        return _stood_on(tr.unsure_at, margin), tr.unsure_at[0]
+        return _stood_on(tr.unsure_at), tr.unsure_at[0]
     if tr.grasp_extra:
         p = tr.grasp_extra[0]
-        return (f"{fmt(p)} may grasp the object (its tip is within {margin:.3g} of the "
-                f"tolerance) and is not in B_T{more(len(tr.grasp_extra))}"), p
+        return (f"{fmt(p)} may grasp the object (whether its tip is within the tolerance is "
+                f"{cap}) and is not in B_T{more(len(tr.grasp_extra))}"), p
     if tr.grasps_open is not None:
         return tr.grasps_open, None
     return None
@@ -293,7 +298,7 @@ def _at(seq: int | None) -> str:
     return " (q0)" if seq is None else f" at seq {seq}"
 
 
-def _stood_on(tally: Tally, margin: float) -> str:
+def _stood_on(tally: Tally) -> str:
     p, seq, count = tally
-    return (f"the robot stood on {fmt(p)}{_at(seq)}, within {margin:.3g} of touching an "
-            f"obstacle or itself (float geometry cannot tell){more(count)}")
+    return (f"the robot stood on {fmt(p)}{_at(seq)}, which the geometry left undecided at "
+            f"{gt.PRECISION_CAP} bits{more(count)}")
