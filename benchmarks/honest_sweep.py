@@ -45,8 +45,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-import verifier  # noqa: E402
-from reference.scenario import ScenarioError, parse  # noqa: E402
+from graspcert import verifier  # noqa: E402
+from graspcert.reference.scenario import ScenarioError, parse  # noqa: E402
 from tests.scenes import family, scene, to_toml  # noqa: E402
 
 Pair = tuple[str, str]

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reference.lattice import Point
-from reference.scenario import Scenario
+from graspcert.reference.lattice import Point
+from graspcert.reference.scenario import Scenario
 
 
 class TimeBudgetExceeded(Exception):

@@ -34,10 +34,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-import scenarios  # noqa: E402
-from reference.planner import AStarPlanner  # noqa: E402
-from reference.planner import Path as PlanPath  # noqa: E402
-from reference.scenario import Scenario  # noqa: E402
+from graspcert import scenarios  # noqa: E402
+from graspcert.reference.planner import AStarPlanner  # noqa: E402
+from graspcert.reference.planner import Path as PlanPath  # noqa: E402
+from graspcert.reference.scenario import Scenario  # noqa: E402
 
 DENSE_LIMIT = 5_000_000
 

@@ -39,8 +39,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-import scenarios  # noqa: E402
-import verifier  # noqa: E402
+from graspcert import scenarios, verifier  # noqa: E402
 
 
 def synthetic_trace(path: Path, events: int) -> int:
@@ -131,7 +130,7 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
 
 CHILD = """
 import json, resource, sys, time
-import verifier
+from graspcert import verifier
 t = time.perf_counter()
 report = verifier.check(sys.argv[1])
 dt = time.perf_counter() - t

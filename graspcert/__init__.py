@@ -1,26 +1,37 @@
 """graspcert: a proof-producing grasping algorithm and its independent checker.
 
-The small Python API::
+Everything installs under this one name: the producer ``graspcert.reference``, the
+trace contract ``graspcert.traces``, the independent verifier ``graspcert.verifier``,
+the viewer ``graspcert.viewer``, the built-in scenarios ``graspcert.scenarios`` and
+the command line ``graspcert.cli``.  The small Python API::
 
     import graspcert
     sc = graspcert.load_scenario("two-link-detour")   # a built-in name or a path
     result = graspcert.run(sc, "detour.jsonl")        # writes the proof trace
     for record in graspcert.read_trace("detour.jsonl"):
         print(record["type"])
+
+    from graspcert import verifier
+    report = verifier.check("detour.jsonl")
+
+The API is loaded on first use, so that importing ``graspcert.verifier`` (the
+trusted checker) loads no producer code.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-import scenarios
-from reference import __version__
-from reference.algorithm import Run, RunResult
-from reference.algorithm import run as _run
-from reference.scenario import Scenario, ScenarioError
-from reference.scenario import load as _load
-from traces.io import Observer, TraceWriter, read_trace
+if TYPE_CHECKING:
+    from graspcert.api import (
+        RunResult,
+        Scenario,
+        ScenarioError,
+        load_scenario,
+        read_trace,
+        run,
+    )
+    from graspcert.reference import __version__
 
 __all__ = [
     "RunResult",
@@ -33,25 +44,14 @@ __all__ = [
 ]
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """A built-in scenario by name, or a scenario file by path."""
-    p = Path(name_or_path)
-    if not p.exists() and str(name_or_path) in scenarios.names():
-        p = scenarios.path(str(name_or_path))
-    elif not p.exists():
-        raise ScenarioError(
-            f"{name_or_path}: no such file or built-in scenario "
-            f"(built-ins: {', '.join(scenarios.names())})"
-        )
-    return _load(p)
+def __getattr__(name: str) -> Any:
+    """The API's names, imported when first asked for (PEP 562)."""
+    if name == "__version__":
+        from graspcert.reference import __version__ as version
 
+        return version
+    if name in __all__:
+        from graspcert import api
 
-def run(
-    scenario: Scenario,
-    trace_path: str | Path | None = None,
-    observers: Sequence[Observer] = (),
-    on_progress: Callable[[Run], None] | None = None,
-) -> RunResult:
-    """Run the Algorithm; stream the proof trace to ``trace_path`` (if given)."""
-    with TraceWriter(trace_path, observers) as writer:
-        return _run(scenario, writer, on_progress)
+        return getattr(api, name)
+    raise AttributeError(f"module 'graspcert' has no attribute {name!r}")

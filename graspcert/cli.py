@@ -18,11 +18,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-import scenarios
-from graspcert import __version__, load_scenario, run
-from reference.algorithm import Run, RunResult, header_fields
-from reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
-from traces.io import Observer, deferred_interrupts, header_record
+from graspcert import scenarios
+from graspcert.api import load_scenario, run
+from graspcert.reference import __version__
+from graspcert.reference.algorithm import Run, RunResult, header_fields
+from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
+from graspcert.traces.io import Observer, deferred_interrupts, header_record
 
 
 class UsageError(Exception):
@@ -243,9 +244,9 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     print(f"graspcert demo: running the default scenario '{sc.name}'")
     code = _do_run(sc, out, as_json=False)
     if code == 0:
-        import verifier
-        from traces.io import TraceError
-        from viewer.record import RecordingError, ViewError, save_rrd
+        from graspcert import verifier
+        from graspcert.traces.io import TraceError
+        from graspcert.viewer.record import RecordingError, ViewError, save_rrd
 
         report = verifier.check(out, world=True)
         verdict = "ACCEPTED" if report.accepted else "REJECTED"
@@ -277,7 +278,7 @@ def _rrd_name(trace: Path) -> str:
 
 def _open_session(app: str, save: Path | None, spawn: bool, serve: bool) -> Any:
     """The recording's sinks; a viewer that cannot start is one line and exit 2."""
-    from viewer.sinks import GRPC_PORT, Session, SinkError, has_display, port_in_use
+    from graspcert.viewer.sinks import GRPC_PORT, Session, SinkError, has_display, port_in_use
 
     if spawn and not has_display() and not port_in_use(GRPC_PORT):
         raise UsageError("--spawn: no display (DISPLAY/WAYLAND_DISPLAY unset) and no viewer "
@@ -291,7 +292,7 @@ def _open_session(app: str, save: Path | None, spawn: bool, serve: bool) -> Any:
 def _verify(trace: Path) -> Any:
     """The verifier's report on a trace (``verifier.check``)."""
     try:
-        verifier = importlib.import_module("verifier")
+        verifier = importlib.import_module("graspcert.verifier")
     except ImportError as e:
         raise UsageError(f"--verify: cannot import the verifier ({e})") from None
     try:
@@ -312,8 +313,8 @@ def _after_view(session: Any, out: Any) -> None:
 
 
 def _cmd_view(a: argparse.Namespace) -> int:
-    from traces.io import BadLine, TraceError, scan_trace
-    from viewer import record as tv
+    from graspcert.traces.io import BadLine, TraceError, scan_trace
+    from graspcert.viewer import record as tv
 
     trace = Path(a.trace)
     try:  # lines that are not records are skipped later; no usable header is exit 2
@@ -334,7 +335,7 @@ def _cmd_view(a: argparse.Namespace) -> int:
     save = _recording_path("--save", a.save, trace, None)
     spawn, serve = a.spawn, a.serve
     if save is None and not spawn and not serve:
-        from viewer.sinks import has_display
+        from graspcert.viewer.sinks import has_display
 
         spawn = has_display()
         if not spawn:
@@ -385,8 +386,8 @@ def _cmd_view(a: argparse.Namespace) -> int:
 def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
                    sc_file: Path | None) -> int:
     """``run --view``: stream the run to a viewer while it happens (a TraceWriter observer)."""
-    from viewer import record as tv
-    from viewer.sinks import has_display
+    from graspcert.viewer import record as tv
+    from graspcert.viewer.sinks import has_display
 
     if mode == "auto":
         mode = "spawn" if has_display() else "save"
@@ -464,7 +465,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _cmd_verify(a: argparse.Namespace) -> int:
     """``graspcert verify ARGS``: the verifier's own command line, named ``graspcert verify``."""
-    from verifier.cli import main as verify_main
+    from graspcert.verifier.cli import main as verify_main
 
     code: int = verify_main(list(a.args), prog="graspcert verify")
     return code

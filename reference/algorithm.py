@@ -28,12 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from reference import __version__
-from reference.lattice import IntArray, Point
-from reference.planner import AStarPlanner, Path, Unreachable
-from reference.scenario import Scenario
-from reference.sensor import Sensor
-from traces.io import TraceWriter
+from graspcert.reference import __version__
+from graspcert.reference.lattice import IntArray, Point
+from graspcert.reference.planner import AStarPlanner, Path, Unreachable
+from graspcert.reference.scenario import Scenario
+from graspcert.reference.sensor import Sensor
+from graspcert.traces.io import TraceWriter
 
 PRODUCER = "graspcert.reference"
 

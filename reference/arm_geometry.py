@@ -38,7 +38,7 @@ from typing import Protocol, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from reference.exact_trig import ExpSum, sign
+from graspcert.reference.exact_trig import ExpSum, sign
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reference.lattice import IntArray, Lattice, Point
+from graspcert.reference.lattice import IntArray, Lattice, Point
 
 
 @dataclass(frozen=True)

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from reference.lattice import ADJACENCIES, Lattice, Point, exact
-from reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
-from reference.world import (
+from graspcert.reference.lattice import ADJACENCIES, Lattice, Point, exact
+from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
+from graspcert.reference.world import (
     Ball,
     Box,
     Circle,

@@ -19,7 +19,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from reference.lattice import IntArray, Lattice, exact
+from graspcert.reference.lattice import IntArray, Lattice, exact
 
 MAX_STENCIL = 250_000
 

@@ -24,7 +24,7 @@ from fractions import Fraction
 import numpy as np
 import numpy.typing as npt
 
-from reference.arm_geometry import (
+from graspcert.reference.arm_geometry import (
     ArmModel,
     Check,
     DiscCheck,
@@ -36,8 +36,8 @@ from reference.arm_geometry import (
     float_checks,
     joint_radii,
 )
-from reference.exact_trig import UndecidedSign
-from reference.lattice import IntArray, Lattice, exact
+from graspcert.reference.exact_trig import UndecidedSign
+from graspcert.reference.lattice import IntArray, Lattice, exact
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]

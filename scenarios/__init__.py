@@ -12,7 +12,7 @@ def names() -> list[str]:
     """Built-in scenario names, sorted."""
     return sorted(
         p.name[: -len(".toml")]
-        for p in resources.files("scenarios").iterdir()
+        for p in resources.files(__package__ or "graspcert.scenarios").iterdir()
         if p.name.endswith(".toml")
     )
 
@@ -21,4 +21,4 @@ def path(name: str) -> Path:
     """The file of a built-in scenario (KeyError if there is none of that name)."""
     if name not in names():
         raise KeyError(name)
-    return Path(str(resources.files("scenarios").joinpath(f"{name}.toml")))
+    return Path(str(resources.files(__package__ or "graspcert.scenarios").joinpath(f"{name}.toml")))

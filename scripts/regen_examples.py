@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-import scenarios  # noqa: E402
+from graspcert import scenarios  # noqa: E402
 
 # the 6-joint scene is a benchmark, not an example: its trace is about 1 MB
 EXAMPLES = [n for n in scenarios.names() if n != "six-joint-giga"]

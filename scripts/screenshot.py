@@ -27,9 +27,9 @@ sys.path.insert(0, str(ROOT))
 from PIL import Image  # noqa: E402
 
 import graspcert  # noqa: E402
-from traces.io import read_all  # noqa: E402
-from viewer.record import EVENT, save_rrd  # noqa: E402
-from viewer.sinks import HeadlessUnavailable, HeadlessViewer  # noqa: E402
+from graspcert.traces.io import read_all  # noqa: E402
+from graspcert.viewer.record import EVENT, save_rrd  # noqa: E402
+from graspcert.viewer.sinks import HeadlessUnavailable, HeadlessViewer  # noqa: E402
 
 SIZE = (1600, 900)
 TOP_BAR = 38  # the viewer's menu bar, cropped away

@@ -14,8 +14,8 @@ import networkx as nx
 import numpy as np
 from hypothesis import strategies as st
 
-from reference.lattice import Lattice, Point
-from reference.scenario import Scenario
+from graspcert.reference.lattice import Lattice, Point
+from graspcert.reference.scenario import Scenario
 
 
 def all_points(lat: Lattice) -> np.ndarray:

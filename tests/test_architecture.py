@@ -1,15 +1,18 @@
 """The floors point one way: enforced by import-linter and by a grep.
 
-The contracts live in pyproject.toml ([tool.importlinter]), one per rule:
+Everything installs under the one name ``graspcert``; the folders at the top of the
+repository are its subpackages (reference/ is graspcert.reference, and so on).  The
+contracts live in pyproject.toml ([tool.importlinter]), one per rule:
 
-* verifier imports nothing of reference, traces, viewer, graspcert or scenarios;
-* traces (the contract) imports none of reference, verifier, viewer, graspcert or
-  scenarios, and nothing outside the standard library;
-* viewer does not import reference, graspcert or scenarios (it reads traces and may
-  use the verifier as a library);
-* reference does not import verifier, viewer or graspcert (it writes traces).
+* verifier imports nothing of reference, traces, viewer, scenarios or the command
+  line and API (graspcert.cli, graspcert.api);
+* traces (the contract) imports none of reference, verifier, viewer, scenarios, cli or
+  api, and nothing outside the standard library;
+* viewer does not import reference, scenarios, cli or api (it reads traces and may use
+  the verifier as a library);
+* reference does not import verifier, viewer, cli or api (it writes traces).
 
-graspcert, the command line on top, may import everything.
+graspcert.cli and graspcert.api, on top, may import everything.
 """
 
 from __future__ import annotations
@@ -25,15 +28,20 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PROJECT = ("reference", "traces", "verifier", "viewer", "graspcert", "scenarios")
+FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios")  # graspcert.<folder>
+TOP = ("cli", "api")  # the command line and the API: graspcert/cli.py, graspcert/api.py
 
 # package -> the project packages it may not import (what pyproject.toml's contracts say)
 RULES: dict[str, tuple[str, ...]] = {
-    "verifier": ("reference", "traces", "viewer", "graspcert", "scenarios"),
-    "traces": ("reference", "verifier", "viewer", "graspcert", "scenarios"),
-    "viewer": ("reference", "graspcert", "scenarios"),
-    "reference": ("verifier", "viewer", "graspcert"),
+    "verifier": ("reference", "traces", "viewer", "scenarios", *TOP),
+    "traces": ("reference", "verifier", "viewer", "scenarios", *TOP),
+    "viewer": ("reference", "scenarios", *TOP),
+    "reference": ("verifier", "viewer", *TOP),
 }
+
+
+def _full(name: str) -> str:
+    return f"graspcert.{name}"
 
 
 def _contracts() -> list[dict[str, object]]:
@@ -44,7 +52,7 @@ def _contracts() -> list[dict[str, object]]:
 
 def test_one_contract_per_rule() -> None:
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
-    assert set(cfg["tool"]["importlinter"]["root_packages"]) == set(PROJECT)
+    assert cfg["tool"]["importlinter"]["root_packages"] == ["graspcert"]
     got: dict[str, tuple[str, ...]] = {}
     for c in _contracts():
         assert c["type"] == "forbidden", c["name"]
@@ -54,7 +62,7 @@ def test_one_contract_per_rule() -> None:
         forbidden = c["forbidden_modules"]
         assert isinstance(forbidden, list)
         got[sources[0]] = tuple(sorted(forbidden))
-    assert got == {k: tuple(sorted(v)) for k, v in RULES.items()}
+    assert got == {_full(k): tuple(sorted(map(_full, v))) for k, v in RULES.items()}
 
 
 def test_import_linter_contracts_hold() -> None:
@@ -74,13 +82,14 @@ def test_import_linter_contracts_hold() -> None:
 
 
 def _imports(f: Path) -> list[str]:
-    """The absolute modules a file imports (relative imports stay inside the package)."""
+    """The absolute modules a file imports, ``from a import b`` counted as ``a.b``
+    (relative imports stay inside the package)."""
     names: list[str] = []
     for node in ast.walk(ast.parse(f.read_text("utf-8"), filename=str(f))):
         if isinstance(node, ast.Import):
             names += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            names.append(node.module)
+            names += [f"{node.module}.{a.name}" for a in node.names]
     return names
 
 
@@ -89,32 +98,62 @@ def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
     """A grep beside import-linter: also catches ``importlib.import_module("…")``."""
     files = sorted((ROOT / package).glob("*.py"))
     assert files
-    forbidden = RULES[package]
+    forbidden = [_full(w) for w in RULES[package]]
     for f in files:
         for name in _imports(f):
-            assert name.split(".")[0] not in forbidden, f"{package}/{f.name} imports {name}"
+            for word in forbidden:
+                assert name != word and not name.startswith(word + "."), \
+                    f"{package}/{f.name} imports {name}"
         text = f.read_text("utf-8")
         for word in forbidden:
-            assert f"import {word}" not in text and f"from {word}" not in text, (f.name, word)
-            assert f"importlib.import_module(\"{word}" not in text, (f.name, word)
+            assert f"import_module(\"{word}" not in text, (f.name, word)
             assert f"import_module('{word}" not in text, (f.name, word)
+
+
+def test_installed_under_the_project_name_only() -> None:
+    """No top-level ``reference``, ``verifier``, … in site-packages: one name, graspcert."""
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    packages = cfg["tool"]["setuptools"]["packages"]
+    assert packages == ["graspcert", *map(_full, ("reference", "traces", "scenarios",
+                                                  "verifier", "viewer"))]
+    assert cfg["tool"]["setuptools"]["package-dir"] == {
+        "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
+    for k in FOLDERS:  # the links that show a source checkout the installed layout
+        link = ROOT / "graspcert" / k
+        assert link.is_symlink() and link.resolve() == (ROOT / k).resolve(), link
+
+
+def test_importing_the_verifier_loads_no_producer_code() -> None:
+    """The package's API is lazy: ``import graspcert.verifier`` runs no producer module."""
+    code = ("import sys, graspcert.verifier; "
+            "print(' '.join(m for m in sys.modules if m.startswith('graspcert.')))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, timeout=120)
+    assert res.returncode == 0, res.stderr
+    loaded = res.stdout.split()
+    assert "graspcert.verifier.checker" in loaded
+    assert not [m for m in loaded if m.split(".")[1] in ("reference", "traces", "viewer",
+                                                          "scenarios", "api", "cli")], loaded
 
 
 def test_verifier_dependencies_are_stdlib_and_numpy() -> None:
     """And mpmath, for exact planar-arm signs; never python-flint (the producer's)."""
-    allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath", "verifier"}
+    allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath"}
     for f in sorted((ROOT / "verifier").glob("*.py")):
         for m in _imports(f):
-            assert m.split(".")[0] in allowed, f"{f.name} imports {m}"
+            if m.startswith("graspcert."):
+                assert m.startswith("graspcert.verifier"), f"{f.name} imports {m}"
+            else:
+                assert m.split(".")[0] in allowed, f"{f.name} imports {m}"
 
 
 def test_trace_contract_depends_on_the_standard_library_only() -> None:
-    allowed = set(sys.stdlib_module_names) | {"traces"}
     files = sorted((ROOT / "traces").glob("*.py"))
     assert files
     for f in files:
         for m in _imports(f):
-            assert m.split(".")[0] in allowed, f"traces/{f.name} imports {m}"
+            assert (m.split(".")[0] in sys.stdlib_module_names
+                    or m.startswith("graspcert.traces")), f"traces/{f.name} imports {m}"
 
 
 def test_viewer_lives_in_its_own_package() -> None:

@@ -26,8 +26,8 @@ import pytest
 from hypothesis import given, settings
 
 import graspcert
-import verifier
-from reference.scenario import ScenarioError, parse
+from graspcert import verifier
+from graspcert.reference.scenario import ScenarioError, parse
 from tests.oracle import free_component
 from tests.scenes import PI, family, lattice_size, limits_label, scene, scenes, to_toml
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-import scenarios
+from graspcert import scenarios
 
 GOOD = """
 name = "t"
@@ -303,7 +303,7 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
     import signal
     from typing import Any
 
-    from traces.io import TraceWriter, deferred_interrupts
+    from graspcert.traces.io import TraceWriter, deferred_interrupts
 
     out = tmp_path / "t.jsonl.gz"
     writer = TraceWriter(out)

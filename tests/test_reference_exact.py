@@ -16,18 +16,18 @@ from flint import arb, ctx
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reference import exact_trig
-from reference.arm_geometry import (
+from graspcert.reference import exact_trig
+from graspcert.reference.arm_geometry import (
     REL,
     ExactGeometry,
     GraspCheck,
     exact_joints,
     float_checks,
 )
-from reference.exact_trig import ExpSum, UndecidedSign, sign
-from reference.lattice import Lattice, exact
-from reference.scenario import parse
-from reference.world import Circle, PlanarArmWorld, Polygon
+from graspcert.reference.exact_trig import ExpSum, UndecidedSign, sign
+from graspcert.reference.lattice import Lattice, exact
+from graspcert.reference.scenario import parse
+from graspcert.reference.world import Circle, PlanarArmWorld, Polygon
 
 PI_DOWN = 3.141592653589793  # the float nearest π, just below it
 

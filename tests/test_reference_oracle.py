@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 
-from reference.algorithm import Run
-from reference.scenario import Scenario, ScenarioError, parse
+from graspcert.reference.algorithm import Run
+from graspcert.reference.scenario import Scenario, ScenarioError, parse
+from graspcert.traces.io import TraceWriter, schema
 from tests.oracle import arm_scenarios, cspace_scenarios, free_component
-from traces.io import TraceWriter, schema
 
 VALIDATOR = jsonschema.Draft202012Validator(schema())
 SETTINGS = settings(max_examples=120, deadline=None,

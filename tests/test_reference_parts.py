@@ -11,10 +11,10 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from reference.lattice import Lattice, exact
-from reference.planner import AStarPlanner, Path, Unreachable
-from reference.sensor import StencilError, ball_stencil, check_radius_covers_moves
-from reference.world import (
+from graspcert.reference.lattice import Lattice, exact
+from graspcert.reference.planner import AStarPlanner, Path, Unreachable
+from graspcert.reference.sensor import StencilError, ball_stencil, check_radius_covers_moves
+from graspcert.reference.world import (
     Ball,
     Box,
     Circle,

@@ -20,10 +20,9 @@ import numpy as np
 import pytest
 
 import graspcert
-import scenarios
-import verifier
-from reference.scenario import ScenarioError, load, parse
-from traces.io import read_all, schema
+from graspcert import scenarios, verifier
+from graspcert.reference.scenario import ScenarioError, load, parse
+from graspcert.traces.io import read_all, schema
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "traces" / "examples"
@@ -120,7 +119,7 @@ def test_gzip_trace_is_deterministic_and_readable(tmp_path: Path) -> None:
 
 def test_trace_header_rebuilds_the_same_run(tmp_path: Path) -> None:
     """A trace is self-contained: its header's scenario re-runs to the same trace."""
-    from reference.scenario import parse
+    from graspcert.reference.scenario import parse
 
     recs = read_all(EXAMPLES / "walled-target.jsonl")
     sc = parse(recs[0]["scenario"])

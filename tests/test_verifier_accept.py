@@ -15,9 +15,8 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 
 import graspcert
-import scenarios
-import verifier
-from reference.scenario import ScenarioError
+from graspcert import scenarios, verifier
+from graspcert.reference.scenario import ScenarioError
 from tests.verifier_support import arm_worlds, cspace_worlds, produce, read, scenario, verify
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -108,7 +107,7 @@ def test_cannot_grasp_needs_no_search(tmp_path: Path, monkeypatch: pytest.Monkey
     """
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
     assert recs[-1]["claim"] == "cannot-grasp"
-    from verifier import world
+    from graspcert.verifier import world
 
     def no_search(*args: object, **kwargs: object) -> None:
         raise AssertionError("the verifier searched")
@@ -122,7 +121,7 @@ def test_cannot_grasp_needs_no_search(tmp_path: Path, monkeypatch: pytest.Monkey
 def test_json_output_of_accepted_trace(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "t.jsonl"
     graspcert.run(graspcert.load_scenario("two-link-reach"), out)
-    from verifier.cli import main
+    from graspcert.verifier.cli import main
 
     assert main(["--json", str(out)]) == 0
     obj = json.loads(capsys.readouterr().out)
@@ -200,3 +199,23 @@ def test_graspcert_verify_subcommand(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert main(["verify", str(out), "--no-world"]) == 0
     assert capsys.readouterr().out.startswith("ACCEPTED")
     assert main(["verify"]) == 2
+
+
+def test_far_polygon_vertex_is_decided_exactly(tmp_path: Path) -> None:
+    """docs/accepted.md G4: a triangle with a vertex at 2147483648 reaches into the arm's
+    workspace. Its edges' float margin is about 2 distance units (1e-9 of their
+    coordinates), so nearly every configuration near it is left to the exact path; the
+    honest run is accepted and the note says how many configurations were decided
+    exactly, none undecided."""
+    spec = {"name": "far-vertex", "space": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0],
+                                            "points": [25, 25]},
+            "robot": {"kind": "planar-arm", "links": [1.0, 0.8], "self_collision": False},
+            "obstacles": [{"polygon": [[1.2, -0.3], [2147483648.0, 0.0], [1.2, 0.3]]}],
+            "sensor": {"radius": 0.26}, "start": {"q": [3.0, 0.0]},
+            "targets": {"configurations": [[0.0, 0.0], [-1.0, 2.0]]}}
+    recs = produce(scenario(spec), tmp_path / "t.jsonl")
+    report = verify(recs)
+    assert report.accepted, _explain(report)
+    note = next(n for n in report.notes if n.startswith("planar-arm geometry decided exactly"))
+    decided = int(note.split("interval arithmetic (")[1].split(" ")[0])
+    assert decided > 0 and "; 0 undecided" in note

@@ -19,10 +19,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from verifier import exact as ex
-from verifier import world as vw
-from verifier.lattice import Lattice, exact
-from verifier.records import WorldSpec
+from graspcert.verifier import exact as ex
+from graspcert.verifier import world as vw
+from graspcert.verifier.lattice import Lattice, exact
+from graspcert.verifier.records import WorldSpec
 
 PI = 3.141592653589793  # the float nearest pi, as a decimal: not pi
 

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import graspcert
-import verifier
+from graspcert import verifier
 from tests.verifier_support import lines, produce
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-m", "verifier", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "graspcert.verifier", *args], capture_output=True,
                           text=True, cwd=ROOT, env=env, timeout=120)
 
 

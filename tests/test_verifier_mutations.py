@@ -596,7 +596,7 @@ def test_ill_typed_field(traces: Traces, data: st.DataObject) -> None:
 
 def test_every_invariant_id_is_reachable(traces: Traces) -> None:
     """The ids the suite above expects are exactly the documented top-level ids."""
-    import verifier
+    from graspcert import verifier
 
     assert set(verifier.INVARIANTS) == {
         "format", "bounds", "sensor", "static-world", "plan", "follow", "distinct", "pruning",
@@ -628,7 +628,7 @@ def _trace_path(tmp_path: Path, recs: list[Record]) -> Path:
 
 def test_cli_reports_rejection(traces: Traces, tmp_path: Path,
                                capsys: pytest.CaptureFixture[str]) -> None:
-    from verifier.cli import main
+    from graspcert.verifier.cli import main
 
     recs = clone(traces["sealed-start"])
     recs[-1]["totals"]["moves"] += 1

@@ -16,14 +16,14 @@ import numpy as np
 import pytest
 
 import graspcert
-from reference.algorithm import Run
-from reference.lattice import IntArray, Point
-from reference.planner import AStarPlanner, Unreachable
-from reference.planner import Path as PlannedPath
-from reference.scenario import Scenario
-from reference.sensor import Sensor
+from graspcert.reference.algorithm import Run
+from graspcert.reference.lattice import IntArray, Point
+from graspcert.reference.planner import AStarPlanner, Unreachable
+from graspcert.reference.planner import Path as PlannedPath
+from graspcert.reference.scenario import Scenario
+from graspcert.reference.sensor import Sensor
+from graspcert.traces.io import TraceWriter
 from tests.verifier_support import invariants, read, verify
-from traces.io import TraceWriter
 
 CAP = 3000
 

@@ -17,13 +17,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-import verifier
-from reference.scenario import subsample as reference_subsample
+from graspcert import verifier
+from graspcert.reference.scenario import subsample as reference_subsample
+from graspcert.verifier import world as gt
+from graspcert.verifier.header import subsample
+from graspcert.verifier.lattice import Ball, Lattice
+from graspcert.verifier.records import WorldSpec
 from tests.verifier_support import Record, invariants, produce, verify
-from verifier import world as gt
-from verifier.header import subsample
-from verifier.lattice import Ball, Lattice
-from verifier.records import WorldSpec
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "traces" / "examples"
@@ -46,7 +46,7 @@ def numbered(hdr: Record, events: list[Record]) -> list[Record]:
 
 def run_cli(path: Path, *args: str) -> subprocess.CompletedProcess[str]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-m", "verifier", *args, str(path)],
+    return subprocess.run([sys.executable, "-m", "graspcert.verifier", *args, str(path)],
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=20)
 
 

@@ -19,12 +19,12 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import graspcert
-from reference.scenario import Scenario, ScenarioError
-from reference.sensor import ball_stencil
+from graspcert.reference.scenario import Scenario, ScenarioError
+from graspcert.reference.sensor import ball_stencil
+from graspcert.verifier import world as vw
+from graspcert.verifier.lattice import Ball, Lattice, exact
+from graspcert.verifier.records import Header, type_header
 from tests.verifier_support import cspace_worlds, scenario
-from verifier import world as vw
-from verifier.lattice import Ball, Lattice, exact
-from verifier.records import Header, type_header
 
 PLANAR = ["two-link-reach", "two-link-detour", "colliding-object", "walled-target",
           "three-link-clutter"]
@@ -169,7 +169,7 @@ def test_planar_world_agrees_where_sure(name: str) -> None:
 
 
 def _arm(links: list[float], obstacles: list[dict[str, Any]], selfc: bool = True) -> vw.World:
-    from verifier.records import WorldSpec
+    from graspcert.verifier.records import WorldSpec
 
     lat = Lattice((-3.0,) * len(links), (3.0,) * len(links), (61,) * len(links), "axis")
     circles = tuple((tuple(o["circle"]["center"]), o["circle"]["radius"])

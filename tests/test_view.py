@@ -23,11 +23,11 @@ from rerun.chunk import RrdReader
 
 import graspcert
 from graspcert.cli import main
-from reference.algorithm import header_fields
-from traces.io import BadLine, header_record, read_all, scan_trace, write_all
-from verifier import world as vw
-from viewer import style as S
-from viewer.record import (
+from graspcert.reference.algorithm import header_fields
+from graspcert.traces.io import BadLine, header_record, read_all, scan_trace, write_all
+from graspcert.verifier import world as vw
+from graspcert.viewer import style as S
+from graspcert.viewer.record import (
     Projection,
     TraceViewer,
     ViewError,
@@ -37,8 +37,8 @@ from viewer.record import (
     parse_joints,
     save_rrd,
 )
-from viewer.sinks import headless_command, serve_command, spawn_command
-from viewer.truth import rebuild
+from graspcert.viewer.sinks import headless_command, serve_command, spawn_command
+from graspcert.viewer.truth import rebuild
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "traces" / "examples"
@@ -504,7 +504,7 @@ class FakeReport:
 
 
 def fake_verifier(report: FakeReport | None) -> types.ModuleType:
-    mod = types.ModuleType("verifier")
+    mod = types.ModuleType("graspcert.verifier")
 
     class UnusableTrace(ValueError):
         pass
@@ -529,7 +529,7 @@ def test_verify_marks_each_violation(tmp_path: Path, monkeypatch: pytest.MonkeyP
         FakeViolation("plan", 10, "path point [29,27] is known forbidden", [29, 27], {"index": 1}),
         FakeViolation("claim", None, "the totals disagree"),
     ])
-    monkeypatch.setitem(sys.modules, "verifier", fake_verifier(report))
+    monkeypatch.setitem(sys.modules, "graspcert.verifier", fake_verifier(report))
     rrd = tmp_path / "v.rrd"
     assert main(["view", str(EXAMPLES / "two-link-detour.jsonl"), "--verify", "--save",
                  str(rrd)]) == 0
@@ -547,7 +547,7 @@ def test_verify_marks_each_violation(tmp_path: Path, monkeypatch: pytest.MonkeyP
 
 def test_verify_unusable_trace_exits_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                        capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setitem(sys.modules, "verifier", fake_verifier(None))
+    monkeypatch.setitem(sys.modules, "graspcert.verifier", fake_verifier(None))
     assert main(["view", str(EXAMPLES / "two-link-detour.jsonl"), "--verify", "--save",
                  str(tmp_path / "v.rrd")]) == 2
     err = capsys.readouterr().err
@@ -569,7 +569,7 @@ def corrupt_plan(src: Path, dst: Path) -> tuple[int, list[int]]:
 
 def real_verifier() -> Any:
     try:
-        import verifier
+        from graspcert import verifier
     except ImportError:
         return None
     return verifier if hasattr(verifier, "check") else None
@@ -930,7 +930,7 @@ def test_verify_unusable_message_names_the_trace(tmp_path: Path,
         raise mod.UnusableTrace("line 1: NaN is not a JSON number")
 
     mod.check = check  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "verifier", mod)
+    monkeypatch.setitem(sys.modules, "graspcert.verifier", mod)
     assert main(["view", str(DETOUR), "--verify", "--save", str(tmp_path / "v.rrd")]) == 2
     assert capsys.readouterr().err == (f"graspcert: error: --verify: {DETOUR}: line 1: NaN is "
                                        "not a JSON number\n")

@@ -19,10 +19,10 @@ import numpy.typing as npt
 import pytest
 from PIL import Image
 
-from traces.io import read_all
-from viewer import style as S
-from viewer.record import EVENT, save_rrd
-from viewer.sinks import HeadlessUnavailable, HeadlessViewer
+from graspcert.traces.io import read_all
+from graspcert.viewer import style as S
+from graspcert.viewer.record import EVENT, save_rrd
+from graspcert.viewer.sinks import HeadlessUnavailable, HeadlessViewer
 
 ROOT = Path(__file__).resolve().parent.parent
 DETOUR = ROOT / "traces" / "examples" / "two-link-detour.jsonl"

@@ -15,8 +15,8 @@ from typing import Any
 from hypothesis import strategies as st
 
 import graspcert
-import verifier
-from reference.scenario import Scenario, parse
+from graspcert import verifier
+from graspcert.reference.scenario import Scenario, parse
 from tests.oracle import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]

@@ -38,7 +38,8 @@ class TraceError(ValueError):
 
 def schema() -> dict[str, Any]:
     """The JSON Schema of one trace record (header or event)."""
-    text = resources.files("traces").joinpath("trace.schema.json").read_text("utf-8")
+    here = resources.files(__package__ or "graspcert.traces")
+    text = here.joinpath("trace.schema.json").read_text("utf-8")
     out: dict[str, Any] = json.loads(text)
     return out
 

@@ -8,7 +8,7 @@ makes local checks only (one function per invariant, in the kernel
 the producer (``reference``), the trace tools (``traces``), ``graspcert`` or
 ``scenarios``.
 
-    import verifier
+    from graspcert import verifier
     report = verifier.check("run.trace.jsonl")
     if not report.accepted:
         for v in report.violations:
@@ -24,10 +24,10 @@ import os
 import zlib
 from collections.abc import Iterable
 
-from verifier.checker import Checker
-from verifier.kernel import INVARIANTS
-from verifier.records import UnusableTrace
-from verifier.report import Report, Violation
+from graspcert.verifier.checker import Checker
+from graspcert.verifier.kernel import INVARIANTS
+from graspcert.verifier.records import UnusableTrace
+from graspcert.verifier.report import Report, Violation
 
 __all__ = ["INVARIANTS", "Report", "UnusableTrace", "Violation", "check", "check_lines"]
 

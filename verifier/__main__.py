@@ -1,8 +1,8 @@
-"""``python -m verifier TRACE...``: the same as ``graspcert-verify``."""
+"""``python -m graspcert.verifier TRACE...``: the same as ``graspcert-verify``."""
 
 import sys
 
-from verifier.cli import main
+from graspcert.verifier.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

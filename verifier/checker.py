@@ -17,11 +17,11 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
-from verifier import kernel, truth
-from verifier.header import ENDS_SEMANTICS, check_header
-from verifier.kernel import Bad, State
-from verifier.lattice import Point
-from verifier.records import (
+from graspcert.verifier import kernel, truth
+from graspcert.verifier.header import ENDS_SEMANTICS, check_header
+from graspcert.verifier.kernel import Bad, State
+from graspcert.verifier.lattice import Point
+from graspcert.verifier.records import (
     FormatError,
     UnusableTrace,
     open_header,
@@ -29,7 +29,7 @@ from verifier.records import (
     type_event,
     type_header,
 )
-from verifier.report import MAX_VIOLATIONS, Report, Violation, trim
+from graspcert.verifier.report import MAX_VIOLATIONS, Report, Violation, trim
 
 
 class Checker:

@@ -1,4 +1,4 @@
-"""The ``graspcert-verify`` command (also ``python -m verifier`` and ``graspcert verify``).
+"""The ``graspcert-verify`` command (also ``python -m graspcert.verifier``, ``graspcert verify``).
 
     graspcert-verify [--json] [--no-world] TRACE...
 
@@ -17,8 +17,8 @@ import json
 import sys
 from typing import NoReturn
 
-from verifier import check
-from verifier.records import UnusableTrace
+from graspcert.verifier import check
+from graspcert.verifier.records import UnusableTrace
 
 PROG = "graspcert-verify"
 

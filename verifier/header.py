@@ -15,10 +15,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import TypeVar
 
-from verifier.kernel import Bad, State
-from verifier.lattice import Lattice, Point, exact
-from verifier.records import SNAP, Header
-from verifier.text import fmt
+from graspcert.verifier.kernel import Bad, State
+from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.records import SNAP, Header
+from graspcert.verifier.text import fmt
 
 _T = TypeVar("_T")
 

@@ -35,9 +35,9 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
-from verifier.lattice import Ball, Centres, Codes, Lattice, Point
-from verifier.records import Header, event_points
-from verifier.text import fmt, more
+from graspcert.verifier.lattice import Ball, Centres, Codes, Lattice, Point
+from graspcert.verifier.records import Header, event_points
+from graspcert.verifier.text import fmt, more
 
 Event = dict[str, Any]  # a typed event (verifier.records.type_event)
 

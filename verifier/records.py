@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-from verifier.lattice import ADJACENCIES, Lattice, Point
+from graspcert.verifier.lattice import ADJACENCIES, Lattice, Point
 
 FORMAT = "graspcert-trace"
 VERSION = 1

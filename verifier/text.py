@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from verifier.lattice import Point
+from graspcert.verifier.lattice import Point
 
 
 def fmt(p: Point | None) -> str:

@@ -27,12 +27,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from verifier import world as gt
-from verifier.header import left_out, subsample
-from verifier.kernel import Bad, Event, State
-from verifier.lattice import IntRows, Lattice, Point
-from verifier.records import Header
-from verifier.text import fmt, more
+from graspcert.verifier import world as gt
+from graspcert.verifier.header import left_out, subsample
+from graspcert.verifier.kernel import Bad, Event, State
+from graspcert.verifier.lattice import IntRows, Lattice, Point
+from graspcert.verifier.records import Header
+from graspcert.verifier.text import fmt, more
 
 Tally = tuple[Point, int | None, int]  # the first unsettled point, its seq (None: q0), count
 WORLD_KINDS = ("cspace", "planar-arm")

@@ -48,9 +48,9 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from verifier.exact import XY, ExactArm, IntervalCache, Scalar, Undecided, sign
-from verifier.lattice import Lattice, Point, exact
-from verifier.records import WorldSpec
+from graspcert.verifier.exact import XY, ExactArm, IntervalCache, Scalar, Undecided, sign
+from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.records import WorldSpec
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2
 TOLERANCE = 1e-9  # planar-arm float64 path: relative margin beyond which it judges

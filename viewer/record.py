@@ -36,9 +36,9 @@ import rerun as rr
 import rerun.blueprint as rrb
 import rerun.blueprint.encodings as rrbe
 
-from traces.io import VERSION, BadLine, Record, scan_trace
-from viewer import style as S
-from viewer.truth import GroundTruth, rebuild, surface
+from graspcert.traces.io import VERSION, BadLine, Record, scan_trace
+from graspcert.viewer import style as S
+from graspcert.viewer.truth import GroundTruth, rebuild, surface
 
 APP_ID = "graspcert"
 EVENT = "event"

@@ -27,7 +27,7 @@ from urllib.parse import quote
 
 import rerun as rr
 
-from viewer.record import APP_ID, RecordingError, check_rrd_path, new_recording
+from graspcert.viewer.record import APP_ID, RecordingError, check_rrd_path, new_recording
 
 HOST = "127.0.0.1"
 GRPC_PORT = 9876  # the Rerun viewer's usual port

@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from verifier import world as vw
-from verifier.lattice import Lattice
-from verifier.records import WorldSpec, type_header
+from graspcert.verifier import world as vw
+from graspcert.verifier.lattice import Lattice
+from graspcert.verifier.records import WorldSpec, type_header
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
