@@ -1,6 +1,6 @@
 """The honest sweep: random honest scenes through the reference and the verifier.
 
-    python benchmarks/honest_sweep.py                         # 1000 scenes from seed 0
+    python benchmarks/honest_sweep.py                         # 1300 scenes from seed 0
     python benchmarks/honest_sweep.py --count 200 --seed 5000
     python benchmarks/honest_sweep.py --save-failures /tmp/rejected
 
@@ -30,6 +30,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import shlex
 import subprocess
 import sys
@@ -64,6 +65,9 @@ class Tally:
     errors: int = 0
     run_s: float = 0.0
     verify_s: float = 0.0
+    exact_producer: int = 0  # planar-arm configurations the producer decided on its exact path
+    exact_verifier: int = 0  # ... and the verifier (its note's count)
+    undecided: int = 0  # configurations the verifier left undecided at its precision cap
     rejected_by_claim: Counter[str] = field(default_factory=Counter)
 
 
@@ -80,10 +84,23 @@ class Sweep:
         t = Tally()
         for f in self.families.values():
             for k in ("scenes", "skipped", "runs", "grasped", "cannot", "accepted", "rejected",
-                      "errors", "run_s", "verify_s"):
+                      "errors", "run_s", "verify_s", "exact_producer", "exact_verifier",
+                      "undecided"):
                 setattr(t, k, getattr(t, k) + getattr(f, k))
             t.rejected_by_claim.update(f.rejected_by_claim)
         return t
+
+
+EXACT_NOTE = re.compile(r"interval arithmetic \((\d+) configurations; (\d+) undecided")
+
+
+def _exact_counts(report: verifier.Report) -> tuple[int, int]:
+    """(decided on the exact path, undecided) from the verifier's planar-arm note."""
+    for note in report.notes:
+        m = EXACT_NOTE.search(note)
+        if m:
+            return int(m.group(1)), int(m.group(2))
+    return 0, 0
 
 
 def _pairs(report: verifier.Report) -> list[Pair]:
@@ -135,6 +152,10 @@ def sweep(seeds: range, save: Path | None, progress: bool = True) -> Sweep:
                 continue
             tally.run_s += t1 - t0
             tally.verify_s += t2 - t1
+            decided, undecided = _exact_counts(report)
+            tally.exact_verifier += decided
+            tally.undecided += undecided
+            tally.exact_producer += int(getattr(sc.world, "exact_decided", 0))
             if res.claim == "grasped":
                 tally.grasped += 1
             else:
@@ -203,15 +224,22 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
         "## By family",
         "",
         "| family | scenes | skipped | runs | grasped | cannot grasp | ACCEPTED | REJECTED "
-        "| rejected % | run CPU (s) | verify CPU (s) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| rejected % | run CPU (s) | verify CPU (s) | exact: producer | exact: verifier "
+        "| undecided |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     rows = sorted(result.families.items(), key=lambda kv: _family_order(kv[0]))
     for name, t in [*rows, ("**all**", tot)]:
         pct = f"{100 * t.rejected / t.runs:.1f}" if t.runs else "-"
         lines.append(f"| {name} | {t.scenes} | {t.skipped} | {t.runs} | {t.grasped} | "
                      f"{t.cannot} | {t.accepted} | {t.rejected} | {pct} | {t.run_s:.2f} | "
-                     f"{t.verify_s:.2f} |")
+                     f"{t.verify_s:.2f} | {t.exact_producer} | {t.exact_verifier} | "
+                     f"{t.undecided} |")
+    lines += ["", "Exact = planar-arm configurations that the float64 pass could not settle "
+              "and the exact path (interval arithmetic with a symbolic zero test) decided, in "
+              "the producer (its world's `exact_decided`, counted once per evaluation) and in "
+              "the verifier (the count in its note); undecided = left open at the verifier's "
+              "precision cap (the producer stops the run on one)."]
     lines += ["", "## Rejections by (invariant, check)", ""]
     if not result.pairs:
         lines.append("None: every honest run was ACCEPTED.")
@@ -246,7 +274,9 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--count", type=int, default=1000, help="scenes (default 1000)")
+    ap.add_argument("--count", type=int, default=1300,
+                    help="scenes (default 1300: about 1,050 runs once the loader's refusals "
+                    "are skipped)")
     ap.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" /
                     "honest-sweep.md", help="results file (default %(default)s)")

@@ -14,8 +14,8 @@ except at x = 0; B_T is the row of forbidden points (i, 1).  For every target th
 robot plans one step along y = 0 and one up, is blocked, senses the target
 forbidden and Procedure1 drops it: 9 events per target (select, algorithm1, sense,
 procedure1, plan, moves, blocked, sense, procedure1), many short plans, a long walk,
-and a final "cannot grasp" that ground truth re-checks with a full-knowledge search
-(the lattice has about 2.2e5 points).  It is verified in a child process so that
+and a final "cannot grasp" that rests on those prunings (ground truth confirms every
+reading; it makes no search).  It is verified in a child process so that
 its peak resident memory (ru_maxrss, including ~30 MB of Python and NumPy) is its own;
 events per second are counted over the whole check.
 
@@ -98,11 +98,12 @@ def synthetic_trace(path: Path, events: int) -> int:
 
 
 def best(fn: Any, repeat: int) -> float:
+    """The least CPU time (``time.process_time``) of ``repeat`` calls."""
     times = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         fn()
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
     return min(times)
 
 
@@ -131,9 +132,9 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
 CHILD = """
 import json, resource, sys, time
 from graspcert import verifier
-t = time.perf_counter()
+t = time.process_time()
 report = verifier.check(sys.argv[1])
-dt = time.perf_counter() - t
+dt = time.process_time() - t
 print(json.dumps({"accepted": report.accepted, "events": report.events, "seconds": dt,
                   "notes": report.notes, "first": [v.message for v in report.violations[:3]],
                   "maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
@@ -152,8 +153,9 @@ def synthetic(folder: Path, events: int) -> dict[str, Any]:
     out: dict[str, Any] = json.loads(res.stdout)
     out.update({"written": written, "bytes": size, "generate_s": t_gen,
                 "events_per_s": out["events"] / out["seconds"]})
-    baseline = subprocess.run([sys.executable, "-c", "import resource, verifier; print("
-                               "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+    baseline = subprocess.run([sys.executable, "-c", "import resource; from graspcert import "
+                               "verifier; print(resource.getrusage(resource.RUSAGE_SELF)"
+                               ".ru_maxrss)"],
                               capture_output=True, text=True, env=env, check=True)
     out["baseline_kb"] = int(baseline.stdout)
     trace.unlink()
@@ -175,12 +177,13 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "Run = the reference's whole job, scenario to trace: `load_scenario` (which forms "
         "B_T, for an object by scanning X) and the run writing its trace; verify = "
         "`verifier.check` of that trace "
-        "with ground truth (best of several runs, in one process; the aim is a ratio <= 0.3); "
+        "with ground truth (CPU seconds, `time.process_time`, the least of several runs, "
+        "producer and verifier side by side in one process; the aim is a ratio <= 0.3); "
         "local = the same with `world=False` (`--no-world`): invariants 1-10 only, without "
-        "re-evaluating the world at every sensed point and without the full-knowledge "
-        "search that a 'cannot grasp' claim costs the checker but never the producer.",
+        "re-evaluating the world at every sensed point.",
         "",
-        "| scenario | events | run (s) | verify (s) | verify / run | local (s) | local / run |",
+        "| scenario | events | run CPU (s) | verify CPU (s) | verify / run | local CPU (s) "
+        "| local / run |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
@@ -193,10 +196,11 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "",
         "A valid trace (the verifier accepts it) of a long walk past a row of forbidden "
         "targets: 9 events per target, each target a short plan, a stop and a Procedure1 "
-        "removal; a final 'cannot grasp' re-checked by the full-knowledge search. Verified "
-        "in a child process; peak memory is that process's ru_maxrss.",
+        "removal; a final 'cannot grasp' that rests on those prunings. Verified in a child "
+        "process (CPU seconds); peak memory is that process's ru_maxrss.",
         "",
-        "| events | file size | verify (s) | events / s | peak RSS | RSS of `import verifier` "
+        "| events | file size | verify CPU (s) | events / CPU s | peak RSS | RSS of "
+        "`from graspcert import verifier` "
         "alone | accepted |",
         "|---:|---:|---:|---:|---:|---:|---|",
         f"| {syn['events']:,} | {syn['bytes'] / 1e6:.1f} MB | {syn['seconds']:.1f} | "
