@@ -22,6 +22,7 @@ from graspcert import scenarios
 from graspcert.api import load_scenario, run
 from graspcert.reference import __version__
 from graspcert.reference.algorithm import Run, RunResult, header_fields
+from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
 from graspcert.traces.io import Observer, deferred_interrupts, header_record
 
@@ -199,6 +200,10 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
         print(f"graspcert: interrupted; the trace so far (no end record) is in {out}",
               file=sys.stderr)
         return 130
+    except UndecidedSign as e:  # the geometry's precision cap: the run cannot go on
+        print(f"graspcert: error: {e}; the run stopped, and the trace so far (no end "
+              f"record) is in {out}", file=sys.stderr)
+        return 3
     except OSError as e:
         raise UsageError(f"{out}: cannot write the trace ({e.strerror or e})") from None
     if as_json:
@@ -487,6 +492,9 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(str(e))
     except ScenarioError as e:
         return _fail(str(e))
+    except UndecidedSign as e:  # while loading (q0, an object's grasps): not bad input
+        print(f"graspcert: error: {e}", file=sys.stderr)
+        return 3
     except OSError as e:
         name = getattr(e, "filename", None)
         return _fail(f"{name}: {e.strerror or e}" if name else str(e.strerror or e))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -371,3 +372,19 @@ def test_float_radii_are_tight_enough_to_decide_generic_scenes() -> None:
     w.forbidden(pts)
     assert 0 < w.exact_decided < lat.size // 100
     assert w._radii[-1] < 1e-7 and w._radii[-1] > REL
+
+
+def test_undecided_configuration_stops_the_run_with_one_line(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """With the precision cap below the first precision, a configuration the float pass
+    leaves open (three-link-clutter's straight arm at q0) cannot be decided: the command
+    says so in one line naming the configuration and exits 3, never a traceback."""
+    from graspcert.cli import main
+
+    monkeypatch.setattr(exact_trig, "MAX_PRECISION", 64)
+    code = main(["run", "three-link-clutter", "-o", str(tmp_path / "t.jsonl")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 3
+    assert len(err) == 1 and err[0].startswith("graspcert: error: ")
+    assert "configuration [" in err[0] and "Traceback" not in err[0]
