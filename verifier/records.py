@@ -25,6 +25,7 @@ FORMAT = "graspcert-trace"
 VERSION = 1
 MAX_LATTICE = 2**62  # the verifier's own limit on the number of lattice points
 GEOMETRY_LIMIT = 1e100  # planar arm: the largest magnitude of a geometry number
+MIN_LINK = 1e-100  # planar arm: the shortest link (keeps the float64 pass clear of underflow)
 SNAP = Fraction(1, 10**6)  # of a lattice step: how close q0 must be to start.q
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
@@ -421,6 +422,14 @@ def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[st
     links = _nums(_need(robot, "links", "scenario.robot"), "scenario.robot.links", n)
     if any(x <= 0 for x in links):
         raise FormatError("scenario.robot.links: every link must be > 0")
+    short = [i for i, x in enumerate(links) if x < MIN_LINK]
+    if short:
+        # the float64 pass bounds its error relative to the arm's reach; on a shorter
+        # arm squared distances underflow (to 0 below ~1e-162) and a link would be
+        # judged to meet a disc it does not touch
+        raise FormatError(f"scenario.robot.links[{short[0]}]: {links[short[0]]:g} is shorter "
+                          f"than {MIN_LINK:g} (the planar-arm geometry, in float64, would "
+                          "underflow)")
     base = _xy(_need(robot, "base", "scenario.robot"), "scenario.robot.base")
     selfc = _need(robot, "self_collision", "scenario.robot")
     if type(selfc) is not bool:
