@@ -7,11 +7,11 @@
 Every trace the reference writes is honest, so the verifier must ACCEPT every one; a
 REJECTED honest run is a false rejection (today, typically ground truth that float
 geometry cannot decide). For each seed S in [--seed, --seed + --count) the scene is
-``tests.scenes.scene(S)`` (fixed per seed, independent of the code under test): it is
-loaded (a scene the loader refuses with ScenarioError, such as a forbidden start, is
-counted as skipped), run with ``graspcert.run`` to a temporary trace and
-checked with ``verifier.check``. The tally is per family (cspace n joints; planar arm
-links x joint limits x self-collision): scenes, skipped, runs, claims, ACCEPTED and
+``tests.support.scenes.scene(S)`` (fixed per seed, independent of the code under
+test): it is loaded (a scene the loader refuses with ScenarioError, such as a
+forbidden start, is counted as skipped), run with ``graspcert.run`` to a temporary
+trace and checked with ``verifier.check``. The tally is per family (cspace n joints;
+planar arm links x joint limits x self-collision): scenes, skipped, runs, claims, ACCEPTED and
 REJECTED, CPU seconds (``time.process_time``) of the runs and of the checks; and for
 the rejections each (invariant, check) pair with its count and the first seed that
 shows it. ``--save-failures DIR`` writes ``sweep-S.toml`` (``graspcert run`` reads
@@ -48,7 +48,7 @@ sys.path.insert(0, str(ROOT))
 import graspcert  # noqa: E402
 from graspcert import verifier  # noqa: E402
 from graspcert.reference.scenario import ScenarioError, parse  # noqa: E402
-from tests.scenes import family, scene, to_toml  # noqa: E402
+from tests.support.scenes import family, scene, to_toml  # noqa: E402
 
 Pair = tuple[str, str]
 
@@ -208,11 +208,11 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
         lines += [note, ""]
     lines += [
         f"Seeds {seeds.start} … {seeds.stop - 1}: {tot.scenes} scenes from "
-        "`tests.scenes.scene(seed)` (fixed per seed), each loaded, run by the reference to a "
-        "trace and checked by the verifier with ground truth. Every run is honest, so every "
-        "trace should be ACCEPTED. Skipped = refused by the loader (ScenarioError: "
-        "a start that meets an obstacle or the arm itself, no grasp configuration near the "
-        "object). "
+        "`tests.support.scenes.scene(seed)` (fixed per seed), each loaded, run by the "
+        "reference to a trace and checked by the verifier with ground truth. Every run is "
+        "honest, so every trace should be ACCEPTED. Skipped = refused by the loader "
+        "(ScenarioError: a start that meets an obstacle or the arm itself, no grasp "
+        "configuration near the object). "
         "CPU seconds are `time.process_time()` summed over the runs and over the checks; "
         f"the whole sweep took {wall:.1f} s wall time.",
         "",

@@ -1,10 +1,10 @@
 """The honest sweep as a test: no honest run is REJECTED, and its claim is the true one.
 
-For 300 fixed seeds (``tests.scenes.scene``, the first 300 of the benchmark's default
+For 300 fixed seeds (``tests.support.scenes.scene``, the first 300 of the benchmark's default
 1000 in ``benchmarks/honest_sweep.py``), each scene the loader accepts is run by the
 reference and its trace checked by the verifier with ground truth; the trace must be
 ACCEPTED. Where the lattice is small enough for the omniscient oracle
-(``tests.oracle.free_component``, a networkx search over every lattice edge: at most
+(``tests.support.oracle.free_component``, a networkx search over every lattice edge: at most
 ORACLE_POINTS points and ORACLE_EDGES point-neighbour pairs, which leaves out only the
 larger 5- and 6-joint lattices with full adjacency, about 8 % of the scenes), the claim
 must also be the oracle's: grasped exactly when some initial target lies in q0's truly
@@ -28,8 +28,8 @@ from hypothesis import given, settings
 import graspcert
 from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError, parse
-from tests.oracle import free_component
-from tests.scenes import PI, family, lattice_size, limits_label, scene, scenes, to_toml
+from tests.support.oracle import free_component
+from tests.support.scenes import PI, family, lattice_size, limits_label, scene, scenes, to_toml
 
 SEEDS = range(300)
 ORACLE_POINTS = 5000

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from graspcert.reference.algorithm import Run
 from graspcert.reference.scenario import Scenario, ScenarioError, parse
 from graspcert.traces.io import TraceWriter, schema
-from tests.oracle import arm_scenarios, cspace_scenarios, free_component
+from tests.support.oracle import arm_scenarios, cspace_scenarios, free_component
 
 VALIDATOR = jsonschema.Draft202012Validator(schema())
 SETTINGS = settings(max_examples=120, deadline=None,

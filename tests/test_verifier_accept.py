@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, assume, given, settings
 import graspcert
 from graspcert import scenarios, verifier
 from graspcert.reference.scenario import ScenarioError
-from tests.verifier_support import arm_worlds, cspace_worlds, produce, read, scenario, verify
+from tests.support.traces import arm_worlds, cspace_worlds, produce, read, scenario, verify
 
 ROOT = Path(__file__).resolve().parent.parent
 SMALL = [n for n in scenarios.names() if n != "six-joint-giga"]

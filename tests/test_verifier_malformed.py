@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import graspcert
 from graspcert import verifier
-from tests.verifier_support import lines, produce
+from tests.support.traces import lines, produce
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import graspcert
-from tests.verifier_support import (
+from tests.support.traces import (
     Record,
     ball,
     clone,

@@ -23,7 +23,7 @@ from graspcert.reference.planner import Path as PlannedPath
 from graspcert.reference.scenario import Scenario
 from graspcert.reference.sensor import Sensor
 from graspcert.traces.io import TraceWriter
-from tests.verifier_support import invariants, read, verify
+from tests.support.traces import invariants, read, verify
 
 CAP = 3000
 

@@ -23,7 +23,7 @@ from graspcert.verifier import world as gt
 from graspcert.verifier.header import subsample
 from graspcert.verifier.lattice import Ball, Lattice
 from graspcert.verifier.records import WorldSpec
-from tests.verifier_support import Record, invariants, produce, verify
+from tests.support.traces import Record, invariants, produce, verify
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "traces" / "examples"

@@ -24,7 +24,7 @@ from graspcert.reference.sensor import ball_stencil
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Ball, Lattice, exact
 from graspcert.verifier.records import Header, type_header
-from tests.verifier_support import cspace_worlds, scenario
+from tests.support.traces import cspace_worlds, scenario
 
 PLANAR = ["two-link-reach", "two-link-detour", "colliding-object", "walled-target",
           "three-link-clutter"]

@@ -1,4 +1,4 @@
-"""Test helpers: an omniscient oracle and random scenario builders.
+"""An omniscient oracle and random scenario builders.
 
 The oracle knows the whole world: it evaluates every lattice point and runs a
 breadth-first search (networkx) over the truly free lattice from q0.  The theorem

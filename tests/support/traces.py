@@ -1,4 +1,4 @@
-"""Helpers for the verifier tests: produce traces with the reference, edit them, check them.
+"""Trace helpers: produce traces with the reference, edit them, check them.
 
 The tests may use the producer (that is what they test the verifier against); the
 verifier itself may not (tests/test_architecture.py).
@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 import graspcert
 from graspcert import verifier
 from graspcert.reference.scenario import Scenario, parse
-from tests.oracle import arm_scenarios, cspace_scenarios
+from tests.support.oracle import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]
 

@@ -1,0 +1,14 @@
+"""What the tests share: the repository's paths, the omniscient oracle and random
+scenario builders (``oracle``), the honest-scene generator (``scenes``), and helpers
+that produce, edit and check traces (``traces``).
+
+The support modules may use the producer (the tests check the verifier against it);
+the verifier itself may not (tests/test_architecture.py).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]  # the repository
+EXAMPLES = ROOT / "traces" / "examples"  # the stored example traces
