@@ -18,7 +18,6 @@ graspcert.cli and graspcert.api, on top, may import everything.
 from __future__ import annotations
 
 import ast
-import os
 import shutil
 import subprocess
 import sys
@@ -27,7 +26,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.support import ROOT, subprocess_env
+
 FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios")  # graspcert.<folder>
 TOP = ("cli", "api")  # the command line and the API: graspcert/cli.py, graspcert/api.py
 
@@ -69,8 +69,8 @@ def test_import_linter_contracts_hold() -> None:
     exe = shutil.which("lint-imports", path=str(Path(sys.executable).parent)) or shutil.which(
         "lint-imports")
     assert exe is not None, "import-linter is not installed (pip install -e '.[test]')"
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=ROOT, env=env,
+    res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=ROOT,
+                         env=subprocess_env(),
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
     out = " ".join(res.stdout.split())

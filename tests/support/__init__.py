@@ -8,7 +8,14 @@ the verifier itself may not (tests/test_architecture.py).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]  # the repository
 EXAMPLES = ROOT / "traces" / "examples"  # the stored example traces
+
+
+def subprocess_env() -> dict[str, str]:
+    """The environment for a command the tests run: this one, with the repository
+    first on PYTHONPATH (so ``python -m graspcert`` runs this checkout)."""
+    return {**os.environ, "PYTHONPATH": str(ROOT)}

@@ -1,7 +1,7 @@
 """Rerun viewing (docs/viewer.md): every .rrd is read back and checked against its trace.
 
 No viewer is started here (DISPLAY is removed for every test); the headless render
-test is tests/test_view_headless.py.
+test is tests/viewer/test_headless.py.
 """
 
 from __future__ import annotations
@@ -39,9 +39,8 @@ from graspcert.viewer.record import (
 )
 from graspcert.viewer.sinks import headless_command, serve_command, spawn_command
 from graspcert.viewer.truth import rebuild
+from tests.support import EXAMPLES
 
-ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ROOT / "traces" / "examples"
 ROW_ID = "rerun.controls.RowId"
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import gzip
-import os
 import re
 import subprocess
 import sys
@@ -23,9 +22,7 @@ import graspcert
 from graspcert import scenarios, verifier
 from graspcert.reference.scenario import ScenarioError, load, parse
 from graspcert.traces.io import read_all, schema
-
-ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ROOT / "traces" / "examples"
+from tests.support import EXAMPLES, ROOT, subprocess_env
 
 # name -> (claim, what the run must show)
 EXPECTED = {
@@ -334,10 +331,9 @@ def test_cli_refuses_extreme_numbers_on_one_line(text: str, needle: str, tmp_pat
         "box = { lower = [1.0, 1.0], upper = [2.0, 1.1] }", "[sensor]", "radius = 0.15",
         "[start]", "q = [0.5, 0.5]", "[targets]", "configurations = [[3.5, 3.5]]", ""])
     (tmp_path / "s.toml").write_text(src)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     r = subprocess.run([sys.executable, "-W", "error", "-m", "graspcert", "run",
                         str(tmp_path / "s.toml"), "-o", str(tmp_path / "t.jsonl")],
-                       capture_output=True, text=True, env=env, timeout=120)
+                       capture_output=True, text=True, env=subprocess_env(), timeout=120)
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], r.stderr
     assert not (tmp_path / "t.jsonl").exists()

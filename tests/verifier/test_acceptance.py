@@ -17,9 +17,9 @@ from hypothesis import HealthCheck, assume, given, settings
 import graspcert
 from graspcert import scenarios, verifier
 from graspcert.reference.scenario import ScenarioError
+from tests.support import EXAMPLES
 from tests.support.traces import arm_worlds, cspace_worlds, produce, read, scenario, verify
 
-ROOT = Path(__file__).resolve().parent.parent
 SMALL = [n for n in scenarios.names() if n != "six-joint-giga"]
 
 
@@ -48,7 +48,7 @@ def test_builtin_options_accepted(name: str, memory: str, order: str, tmp_path: 
     assert report.accepted, _explain(report)
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "traces" / "examples").glob("*.jsonl")),
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.jsonl")),
                          ids=lambda p: p.stem)
 def test_example_traces_accepted(path: Path) -> None:
     report = verifier.check(path)

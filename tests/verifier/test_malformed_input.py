@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import gzip
 import json
-import os
 import random
 import subprocess
 import sys
@@ -22,15 +21,13 @@ from hypothesis import strategies as st
 
 import graspcert
 from graspcert import verifier
+from tests.support import ROOT, subprocess_env
 from tests.support.traces import lines, produce
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.run([sys.executable, "-m", "graspcert.verifier", *args], capture_output=True,
-                          text=True, cwd=ROOT, env=env, timeout=120)
+                          text=True, cwd=ROOT, env=subprocess_env(), timeout=120)
 
 
 @pytest.fixture(scope="module")

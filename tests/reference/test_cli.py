@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from graspcert import scenarios
+from tests.support import EXAMPLES, subprocess_env
 
 GOOD = """
 name = "t"
@@ -32,9 +33,8 @@ configurations = [[1.0, 0.0]]
 
 
 def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
     return subprocess.run([sys.executable, "-m", "graspcert", *args], capture_output=True,
-                          text=True, cwd=cwd, env=env, timeout=120)
+                          text=True, cwd=cwd, env=subprocess_env(), timeout=120)
 
 
 def test_run_json(tmp_path: Path) -> None:
@@ -154,7 +154,7 @@ def test_unreadable_scenario_file(tmp_path: Path) -> None:
 # ------------------------------------------------------------------ output paths (review)
 
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "traces" / "examples" / "two-link-reach.jsonl"
+EXAMPLE = EXAMPLES / "two-link-reach.jsonl"
 
 
 def named(text: str, name: str) -> str:
@@ -257,10 +257,9 @@ def test_sigint_closes_the_gzip_trace_cleanly(tmp_path: Path) -> None:
     import time
 
     out = tmp_path / "int.jsonl.gz"
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)}
     p = subprocess.Popen([sys.executable, "-m", "graspcert", "run", "six-joint-giga", "-o",
                           str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         env=env)
+                         env=subprocess_env())
     deadline = time.monotonic() + 60
     while (not out.exists() or out.stat().st_size < 20_000) and time.monotonic() < deadline:
         if p.poll() is not None:

@@ -23,9 +23,9 @@ from graspcert.traces.io import read_all
 from graspcert.viewer import style as S
 from graspcert.viewer.record import EVENT, save_rrd
 from graspcert.viewer.sinks import HeadlessUnavailable, HeadlessViewer
+from tests.support import EXAMPLES, ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
-DETOUR = ROOT / "traces" / "examples" / "two-link-detour.jsonl"
+DETOUR = EXAMPLES / "two-link-detour.jsonl"
 
 
 @pytest.fixture(scope="module")
