@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import copy
 import json
+import subprocess
+import sys
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -17,6 +19,7 @@ from hypothesis import strategies as st
 import graspcert
 from graspcert import verifier
 from graspcert.reference.scenario import Scenario, parse
+from tests.support import EXAMPLES, ROOT, subprocess_env
 from tests.support.oracle import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]
@@ -32,6 +35,11 @@ def read(path: Path) -> list[Record]:
     return [json.loads(line) for line in path.read_text("utf-8").splitlines()]
 
 
+def example(name: str) -> list[Record]:
+    """A fresh copy of the records of ``traces/examples/<name>.jsonl``."""
+    return read(EXAMPLES / f"{name}.jsonl")
+
+
 def lines(records: Iterable[Record]) -> list[str]:
     return [json.dumps(r, separators=(",", ":")) for r in records]
 
@@ -42,6 +50,23 @@ def verify(records: Iterable[Record], world: bool = True) -> verifier.Report:
 
 def invariants(report: verifier.Report) -> set[str]:
     return {v.invariant for v in report.violations}
+
+
+def checks(report: verifier.Report) -> set[tuple[str, str | None]]:
+    """The (invariant, check) pairs of a report's violations."""
+    return {(v.invariant, v.check) for v in report.violations}
+
+
+def explain(report: verifier.Report, most: int = 5) -> str:
+    """The first violations of a report, on one line (for an assertion's message)."""
+    return "; ".join(f"{v.invariant}@{v.seq}: {v.message}" for v in report.violations[:most])
+
+
+def verify_cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """``python -m graspcert.verifier ARGS``, run from the repository as a user runs it."""
+    return subprocess.run([sys.executable, "-m", "graspcert.verifier", *args],
+                          capture_output=True, text=True, cwd=ROOT, env=subprocess_env(),
+                          timeout=timeout)
 
 
 def renumber(records: list[Record]) -> list[Record]:

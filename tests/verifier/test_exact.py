@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import random
+import warnings
 from fractions import Fraction
 
 import mpmath
@@ -254,6 +255,23 @@ def test_float_margin_scales_with_a_far_vertex(monkeypatch: pytest.MonkeyPatch) 
     assert (got[sure] == fast[sure]).all() and vw.UNSURE not in got.tolist()
     for r in rows[::7].tolist():
         assert exact_all(w, r) == got[rows.tolist().index(r)]
+
+
+def test_non_finite_geometry_is_decided_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Float geometry overflows here (the arm reaches 2e308); the exact path decides it:
+    the straight arm runs through the circle's centre.  Without the exact path (cap
+    below the first precision) the answer is UNSURE, never FREE."""
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (2, 2), "axis")
+    spec = WorldSpec("planar-arm", circles=(((1.5e308, 0.0), 1e306),), links=(1e308, 1e308))
+    off = WorldSpec("planar-arm", circles=(((1.5e308, 2e306), 1e306),), links=(1e308, 1e308))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert vw.build(spec, lat).classify(np.array([[0, 0]])).tolist() == [vw.FORBIDDEN]
+        assert vw.build(off, lat).classify(np.array([[0, 0]])).tolist() == [vw.FREE]
+        monkeypatch.setattr(vw, "PRECISION_CAP", 0)
+        w = vw.build(spec, lat)
+        assert w.classify(np.array([[0, 0]], dtype=np.int64)).tolist() == [vw.UNSURE]
+        assert isinstance(w, vw.PlanarArmWorld) and w.undecided == [(0, 0)]
 
 
 def _mp_value(p: ex.TrigPoly) -> mpmath.mpf:
