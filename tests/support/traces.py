@@ -14,11 +14,12 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from hypothesis import assume
 from hypothesis import strategies as st
 
 import graspcert
 from graspcert import verifier
-from graspcert.reference.scenario import Scenario, parse
+from graspcert.reference.scenario import Scenario, ScenarioError, parse
 from tests.support import EXAMPLES, ROOT, subprocess_env
 from tests.support.oracle import arm_scenarios, cspace_scenarios
 
@@ -148,3 +149,13 @@ def arm_worlds() -> st.SearchStrategy[dict[str, Any]]:
 
 def scenario(spec: dict[str, Any]) -> Scenario:
     return parse(spec)
+
+
+def drawn_scenario(spec: dict[str, Any]) -> Scenario:
+    """The scenario of a spec hypothesis drew; a spec the scenario parser refuses is
+    skipped (drawn again)."""
+    try:
+        return parse(spec)
+    except ScenarioError:
+        assume(False)
+        raise

@@ -12,19 +12,24 @@ import shutil
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 
 import graspcert
 from graspcert import scenarios, verifier
-from graspcert.reference.scenario import ScenarioError
 from tests.support import EXAMPLES
-from tests.support.traces import arm_worlds, cspace_worlds, produce, read, scenario, verify
+from tests.support.traces import (
+    arm_worlds,
+    checks,
+    cspace_worlds,
+    drawn_scenario,
+    explain,
+    produce,
+    read,
+    scenario,
+    verify,
+)
 
 SMALL = [n for n in scenarios.names() if n != "six-joint-giga"]
-
-
-def _explain(report: verifier.Report) -> str:
-    return "; ".join(f"{v.invariant} seq {v.seq}: {v.message}" for v in report.violations[:5])
 
 
 @pytest.mark.parametrize("name", scenarios.names())
@@ -33,7 +38,7 @@ def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
     out = tmp_path / f"{name}.jsonl"
     res = graspcert.run(graspcert.load_scenario(name), out)
     report = verifier.check(out)
-    assert report.accepted, _explain(report)
+    assert report.accepted, explain(report)
     assert report.events == res.events
     assert report.header is not None and report.header["scenario"]["name"] == name
 
@@ -45,14 +50,14 @@ def test_builtin_options_accepted(name: str, memory: str, order: str, tmp_path: 
     sc = graspcert.load_scenario(name).with_options(memory=memory, target_order=order)
     produce(sc, tmp_path / "t.jsonl")
     report = verifier.check(tmp_path / "t.jsonl")
-    assert report.accepted, _explain(report)
+    assert report.accepted, explain(report)
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.jsonl")),
                          ids=lambda p: p.stem)
 def test_example_traces_accepted(path: Path) -> None:
     report = verifier.check(path)
-    assert report.accepted, _explain(report)
+    assert report.accepted, explain(report)
 
 
 def test_gzip_trace_accepted(tmp_path: Path) -> None:
@@ -89,7 +94,7 @@ def test_trace_without_world_is_checked_without_ground_truth(tmp_path: Path) -> 
     recs[0]["scenario"]["robot"] = {"kind": "ur5-on-ros"}
     recs[0]["scenario"]["obstacles"] = []
     report = verify(recs, world=False)
-    assert report.accepted, _explain(report)
+    assert report.accepted, explain(report)
     assert not report.ground_truth and "ground truth skipped: --no-world" in report.notes
     judged = verify(recs)
     assert not judged.accepted
@@ -133,14 +138,9 @@ def test_json_output_of_accepted_trace(tmp_path: Path, capsys: pytest.CaptureFix
 @given(spec=cspace_worlds())
 def test_random_cspace_worlds_accepted(spec: dict[str, object], tmp_path_factory:
                                        pytest.TempPathFactory) -> None:
-    try:
-        sc = scenario(spec)
-    except ScenarioError:
-        assume(False)
-        return
-    recs = produce(sc, tmp_path_factory.mktemp("w") / "t.jsonl")
+    recs = produce(drawn_scenario(spec), tmp_path_factory.mktemp("w") / "t.jsonl")
     report = verify(recs)
-    assert report.accepted, _explain(report)
+    assert report.accepted, explain(report)
 
 
 UNPROVED = {("ground-truth", "cannot-grasp-unsure"), ("ground-truth", "unsure-trajectory"),
@@ -151,20 +151,14 @@ UNPROVED = {("ground-truth", "cannot-grasp-unsure"), ("ground-truth", "unsure-tr
 @given(spec=arm_worlds())
 def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
                                     pytest.TempPathFactory) -> None:
-    try:
-        sc = scenario(spec)
-    except ScenarioError:
-        assume(False)
-        return
-    recs = produce(sc, tmp_path_factory.mktemp("w") / "t.jsonl")
+    recs = produce(drawn_scenario(spec), tmp_path_factory.mktemp("w") / "t.jsonl")
     report = verify(recs)
     if not report.accepted:
         # The one verdict an honest run may get here: "not proved", when its claim rests
         # on configurations float geometry cannot judge (within the margin of touching:
         # say, a link lying along a polygon's edge at angle 0, which the generator makes
         # often). Everything else in the trace must check.
-        assert {(v.invariant, v.check) for v in report.violations} <= UNPROVED, \
-            _explain(report)
+        assert checks(report) <= UNPROVED, explain(report)
         assert verify(recs, world=False).accepted
 
 
@@ -184,7 +178,7 @@ def test_touching_cannot_grasp_is_proved(tmp_path: Path) -> None:
             "targets": {"configurations": [[0.0, -3.0]]}}
     recs = produce(scenario(spec), tmp_path / "t.jsonl")
     assert recs[-1]["claim"] == "cannot-grasp"
-    assert verify(recs).accepted, _explain(verify(recs))
+    assert verify(recs).accepted, explain(verify(recs))
     assert verify(recs, world=False).accepted
 
 
@@ -215,7 +209,7 @@ def test_far_polygon_vertex_is_decided_exactly(tmp_path: Path) -> None:
             "targets": {"configurations": [[0.0, 0.0], [-1.0, 2.0]]}}
     recs = produce(scenario(spec), tmp_path / "t.jsonl")
     report = verify(recs)
-    assert report.accepted, _explain(report)
+    assert report.accepted, explain(report)
     note = next(n for n in report.notes if n.startswith("planar-arm geometry decided exactly"))
     decided = int(note.split("interval arithmetic (")[1].split(" ")[0])
     assert decided > 0 and "; 0 undecided" in note

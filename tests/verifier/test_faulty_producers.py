@@ -23,7 +23,7 @@ from graspcert.reference.planner import Path as PlannedPath
 from graspcert.reference.scenario import Scenario
 from graspcert.reference.sensor import Sensor
 from graspcert.traces.io import TraceWriter
-from tests.support.traces import invariants, read, verify
+from tests.support.traces import explain, invariants, read, verify
 
 CAP = 3000
 
@@ -103,17 +103,18 @@ class PrunesTooMuch(Run):
                         n_bt=len(self.targets))
 
 
-def _why(report: Any) -> str:
-    return "; ".join(f"{v.invariant}@{v.seq}: {v.message}" for v in report.violations[:4])
+def rejected_for(recs: list[dict[str, Any]], invariant: str, world: bool = True) -> None:
+    """The trace is REJECTED, and ``invariant`` is among the ones it breaks."""
+    report = verify(recs, world=world)
+    assert not report.accepted
+    assert invariant in invariants(report), explain(report, 4)
 
 
 @pytest.mark.parametrize("name", ["two-link-detour", "four-joint-maze", "walled-target"])
 def test_planner_that_ignores_known_q(name: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", planner=IgnoresKnown(sc.lattice))
-    report = verify(recs)
-    assert not report.accepted
-    assert "plan" in invariants(report), _why(report)
+    rejected_for(recs, "plan")
 
 
 @pytest.mark.parametrize("sensor", [MissesPoints, Lossy])
@@ -121,29 +122,23 @@ def test_planner_that_ignores_known_q(name: str, tmp_path: Path) -> None:
 def test_sensor_that_misses_points(name: str, sensor: type[Sensor], tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", sensor=sensor)
-    report = verify(recs)
-    assert not report.accepted
-    assert "ground-truth" in invariants(report), _why(report)
+    rejected_for(recs, "ground-truth")
     blind = verify(recs, world=False)  # without the world the proof itself still fails
-    assert invariants(blind) - {"format"}, _why(blind)
+    assert invariants(blind) - {"format"}, explain(blind, 4)
 
 
 @pytest.mark.parametrize("name", ["two-link-detour", "walled-target", "three-link-clutter"])
 def test_planner_that_gives_up_early(name: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", planner=GivesUpEarly(sc.lattice))
-    report = verify(recs)
-    assert not report.accepted
-    assert "certificate" in invariants(report), _why(report)
+    rejected_for(recs, "certificate")
 
 
 @pytest.mark.parametrize("name", ["colliding-object", "two-link-detour", "sealed-start"])
 def test_procedure1_that_prunes_too_much(name: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", run_class=PrunesTooMuch)
-    report = verify(recs)
-    assert not report.accepted
-    assert "pruning" in invariants(report), _why(report)
+    rejected_for(recs, "pruning")
 
 
 def test_faithful_wrappers_are_accepted(tmp_path: Path) -> None:
@@ -156,4 +151,4 @@ def test_faithful_wrappers_are_accepted(tmp_path: Path) -> None:
     recs = run_faulty(sc, tmp_path / "t.jsonl", planner=Same(sc.lattice), sensor=Sensor)
     assert recs[-1]["type"] == "end"
     report = verify(recs)
-    assert report.accepted, _why(report)
+    assert report.accepted, explain(report, 4)

@@ -10,8 +10,6 @@ from __future__ import annotations
 import gzip
 import json
 import random
-import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -21,13 +19,7 @@ from hypothesis import strategies as st
 
 import graspcert
 from graspcert import verifier
-from tests.support import ROOT, subprocess_env
-from tests.support.traces import lines, produce
-
-
-def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "graspcert.verifier", *args], capture_output=True,
-                          text=True, cwd=ROOT, env=subprocess_env(), timeout=120)
+from tests.support.traces import lines, produce, verify_cli
 
 
 @pytest.fixture(scope="module")
@@ -94,7 +86,7 @@ def test_unusable_input_exits_2_with_one_line(case: str, good: list[dict[str, ob
     assert sorted(cases) == sorted(CASES)
     content = cases[case]
     p = _write(tmp_path, f"{case}.jsonl", content)
-    res = run_cli(str(p))
+    res = verify_cli(str(p))
     assert res.returncode == 2, (res.stdout, res.stderr)
     err = res.stderr.splitlines()
     assert len(err) == 1, res.stderr
@@ -106,20 +98,20 @@ def test_unusable_input_exits_2_with_one_line(case: str, good: list[dict[str, ob
 
 def test_missing_file_and_directory(tmp_path: Path) -> None:
     for target in (tmp_path / "nope.jsonl", tmp_path):
-        res = run_cli(str(target))
+        res = verify_cli(str(target))
         assert res.returncode == 2
         assert len(res.stderr.splitlines()) == 1 and "Traceback" not in res.stderr
 
 
 def test_bad_command_line() -> None:
     for args in ([], ["--frobnicate", "x"]):
-        res = run_cli(*args)
+        res = verify_cli(*args)
         assert res.returncode == 2 and len(res.stderr.splitlines()) == 1
 
 
 def test_json_mode_unusable(tmp_path: Path) -> None:
     p = _write(tmp_path, "e.jsonl", b"")
-    res = run_cli("--json", str(p))
+    res = verify_cli("--json", str(p))
     assert res.returncode == 2 and len(res.stderr.splitlines()) == 1
     assert json.loads(res.stdout)["status"] == "UNUSABLE"
 
@@ -139,7 +131,7 @@ def test_malformed_line_after_header_is_rejected(bad: str, good: list[dict[str, 
     text = lines(good)
     text.insert(1, bad)
     p = _write(tmp_path, "t.jsonl", "\n".join(text) + "\n")
-    res = run_cli(str(p))
+    res = verify_cli(str(p))
     assert res.returncode == 1, res.stderr
     assert res.stdout.startswith("REJECTED") and "Traceback" not in res.stderr
     assert "format at seq 1: line 2" in res.stderr
@@ -161,7 +153,7 @@ def test_undecodable_and_blank_lines_after_header(good: list[dict[str, object]],
 def test_gzip_cut_short_is_rejected(good: list[dict[str, object]], tmp_path: Path) -> None:
     data = gzip.compress(("\n".join(lines(good)) + "\n").encode(), mtime=0)
     p = _write(tmp_path, "t.jsonl.gz", data[: len(data) - 30])
-    res = run_cli(str(p))
+    res = verify_cli(str(p))
     assert res.returncode in (1, 2) and "Traceback" not in res.stderr
     if res.returncode == 2:
         assert len(res.stderr.splitlines()) == 1
@@ -169,7 +161,7 @@ def test_gzip_cut_short_is_rejected(good: list[dict[str, object]], tmp_path: Pat
 
 def test_header_only_is_truncated(good: list[dict[str, object]], tmp_path: Path) -> None:
     p = _write(tmp_path, "h.jsonl", lines(good)[0] + "\n")
-    res = run_cli(str(p))
+    res = verify_cli(str(p))
     assert res.returncode == 1 and "truncated" in res.stderr
 
 
@@ -179,7 +171,7 @@ def test_incomplete_header_is_rejected_not_unusable(good: list[dict[str, object]
     del hdr["stencil"]
     text = [json.dumps(hdr), *lines(good[1:])]
     p = _write(tmp_path, "h.jsonl", "\n".join(text) + "\n")
-    res = run_cli(str(p))
+    res = verify_cli(str(p))
     assert res.returncode == 1 and "header.stencil: missing" in res.stderr
 
 
@@ -187,9 +179,9 @@ def test_several_traces_exit_precedence(good: list[dict[str, object]], tmp_path:
     ok = _write(tmp_path, "ok.jsonl", "\n".join(lines(good)) + "\n")
     bad = _write(tmp_path, "bad.jsonl", "\n".join(lines(good[:-1])) + "\n")
     empty = _write(tmp_path, "empty.jsonl", b"")
-    assert run_cli(str(ok), str(ok)).returncode == 0
-    assert run_cli(str(ok), str(bad)).returncode == 1
-    res = run_cli(str(bad), str(empty), str(ok))
+    assert verify_cli(str(ok), str(ok)).returncode == 0
+    assert verify_cli(str(ok), str(bad)).returncode == 1
+    res = verify_cli(str(bad), str(empty), str(ok))
     assert res.returncode == 2
     assert res.stdout.count("ACCEPTED") == 1 and res.stdout.count("REJECTED") == 1
 

@@ -21,7 +21,9 @@ import graspcert
 from tests.support.traces import (
     Record,
     ball,
+    checks,
     clone,
+    explain,
     invariants,
     produce,
     renumber,
@@ -71,7 +73,7 @@ def mutate_and_check(traces: Traces, data: st.DataObject, mutant: Mutant, expect
         assert not report.accepted, f"{name}: mutant accepted"
         assert expected in invariants(report), (
             f"{name}: expected {expected}, got "
-            + "; ".join(f"{v.invariant}@{v.seq}: {v.message}" for v in report.violations[:4]))
+            + explain(report, 4))
         return
     pytest.fail("no base trace fits this mutation")
 
@@ -681,7 +683,7 @@ def test_renamed_robot_kind_does_not_hide_a_forged_reading(traces: Traces, name:
     forged = forge_unseen_reading(clone(traces[name]))
     assert forged is not None, "no point to forge"
     caught = verify(forged)
-    assert ("ground-truth", "sensor-false") in {(v.invariant, v.check) for v in caught.violations}
+    assert ("ground-truth", "sensor-false") in checks(caught)
     renamed = clone(forged)
     renamed[0]["scenario"]["robot"] = {**renamed[0]["scenario"]["robot"], "kind": "hexapod"}
     report = verify(renamed)
@@ -706,8 +708,7 @@ def test_renamed_robot_kind_with_world_off_is_the_proof_alone(traces: Traces,
     assert recs is not None
     renamed = clone(recs)
     renamed[0]["scenario"]["robot"] = {**renamed[0]["scenario"]["robot"], "kind": "real-robot"}
-    assert ("ground-truth", "no-world") in {(v.invariant, v.check)
-                                            for v in verify(renamed).violations}
+    assert ("ground-truth", "no-world") in checks(verify(renamed))
     alone, own = verify(renamed, world=False), verify(recs, world=False)
     assert alone.accepted == own.accepted
     assert [(v.invariant, v.check, v.seq) for v in alone.violations] == [

@@ -19,12 +19,12 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import graspcert
-from graspcert.reference.scenario import Scenario, ScenarioError
+from graspcert.reference.scenario import Scenario
 from graspcert.reference.sensor import ball_stencil
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Ball, Lattice, exact
 from graspcert.verifier.records import Header, type_header
-from tests.support.traces import cspace_worlds, scenario
+from tests.support.traces import cspace_worlds, drawn_scenario
 
 PLANAR = ["two-link-reach", "two-link-detour", "colliding-object", "walled-target",
           "three-link-clutter"]
@@ -44,11 +44,7 @@ def header_of(sc: Scenario) -> Header:
 def world_of(spec: dict[str, Any]) -> tuple[Scenario, Header]:
     """The scenario of a drawn spec and its header as the verifier reads it (with its
     world); a spec the scenario parser refuses is skipped."""
-    try:
-        sc = scenario(spec)
-    except ScenarioError:
-        assume(False)
-        raise
+    sc = drawn_scenario(spec)
     hdr = header_of(sc)
     assert hdr.world is not None
     return sc, hdr

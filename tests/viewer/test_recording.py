@@ -43,13 +43,8 @@ from tests.support import EXAMPLES
 
 ROW_ID = "rerun.controls.RowId"
 
-
-@pytest.fixture(autouse=True)
-def _no_display(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Never open a viewer from these tests: without a display --save is the default."""
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    monkeypatch.setenv("CI", "1")
+# Never open a viewer from these tests: without a display --save is the default.
+pytestmark = pytest.mark.usefixtures("no_display")
 
 
 # ------------------------------------------------------------------ reading an .rrd

@@ -1,0 +1,23 @@
+"""Fixtures shared by the test rooms (tests/reference/, tests/verifier/, tests/viewer/
+and the system tests at the top).
+
+The helpers themselves are plain functions in the support package (``tests.support``:
+paths and the subprocess environment; ``tests.support.traces``: producing, editing and
+checking traces; ``tests.support.oracle``: the omniscient oracle and random scenarios;
+``tests.support.scenes``: the honest-scene generator). ``python -m pytest`` from the
+repository collects everything under tests/ (``testpaths``); each folder is a package,
+so a test module's name may repeat from one room to another.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture
+def no_display(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No display for this test, and CI set: a command that would open a viewer saves a
+    recording instead (``graspcert view`` without a display), and nothing is spawned."""
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setenv("CI", "1")
