@@ -1,4 +1,4 @@
-"""Helpers for the verifier tests: produce traces with the reference, edit them, check them.
+"""Trace helpers: produce traces with the reference, edit them, check them.
 
 The tests may use the producer (that is what they test the verifier against); the
 verifier itself may not (tests/test_architecture.py).
@@ -8,16 +8,20 @@ from __future__ import annotations
 
 import copy
 import json
+import subprocess
+import sys
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from hypothesis import assume
 from hypothesis import strategies as st
 
 import graspcert
 from graspcert import verifier
-from graspcert.reference.scenario import Scenario, parse
-from tests.oracle import arm_scenarios, cspace_scenarios
+from graspcert.reference.scenario import Scenario, ScenarioError, parse
+from tests.support import EXAMPLES, ROOT, subprocess_env
+from tests.support.oracle import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]
 
@@ -32,6 +36,11 @@ def read(path: Path) -> list[Record]:
     return [json.loads(line) for line in path.read_text("utf-8").splitlines()]
 
 
+def example(name: str) -> list[Record]:
+    """A fresh copy of the records of ``traces/examples/<name>.jsonl``."""
+    return read(EXAMPLES / f"{name}.jsonl")
+
+
 def lines(records: Iterable[Record]) -> list[str]:
     return [json.dumps(r, separators=(",", ":")) for r in records]
 
@@ -42,6 +51,23 @@ def verify(records: Iterable[Record], world: bool = True) -> verifier.Report:
 
 def invariants(report: verifier.Report) -> set[str]:
     return {v.invariant for v in report.violations}
+
+
+def checks(report: verifier.Report) -> set[tuple[str, str | None]]:
+    """The (invariant, check) pairs of a report's violations."""
+    return {(v.invariant, v.check) for v in report.violations}
+
+
+def explain(report: verifier.Report, most: int = 5) -> str:
+    """The first violations of a report, on one line (for an assertion's message)."""
+    return "; ".join(f"{v.invariant}@{v.seq}: {v.message}" for v in report.violations[:most])
+
+
+def verify_cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """``python -m graspcert.verifier ARGS``, run from the repository as a user runs it."""
+    return subprocess.run([sys.executable, "-m", "graspcert.verifier", *args],
+                          capture_output=True, text=True, cwd=ROOT, env=subprocess_env(),
+                          timeout=timeout)
 
 
 def renumber(records: list[Record]) -> list[Record]:
@@ -123,3 +149,13 @@ def arm_worlds() -> st.SearchStrategy[dict[str, Any]]:
 
 def scenario(spec: dict[str, Any]) -> Scenario:
     return parse(spec)
+
+
+def drawn_scenario(spec: dict[str, Any]) -> Scenario:
+    """The scenario of a spec hypothesis drew; a spec the scenario parser refuses is
+    skipped (drawn again)."""
+    try:
+        return parse(spec)
+    except ScenarioError:
+        assume(False)
+        raise

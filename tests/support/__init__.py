@@ -1,0 +1,21 @@
+"""What the tests share: the repository's paths, the omniscient oracle and random
+scenario builders (``oracle``), the honest-scene generator (``scenes``), and helpers
+that produce, edit and check traces (``traces``).
+
+The support modules may use the producer (the tests check the verifier against it);
+the verifier itself may not (tests/test_architecture.py).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]  # the repository
+EXAMPLES = ROOT / "traces" / "examples"  # the stored example traces
+
+
+def subprocess_env() -> dict[str, str]:
+    """The environment for a command the tests run: this one, with the repository
+    first on PYTHONPATH (so ``python -m graspcert`` runs this checkout)."""
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
