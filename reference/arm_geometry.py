@@ -396,7 +396,7 @@ def joint_radii(lower: Sequence[float], upper: Sequence[float], links: Sequence[
     step_f within u·step of step, k·step ≤ upper − lower); the cumulative angle θ_i adds
     one rounding of at most u·A_i per term, A_i = Σ_{j≤i} (|lower_j| + |upper_j|) ≥ |θ_i|.
     So |Δθ_i| ≤ (i + 4)·u·A_i ≤ REL·A_i (n ≤ MAX_JOINTS).  NumPy's cos and sin of a float
-    are within a few ulp (measured ≤ 0.6 ulp, tests/test_reference_exact.py) and are
+    are within a few ulp (measured ≤ 0.6 ulp, tests/reference/test_exact_geometry.py) and are
     1-Lipschitz, so |Δcos θ_i| ≤ REL·A_i + REL, capped at 2.  The sums
     base + Σ l_j cos θ_j add (i + 2)·u·(|base| + Σ l_j) at most.  The angle term is the
     one that scales with |θ|: a joint range of ±10¹⁰⁰ makes every radius ≥ 2·l, i.e. every

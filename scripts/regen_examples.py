@@ -1,7 +1,7 @@
 """Regenerate traces/examples/: the proof traces of the small built-in scenarios.
 
 Run ``python scripts/regen_examples.py`` after a change that alters traces on purpose;
-``tests/test_examples.py`` checks that the stored files equal a fresh run byte for byte.
+``tests/reference/test_scenarios.py`` checks that the stored files equal a fresh run byte for byte.
 """
 
 from __future__ import annotations

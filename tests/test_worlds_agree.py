@@ -4,7 +4,7 @@ Each side decides planar-arm geometry exactly with its own code (the producer wi
 python-flint balls, the verifier with mpmath intervals, both with a symbolic zero
 test), so on every lattice point of a scene the two answers must be identical: a
 disagreement is a bug on one side, whatever the float64 pass said.  The scenes are
-the honest sweep's (``tests/scenes.py``), which favour exact touching: joint limits
+the honest sweep's (``tests/support/scenes.py``), which favour exact touching: joint limits
 of exactly ±π, edges on y = 0 and x = 0, obstacles at the straight arm's joints.
 The grasp sets of an object must agree too.
 """
@@ -24,7 +24,7 @@ from graspcert.reference.world import PlanarArmWorld as ReferenceArm
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.records import type_header
-from tests.scenes import lattice_size, scene
+from tests.support.scenes import lattice_size, scene
 
 MAX_POINTS = 5_000  # every lattice point is judged by both sides
 

@@ -32,7 +32,7 @@ from graspcert.reference.world import Circle, PlanarArmWorld, Polygon
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.records import type_header
-from tests.verifier_support import produce, verify
+from tests.support.traces import produce, verify
 
 Record = dict[str, Any]
 PI = math.pi
