@@ -1,0 +1,439 @@
+"""Spatial arms from URDF: the producer's loader and batched forward kinematics.
+
+The URDF is read with yourdfpy (a URDF library: its parser follows the URDF
+specification for ``<origin>``, ``<axis>``, ``<limit>``, ``<mimic>`` and the
+geometry elements; meshes are never loaded here, so ``package://`` and relative mesh
+URIs do not matter).  On top of its parse this module applies the project's chain
+rules (docs/urdf.md) and computes, with NumPy, every collision primitive's pose for a
+batch of configurations.
+
+* The arm's joints are the actuated joints (revolute, continuous, prismatic) on the
+  path from ``base`` to ``tip``, in chain order; fixed joints on the path are folded
+  into the links round them; a mimic joint on the path is refused.
+* The arm's body is every link of the tree below ``base`` (``base`` included): links
+  on fixed joints move with their parent; a link below another actuated joint (a
+  finger) has that joint held at ``fixed_joints[name]`` if given, else at its mimic
+  rule (``multiplier * value(master) + offset``), else at 0.
+* A link's body is its ``<collision>`` elements, each a sphere, a box (``size`` the
+  full side lengths, centred on its frame) or a cylinder (``radius``, ``length``
+  along its frame's z axis, centred); a ``<mesh>`` is refused naming the link.
+* ``rpy`` is roll, pitch, yaw about the fixed x, y, z axes (R = Rz(y) Ry(p) Rx(r));
+  ``<axis>`` defaults to 1 0 0 and is normalised; a joint's child frame is
+  parent · origin · motion(value).
+
+The verifier has its own parser and kinematics (``verifier/urdf.py``); the two are
+compared in ``tests/test_urdf_agree.py``.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+Shape = Literal["sphere", "box", "cylinder"]
+
+ACTUATED = ("revolute", "continuous", "prismatic")
+KNOWN_TYPES = (*ACTUATED, "fixed", "floating", "planar")
+
+# name -> (file in reference/robots/, base link, tip link)
+BUILTIN_ARMS: dict[str, tuple[str, str, str]] = {
+    "ur5": ("ur5.urdf", "base_link", "tool0"),
+    "panda": ("panda.urdf", "panda_link0", "panda_hand_tcp"),
+}
+
+
+class URDFError(ValueError):
+    """A URDF (or a request on it) that the arm model cannot take; one line."""
+
+
+@dataclass(frozen=True)
+class ChainJoint:
+    """One joint of the configuration space X, in chain order."""
+
+    name: str
+    kind: str  # "revolute", "continuous" or "prismatic"
+    axis: tuple[float, float, float]  # unit vector in the joint's frame
+    limits: tuple[float, float] | None  # (lower, upper); None for continuous
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """One collision primitive of the arm's body.
+
+    ``size``: sphere (radius,), box (x, y, z) full side lengths, cylinder (radius,
+    length).  ``after``: how many chain joints lie between ``base`` and its link, so
+    0 is a primitive fixed to the base and k one that moves with joints 1 … k.
+    """
+
+    link: str
+    index: int  # the place of its <collision> element within the link
+    shape: Shape
+    size: tuple[float, ...]
+    after: int
+
+
+@dataclass(frozen=True)
+class _Step:
+    """How one link is placed: parent's pose · origin · motion(value)."""
+
+    parent: int  # index of the parent link's step, -1 for the base itself
+    origin: FloatArray  # (4, 4)
+    motion: str  # "none", "rotate" or "slide"
+    axis: FloatArray  # (3,) unit
+    column: int  # the chain joint whose q drives the value, or -1 (a constant)
+    scale: float  # value = offset + scale * q[:, column]
+    offset: float
+
+
+@dataclass(frozen=True)
+class UrdfArm:
+    """An arm read from URDF: its joints, its body and its forward kinematics.
+
+    Configurations are arrays of shape (N, n), n = len(joints), in the joints' order
+    (a single configuration of shape (n,) is taken as N = 1).  Poses are 4×4
+    homogeneous matrices in the frame of ``base``.
+    """
+
+    robot: str
+    base: str
+    tip: str
+    joints: tuple[ChainJoint, ...]
+    links: tuple[str, ...]  # the links of the body, parents before children
+    primitives: tuple[Primitive, ...]
+    held: Mapping[str, float]  # off-chain actuated joints below base held at a constant
+    _steps: tuple[_Step, ...] = field(repr=False)
+    _prim_link: tuple[int, ...] = field(repr=False)
+    _prim_origin: FloatArray = field(repr=False)  # (P, 4, 4)
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    def _batch(self, q: npt.ArrayLike) -> FloatArray:
+        a = np.asarray(q, dtype=np.float64)
+        if a.ndim == 1:
+            a = a[None, :]
+        if a.ndim != 2 or a.shape[1] != self.n:
+            raise ValueError(f"expected configurations of shape (N, {self.n}), got {a.shape}")
+        return a
+
+    def link_poses(self, q: npt.ArrayLike) -> FloatArray:
+        """Every body link's pose, shape (N, len(links), 4, 4)."""
+        return np.stack(self._poses(self._batch(q)), axis=1)
+
+    def _poses(self, qb: FloatArray) -> list[FloatArray]:
+        count = qb.shape[0]
+        poses: list[FloatArray] = []
+        for s in self._steps:
+            if s.column < 0:
+                local: FloatArray = s.origin @ _motion(s, np.full(1, s.offset))[0]
+                poses.append(np.broadcast_to(local, (count, 4, 4)) if s.parent < 0
+                             else poses[s.parent] @ local)
+            else:
+                moved = _motion(s, s.offset + s.scale * qb[:, s.column])
+                poses.append((poses[s.parent] @ s.origin) @ moved if s.parent >= 0
+                             else s.origin @ moved)
+        return poses
+
+    def primitive_poses(self, q: npt.ArrayLike) -> FloatArray:
+        """Every collision primitive's pose, shape (N, len(primitives), 4, 4)."""
+        qb = self._batch(q)
+        poses = self._poses(qb)
+        out = np.empty((qb.shape[0], len(self.primitives), 4, 4))
+        for i, (link, origin) in enumerate(zip(self._prim_link, self._prim_origin,
+                                               strict=True)):
+            out[:, i] = poses[link] @ origin
+        return out
+
+    def tip_poses(self, q: npt.ArrayLike) -> FloatArray:
+        """The pose of ``tip``, shape (N, 4, 4)."""
+        return np.array(self._poses(self._batch(q))[self.links.index(self.tip)])
+
+
+def _motion(s: _Step, values: FloatArray) -> FloatArray:
+    """The joint motion for each value: (len(values), 4, 4)."""
+    m = np.zeros((values.shape[0], 4, 4))
+    m[:, 3, 3] = 1.0
+    if s.motion == "rotate":
+        x, y, z = s.axis
+        k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+        k2 = k @ k
+        c, sn = np.cos(values), np.sin(values)
+        m[:, :3, :3] = np.eye(3) + sn[:, None, None] * k + (1.0 - c)[:, None, None] * k2
+    else:
+        m[:, :3, :3] = np.eye(3)
+        if s.motion == "slide":
+            m[:, :3, 3] = values[:, None] * s.axis
+    return m
+
+
+def builtin_path(name: str) -> Path:
+    """The URDF file of a built-in arm (``BUILTIN_ARMS``)."""
+    if name not in BUILTIN_ARMS:
+        raise URDFError(f"unknown built-in arm {name!r} (known: {', '.join(BUILTIN_ARMS)})")
+    return Path(str(resources.files("graspcert.reference") / "robots" / BUILTIN_ARMS[name][0]))
+
+
+def builtin_arm(name: str, fixed_joints: Mapping[str, float] | None = None) -> UrdfArm:
+    """A built-in arm, from its base to its tool frame."""
+    path = builtin_path(name)
+    _, base, tip = BUILTIN_ARMS[name]
+    return load_urdf(path, base, tip, fixed_joints)
+
+
+def load_urdf(path: str | Path, base: str, tip: str,
+              fixed_joints: Mapping[str, float] | None = None) -> UrdfArm:
+    """Read a URDF file and build the arm from ``base`` to ``tip``."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise URDFError(f"{p}: cannot read ({exc.strerror or exc})") from None
+    return loads_urdf(data, base, tip, fixed_joints, where=str(p))
+
+
+def loads_urdf(text: str | bytes, base: str, tip: str,
+               fixed_joints: Mapping[str, float] | None = None, *,
+               where: str = "URDF") -> UrdfArm:
+    """Build the arm from a URDF document given as text."""
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    robot = _parse(data, where)
+    return _build(robot, base, tip, dict(fixed_joints or {}), where)
+
+
+def _parse(data: bytes, where: str) -> Any:
+    import logging
+
+    import yourdfpy  # type: ignore[import-untyped]
+
+    log = logging.getLogger("yourdfpy")
+    level = log.level
+    log.setLevel(logging.CRITICAL)  # its recovery notes are not ours to print
+    try:
+        urdf = yourdfpy.URDF.load(io.BytesIO(data), build_scene_graph=False,
+                                  build_collision_scene_graph=False, load_meshes=False,
+                                  load_collision_meshes=False)
+    except Exception as exc:  # yourdfpy raises whatever its parsing meets
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        raise URDFError(f"{where}: not a readable URDF ({msg})") from None
+    finally:
+        log.setLevel(level)
+    return urdf.robot
+
+
+def _finite(values: Any, what: str, count: int) -> FloatArray:
+    a = np.asarray(values, dtype=np.float64).reshape(-1)
+    if a.shape != (count,) or not np.all(np.isfinite(a)):
+        raise URDFError(f"{what}: expected {count} finite numbers")
+    return a
+
+
+def _origin(m: Any, what: str) -> FloatArray:
+    if m is None:
+        return np.eye(4)
+    a = np.asarray(m, dtype=np.float64)
+    if a.shape != (4, 4) or not np.all(np.isfinite(a)):
+        raise URDFError(f"{what}: <origin> needs finite xyz and rpy (3 numbers each)")
+    return a
+
+
+def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str) -> UrdfArm:
+    links = {lk.name: lk for lk in robot.links}
+    if len(links) != len(robot.links):
+        raise URDFError(f"{where}: two links share a name")
+    joints = {j.name: j for j in robot.joints}
+    if len(joints) != len(robot.joints):
+        raise URDFError(f"{where}: two joints share a name")
+    parent_joint: dict[str, Any] = {}
+    children: dict[str, list[Any]] = {name: [] for name in links}
+    for j in robot.joints:
+        if j.type not in KNOWN_TYPES:
+            raise URDFError(f"joint {j.name!r}: unknown type {j.type!r}")
+        for end in (j.parent, j.child):
+            if end not in links:
+                raise URDFError(f"joint {j.name!r}: no link named {end!r}")
+        if j.child in parent_joint:
+            raise URDFError(f"link {j.child!r} is the child of two joints "
+                            f"({parent_joint[j.child].name!r}, {j.name!r})")
+        parent_joint[j.child] = j
+        children[j.parent].append(j)
+    for end, what in ((base, "base"), (tip, "tip")):
+        if end not in links:
+            raise URDFError(f"{what}: no link named {end!r} in {where}")
+
+    # the chain: walk up from tip to base
+    path: list[Any] = []
+    at, seen = tip, {tip}
+    while at != base:
+        j = parent_joint.get(at)
+        if j is None:
+            raise URDFError(f"tip {tip!r} is not below base {base!r}")
+        path.append(j)
+        at = j.parent
+        if at in seen:
+            raise URDFError(f"the joints above {tip!r} form a cycle")
+        seen.add(at)
+    path.reverse()
+    chain: list[ChainJoint] = []
+    column: dict[str, int] = {}
+    for j in path:
+        if j.type == "fixed":
+            continue
+        if j.type not in ACTUATED:
+            raise URDFError(f"joint {j.name!r} on the chain is {j.type}; only revolute, "
+                            "continuous, prismatic and fixed joints are supported")
+        if j.mimic is not None:
+            raise URDFError(f"joint {j.name!r} on the chain from {base!r} to {tip!r} is a "
+                            f"mimic joint (of {j.mimic.joint!r}); mimic joints on the chain "
+                            "are not supported")
+        column[j.name] = len(chain)
+        chain.append(ChainJoint(j.name, j.type, _axis(j), _limits(j)))
+    if not chain:
+        raise URDFError(f"the chain from {base!r} to {tip!r} has no actuated joint")
+
+    for name, value in fixed.items():
+        j = joints.get(name)
+        what = f"fixed_joints: {name!r}"
+        if j is None:
+            raise URDFError(f"{what}: no joint of that name")
+        if name in column:
+            raise URDFError(f"{what} is a joint of the chain; only joints off the chain "
+                            "can be held")
+        if j.type not in ACTUATED:
+            raise URDFError(f"{what} is a {j.type} joint; only revolute, continuous and "
+                            "prismatic joints can be held")
+        v = float(value)
+        if not math.isfinite(v):
+            raise URDFError(f"{what}: expected a finite number, got {value!r}")
+        lim = _limits(j)
+        if lim is not None and not lim[0] <= v <= lim[1]:
+            raise URDFError(f"{what}: {v} is outside the joint's limits [{lim[0]}, {lim[1]}]")
+
+    # an actuated joint's value as offset + scale * q[column] (column -1: a constant)
+    memo: dict[str, tuple[int, float, float]] = {}
+
+    def value_of(name: str, stack: tuple[str, ...] = ()) -> tuple[int, float, float]:
+        if name in memo:
+            return memo[name]
+        if name in stack:
+            raise URDFError(f"joint {name!r}: its mimic rules form a cycle")
+        j = joints.get(name)
+        if j is None:
+            raise URDFError(f"joint {stack[-1]!r} mimics {name!r}, which is no joint")
+        if j.type not in ACTUATED:
+            raise URDFError(f"joint {stack[-1]!r} mimics {name!r}, a {j.type} joint")
+        if name in column:
+            got: tuple[int, float, float] = (column[name], 1.0, 0.0)
+        elif name in fixed:
+            got = (-1, 0.0, float(fixed[name]))
+        elif j.mimic is not None:
+            what = f"joint {name!r}: <mimic>"
+            mult = float(_finite(j.mimic.multiplier if j.mimic.multiplier is not None
+                                 else 1.0, what, 1)[0])
+            off = float(_finite(j.mimic.offset if j.mimic.offset is not None else 0.0,
+                                what, 1)[0])
+            col, s, o = value_of(j.mimic.joint, (*stack, name))
+            got = (col, mult * s, mult * o + off) if col >= 0 else (-1, 0.0, mult * o + off)
+        else:
+            got = (-1, 0.0, 0.0)
+        memo[name] = got
+        return got
+
+    # the body: the tree below base, parents before children (joints in file order)
+    order: list[str] = [base]
+    index = {base: 0}
+    steps: list[_Step] = [_Step(-1, np.eye(4), "none", np.zeros(3), -1, 0.0, 0.0)]
+    after = {base: 0}
+    held: dict[str, float] = {}
+    k = 0
+    while k < len(order):
+        for j in children[order[k]]:
+            if j.child in index:
+                raise URDFError(f"the joints below {base!r} form a cycle")
+            origin = _origin(j.origin, f"joint {j.name!r}")
+            if j.type == "fixed":
+                step = _Step(index[j.parent], origin, "none", np.zeros(3), -1, 0.0, 0.0)
+            elif j.type in ACTUATED:
+                col, s, o = value_of(j.name)
+                if col < 0 and j.name not in column:
+                    held[j.name] = o
+                kind = "slide" if j.type == "prismatic" else "rotate"
+                step = _Step(index[j.parent], origin, kind, np.array(_axis(j)), col, s, o)
+            else:
+                raise URDFError(f"joint {j.name!r} below {base!r} is {j.type}; only "
+                                "revolute, continuous, prismatic and fixed joints are "
+                                "supported")
+            index[j.child] = len(order)
+            order.append(j.child)
+            steps.append(step)
+            after[j.child] = after[j.parent] + (1 if j.name in column else 0)
+        k += 1
+
+    prims: list[Primitive] = []
+    prim_link: list[int] = []
+    prim_origin: list[FloatArray] = []
+    for lk in robot.links:  # file order
+        if lk.name not in index:
+            continue
+        for i, c in enumerate(lk.collisions or ()):
+            shape, size = _geometry(lk.name, c.geometry)
+            prims.append(Primitive(lk.name, i, shape, size, after[lk.name]))
+            prim_link.append(index[lk.name])
+            prim_origin.append(_origin(c.origin, f"link {lk.name!r}: <collision>"))
+    return UrdfArm(
+        robot=str(robot.name), base=base, tip=tip, joints=tuple(chain), links=tuple(order),
+        primitives=tuple(prims), held=held, _steps=tuple(steps),
+        _prim_link=tuple(prim_link),
+        _prim_origin=np.array(prim_origin).reshape(len(prims), 4, 4))
+
+
+def _axis(j: Any) -> tuple[float, float, float]:
+    a = _finite(j.axis if j.axis is not None else (1.0, 0.0, 0.0),
+                f"joint {j.name!r}: <axis>", 3)
+    norm = float(np.linalg.norm(a))
+    if norm == 0.0:
+        raise URDFError(f"joint {j.name!r}: <axis> is the zero vector")
+    u = a / norm
+    return (float(u[0]), float(u[1]), float(u[2]))
+
+
+def _limits(j: Any) -> tuple[float, float] | None:
+    if j.type == "continuous":
+        return None
+    if j.limit is None:
+        raise URDFError(f"joint {j.name!r}: a {j.type} joint needs a <limit>")
+    what = f"joint {j.name!r}: <limit>"
+    lo = float(_finite(j.limit.lower if j.limit.lower is not None else 0.0, what, 1)[0])
+    hi = float(_finite(j.limit.upper if j.limit.upper is not None else 0.0, what, 1)[0])
+    if lo > hi:
+        raise URDFError(f"{what}: lower {lo} is above upper {hi}")
+    return (lo, hi)
+
+
+def _geometry(link: str, g: Any) -> tuple[Shape, tuple[float, ...]]:
+    if g is not None and g.mesh is not None:
+        raise URDFError(f"link {link!r}: a <mesh> collision element is not supported; give "
+                        "its collision body as spheres, boxes and cylinders")
+    found: list[tuple[Shape, tuple[float, ...]]] = []
+    if g is not None and g.sphere is not None:
+        found.append(("sphere", (g.sphere.radius,)))
+    if g is not None and g.box is not None:
+        found.append(("box", tuple(np.asarray(g.box.size, dtype=np.float64).reshape(-1))))
+    if g is not None and g.cylinder is not None:
+        found.append(("cylinder", (g.cylinder.radius, g.cylinder.length)))
+    if len(found) != 1:
+        raise URDFError(f"link {link!r}: a <collision> needs one sphere, box or cylinder")
+    shape, raw = found[0]
+    size = _finite(raw, f"link {link!r}: <{shape}>", 3 if shape == "box" else len(raw))
+    if not np.all(size > 0):
+        raise URDFError(f"link {link!r}: <{shape}> sizes must be positive")
+    return shape, tuple(float(v) for v in size)
