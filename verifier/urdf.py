@@ -1,0 +1,453 @@
+"""The verifier's own URDF reader and forward kinematics.
+
+Written apart from the producer (which reads URDF with yourdfpy): the standard
+library's ``xml.etree`` parses the file, the rules of docs/urdf.md pick the chain and
+the body, and NumPy places every collision primitive for a batch of configurations
+as a rotation and a translation.  Strict where the producer may be lenient: every
+number is a finite decimal, every vector has exactly three, every shape is a
+sphere, a box or a cylinder.
+
+Conventions (the URDF specification's):
+
+* ``<origin xyz rpy>``: translation xyz, then rotation Rz(yaw) · Ry(pitch) · Rx(roll)
+  (roll, pitch, yaw about the fixed axes x, y, z); missing parts are 0.
+* ``<axis xyz>``: default 1 0 0, made a unit vector; a revolute or continuous joint
+  turns about it by its value (right hand), a prismatic joint slides along it.
+* A child link's frame is its parent's · the joint's origin · the joint's motion.
+* ``<box size>`` are full side lengths, the box centred on its frame;
+  ``<cylinder radius length>`` stands along its frame's z axis, centred.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+Floats = npt.NDArray[np.float64]
+
+MOVING = ("revolute", "continuous", "prismatic")
+TYPES = (*MOVING, "fixed", "floating", "planar")
+
+
+class UrdfRefused(ValueError):
+    """The verifier does not take this URDF (or this request on it); one line."""
+
+
+@dataclass(frozen=True)
+class ArmJoint:
+    name: str
+    kind: str
+    axis: tuple[float, float, float]
+    limits: tuple[float, float] | None  # None: continuous
+
+
+@dataclass(frozen=True)
+class Body:
+    """One collision primitive: shape, sizes (sphere r; box x y z; cylinder r, length),
+    its link, its place in the link, and how many chain joints precede its link."""
+
+    link: str
+    index: int
+    shape: str
+    size: tuple[float, ...]
+    after: int
+
+
+@dataclass(frozen=True)
+class _Elem:
+    """A parsed joint: the raw facts of the file."""
+
+    name: str
+    kind: str
+    parent: str
+    child: str
+    rot: Floats  # origin rotation (3, 3)
+    pos: Floats  # origin translation (3,)
+    axis: Floats  # unit (3,)
+    limits: tuple[float, float] | None
+    mimic: tuple[str, float, float] | None  # (master, multiplier, offset)
+
+
+# --- numbers and small rotations --------------------------------------------------
+
+def _numbers(text: str | None, count: int, what: str) -> tuple[float, ...]:
+    if text is None:
+        raise UrdfRefused(f"{what}: missing")
+    parts = text.split()
+    if len(parts) != count:
+        raise UrdfRefused(f"{what}: expected {count} numbers, got {text!r}")
+    out: list[float] = []
+    for t in parts:
+        try:
+            v = float(t)
+        except ValueError:
+            raise UrdfRefused(f"{what}: {t!r} is not a number") from None
+        if not math.isfinite(v):
+            raise UrdfRefused(f"{what}: {t!r} is not finite")
+        out.append(v)
+    return tuple(out)
+
+
+def _rpy(roll: float, pitch: float, yaw: float) -> Floats:
+    """Rz(yaw) Ry(pitch) Rx(roll), written out."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def _placement(el: ET.Element | None, what: str) -> tuple[Floats, Floats]:
+    if el is None:
+        return np.eye(3), np.zeros(3)
+    xyz = _numbers(el.get("xyz", "0 0 0"), 3, f"{what}: <origin xyz>")
+    rpy = _numbers(el.get("rpy", "0 0 0"), 3, f"{what}: <origin rpy>")
+    return _rpy(*rpy), np.array(xyz)
+
+
+def _turns(axis: Floats, angles: Floats) -> Floats:
+    """Rotations about a unit axis by each angle: c I + s [u]x + (1 - c) u u^T."""
+    ux, uy, uz = (float(v) for v in axis)
+    c, s = np.cos(angles), np.sin(angles)
+    v = 1.0 - c
+    r = np.empty((angles.shape[0], 3, 3))
+    r[:, 0, 0] = c + ux * ux * v
+    r[:, 0, 1] = ux * uy * v - uz * s
+    r[:, 0, 2] = ux * uz * v + uy * s
+    r[:, 1, 0] = uy * ux * v + uz * s
+    r[:, 1, 1] = c + uy * uy * v
+    r[:, 1, 2] = uy * uz * v - ux * s
+    r[:, 2, 0] = uz * ux * v - uy * s
+    r[:, 2, 1] = uz * uy * v + ux * s
+    r[:, 2, 2] = c + uz * uz * v
+    return r
+
+
+# --- reading the file -------------------------------------------------------------
+
+def _read_joint(el: ET.Element) -> _Elem:
+    name = el.get("name")
+    if not name:
+        raise UrdfRefused("a <joint> without a name")
+    what = f"joint {name!r}"
+    kind = el.get("type")
+    if kind not in TYPES:
+        raise UrdfRefused(f"{what}: unknown type {kind!r}")
+    ends: list[str] = []
+    for tag in ("parent", "child"):
+        sub = el.find(tag)
+        link = sub.get("link") if sub is not None else None
+        if not link:
+            raise UrdfRefused(f"{what}: needs <{tag} link=...>")
+        ends.append(link)
+    rot, pos = _placement(el.find("origin"), what)
+    ax = el.find("axis")
+    raw = _numbers(ax.get("xyz", "1 0 0") if ax is not None else "1 0 0", 3,
+                   f"{what}: <axis xyz>")
+    length = math.sqrt(raw[0] ** 2 + raw[1] ** 2 + raw[2] ** 2)
+    if kind in MOVING and length == 0.0:
+        raise UrdfRefused(f"{what}: <axis> is the zero vector")
+    axis = np.array(raw) / length if length else np.array([1.0, 0.0, 0.0])
+    limits: tuple[float, float] | None = None
+    if kind in ("revolute", "prismatic"):
+        lim = el.find("limit")
+        if lim is None:
+            raise UrdfRefused(f"{what}: a {kind} joint needs a <limit>")
+        lo = _numbers(lim.get("lower", "0"), 1, f"{what}: <limit lower>")[0]
+        hi = _numbers(lim.get("upper", "0"), 1, f"{what}: <limit upper>")[0]
+        if lo > hi:
+            raise UrdfRefused(f"{what}: <limit> lower {lo} is above upper {hi}")
+        limits = (lo, hi)
+    mimic: tuple[str, float, float] | None = None
+    mi = el.find("mimic")
+    if mi is not None:
+        master = mi.get("joint")
+        if not master:
+            raise UrdfRefused(f"{what}: <mimic> needs a joint")
+        mult = _numbers(mi.get("multiplier", "1"), 1, f"{what}: <mimic multiplier>")[0]
+        off = _numbers(mi.get("offset", "0"), 1, f"{what}: <mimic offset>")[0]
+        mimic = (master, mult, off)
+    return _Elem(name, kind, ends[0], ends[1], rot, pos, axis, limits, mimic)
+
+
+def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], Floats, Floats]:
+    geo = el.find("geometry")
+    shapes = list(geo) if geo is not None else []
+    if len(shapes) != 1:
+        raise UrdfRefused(f"link {link!r}: a <collision> needs one geometry element")
+    g = shapes[0]
+    what = f"link {link!r}: <{g.tag}>"
+    if g.tag == "mesh":
+        raise UrdfRefused(f"link {link!r}: a <mesh> collision element is not supported; give "
+                          "its collision body as spheres, boxes and cylinders")
+    if g.tag == "sphere":
+        size = _numbers(g.get("radius"), 1, f"{what} radius")
+    elif g.tag == "box":
+        size = _numbers(g.get("size"), 3, f"{what} size")
+    elif g.tag == "cylinder":
+        size = (_numbers(g.get("radius"), 1, f"{what} radius")[0],
+                _numbers(g.get("length"), 1, f"{what} length")[0])
+    else:
+        raise UrdfRefused(f"{what}: not a sphere, box or cylinder")
+    if min(size) <= 0.0:
+        raise UrdfRefused(f"{what}: sizes must be positive")
+    rot, pos = _placement(el.find("origin"), f"link {link!r}: <collision>")
+    return g.tag, size, rot, pos
+
+
+@dataclass(frozen=True)
+class _Link:
+    parent: int  # index in the arm's link order; -1 for base
+    rot: Floats
+    pos: Floats
+    moves: str  # "no", "turn", "slide"
+    axis: Floats
+    source: int  # chain column driving the value; -1 for a constant
+    gain: float
+    bias: float
+
+
+@dataclass(frozen=True)
+class SpatialArm:
+    """The arm as the verifier reads it.  q has shape (N, n) (or (n,), N = 1);
+    frames come back as rotations (N, ·, 3, 3) and translations (N, ·, 3) in the
+    frame of ``base``."""
+
+    robot: str
+    base: str
+    tip: str
+    joints: tuple[ArmJoint, ...]
+    links: tuple[str, ...]
+    bodies: tuple[Body, ...]
+    held: Mapping[str, float]
+    _links: tuple[_Link, ...]
+    _body_at: tuple[int, ...]
+    _body_rot: Floats  # (P, 3, 3)
+    _body_pos: Floats  # (P, 3)
+
+    def _q(self, q: npt.ArrayLike) -> Floats:
+        a = np.array(q, dtype=np.float64, ndmin=2)
+        if a.ndim != 2 or a.shape[1] != len(self.joints):
+            raise ValueError(f"configurations must have shape (N, {len(self.joints)})")
+        return a
+
+    def _frames(self, qa: Floats) -> tuple[list[Floats], list[Floats]]:
+        count = qa.shape[0]
+        rots: list[Floats] = []
+        poss: list[Floats] = []
+        for lk in self._links:
+            if lk.source >= 0:
+                value = lk.bias + lk.gain * qa[:, lk.source]
+            else:
+                value = np.full(count, lk.bias)
+            if lk.moves == "turn":
+                rot = lk.rot @ _turns(lk.axis, value)
+                pos = np.broadcast_to(lk.pos, (count, 3))
+            elif lk.moves == "slide":
+                rot = np.broadcast_to(lk.rot, (count, 3, 3))
+                pos = lk.pos + value[:, None] * (lk.rot @ lk.axis)
+            else:
+                rot = np.broadcast_to(lk.rot, (count, 3, 3))
+                pos = np.broadcast_to(lk.pos, (count, 3))
+            if lk.parent >= 0:
+                pr, pp = rots[lk.parent], poss[lk.parent]
+                rot = pr @ rot
+                pos = pp + (pr @ pos[:, :, None])[:, :, 0]
+            rots.append(rot)
+            poss.append(pos)
+        return rots, poss
+
+    def link_frames(self, q: npt.ArrayLike) -> tuple[Floats, Floats]:
+        rots, poss = self._frames(self._q(q))
+        return np.stack(rots, axis=1), np.stack(poss, axis=1)
+
+    def body_frames(self, q: npt.ArrayLike) -> tuple[Floats, Floats]:
+        qa = self._q(q)
+        if not self.bodies:
+            return np.zeros((qa.shape[0], 0, 3, 3)), np.zeros((qa.shape[0], 0, 3))
+        rots, poss = self._frames(qa)
+        r = np.stack([rots[i] for i in self._body_at], axis=1)
+        p = np.stack([poss[i] for i in self._body_at], axis=1)
+        return r @ self._body_rot, p + (r @ self._body_pos[:, :, None])[..., 0]
+
+    def tip_frame(self, q: npt.ArrayLike) -> tuple[Floats, Floats]:
+        rots, poss = self._frames(self._q(q))
+        i = self.links.index(self.tip)
+        return np.array(rots[i]), np.array(poss[i])
+
+
+def read_urdf(path: str | Path, base: str, tip: str,
+              held: Mapping[str, float] | None = None) -> SpatialArm:
+    p = Path(path)
+    try:
+        text = p.read_bytes()
+    except OSError as exc:
+        raise UrdfRefused(f"{p}: cannot read ({exc.strerror or exc})") from None
+    return parse_urdf(text, base, tip, held)
+
+
+def parse_urdf(text: str | bytes, base: str, tip: str,
+               held: Mapping[str, float] | None = None) -> SpatialArm:
+    """The arm from ``base`` to ``tip``; ``held`` gives off-chain joints' values."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise UrdfRefused(f"not well-formed XML ({exc})") from None
+    if root.tag != "robot":
+        raise UrdfRefused(f"the root element is <{root.tag}>, not <robot>")
+    link_els: dict[str, ET.Element] = {}
+    for el in root.findall("link"):
+        name = el.get("name")
+        if not name:
+            raise UrdfRefused("a <link> without a name")
+        if name in link_els:
+            raise UrdfRefused(f"two links named {name!r}")
+        link_els[name] = el
+    joints: dict[str, _Elem] = {}
+    up: dict[str, _Elem] = {}  # child link -> its joint
+    down: dict[str, list[_Elem]] = {name: [] for name in link_els}
+    for el in root.findall("joint"):
+        j = _read_joint(el)
+        if j.name in joints:
+            raise UrdfRefused(f"two joints named {j.name!r}")
+        joints[j.name] = j
+        for end in (j.parent, j.child):
+            if end not in link_els:
+                raise UrdfRefused(f"joint {j.name!r}: no link named {end!r}")
+        if j.child in up:
+            raise UrdfRefused(f"link {j.child!r} is the child of two joints")
+        up[j.child] = j
+        down[j.parent].append(j)
+    for end, role in ((base, "base"), (tip, "tip")):
+        if end not in link_els:
+            raise UrdfRefused(f"{role}: no link named {end!r}")
+
+    # the chain, from tip up to base
+    on_path: list[_Elem] = []
+    link, visited = tip, set()
+    while link != base:
+        if link in visited or link not in up:
+            raise UrdfRefused(f"tip {tip!r} is not below base {base!r}")
+        visited.add(link)
+        on_path.insert(0, up[link])
+        link = up[link].parent
+    columns: dict[str, int] = {}
+    arm_joints: list[ArmJoint] = []
+    for j in on_path:
+        if j.kind == "fixed":
+            continue
+        if j.kind not in MOVING:
+            raise UrdfRefused(f"joint {j.name!r} on the chain is {j.kind}; only revolute, "
+                              "continuous, prismatic and fixed joints are supported")
+        if j.mimic is not None:
+            raise UrdfRefused(f"joint {j.name!r} on the chain from {base!r} to {tip!r} is "
+                              f"a mimic joint (of {j.mimic[0]!r}); mimic joints on the "
+                              "chain are not supported")
+        columns[j.name] = len(arm_joints)
+        ux, uy, uz = (float(v) for v in j.axis)
+        arm_joints.append(ArmJoint(j.name, j.kind, (ux, uy, uz), j.limits))
+    if not arm_joints:
+        raise UrdfRefused(f"the chain from {base!r} to {tip!r} has no actuated joint")
+
+    given = dict(held or {})
+    for name, value in given.items():
+        tag = f"fixed_joints: {name!r}"
+        if name not in joints:
+            raise UrdfRefused(f"{tag}: no joint of that name")
+        j = joints[name]
+        if name in columns:
+            raise UrdfRefused(f"{tag} is a joint of the chain; only joints off the chain "
+                              "can be held")
+        if j.kind not in MOVING:
+            raise UrdfRefused(f"{tag} is a {j.kind} joint; only revolute, continuous and "
+                              "prismatic joints can be held")
+        v = float(value)
+        if not math.isfinite(v):
+            raise UrdfRefused(f"{tag}: expected a finite number, got {value!r}")
+        if j.limits is not None and not j.limits[0] <= v <= j.limits[1]:
+            raise UrdfRefused(f"{tag}: {v} is outside the joint's limits "
+                              f"[{j.limits[0]}, {j.limits[1]}]")
+
+    # each joint's value: bias + gain * q[source] (source -1: constant)
+    rule: dict[str, tuple[int, float, float]] = {}
+
+    def resolve(name: str, via: list[str]) -> tuple[int, float, float]:
+        if name in rule:
+            return rule[name]
+        if name in via:
+            raise UrdfRefused(f"joint {name!r}: its mimic rules form a cycle")
+        if name not in joints:
+            raise UrdfRefused(f"joint {via[-1]!r} mimics {name!r}, which is no joint")
+        j = joints[name]
+        if j.kind not in MOVING:
+            raise UrdfRefused(f"joint {via[-1]!r} mimics {name!r}, a {j.kind} joint")
+        if name in columns:
+            r = (columns[name], 1.0, 0.0)
+        elif name in given:
+            r = (-1, 0.0, float(given[name]))
+        elif j.mimic is not None:
+            master, mult, off = j.mimic
+            src, gain, bias = resolve(master, [*via, name])
+            r = (src, mult * gain, mult * bias + off) if src >= 0 else \
+                (-1, 0.0, mult * bias + off)
+        else:
+            r = (-1, 0.0, 0.0)
+        rule[name] = r
+        return r
+
+    # the body: breadth first from base, each link's joints in file order
+    names = [base]
+    where = {base: 0}
+    preceding = {base: 0}
+    placed = [_Link(-1, np.eye(3), np.zeros(3), "no", np.zeros(3), -1, 0.0, 0.0)]
+    constants: dict[str, float] = {}
+    i = 0
+    while i < len(names):
+        for j in down[names[i]]:
+            if j.child in where:
+                raise UrdfRefused(f"the joints below {base!r} form a cycle")
+            if j.kind == "fixed":
+                lk = _Link(where[j.parent], j.rot, j.pos, "no", j.axis, -1, 0.0, 0.0)
+            elif j.kind in MOVING:
+                src, gain, bias = resolve(j.name, [])
+                if src < 0:
+                    constants[j.name] = bias
+                moves = "slide" if j.kind == "prismatic" else "turn"
+                lk = _Link(where[j.parent], j.rot, j.pos, moves, j.axis, src, gain, bias)
+            else:
+                raise UrdfRefused(f"joint {j.name!r} below {base!r} is {j.kind}; only "
+                                  "revolute, continuous, prismatic and fixed joints are "
+                                  "supported")
+            where[j.child] = len(names)
+            names.append(j.child)
+            placed.append(lk)
+            preceding[j.child] = preceding[j.parent] + (j.name in columns)
+        i += 1
+
+    bodies: list[Body] = []
+    at: list[int] = []
+    rots: list[Floats] = []
+    poss: list[Floats] = []
+    for name, el in link_els.items():  # file order
+        if name not in where:
+            continue
+        for k, col in enumerate(el.findall("collision")):
+            shape, size, rot, pos = _read_collision(name, col)
+            bodies.append(Body(name, k, shape, size, preceding[name]))
+            at.append(where[name])
+            rots.append(rot)
+            poss.append(pos)
+    return SpatialArm(
+        robot=root.get("name", ""), base=base, tip=tip, joints=tuple(arm_joints),
+        links=tuple(names), bodies=tuple(bodies), held=constants, _links=tuple(placed),
+        _body_at=tuple(at), _body_rot=np.array(rots).reshape(-1, 3, 3),
+        _body_pos=np.array(poss).reshape(-1, 3))
