@@ -62,7 +62,8 @@ def panda_mdh(q: np.ndarray) -> np.ndarray:
     for th, (a, d, al) in zip(q, PANDA_MDH, strict=True):
         t = t @ rx(al) @ tr(a, 0, 0) @ rz(th) @ tr(0, 0, d)
     flange = t @ tr(0, 0, 0.107)
-    return flange @ rz(-PI / 4) @ tr(0, 0, 0.1034)  # the hand, then its tool centre point
+    tcp: np.ndarray = flange @ rz(-PI / 4) @ tr(0, 0, 0.1034)  # the hand, then its TCP
+    return tcp
 
 
 def robot(body: str) -> str:
