@@ -213,7 +213,11 @@ def loads_urdf(text: str | bytes, base: str, tip: str,
 def _parse(data: bytes, where: str) -> Any:
     import logging
 
-    import yourdfpy  # type: ignore[import-untyped]
+    try:
+        import yourdfpy  # type: ignore[import-untyped]
+    except ImportError:
+        raise URDFError(f"{where}: URDF arms need the optional extra: "
+                        "pip install 'graspcert[urdf]'") from None
 
     log = logging.getLogger("yourdfpy")
     level = log.level

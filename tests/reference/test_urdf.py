@@ -15,7 +15,7 @@ import pytest
 
 from graspcert.reference import urdf
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the repository
 USER_URDF = ROOT / "tests" / "data" / "xacro_arm.urdf"
 PI = math.pi
 

@@ -14,7 +14,7 @@ import pytest
 
 from graspcert.verifier import urdf as vu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the repository
 UR5 = ROOT / "reference" / "robots" / "ur5.urdf"
 PANDA = ROOT / "reference" / "robots" / "panda.urdf"
 USER_URDF = ROOT / "tests" / "data" / "xacro_arm.urdf"
