@@ -5,8 +5,9 @@
     python benchmarks/honest_sweep.py --save-failures /tmp/rejected
 
 Every trace the reference writes is honest, so the verifier must ACCEPT every one; a
-REJECTED honest run is a false rejection (today, typically ground truth that float
-geometry cannot decide). For each seed S in [--seed, --seed + --count) the scene is
+REJECTED honest run is a false rejection (before the exact planar-arm geometry,
+typically ground truth that float geometry could not decide; now only a sign left
+undecided at the precision cap could cause one, and none is expected). For each seed S in [--seed, --seed + --count) the scene is
 ``tests.support.scenes.scene(S)`` (fixed per seed, independent of the code under
 test): it is loaded (a scene the loader refuses with ScenarioError, such as a
 forbidden start, is counted as skipped), run with ``graspcert.run`` to a temporary

@@ -1,8 +1,12 @@
-"""The ``graspcert`` command: run scenarios, list them, run the demo.
+"""The ``graspcert`` command: run scenarios, list them, run the demo, view a trace in
+Rerun, and (``graspcert verify``) hand a trace to ``graspcert-verify``.
 
-Exit status: 0 done, 2 bad input (one line on stderr naming the problem), 130
-interrupted by Ctrl-C or SIGTERM (the trace written so far is kept, without its ``end``
-record; a gzip trace is still a complete gzip file).
+Exit status: 0 done, 2 bad input (one line on stderr naming the problem), 3 a sign the
+exact planar-arm geometry left undecided at its precision cap (never seen; one line, and
+a run keeps the trace written so far, without its ``end`` record), 130 interrupted by
+Ctrl-C or SIGTERM (the trace written so far is kept, without its ``end`` record; a gzip
+trace is still a complete gzip file).  ``graspcert verify`` exits as
+``graspcert-verify`` does.
 """
 
 from __future__ import annotations

@@ -2,8 +2,10 @@
 
 The algorithm never calls these directly; it sees them through the sensor
 (:mod:`reference.sensor`).  Both worlds answer a batch of index rows with one
-vectorised NumPy evaluation.  This is the one place where geometry happens: the
-answer is a boolean per integer point, and nothing downstream sees a float.
+vectorised NumPy evaluation.  This is the one place the algorithm's geometry is
+called from (the planar arm's predicates are :mod:`reference.arm_geometry` and
+:mod:`reference.exact_trig`): the answer is a boolean per integer point, and nothing
+downstream sees a float.
 
 * :class:`CSpaceWorld`: obstacles given directly in configuration space (closed
   boxes and closed balls), any number of joints.  Boxes become integer index ranges

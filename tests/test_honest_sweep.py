@@ -1,7 +1,7 @@
 """The honest sweep as a test: no honest run is REJECTED, and its claim is the true one.
 
 For 300 fixed seeds (``tests.support.scenes.scene``, the first 300 of the benchmark's default
-1000 in ``benchmarks/honest_sweep.py``), each scene the loader accepts is run by the
+1300 in ``benchmarks/honest_sweep.py``), each scene the loader accepts is run by the
 reference and its trace checked by the verifier with ground truth; the trace must be
 ACCEPTED. Where the lattice is small enough for the omniscient oracle
 (``tests.support.oracle.free_component``, a networkx search over every lattice edge: at most
@@ -34,7 +34,7 @@ from tests.support.scenes import PI, family, lattice_size, limits_label, scene, 
 SEEDS = range(300)
 ORACLE_POINTS = 5000
 ORACLE_EDGES = 200_000  # points x neighbours per point: ~1 s of networkx at the limit
-MIX_SEEDS = range(1000)  # the benchmark's default sweep
+MIX_SEEDS = range(1000)  # the first 1000 of the benchmark's default sweep (1300)
 
 
 def _oracle_fits(spec: dict[str, object]) -> bool:

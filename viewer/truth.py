@@ -9,9 +9,10 @@ name a robot kind the verifier does not evaluate (a real robot, say), or hold a 
 the verifier refuses to type; then there is no ground truth and the viewer draws only
 what the trace itself says (the known forbidden set, the paths, ...).
 
-The world answers FREE, FORBIDDEN or UNSURE (a planar arm within the verifier's float
-margin of touching an obstacle).  The picture draws UNSURE as forbidden: such a point
-lies on an obstacle's closed boundary to within rounding.
+The world answers FREE or FORBIDDEN, decided exactly (for a planar arm: float64 where
+a proven margin settles it, else the verifier's exact path); UNSURE only for a
+configuration whose sign is still undecided at the verifier's precision cap, which no
+configuration is expected to reach.  The picture would draw such a point as forbidden.
 
 Nothing here is used to judge a trace: that is the verifier's job.
 """
@@ -65,7 +66,7 @@ class GroundTruth:
 
         ``axes`` must name every joint once (a projection of the truth would be
         misleading, so none is drawn).  Returns None when the lattice is too big.
-        UNSURE points count as forbidden.
+        UNSURE points (undecided at the precision cap; none expected) count as forbidden.
         """
         lat = self.lattice
         if sorted(axes) != list(range(lat.n)):

@@ -154,10 +154,11 @@ def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
     recs = produce(drawn_scenario(spec), tmp_path_factory.mktemp("w") / "t.jsonl")
     report = verify(recs)
     if not report.accepted:
-        # The one verdict an honest run may get here: "not proved", when its claim rests
-        # on configurations float geometry cannot judge (within the margin of touching:
-        # say, a link lying along a polygon's edge at angle 0, which the generator makes
-        # often). Everything else in the trace must check.
+        # The one verdict an honest run could get here: "not proved", if its claim
+        # rested on a configuration the exact geometry left undecided at its precision
+        # cap (none is expected: exact touching, say a link lying along a polygon's edge
+        # at angle 0, which the generator makes often, is decided). Everything else in
+        # the trace must check.
         assert checks(report) <= UNPROVED, explain(report)
         assert verify(recs, world=False).accepted
 
