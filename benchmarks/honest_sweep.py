@@ -7,17 +7,17 @@
 Every trace the reference writes is honest, so the verifier must ACCEPT every one; a
 REJECTED honest run is a false rejection (before the exact planar-arm geometry,
 typically ground truth that float geometry could not decide; now only a sign left
-undecided at the precision cap could cause one, and none is expected). For each seed S in [--seed, --seed + --count) the scene is
-``tests.support.scenes.scene(S)`` (fixed per seed, independent of the code under
-test): it is loaded (a scene the loader refuses with ScenarioError, such as a
-forbidden start, is counted as skipped), run with ``graspcert.run`` to a temporary
-trace and checked with ``verifier.check``. The tally is per family (cspace n joints;
-planar arm links x joint limits x self-collision): scenes, skipped, runs, claims, ACCEPTED and
-REJECTED, CPU seconds (``time.process_time``) of the runs and of the checks; and for
-the rejections each (invariant, check) pair with its count and the first seed that
-shows it. ``--save-failures DIR`` writes ``sweep-S.toml`` (``graspcert run`` reads
-it), ``sweep-S.json`` and ``sweep-S.report.json`` (the verifier's verdict) for each
-rejected seed.
+undecided at the precision cap could cause one, and none is expected). For each seed S
+in [--seed, --seed + --count) the scene is ``tests.support.scenes.scene(S)`` (fixed per
+seed, independent of the code under test): it is loaded (a scene the loader refuses with
+ScenarioError, such as a forbidden start, is counted as skipped), run with
+``graspcert.run`` to a temporary trace and checked with ``verifier.check``. The tally is
+per family (cspace n joints; planar arm links x joint limits x self-collision): scenes,
+skipped, runs, claims, ACCEPTED and REJECTED, CPU seconds (``time.process_time``) of the
+runs and of the checks; and for the rejections each (invariant, check) pair with its
+count and the first seed that shows it. ``--save-failures DIR`` writes ``sweep-S.toml``
+(``graspcert run`` reads it), ``sweep-S.json`` and ``sweep-S.report.json`` (the
+verifier's verdict) for each rejected seed.
 
 Needs the test extras (``pip install -e '.[test]'``: the generator lives in ``tests/``).
 Results go to ``benchmarks/results/honest-sweep.md`` (``--out``) with the command and
