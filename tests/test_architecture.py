@@ -136,7 +136,7 @@ def test_importing_the_verifier_loads_no_producer_code() -> None:
                                                           "scenarios", "api", "cli")], loaded
 
 
-def test_verifier_dependencies_are_stdlib_and_numpy() -> None:
+def test_verifier_dependencies_are_stdlib_numpy_and_mpmath() -> None:
     """And mpmath, for exact planar-arm signs; never python-flint (the producer's)."""
     allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath"}
     for f in sorted((ROOT / "verifier").glob("*.py")):

@@ -47,6 +47,7 @@ class Truth:
     unsure_at: Tally | None = None  # stood on (q0, moves), UNSURE
     grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
     grasps_open: str | None = None  # why the object's grasps could not be settled
+    unscanned: bool = False  # the object's grasps were not scanned at all (lattice too large)
     left_by_max: list[Point] = field(default_factory=list)  # targets max_targets left out
     unsure_targets: set[Point] = field(default_factory=set)  # targets whose grasp is undecided
 
@@ -127,6 +128,7 @@ def _check_grasp_set(tr: Truth, st: State, w: gt.PlanarArmWorld, inside: list[Po
     if scan is None:
         size = f"the lattice has {lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})"
         tr.grasps_open = f"the object's grasps were not scanned: {size}"
+        tr.unscanned = True
         yield f"grasp set of the object not checked: {size}"
         return
     sure, maybe = scan
@@ -232,8 +234,9 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
     if not lat.inside(hdr.q0):
         return
     why = _unjudged(tr)
+    moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
     if why is None:  # the local proof rests on exact judgements only: it stands
-        if tr.left_by_max and lat.size <= gt.MAX_SEARCH:
+        if tr.left_by_max and lat.size <= gt.MAX_SEARCH and moves <= gt.MAX_MOVES:
             # the claim is about B_T; say if a target max_targets left out could be reached
             out = gt.reachable_targets(w, lat, hdr.q0, tr.left_by_max, unsure_free=False)
             if out:
@@ -241,8 +244,11 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
                        f"max_targets = {hdr.max_targets}, is reachable from q0{more(len(out))}")
         return
     targets = [t for t in hdr.targets if lat.inside(t)] + tr.grasp_extra
-    moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
     maybe: list[Point] | None = None
+    if tr.unscanned:  # no search can settle it: which configurations grasp is unknown
+        yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: {why[0]}, so B_T may "
+                  "leave a grasp out", None, "cannot-grasp-unsure")
+        return
     if moves > gt.MAX_MOVES:
         skipped = f"{moves:,} moves per point (limit {gt.MAX_MOVES:,})"
     else:

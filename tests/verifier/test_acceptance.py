@@ -19,7 +19,6 @@ from graspcert import scenarios, verifier
 from tests.support import EXAMPLES
 from tests.support.traces import (
     arm_worlds,
-    checks,
     cspace_worlds,
     drawn_scenario,
     explain,
@@ -143,24 +142,16 @@ def test_random_cspace_worlds_accepted(spec: dict[str, object], tmp_path_factory
     assert report.accepted, explain(report)
 
 
-UNPROVED = {("ground-truth", "cannot-grasp-unsure"), ("ground-truth", "unsure-trajectory"),
-            ("ground-truth", "unsure-grasp")}
-
-
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(spec=arm_worlds())
 def test_random_arm_worlds_accepted(spec: dict[str, object], tmp_path_factory:
                                     pytest.TempPathFactory) -> None:
     recs = produce(drawn_scenario(spec), tmp_path_factory.mktemp("w") / "t.jsonl")
     report = verify(recs)
-    if not report.accepted:
-        # The one verdict an honest run could get here: "not proved", if its claim
-        # rested on a configuration the exact geometry left undecided at its precision
-        # cap (none is expected: exact touching, say a link lying along a polygon's edge
-        # at angle 0, which the generator makes often, is decided). Everything else in
-        # the trace must check.
-        assert checks(report) <= UNPROVED, explain(report)
-        assert verify(recs, world=False).accepted
+    # docs/accepted.md G4, C5: every configuration is decided exactly (exact touching,
+    # say a link lying along a polygon's edge at angle 0, which the generator makes
+    # often, included), so an honest run is never "not proved"
+    assert report.accepted, explain(report)
 
 
 def test_touching_cannot_grasp_is_proved(tmp_path: Path) -> None:

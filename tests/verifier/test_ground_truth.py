@@ -179,6 +179,12 @@ def test_object_grasps_unscanned_leave_cannot_grasp_unproved(
     report = verify(recs)
     assert checks(report) == {("ground-truth", "cannot-grasp-unsure")}
     assert "not scanned" in report.violations[0].message
+    # with the search allowed, it still cannot settle the claim: it would check B_T's
+    # targets only, not the grasps the missing scan might have found
+    monkeypatch.setattr(gt, "MAX_SEARCH", 2_000_000)
+    report = verify(recs)
+    assert checks(report) == {("ground-truth", "cannot-grasp-unsure")}
+    assert "may leave a grasp out" in report.violations[0].message
 
 
 def scaled(recs: list[Record], k: float) -> list[Record]:
