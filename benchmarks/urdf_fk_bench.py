@@ -18,8 +18,6 @@ import argparse
 import os
 import platform
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -28,18 +26,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.cpu import best  # noqa: E402
 from graspcert.reference import urdf  # noqa: E402
 from graspcert.verifier.urdf import read_urdf  # noqa: E402
-
-
-def best(fn: Callable[[], Any], repeat: int) -> float:
-    """The least CPU time of ``repeat`` calls."""
-    times = []
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        times.append(time.process_time() - t)
-    return min(times)
 
 
 def bench(name: str, count: int, repeat: int) -> dict[str, Any]:

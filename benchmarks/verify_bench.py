@@ -39,6 +39,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
+from benchmarks.cpu import best  # noqa: E402
 from graspcert import scenarios, verifier  # noqa: E402
 
 
@@ -95,16 +96,6 @@ def synthetic_trace(path: Path, events: int) -> int:
                   "known_forbidden": n_targets, "targets_left": 0}
         f.write(rec("end", claim="cannot-grasp", grasp=None, totals=totals) + "\n")
     return seq
-
-
-def best(fn: Any, repeat: int) -> float:
-    """The least CPU time (``time.process_time``) of ``repeat`` calls."""
-    times = []
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        times.append(time.process_time() - t)
-    return min(times)
 
 
 def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:

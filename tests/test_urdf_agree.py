@@ -13,6 +13,9 @@ import pytest
 
 from graspcert.reference import urdf as ru
 from graspcert.verifier import urdf as vu
+from tests.support.urdf_text import joint as _j
+from tests.support.urdf_text import link as _l
+from tests.support.urdf_text import robot as _doc
 
 ROOT = Path(__file__).resolve().parent.parent
 USER_URDF = ROOT / "tests" / "data" / "xacro_arm.urdf"
@@ -69,20 +72,6 @@ def test_same_arm_and_same_kinematics(name: str, path: Path, base: str, tip: str
     trot, tpos = ver.tip_frame(q)
     assert np.max(np.abs(tip_pose[:, :3, :3] - trot)) <= 1e-12
     assert np.max(np.abs(tip_pose[:, :3, 3] - tpos)) <= 1e-12
-
-
-def _doc(body: str) -> str:
-    return f'<?xml version="1.0"?><robot name="r">{body}</robot>'
-
-
-def _l(name: str, inner: str = "") -> str:
-    return f'<link name="{name}">{inner}</link>'
-
-
-def _j(name: str, kind: str, parent: str, child: str, inner: str = "") -> str:
-    lim = '<limit lower="-1" upper="1"/>' if kind in ("revolute", "prismatic") else ""
-    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/>'
-            f'<child link="{child}"/>{inner}{lim}</joint>')
 
 
 ROT = '<axis xyz="0.3 -0.5 0.8"/><origin xyz="0.1 0.2 0.3" rpy="0.4 -1.2 2.9"/>'

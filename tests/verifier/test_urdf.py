@@ -13,6 +13,9 @@ import numpy as np
 import pytest
 
 from graspcert.verifier import urdf as vu
+from tests.support.urdf_text import joint
+from tests.support.urdf_text import link as lk
+from tests.support.urdf_text import robot as doc
 
 ROOT = Path(__file__).resolve().parents[2]  # the repository
 UR5 = ROOT / "reference" / "robots" / "ur5.urdf"
@@ -33,18 +36,8 @@ def rot_z(a: float) -> np.ndarray:
     return np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
 
 
-def doc(body: str) -> str:
-    return f"<robot name='v'>{body}</robot>"
-
-
-def lk(name: str, inner: str = "") -> str:
-    return f"<link name='{name}'>{inner}</link>"
-
-
 def jt(name: str, kind: str, parent: str, child: str, inner: str = "") -> str:
-    lim = "<limit lower='-3' upper='3'/>" if kind in ("revolute", "prismatic") else ""
-    return (f"<joint name='{name}' type='{kind}'><parent link='{parent}'/>"
-            f"<child link='{child}'/>{inner}{lim}</joint>")
+    return joint(name, kind, parent, child, inner, limits=(-3.0, 3.0))
 
 
 SPHERE = "<collision><geometry><sphere radius='0.05'/></geometry></collision>"
