@@ -123,9 +123,9 @@ def check_header_targets(st: State) -> Iterator[Bad]:
                    f"at ranks floor(i*N/m), m = max_targets = {m}")
             yield Bad("format", None, f"header.targets: not {how}", None, "header-targets")
         return
-    if hdr.kind == "cspace":  # grasps of an object are defined for a planar arm only
+    if hdr.kind == "cspace":  # grasps of an object are defined for an arm only
         yield Bad("format", None, "header: scenario.targets.object: only for a planar-arm "
-                  "robot", None, "header-targets")
+                  "or urdf robot", None, "header-targets")
     if m is not None and len(hdr.targets) > m:
         yield Bad("format", None, f"header.targets: {len(hdr.targets)} targets but "
                   f"scenario.targets.max_targets is {m}", None, "header-targets")

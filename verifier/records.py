@@ -13,13 +13,15 @@ required to be integers here: whether they lie in X is the "bounds" invariant.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-from graspcert.verifier.lattice import ADJACENCIES, Lattice, Point
+from graspcert.verifier.lattice import ADJACENCIES, Lattice, Point, exact
+from graspcert.verifier.urdf import SpatialArm, UrdfRefused, parse_urdf
 
 FORMAT = "graspcert-trace"
 VERSION = 1
@@ -200,16 +202,19 @@ def _points(v: Any, n: int, key: str, *, nonempty: bool = False,
 class WorldSpec:
     """The world as the header states it (for ground truth only)."""
 
-    kind: str  # "cspace" or "planar-arm"
-    boxes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()
-    balls: tuple[tuple[tuple[float, ...], float], ...] = ()
+    kind: str  # "cspace", "planar-arm" or "urdf"
+    boxes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()  # cspace, urdf (3-D)
+    balls: tuple[tuple[tuple[float, ...], float], ...] = ()  # cspace; urdf: its spheres
     circles: tuple[tuple[tuple[float, float], float], ...] = ()
     polygons: tuple[tuple[tuple[float, float], ...], ...] = ()
     links: tuple[float, ...] = ()
     base: tuple[float, float] = (0.0, 0.0)
     self_collision: bool = False
-    grasp_object: tuple[float, float] | None = None
+    grasp_object: tuple[float, ...] | None = None  # (x, y) planar arm, (x, y, z) urdf
     grasp_tolerance: float = 0.0
+    arm: SpatialArm | None = None  # urdf: the chain, parsed by verifier.urdf from urdf_text
+    tool: tuple[float, float, float] = (0.0, 0.0, 0.0)  # urdf: the tool point in the tip frame
+    allowed_pairs: frozenset[frozenset[str]] = frozenset()  # urdf: link pairs never tested
 
 
 @dataclass(frozen=True)
@@ -304,9 +309,10 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
         problems.append(str(e))
         return None, problems
     world: WorldSpec | None = None
-    if kind in ("cspace", "planar-arm"):
+    if kind in ("cspace", "planar-arm", "urdf"):
         try:
-            world = _type_world(kind, robot, sc["obstacles"], tspec, lattice)
+            world = (_type_urdf_world(robot, sc["obstacles"], tspec, lattice) if kind == "urdf"
+                     else _type_world(kind, robot, sc["obstacles"], tspec, lattice))
         except FormatError as e:
             problems.append(str(e))
     hdr = Header(lattice, radius, stencil, q0, tuple(targets), memory, order, kind, world,
@@ -447,6 +453,118 @@ def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[st
     return spec
 
 
+URDF_ROBOT_KEYS = {"kind", "urdf", "urdf_text", "urdf_sha256", "base", "tip", "joints", "tool",
+                   "self_collision", "allowed_pairs", "fixed_joints"}
+
+
+def _type_urdf_world(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
+                     lattice: Lattice) -> WorldSpec:
+    """A ``urdf`` world (docs/spatial.md): the chain from the header's own URDF text.
+
+    The text must hash to ``urdf_sha256``; the verifier parses it itself
+    (:mod:`verifier.urdf`), and the chain it finds must have the header's joints, in
+    order, one per axis of X, with X inside every joint's limits.
+    """
+    where = "scenario.robot"
+    extra = sorted(set(robot) - URDF_ROBOT_KEYS)
+    if extra:
+        raise FormatError(f"{where}.{extra[0]}: unknown field")
+    _str(_need(robot, "urdf", where), f"{where}.urdf")
+    text = _str(_need(robot, "urdf_text", where), f"{where}.urdf_text")
+    digest = _str(_need(robot, "urdf_sha256", where), f"{where}.urdf_sha256")
+    if hashlib.sha256(text.encode("utf-8")).hexdigest() != digest:
+        raise FormatError(f"{where}.urdf_sha256: not the SHA-256 of urdf_text (the URDF was "
+                          "changed, or the hash was)")
+    base = _str(_need(robot, "base", where), f"{where}.base")
+    tip = _str(_need(robot, "tip", where), f"{where}.tip")
+    held_raw = _obj(_need(robot, "fixed_joints", where), f"{where}.fixed_joints")
+    held = {name: _num(v, f"{where}.fixed_joints.{name}") for name, v in held_raw.items()}
+    try:
+        arm = parse_urdf(text, base, tip, held)
+    except UrdfRefused as e:
+        raise FormatError(f"{where}.urdf_text: {e}") from None
+    names = _need(robot, "joints", where)
+    if type(names) is not list or any(type(x) is not str for x in names):
+        raise FormatError(f"{where}.joints: expected a list of joint names")
+    chain = [j.name for j in arm.joints]
+    if names != chain:
+        raise FormatError(f"{where}.joints: {_short(names)} is not the chain the URDF gives "
+                          f"from {base!r} to {tip!r}: {_short(chain)}")
+    if len(chain) != lattice.n:
+        raise FormatError(f"{where}.joints: {len(chain)} chain joints but X has {lattice.n} axes")
+    for i, j in enumerate(arm.joints):
+        if j.limits is None:
+            continue
+        lo, hi = j.limits
+        if exact(lattice.lower[i]) < exact(lo):
+            raise FormatError(f"scenario.space.lower[{i}]: {lattice.lower[i]:g} is below the "
+                              f"limit {lo:g} of joint {j.name!r}")
+        if exact(lattice.upper[i]) > exact(hi):
+            raise FormatError(f"scenario.space.upper[{i}]: {lattice.upper[i]:g} is above the "
+                              f"limit {hi:g} of joint {j.name!r}")
+    tx, ty, tz = _nums(_need(robot, "tool", where), f"{where}.tool", 3)
+    selfc = _need(robot, "self_collision", where)
+    if type(selfc) is not bool:
+        raise FormatError(f"{where}.self_collision: expected true or false")
+    pairs_raw = _need(robot, "allowed_pairs", where)
+    if type(pairs_raw) is not list:
+        raise FormatError(f"{where}.allowed_pairs: expected a list of [link, link] pairs")
+    pairs: list[tuple[str, str]] = []
+    for i, pr in enumerate(pairs_raw):
+        key = f"{where}.allowed_pairs[{i}]"
+        if type(pr) is not list or len(pr) != 2 or any(type(x) is not str for x in pr):
+            raise FormatError(f"{key}: expected two link names")
+        a, b = pr
+        if not a < b:
+            raise FormatError(f"{key}: expected two different links in string order")
+        for x in (a, b):
+            if x not in arm.links:
+                raise FormatError(f"{key}: {x!r} is not a link of the arm's body")
+        pairs.append((a, b))
+    if pairs != sorted(set(pairs)):
+        raise FormatError(f"{where}.allowed_pairs: expected sorted pairs, each once")
+    if type(obstacles) is not list:
+        raise FormatError("scenario.obstacles: expected a list")
+    boxes: list[tuple[tuple[float, ...], tuple[float, ...]]] = []
+    spheres: list[tuple[tuple[float, ...], float]] = []
+    for j, ob in enumerate(obstacles):
+        key = f"scenario.obstacles[{j}]"
+        if type(ob) is not dict or len(ob) != 1:
+            raise FormatError(f"{key}: expected one of box, sphere")
+        ((shape, body),) = ob.items()
+        if shape not in ("box", "sphere"):
+            raise FormatError(f"{key}.{shape}: not an obstacle of a urdf robot")
+        key = f"{key}.{shape}"
+        b = _obj(body, key)
+        extra = sorted(set(b) - ({"lower", "upper"} if shape == "box" else {"center", "radius"}))
+        if extra:
+            raise FormatError(f"{key}.{extra[0]}: unknown field")
+        if shape == "box":
+            lo3 = _nums(_need(b, "lower", key), f"{key}.lower", 3)
+            hi3 = _nums(_need(b, "upper", key), f"{key}.upper", 3)
+            if any(x > y for x, y in zip(lo3, hi3, strict=True)):
+                raise FormatError(f"{key}: lower exceeds upper")
+            boxes.append((lo3, hi3))
+        else:
+            c3 = _nums(_need(b, "center", key), f"{key}.center", 3)
+            r = _num(_need(b, "radius", key), f"{key}.radius")
+            if r <= 0:
+                raise FormatError(f"{key}.radius: must be > 0")
+            spheres.append((c3, r))
+    obj: tuple[float, ...] | None = None
+    tol = 0.0
+    if "object" in tspec:
+        obj = _nums(tspec["object"], "scenario.targets.object", 3)
+        tol = _num(_need(tspec, "tolerance", "scenario.targets"), "scenario.targets.tolerance")
+        if not tol > 0:
+            raise FormatError(f"scenario.targets.tolerance: must be positive, got {tol:g}")
+    spec = WorldSpec("urdf", boxes=tuple(boxes), balls=tuple(spheres), self_collision=selfc,
+                     grasp_object=obj, grasp_tolerance=tol, arm=arm, tool=(tx, ty, tz),
+                     allowed_pairs=frozenset(frozenset(p) for p in pairs))
+    _geometry_in_range(spec, lattice)
+    return spec
+
+
 def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
     """Planar-arm geometry runs in float64: every number must keep it finite.
 
@@ -463,13 +581,18 @@ def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
         named += [(f"circle {j}", cx), (f"circle {j}", cy), (f"circle {j} radius", r)]
     for j, poly in enumerate(spec.polygons):
         named += [(f"polygon {j}", c) for xy in poly for c in xy]
+    for j, (lo, hi) in enumerate(spec.boxes if spec.kind == "urdf" else ()):
+        named += [(f"box {j}", c) for c in (*lo, *hi)]
+    for j, (c3, r) in enumerate(spec.balls if spec.kind == "urdf" else ()):
+        named += [(f"sphere {j}", c) for c in c3] + [(f"sphere {j} radius", r)]
+    named += [(f"scenario.robot.tool[{i}]", c) for i, c in enumerate(spec.tool)]
     if spec.grasp_object is not None:
         named += [("scenario.targets.object", c) for c in spec.grasp_object]
         named.append(("scenario.targets.tolerance", spec.grasp_tolerance))
     for key, v in named:
         if not abs(v) <= GEOMETRY_LIMIT:
             raise FormatError(f"{key}: {v:g} is beyond {GEOMETRY_LIMIT:g} in magnitude (the "
-                              "planar-arm geometry, in float64, would overflow)")
+                              f"{spec.kind} geometry, in float64, would overflow)")
 
 
 def polygon_is_simple(poly: tuple[tuple[float, float], ...]) -> bool:

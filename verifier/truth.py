@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -32,10 +33,26 @@ from graspcert.verifier.header import left_out, subsample
 from graspcert.verifier.kernel import Bad, Event, State
 from graspcert.verifier.lattice import IntRows, Lattice, Point
 from graspcert.verifier.records import Header
+from graspcert.verifier.spatial import SpatialWorld, grasp_walk
 from graspcert.verifier.text import fmt, more
 
 Tally = tuple[Point, int | None, int]  # the first unsettled point, its seq (None: q0), count
-WORLD_KINDS = ("cspace", "planar-arm")
+WORLD_KINDS = ("cspace", "planar-arm", "urdf")
+
+
+class GraspWorld(Protocol):
+    """An arm's world: it judges grasps of an object as well as configurations."""
+
+    def classify(self, rows: IntRows) -> gt.Verdicts: ...
+    def grasp_verdicts(self, rows: IntRows, obj: tuple[float, ...],
+                       tol: float) -> gt.Verdicts: ...
+    def tip_gaps(self, rows: IntRows, obj: tuple[float, ...]) -> gt.Floats: ...
+    def describe(self) -> str: ...
+
+
+def _arm(w: gt.World) -> GraspWorld | None:
+    """The world as an arm's world (planar or URDF), or None for configuration space."""
+    return None if isinstance(w, gt.CSpaceWorld) else w  # type: ignore[return-value]
 
 
 @dataclass
@@ -53,17 +70,17 @@ class Truth:
 
 
 def final_notes(tr: Truth) -> list[str]:
-    """How the world was judged, for the report (planar arm: the exact path's counts)."""
-    w = tr.world
-    return [w.describe()] if isinstance(w, gt.PlanarArmWorld) else []
+    """How the world was judged, for the report (an arm: the exact path's counts)."""
+    w = _arm(tr.world)
+    return [w.describe()] if w is not None else []
 
 
 def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None,
                                                                       list[Bad | str]]:
     """The world to judge the trace against, or None; and the rule ``no-world``.
 
-    A trace whose world the verifier cannot judge (a robot kind other than ``cspace``
-    and ``planar-arm``, or a malformed world of those kinds) is not accepted unless
+    A trace whose world the verifier cannot judge (a robot kind other than ``cspace``,
+    ``planar-arm`` and ``urdf``, or a malformed world of those kinds) is not accepted unless
     ground truth is switched off: without a world a forged reading cannot be told from
     a true one (docs/accepted.md, G4 and C5).
     """
@@ -77,7 +94,7 @@ def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None
     else:
         note = f"ground truth skipped: no world (robot kind {hdr.kind!r})"
         why = (f"robot kind {hdr.kind!r} carries no world the verifier can evaluate (only "
-               f"{' and '.join(map(repr, WORLD_KINDS))})")
+               f"{', '.join(map(repr, WORLD_KINDS))})")
     return None, [note, Bad("ground-truth", None, f"{why}, so no sensor reading can be "
                             "checked against the world; --no-world checks the proof relative "
                             "to its sensor readings", None, "no-world")]
@@ -86,21 +103,21 @@ def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None
 def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     """Invariant 11, header part: q0 is free (``start``); B_T is the object's grasps.
 
-    ``grasp-target``: for a planar arm whose B_T came from an object, every target's
-    tip is within the tolerance; ``grasp-missing``, ``grasp-subsample``: B_T holds every
+    ``grasp-target``: for an arm (planar or URDF) whose B_T came from an object, every
+    target's tip (tool point) is within the tolerance; ``grasp-missing``, ``grasp-subsample``: B_T holds every
     grasp, or with ``max_targets`` is their subsample (preliminary condition 1).
     """
-    hdr, lat, w = st.hdr, st.lat, tr.world
+    hdr, lat = st.hdr, st.lat
     tr.left_by_max = left_out(hdr, lat)
     if lat.inside(hdr.q0):
-        v0 = gt.classify_points(w, [hdr.q0], lat.n)[0]
+        v0 = gt.classify_points(tr.world, [hdr.q0], lat.n)[0]
         if v0 == gt.FORBIDDEN:
             yield Bad("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world",
                       hdr.q0, "start")
         elif v0 == gt.UNSURE:
             tr.unsure_at = (hdr.q0, None, 1)
-    spec = hdr.world
-    if not isinstance(w, gt.PlanarArmWorld) or spec is None or spec.grasp_object is None:
+    spec, w = hdr.world, _arm(tr.world)
+    if w is None or spec is None or spec.grasp_object is None:
         return
     inside = [t for t in hdr.targets if lat.inside(t)]
     rows = np.array(inside, dtype=np.int64).reshape(-1, lat.n)
@@ -116,15 +133,16 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     yield from _check_grasp_set(tr, st, w, inside, spec.grasp_object, spec.grasp_tolerance)
 
 
-def _check_grasp_set(tr: Truth, st: State, w: gt.PlanarArmWorld, inside: list[Point],
-                     obj: tuple[float, float], tol: float) -> Iterator[Bad | str]:
-    """B_T holds every grasp of the object: one linear scan of X, no search.
+def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
+                     obj: tuple[float, ...], tol: float) -> Iterator[Bad | str]:
+    """B_T holds every grasp of the object: one linear scan of X (planar arm) or the
+    verifier's own pruned walk of the joint prefixes (URDF arm), no search.
 
     A B_T that left some out could make "cannot be grasped" true of the list and false
     of the object; with ``max_targets = m`` B_T must be the subsample of that scan.
     """
     lat, hdr = st.lat, st.hdr
-    scan = gt.grasp_scan(w, lat, obj, tol)
+    scan = _grasps(w, lat, obj, tol)
     if scan is None:
         size = f"the lattice has {lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})"
         tr.grasps_open = f"the object's grasps were not scanned: {size}"
@@ -162,6 +180,15 @@ def _check_grasp_set(tr: Truth, st: State, w: gt.PlanarArmWorld, inside: list[Po
         tr.grasps_open = why
         yield f"B_T not checked: {why}"
         tr.grasp_extra = not_in_bt(maybe)
+
+
+def _grasps(w: GraspWorld, lat: Lattice, obj: tuple[float, ...],
+            tol: float) -> tuple[IntRows, IntRows] | None:
+    """(sure, possible) grasp codes of the object, or None when X is too large to scan."""
+    if isinstance(w, gt.PlanarArmWorld):
+        return gt.grasp_scan(w, lat, obj, tol)
+    assert isinstance(w, SpatialWorld)
+    return grasp_walk(w, lat, obj, tol)
 
 
 def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:

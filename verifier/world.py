@@ -76,7 +76,21 @@ def build(spec: WorldSpec, lattice: Lattice) -> World:
     """The world a header describes."""
     if spec.kind == "cspace":
         return CSpaceWorld(spec, lattice)
+    if spec.kind == "urdf":
+        from graspcert.verifier.spatial import SpatialWorld  # it builds on this module
+
+        assert spec.arm is not None
+        return SpatialWorld(spec.arm, lattice, tool=spec.tool,
+                            boxes=[(_xyz(lo), _xyz(hi)) for lo, hi in spec.boxes],
+                            spheres=[(_xyz(c), r) for c, r in spec.balls],
+                            self_collision=spec.self_collision,
+                            allowed_pairs=spec.allowed_pairs)
     return PlanarArmWorld(spec, lattice)
+
+
+def _xyz(v: tuple[float, ...]) -> tuple[float, float, float]:
+    x, y, z = v
+    return (x, y, z)
 
 
 def _values(lattice: Lattice, rows: IntRows) -> Floats:
@@ -309,7 +323,7 @@ class PlanarArmWorld:
         self.undecided_count = 0  # ... left undecided at the precision cap
         self.undecided: list[Point] = []  # the first few of those
 
-    def _tip_margin(self, obj: tuple[float, float], tol: float) -> float:
+    def _tip_margin(self, obj: tuple[float, ...], tol: float) -> float:
         return self.margin + TOLERANCE * (abs(obj[0]) + abs(obj[1]) + tol)
 
     def describe(self) -> str:
@@ -462,7 +476,7 @@ class PlanarArmWorld:
         self.exact_decided += 1
         return FREE
 
-    def tip_gaps(self, rows: IntRows, obj: tuple[float, float]) -> Floats:
+    def tip_gaps(self, rows: IntRows, obj: tuple[float, ...]) -> Floats:
         """Distance from the gripper tip (the last link's end) to the object in float64
         (NaN: unknown); within :attr:`tip_margin` of the exact distance."""
         with np.errstate(all="ignore"):
@@ -470,7 +484,7 @@ class PlanarArmWorld:
             out: Floats = np.hypot(xs[:, -1] - obj[0], ys[:, -1] - obj[1])
         return out
 
-    def grasp_verdicts(self, rows: IntRows, obj: tuple[float, float], tol: float) -> Verdicts:
+    def grasp_verdicts(self, rows: IntRows, obj: tuple[float, ...], tol: float) -> Verdicts:
         """Per row: 1 if the tip is within ``tol`` of ``obj`` (|tip - obj| <= tol,
         exactly), 0 if not, 2 if undecided at the precision cap."""
         if len(rows) == 0:
@@ -482,7 +496,7 @@ class PlanarArmWorld:
             out[r] = self._exact_grasp(rows[r].tolist(), obj, tol)
         return out
 
-    def _exact_grasp(self, row: list[int], obj: tuple[float, float], tol: float) -> int:
+    def _exact_grasp(self, row: list[int], obj: tuple[float, ...], tol: float) -> int:
         arm = self._exact_arm(row)
         ox, oy, t2 = exact(obj[0]), exact(obj[1]), exact(tol) ** 2
         n = self.lattice.n
@@ -649,7 +663,7 @@ def strides_of(lattice: Lattice) -> IntRows:
     return strides
 
 
-def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, float],
+def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
                tol: float) -> tuple[IntRows, IntRows] | None:
     """The grasps of an object, by a scan of the whole lattice (no search), exactly.
 
