@@ -24,12 +24,14 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
 Floats = npt.NDArray[np.float64]
+Q3 = tuple[Fraction, Fraction, Fraction]
 
 MOVING = ("revolute", "continuous", "prismatic")
 TYPES = (*MOVING, "fixed", "floating", "planar")
@@ -60,6 +62,35 @@ class Body:
 
 
 @dataclass(frozen=True)
+class ExactLink:
+    """One link of the arm as exact decimals (docs/spatial.md, "Which sets meet"):
+    its frame is its parent's (index ``parent``, -1 for base) · Trans(xyz) · Rz Ry Rx
+    (rpy) · the motion, a turn about (``moves`` "turn") or a slide along ("slide") the
+    raw, unnormalised ``axis`` by ``bias + gain * q[source]`` (``source`` -1: a
+    constant; "no": no motion)."""
+
+    parent: int
+    xyz: Q3
+    rpy: Q3
+    moves: str
+    axis: Q3
+    source: int
+    gain: Fraction
+    bias: Fraction
+
+
+@dataclass(frozen=True)
+class ExactBody:
+    """One collision primitive as exact decimals: the link it rides on (index ``at``),
+    its origin in that link, and its sizes (as :attr:`Body.size`)."""
+
+    at: int
+    xyz: Q3
+    rpy: Q3
+    size: tuple[Fraction, ...]
+
+
+@dataclass(frozen=True)
 class _Elem:
     """A parsed joint: the raw facts of the file."""
 
@@ -71,7 +102,10 @@ class _Elem:
     pos: Floats  # origin translation (3,)
     axis: Floats  # unit (3,)
     limits: tuple[float, float] | None
-    mimic: tuple[str, float, float] | None  # (master, multiplier, offset)
+    mimic: tuple[str, Fraction, Fraction] | None  # (master, multiplier, offset)
+    xyz_q: Q3  # the exact decimals of the origin and of the raw axis
+    rpy_q: Q3
+    axis_q: Q3
 
 
 # --- numbers and small rotations --------------------------------------------------
@@ -94,6 +128,15 @@ def _numbers(text: str | None, count: int, what: str) -> tuple[float, ...]:
     return tuple(out)
 
 
+def _exact(v: float) -> Fraction:
+    """The decimal a number of the file stands for: its float's shortest form."""
+    return Fraction(repr(v))
+
+
+def _q3(v: tuple[float, ...]) -> Q3:
+    return (_exact(v[0]), _exact(v[1]), _exact(v[2]))
+
+
 def _rpy(roll: float, pitch: float, yaw: float) -> Floats:
     """Rz(yaw) Ry(pitch) Rx(roll), written out."""
     cr, sr = math.cos(roll), math.sin(roll)
@@ -106,12 +149,14 @@ def _rpy(roll: float, pitch: float, yaw: float) -> Floats:
     ])
 
 
-def _placement(el: ET.Element | None, what: str) -> tuple[Floats, Floats]:
+def _placement(el: ET.Element | None, what: str) -> tuple[Floats, Floats, Q3, Q3]:
+    """An origin: rotation and translation in float64, and xyz and rpy exactly."""
     if el is None:
-        return np.eye(3), np.zeros(3)
+        zero = (Fraction(0), Fraction(0), Fraction(0))
+        return np.eye(3), np.zeros(3), zero, zero
     xyz = _numbers(el.get("xyz", "0 0 0"), 3, f"{what}: <origin xyz>")
     rpy = _numbers(el.get("rpy", "0 0 0"), 3, f"{what}: <origin rpy>")
-    return _rpy(*rpy), np.array(xyz)
+    return _rpy(*rpy), np.array(xyz), _q3(xyz), _q3(rpy)
 
 
 def _turns(axis: Floats, angles: Floats) -> Floats:
@@ -149,7 +194,7 @@ def _read_joint(el: ET.Element) -> _Elem:
         if not link:
             raise UrdfRefused(f"{what}: needs <{tag} link=...>")
         ends.append(link)
-    rot, pos = _placement(el.find("origin"), what)
+    rot, pos, xyz_q, rpy_q = _placement(el.find("origin"), what)
     ax = el.find("axis")
     raw = _numbers(ax.get("xyz", "1 0 0") if ax is not None else "1 0 0", 3,
                    f"{what}: <axis xyz>")
@@ -167,7 +212,7 @@ def _read_joint(el: ET.Element) -> _Elem:
         if lo > hi:
             raise UrdfRefused(f"{what}: <limit> lower {lo} is above upper {hi}")
         limits = (lo, hi)
-    mimic: tuple[str, float, float] | None = None
+    mimic: tuple[str, Fraction, Fraction] | None = None
     mi = el.find("mimic")
     if mi is not None:
         master = mi.get("joint")
@@ -175,11 +220,13 @@ def _read_joint(el: ET.Element) -> _Elem:
             raise UrdfRefused(f"{what}: <mimic> needs a joint")
         mult = _numbers(mi.get("multiplier", "1"), 1, f"{what}: <mimic multiplier>")[0]
         off = _numbers(mi.get("offset", "0"), 1, f"{what}: <mimic offset>")[0]
-        mimic = (master, mult, off)
-    return _Elem(name, kind, ends[0], ends[1], rot, pos, axis, limits, mimic)
+        mimic = (master, _exact(mult), _exact(off))
+    return _Elem(name, kind, ends[0], ends[1], rot, pos, axis, limits, mimic, xyz_q, rpy_q,
+                 _q3(raw))
 
 
-def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], Floats, Floats]:
+def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], Floats, Floats,
+                                                       Q3, Q3]:
     geo = el.find("geometry")
     shapes = list(geo) if geo is not None else []
     if len(shapes) != 1:
@@ -200,8 +247,8 @@ def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], 
         raise UrdfRefused(f"{what}: not a sphere, box or cylinder")
     if min(size) <= 0.0:
         raise UrdfRefused(f"{what}: sizes must be positive")
-    rot, pos = _placement(el.find("origin"), f"link {link!r}: <collision>")
-    return g.tag, size, rot, pos
+    rot, pos, xyz_q, rpy_q = _placement(el.find("origin"), f"link {link!r}: <collision>")
+    return g.tag, size, rot, pos, xyz_q, rpy_q
 
 
 @dataclass(frozen=True)
@@ -220,7 +267,12 @@ class _Link:
 class SpatialArm:
     """The arm as the verifier reads it.  q has shape (N, n) (or (n,), N = 1);
     frames come back as rotations (N, ·, 3, 3) and translations (N, ·, 3) in the
-    frame of ``base``."""
+    frame of ``base``.
+
+    Besides the float64 kinematics it keeps the file's exact decimals
+    (``exact_links`` in the order of ``links``, ``exact_bodies`` in the order of
+    ``bodies``), the pairs of links one joint joins (``adjacent``, docs/spatial.md
+    rule 2) and ``path``, the indices of the links from ``base`` to ``tip``."""
 
     robot: str
     base: str
@@ -229,10 +281,36 @@ class SpatialArm:
     links: tuple[str, ...]
     bodies: tuple[Body, ...]
     held: Mapping[str, float]
+    exact_links: tuple[ExactLink, ...]
+    exact_bodies: tuple[ExactBody, ...]
+    adjacent: frozenset[frozenset[str]]
+    path: tuple[int, ...]
     _links: tuple[_Link, ...]
     _body_at: tuple[int, ...]
     _body_rot: Floats  # (P, 3, 3)
     _body_pos: Floats  # (P, 3)
+
+    def step(self, i: int, rot: Floats, pos: Floats, value: Floats) -> tuple[Floats, Floats]:
+        """Link i's frame from its parent's (rot (K, 3, 3), pos (K, 3)) and its joint's
+        value (K,)."""
+        lk = self._links[i]
+        count = value.shape[0]
+        if lk.moves == "turn":
+            own = lk.rot @ _turns(lk.axis, value)
+            off = np.broadcast_to(lk.pos, (count, 3))
+        elif lk.moves == "slide":
+            own = np.broadcast_to(lk.rot, (count, 3, 3))
+            off = lk.pos + value[:, None] * (lk.rot @ lk.axis)
+        else:
+            own = np.broadcast_to(lk.rot, (count, 3, 3))
+            off = np.broadcast_to(lk.pos, (count, 3))
+        return rot @ own, pos + (rot @ off[:, :, None])[:, :, 0]
+
+    def origin(self, i: int, rot: Floats, pos: Floats) -> Floats:
+        """Where link i's joint frame sits (its origin's translation), from its
+        parent's frame; it does not depend on the joint's own value."""
+        out: Floats = pos + rot @ self._links[i].pos
+        return out
 
     def _q(self, q: npt.ArrayLike) -> Floats:
         a = np.array(q, dtype=np.float64, ndmin=2)
@@ -244,24 +322,17 @@ class SpatialArm:
         count = qa.shape[0]
         rots: list[Floats] = []
         poss: list[Floats] = []
-        for lk in self._links:
+        eye = np.broadcast_to(np.eye(3), (count, 3, 3))
+        zero = np.zeros((count, 3))
+        for i, lk in enumerate(self._links):
             if lk.source >= 0:
                 value = lk.bias + lk.gain * qa[:, lk.source]
             else:
                 value = np.full(count, lk.bias)
-            if lk.moves == "turn":
-                rot = lk.rot @ _turns(lk.axis, value)
-                pos = np.broadcast_to(lk.pos, (count, 3))
-            elif lk.moves == "slide":
-                rot = np.broadcast_to(lk.rot, (count, 3, 3))
-                pos = lk.pos + value[:, None] * (lk.rot @ lk.axis)
-            else:
-                rot = np.broadcast_to(lk.rot, (count, 3, 3))
-                pos = np.broadcast_to(lk.pos, (count, 3))
             if lk.parent >= 0:
-                pr, pp = rots[lk.parent], poss[lk.parent]
-                rot = pr @ rot
-                pos = pp + (pr @ pos[:, :, None])[:, :, 0]
+                rot, pos = self.step(i, rots[lk.parent], poss[lk.parent], value)
+            else:
+                rot, pos = eye, zero
             rots.append(rot)
             poss.append(pos)
         return rots, poss
@@ -377,10 +448,11 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
             raise UrdfRefused(f"{tag}: {v} is outside the joint's limits "
                               f"[{j.limits[0]}, {j.limits[1]}]")
 
-    # each joint's value: bias + gain * q[source] (source -1: constant)
-    rule: dict[str, tuple[int, float, float]] = {}
+    # each joint's value: bias + gain * q[source] (source -1: constant), exactly
+    rule: dict[str, tuple[int, Fraction, Fraction]] = {}
+    one, nil = Fraction(1), Fraction(0)
 
-    def resolve(name: str, via: list[str]) -> tuple[int, float, float]:
+    def resolve(name: str, via: list[str]) -> tuple[int, Fraction, Fraction]:
         if name in rule:
             return rule[name]
         if name in via:
@@ -391,16 +463,16 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
         if j.kind not in MOVING:
             raise UrdfRefused(f"joint {via[-1]!r} mimics {name!r}, a {j.kind} joint")
         if name in columns:
-            r = (columns[name], 1.0, 0.0)
+            r = (columns[name], one, nil)
         elif name in given:
-            r = (-1, 0.0, float(given[name]))
+            r = (-1, nil, _exact(float(given[name])))
         elif j.mimic is not None:
             master, mult, off = j.mimic
             src, gain, bias = resolve(master, [*via, name])
             r = (src, mult * gain, mult * bias + off) if src >= 0 else \
-                (-1, 0.0, mult * bias + off)
+                (-1, nil, mult * bias + off)
         else:
-            r = (-1, 0.0, 0.0)
+            r = (-1, nil, nil)
         rule[name] = r
         return r
 
@@ -409,6 +481,9 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
     where = {base: 0}
     preceding = {base: 0}
     placed = [_Link(-1, np.eye(3), np.zeros(3), "no", np.zeros(3), -1, 0.0, 0.0)]
+    zero3 = (nil, nil, nil)
+    exact_links = [ExactLink(-1, zero3, zero3, "no", zero3, -1, nil, nil)]
+    adjacent: set[frozenset[str]] = set()
     constants: dict[str, float] = {}
     i = 0
     while i < len(names):
@@ -417,12 +492,16 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
                 raise UrdfRefused(f"the joints below {base!r} form a cycle")
             if j.kind == "fixed":
                 lk = _Link(where[j.parent], j.rot, j.pos, "no", j.axis, -1, 0.0, 0.0)
+                ex = ExactLink(where[j.parent], j.xyz_q, j.rpy_q, "no", j.axis_q, -1, nil, nil)
             elif j.kind in MOVING:
                 src, gain, bias = resolve(j.name, [])
                 if src < 0:
-                    constants[j.name] = bias
+                    constants[j.name] = float(bias)
                 moves = "slide" if j.kind == "prismatic" else "turn"
-                lk = _Link(where[j.parent], j.rot, j.pos, moves, j.axis, src, gain, bias)
+                lk = _Link(where[j.parent], j.rot, j.pos, moves, j.axis, src, float(gain),
+                           float(bias))
+                ex = ExactLink(where[j.parent], j.xyz_q, j.rpy_q, moves, j.axis_q, src, gain,
+                               bias)
             else:
                 raise UrdfRefused(f"joint {j.name!r} below {base!r} is {j.kind}; only "
                                   "revolute, continuous, prismatic and fixed joints are "
@@ -430,10 +509,13 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
             where[j.child] = len(names)
             names.append(j.child)
             placed.append(lk)
+            exact_links.append(ex)
+            adjacent.add(frozenset((j.parent, j.child)))
             preceding[j.child] = preceding[j.parent] + (j.name in columns)
         i += 1
 
     bodies: list[Body] = []
+    exact_bodies: list[ExactBody] = []
     at: list[int] = []
     rots: list[Floats] = []
     poss: list[Floats] = []
@@ -441,13 +523,18 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
         if name not in where:
             continue
         for k, col in enumerate(el.findall("collision")):
-            shape, size, rot, pos = _read_collision(name, col)
+            shape, size, rot, pos, xyz_q, rpy_q = _read_collision(name, col)
             bodies.append(Body(name, k, shape, size, preceding[name]))
+            exact_bodies.append(ExactBody(where[name], xyz_q, rpy_q,
+                                          tuple(_exact(v) for v in size)))
             at.append(where[name])
             rots.append(rot)
             poss.append(pos)
+    path = [where[base]] + [where[j.child] for j in on_path]
     return SpatialArm(
         robot=root.get("name", ""), base=base, tip=tip, joints=tuple(arm_joints),
-        links=tuple(names), bodies=tuple(bodies), held=constants, _links=tuple(placed),
+        links=tuple(names), bodies=tuple(bodies), held=constants,
+        exact_links=tuple(exact_links), exact_bodies=tuple(exact_bodies),
+        adjacent=frozenset(adjacent), path=tuple(path), _links=tuple(placed),
         _body_at=tuple(at), _body_rot=np.array(rots).reshape(-1, 3, 3),
         _body_pos=np.array(poss).reshape(-1, 3))

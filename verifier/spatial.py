@@ -1,0 +1,1182 @@
+"""Ground truth for the ``urdf`` world: a spatial serial arm among boxes and spheres.
+
+The verifier's own judgement of docs/spatial.md ("Which sets meet", "Deciding
+exactly", "B_T without a full scan"), written apart from the producer: the arm comes
+from :mod:`verifier.urdf`, the geometry and the exact arithmetic are here.
+
+**The sets.**  Every collision primitive is a *core* grown by a radius: a point (URDF
+sphere, obstacle sphere), a segment (a URDF cylinder, judged as its capsule: the
+segment from z = -length/2 to +length/2 of its frame), or a box (a URDF box in its
+frame, an obstacle box axis-aligned), r = 0 for boxes.  Two primitives meet iff the
+distance between their cores is <= r1 + r2; touching meets.  A configuration is
+FORBIDDEN iff an arm primitive meets an obstacle, or (self-collision) primitives of two
+links meet that are distinct, not joined by one joint, and not an allowed pair.
+
+**Distances as convex programs.**  Each core is the affine image of a box of
+parameters (a point: none; a segment: t in [0, 1]; a box: x in [-h, h]^3), so the
+squared distance of two cores is the minimum of a convex quadratic F over a box of
+parameters.  For any feasible parameter x^, F(x^) is an upper bound of the minimum and,
+by convexity, F(x^) + min over the parameter box of grad F(x^) . (x - x^) (a sum of
+per-coordinate minima at the box's ends: the Frank-Wolfe bound) is a lower bound; both
+are exact at the minimiser.  Point-point and point-box are closed forms; point-segment,
+segment-segment and segment-box use this with x^ from a direct solver (the clamped foot;
+the least of the interior and the four end candidates; the root of the piecewise linear
+derivative along the segment).  Box-box (r = 0) is judged by separating axes: the
+boxes are disjoint iff one of the 15 axes (three face normals of each, nine cross
+products of their edges) strictly separates them; a cross product that is exactly the
+zero vector (parallel edges) never separates and is skipped.
+
+**Deciding exactly** (docs/spatial.md, invariant 11):
+
+1. float64, vectorised over configurations and primitive pairs, behind a bounding
+   sphere prefilter; a pair is settled only beyond the margin of :meth:`_margin`
+   (which bounds the float error of every core point) plus a bound on the rounding of
+   the distance computation itself, else it stays open;
+2. the open pairs of a configuration, in interval arithmetic (mpmath's interval
+   primitives, ``mpmath.libmp.libmpi``, the arithmetic of ``mpmath.iv``) from the
+   exact decimals: a joint value is ``lower + k * step`` as a Fraction, cos, sin and
+   sqrt are interval enclosures; 128 bits, then
+3. if every input of the test is rational (every angle entering the two poses is 0,
+   every sliding axis has a rational length) the same formulas in Fractions, where the
+   solver's x^ is the exact minimiser and the bounds coincide; otherwise the interval
+   precision doubles up to PRECISION_CAP bits;
+4. anything still open is UNSURE (counted; the first KEEP_UNDECIDED kept).
+
+The rational step comes after one interval pass rather than after the last: its answer
+is exact either way, and an exactly touching pose (rational by nature) would otherwise
+pay for every precision up to the cap.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Iterator, Sequence
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from mpmath.libmp import mpf_lt, mpf_sign, to_rational
+from mpmath.libmp.libmpi import (
+    mpi_abs,
+    mpi_add,
+    mpi_cos_sin,
+    mpi_div,
+    mpi_mul,
+    mpi_neg,
+    mpi_sqrt,
+    mpi_sub,
+)
+
+from graspcert.verifier.exact import CAP_BITS, START_BITS, mpi_of
+from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.urdf import SpatialArm
+
+FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
+TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
+ROUNDING = 1e-12  # float64 pass: bound on the rounding of a distance, relative to scale
+PRECISION_CAP = CAP_BITS  # interval bits before a test is undecided
+KEEP_UNDECIDED = 5
+CHUNK = 4096  # configurations per float batch, prefixes per walk block
+
+POINT, SEGMENT, BOX = 0, 1, 2
+SHAPES = {"sphere": POINT, "cylinder": SEGMENT, "box": BOX}
+
+IntRows = npt.NDArray[np.int64]
+Verdicts = npt.NDArray[np.int8]
+Floats = npt.NDArray[np.float64]
+Mask = npt.NDArray[np.bool_]
+Vec3 = tuple[float, float, float]
+
+
+def _values(lattice: Lattice, rows: IntRows) -> Floats:
+    """Joint values of index rows in float64."""
+    lo = np.array(lattice.lower, dtype=np.float64)
+    st = np.array([float(s) for s in lattice.steps], dtype=np.float64)
+    out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
+    return out
+
+
+# =============================================================== exact numbers
+
+
+class NotRational(Exception):
+    """A pose needs a sine, cosine or square root that is not rational."""
+
+
+class IV:
+    """A closed interval of mpmath floats at ``prec`` bits holding an exact real.
+
+    The operations round outwards (``mpi_*``), so by induction every result holds the
+    exact value of the expression.  Rational operands are converted with
+    :func:`verifier.exact.mpi_of` (the tightest enclosure); a product with an exact 0
+    is an exact 0, so the zeros of a structurally exact pose stay exact.
+    """
+
+    __slots__ = ("prec", "v")
+
+    def __init__(self, v: tuple[Any, Any], prec: int) -> None:
+        self.v = v
+        self.prec = prec
+
+    def _o(self, other: Arg) -> tuple[Any, Any]:
+        if isinstance(other, IV):
+            return other.v
+        return mpi_of(other, self.prec)
+
+    def __add__(self, other: Arg) -> Num:
+        if not isinstance(other, IV) and other == 0:
+            return self
+        return IV(mpi_add(self.v, self._o(other), self.prec), self.prec)
+
+    __radd__ = __add__
+
+    def __sub__(self, other: Arg) -> Num:
+        if not isinstance(other, IV) and other == 0:
+            return self
+        return IV(mpi_sub(self.v, self._o(other), self.prec), self.prec)
+
+    def __rsub__(self, other: Arg) -> Num:
+        return IV(mpi_sub(self._o(other), self.v, self.prec), self.prec)
+
+    def __mul__(self, other: Arg) -> Num:
+        if not isinstance(other, IV):
+            if other == 0:
+                return Fraction(0)
+            if other == 1:
+                return self
+        return IV(mpi_mul(self.v, self._o(other), self.prec), self.prec)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other: Arg) -> Num:
+        return IV(mpi_div(self.v, self._o(other), self.prec), self.prec)
+
+    def __rtruediv__(self, other: Arg) -> Num:
+        if not isinstance(other, IV) and other == 0:
+            return Fraction(0)
+        return IV(mpi_div(self._o(other), self.v, self.prec), self.prec)
+
+    def __neg__(self) -> IV:
+        return IV(mpi_neg(self.v), self.prec)
+
+    def __abs__(self) -> IV:
+        return IV(mpi_abs(self.v), self.prec)
+
+
+Num = Fraction | IV
+Arg = Fraction | int | IV
+V3 = list[Num]
+M3 = list[list[Num]]
+ZERO, ONE, HALF = Fraction(0), Fraction(1), Fraction(1, 2)
+
+
+def sgn(x: Num) -> int | None:
+    """The exact sign of x, or None when its interval holds 0 and is not the point 0."""
+    if isinstance(x, Fraction):
+        return (x > 0) - (x < 0)
+    lo, hi = x.v
+    if mpf_sign(lo) > 0:
+        return 1
+    if mpf_sign(hi) < 0:
+        return -1
+    if mpf_sign(lo) == 0 and mpf_sign(hi) == 0:
+        return 0
+    return None
+
+
+def _ends(x: IV) -> tuple[Fraction, Fraction]:
+    p, q = to_rational(x.v[0])
+    r, s = to_rational(x.v[1])
+    return Fraction(p, q), Fraction(r, s)
+
+
+def mid(x: Num) -> Fraction:
+    """A rational inside x (its midpoint): where the solvers work."""
+    if isinstance(x, Fraction):
+        return x
+    a, b = _ends(x)
+    return (a + b) / 2
+
+
+def _lift(x: Num, prec: int) -> IV:
+    return x if isinstance(x, IV) else IV(mpi_of(x, prec), prec)
+
+
+def nmin(a: Num, b: Num) -> Num:
+    """min(a, b), an enclosure when either is an interval (min is monotone)."""
+    if isinstance(a, Fraction) and isinstance(b, Fraction):
+        return min(a, b)
+    prec = a.prec if isinstance(a, IV) else b.prec  # type: ignore[union-attr]
+    x, y = _lift(a, prec).v, _lift(b, prec).v
+    return IV((y[0] if mpf_lt(y[0], x[0]) else x[0], y[1] if mpf_lt(y[1], x[1]) else x[1]),
+              prec)
+
+
+def nmax(a: Num, b: Num) -> Num:
+    """max(a, b), likewise."""
+    return -nmin(-a, -b)
+
+
+def _sqrt(q: Fraction, prec: int | None) -> Num:
+    """sqrt(q) for q >= 0: exact when q is a rational square, else an interval."""
+    a, b = math.isqrt(q.numerator), math.isqrt(q.denominator)
+    if a * a == q.numerator and b * b == q.denominator:
+        return Fraction(a, b)
+    if prec is None:
+        raise NotRational
+    return IV(mpi_sqrt(mpi_of(q, prec + 16), prec), prec)
+
+
+def _cos_sin(theta: Fraction, prec: int | None) -> tuple[Num, Num]:
+    if theta == 0:
+        return ONE, ZERO
+    if prec is None:
+        raise NotRational
+    c, s = mpi_cos_sin(mpi_of(theta, prec + 16), prec)
+    return IV(c, prec), IV(s, prec)
+
+
+def _dot(a: Sequence[Num], b: Sequence[Num]) -> Num:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _sub(a: Sequence[Num], b: Sequence[Num]) -> V3:
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def _add(a: Sequence[Num], b: Sequence[Num]) -> V3:
+    return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+
+
+def _scale(k: Num, a: Sequence[Num]) -> V3:
+    return [k * a[0], k * a[1], k * a[2]]
+
+
+def nabs(x: Num) -> Num:
+    if isinstance(x, Fraction):
+        return abs(x)
+    return abs(x)
+
+
+def _cross(a: Sequence[Num], b: Sequence[Num]) -> V3:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _mat_vec(m: M3, v: Sequence[Num]) -> V3:
+    return [_dot(m[0], v), _dot(m[1], v), _dot(m[2], v)]
+
+
+def _tmat_vec(m: M3, v: Sequence[Num]) -> V3:
+    """m^T v."""
+    return [m[0][k] * v[0] + m[1][k] * v[1] + m[2][k] * v[2] for k in range(3)]
+
+
+def _mat_mul(a: M3, b: M3) -> M3:
+    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)]
+            for i in range(3)]
+
+
+def _col(m: M3, k: int) -> V3:
+    return [m[0][k], m[1][k], m[2][k]]
+
+
+def _eye() -> M3:
+    return [[ONE, ZERO, ZERO], [ZERO, ONE, ZERO], [ZERO, ZERO, ONE]]
+
+
+def _rpy(rpy: Sequence[Fraction], prec: int | None) -> M3:
+    """Rz(yaw) Ry(pitch) Rx(roll) (docs/urdf.md), from exact angles."""
+    if not any(rpy):
+        return _eye()
+    cr, sr = _cos_sin(rpy[0], prec)
+    cp, sp = _cos_sin(rpy[1], prec)
+    cy, sy = _cos_sin(rpy[2], prec)
+    return [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+
+
+def _unit(axis: Sequence[Fraction], prec: int | None) -> V3:
+    n = _sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2, prec)
+    return [a / n for a in axis]
+
+
+def _turn(u: Sequence[Num], angle: Fraction, prec: int | None) -> M3:
+    """The rotation by ``angle`` about the unit axis u: c I + s [u]x + (1 - c) u u^T."""
+    if angle == 0:
+        return _eye()
+    c, s = _cos_sin(angle, prec)
+    v = 1 - c
+    ux, uy, uz = u
+    return [
+        [c + ux * ux * v, ux * uy * v - uz * s, ux * uz * v + uy * s],
+        [uy * ux * v + uz * s, c + uy * uy * v, uy * uz * v - ux * s],
+        [uz * ux * v - uy * s, uz * uy * v + ux * s, c + uz * uz * v],
+    ]
+
+
+# =============================================================== exact cores and tests
+
+Core = tuple[int, Any, Num]  # (kind, data, radius); data per kind, see _core_data
+
+
+class _ExactPoses:
+    """The exact poses of one configuration, built on demand (one system: intervals of
+    ``prec`` bits, or Fractions when ``prec`` is None, which raise NotRational).
+
+    Poses are taken in the frame of a ``root`` link, an ancestor of the links
+    concerned: the base for a test against an obstacle, the two links' lowest common
+    ancestor for a self-collision test.  Distances do not change under the rigid
+    motion from that frame to the base, so the answer is the same; only the angles
+    between the root and the two links enter, so more tests are rational, and the
+    intervals are tighter."""
+
+    def __init__(self, world: SpatialWorld, row: Sequence[int], prec: int | None) -> None:
+        self.world = world
+        self.prec = prec
+        lat = world.lattice
+        self.q = [lat.value(i, k) for i, k in enumerate(row)]
+        self._frames: dict[tuple[int, int], tuple[M3, V3]] = {}
+
+    def link(self, i: int, root: int = 0) -> tuple[M3, V3]:
+        got = self._frames.get((i, root))
+        if got is not None:
+            return got
+        ex = self.world.arm.exact_links[i]
+        if i == root:
+            got = (_eye(), [ZERO, ZERO, ZERO])
+        else:
+            pr, pp = self.link(ex.parent, root)
+            own = _rpy(ex.rpy, self.prec)
+            off: V3 = list(ex.xyz)
+            value = ex.bias + (ex.gain * self.q[ex.source] if ex.source >= 0 else 0)
+            if ex.moves == "turn" and value != 0:
+                own = _mat_mul(own, _turn(_unit(ex.axis, self.prec), value, self.prec))
+            elif ex.moves == "slide" and value != 0:
+                off = _add(off, _mat_vec(own, _scale(value, _unit(ex.axis, self.prec))))
+            got = (_mat_mul(pr, own), _add(pp, _mat_vec(pr, off)))
+        self._frames[(i, root)] = got
+        return got
+
+    def body(self, k: int, root: int) -> tuple[M3, V3]:
+        eb = self.world.arm.exact_bodies[k]
+        r, p = self.link(eb.at, root)
+        return _mat_mul(r, _rpy(eb.rpy, self.prec)), _add(p, _mat_vec(r, list(eb.xyz)))
+
+    def core(self, c: int, root: int) -> Core:
+        w = self.world
+        if c >= len(w.arm.bodies):
+            return w.q_obstacles[c - len(w.arm.bodies)]
+        r, p = self.body(c, root)
+        kind = w.kind[c]
+        size = w.arm.exact_bodies[c].size
+        if kind == POINT:
+            return POINT, p, size[0]
+        if kind == SEGMENT:
+            hl = size[1] / 2
+            axis = _col(r, 2)
+            return SEGMENT, (_sub(p, _scale(hl, axis)), _scale(2 * hl, axis)), size[0]
+        return BOX, (p, r, [s / 2 for s in size]), ZERO
+
+    def tool(self, tool: Sequence[Fraction]) -> V3:
+        r, p = self.link(self.world.tip_index)
+        return _add(p, _mat_vec(r, list(tool)))
+
+
+def _clamp01(t: Fraction) -> Fraction:
+    return min(max(t, ZERO), ONE)
+
+
+def _clampv(u: Num, h: Num) -> Num:
+    """clamp(u, -h, h)."""
+    return nmin(nmax(u, -h), h)
+
+
+def _fw(value: Num, grads: Sequence[Num], at: Sequence[Fraction],
+        bounds: Sequence[tuple[Fraction, Fraction]]) -> tuple[Num, Num]:
+    """(lower, upper) bounds of a convex function's minimum over a box of parameters
+    from its value and gradient at a feasible point (module docstring)."""
+    lo = value
+    for g, x, (a, b) in zip(grads, at, bounds, strict=True):
+        lo = lo + nmin(g * (a - x), g * (b - x))
+    return lo, value
+
+
+Q3 = Sequence[Fraction]
+
+
+def _qdot(a: Q3, b: Q3) -> Fraction:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _qsub(a: Q3, b: Q3) -> list[Fraction]:
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def _qadd(a: Q3, b: Q3) -> list[Fraction]:
+    return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+
+
+def _qscale(k: Fraction, a: Q3) -> list[Fraction]:
+    return [k * a[0], k * a[1], k * a[2]]
+
+
+def _ps_solve(p: Q3, a: Q3, d: Q3) -> Fraction:
+    dd = _qdot(d, d)
+    return _clamp01(_qdot(_qsub(p, a), d) / dd) if dd else ZERO
+
+
+def _e_ps(p: V3, a: V3, d: V3) -> tuple[Num, Num]:
+    """Point p to segment a + t d: squared distance bounds."""
+    t = _ps_solve([mid(x) for x in p], [mid(x) for x in a], [mid(x) for x in d])
+    v = _sub(_add(a, _scale(t, d)), p)
+    return _fw(_dot(v, v), [2 * _dot(d, v)], [t], [(ZERO, ONE)])
+
+
+def _ss_value(a1: Q3, d1: Q3, a2: Q3, d2: Q3, s: Fraction, t: Fraction) -> Fraction:
+    v = _qsub(_qadd(a1, _qscale(s, d1)), _qadd(a2, _qscale(t, d2)))
+    return _qdot(v, v)
+
+
+def _ss_solve(a1: Q3, d1: Q3, a2: Q3, d2: Q3) -> tuple[Fraction, Fraction]:
+    """The exact minimiser (s, t) of |a1 + s d1 - a2 - t d2|^2 over [0, 1]^2: the least
+    of the interior stationary point (when valid) and the four edge candidates (a
+    minimiser on the square's boundary is a point-segment foot)."""
+    cands: list[tuple[Fraction, Fraction]] = [
+        (ZERO, _ps_solve(a1, a2, d2)), (ONE, _ps_solve(_qadd(a1, d1), a2, d2)),
+        (_ps_solve(a2, a1, d1), ZERO), (_ps_solve(_qadd(a2, d2), a1, d1), ONE),
+    ]
+    r = _qsub(a1, a2)
+    aa, ee, bb = _qdot(d1, d1), _qdot(d2, d2), _qdot(d1, d2)
+    cc, ff = _qdot(d1, r), _qdot(d2, r)
+    den = aa * ee - bb * bb
+    if den:
+        s = (bb * ff - cc * ee) / den
+        t = (aa * ff - bb * cc) / den
+        if 0 <= s <= 1 and 0 <= t <= 1:
+            cands.append((s, t))
+    return min(cands, key=lambda st: _ss_value(a1, d1, a2, d2, *st))
+
+
+def _e_ss(a1: V3, d1: V3, a2: V3, d2: V3) -> tuple[Num, Num]:
+    s, t = _ss_solve(*([mid(x) for x in v] for v in (a1, d1, a2, d2)))
+    v = _sub(_add(a1, _scale(s, d1)), _add(a2, _scale(t, d2)))
+    return _fw(_dot(v, v), [2 * _dot(d1, v), -2 * _dot(d2, v)], [s, t],
+               [(ZERO, ONE), (ZERO, ONE)])
+
+
+def _e_pb(p: V3, c: V3, r: M3, h: V3) -> tuple[Num, Num]:
+    """Point to box: the squared distance in the box's frame, a closed form."""
+    x = _tmat_vec(r, _sub(p, c))
+    e = [x[k] - _clampv(x[k], h[k]) for k in range(3)]
+    f = _dot(e, e)
+    return f, f
+
+
+def _sb_slope(a: Sequence[Fraction], d: Sequence[Fraction], h: Sequence[Fraction],
+              t: Fraction) -> Fraction:
+    out = ZERO
+    for k in range(3):
+        u = a[k] + t * d[k]
+        out += 2 * (u - min(max(u, -h[k]), h[k])) * d[k]
+    return out
+
+
+def _sb_solve(a: Sequence[Fraction], d: Sequence[Fraction], h: Sequence[Fraction]) -> Fraction:
+    """The exact minimiser over [0, 1] of the squared distance from a + t d to the box
+    [-h, h]: the root of its derivative, which is nondecreasing and linear between the
+    breakpoints a_k + t d_k = +-h_k."""
+    ts = {ZERO, ONE}
+    for k in range(3):
+        if d[k]:
+            for e in (-h[k], h[k]):
+                t = (e - a[k]) / d[k]
+                if 0 < t < 1:
+                    ts.add(t)
+    order = sorted(ts)
+    slopes = [_sb_slope(a, d, h, t) for t in order]
+    if slopes[0] >= 0:
+        return ZERO
+    for i in range(1, len(order)):
+        if slopes[i] >= 0:
+            t0, t1, f0, f1 = order[i - 1], order[i], slopes[i - 1], slopes[i]
+            return t0 - f0 * (t1 - t0) / (f1 - f0)
+    return ONE
+
+
+def _e_sb(a: V3, d: V3, c: V3, r: M3, h: V3) -> tuple[Num, Num]:
+    """Segment a + t d to box: in the box's frame, the Frank-Wolfe bounds at the
+    solver's t."""
+    al = _tmat_vec(r, _sub(a, c))
+    dl = _tmat_vec(r, d)
+    t = _sb_solve([mid(x) for x in al], [mid(x) for x in dl], [mid(x) for x in h])
+    u = _add(al, _scale(t, dl))
+    e = [u[k] - _clampv(u[k], h[k]) for k in range(3)]
+    return _fw(_dot(e, e), [2 * _dot(e, dl)], [t], [(ZERO, ONE)])
+
+
+def _zero(v: Sequence[Num]) -> bool:
+    return all(sgn(x) == 0 for x in v)
+
+
+def _e_bb(c1: V3, r1: M3, h1: V3, c2: V3, r2: M3, h2: V3) -> int | None:
+    """Box-box by separating axes: 0 apart, 1 meet, None open."""
+    e1 = [_col(r1, k) for k in range(3)]
+    e2 = [_col(r2, k) for k in range(3)]
+    dc = _sub(c2, c1)
+    axes = e1 + e2 + [_cross(a, b) for a in e1 for b in e2]
+    unknown = False
+    for ax in axes:
+        if _zero(ax):
+            continue  # parallel edges: never a separating axis
+        sep = nabs(_dot(ax, dc))
+        for k in range(3):
+            sep = sep - h1[k] * nabs(_dot(ax, e1[k])) - h2[k] * nabs(_dot(ax, e2[k]))
+        s = sgn(sep)
+        if s == 1:
+            return 0
+        if s is None:
+            unknown = True
+    return None if unknown else 1
+
+
+def _exact_test(a: Core, b: Core) -> int | None:
+    """Do two cores grown by their radii meet: 1, 0, or None (open in this system)."""
+    if a[0] > b[0]:
+        a, b = b, a
+    ka, da, ra = a
+    kb, db, rb = b
+    if (ka, kb) == (BOX, BOX):
+        return _e_bb(*da, *db)
+    if (ka, kb) == (POINT, POINT):
+        v = _sub(da, db)
+        lo = hi = _dot(v, v)
+    elif (ka, kb) == (POINT, SEGMENT):
+        lo, hi = _e_ps(da, *db)
+    elif (ka, kb) == (POINT, BOX):
+        lo, hi = _e_pb(da, *db)
+    elif (ka, kb) == (SEGMENT, SEGMENT):
+        lo, hi = _e_ss(*da, *db)
+    else:
+        lo, hi = _e_sb(*da, *db)
+    r2 = (ra + rb) * (ra + rb)
+    s = sgn(hi - r2)
+    if s is not None and s <= 0:
+        return 1
+    if sgn(lo - r2) == 1:
+        return 0
+    return None
+
+
+# =============================================================== float kernels
+# Each takes per-entry arrays (E, 3), (E, 3, 3) and returns (lower, upper) bounds of the
+# squared distance of the FLOAT cores (box-box: a verdict directly).  They use only
+# sums, products and quotients of magnitudes bounded by the scale, whose rounding
+# ROUNDING * scale^2 bounds; no step divides by a quantity that may vanish without a
+# guard.
+
+
+def _fdot(a: Floats, b: Floats) -> Floats:
+    out: Floats = (a * b).sum(axis=-1)
+    return out
+
+
+def _f_ps(p: Floats, a: Floats, d: Floats) -> tuple[Floats, Floats]:
+    dd = _fdot(d, d)
+    t = np.clip(_fdot(p - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    v = a + t[:, None] * d - p
+    f = _fdot(v, v)
+    g = 2.0 * _fdot(d, v)
+    return f + np.minimum(-g * t, g * (1.0 - t)), f
+
+
+def _f_ss(a1: Floats, d1: Floats, a2: Floats, d2: Floats) -> tuple[Floats, Floats]:
+    """The clamped closest points of two segments (interior point, else the best end
+    candidate), then the Frank-Wolfe bounds there."""
+    r = a1 - a2
+    aa, ee, bb = _fdot(d1, d1), _fdot(d2, d2), _fdot(d1, d2)
+    cc, ff = _fdot(d1, r), _fdot(d2, r)
+    den = aa * ee - bb * bb
+    ok = den > 1e-12 * aa * ee
+    safe = np.where(ok, den, 1.0)
+    s = np.clip((bb * ff - cc * ee) / safe, 0.0, 1.0)
+    s = np.where(ok, s, 0.0)
+    t = (bb * s + ff) / np.where(ee > 0, ee, 1.0)
+    low, high = t < 0.0, t > 1.0
+    aa1 = np.where(aa > 0, aa, 1.0)
+    s = np.where(low, np.clip(-cc / aa1, 0.0, 1.0), np.where(high, np.clip((bb - cc) / aa1,
+                                                                          0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    v = r + s[:, None] * d1 - t[:, None] * d2
+    f = _fdot(v, v)
+    gs, gt = 2.0 * _fdot(d1, v), -2.0 * _fdot(d2, v)
+    lo = f + np.minimum(-gs * s, gs * (1.0 - s)) + np.minimum(-gt * t, gt * (1.0 - t))
+    return lo, f
+
+
+def _tmul(r: Floats, v: Floats) -> Floats:
+    """r^T v per entry: r (E, 3, 3), v (E, 3)."""
+    out: Floats = (v[:, None, :] @ r)[:, 0, :]
+    return out
+
+
+def _local(p: Floats, c: Floats, r: Floats) -> Floats:
+    """r^T (p - c) per entry."""
+    return _tmul(r, p - c)
+
+
+def _f_pb(p: Floats, c: Floats, r: Floats, h: Floats) -> tuple[Floats, Floats]:
+    x = _local(p, c, r)
+    e = x - np.clip(x, -h, h)
+    f = _fdot(e, e)
+    return f, f
+
+
+def _f_sb_at(al: Floats, dl: Floats, h: Floats, t: Floats) -> tuple[Floats, Floats]:
+    """Squared distance to [-h, h] of al + t dl, and its derivative in t."""
+    u = al + t[..., None] * dl
+    e = u - np.clip(u, -h, h)
+    return _fdot(e, e), 2.0 * _fdot(e, dl)
+
+
+def _f_sb(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> tuple[Floats, Floats]:
+    al = _local(a, c, r)
+    dl = _tmul(r, d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        br = np.concatenate([(-h - al) / dl, (h - al) / dl], axis=1)
+    br = np.where(np.isfinite(br), np.clip(br, 0.0, 1.0), 0.0)
+    ts = np.sort(np.concatenate([np.zeros((len(a), 1)), np.ones((len(a), 1)), br], axis=1),
+                 axis=1)
+    _, slopes = _f_sb_at(al[:, None, :], dl[:, None, :], h[:, None, :], ts)
+    nonneg = slopes >= 0.0
+    k = np.where(nonneg.any(axis=1), np.argmax(nonneg, axis=1), ts.shape[1])
+    idx = np.arange(len(a))
+    k1 = np.clip(k, 1, ts.shape[1] - 1)
+    t0, t1 = ts[idx, k1 - 1], ts[idx, k1]
+    f0, f1 = slopes[idx, k1 - 1], slopes[idx, k1]
+    dif = f1 - f0
+    inter = t0 - f0 * (t1 - t0) / np.where(dif > 0, dif, 1.0)
+    t = np.where(k == 0, 0.0, np.where(k >= ts.shape[1], 1.0, np.clip(inter, 0.0, 1.0)))
+    f, g = _f_sb_at(al, dl, h, t)
+    return f + np.minimum(-g * t, g * (1.0 - t)), f
+
+
+
+def _edge_starts() -> list[tuple[int, Floats]]:
+    """The 12 edges of a box: the axis each runs along, and the signs of its start
+    corner (-1 on that axis, +-1 on the two others)."""
+    out = []
+    for k in range(3):
+        others = [i for i in range(3) if i != k]
+        for a in (-1.0, 1.0):
+            for b in (-1.0, 1.0):
+                sg = np.full(3, -1.0)
+                sg[others[0]], sg[others[1]] = a, b
+                out.append((k, sg))
+    return out
+
+
+_EDGES = _edge_starts()
+
+
+def _edges(c: Floats, r: Floats, h: Floats) -> tuple[Floats, Floats]:
+    """The 12 edges of boxes (E, ...): starts (E, 12, 3), vectors (E, 12, 3)."""
+    starts = []
+    vecs = []
+    for k, sg in _EDGES:
+        starts.append(c + (r @ (sg[None, :] * h)[:, :, None])[:, :, 0])
+        vecs.append(2.0 * h[:, k:k + 1] * r[:, :, k])
+    return np.stack(starts, axis=1), np.stack(vecs, axis=1)
+
+
+def _depth(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> Floats:
+    """The depth inside box (c, r, h) of a point of each segment a + t d (E, m, 3):
+    the midpoint of the part of its line the box's slabs clip (a witness; its depth is
+    evaluated directly, so a poor clip only loses depth)."""
+    al = (a - c[:, None, :]) @ r
+    dl = d @ r
+    hh = h[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (-hh - al) / dl, (hh - al) / dl
+    flat = dl == 0.0
+    inside = np.abs(al) <= hh
+    lo = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
+    hi = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
+    tlo = np.maximum(lo.max(axis=2), 0.0)
+    thi = np.minimum(hi.min(axis=2), 1.0)
+    t = np.where(tlo <= thi, 0.5 * (tlo + thi), 0.5)
+    u = al + t[..., None] * dl
+    out: Floats = (hh - np.abs(u)).min(axis=2)
+    return out
+
+
+def _f_bb(c1: Floats, r1: Floats, h1: Floats, c2: Floats, r2: Floats, h2: Floats,
+          slack: float) -> npt.NDArray[np.int8]:
+    """Box-box: apart when some axis (normalised) separates the float boxes by more
+    than ``slack``, meeting when a point of an edge of one lies deeper than ``slack``
+    inside the other; else open (-1)."""
+    e1 = np.transpose(r1, (0, 2, 1))  # rows: edge directions
+    e2 = np.transpose(r2, (0, 2, 1))
+    cr = np.cross(e1[:, :, None, :], e2[:, None, :, :]).reshape(-1, 9, 3)
+    axes = np.concatenate([e1, e2, cr], axis=1)  # (E, 15, 3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        axes = axes / np.linalg.norm(axes, axis=2, keepdims=True)
+        dc = c2 - c1
+        proj = np.abs((axes @ dc[:, :, None])[:, :, 0])
+        rad1 = (np.abs(axes @ r1) * h1[:, None, :]).sum(axis=2)
+        rad2 = (np.abs(axes @ r2) * h2[:, None, :]).sum(axis=2)
+        gap = proj - rad1 - rad2
+        gap = np.where(np.isfinite(gap), gap, -np.inf)
+    out = np.where(gap.max(axis=1) > slack, 0, -1).astype(np.int8)
+    todo = np.flatnonzero(out == -1)
+    if len(todo):
+        a1, b1, a2, b2 = c1[todo], r1[todo], c2[todo], r2[todo]
+        s1, v1 = _edges(a1, b1, h1[todo])
+        s2, v2 = _edges(a2, b2, h2[todo])
+        deep = np.maximum(_depth(s1, v1, a2, b2, h2[todo]).max(axis=1),
+                          _depth(s2, v2, a1, b1, h1[todo]).max(axis=1))
+        out[todo[deep > slack]] = 1
+    return out
+
+
+# =============================================================== the world
+
+
+Box3 = tuple[Vec3, Vec3]
+Sphere3 = tuple[Vec3, float]
+
+
+class SpatialWorld:
+    """A spatial arm (docs/spatial.md) among axis-aligned boxes and spheres, decided
+    exactly (module docstring).  Counters as :class:`verifier.world.PlanarArmWorld`:
+    ``exact_decided`` (configurations and grasp tests the exact path settled),
+    ``undecided_count`` and ``undecided`` (the first KEEP_UNDECIDED rows left UNSURE);
+    they count evaluations and live on the instance."""
+
+    def __init__(self, arm: SpatialArm, lattice: Lattice, *, tool: Vec3,
+                 boxes: Sequence[Box3], spheres: Sequence[Sphere3], self_collision: bool,
+                 allowed_pairs: Collection[frozenset[str]]) -> None:
+        self.arm = arm
+        self.lattice = lattice
+        self.tool = np.array(tool, dtype=np.float64)
+        self.q_tool = [exact(x) for x in tool]
+        self.tip_index = arm.links.index(arm.tip)
+        self.exact_decided = 0
+        self.undecided_count = 0
+        self.undecided: list[Point] = []
+        n_arm = len(arm.bodies)
+        kinds, radii, halves = [], [], []
+        for b in arm.bodies:
+            kind = SHAPES[b.shape]
+            kinds.append(kind)
+            if kind == POINT:
+                radii.append(b.size[0])
+                halves.append((0.0, 0.0, 0.0))
+            elif kind == SEGMENT:
+                radii.append(b.size[0])
+                halves.append((0.0, 0.0, b.size[1] / 2))
+            else:
+                radii.append(0.0)
+                halves.append((b.size[0] / 2, b.size[1] / 2, b.size[2] / 2))
+        centres: list[Vec3] = []
+        self.q_obstacles: list[Core] = []
+        for lo, hi in boxes:
+            kinds.append(BOX)
+            radii.append(0.0)
+            centres.append(tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True)))  # type: ignore[arg-type]
+            halves.append(tuple((b - a) / 2 for a, b in zip(lo, hi, strict=True)))  # type: ignore[arg-type]
+            qlo, qhi = [exact(x) for x in lo], [exact(x) for x in hi]
+            self.q_obstacles.append((BOX, ([(a + b) / 2 for a, b in zip(qlo, qhi, strict=True)],
+                                           _eye(),
+                                           [(b - a) / 2 for a, b in zip(qlo, qhi, strict=True)]),
+                                     ZERO))
+        for c, r in spheres:
+            kinds.append(POINT)
+            radii.append(float(r))
+            centres.append(c)
+            halves.append((0.0, 0.0, 0.0))
+            self.q_obstacles.append((POINT, [exact(x) for x in c], exact(r)))
+        self.n_arm = n_arm
+        self.kind = np.array(kinds, dtype=np.int64)
+        self.radius = np.array(radii, dtype=np.float64)
+        self.half = np.array(halves, dtype=np.float64).reshape(-1, 3)
+        self.obs_centre = np.array(centres, dtype=np.float64).reshape(-1, 3)
+        ext = np.where(self.kind == SEGMENT, self.half[:, 2],
+                       np.where(self.kind == BOX, np.linalg.norm(self.half, axis=1), 0.0))
+        self.rho = self.radius + ext  # bounding sphere radius about the core's centre
+        # the pairs tested: every arm primitive with every obstacle, and the self pairs
+        pairs: list[tuple[int, int]] = [(i, n_arm + o) for i in range(n_arm)
+                                        for o in range(len(boxes) + len(spheres))]
+        allowed = {frozenset(p) for p in allowed_pairs}
+        self.self_pairs = 0
+        if self_collision:
+            for i in range(n_arm):
+                for j in range(i + 1, n_arm):
+                    la, lb = arm.bodies[i].link, arm.bodies[j].link
+                    key = frozenset((la, lb))
+                    if la != lb and key not in arm.adjacent and key not in allowed:
+                        pairs.append((i, j))
+                        self.self_pairs += 1
+        pairs = [(i, j) if self.kind[i] <= self.kind[j] else (j, i) for i, j in pairs]
+        self.pi = np.array([p[0] for p in pairs], dtype=np.int64)
+        self.pj = np.array([p[1] for p in pairs], dtype=np.int64)
+        self.prho = self.rho[self.pi] + self.rho[self.pj]
+        self.root = np.array([self._common(i, j) for i, j in pairs], dtype=np.int64)
+        self.psum = self.radius[self.pi] + self.radius[self.pj]
+        self.groups: dict[tuple[int, int], IntRows] = {}
+        for g in sorted({(int(self.kind[i]), int(self.kind[j])) for i, j in pairs}):
+            sel = (self.kind[self.pi] == g[0]) & (self.kind[self.pj] == g[1])
+            self.groups[g] = np.flatnonzero(sel)
+        self.scale, self.margin = self._margin(boxes, spheres)
+
+    def _common(self, i: int, j: int) -> int:
+        """The frame a pair is judged in exactly: the lowest common ancestor of two arm
+        primitives' links; the base (0) when one is an obstacle."""
+        if j >= self.n_arm or i >= self.n_arm:
+            return 0
+        links = self.arm.exact_links
+        up: list[int] = []
+        a = self.arm.exact_bodies[i].at
+        while a >= 0:
+            up.append(a)
+            a = links[a].parent
+        b = self.arm.exact_bodies[j].at
+        while b not in up:
+            b = links[b].parent
+        return b
+
+    # ------------------------------------------------------------ float margins
+
+    def _margin(self, boxes: Sequence[Box3], spheres: Sequence[Sphere3]) -> tuple[float, float]:
+        """(scale S, margin E): S bounds every coordinate and length the float pass
+        forms; E bounds how far a float core point lies from its exact place.
+
+        The error it bounds: a joint value lower + k*step is off its decimal by a few
+        ulps of max(|lower|, |upper|); a held or mimic value, a decimal of the file and
+        an rpy angle by an ulp or two of themselves; so every angle entering a pose is
+        within 4 ulps of Theta (the sum of the largest |angle| of every turn in the
+        tree and of every rpy component), its cos and sin within that plus an ulp;
+        each of the L levels of frames then adds a few ulps of rotation error, and a
+        rotation error rho moves a point at most rho times its lever (<= S).  So E <=
+        S * L * (4 ulp(Theta) + 8 * 1.1e-16), and :attr:`margin` takes TOLERANCE * S
+        (1e-9 S) plus S * 8 L ulp(Theta), orders of magnitude above it.  The tests
+        settle only beyond 4 E (both cores, and the point found on them), plus
+        ROUNDING * S (linear quantities) or ROUNDING * S^2 (squared ones) for the
+        rounding of the distance formulas themselves: each is a short sum of products
+        of quantities below 4 S, off by at most ~1e-14 S^2.
+        """
+        arm, lat = self.arm, self.lattice
+        theta = 0.0
+        length = 1.0
+        depth = [0] * len(arm.exact_links)
+        for i, ex in enumerate(arm.exact_links):
+            if ex.parent >= 0:
+                depth[i] = depth[ex.parent] + 1
+            length += math.hypot(*(float(x) for x in ex.xyz))
+            theta += sum(abs(float(x)) for x in ex.rpy)
+            top = abs(float(ex.bias))
+            if ex.source >= 0:
+                j = ex.source
+                top += abs(float(ex.gain)) * max(abs(lat.lower[j]), abs(lat.upper[j]))
+            if ex.moves == "turn":
+                theta += top
+            elif ex.moves == "slide":
+                length += top
+        extent = 0.0
+        for b, eb in zip(arm.bodies, arm.exact_bodies, strict=True):
+            theta += sum(abs(float(x)) for x in eb.rpy)
+            extent = max(extent, math.hypot(*(float(x) for x in eb.xyz)) + sum(b.size))
+        for lo, hi in boxes:
+            extent = max(extent, sum(abs(x) for x in lo) + sum(abs(x) for x in hi))
+        for c, r in spheres:
+            extent = max(extent, sum(abs(x) for x in c) + abs(r))
+        scale = length + extent + float(np.abs(self.tool).sum())
+        levels = max(depth, default=0) + 2
+        e = TOLERANCE * scale + scale * 8 * levels * float(np.spacing(max(theta, 1.0)))
+        return scale, e
+
+    def _grasp_margin(self, obj: Vec3, tol: float) -> float:
+        return 4 * self.margin + TOLERANCE * (sum(abs(x) for x in obj) + abs(tol)) \
+            + ROUNDING * self.scale
+
+    # ------------------------------------------------------------ classify
+
+    def _cores(self, vals: Floats) -> tuple[Floats, Floats]:
+        """Centres (N, C, 3) and frames (N, C, 3, 3) of every core, arm then obstacles."""
+        count = vals.shape[0]
+        rot, pos = self.arm.body_frames(vals)
+        m = len(self.obs_centre)
+        c = np.concatenate([pos, np.broadcast_to(self.obs_centre, (count, m, 3))], axis=1)
+        r = np.concatenate([rot, np.broadcast_to(np.eye(3), (count, m, 3, 3))], axis=1)
+        return c, r
+
+    def _gather(self, cen: Floats, rot: Floats, ns: IntRows, i: IntRows,
+                kind: int) -> tuple[Floats, ...]:
+        """The float cores of entries: (p,), (a, d) or (c, r, h)."""
+        if kind == POINT:
+            return (cen[ns, i],)
+        if kind == SEGMENT:
+            z = rot[ns, i][:, :, 2] * self.half[i, 2:3]
+            return cen[ns, i] - z, 2.0 * z
+        return cen[ns, i], rot[ns, i], self.half[i]
+
+    def _status(self, vals: Floats) -> npt.NDArray[np.int8]:
+        """Per configuration and pair: 1 meets, 0 apart, -1 open (the float pass).
+
+        Kinds are taken cheapest first; once a pair of a configuration meets, its
+        later pairs are left at 0 (the verdict is FORBIDDEN whatever they are)."""
+        count, q = vals.shape[0], len(self.pi)
+        status = np.zeros((count, q), dtype=np.int8)
+        if q == 0:
+            return status
+        big = 4 * self.margin
+        slack1 = big + ROUNDING * self.scale
+        slack2 = ROUNDING * self.scale ** 2
+        with np.errstate(all="ignore"):
+            cen, rot = self._cores(vals)
+            dist = np.linalg.norm(cen[:, self.pi] - cen[:, self.pj], axis=2)
+            near = ~(dist > self.prho[None, :] + slack1)  # NaN: near
+            done = np.zeros(count, dtype=bool)  # a pair already meets
+            for (ka, kb), qs in self.groups.items():
+                ns, ks = np.nonzero(near[:, qs] & ~done[:, None])
+                if len(ns) == 0:
+                    continue
+                qq = qs[ks]
+                a = self._gather(cen, rot, ns, self.pi[qq], ka)
+                b = self._gather(cen, rot, ns, self.pj[qq], kb)
+                if (ka, kb) == (BOX, BOX):
+                    got = _f_bb(a[0], a[1], a[2], b[0], b[1], b[2], slack1)
+                    status[ns, qq] = got
+                    done[ns[got == 1]] = True
+                    continue
+                if (ka, kb) == (POINT, POINT):
+                    v = a[0] - b[0]
+                    lo = hi = _fdot(v, v)
+                elif (ka, kb) == (POINT, SEGMENT):
+                    lo, hi = _f_ps(a[0], *b)
+                elif (ka, kb) == (POINT, BOX):
+                    lo, hi = _f_pb(a[0], *b)
+                elif (ka, kb) == (SEGMENT, SEGMENT):
+                    lo, hi = _f_ss(*a, *b)
+                else:
+                    lo, hi = _f_sb(*a, *b)
+                rs = self.psum[qq]
+                inner = rs - big
+                meet = (inner > 0) & (hi <= inner * inner - slack2)
+                apart = lo > (rs + big) ** 2 + slack2
+                status[ns, qq] = np.where(meet, 1, np.where(apart, 0, -1))
+                done[ns[meet]] = True
+        return status
+
+    def classify(self, rows: IntRows) -> Verdicts:
+        """FREE, FORBIDDEN or UNSURE per index row (docs/spatial.md rules 1 and 2)."""
+        out = np.zeros(len(rows), dtype=np.int8)
+        for start in range(0, len(rows), CHUNK):
+            part = rows[start:start + CHUNK]
+            status = self._status(_values(self.lattice, part))
+            meet = (status == 1).any(axis=1)
+            out[start:start + len(part)] = np.where(meet, FORBIDDEN, FREE)
+            for r in np.flatnonzero(~meet & (status == -1).any(axis=1)).tolist():
+                tests = np.flatnonzero(status[r] == -1).tolist()
+                out[start + r] = self._exact_verdict(part[r].tolist(), tests)
+        return out
+
+    # ------------------------------------------------------------ the exact path
+
+    def _keep(self, row: Sequence[int]) -> None:
+        self.undecided_count += 1
+        if len(self.undecided) < KEEP_UNDECIDED:
+            self.undecided.append(tuple(row))
+
+    def _systems(self, row: Sequence[int]) -> Iterator[_ExactPoses]:
+        """The exact systems in the order tried: 128-bit intervals, Fractions, then
+        intervals of doubling precision up to the cap."""
+        yield _ExactPoses(self, row, START_BITS)
+        yield _ExactPoses(self, row, None)
+        prec = 2 * START_BITS
+        while prec <= PRECISION_CAP:
+            yield _ExactPoses(self, row, prec)
+            prec *= 2
+
+    def _decide(self, row: Sequence[int], tests: list[int]) -> int | None:
+        """1 if one of the pair tests meets, 0 if none does, None if one is open."""
+        left = list(tests)
+        for poses in self._systems(row):
+            still = []
+            for q in left:
+                try:
+                    root = int(self.root[q])
+                    v = _exact_test(poses.core(int(self.pi[q]), root),
+                                    poses.core(int(self.pj[q]), root))
+                except NotRational:
+                    v = None
+                if v == 1:
+                    return 1
+                if v is None:
+                    still.append(q)
+            left = still
+            if not left:
+                return 0
+        return None
+
+    def _exact_verdict(self, row: list[int], tests: list[int]) -> int:
+        v = self._decide(row, tests)
+        if v is None:
+            self._keep(row)
+            return UNSURE
+        self.exact_decided += 1
+        return FORBIDDEN if v == 1 else FREE
+
+    # ------------------------------------------------------------ grasps
+
+    def tool_points(self, rows: IntRows) -> Floats:
+        """The tool point (float64) of each row, in the base frame."""
+        rot, pos = self.arm.tip_frame(_values(self.lattice, rows))
+        out: Floats = pos + rot @ self.tool
+        return out
+
+    def tip_gaps(self, rows: IntRows, obj: Vec3) -> Floats:
+        """|tool point - obj| in float64, for messages (within the grasp margin)."""
+        if len(rows) == 0:
+            return np.zeros(0)
+        with np.errstate(all="ignore"):
+            out: Floats = np.linalg.norm(self.tool_points(rows) - np.array(obj), axis=1)
+        return out
+
+    def grasp_verdicts(self, rows: IntRows, obj: Vec3, tol: float) -> Verdicts:
+        """Per row: 1 if |tool point - obj| <= tol exactly, 0 if not, 2 undecided."""
+        out = np.zeros(len(rows), dtype=np.int8)
+        if len(rows) == 0:
+            return out
+        gaps = self.tip_gaps(rows, obj)
+        m = self._grasp_margin(obj, tol)
+        out[gaps <= tol - m] = 1
+        for r in np.flatnonzero(~(gaps <= tol - m) & ~(gaps > tol + m)).tolist():
+            out[r] = self._exact_grasp(rows[r].tolist(), obj, tol)
+        return out
+
+    def _exact_grasp(self, row: list[int], obj: Vec3, tol: float) -> int:
+        target = [exact(x) for x in obj]
+        t2 = exact(tol) ** 2
+        for poses in self._systems(row):
+            try:
+                v = _sub(poses.tool(self.q_tool), target)
+            except NotRational:
+                continue
+            s = sgn(_dot(v, v) - t2)
+            if s is not None:
+                self.exact_decided += 1
+                return 1 if s <= 0 else 0
+        self._keep(row)
+        return 2
+
+    def describe(self) -> str:
+        """One line for the verifier's note."""
+        line = (f"urdf arm {self.arm.robot!r}: {self.n_arm} primitives, "
+                f"{len(self.obs_centre)} obstacles, {self.self_pairs} self-collision "
+                f"pairs; exact path decided {self.exact_decided}, undecided "
+                f"{self.undecided_count}")
+        if self.undecided:
+            line += " (first " + ", ".join(str(p) for p in self.undecided) + ")"
+        return line
+
+
+# =============================================================== B_T without a full scan
+
+
+def _reaches(world: SpatialWorld) -> list[float]:
+    """R_k per chain joint k (0-based: joints 0..k-1 fixed): the lengths of every
+    translation from joint k's frame to the tool point, plus the largest |value| of
+    every prismatic joint from k on (docs/spatial.md), rounded up."""
+    arm, lat = world.arm, world.lattice
+    out = [0.0] * lat.n
+    acc = float(np.linalg.norm(world.tool))
+    slides = 0.0
+    path = arm.path
+    for pos in range(len(path) - 1, 0, -1):
+        ex = arm.exact_links[path[pos]]
+        if ex.source >= 0:
+            j = ex.source
+            if ex.moves == "slide":
+                slides += max(abs(lat.lower[j]), abs(lat.upper[j]))
+            out[j] = (acc + slides) * (1 + 1e-12)
+        acc += math.hypot(*(float(x) for x in ex.xyz))
+    return out
+
+
+def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
+               tol: float) -> tuple[IntRows, IntRows]:
+    """B_T by the pruned prefix walk (docs/spatial.md, "B_T without a full scan").
+
+    Returns the flat row-major codes, increasing, of the configurations whose tool
+    point is within ``tol`` of ``obj`` exactly, and of those possibly within it (the
+    same plus any undecided).  The walk follows the path from base to tip: a fixed
+    link is placed, a chain joint k first has its joint frame's origin P (fixed by
+    joints 0..k-1) compared with the object, and the prefix is dropped when |P - obj|
+    > R_k + tol + the grasp margin (the float error of P and of the distance); the
+    survivors are extended by every value of joint k.  Blocks of at most CHUNK rows
+    are walked depth first, so memory stays bounded and the codes come out in
+    lexicographic order.  The full configurations left are judged as
+    :meth:`SpatialWorld.grasp_verdicts` judges them.
+    """
+    arm = world.arm
+    reach = _reaches(world)
+    m = world._grasp_margin(obj, tol)
+    target = np.array(obj, dtype=np.float64)
+    dims = np.array(lattice.points, dtype=np.int64)
+    strides = np.ones(lattice.n, dtype=np.int64)
+    for i in range(lattice.n - 2, -1, -1):
+        strides[i] = strides[i + 1] * dims[i + 1]
+    lows = [float(x) for x in lattice.lower]
+    steps = [float(s) for s in lattice.steps]
+    sure: list[IntRows] = []
+    maybe: list[IntRows] = []
+
+    def finish(rot: Floats, pos: Floats, codes: IntRows) -> None:
+        with np.errstate(all="ignore"):
+            gaps = np.linalg.norm(pos + rot @ world.tool - target, axis=1)
+        yes = gaps <= tol - m
+        near = ~yes & ~(gaps > tol + m)
+        verdict = yes.astype(np.int8)
+        if near.any():
+            rows = (codes[near][:, None] // strides[None, :]) % dims[None, :]
+            verdict[near] = world.grasp_verdicts(rows, obj, tol)
+        sure.append(codes[verdict == 1])
+        maybe.append(codes[verdict >= 1])
+
+    def walk(at: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
+        while at < len(arm.path):
+            i = arm.path[at]
+            ex = arm.exact_links[i]
+            if ex.source < 0:
+                rot, pos = arm.step(i, rot, pos, np.full(len(codes), float(ex.bias)))
+                at += 1
+                continue
+            j = ex.source
+            with np.errstate(all="ignore"):
+                gap = np.linalg.norm(arm.origin(i, rot, pos) - target, axis=1)
+            keep = ~(gap > reach[j] + tol + m)
+            rot, pos, codes = rot[keep], pos[keep], codes[keep]
+            if len(codes) == 0:
+                return
+            count = lattice.points[j]
+            block = max(1, CHUNK // count)
+            if len(codes) > block:
+                for lo in range(0, len(codes), block):
+                    walk(at, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
+                return
+            k = np.arange(count, dtype=np.int64)
+            vals = np.tile(lows[j] + k.astype(np.float64) * steps[j], len(codes))
+            rot, pos = arm.step(i, np.repeat(rot, count, axis=0), np.repeat(pos, count, axis=0),
+                                vals)
+            codes = (codes[:, None] * count + k[None, :]).ravel()
+            at += 1
+        finish(rot, pos, codes)
+
+    walk(1, np.eye(3)[None, :, :], np.zeros((1, 3)), np.zeros(1, dtype=np.int64))
+    empty = np.zeros(0, dtype=np.int64)
+    return (np.concatenate(sure) if sure else empty, np.concatenate(maybe) if maybe else empty)
+
