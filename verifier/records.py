@@ -492,16 +492,16 @@ def _type_urdf_world(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any
                           f"from {base!r} to {tip!r}: {_short(chain)}")
     if len(chain) != lattice.n:
         raise FormatError(f"{where}.joints: {len(chain)} chain joints but X has {lattice.n} axes")
-    for i, j in enumerate(arm.joints):
-        if j.limits is None:
+    for i, aj in enumerate(arm.joints):
+        if aj.limits is None:
             continue
-        lo, hi = j.limits
+        lo, hi = aj.limits
         if exact(lattice.lower[i]) < exact(lo):
             raise FormatError(f"scenario.space.lower[{i}]: {lattice.lower[i]:g} is below the "
-                              f"limit {lo:g} of joint {j.name!r}")
+                              f"limit {lo:g} of joint {aj.name!r}")
         if exact(lattice.upper[i]) > exact(hi):
             raise FormatError(f"scenario.space.upper[{i}]: {lattice.upper[i]:g} is above the "
-                              f"limit {hi:g} of joint {j.name!r}")
+                              f"limit {hi:g} of joint {aj.name!r}")
     tx, ty, tz = _nums(_need(robot, "tool", where), f"{where}.tool", 3)
     selfc = _need(robot, "self_collision", where)
     if type(selfc) is not bool:

@@ -104,8 +104,9 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     """Invariant 11, header part: q0 is free (``start``); B_T is the object's grasps.
 
     ``grasp-target``: for an arm (planar or URDF) whose B_T came from an object, every
-    target's tip (tool point) is within the tolerance; ``grasp-missing``, ``grasp-subsample``: B_T holds every
-    grasp, or with ``max_targets`` is their subsample (preliminary condition 1).
+    target's tip (tool point) is within the tolerance; ``grasp-missing``,
+    ``grasp-subsample``: B_T holds every grasp, or with ``max_targets`` is their
+    subsample (preliminary condition 1).
     """
     hdr, lat = st.hdr, st.lat
     tr.left_by_max = left_out(hdr, lat)
@@ -188,7 +189,8 @@ def _grasps(w: GraspWorld, lat: Lattice, obj: tuple[float, ...],
     if isinstance(w, gt.PlanarArmWorld):
         return gt.grasp_scan(w, lat, obj, tol)
     assert isinstance(w, SpatialWorld)
-    return grasp_walk(w, lat, obj, tol)
+    x, y, z = obj
+    return grasp_walk(w, lat, (x, y, z), tol)
 
 
 def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:

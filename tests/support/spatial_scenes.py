@@ -76,8 +76,9 @@ def spatial_chains(draw: Any, joints: tuple[int, int] = (3, 4)) -> dict[str, Any
         c = [_dec(draw, -0.5, 0.5), _dec(draw, -0.5, 0.5), _dec(draw, 0.0, 0.7)]
         if draw(st.booleans()):
             h = [_dec(draw, 0.03, 0.15) for _ in range(3)]
-            obstacles.append({"box": {"lower": [round(a - b, 4) for a, b in zip(c, h, strict=True)],
-                                      "upper": [round(a + b, 4) for a, b in zip(c, h, strict=True)]}})
+            lo = [round(a - b, 4) for a, b in zip(c, h, strict=True)]
+            hi = [round(a + b, 4) for a, b in zip(c, h, strict=True)]
+            obstacles.append({"box": {"lower": lo, "upper": hi}})
         else:
             obstacles.append({"sphere": {"center": c, "radius": _dec(draw, 0.03, 0.15)}})
     start = [0.0] * n
