@@ -70,7 +70,7 @@ from mpmath.libmp.libmpi import (
 
 from graspcert.verifier.exact import CAP_BITS, START_BITS, mpi_of
 from graspcert.verifier.lattice import Lattice, Point, exact
-from graspcert.verifier.urdf import SpatialArm
+from graspcert.verifier.urdf import SpatialArm, turns
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
 TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
@@ -707,7 +707,8 @@ def _depth(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> Floats:
     hi = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
     tlo = np.maximum(lo.max(axis=2), 0.0)
     thi = np.minimum(hi.min(axis=2), 1.0)
-    t = np.where(tlo <= thi, 0.5 * (tlo + thi), 0.5)
+    with np.errstate(invalid="ignore"):
+        t = np.where(tlo <= thi, 0.5 * (tlo + thi), 0.5)
     u = al + t[..., None] * dl
     out: Floats = (hh - np.abs(u)).min(axis=2)
     return out
@@ -923,11 +924,12 @@ class SpatialWorld:
             return cen[ns, i] - z, 2.0 * z
         return cen[ns, i], rot[ns, i], self.half[i]
 
-    def _status(self, vals: Floats) -> npt.NDArray[np.int8]:
+    def _status(self, vals: Floats, full: bool = False) -> npt.NDArray[np.int8]:
         """Per configuration and pair: 1 meets, 0 apart, -1 open (the float pass).
 
         Kinds are taken cheapest first; once a pair of a configuration meets, its
-        later pairs are left at 0 (the verdict is FORBIDDEN whatever they are)."""
+        later pairs are left at 0 (the verdict is FORBIDDEN whatever they are), unless
+        ``full``."""
         count, q = vals.shape[0], len(self.pi)
         status = np.zeros((count, q), dtype=np.int8)
         if q == 0:
@@ -950,7 +952,7 @@ class SpatialWorld:
                 if (ka, kb) == (BOX, BOX):
                     got = _f_bb(a[0], a[1], a[2], b[0], b[1], b[2], slack1)
                     status[ns, qq] = got
-                    done[ns[got == 1]] = True
+                    done[ns[got == 1]] = not full
                     continue
                 if (ka, kb) == (POINT, POINT):
                     v = a[0] - b[0]
@@ -968,7 +970,7 @@ class SpatialWorld:
                 meet = (inner > 0) & (hi <= inner * inner - slack2)
                 apart = lo > (rs + big) ** 2 + slack2
                 status[ns, qq] = np.where(meet, 1, np.where(apart, 0, -1))
-                done[ns[meet]] = True
+                done[ns[meet]] = not full
         return status
 
     def classify(self, rows: IntRows) -> Verdicts:
@@ -1107,39 +1109,89 @@ def _reaches(world: SpatialWorld) -> list[float]:
     return out
 
 
+def _compose(a: tuple[Floats, Floats], rot: Floats, pos: Floats) -> tuple[Floats, Floats]:
+    """The frame a · (rot, pos), one frame (3, 3), (3,)."""
+    return a[0] @ rot, a[0] @ pos + a[1]
+
+
+def _chain(world: SpatialWorld) -> tuple[tuple[Floats, Floats], list[tuple[Floats, Floats, str,
+                                                                        Floats, Floats,
+                                                                        Floats, Floats]]]:
+    """The path from base to the tool point as constants between chain joints.
+
+    Returns the frame of joint 0's parent in the base frame, and per chain joint j:
+    its origin (rotation, translation), motion and unit axis, the fixed frame G from
+    its child to joint j+1's parent, and ``nxt``: the point the walk looks at next
+    (joint j+1's origin, or for the last joint the tool point) in j's child frame."""
+    arm = world.arm
+    frame = (np.eye(3), np.zeros(3))
+    head: tuple[Floats, Floats] | None = None
+    joints: list[tuple[Floats, Floats, str, Floats]] = []
+    fixed: list[tuple[Floats, Floats]] = []
+    for i in arm.path[1:]:
+        rot, pos, moves, axis = arm.motion(i)
+        if arm.exact_links[i].source < 0:
+            frame = _compose(frame, rot, pos)
+            continue
+        if head is None:
+            head = frame
+        else:
+            fixed.append(frame)
+        joints.append((rot, pos, moves, axis))
+        frame = (np.eye(3), np.zeros(3))
+    fixed.append(frame)
+    assert head is not None  # the chain has an actuated joint (verifier.urdf)
+    out = []
+    for j, (rot, pos, moves, axis) in enumerate(joints):
+        g = fixed[j]
+        later = joints[j + 1][1] if j + 1 < len(joints) else world.tool
+        out.append((rot, pos, moves, axis, g[0], g[1], g[0] @ later + g[1]))
+    return head, out
+
+
+def _child(rot: Floats, pos: Floats, moves: str, u: Floats,
+           v: Floats) -> tuple[Floats, Floats]:
+    """The child frames of joint frames (rot, pos) moved by values v."""
+    if moves == "turn":
+        return rot @ turns(u, v), pos
+    return rot, pos + v[:, None] * (rot @ u)
+
+
 def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
                tol: float) -> tuple[IntRows, IntRows]:
     """B_T by the pruned prefix walk (docs/spatial.md, "B_T without a full scan").
 
     Returns the flat row-major codes, increasing, of the configurations whose tool
     point is within ``tol`` of ``obj`` exactly, and of those possibly within it (the
-    same plus any undecided).  The walk follows the path from base to tip: a fixed
-    link is placed, a chain joint k first has its joint frame's origin P (fixed by
-    joints 0..k-1) compared with the object, and the prefix is dropped when |P - obj|
-    > R_k + tol + the grasp margin (the float error of P and of the distance); the
-    survivors are extended by every value of joint k.  Blocks of at most CHUNK rows
-    are walked depth first, so memory stays bounded and the codes come out in
-    lexicographic order.  The full configurations left are judged as
-    :meth:`SpatialWorld.grasp_verdicts` judges them.
+    same plus any undecided).  With joints 0..j-1 fixed, the origin P of joint j's
+    frame is fixed; a prefix is dropped when |P - obj| > R_j + tol + the grasp margin
+    (the float error of P and of the distance).  The walk computes P for every value
+    of the previous joint at once, as A + B cos v + C sin v (Rodrigues' formula on the
+    constant vector to P; a slide: A + v B), and builds full frames only for the
+    prefixes that survive; the last joint yields the tool points, judged as
+    :meth:`SpatialWorld.grasp_verdicts` judges them.  Blocks of at most CHUNK
+    prefixes are walked depth first, so memory stays bounded and the codes come out in
+    lexicographic order.
     """
-    arm = world.arm
     reach = _reaches(world)
     m = world._grasp_margin(obj, tol)
     target = np.array(obj, dtype=np.float64)
+    n = lattice.n
     dims = np.array(lattice.points, dtype=np.int64)
-    strides = np.ones(lattice.n, dtype=np.int64)
-    for i in range(lattice.n - 2, -1, -1):
+    strides = np.ones(n, dtype=np.int64)
+    for i in range(n - 2, -1, -1):
         strides[i] = strides[i + 1] * dims[i + 1]
-    lows = [float(x) for x in lattice.lower]
-    steps = [float(s) for s in lattice.steps]
+    values = [float(lattice.lower[j]) + np.arange(lattice.points[j], dtype=np.float64)
+              * float(lattice.steps[j]) for j in range(n)]
+    trig = [(np.cos(v), np.sin(v)) for v in values]
+    head, chain = _chain(world)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
 
-    def finish(rot: Floats, pos: Floats, codes: IntRows) -> None:
-        with np.errstate(all="ignore"):
-            gaps = np.linalg.norm(pos + rot @ world.tool - target, axis=1)
+    def finish(points: Floats, codes: IntRows) -> None:
+        gaps = np.linalg.norm(points - target, axis=1)
         yes = gaps <= tol - m
-        near = ~yes & ~(gaps > tol + m)
+        near = ~yes & ~(gaps > tol + m)  # NaN: near
         verdict = yes.astype(np.int8)
         if near.any():
             rows = (codes[near][:, None] // strides[None, :]) % dims[None, :]
@@ -1147,36 +1199,45 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
         sure.append(codes[verdict == 1])
         maybe.append(codes[verdict >= 1])
 
-    def walk(at: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
-        while at < len(arm.path):
-            i = arm.path[at]
-            ex = arm.exact_links[i]
-            if ex.source < 0:
-                rot, pos = arm.step(i, rot, pos, np.full(len(codes), float(ex.bias)))
-                at += 1
-                continue
-            j = ex.source
-            with np.errstate(all="ignore"):
-                gap = np.linalg.norm(arm.origin(i, rot, pos) - target, axis=1)
-            keep = ~(gap > reach[j] + tol + m)
-            rot, pos, codes = rot[keep], pos[keep], codes[keep]
-            if len(codes) == 0:
-                return
-            count = lattice.points[j]
-            block = max(1, CHUNK // count)
-            if len(codes) > block:
-                for lo in range(0, len(codes), block):
-                    walk(at, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
-                return
-            k = np.arange(count, dtype=np.int64)
-            vals = np.tile(lows[j] + k.astype(np.float64) * steps[j], len(codes))
-            rot, pos = arm.step(i, np.repeat(rot, count, axis=0), np.repeat(pos, count, axis=0),
-                                vals)
-            codes = (codes[:, None] * count + k[None, :]).ravel()
-            at += 1
-        finish(rot, pos, codes)
+    def walk(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
+        """Rows: the frames of joint j's parent; P_j was kept by the caller."""
+        block = max(1, CHUNK // lattice.points[j])
+        if len(codes) > block:
+            for lo in range(0, len(codes), block):
+                walk(j, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
+            return
+        o_rot, o_pos, moves, u, g_rot, g_pos, nxt = chain[j]
+        jr = rot @ o_rot  # joint j's frame
+        jp = pos + rot @ o_pos
+        if moves == "turn":
+            along = u * float(u @ nxt)
+            a = jp + jr @ along
+            b = jr @ (nxt - along)
+            c = jr @ np.cross(u, nxt)
+            cos, sin = trig[j]
+            pts = a[:, None, :] + cos[None, :, None] * b[:, None, :] \
+                + sin[None, :, None] * c[:, None, :]
+        else:
+            a = jp + jr @ nxt
+            b = jr @ u
+            pts = a[:, None, :] + values[j][None, :, None] * b[:, None, :]
+        count = lattice.points[j]
+        sub = (codes[:, None] * count + np.arange(count, dtype=np.int64)[None, :])
+        if j == n - 1:
+            finish(pts.reshape(-1, 3), sub.ravel())
+            return
+        with np.errstate(invalid="ignore"):
+            keep = ~(np.linalg.norm(pts - target, axis=2) > reach[j + 1] + tol + m)
+        r, k = np.nonzero(keep)
+        if len(r) == 0:
+            return
+        nr, npos = _child(jr[r], jp[r], moves, u, values[j][k])
+        walk(j + 1, nr @ g_rot, npos + nr @ g_pos, sub[r, k])
 
-    walk(1, np.eye(3)[None, :, :], np.zeros((1, 3)), np.zeros(1, dtype=np.int64))
+    p0 = head[1] + head[0] @ chain[0][1]
+    if np.linalg.norm(p0 - target) > reach[0] + tol + m and np.isfinite(p0).all():
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty
+    walk(0, head[0][None, :, :], head[1][None, :], np.zeros(1, dtype=np.int64))
     empty = np.zeros(0, dtype=np.int64)
     return (np.concatenate(sure) if sure else empty, np.concatenate(maybe) if maybe else empty)
-

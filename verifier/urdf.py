@@ -159,7 +159,7 @@ def _placement(el: ET.Element | None, what: str) -> tuple[Floats, Floats, Q3, Q3
     return _rpy(*rpy), np.array(xyz), _q3(xyz), _q3(rpy)
 
 
-def _turns(axis: Floats, angles: Floats) -> Floats:
+def turns(axis: Floats, angles: Floats) -> Floats:
     """Rotations about a unit axis by each angle: c I + s [u]x + (1 - c) u u^T."""
     ux, uy, uz = (float(v) for v in axis)
     c, s = np.cos(angles), np.sin(angles)
@@ -296,7 +296,7 @@ class SpatialArm:
         lk = self._links[i]
         count = value.shape[0]
         if lk.moves == "turn":
-            own = lk.rot @ _turns(lk.axis, value)
+            own = lk.rot @ turns(lk.axis, value)
             off = np.broadcast_to(lk.pos, (count, 3))
         elif lk.moves == "slide":
             own = np.broadcast_to(lk.rot, (count, 3, 3))
@@ -305,6 +305,12 @@ class SpatialArm:
             own = np.broadcast_to(lk.rot, (count, 3, 3))
             off = np.broadcast_to(lk.pos, (count, 3))
         return rot @ own, pos + (rot @ off[:, :, None])[:, :, 0]
+
+    def motion(self, i: int) -> tuple[Floats, Floats, str, Floats]:
+        """Link i's joint in float64: origin rotation and translation, kind of motion
+        ("turn", "slide", "no") and unit axis."""
+        lk = self._links[i]
+        return lk.rot, lk.pos, lk.moves, lk.axis
 
     def origin(self, i: int, rot: Floats, pos: Floats) -> Floats:
         """Where link i's joint frame sits (its origin's translation), from its
