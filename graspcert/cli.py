@@ -14,10 +14,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import math
 import os
 import re
 import sys
 import time
+import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -218,7 +220,12 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
 
 
 def _cmd_run(a: argparse.Namespace) -> int:
+    t0 = time.monotonic()
     sc = load_scenario(a.scenario)
+    took = time.monotonic() - t0
+    if took >= 1.0 and not a.json:  # a URDF arm, B_T found by a walk of the joint prefixes
+        print(f"  loaded {sc.name} in {took:.1f}s: {sc.lattice.dim} joints, "
+              f"{sc.lattice.size:,} lattice points, B_T {len(sc.targets)}", file=sys.stderr)
     sc_file = _scenario_file(a.scenario)
     overrides = {k: v for k, v in (("memory", a.memory), ("target_order", a.order)) if v}
     if overrides:
@@ -231,10 +238,16 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(a: argparse.Namespace) -> int:
+    """One line per built-in, from its file alone: loading a URDF arm and finding its B_T
+    takes seconds, and the built-ins are checked by the tests."""
     for name in scenarios.names():
-        sc = load_scenario(name)
-        first = sc.spec["description"].strip().split("\n\n")[0].replace("\n", " ")
-        print(f"{name:24s} {sc.lattice.dim} joints, {sc.lattice.size:>13,} lattice points. {first}")
+        data = tomllib.loads(scenarios.path(name).read_text(encoding="utf-8"))
+        first = str(data.get("description", "")).strip().split("\n\n")[0].replace("\n", " ")
+        points = data["space"]["points"]
+        robot = data["robot"]["kind"]
+        arm = f" ({data['robot']['urdf']})" if robot == "urdf" else ""
+        print(f"{name:24s} {len(points)} joints{arm}, {math.prod(points):>13,} lattice points. "
+              f"{first}")
     return 0
 
 

@@ -7,16 +7,27 @@ The keys and their meaning are documented in ``docs/scenarios.md``.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import tomllib
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
 
 from graspcert.reference.lattice import ADJACENCIES, Lattice, Point, exact
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
+from graspcert.reference.urdf import (
+    BUILTIN_ARMS,
+    ChainJoint,
+    UrdfArm,
+    URDFError,
+    builtin_path,
+    loads_urdf,
+)
 from graspcert.reference.world import (
     Ball,
     Box,
@@ -28,7 +39,7 @@ from graspcert.reference.world import (
     polygon_is_simple,
 )
 
-ROBOT_KINDS = ("cspace", "planar-arm")
+ROBOT_KINDS = ("cspace", "planar-arm", "urdf")
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
 SNAP_TOLERANCE = 1e-6  # of a lattice step
@@ -161,16 +172,25 @@ def _require(t: dict[str, Any], key: str, where: str) -> Any:
 # --------------------------------------------------------------------------------------
 
 
-def _read_lattice(data: dict[str, Any]) -> Lattice:
+def _read_lattice(data: dict[str, Any], joints: tuple[ChainJoint, ...] | None = None) -> Lattice:
+    """The box X and its lattice; for a URDF arm (``joints`` given) one entry per chain
+    joint, the bounds defaulting to the joints' limits (docs/spatial.md)."""
     sp = _table(data, "space", {"lower", "upper", "points", "adjacency"})
-    lower = _numbers("space.lower", _require(sp, "lower", "space"))
-    n = len(lower)
-    if n == 0:
-        raise ScenarioError("space.lower: needs at least one joint")
-    upper = _numbers("space.upper", _require(sp, "upper", "space"), n)
+    if joints is None:
+        lower = _numbers("space.lower", _require(sp, "lower", "space"))
+        n = len(lower)
+        if n == 0:
+            raise ScenarioError("space.lower: needs at least one joint")
+        upper = _numbers("space.upper", _require(sp, "upper", "space"), n)
+    else:
+        n = len(joints)
+        lower = _joint_bounds(sp, "lower", joints)
+        upper = _joint_bounds(sp, "upper", joints)
     pts = _require(sp, "points", "space")
     if not isinstance(pts, list) or len(pts) != n:
-        raise ScenarioError(f"space.points: expected {n} whole numbers, got {pts!r}")
+        per = "" if joints is None else (
+            f" (one per joint of the chain: {', '.join(j.name for j in joints)})")
+        raise ScenarioError(f"space.points: expected {n} whole numbers{per}, got {pts!r}")
     for i, p in enumerate(pts):
         if isinstance(p, bool) or not isinstance(p, int):
             raise ScenarioError(f"space.points[{i}]: expected a whole number, got {p!r}")
@@ -187,6 +207,30 @@ def _read_lattice(data: dict[str, Any]) -> Lattice:
         raise ScenarioError(f"space.points: the lattice has {math.prod(pts)} points, over 2^62")
     adj = _check_choice("space.adjacency", sp.get("adjacency", "axis"), ADJACENCIES)
     return Lattice(tuple(lower), tuple(upper), tuple(int(p) for p in pts), adj)
+
+
+def _joint_bounds(sp: dict[str, Any], key: str,
+                  joints: tuple[ChainJoint, ...]) -> tuple[float, ...]:
+    """``space.lower`` or ``space.upper`` of a URDF arm: given (and within every joint's
+    limits) or the limits themselves; a continuous joint has none to default to."""
+    side = 0 if key == "lower" else 1
+    if key not in sp:
+        for j in joints:
+            if j.limits is None:
+                raise ScenarioError(
+                    f"space.{key}: missing, and joint {j.name!r} is continuous (no limits "
+                    "to default to): give space.lower and space.upper")
+        return tuple(j.limits[side] for j in joints if j.limits is not None)
+    vals = _numbers(f"space.{key}", sp[key], len(joints))
+    for i, (v, j) in enumerate(zip(vals, joints, strict=True)):
+        if j.limits is None:
+            continue
+        lim = j.limits[side]
+        if (v < lim) if side == 0 else (v > lim):
+            where = "below" if side == 0 else "above"
+            raise ScenarioError(
+                f"space.{key}[{i}]: {v!r} is {where} the limit {lim!r} of joint {j.name!r}")
+    return vals
 
 
 def snap(lattice: Lattice, key: str, values: tuple[float, ...]) -> Point:
@@ -238,7 +282,8 @@ def _read_obstacles(
         raise ScenarioError("obstacles: expected an array of tables ([[obstacles]])")
     shapes: list[Any] = []
     norm: list[dict[str, Any]] = []
-    allowed = {"box", "ball"} if kind == "cspace" else {"circle", "polygon"}
+    allowed = {"cspace": {"box", "ball"}, "planar-arm": {"circle", "polygon"},
+               "urdf": {"box", "sphere"}}[kind]
     for j, ob in enumerate(raw):
         key = f"obstacles[{j}]"
         if not isinstance(ob, dict) or len(ob) != 1:
@@ -278,14 +323,18 @@ def _read_obstacles(
             for i in range(n):
                 if lo[i] > hi[i]:
                     raise ScenarioError(f"{k}.lower[{i}]: must not exceed upper[{i}]")
-            shapes.append(Box(lo, hi))
+            shapes.append(ObstacleBox((lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2]))
+                          if kind == "urdf" else Box(lo, hi))
             norm.append({"box": {"lower": list(lo), "upper": list(hi)}})
         else:
             _no_unknown(body, {"center", "radius"}, k)
-            dim = n if shape == "ball" else 2
+            dim = {"ball": n, "circle": 2, "sphere": 3}[shape]
             c = _numbers(f"{k}.center", _require(body, "center", k), dim)
             r = _positive(f"{k}.radius", _require(body, "radius", k))
-            shapes.append(Ball(c, r) if shape == "ball" else Circle((c[0], c[1]), r))
+            if shape == "sphere":
+                shapes.append(ObstacleSphere((c[0], c[1], c[2]), r))
+            else:
+                shapes.append(Ball(c, r) if shape == "ball" else Circle((c[0], c[1]), r))
             norm.append({shape: {"center": list(c), "radius": r}})
     return shapes, norm
 
@@ -332,6 +381,171 @@ def _read_robot(
     )
     spec = {"kind": kind, "links": list(links), "base": list(base), "self_collision": sc}
     return world, spec, norm
+
+
+# --------------------------------------------------------------------------------------
+# the urdf robot kind (docs/spatial.md, "Scenario keys" and "The header")
+
+URDF_KEYS = {"kind", "urdf", "base", "tip", "tool", "self_collision", "allowed_pairs",
+             "fixed_joints"}
+# what a trace header adds: its scenario can be parsed again (the text replaces the file)
+URDF_HEADER_KEYS = {"urdf_text", "urdf_sha256", "joints"}
+
+
+@dataclass(frozen=True)
+class UrdfRobot:
+    """A ``kind = "urdf"`` robot table, read: the arm and the world's other settings."""
+
+    arm: UrdfArm
+    spec: dict[str, Any]  # scenario.robot of the trace header, normalised
+    tool: tuple[float, float, float]
+    self_collision: bool
+    allowed_pairs: frozenset[frozenset[str]]
+
+
+def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
+    """(the URDF text, how messages name it): the header's ``urdf_text`` if given, else
+    the built-in arm's file, else the file relative to the scenario's folder."""
+    name = _require(rb, "urdf", "robot")
+    if not isinstance(name, str) or not name.strip():
+        raise ScenarioError(
+            f"robot.urdf: expected a built-in arm ({', '.join(BUILTIN_ARMS)}) or a URDF "
+            f"file path, got {name!r}")
+    if "urdf_text" in rb:
+        text = rb["urdf_text"]
+        if not isinstance(text, str):
+            raise ScenarioError("robot.urdf_text: expected the URDF document as a string")
+        return text, name
+    path = builtin_path(name) if name in BUILTIN_ARMS else (folder or Path()) / name
+    try:
+        return path.read_bytes().decode("utf-8"), name
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(
+            f"robot.urdf: {path}: cannot read the file ({e.__class__.__name__})") from None
+
+
+def _urdf_root(text: str, where: str) -> str:
+    """The URDF's root link (the one link no joint has as child), the default base."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        raise ScenarioError(f"robot.urdf: {where}: not readable XML ({e})") from None
+    links = [lk.get("name", "") for lk in root.iter("link") if lk.get("name")]
+    children = {c.get("link") for j in root.iter("joint") for c in j.iter("child")}
+    roots = [lk for lk in dict.fromkeys(links) if lk not in children]
+    if len(roots) != 1:
+        raise ScenarioError(
+            f"robot.base: missing, and {where} has {len(roots)} root links "
+            f"({', '.join(map(repr, roots[:5]))}); name the base link")
+    return roots[0]
+
+
+def _link_name(key: str, v: object) -> str:
+    if not isinstance(v, str) or not v:
+        raise ScenarioError(f"{key}: expected a link name, got {v!r}")
+    return v
+
+
+def _urdf_error(e: URDFError) -> ScenarioError:
+    """A URDF problem as one line naming the robot key it comes from."""
+    msg = " ".join(str(e).split())
+    for key in ("base", "tip", "fixed_joints"):
+        if msg.startswith(f"{key}:"):
+            return ScenarioError(f"robot.{msg}")
+    return ScenarioError(f"robot.urdf: {msg}")
+
+
+def read_urdf_robot(rb: dict[str, Any], folder: Path | None = None) -> UrdfRobot:
+    """Read a ``kind = "urdf"`` robot table (its keys checked by the caller).
+
+    Every URDF problem (:class:`URDFError`) becomes one :class:`ScenarioError` line.
+    """
+    text, where = _urdf_source(rb, folder)
+    sha = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    if "urdf_sha256" in rb and rb["urdf_sha256"] != sha:
+        raise ScenarioError(
+            f"robot.urdf_sha256: {rb['urdf_sha256']!r} is not the SHA-256 of urdf_text ({sha})")
+    builtin = BUILTIN_ARMS.get(where)
+    base = (_link_name("robot.base", rb["base"]) if "base" in rb
+            else builtin[1] if builtin else _urdf_root(text, where))
+    if "tip" in rb:
+        tip = _link_name("robot.tip", rb["tip"])
+    elif builtin:
+        tip = builtin[2]
+    else:
+        raise ScenarioError("robot.tip: missing (required for a URDF file: the link whose "
+                            "frame carries the tool point)")
+    fj = rb.get("fixed_joints", {})
+    if not isinstance(fj, dict):
+        raise ScenarioError("robot.fixed_joints: expected a table { joint = value }")
+    fixed = {str(k): _number(f"robot.fixed_joints.{k}", v) for k, v in sorted(fj.items())}
+    try:
+        arm = loads_urdf(text, base, tip, fixed, where=where)
+    except URDFError as e:
+        raise _urdf_error(e) from None
+    joints = [j.name for j in arm.joints]
+    if "joints" in rb and rb["joints"] != joints:
+        raise ScenarioError(f"robot.joints: {rb['joints']!r} are not the chain's joints "
+                            f"{joints!r}")
+    tool = _numbers("robot.tool", rb.get("tool", [0.0, 0.0, 0.0]), 3)
+    sc = rb.get("self_collision", True)
+    if not isinstance(sc, bool):
+        raise ScenarioError(f"robot.self_collision: expected true or false, got {sc!r}")
+    pairs = _allowed_pairs(rb.get("allowed_pairs", []), arm)
+    spec = {
+        "kind": "urdf", "urdf": where, "urdf_text": text, "urdf_sha256": sha,
+        "base": base, "tip": tip, "joints": joints, "tool": list(tool),
+        "self_collision": sc, "allowed_pairs": [list(p) for p in pairs],
+        "fixed_joints": fixed,
+    }
+    return UrdfRobot(arm, spec, (tool[0], tool[1], tool[2]), sc,
+                     frozenset(frozenset(p) for p in pairs))
+
+
+def _allowed_pairs(raw: object, arm: UrdfArm) -> list[tuple[str, str]]:
+    """``allowed_pairs`` as sorted ``(a, b)`` with ``a < b``, no repeats; each name a link
+    of the arm's body."""
+    if not isinstance(raw, list):
+        raise ScenarioError("robot.allowed_pairs: expected a list of [link, link] pairs")
+    body = set(arm.links)
+    out: set[tuple[str, str]] = set()
+    for i, pair in enumerate(raw):
+        key = f"robot.allowed_pairs[{i}]"
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise ScenarioError(f"{key}: expected two link names, got {pair!r}")
+        a, b = (_link_name(f"{key}[{k}]", v) for k, v in enumerate(pair))
+        for k, v in enumerate((a, b)):
+            if v not in body:
+                raise ScenarioError(f"{key}[{k}]: {v!r} is not a link of the arm's body "
+                                    f"(links: {', '.join(arm.links)})")
+        if a == b:
+            raise ScenarioError(f"{key}: pairs the link {a!r} with itself")
+        out.add((min(a, b), max(a, b)))
+    return sorted(out)
+
+
+def _read_urdf_world(
+    data: dict[str, Any], folder: Path | None
+) -> tuple[Lattice, SpatialArmWorld, dict[str, Any], list[dict[str, Any]]]:
+    """The lattice, world, header robot and obstacles of a ``kind = "urdf"`` scenario."""
+    rb = _table(data, "robot", URDF_KEYS | URDF_HEADER_KEYS)
+    robot = read_urdf_robot(rb, folder)
+    lattice = _read_lattice(data, robot.arm.joints)
+    shapes, norm = _read_obstacles(data, "urdf", 3)
+    world = SpatialArmWorld(
+        lattice, robot.arm, tool=robot.tool,
+        boxes=tuple(s for s in shapes if isinstance(s, ObstacleBox)),
+        spheres=tuple(s for s in shapes if isinstance(s, ObstacleSphere)),
+        self_collision=robot.self_collision, allowed_pairs=robot.allowed_pairs)
+    return lattice, world, robot.spec, norm
+
+
+def _robot_kind(data: dict[str, Any]) -> str:
+    rb = data.get("robot")
+    if not isinstance(rb, dict):
+        _table(data, "robot", set())  # the message for a missing or non-table [robot]
+        raise AssertionError  # pragma: no cover - _table has raised
+    return _check_choice("robot.kind", _require(rb, "kind", "robot"), ROBOT_KINDS)
 
 
 def subsample(targets: list[Point], max_targets: int) -> list[Point]:
@@ -386,9 +600,16 @@ def _read_targets(
             seen.add(p)
             targets.append(p)
         spec["configurations"] = [list(_numbers("", c)) for c in raw]
+    elif isinstance(world, SpatialArmWorld):
+        obj = _numbers("targets.object", tg["object"], 3)
+        tol = _positive("targets.tolerance", _require(tg, "tolerance", "targets"))
+        # docs/spatial.md "B_T without a full scan": a pruned walk of the joint prefixes
+        targets = list(world.grasp_targets((obj[0], obj[1], obj[2]), tol))
+        spec["object"] = list(obj)
+        spec["tolerance"] = tol
     else:
         if not isinstance(world, PlanarArmWorld):
-            raise ScenarioError("targets.object: only for a planar-arm robot")
+            raise ScenarioError("targets.object: only for a planar-arm or urdf robot")
         obj = _numbers("targets.object", tg["object"], 2)
         tol = _positive("targets.tolerance", _require(tg, "tolerance", "targets"))
         targets = _object_targets(lattice, world, (obj[0], obj[1]), tol)
@@ -405,8 +626,12 @@ def _read_targets(
     return targets, spec
 
 
-def parse(data: dict[str, Any]) -> Scenario:
-    """Validate a scenario mapping (the content of a TOML file)."""
+def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario:
+    """Validate a scenario mapping (the content of a TOML file).
+
+    ``folder`` is where a URDF file named by a relative path is looked for (the
+    scenario file's folder; the current folder when None).
+    """
     _no_unknown(data, {"name", "description", "space", "robot", "obstacles", "sensor",
                        "start", "targets", "options"}, "")
     name = data.get("name")
@@ -415,8 +640,13 @@ def parse(data: dict[str, Any]) -> Scenario:
     desc = data.get("description", "")
     if not isinstance(desc, str):
         raise ScenarioError("description: expected a string")
-    lattice = _read_lattice(data)
-    world, robot_spec, obstacles = _read_robot(data, lattice)
+    world: World
+    if _robot_kind(data) == "urdf":
+        lattice, world, robot_spec, obstacles = _read_urdf_world(
+            data, None if folder is None else Path(folder))
+    else:
+        lattice = _read_lattice(data)
+        world, robot_spec, obstacles = _read_robot(data, lattice)
     se = _table(data, "sensor", {"radius"})
     radius = _positive("sensor.radius", _require(se, "radius", "sensor"))
     try:
@@ -428,7 +658,9 @@ def parse(data: dict[str, Any]) -> Scenario:
     q_vals = _numbers("start.q", _require(st, "q", "start"), lattice.dim)
     q0 = snap(lattice, "start.q", q_vals)
     if bool(world.forbidden(np.array([q0], dtype=np.int64))[0]):
-        raise ScenarioError(f"start.q: the start configuration {list(q_vals)} is forbidden")
+        why = world.explain(q0) if isinstance(world, SpatialArmWorld) else None
+        raise ScenarioError(f"start.q: the start configuration {list(q_vals)} is forbidden"
+                            + (f": {why}" if why else ""))
     targets, tspec = _read_targets(data, lattice, world)
     op = data.get("options", {})
     if not isinstance(op, dict):
@@ -469,6 +701,6 @@ def load(path: str | Path) -> Scenario:
     except ValueError as e:  # e.g. an integer of more than 4300 digits
         raise ScenarioError(f"{p}: not valid TOML ({str(e).splitlines()[0][:100]})") from None
     try:
-        return parse(data)
+        return parse(data, folder=p.parent)
     except ScenarioError as e:
         raise ScenarioError(f"{p}: {e}") from None

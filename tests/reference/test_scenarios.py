@@ -34,12 +34,20 @@ EXPECTED = {
     "three-link-clutter": ("grasped", lambda t: t["path_changes"] >= 5),
     "four-joint-maze": ("grasped", lambda t: t["path_changes"] >= 50),
     "six-joint-giga": ("grasped", lambda t: t["path_changes"] >= 50),
+    # spatial arms from URDF (tests/reference/test_spatial_scenarios.py has more)
+    "panda-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
+    "ur5-enclosed": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
+    "ur5-self-collision": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
 }
+
+# built-ins without a stored example trace: six-joint-giga's trace is about 1 MB, and
+# panda-shelf takes seconds to load (its B_T walk) and carries the Panda's URDF
+NO_EXAMPLE = {"six-joint-giga", "panda-shelf"}
 
 
 def test_every_builtin_has_an_expectation() -> None:
     assert sorted(EXPECTED) == scenarios.names()
-    assert len(EXPECTED) >= 8
+    assert len(EXPECTED) >= 11
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -93,7 +101,7 @@ def test_example_trace_regenerates_byte_for_byte(path: Path, tmp_path: Path) -> 
 
 
 def test_examples_cover_the_small_builtins() -> None:
-    assert {p.stem for p in EXAMPLES.glob("*.jsonl")} == set(scenarios.names()) - {"six-joint-giga"}
+    assert {p.stem for p in EXAMPLES.glob("*.jsonl")} == set(scenarios.names()) - NO_EXAMPLE
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.jsonl")), ids=lambda p: p.stem)
