@@ -31,6 +31,7 @@ import io
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from fractions import Fraction
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -81,9 +82,33 @@ class Primitive:
     after: int
 
 
+Exact3 = tuple[Fraction, Fraction, Fraction]
+_ZERO3: Exact3 = (Fraction(0), Fraction(0), Fraction(0))
+
+
+def _dec(x: float) -> Fraction:
+    """The decimal a URDF number stands for: its float's shortest round-trip form
+    (docs/spatial.md, "Which sets meet")."""
+    return Fraction(repr(float(x)))
+
+
 @dataclass(frozen=True)
-class _Step:
-    """How one link is placed: parent's pose · origin · motion(value)."""
+class ExactOrigin:
+    """An ``<origin>`` as the decimals written: translation ``xyz``, then ``rpy``."""
+
+    xyz: Exact3 = _ZERO3
+    rpy: Exact3 = _ZERO3
+
+
+@dataclass(frozen=True)
+class LinkStep:
+    """How one body link is placed: parent's pose · origin · motion(value).
+
+    The float fields drive the batch kinematics; ``exact`` (the origin's decimals),
+    ``axis_raw`` (the ``<axis>`` decimals, not normalised), ``scale_q`` and
+    ``offset_q`` (the value rule's decimals) let a caller rebuild the same pose in
+    rigorous or exact arithmetic (``reference/spatial.py``).
+    """
 
     parent: int  # index of the parent link's step, -1 for the base itself
     origin: FloatArray  # (4, 4)
@@ -92,6 +117,13 @@ class _Step:
     column: int  # the chain joint whose q drives the value, or -1 (a constant)
     scale: float  # value = offset + scale * q[:, column]
     offset: float
+    exact: ExactOrigin = ExactOrigin()
+    axis_raw: Exact3 = _ZERO3
+    scale_q: Fraction = Fraction(0)
+    offset_q: Fraction = Fraction(0)
+
+
+_Step = LinkStep
 
 
 @dataclass(frozen=True)
@@ -113,10 +145,37 @@ class UrdfArm:
     _steps: tuple[_Step, ...] = field(repr=False)
     _prim_link: tuple[int, ...] = field(repr=False)
     _prim_origin: FloatArray = field(repr=False)  # (P, 4, 4)
+    _prim_exact: tuple[ExactOrigin, ...] = field(default=(), repr=False)
 
     @property
     def n(self) -> int:
         return len(self.joints)
+
+    @property
+    def steps(self) -> tuple[LinkStep, ...]:
+        """How each body link (in ``links`` order) is placed on its parent."""
+        return self._steps
+
+    @property
+    def parents(self) -> tuple[int, ...]:
+        """Each body link's parent link (index into ``links``), -1 for ``base``: one
+        joint joins a link to its parent, so these are the adjacent pairs."""
+        return tuple(s.parent for s in self._steps)
+
+    @property
+    def primitive_links(self) -> tuple[int, ...]:
+        """Each primitive's link, as an index into ``links``."""
+        return self._prim_link
+
+    @property
+    def primitive_origins(self) -> FloatArray:
+        """Each primitive's ``<origin>`` in its link's frame, (P, 4, 4), float64."""
+        return self._prim_origin
+
+    @property
+    def primitive_exact_origins(self) -> tuple[ExactOrigin, ...]:
+        """Each primitive's ``<origin>`` as the decimals written."""
+        return self._prim_exact
 
     def _batch(self, q: npt.ArrayLike) -> FloatArray:
         a = np.asarray(q, dtype=np.float64)
@@ -207,7 +266,64 @@ def loads_urdf(text: str | bytes, base: str, tip: str,
     """Build the arm from a URDF document given as text."""
     data = text.encode("utf-8") if isinstance(text, str) else text
     robot = _parse(data, where)
-    return _build(robot, base, tip, dict(fixed_joints or {}), where)
+    return _build(robot, base, tip, dict(fixed_joints or {}), where, _exact_origins(data))
+
+
+_Origins = tuple[dict[str, ExactOrigin], dict[tuple[str, int], ExactOrigin]]
+
+
+def _exact_origins(data: bytes) -> _Origins:
+    """The decimals of every joint's and every collision element's ``<origin>``.
+
+    yourdfpy keeps an origin only as a float matrix, from which ``rpy`` cannot be
+    recovered exactly; so the same elements are read again, the way yourdfpy reads
+    them (lxml, ``findall`` in document order, numbers split on whitespace and
+    converted by ``float``).  ``_build`` checks that both readings agree.
+    """
+    from lxml import etree  # type: ignore[import-untyped]  # comes with yourdfpy
+
+    root = etree.parse(io.BytesIO(data), parser=etree.XMLParser(remove_blank_text=True))
+    robot = root.getroot()
+
+    def origin(el: Any) -> ExactOrigin:
+        if el is None:
+            return ExactOrigin()
+
+        def three(key: str) -> Exact3:
+            vals = [_dec(float(t)) for t in el.get(key, default="0 0 0").split()]
+            if len(vals) != 3:
+                raise URDFError(f"<origin {key}>: expected 3 numbers")
+            return (vals[0], vals[1], vals[2])
+
+        return ExactOrigin(three("xyz"), three("rpy"))
+
+    joints = {j.get("name"): origin(j.find("origin")) for j in robot.findall("joint")}
+    colls: dict[tuple[str, int], ExactOrigin] = {}
+    for lk in robot.findall("link"):
+        for i, c in enumerate(lk.findall("collision")):
+            colls[(lk.get("name"), i)] = origin(c.find("origin"))
+    return joints, colls
+
+
+def _origin_checked(m: Any, ex: ExactOrigin, what: str) -> FloatArray:
+    """The float origin, after checking that it is the one the decimals ``ex`` give."""
+    a = _origin(m, what)
+    want = np.eye(4)
+    want[:3, :3] = _rpy_matrix(tuple(float(v) for v in ex.rpy))
+    want[:3, 3] = [float(v) for v in ex.xyz]
+    if not np.allclose(a, want, rtol=0.0, atol=1e-9 * (1.0 + float(np.max(np.abs(want))))):
+        raise URDFError(f"{what}: <origin> reads differently twice (xyz/rpy unclear)")
+    return a
+
+
+def _rpy_matrix(rpy: tuple[float, ...]) -> FloatArray:
+    """R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
+                              math.cos(y), math.sin(y))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
 
 
 def _parse(data: bytes, where: str) -> Any:
@@ -250,7 +366,8 @@ def _origin(m: Any, what: str) -> FloatArray:
     return a
 
 
-def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str) -> UrdfArm:
+def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
+           origins: _Origins) -> UrdfArm:
     links = {lk.name: lk for lk in robot.links}
     if len(links) != len(robot.links):
         raise URDFError(f"{where}: two links share a name")
@@ -322,8 +439,10 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
         if lim is not None and not lim[0] <= v <= lim[1]:
             raise URDFError(f"{what}: {v} is outside the joint's limits [{lim[0]}, {lim[1]}]")
 
-    # an actuated joint's value as offset + scale * q[column] (column -1: a constant)
+    # an actuated joint's value as offset + scale * q[column] (column -1: a constant),
+    # in floats and in the decimals (memo_q: scale, offset)
     memo: dict[str, tuple[int, float, float]] = {}
+    memo_q: dict[str, tuple[Fraction, Fraction]] = {}
 
     def value_of(name: str, stack: tuple[str, ...] = ()) -> tuple[int, float, float]:
         if name in memo:
@@ -337,8 +456,10 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
             raise URDFError(f"joint {stack[-1]!r} mimics {name!r}, a {j.type} joint")
         if name in column:
             got: tuple[int, float, float] = (column[name], 1.0, 0.0)
+            memo_q[name] = (Fraction(1), Fraction(0))
         elif name in fixed:
             got = (-1, 0.0, float(fixed[name]))
+            memo_q[name] = (Fraction(0), _dec(float(fixed[name])))
         elif j.mimic is not None:
             what = f"joint {name!r}: <mimic>"
             mult = float(_finite(j.mimic.multiplier if j.mimic.multiplier is not None
@@ -347,8 +468,12 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
                                 what, 1)[0])
             col, s, o = value_of(j.mimic.joint, (*stack, name))
             got = (col, mult * s, mult * o + off) if col >= 0 else (-1, 0.0, mult * o + off)
+            sq, oq = memo_q[j.mimic.joint]
+            mq, fq = _dec(mult), _dec(off)
+            memo_q[name] = (mq * sq if col >= 0 else Fraction(0), mq * oq + fq)
         else:
             got = (-1, 0.0, 0.0)
+            memo_q[name] = (Fraction(0), Fraction(0))
         memo[name] = got
         return got
 
@@ -356,6 +481,7 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
     order: list[str] = [base]
     index = {base: 0}
     steps: list[_Step] = [_Step(-1, np.eye(4), "none", np.zeros(3), -1, 0.0, 0.0)]
+    joint_origins, coll_origins = origins
     after = {base: 0}
     held: dict[str, float] = {}
     k = 0
@@ -363,15 +489,18 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
         for j in children[order[k]]:
             if j.child in index:
                 raise URDFError(f"the joints below {base!r} form a cycle")
-            origin = _origin(j.origin, f"joint {j.name!r}")
+            ex = joint_origins.get(j.name, ExactOrigin())
+            origin = _origin_checked(j.origin, ex, f"joint {j.name!r}")
             if j.type == "fixed":
-                step = _Step(index[j.parent], origin, "none", np.zeros(3), -1, 0.0, 0.0)
+                step = _Step(index[j.parent], origin, "none", np.zeros(3), -1, 0.0, 0.0, ex)
             elif j.type in ACTUATED:
                 col, s, o = value_of(j.name)
                 if col < 0 and j.name not in column:
                     held[j.name] = o
                 kind = "slide" if j.type == "prismatic" else "rotate"
-                step = _Step(index[j.parent], origin, kind, np.array(_axis(j)), col, s, o)
+                sq, oq = memo_q[j.name]
+                step = _Step(index[j.parent], origin, kind, np.array(_axis(j)), col, s, o,
+                             ex, _raw_axis(j), sq, oq)
             else:
                 raise URDFError(f"joint {j.name!r} below {base!r} is {j.type}; only "
                                 "revolute, continuous, prismatic and fixed joints are "
@@ -385,6 +514,7 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
     prims: list[Primitive] = []
     prim_link: list[int] = []
     prim_origin: list[FloatArray] = []
+    prim_exact: list[ExactOrigin] = []
     for lk in robot.links:  # file order
         if lk.name not in index:
             continue
@@ -392,12 +522,15 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str)
             shape, size = _geometry(lk.name, c.geometry)
             prims.append(Primitive(lk.name, i, shape, size, after[lk.name]))
             prim_link.append(index[lk.name])
-            prim_origin.append(_origin(c.origin, f"link {lk.name!r}: <collision>"))
+            ex = coll_origins.get((lk.name, i), ExactOrigin())
+            prim_exact.append(ex)
+            prim_origin.append(_origin_checked(c.origin, ex, f"link {lk.name!r}: <collision>"))
     return UrdfArm(
         robot=str(robot.name), base=base, tip=tip, joints=tuple(chain), links=tuple(order),
         primitives=tuple(prims), held=held, _steps=tuple(steps),
         _prim_link=tuple(prim_link),
-        _prim_origin=np.array(prim_origin).reshape(len(prims), 4, 4))
+        _prim_origin=np.array(prim_origin).reshape(len(prims), 4, 4),
+        _prim_exact=tuple(prim_exact))
 
 
 def _axis(j: Any) -> tuple[float, float, float]:
@@ -408,6 +541,13 @@ def _axis(j: Any) -> tuple[float, float, float]:
         raise URDFError(f"joint {j.name!r}: <axis> is the zero vector")
     u = a / norm
     return (float(u[0]), float(u[1]), float(u[2]))
+
+
+def _raw_axis(j: Any) -> Exact3:
+    """The ``<axis>`` decimals as written (default 1 0 0), not normalised."""
+    a = _finite(j.axis if j.axis is not None else (1.0, 0.0, 0.0),
+                f"joint {j.name!r}: <axis>", 3)
+    return (_dec(a[0]), _dec(a[1]), _dec(a[2]))
 
 
 def _limits(j: Any) -> tuple[float, float] | None:
@@ -441,3 +581,9 @@ def _geometry(link: str, g: Any) -> tuple[Shape, tuple[float, ...]]:
     if not np.all(size > 0):
         raise URDFError(f"link {link!r}: <{shape}> sizes must be positive")
     return shape, tuple(float(v) for v in size)
+
+
+def step_motions(step: LinkStep, values: FloatArray) -> FloatArray:
+    """The joint motion of ``step`` at each of ``values`` (its joint's value, not a
+    chain coordinate): shape (len(values), 4, 4), float64."""
+    return _motion(step, np.asarray(values, dtype=np.float64).reshape(-1))

@@ -1,0 +1,633 @@
+"""The producer's spatial world: a URDF arm among boxes and spheres (docs/spatial.md).
+
+Ground truth for the ``urdf`` world kind.  Which configurations are forbidden, and
+which grasp, is decided exactly for the model of docs/spatial.md ("Which sets meet",
+"Deciding exactly"):
+
+1. a float64 pass, vectorised over configurations and primitive pairs, with a
+   bounding-sphere prefilter; it answers a pair only where the answer is clear by a
+   margin that bounds its rounding error (:func:`reference.spatial_geometry.margins`);
+2. the pairs it leaves open, per configuration, in python-flint ``arb`` balls: the
+   poses rebuilt from the decimals (joint value ``lower + k·step`` as a Fraction,
+   cosines and sines in arb, axes normalised in arb), from 128 bits doubling up to
+   16384;
+3. what is still open, in Fractions when the poses are rational (every angle on the
+   way is 0, every length rational);
+4. else :class:`reference.exact_trig.UndecidedSign`, naming the configuration.
+
+Pairs whose two bodies cannot move relative to each other (two links joined only by
+fixed or held joints, or a link fixed to the base against an obstacle) have the same
+answer at every configuration; they are decided once, when the world is built, in
+the frame of the link they ride on (their relative pose is often rational there,
+as for the Panda's two fingers).  If such a pair meets, every configuration is
+forbidden.
+
+B_T (:meth:`SpatialArmWorld.grasp_targets`) is found by the pruned prefix walk of
+docs/spatial.md ("B_T without a full scan").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+import numpy.typing as npt
+from flint import ctx
+
+from graspcert.reference import spatial_geometry as sg
+from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
+from graspcert.reference.lattice import IntArray, Lattice, Point, exact
+from graspcert.reference.urdf import ExactOrigin, LinkStep, UrdfArm, step_motions
+
+BoolArray = npt.NDArray[np.bool_]
+FloatArray = npt.NDArray[np.float64]
+
+BLOCK = 1 << 12  # configurations judged together by the float pass
+WALK_CHUNK = 1 << 15  # prefixes expanded together by the B_T walk
+
+
+@dataclass(frozen=True)
+class ObstacleBox:
+    """A closed axis-aligned box ``[lower, upper]`` in the base frame."""
+
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class ObstacleSphere:
+    """A closed ball in the base frame."""
+
+    center: tuple[float, float, float]
+    radius: float
+
+
+@dataclass(frozen=True)
+class _Body:
+    """A core and its radius: an arm primitive (``prim`` ≥ 0) or an obstacle."""
+
+    kind: int
+    half: tuple[float, float, float]
+    half_q: tuple[Fraction, Fraction, Fraction]
+    radius: float
+    radius_q: Fraction
+    prim: int = -1
+    obstacle: int = -1
+    centre_q: tuple[Fraction, Fraction, Fraction] = (Fraction(0),) * 3  # obstacles
+
+    @property
+    def bound(self) -> float:
+        """The radius of a ball round the core's centre holding the whole primitive."""
+        return float(np.linalg.norm(self.half)) + self.radius
+
+
+@dataclass(frozen=True)
+class _Test:
+    """One pair to judge: bodies ``a`` and ``b`` with kind(a) ≤ kind(b)."""
+
+    a: int
+    b: int
+    phrase: str
+
+
+def _arm_body(arm: UrdfArm, p: int) -> _Body:
+    prim = arm.primitives[p]
+    z = Fraction(0)
+    q = tuple(exact(v) for v in prim.size)
+    if prim.shape == "sphere":
+        return _Body(sg.POINT, (0.0, 0.0, 0.0), (z, z, z), prim.size[0], q[0], prim=p)
+    if prim.shape == "cylinder":
+        return _Body(sg.SEGMENT, (0.0, 0.0, prim.size[1] / 2), (z, z, q[1] / 2),
+                     prim.size[0], q[0], prim=p)
+    h = (prim.size[0] / 2, prim.size[1] / 2, prim.size[2] / 2)
+    return _Body(sg.BOX, h, (q[0] / 2, q[1] / 2, q[2] / 2), 0.0, z, prim=p)
+
+
+def _obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> _Body:
+    z = Fraction(0)
+    if isinstance(ob, ObstacleSphere):
+        c = tuple(exact(v) for v in ob.center)
+        if not ob.radius >= 0:
+            raise ValueError(f"obstacles[{j}]: a sphere needs a radius ≥ 0")
+        return _Body(sg.POINT, (0.0, 0.0, 0.0), (z, z, z), float(ob.radius),
+                     exact(ob.radius), obstacle=j, centre_q=(c[0], c[1], c[2]))
+    lo = [exact(v) for v in ob.lower]
+    hi = [exact(v) for v in ob.upper]
+    if any(a > b for a, b in zip(lo, hi, strict=True)):
+        raise ValueError(f"obstacles[{j}]: a box needs lower ≤ upper")
+    hq = tuple((b - a) / 2 for a, b in zip(lo, hi, strict=True))
+    cq = tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True))
+    return _Body(sg.BOX, (float(hq[0]), float(hq[1]), float(hq[2])), (hq[0], hq[1], hq[2]),
+                 0.0, z, obstacle=j, centre_q=(cq[0], cq[1], cq[2]))
+
+
+class _Poses:
+    """Link poses of one configuration in a :class:`reference.spatial_geometry.Field`,
+    computed on demand from the decimals; ``root`` is the link taken as the frame
+    (``base``, or the link a rigid pair rides on)."""
+
+    def __init__(self, f: sg.Field, steps: tuple[LinkStep, ...],
+                 values: list[Fraction], root: int = 0) -> None:
+        self.f, self.steps, self.values, self.root = f, steps, values, root
+        self.memo: dict[int, tuple[sg.Mat, sg.Vec]] = {}
+
+    def identity(self) -> tuple[sg.Mat, sg.Vec]:
+        o, z = self.f.one, self.f.zero
+        return ((o, z, z), (z, o, z), (z, z, o)), (z, z, z)
+
+    def origin(self, ex: ExactOrigin) -> tuple[sg.Mat, sg.Vec]:
+        f = self.f
+        t = (f.num(ex.xyz[0]), f.num(ex.xyz[1]), f.num(ex.xyz[2]))
+        r, _ = self.identity()
+        o, z = f.one, f.zero
+        if any(ex.rpy):
+            cr, sr = f.cos_sin(ex.rpy[0])
+            cp, sp = f.cos_sin(ex.rpy[1])
+            cy, sy = f.cos_sin(ex.rpy[2])
+            rx = ((o, z, z), (z, cr, -sr), (z, sr, cr))
+            ry = ((cp, z, sp), (z, o, z), (-sp, z, cp))
+            rz = ((cy, -sy, z), (sy, cy, z), (z, z, o))
+            r = sg.mmul(rz, sg.mmul(ry, rx))
+        return r, t
+
+    def motion(self, s: LinkStep) -> tuple[sg.Mat, sg.Vec]:
+        f = self.f
+        ident = self.identity()
+        value = s.offset_q + (s.scale_q * self.values[s.column] if s.column >= 0 else 0)
+        if s.motion == "none" or value == 0:
+            return ident
+        a = tuple(f.num(v) for v in s.axis_raw)
+        norm = f.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+        x, y, z = (a[0] / norm, a[1] / norm, a[2] / norm)
+        if s.motion == "slide":
+            v = f.num(value)
+            return ident[0], (v * x, v * y, v * z)
+        c, sn = f.cos_sin(value)
+        zero = f.zero
+        k = ((zero, -z, y), (z, zero, -x), (-y, x, zero))
+        k2 = sg.mmul(k, k)
+        one_c = f.one - c
+        r = tuple(tuple(ident[0][i][j] + sn * k[i][j] + one_c * k2[i][j] for j in range(3))
+                  for i in range(3))
+        return r, ident[1]  # type: ignore[return-value]
+
+    def pose(self, li: int) -> tuple[sg.Mat, sg.Vec]:
+        got = self.memo.get(li)
+        if got is not None:
+            return got
+        s = self.steps[li]
+        if li == self.root or s.parent < 0:
+            out = self.identity()
+        else:
+            out = _compose(_compose(self.pose(s.parent), self.origin(s.exact)), self.motion(s))
+        self.memo[li] = out
+        return out
+
+
+def _compose(a: tuple[sg.Mat, sg.Vec], b: tuple[sg.Mat, sg.Vec]) -> tuple[sg.Mat, sg.Vec]:
+    return sg.mmul(a[0], b[0]), sg.vadd(sg.mvec(a[0], b[1]), a[1])
+
+
+class SpatialArmWorld:
+    """Forbidden = an arm primitive meets an obstacle, or (with ``self_collision``)
+    primitives of two non-adjacent body links, not in ``allowed_pairs``, meet.
+
+    Exact for the model of docs/spatial.md; the counters (cumulative) are
+
+    * ``exact_decided``: configurations :meth:`forbidden` sent to the exact path;
+    * ``exact_grasps``: configurations :meth:`grasps` (or the B_T walk) sent there;
+    * ``exact_checks``: single pair or grasp tests evaluated there (at each
+      precision tried).
+    """
+
+    def __init__(self, lattice: Lattice, arm: UrdfArm, *,
+                 tool: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 boxes: tuple[ObstacleBox, ...] = (),
+                 spheres: tuple[ObstacleSphere, ...] = (),
+                 self_collision: bool = True,
+                 allowed_pairs: frozenset[frozenset[str]] = frozenset()) -> None:
+        if lattice.dim != arm.n:
+            raise ValueError(f"the lattice has {lattice.dim} axes, the arm {arm.n} joints")
+        self.lattice, self.arm = lattice, arm
+        self.tool = (float(tool[0]), float(tool[1]), float(tool[2]))
+        self.boxes, self.spheres = tuple(boxes), tuple(spheres)
+        self.self_collision = self_collision
+        self.allowed_pairs = frozenset(allowed_pairs)
+        for pair in self.allowed_pairs:
+            for name in pair:
+                if name not in arm.links:
+                    raise ValueError(f"allowed_pairs: {name!r} is not a link of the arm's body")
+        self.exact_decided = 0
+        self.exact_grasps = 0
+        self.exact_checks = 0
+
+        self._steps = arm.steps
+        self._tool_q = tuple(exact(v) for v in self.tool)
+        self._lower_q = tuple(exact(v) for v in lattice.lower)
+        obstacles: list[ObstacleBox | ObstacleSphere] = [*self.boxes, *self.spheres]
+        self._obstacle_kinds = ["box"] * len(self.boxes) + ["sphere"] * len(self.spheres)
+        bodies = [_arm_body(arm, p) for p in range(len(arm.primitives))]
+        bodies += [_obstacle_body(ob, j) for j, ob in enumerate(obstacles)]
+        self._bodies = tuple(bodies)
+        self._group = self._rigid_groups()
+        self.self_pairs = self._make_self_pairs()
+        self._scale, self._joint_size = self._bounds()
+        self.m1, self.m2 = sg.margins(self._scale, self._joint_size)
+
+        tests = self._make_tests()
+        moving: list[_Test] = []
+        self._always: str | None = None
+        for t in tests:
+            root = self._rigid_root(t)
+            if root is None:
+                moving.append(t)
+            elif self._always is None and self._decide_rigid(t, root):
+                self._always = t.phrase
+        self._tests = tuple(moving)
+        self._prepare_arrays()
+
+    # --- set-up -----------------------------------------------------------------------
+
+    def _rigid_groups(self) -> tuple[int, ...]:
+        """For each body link, the nearest link at or above it that a chain joint moves
+        (0, the base, for links fixed to it): same group = no relative motion."""
+        out: list[int] = []
+        for li, s in enumerate(self._steps):
+            out.append(li if s.column >= 0 or s.parent < 0 else out[s.parent])
+        return tuple(out)
+
+    def _make_self_pairs(self) -> tuple[tuple[str, str], ...]:
+        if not self.self_collision:
+            return ()
+        arm = self.arm
+        with_prims = sorted({arm.links[li] for li in arm.primitive_links},
+                            key=arm.links.index)
+        adjacent = {frozenset((arm.links[i], arm.links[p]))
+                    for i, p in enumerate(arm.parents) if p >= 0}
+        pairs = []
+        for i, a in enumerate(with_prims):
+            for b in with_prims[i + 1:]:
+                key = frozenset((a, b))
+                if key in adjacent or key in self.allowed_pairs:
+                    continue
+                pairs.append((min(a, b), max(a, b)))
+        return tuple(sorted(pairs))
+
+    def _make_tests(self) -> list[_Test]:
+        arm = self.arm
+        tests: list[_Test] = []
+        n_prim = len(arm.primitives)
+
+        def add(i: int, j: int, phrase: str) -> None:
+            a, b = (i, j) if self._bodies[i].kind <= self._bodies[j].kind else (j, i)
+            tests.append(_Test(a, b, phrase))
+
+        for p in range(n_prim):
+            link = arm.primitives[p].link
+            for j in range(len(self._obstacle_kinds)):
+                add(p, n_prim + j,
+                    f"link {link!r} meets obstacles[{j}] ({self._obstacle_kinds[j]})")
+        for a, b in self.self_pairs:
+            for p in range(n_prim):
+                if arm.primitives[p].link != a:
+                    continue
+                for q in range(n_prim):
+                    if arm.primitives[q].link == b:
+                        add(p, q, f"links {a!r} and {b!r} meet")
+        return tests
+
+    def _link_of(self, body: int) -> int:
+        b = self._bodies[body]
+        return self.arm.primitive_links[b.prim] if b.prim >= 0 else 0
+
+    def _rigid_root(self, t: _Test) -> int | None:
+        ga, gb = self._group[self._link_of(t.a)], self._group[self._link_of(t.b)]
+        return ga if ga == gb else None
+
+    def _bounds(self) -> tuple[float, float]:
+        """S: a bound on every coordinate and radius the geometry meets; V: the sum of
+        |joint values| and the number of steps (see ``margins``)."""
+        lat = self.lattice
+        qmax = [max(abs(lo), abs(hi)) for lo, hi in zip(lat.lower, lat.upper, strict=True)]
+        reach = 0.0
+        for s in self._steps:
+            reach += float(np.linalg.norm(s.origin[:3, 3]))
+            if s.motion == "slide":
+                reach += abs(s.offset) + (abs(s.scale) * qmax[s.column] if s.column >= 0 else 0)
+        arm_part = max((float(np.linalg.norm(o[:3, 3])) + b.bound for o, b in
+                        zip(self.arm.primitive_origins, self._bodies, strict=False)),
+                       default=0.0)
+        obst = max((float(np.linalg.norm([float(c) for c in b.centre_q])) + b.bound
+                    for b in self._bodies if b.obstacle >= 0), default=0.0)
+        scale = reach + arm_part + obst + float(np.linalg.norm(self.tool))
+        return scale, sum(qmax) + len(self._steps)
+
+    def _prepare_arrays(self) -> None:
+        bodies = self._bodies
+        self._half = np.array([b.half for b in bodies], dtype=np.float64).reshape(-1, 3)
+        self._radius = np.array([b.radius for b in bodies], dtype=np.float64)
+        self._bound = np.array([b.bound for b in bodies], dtype=np.float64)
+        obs = [b for b in bodies if b.obstacle >= 0]
+        self._obs_centre = np.array([[float(c) for c in b.centre_q] for b in obs],
+                                    dtype=np.float64).reshape(-1, 3)
+        ta = np.array([t.a for t in self._tests], dtype=np.int64)
+        tb = np.array([t.b for t in self._tests], dtype=np.int64)
+        self._ta, self._tb = ta, tb
+        self._rsum = self._radius[ta] + self._radius[tb]
+        self._reach = self._bound[ta] + self._bound[tb] + self.m1
+        kinds = np.array([b.kind for b in bodies], dtype=np.int64)
+        self._groups: list[tuple[int, int, IntArray]] = []
+        for ka in range(3):
+            for kb in range(ka, 3):
+                ids = np.flatnonzero((kinds[ta] == ka) & (kinds[tb] == kb)) if len(ta) else \
+                    np.zeros(0, dtype=np.int64)
+                if len(ids):
+                    self._groups.append((ka, kb, ids))
+
+    # --- exact machinery --------------------------------------------------------------
+
+    def _values(self, k: Point) -> list[Fraction]:
+        return [lo + int(i) * s for lo, i, s in zip(self._lower_q, k, self.lattice.steps,
+                                                      strict=True)]
+
+    def _core(self, poses: _Poses, body: int) -> sg.Core:
+        f = poses.f
+        b = self._bodies[body]
+        half = (f.num(b.half_q[0]), f.num(b.half_q[1]), f.num(b.half_q[2]))
+        if b.prim < 0:
+            ident, _ = poses.identity()
+            c = (f.num(b.centre_q[0]), f.num(b.centre_q[1]), f.num(b.centre_q[2]))
+            return sg.Core(b.kind, c, ident, half)
+        link = poses.pose(self.arm.primitive_links[b.prim])
+        rot, centre = _compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
+        return sg.Core(b.kind, centre, rot, half)
+
+    def _judge(self, poses: _Poses, t: _Test) -> sg.Tri:
+        f = poses.f
+        self.exact_checks += 1
+        r = f.num(self._bodies[t.a].radius_q) + f.num(self._bodies[t.b].radius_q)
+        return sg.exact_meet(f, self._core(poses, t.a), self._core(poses, t.b), r * r)
+
+    def _exact_any(self, values: list[Fraction], tests: list[_Test], root: int,
+                   where: str) -> _Test | None:
+        """The first of ``tests`` that meets (None if none does), decided exactly."""
+        todo = list(tests)
+        prec = START_PRECISION
+        while todo and prec <= MAX_PRECISION:
+            with ctx.workprec(prec):
+                poses = _Poses(sg.Field(False), self._steps, values, root)
+                keep = []
+                for t in todo:
+                    v = self._judge(poses, t)
+                    if v is True:
+                        return t
+                    if v is None:
+                        keep.append(t)
+                todo = keep
+            prec *= 2
+        if not todo:
+            return None
+        poses = _Poses(sg.Field(True), self._steps, values, root)
+        for t in todo:
+            try:
+                v = self._judge(poses, t)
+            except sg.NotRational:
+                raise UndecidedSign(
+                    f"urdf arm: {where} cannot be decided ({t.phrase}? {MAX_PRECISION} "
+                    "bits do not tell, and the poses are not rational)") from None
+            if v:
+                return t
+        return None
+
+    def _decide_rigid(self, t: _Test, root: int) -> bool:
+        zero = [Fraction(0)] * self.arm.n  # unused: no chain joint moves inside a group
+        return self._exact_any(zero, [t], root, "every configuration") is not None
+
+    # --- float pass -------------------------------------------------------------------
+
+    def _frames(self, pts: IntArray) -> tuple[FloatArray, FloatArray]:
+        """Every body's centre (N, B, 3) and rotation (N, B, 3, 3), float64."""
+        n = len(pts)
+        poses = self.arm.primitive_poses(self.lattice.values(pts))
+        nb = len(self._bodies)
+        np_ = poses.shape[1]
+        centre = np.empty((n, nb, 3))
+        rot = np.empty((n, nb, 3, 3))
+        centre[:, :np_] = poses[:, :, :3, 3]
+        rot[:, :np_] = poses[:, :, :3, :3]
+        centre[:, np_:] = self._obs_centre[None]
+        rot[:, np_:] = np.eye(3)
+        return centre, rot
+
+    def _float_block(self, pts: IntArray) -> tuple[BoolArray, BoolArray]:
+        """(surely forbidden (N,), unsure tests (N, T)) for a block of rows."""
+        n, nt = len(pts), len(self._tests)
+        meets = np.zeros(n, dtype=bool)
+        unsure = np.zeros((n, nt), dtype=bool)
+        if nt == 0 or n == 0:
+            return meets, unsure
+        centre, rot = self._frames(pts)
+        diff = centre[:, self._ta] - centre[:, self._tb]
+        near = np.einsum("nti,nti->nt", diff, diff) <= self._reach[None, :] ** 2
+        for ka, kb, ids in self._groups:
+            rows, cols = np.nonzero(near[:, ids])
+            if len(rows) == 0:
+                continue
+            tid = ids[cols]
+            a, b = self._ta[tid], self._tb[tid]
+            meet, apart = sg.float_meet(
+                ka, kb, centre[rows, a], rot[rows, a], self._half[a],
+                centre[rows, b], rot[rows, b], self._half[b], self._rsum[tid],
+                self.m1, self.m2)
+            meets[rows[meet]] = True
+            open_ = ~meet & ~apart
+            unsure[rows[open_], tid[open_]] = True
+        return meets, unsure
+
+    # --- the World protocol and the rest of the API ------------------------------------
+
+    def forbidden(self, pts: IntArray) -> BoolArray:
+        """Exact: for index rows inside X, True where the configuration is forbidden."""
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        if self._always is not None:
+            return np.ones(len(pts), dtype=bool)
+        out = np.zeros(len(pts), dtype=bool)
+        for start in range(0, len(pts), BLOCK):
+            block = pts[start:start + BLOCK]
+            meets, unsure = self._float_block(block)
+            out[start:start + len(block)] = meets
+            for row in np.flatnonzero(~meets & unsure.any(axis=1)).tolist():
+                self.exact_decided += 1
+                k = tuple(int(v) for v in block[row])
+                todo = [self._tests[i] for i in np.flatnonzero(unsure[row]).tolist()]
+                hit = self._exact_any(self._values(k), todo, 0, f"configuration {list(k)}")
+                out[start + row] = hit is not None
+        return out
+
+    def forbidden_exact(self, pts: IntArray) -> BoolArray:
+        """:meth:`forbidden` by the exact path alone on every pair (slow: for tests;
+        counts nothing)."""
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        saved = self.exact_checks
+        out = np.array([self._always is not None or self._exact_any(
+            self._values(tuple(k)), list(self._tests), 0, f"configuration {k}") is not None
+            for k in pts.tolist()], dtype=bool).reshape(len(pts))
+        self.exact_checks = saved
+        return out
+
+    def explain(self, pt: Point) -> str | None:
+        """What makes ``pt`` forbidden, in one phrase, or None if it is free."""
+        if self._always is not None:
+            return f"{self._always} (at every configuration)"
+        k = tuple(int(v) for v in pt)
+        hit = self._exact_any(self._values(k), list(self._tests), 0, f"configuration {list(k)}")
+        return None if hit is None else hit.phrase
+
+    def tool_points(self, pts: IntArray) -> FloatArray:
+        """The tool point in the base frame, (m, 3), float64 (for display)."""
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        tip = self.arm.tip_poses(self.lattice.values(pts))
+        out: FloatArray = tip[:, :3, :3] @ np.array(self.tool) + tip[:, :3, 3]
+        return out
+
+    def _grasp_margin(self, obj: tuple[float, float, float], tolerance: float) -> float:
+        scale = self._scale + float(np.linalg.norm(obj)) + abs(float(tolerance))
+        return sg.margins(scale, self._joint_size)[1]
+
+    def _grasp_float(self, tool: FloatArray, obj: tuple[float, float, float],
+                     tolerance: float) -> tuple[BoolArray, BoolArray]:
+        """(surely grasps, unsure) from float tool points."""
+        m2 = self._grasp_margin(obj, tolerance)
+        w = tool - np.array(obj, dtype=np.float64)
+        d2 = np.einsum("ni,ni->n", w, w)
+        t2 = float(tolerance) ** 2
+        sure = d2 <= t2 - m2
+        return sure, ~sure & ~(d2 > t2 + m2)
+
+    def _grasp_exact(self, k: Point, obj: tuple[float, float, float], tolerance: float) -> bool:
+        self.exact_grasps += 1
+        values = self._values(k)
+        tip = self.arm.links.index(self.arm.tip)
+        obj_q = [exact(v) for v in obj]
+        tol_q = exact(tolerance)
+        prec = START_PRECISION
+        while prec <= MAX_PRECISION:
+            with ctx.workprec(prec):
+                v = self._grasp_in(sg.Field(False), values, tip, obj_q, tol_q)
+            if v is not None:
+                return v
+            prec *= 2
+        try:
+            return bool(self._grasp_in(sg.Field(True), values, tip, obj_q, tol_q))
+        except sg.NotRational:
+            raise UndecidedSign(f"urdf arm: whether configuration {list(k)} grasps cannot be "
+                                f"decided ({MAX_PRECISION} bits do not tell, and the pose "
+                                "is not rational)") from None
+
+    def _grasp_in(self, f: sg.Field, values: list[Fraction], tip: int,
+                  obj_q: list[Fraction], tol_q: Fraction) -> sg.Tri:
+        self.exact_checks += 1
+        poses = _Poses(f, self._steps, values)
+        rot, t = poses.pose(tip)
+        tool = sg.vadd(sg.mvec(rot, (f.num(self._tool_q[0]), f.num(self._tool_q[1]),
+                                     f.num(self._tool_q[2]))), t)
+        w = sg.vsub(tool, (f.num(obj_q[0]), f.num(obj_q[1]), f.num(obj_q[2])))
+        tol = f.num(tol_q)
+        return sg.le(sg.vdot(w, w), tol * tol)
+
+    def grasps(self, pts: IntArray, obj: tuple[float, float, float],
+               tolerance: float) -> BoolArray:
+        """Exact: the tool point lies within ``tolerance`` of ``obj`` (closed)."""
+        pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        return self._grasps_from(pts, self.tool_points(pts), obj, tolerance)
+
+    def _grasps_from(self, pts: IntArray, tool: FloatArray, obj: tuple[float, float, float],
+                     tolerance: float) -> BoolArray:
+        sure, unsure = self._grasp_float(tool, obj, tolerance)
+        out = sure.copy()
+        for row in np.flatnonzero(unsure).tolist():
+            out[row] = self._grasp_exact(tuple(int(v) for v in pts[row]), obj, tolerance)
+        return out
+
+    # --- B_T by the pruned prefix walk (docs/spatial.md) --------------------------------
+
+    def _walk_plan(self) -> tuple[list[int], list[FloatArray], list[float]]:
+        """The chain joints' links, the fixed transforms G_0 … G_n between them (G_k
+        from joint k−1's moved frame to joint k's frame; G_n on to the tip), and the
+        reach R_k from joint k's frame origin to the tool point."""
+        steps = self._steps
+        path: list[int] = []
+        at = self.arm.links.index(self.arm.tip)
+        while at > 0:
+            path.append(at)
+            at = steps[at].parent
+        path.reverse()
+        chain = [li for li in path if steps[li].column >= 0 and steps[li].motion != "none"]
+        fixed: list[FloatArray] = []
+        lengths: list[float] = []  # translation lengths inside each G_k
+        g = np.eye(4)
+        length = 0.0
+        for li in path:
+            g = g @ steps[li].origin
+            length += float(np.linalg.norm(steps[li].origin[:3, 3]))
+            if li in chain:
+                fixed.append(g)
+                lengths.append(length)
+                g, length = np.eye(4), 0.0
+        fixed.append(g)
+        lengths.append(length)
+        lat = self.lattice
+        slide = [max(abs(lo), abs(hi)) if steps[li].motion == "slide" else 0.0
+                 for li, lo, hi in zip(chain, lat.lower, lat.upper, strict=True)]
+        tool = float(np.linalg.norm(self.tool))
+        reach = [sum(slide[k:]) + sum(lengths[k + 1:]) + tool for k in range(len(chain))]
+        return chain, fixed, reach
+
+    def grasp_targets(self, obj: tuple[float, float, float], tolerance: float) -> list[Point]:
+        """Every lattice point that grasps ``obj``, in lexicographic order, found by
+        walking joint prefixes and dropping those that cannot reach (docs/spatial.md,
+        "B_T without a full scan"): after joints 1…k are fixed, the origin of joint
+        k+1's frame is fixed and the tool point lies within R_k of it; a prefix is
+        dropped only when it is farther than R_k + tolerance by more than the float
+        margin.  The full points left are judged by :meth:`grasps` (exactly)."""
+        chain, fixed, reach = self._walk_plan()
+        lat = self.lattice
+        motions = [step_motions(self._steps[li], lat.lower[k] + np.arange(
+            lat.points[k], dtype=np.float64) * float(lat.steps[k])) for k, li in enumerate(chain)]
+        objv = np.array(obj, dtype=np.float64)
+        m2 = self._grasp_margin(obj, tolerance)
+        tol = float(tolerance)
+        found: list[Point] = []
+        prefixes = np.zeros((1, 0), dtype=np.int64)
+        poses = np.eye(4)[None]
+        for rows, frames in self._walk(0, prefixes, poses, chain, fixed, reach, motions,
+                                       objv, tol, m2):
+            tool = frames[:, :3, :3] @ np.array(self.tool) + frames[:, :3, 3]
+            ok = self._grasps_from(rows, tool, obj, tolerance)
+            found.extend(tuple(int(v) for v in r) for r in rows[ok])
+        return found
+
+    def _walk(self, k: int, prefixes: IntArray, poses: FloatArray, chain: list[int],
+              fixed: list[FloatArray], reach: list[float], motions: list[FloatArray],
+              obj: FloatArray, tol: float, m2: float) -> Iterator[tuple[IntArray, FloatArray]]:
+        """Yield (full index rows, tip poses) in lexicographic order."""
+        n = len(chain)
+        frames = poses @ fixed[k]
+        if k == n:
+            yield prefixes, frames
+            return
+        w = frames[:, :3, 3] - obj
+        keep = np.einsum("ni,ni->n", w, w) <= (reach[k] + tol) ** 2 + m2
+        prefixes, frames = prefixes[keep], frames[keep]
+        p = len(motions[k])
+        step = max(1, WALK_CHUNK // p)
+        for start in range(0, len(prefixes), step):
+            pre, fr = prefixes[start:start + step], frames[start:start + step]
+            moved = (fr[:, None] @ motions[k][None]).reshape(-1, 4, 4)
+            rows = np.concatenate([np.repeat(pre, p, axis=0),
+                                   np.tile(np.arange(p, dtype=np.int64), len(pre))[:, None]],
+                                  axis=1)
+            yield from self._walk(k + 1, rows, moved, chain, fixed, reach, motions,
+                                  obj, tol, m2)

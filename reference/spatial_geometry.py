@@ -1,0 +1,613 @@
+"""Distances between the cores of spatial primitives, in float64 and exactly.
+
+The geometry is the one of docs/spatial.md ("Which sets meet"): every primitive is a
+*core* (a point, a segment or a box) grown by a radius, and two primitives meet iff
+the distance between their cores is at most the sum of their radii; touching meets.
+Every predicate here is written twice:
+
+* **float64, vectorised** over K pairs at once (``float_*``).  Each answers with two
+  masks, *surely meets* and *surely apart*; a pair in neither is left for the exact
+  path.  How the answers are made sound is explained in :func:`margins`.
+* **rigorous, one pair** (``exact_*``), over a :class:`Field`: python-flint ``arb``
+  balls at a working precision (every comparison three-valued: True, False or
+  ``None`` when the balls overlap), or exact :class:`fractions.Fraction` (always
+  decided).  The caller raises the precision until no ``None`` is left, then tries
+  rationals (``reference/spatial.py``).
+
+The pair kinds, with r the sum of the two radii:
+
+* point–point, point–segment, point–box: the squared distance against r²;
+* segment–segment: the least distance of the four ends to the other segment
+  (*bmin*), and the interior critical point only where it can be lower (see
+  :func:`exact_segment_segment`); robust for parallel segments;
+* segment–box: 0 when the segment meets the box (separating axis test with the
+  box's faces and the segment's direction crossed with the box's edges; a witness
+  point otherwise), else the least of the ends' distances to the box and the
+  segment's distances to the twelve edges;
+* box–box (r = 0): the separating axis theorem with 15 axes (a zero cross product
+  never separates); meeting is shown by a witness point inside both.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from flint import arb
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+POINT, SEGMENT, BOX = 0, 1, 2
+KIND_NAMES = ("point", "segment", "box")
+
+COND = 1e-6  # segments with sin²(angle) below this are "nearly parallel" in float
+AXIS_MIN = 1e-4  # a float cross axis shorter than this is not used to claim separation
+
+# the 8 corners of a box and its 12 edges, as sign patterns
+CORNERS = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))  # (8, 3)
+_EDGE_START: list[list[float]] = []
+_EDGE_AXIS: list[int] = []
+for _k in range(3):
+    for _s1, _s2 in itertools.product((-1.0, 1.0), repeat=2):
+        _v = [0.0, 0.0, 0.0]
+        _o = [i for i in range(3) if i != _k]
+        _v[_k], _v[_o[0]], _v[_o[1]] = -1.0, _s1, _s2
+        _EDGE_START.append(_v)
+        _EDGE_AXIS.append(_k)
+EDGE_START = np.array(_EDGE_START)  # (12, 3): times the half sizes, the edge's start
+EDGE_DIR = 2.0 * np.eye(3)[_EDGE_AXIS]  # (12, 3): times the half sizes, its direction
+
+
+def margins(scale: float, joint_size: float) -> tuple[float, float]:
+    """The float pass's margins ``(m1, m2)`` on lengths and on squared lengths.
+
+    Why they bound the rounding error.  ``scale`` S bounds every coordinate the
+    geometry meets (every core point of the arm, reached through all its
+    translations, every obstacle point, every radius), and ``joint_size`` V bounds
+    the sum of |joint values| plus the number of kinematic steps.  In float64 each
+    operation rounds by a relative u = 2⁻⁵³ ≈ 1.1e-16:
+
+    * a pose (a product of at most V rotations and translations, with cosines and
+      sines of joint values that are themselves rounded by u·|value|) is off by at
+      most a few·V·u in its rotation entries and a few·V·u·S in its translation;
+    * every float quantity below is a fixed, short polynomial in those (ends of a
+      segment, a point's coordinates in a box's frame, a support gap along a unit
+      axis, a squared distance), so its error is at most some tens of V·u·S for a
+      length and V·u·S² for a squared length; the one division whose conditioning
+      is not bounded by S, the line distance of two segments, is only used when
+      sin²(angle) ≥ COND, where it adds a factor 1/sin(angle) ≤ 10³.
+
+    ``m1 = 1e-9·S·(1 + V)`` and ``m2 = 1e-9·S²·(1 + V)`` exceed these bounds by more
+    than a factor 10³, so an answer given with these margins is the exact one.
+    A value that overflowed or is NaN never passes a margin test.
+    """
+    s = max(scale, 1.0)
+    return 1e-9 * s * (1.0 + joint_size), 1e-9 * s * s * (1.0 + joint_size)
+
+
+# --------------------------------------------------------------------------------------
+# float64, vectorised over K pairs (arrays of shape (K, 3), (K, 3, 3), (K,))
+
+
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    out: FloatArray = np.einsum("...i,...i->...", a, b)
+    return out
+
+
+def point_segment_d2(p: FloatArray, a: FloatArray, d: FloatArray) -> FloatArray:
+    """Squared distance of points p to segments a + t·d, t ∈ [0, 1] (d ≠ 0).
+
+    Computed at a clamped t̃: a witness on the segment, so an upper bound; and close
+    to the least, since |d|·|t̃ − t*| is at most a few u·S.
+    """
+    t = np.clip(_dot(p - a, d) / _dot(d, d), 0.0, 1.0)
+    w = p - (a + t[..., None] * d)
+    return _dot(w, w)
+
+
+def float_segment_segment(a1: FloatArray, d1: FloatArray, a2: FloatArray,
+                          d2: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(lower, upper) estimates of the squared distance of two segments.
+
+    ``upper``: the least of bmin and the distance of two witness points (the clamped
+    closest points of the lines).  ``lower``: the least of bmin and a lower bound of
+    the interior critical value, the larger of the line distance (if not nearly
+    parallel) and bmin − 4·den/(a + e) (see :func:`exact_segment_segment`).
+    """
+    bmin = np.minimum(
+        np.minimum(point_segment_d2(a1, a2, d2), point_segment_d2(a1 + d1, a2, d2)),
+        np.minimum(point_segment_d2(a2, a1, d1), point_segment_d2(a2 + d2, a1, d1)))
+    a, e, b = _dot(d1, d1), _dot(d2, d2), _dot(d1, d2)
+    r = a1 - a2
+    c, f = _dot(d1, r), _dot(d2, r)
+    n = np.cross(d1, d2)
+    nn = _dot(n, n)
+    well = nn >= COND * a * e
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        safe = np.where(well, nn, 1.0)
+        s_line = (b * f - c * e) / safe  # the lines' closest points (if not parallel)
+        t_line = (a * f - b * c) / safe
+        s = np.where(well, np.clip(s_line, 0.0, 1.0), 0.0)
+        t = np.clip((b * s + f) / e, 0.0, 1.0)
+        s = np.clip((b * t - c) / a, 0.0, 1.0)
+        w = (a1 + s[..., None] * d1) - (a2 + t[..., None] * d2)
+        upper = np.minimum(bmin, _dot(w, w))
+        rn = _dot(r, n)
+        line = np.where(well, rn * rn / safe, -np.inf)
+        # how far off s_line and t_line may be: their numerators are off by a few
+        # u·|r|·|d1|·|d2|² (resp. |d1|²·|d2|), nn is |d1|²|d2|²·sin², sin² ≥ COND
+        slack = 1e-12 * np.sqrt(_dot(r, r)) * a * e / safe
+        eta_s = slack / np.sqrt(a) + 1e-9
+        eta_t = slack / np.sqrt(e) + 1e-9
+        possible = ~well | ((s_line >= -eta_s) & (s_line <= 1.0 + eta_s)
+                            & (t_line >= -eta_t) & (t_line <= 1.0 + eta_t))
+    den = a * e - b * b
+    interior = np.where(possible, np.maximum(line, bmin - 4.0 * den / (a + e)), np.inf)
+    return np.minimum(bmin, interior), upper
+
+
+def point_box_d2(p: FloatArray, c: FloatArray, rot: FloatArray, h: FloatArray) -> FloatArray:
+    """Squared distance of points to boxes (centre c, axes the columns of rot, half
+    sizes h)."""
+    s = np.einsum("...ji,...j->...i", rot, p - c)
+    ex = np.maximum(np.abs(s) - h, 0.0)
+    return _dot(ex, ex)
+
+
+def clip_inside(a: FloatArray, d: FloatArray, h: FloatArray,
+                m1: float) -> tuple[BoolArray, FloatArray]:
+    """Segments a + t·d (in a box's frame) clipped to the box [−h, h]: whether the
+    midpoint of the clipped part lies inside the box by the margin m1, and its t.
+
+    Such a midpoint is a witness: a point of the segment in the box."""
+    inside_slab = np.abs(a) <= h
+    flat = d == 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (-h - a) / np.where(flat, 1.0, d)
+        t2 = (h - a) / np.where(flat, 1.0, d)
+    lo = np.where(flat, np.where(inside_slab, -np.inf, np.inf), np.minimum(t1, t2))
+    hi = np.where(flat, np.where(inside_slab, np.inf, -np.inf), np.maximum(t1, t2))
+    t0 = np.maximum(0.0, np.max(lo, axis=-1))
+    t3 = np.minimum(1.0, np.min(hi, axis=-1))
+    ok = t0 <= t3
+    with np.errstate(invalid="ignore"):
+        tm = np.where(ok, 0.5 * (t0 + t3), 0.5)
+    x = a + tm[..., None] * d
+    inside: BoolArray = ok & np.all(np.abs(x) <= h - m1, axis=-1)
+    return inside, tm
+
+
+def float_segment_box(a: FloatArray, d: FloatArray, c: FloatArray, rot: FloatArray,
+                      h: FloatArray, m1: float) -> tuple[FloatArray, FloatArray]:
+    """(lower, upper) estimates of the squared distance of segments to boxes."""
+    la = np.einsum("...ji,...j->...i", rot, a - c)  # the segment in the box's frame
+    ld = np.einsum("...ji,...j->...i", rot, d)
+    zero = np.zeros_like(h)
+    eye = np.broadcast_to(np.eye(3), (*h.shape[:-1], 3, 3))
+    ends = np.minimum(point_box_d2(la, zero, eye, h), point_box_d2(la + ld, zero, eye, h))
+    k = la.shape[0]
+    es = EDGE_START[None, :, :] * h[:, None, :]  # (K, 12, 3)
+    ed = EDGE_DIR[None, :, :] * h[:, None, :]
+    lo_e, up_e = float_segment_segment(
+        np.repeat(la, 12, axis=0), np.repeat(ld, 12, axis=0),
+        es.reshape(-1, 3), ed.reshape(-1, 3))
+    lower = np.minimum(ends, lo_e.reshape(k, 12).min(axis=1))
+    upper = np.minimum(ends, up_e.reshape(k, 12).min(axis=1))
+    # does the segment meet the box? a witness says yes; a separating axis says no
+    meets, _ = clip_inside(la, ld, h, m1)
+    mid = la + 0.5 * ld
+    gaps = [np.abs(mid) - 0.5 * np.abs(ld) - h]  # the box's faces, (K, 3)
+    cross = np.cross(ld[:, None, :], np.eye(3)[None, :, :])  # (K, 3, 3): d × e_i
+    norm = np.sqrt(_dot(cross, cross))
+    ok = norm >= AXIS_MIN * np.sqrt(_dot(ld, ld))[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        unit = cross / np.where(ok, norm, 1.0)[..., None]
+    gap_x = np.abs(_dot(unit, mid[:, None, :])) - np.einsum("kij,kj->ki", np.abs(unit), h)
+    gaps.append(np.where(ok, gap_x, -np.inf))
+    apart = np.any(np.concatenate(gaps, axis=1) > m1, axis=1)
+    lower = np.where(apart, lower, 0.0)
+    upper = np.where(meets, 0.0, upper)
+    return lower, upper
+
+
+def float_box_box(ca: FloatArray, ra: FloatArray, ha: FloatArray, cb: FloatArray,
+                  rb: FloatArray, hb: FloatArray, m1: float) -> tuple[BoolArray, BoolArray]:
+    """(surely meet, surely apart) for pairs of boxes.
+
+    Apart: one of the 15 separating axes (unit, in A's frame) shows a gap above m1.
+    Meet: a witness inside both by m1 (a corner of one inside the other, or the
+    midpoint of an edge of one clipped to the other)."""
+    rel = np.einsum("kji,kjl->kil", ra, rb)  # B's axes in A's frame
+    t = np.einsum("kji,kj->ki", ra, cb - ca)  # B's centre in A's frame
+    k = ca.shape[0]
+    axes = [np.broadcast_to(np.eye(3), (k, 3, 3)), np.swapaxes(rel, 1, 2)]
+    cross = np.cross(np.eye(3)[None, :, None, :], np.swapaxes(rel, 1, 2)[:, None, :, :])
+    axes.append(cross.reshape(k, 9, 3))
+    ax = np.concatenate(axes, axis=1)  # (K, 15, 3), rows are axes
+    norm = np.sqrt(_dot(ax, ax))
+    ok = norm >= AXIS_MIN
+    with np.errstate(divide="ignore", invalid="ignore"):
+        unit = ax / np.where(ok, norm, 1.0)[..., None]
+    proj_b = np.abs(np.einsum("kai,kij->kaj", unit, rel))  # |axis · B's axes|
+    gap = (np.abs(_dot(unit, t[:, None, :])) - np.einsum("kai,ki->ka", np.abs(unit), ha)
+           - np.einsum("kaj,kj->ka", proj_b, hb))
+    apart = np.any(ok & (gap > m1), axis=1)
+    meet = _witness(t, rel, ha, hb, m1) | _witness(
+        -np.einsum("kji,kj->ki", rel, t), np.swapaxes(rel, 1, 2), hb, ha, m1)
+    return meet & ~apart, apart
+
+
+def _witness(t: FloatArray, rel: FloatArray, ha: FloatArray, hb: FloatArray,
+             m1: float) -> BoolArray:
+    """A corner of B inside A, or an edge of B through A, by the margin m1 (A's frame:
+    B's centre t, B's axes the columns of rel)."""
+    k = t.shape[0]
+    corners = t[:, None, :] + np.einsum("kij,kcj->kci", rel, CORNERS[None] * hb[:, None, :])
+    found: BoolArray = np.any(np.all(np.abs(corners) <= ha[:, None, :] - m1, axis=2), axis=1)
+    starts = t[:, None, :] + np.einsum("kij,kcj->kci", rel, EDGE_START[None] * hb[:, None, :])
+    dirs = np.einsum("kij,kcj->kci", rel, EDGE_DIR[None] * hb[:, None, :])
+    inside, _ = clip_inside(starts.reshape(-1, 3), dirs.reshape(-1, 3),
+                            np.repeat(ha, 12, axis=0), m1)
+    out: BoolArray = found | np.any(inside.reshape(k, 12), axis=1)
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# rigorous, one pair at a time: arb balls or exact rationals
+
+
+Tri = bool | None
+Num = Any  # an arb ball or a Fraction
+Vec = tuple[Num, Num, Num]
+Mat = tuple[Vec, Vec, Vec]  # rows
+
+
+class NotRational(ArithmeticError):
+    """A rational evaluation met a sine, a cosine or a root that is not rational."""
+
+
+class Field:
+    """Numbers of the exact path: ``arb`` balls (the caller sets the precision), or,
+    with ``rational=True``, exact Fractions (raising :class:`NotRational` for a
+    non-zero angle or an irrational root)."""
+
+    def __init__(self, rational: bool) -> None:
+        self.rational = rational
+        self.zero: Num = Fraction(0) if rational else arb(0)
+        self.one: Num = Fraction(1) if rational else arb(1)
+
+    def num(self, q: Fraction) -> Num:
+        if self.rational:
+            return q
+        return arb(q.numerator) / arb(q.denominator)
+
+    def cos_sin(self, q: Fraction) -> tuple[Num, Num]:
+        if q == 0:
+            return self.one, self.zero
+        if self.rational:
+            raise NotRational("a non-zero angle")
+        s, c = self.num(q).sin_cos()
+        return c, s
+
+    def sqrt(self, x: Num) -> Num:
+        if not self.rational:
+            return x.sqrt()
+        q = Fraction(x)
+        num, den = _isqrt_exact(q.numerator), _isqrt_exact(q.denominator)
+        if num is None or den is None:
+            raise NotRational("an irrational length")
+        return Fraction(num, den)
+
+    def is_zero(self, x: Num) -> bool:
+        """Exactly zero (as opposed to: possibly zero)."""
+        if self.rational:
+            return bool(x == 0)
+        return bool(x.is_exact() and x.is_zero())
+
+
+def _isqrt_exact(n: int) -> int | None:
+    if n < 0:
+        return None
+    import math
+
+    r = math.isqrt(n)
+    return r if r * r == n else None
+
+
+def le(x: Num, y: Num) -> Tri:
+    """x ≤ y: True, False, or None when the balls cannot tell."""
+    if x <= y:
+        return True
+    if x > y:
+        return False
+    return None
+
+
+def tri_not(t: Tri) -> Tri:
+    return None if t is None else not t
+
+
+def tri_or(ts: Sequence[Tri]) -> Tri:
+    if any(t is True for t in ts):
+        return True
+    if all(t is False for t in ts):
+        return False
+    return None
+
+
+def tri_and(ts: Sequence[Tri]) -> Tri:
+    if any(t is False for t in ts):
+        return False
+    if all(t is True for t in ts):
+        return True
+    return None
+
+
+def _max(x: Num, y: Num) -> Num:
+    """A number holding max(x, y) (for balls: a ball holding it)."""
+    if isinstance(x, Fraction):
+        return max(x, y)
+    return x.max(y)
+
+
+def _min(x: Num, y: Num) -> Num:
+    if isinstance(x, Fraction):
+        return min(x, y)
+    return x.min(y)
+
+
+def vadd(a: Vec, b: Vec) -> Vec:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def vsub(a: Vec, b: Vec) -> Vec:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def vscale(s: Num, a: Vec) -> Vec:
+    return (s * a[0], s * a[1], s * a[2])
+
+
+def vdot(a: Vec, b: Vec) -> Num:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def vcross(a: Vec, b: Vec) -> Vec:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def column(m: Mat, j: int) -> Vec:
+    return (m[0][j], m[1][j], m[2][j])
+
+
+def mmul(a: Mat, b: Mat) -> Mat:
+    return tuple(tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j]
+                       for j in range(3)) for i in range(3))  # type: ignore[return-value]
+
+
+def mvec(a: Mat, v: Vec) -> Vec:
+    return (vdot(a[0], v), vdot(a[1], v), vdot(a[2], v))
+
+
+class Core:
+    """A core placed in the base frame: centre, axes (rotation, rows), half sizes,
+    kind; for a segment the half length is ``half[2]`` along axis z."""
+
+    __slots__ = ("axes", "centre", "half", "kind")
+
+    def __init__(self, kind: int, centre: Vec, axes: Mat, half: Vec) -> None:
+        self.kind, self.centre, self.axes, self.half = kind, centre, axes, half
+
+    def ends(self) -> tuple[Vec, Vec]:
+        """A segment as a + t·d: its start a and its direction d."""
+        z = column(self.axes, 2)
+        return vsub(self.centre, vscale(self.half[2], z)), vscale(self.half[2] + self.half[2], z)
+
+
+def exact_point_segment_d2(f: Field, p: Vec, a: Vec, d: Vec) -> Num:
+    """A number holding the squared distance from p to a + t·d, t ∈ [0, 1]: the clamp
+    of t is enclosed, so the ball encloses the distance at the true t."""
+    t = _max(f.zero, _min(f.one, vdot(vsub(p, a), d) / vdot(d, d)))
+    w = vsub(p, vadd(a, vscale(t, d)))
+    return vdot(w, w)
+
+
+def exact_segment_segment(f: Field, a1: Vec, d1: Vec, a2: Vec, d2: Vec, r2: Num) -> Tri:
+    """Segments a1 + s·d1 and a2 + t·d2 (s, t ∈ [0, 1]) are within √r2.
+
+    The squared distance q(s, t) is a convex quadratic on the unit square.  Its least
+    value is bmin (the least on the square's boundary: an end of one segment against
+    the other segment) unless a critical point lies in the square.  There, with
+    a = |d1|², e = |d2|², b = d1·d2, den = ae − b², n = d1 × d2 (|n|² = den) and
+    r = a1 − a2, the critical point is s = (bf − ce)/den, t = (af − bc)/den with
+    c = d1·r, f = d2·r, and the value is the lines' distance (r·n)²/den.  No division
+    by den is needed to rule the interior out: q ≥ bmin − 4·den/(a + e) (the Hessian's
+    smaller eigenvalue λ is at most 2·den/(a + e), and from the critical point the
+    boundary is reached within √2 along λ's eigenvector), which settles parallel and
+    nearly parallel segments.
+    """
+    bmin = _min(_min(exact_point_segment_d2(f, a1, a2, d2),
+                     exact_point_segment_d2(f, vadd(a1, d1), a2, d2)),
+                _min(exact_point_segment_d2(f, a2, a1, d1),
+                     exact_point_segment_d2(f, vadd(a2, d2), a1, d1)))
+    ends = le(bmin, r2)
+    if ends is True:
+        return True
+    a, e, b = vdot(d1, d1), vdot(d2, d2), vdot(d1, d2)
+    den = a * e - b * b
+    if le(bmin - 4 * den / (a + e), r2) is False:
+        return ends  # the interior cannot go below r2
+    positive = tri_not(le(den, f.zero))
+    if positive is False:
+        return ends  # parallel: the least is on the boundary
+    if positive is None:
+        return None
+    r = vsub(a1, a2)
+    c, g = vdot(d1, r), vdot(d2, r)
+    sn, tn = b * g - c * e, a * g - b * c
+    inside = tri_and([le(f.zero, sn), le(sn, den), le(f.zero, tn), le(tn, den)])
+    rn = vdot(r, vcross(d1, d2))
+    return tri_or([ends, tri_and([inside, le(rn * rn, r2 * den)])])
+
+
+def exact_point_box_d2(p: Vec, box: Core, zero: Num) -> Num:
+    s = _to_frame(box, p)
+    total = zero
+    for i in range(3):
+        ex = _max(zero, abs(s[i]) - box.half[i])
+        total = total + ex * ex
+    return total
+
+
+def _to_frame(box: Core, p: Vec) -> Vec:
+    """p in the box's frame (the axes are the columns of box.axes)."""
+    w = vsub(p, box.centre)
+    return (vdot(column(box.axes, 0), w), vdot(column(box.axes, 1), w),
+            vdot(column(box.axes, 2), w))
+
+
+def exact_sat_apart(f: Field, a: Core, b: Core) -> Tri:
+    """Two boxes (a segment counts as a box of half sizes (0, 0, h)) are disjoint: some
+    of the 15 axes separates them with a positive gap.  An axis that is exactly zero
+    never separates.  False means: no axis separates, so they meet (the SAT)."""
+    ea = [column(a.axes, i) for i in range(3)]
+    eb = [column(b.axes, i) for i in range(3)]
+    t = vsub(b.centre, a.centre)
+    axes = ea + eb + [vcross(x, y) for x in ea for y in eb]
+    verdicts: list[Tri] = []
+    for n in axes:
+        if all(f.is_zero(v) for v in n):
+            continue
+        gap = abs(vdot(n, t))
+        for i in range(3):
+            gap = gap - a.half[i] * abs(vdot(n, ea[i])) - b.half[i] * abs(vdot(n, eb[i]))
+        sep = tri_not(le(gap, f.zero))
+        if sep is True:
+            return True
+        verdicts.append(sep)
+    return tri_or(verdicts)
+
+
+def _inside(f: Field, box: Core, p: Vec) -> Tri:
+    s = _to_frame(box, p)
+    return tri_and([le(abs(s[i]), box.half[i]) for i in range(3)])
+
+
+def _corners(f: Field, box: Core) -> list[Vec]:
+    out = []
+    for signs in itertools.product((1, -1), repeat=3):
+        p = box.centre
+        for i, sg in enumerate(signs):
+            p = vadd(p, vscale(box.half[i] if sg > 0 else -box.half[i], column(box.axes, i)))
+        out.append(p)
+    return out
+
+
+def _edges(f: Field, box: Core) -> list[tuple[Vec, Vec]]:
+    """The 12 edges as (start, direction); a segment (half (0, 0, h)) gives itself."""
+    out = []
+    for start, k in zip(EDGE_START.tolist(), _EDGE_AXIS, strict=True):
+        p = box.centre
+        for i in range(3):
+            p = vadd(p, vscale(box.half[i] if start[i] > 0 else -box.half[i],
+                               column(box.axes, i)))
+        d = vscale(box.half[k] + box.half[k], column(box.axes, k))
+        out.append((p, d))
+    return out
+
+
+def _mid(x: Num) -> float:
+    return float(x) if isinstance(x, Fraction) else float(x.mid())
+
+
+def exact_witness(f: Field, a: Core, b: Core) -> bool:
+    """A point proved to lie in both boxes: a corner of one inside the other, or the
+    point of an edge of one at the parameter the float clip suggests (rationalised)."""
+    for one, other in ((a, b), (b, a)):
+        for p in _corners(f, one):
+            if _inside(f, other, p) is True:
+                return True
+        h = np.array([_mid(v) for v in other.half])
+        for start, d in _edges(f, one):
+            ls, ld = _to_frame(other, start), tuple(vdot(column(other.axes, i), d)
+                                                   for i in range(3))
+            ok, tm = clip_inside(np.array([[_mid(v) for v in ls]]),
+                                 np.array([[_mid(v) for v in ld]]), h[None, :], 0.0)
+            if not bool(ok[0]):
+                continue
+            t = f.num(Fraction(float(tm[0])))
+            if _inside(f, other, vadd(start, vscale(t, d))) is True:
+                return True
+    return False
+
+
+def exact_meet(f: Field, a: Core, b: Core, r2: Num) -> Tri:
+    """The cores a and b are within √r2 (r2 = the squared sum of the radii); the
+    kinds are ordered a.kind ≤ b.kind."""
+    if a.kind == POINT and b.kind == POINT:
+        w = vsub(a.centre, b.centre)
+        return le(vdot(w, w), r2)
+    if a.kind == POINT and b.kind == SEGMENT:
+        s, d = b.ends()
+        return le(exact_point_segment_d2(f, a.centre, s, d), r2)
+    if a.kind == POINT:
+        return le(exact_point_box_d2(a.centre, b, f.zero), r2)
+    if a.kind == SEGMENT and b.kind == SEGMENT:
+        s1, d1 = a.ends()
+        s2, d2 = b.ends()
+        return exact_segment_segment(f, s1, d1, s2, d2, r2)
+    if a.kind == SEGMENT:
+        s, d = a.ends()
+        parts: list[Tri] = [le(exact_point_box_d2(s, b, f.zero), r2),
+                            le(exact_point_box_d2(vadd(s, d), b, f.zero), r2)]
+        if any(p is True for p in parts):
+            return True
+        for es, ed in _edges(f, b):
+            parts.append(exact_segment_segment(f, s, d, es, ed, r2))
+            if parts[-1] is True:
+                return True
+        return tri_or([tri_not(_sat_or_witness(f, a, b)), *parts])
+    return tri_not(_sat_or_witness(f, a, b))
+
+
+def _sat_or_witness(f: Field, a: Core, b: Core) -> Tri:
+    """Apart (True), meeting (False), or unknown."""
+    apart = exact_sat_apart(f, a, b)
+    if apart is None and exact_witness(f, a, b):
+        return False
+    return apart
+
+
+def float_meet(kind_a: int, kind_b: int, ca: FloatArray, ra: FloatArray, ha: FloatArray,
+               cb: FloatArray, rb: FloatArray, hb: FloatArray, rsum: FloatArray,
+               m1: float, m2: float) -> tuple[BoolArray, BoolArray]:
+    """(surely meet, surely apart) for K pairs of cores of the given kinds (ordered
+    kind_a ≤ kind_b): centres (K, 3), rotations (K, 3, 3) whose columns are the axes,
+    half sizes (K, 3), radius sums (K,)."""
+    r2 = rsum * rsum
+    if kind_a == BOX:
+        return float_box_box(ca, ra, ha, cb, rb, hb, m1)
+    lower: FloatArray
+    upper: FloatArray
+    if kind_a == POINT and kind_b == POINT:
+        w = ca - cb
+        lower = upper = _dot(w, w)
+    elif kind_a == POINT and kind_b == SEGMENT:
+        zb = rb[..., :, 2] * hb[..., 2:3]
+        lower = upper = point_segment_d2(ca, cb - zb, 2.0 * zb)
+    elif kind_a == POINT:
+        lower = upper = point_box_d2(ca, cb, rb, hb)
+    elif kind_b == SEGMENT:
+        za = ra[..., :, 2] * ha[..., 2:3]
+        zb = rb[..., :, 2] * hb[..., 2:3]
+        lower, upper = float_segment_segment(ca - za, 2.0 * za, cb - zb, 2.0 * zb)
+    else:
+        za = ra[..., :, 2] * ha[..., 2:3]
+        lower, upper = float_segment_box(ca - za, 2.0 * za, cb, rb, hb, m1)
+    return upper <= r2 - m2, lower > r2 + m2
+
