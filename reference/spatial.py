@@ -303,8 +303,21 @@ class SpatialArmWorld:
         return self.arm.primitive_links[b.prim] if b.prim >= 0 else 0
 
     def _rigid_root(self, t: _Test) -> int | None:
-        ga, gb = self._group[self._link_of(t.a)], self._group[self._link_of(t.b)]
-        return ga if ga == gb else None
+        """For a pair without relative motion, the link to judge it in: the lowest
+        common ancestor of the two links (so that the relative pose is built only from
+        the origins between them, rational where those are); None for a moving pair."""
+        la, lb = self._link_of(t.a), self._link_of(t.b)
+        if self._group[la] != self._group[lb]:
+            return None
+        above = set()
+        at = la
+        while at >= 0:
+            above.add(at)
+            at = self._steps[at].parent
+        at = lb
+        while at not in above:
+            at = self._steps[at].parent
+        return at
 
     def _bounds(self) -> tuple[float, float]:
         """S: a bound on every coordinate and radius the geometry meets; V: the sum of
