@@ -444,8 +444,8 @@ class SpatialArmWorld:
         centre, rot = self._frames(pts)
         diff = centre[:, self._ta] - centre[:, self._tb]
         near = np.einsum("nti,nti->nt", diff, diff) <= self._reach[None, :] ** 2
-        for ka, kb, ids in self._groups:
-            rows, cols = np.nonzero(near[:, ids])
+        for ka, kb, ids in self._groups:  # the cheap kinds first
+            rows, cols = np.nonzero(near[:, ids] & ~meets[:, None])
             if len(rows) == 0:
                 continue
             tid = ids[cols]
@@ -457,6 +457,7 @@ class SpatialArmWorld:
             meets[rows[meet]] = True
             open_ = ~meet & ~apart
             unsure[rows[open_], tid[open_]] = True
+        unsure[meets] = False
         return meets, unsure
 
     # --- the World protocol and the rest of the API ------------------------------------

@@ -183,23 +183,23 @@ def clip_inside(a: FloatArray, d: FloatArray, h: FloatArray,
 
 
 def float_segment_box(a: FloatArray, d: FloatArray, c: FloatArray, rot: FloatArray,
-                      h: FloatArray, m1: float) -> tuple[FloatArray, FloatArray]:
-    """(lower, upper) estimates of the squared distance of segments to boxes."""
+                      h: FloatArray, rsum: FloatArray, m1: float,
+                      m2: float) -> tuple[BoolArray, BoolArray]:
+    """(surely meet, surely apart) for capsules (segments a + t·d grown by ``rsum``)
+    against boxes.
+
+    First the cheap bounds: the separating axis gaps (the box's faces, d × its edges;
+    each a lower bound on the distance, off by less than m1), the ends' distances to
+    the box (upper bounds) and a clipped midpoint inside the box (a witness of
+    distance 0).  Only the pairs these leave open get the twelve edge distances."""
     la = np.einsum("...ji,...j->...i", rot, a - c)  # the segment in the box's frame
     ld = np.einsum("...ji,...j->...i", rot, d)
     zero = np.zeros_like(h)
     eye = np.broadcast_to(np.eye(3), (*h.shape[:-1], 3, 3))
     ends = np.minimum(point_box_d2(la, zero, eye, h), point_box_d2(la + ld, zero, eye, h))
-    k = la.shape[0]
-    es = EDGE_START[None, :, :] * h[:, None, :]  # (K, 12, 3)
-    ed = EDGE_DIR[None, :, :] * h[:, None, :]
-    lo_e, up_e = float_segment_segment(
-        np.repeat(la, 12, axis=0), np.repeat(ld, 12, axis=0),
-        es.reshape(-1, 3), ed.reshape(-1, 3))
-    lower = np.minimum(ends, lo_e.reshape(k, 12).min(axis=1))
-    upper = np.minimum(ends, up_e.reshape(k, 12).min(axis=1))
-    # does the segment meet the box? a witness says yes; a separating axis says no
-    meets, _ = clip_inside(la, ld, h, m1)
+    r2 = rsum * rsum
+    inside, _ = clip_inside(la, ld, h, m1)
+    meet = inside | (ends <= r2 - m2)
     mid = la + 0.5 * ld
     gaps = [np.abs(mid) - 0.5 * np.abs(ld) - h]  # the box's faces, (K, 3)
     cross = np.cross(ld[:, None, :], np.eye(3)[None, :, :])  # (K, 3, 3): d × e_i
@@ -209,10 +209,22 @@ def float_segment_box(a: FloatArray, d: FloatArray, c: FloatArray, rot: FloatArr
         unit = cross / np.where(ok, norm, 1.0)[..., None]
     gap_x = np.abs(_dot(unit, mid[:, None, :])) - np.einsum("kij,kj->ki", np.abs(unit), h)
     gaps.append(np.where(ok, gap_x, -np.inf))
-    apart = np.any(np.concatenate(gaps, axis=1) > m1, axis=1)
-    lower = np.where(apart, lower, 0.0)
-    upper = np.where(meets, 0.0, upper)
-    return lower, upper
+    gap = np.max(np.concatenate(gaps, axis=1), axis=1)
+    apart = gap - m1 > rsum
+    rest = np.flatnonzero(~meet & ~apart)
+    if len(rest):
+        k = len(rest)
+        hr = h[rest]
+        es = (EDGE_START[None, :, :] * hr[:, None, :]).reshape(-1, 3)
+        ed = (EDGE_DIR[None, :, :] * hr[:, None, :]).reshape(-1, 3)
+        lo_e, up_e = float_segment_segment(np.repeat(la[rest], 12, axis=0),
+                                           np.repeat(ld[rest], 12, axis=0), es, ed)
+        lower = np.minimum(ends[rest], lo_e.reshape(k, 12).min(axis=1))
+        upper = np.minimum(ends[rest], up_e.reshape(k, 12).min(axis=1))
+        separated = gap[rest] > m1  # the segment misses the box: the edges count
+        meet[rest] = upper <= r2[rest] - m2
+        apart[rest] = separated & (lower > r2[rest] + m2)
+    return meet, apart
 
 
 def float_box_box(ca: FloatArray, ra: FloatArray, ha: FloatArray, cb: FloatArray,
@@ -237,9 +249,13 @@ def float_box_box(ca: FloatArray, ra: FloatArray, ha: FloatArray, cb: FloatArray
     gap = (np.abs(_dot(unit, t[:, None, :])) - np.einsum("kai,ki->ka", np.abs(unit), ha)
            - np.einsum("kaj,kj->ka", proj_b, hb))
     apart = np.any(ok & (gap > m1), axis=1)
-    meet = _witness(t, rel, ha, hb, m1) | _witness(
-        -np.einsum("kji,kj->ki", rel, t), np.swapaxes(rel, 1, 2), hb, ha, m1)
-    return meet & ~apart, apart
+    meet = np.zeros(k, dtype=bool)
+    rest = np.flatnonzero(~apart)
+    if len(rest):
+        t, rel, ha, hb = t[rest], rel[rest], ha[rest], hb[rest]
+        meet[rest] = _witness(t, rel, ha, hb, m1) | _witness(
+            -np.einsum("kji,kj->ki", rel, t), np.swapaxes(rel, 1, 2), hb, ha, m1)
+    return meet, apart
 
 
 def _witness(t: FloatArray, rel: FloatArray, ha: FloatArray, hb: FloatArray,
@@ -608,6 +624,6 @@ def float_meet(kind_a: int, kind_b: int, ca: FloatArray, ra: FloatArray, ha: Flo
         lower, upper = float_segment_segment(ca - za, 2.0 * za, cb - zb, 2.0 * zb)
     else:
         za = ra[..., :, 2] * ha[..., 2:3]
-        lower, upper = float_segment_box(ca - za, 2.0 * za, cb, rb, hb, m1)
+        return float_segment_box(ca - za, 2.0 * za, cb, rb, hb, rsum, m1, m2)
     return upper <= r2 - m2, lower > r2 + m2
 
