@@ -4,7 +4,6 @@ the stored example traces equal a fresh run byte for byte and follow the schema.
 from __future__ import annotations
 
 import contextlib
-import copy
 import gzip
 import re
 import subprocess
@@ -22,7 +21,7 @@ import graspcert
 from graspcert import scenarios, verifier
 from graspcert.reference.scenario import ScenarioError, load, parse
 from graspcert.traces.io import read_all, schema
-from tests.support import EXAMPLES, ROOT, subprocess_env
+from tests.support import EXAMPLES, ROOT, edited, subprocess_env
 
 # name -> (claim, what the run must show)
 EXPECTED = {
@@ -189,14 +188,7 @@ ARM: dict[str, Any] = {
 
 def _with(base: dict[str, Any], *changes: tuple[str, Any]) -> dict[str, Any]:
     """A copy of base with dotted keys set ("obstacles.0.box.lower.1")."""
-    d = copy.deepcopy(base)
-    for key, value in changes:
-        *path, last = [int(k) if k.isdigit() else k for k in key.split(".")]
-        t: Any = d
-        for k in path:
-            t = t[k]
-        t[last] = value
-    return d
+    return edited(base, *changes)
 
 
 @contextlib.contextmanager

@@ -16,13 +16,13 @@ from typing import Any
 import jsonschema
 import numpy as np
 import pytest
-from graspcert.reference.spatial import SpatialArmWorld
 
 import graspcert
 from graspcert.reference.scenario import Scenario, ScenarioError, load, parse
+from graspcert.reference.spatial import SpatialArmWorld
 from graspcert.reference.urdf import builtin_path
 from graspcert.traces.io import read_all, schema
-from tests.support import ROOT, subprocess_env
+from tests.support import ROOT, edited, subprocess_env
 from tests.support.oracle import free_component
 
 XACRO = ROOT / "tests" / "data" / "xacro_arm.urdf"
@@ -58,19 +58,7 @@ XACRO_SC: dict[str, Any] = {
 }
 
 
-def _with(base: dict[str, Any], *changes: tuple[str, Any]) -> dict[str, Any]:
-    """A copy of base with dotted keys set ("robot.tool"); the value None deletes."""
-    d = copy.deepcopy(base)
-    for key, value in changes:
-        *path, last = [int(k) if k.isdigit() else k for k in key.split(".")]
-        t: Any = d
-        for k in path:
-            t = t[k]
-        if value is None:
-            del t[last]
-        else:
-            t[last] = value
-    return d
+_with = edited
 
 
 def _xacro(tmp_path: Path, sc: dict[str, Any] | None = None) -> Scenario:
