@@ -4,7 +4,6 @@ the stored example traces equal a fresh run byte for byte and follow the schema.
 from __future__ import annotations
 
 import contextlib
-import copy
 import gzip
 import re
 import subprocess
@@ -22,7 +21,7 @@ import graspcert
 from graspcert import scenarios, verifier
 from graspcert.reference.scenario import ScenarioError, load, parse
 from graspcert.traces.io import read_all, schema
-from tests.support import EXAMPLES, ROOT, subprocess_env
+from tests.support import EXAMPLES, ROOT, edited, subprocess_env
 
 # name -> (claim, what the run must show)
 EXPECTED = {
@@ -34,12 +33,20 @@ EXPECTED = {
     "three-link-clutter": ("grasped", lambda t: t["path_changes"] >= 5),
     "four-joint-maze": ("grasped", lambda t: t["path_changes"] >= 50),
     "six-joint-giga": ("grasped", lambda t: t["path_changes"] >= 50),
+    # spatial arms from URDF (tests/reference/test_spatial_scenarios.py has more)
+    "panda-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
+    "ur5-enclosed": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
+    "ur5-self-collision": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
 }
+
+# built-ins without a stored example trace: six-joint-giga's trace is about 1 MB, and
+# panda-shelf takes seconds to load (its B_T walk) and carries the Panda's URDF
+NO_EXAMPLE = {"six-joint-giga", "panda-shelf"}
 
 
 def test_every_builtin_has_an_expectation() -> None:
     assert sorted(EXPECTED) == scenarios.names()
-    assert len(EXPECTED) >= 8
+    assert len(EXPECTED) >= 11
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -93,7 +100,7 @@ def test_example_trace_regenerates_byte_for_byte(path: Path, tmp_path: Path) -> 
 
 
 def test_examples_cover_the_small_builtins() -> None:
-    assert {p.stem for p in EXAMPLES.glob("*.jsonl")} == set(scenarios.names()) - {"six-joint-giga"}
+    assert {p.stem for p in EXAMPLES.glob("*.jsonl")} == set(scenarios.names()) - NO_EXAMPLE
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.jsonl")), ids=lambda p: p.stem)
@@ -181,14 +188,7 @@ ARM: dict[str, Any] = {
 
 def _with(base: dict[str, Any], *changes: tuple[str, Any]) -> dict[str, Any]:
     """A copy of base with dotted keys set ("obstacles.0.box.lower.1")."""
-    d = copy.deepcopy(base)
-    for key, value in changes:
-        *path, last = [int(k) if k.isdigit() else k for k in key.split(".")]
-        t: Any = d
-        for k in path:
-            t = t[k]
-        t[last] = value
-    return d
+    return edited(base, *changes)
 
 
 @contextlib.contextmanager
