@@ -12,6 +12,9 @@ records of :func:`traces.io.read_trace`) and a live run (pass its :meth:`observe
   every planned path L(q^n, q^T) as its own line (STEP 3), the trajectory and the
   path-changing points q^n with the blocked next point (STEP 4 case 2);
 * ``workspace/…`` for planar arms: obstacles, the object, the arm posed at every move;
+  for spatial (``urdf``) arms the same in 3-D: the collision bodies (capsules, spheres,
+  boxes) posed with the verifier's kinematics, the tool point's trail and a ghost of the
+  arm at each path-changing point (:mod:`viewer.spatial`);
 * ``events`` a text log of the events, ``stats/…`` time series of |known Q|, N_BT,
   moves, plans, path changes, and ``joints/…`` per-joint series;
 * ``verify/…`` and ``cspace/violations`` when a verifier report is marked.
@@ -38,6 +41,14 @@ import rerun.blueprint.encodings as rrbe
 
 from graspcert.traces.io import VERSION, BadLine, Record, scan_trace
 from graspcert.viewer import style as S
+from graspcert.viewer.spatial import (
+    Primitives,
+    Scene,
+    SceneError,
+    is_spatial,
+    read_scene,
+    spread_joints,
+)
 from graspcert.viewer.truth import GroundTruth, rebuild, surface
 
 APP_ID = "graspcert"
@@ -82,15 +93,22 @@ def _int_list(raw: Any, what: str, n: int | None = None) -> tuple[int, ...]:
 
 @dataclass(frozen=True)
 class HeaderShape:
-    """What the viewer needs from a header: the lattice sizes, q0 and B_T."""
+    """What the viewer needs from a header: the lattice sizes, q0 and B_T (and, for a
+    spatial arm, its 3-D scene)."""
 
     sizes: tuple[int, ...]
     q0: tuple[int, ...]
     targets: list[tuple[int, ...]]
+    scene: Scene | None = None
 
 
 def check_header(h: Record) -> HeaderShape:
-    """The header's lattice, q0 and targets; :class:`ViewError` (one line) if unusable."""
+    """The header's lattice, q0 and targets; :class:`ViewError` (one line) if unusable.
+
+    A ``urdf`` header must also give a drawable arm (docs/spatial.md, "The header"): a
+    URDF text the verifier's reader parses, a chain of one joint per lattice axis, and
+    well-formed obstacles and object; otherwise the header cannot be drawn.
+    """
     version = h.get("version")
     if type(version) is not int or version != VERSION:
         raise ViewError(f"trace format version {_short(version)} is not one this viewer "
@@ -110,7 +128,13 @@ def check_header(h: Record) -> HeaderShape:
         targets = [_int_list(t, "targets", len(sizes)) for t in raw_targets]
     except (TypeError, ValueError) as e:
         raise ViewError(f"the header cannot be drawn: {e}") from None
-    return HeaderShape(sizes, q0, targets)
+    scene = None
+    if is_spatial(h):
+        try:
+            scene = read_scene(h, sizes)
+        except SceneError as e:
+            raise ViewError(f"the header cannot be drawn: the urdf arm: {e}") from None
+    return HeaderShape(sizes, q0, targets, scene)
 
 
 def parse_joints(text: str, n: int) -> tuple[int, ...]:
@@ -129,8 +153,11 @@ def parse_joints(text: str, n: int) -> tuple[int, ...]:
     return joints
 
 
-def default_joints(n: int) -> tuple[int, ...]:
-    """All joints up to three; the first three of a bigger space."""
+def default_joints(n: int, shape: HeaderShape | None = None) -> tuple[int, ...]:
+    """All joints up to three; of a bigger space the first three, or for a spatial arm
+    the three along which q0 and B_T spread the most (:func:`viewer.spatial.spread_joints`)."""
+    if n > 3 and shape is not None and shape.scene is not None:
+        return spread_joints(shape.q0, shape.targets)
     return tuple(range(min(n, 3)))
 
 
@@ -239,6 +266,9 @@ class TraceViewer:
         self.n_bt = 0
         self.q_t: Point | None = None
         self.half_sizes = np.ones(2, dtype=np.float32)
+        self.scene: Scene | None = None
+        self.tool_trail: list[npt.NDArray[np.float64]] = []  # tool points, per batch of moves
+        self.ghosts: list[Point] = []  # the path-changing points q^n of blocked events
         self.ended = False
         self.truncated = False
         self.problems = 0
@@ -380,7 +410,8 @@ class TraceViewer:
         sizes, q0, targets = shape.sizes, shape.q0, shape.targets
         self.header = h
         self.n = len(sizes)
-        joints = self.joints if self.joints is not None else default_joints(self.n)
+        self.scene = shape.scene
+        joints = self.joints if self.joints is not None else default_joints(self.n, shape)
         if not joints or any(not 0 <= j < self.n for j in joints) or len(joints) > 3:
             raise ViewError(f"joints {joints} cannot be drawn for a space of {self.n} joints")
         axes: tuple[int | None, ...] = (joints[0], None) if len(joints) == 1 else joints
@@ -423,6 +454,15 @@ class TraceViewer:
         elif not self.proj.full:
             self._text(f"projection on joints {','.join(map(str, joints))}: "
                        "the true obstacles are not drawn")
+        if self.truth is None and not self.proj.full:
+            self._text(f"configuration space shown on joints {','.join(map(str, joints))} "
+                       "of " + str(self.n) + " (choose others with --joints)")
+        if self.scene is not None:
+            arm = self.scene.arm
+            self._text(f"workspace: {arm.robot or 'the arm'} from {arm.base!r} to {arm.tip!r}, "
+                       f"{len(arm.bodies)} collision primitives, "
+                       f"{len(self.scene.boxes) + len(self.scene.spheres)} obstacles "
+                       "(posed with the verifier's kinematics)")
 
     def _ball_half_sizes(self, h: Record) -> FloatArray:
         """Half sizes of the sensor ball per display axis, in lattice steps."""
@@ -496,6 +536,8 @@ class TraceViewer:
         self.rec.log("cspace/truth", rr.Image(img, draw_order=S.D_TRUTH), static=True)
 
     def _static_workspace(self) -> None:
+        if self.scene is not None:
+            self._static_workspace_3d(self.scene)
         t = self.truth
         if t is None or t.arm is None:
             return
@@ -530,6 +572,52 @@ class TraceViewer:
         rec.log("workspace/base", rr.Points2D([base], colors=S.ARM_JOINT, radii=0.06,
                                               draw_order=30.0), static=True)
 
+    def _static_workspace_3d(self, sc: Scene) -> None:
+        """The spatial arm's workspace: obstacles (faint), the object and its tolerance
+        ball, and the fill and colour of the bodies logged per move."""
+        rec = self.rec
+        rec.log("workspace", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        if sc.boxes:
+            lo = np.array([b[0] for b in sc.boxes], dtype=np.float32)
+            hi = np.array([b[1] for b in sc.boxes], dtype=np.float32)
+            rec.log("workspace/obstacles/boxes", rr.Boxes3D(
+                mins=lo, sizes=hi - lo, colors=S.OBSTACLE_3D, radii=S.R_WIRE,
+                fill_mode="TransparentFillMajorWireframe"), static=True)
+        if sc.spheres:
+            rec.log("workspace/obstacles/spheres", rr.Ellipsoids3D(
+                centers=[c for c, _ in sc.spheres], half_sizes=[[r] * 3 for _, r in sc.spheres],
+                colors=S.OBSTACLE_3D, line_radii=S.R_WIRE,
+                fill_mode="TransparentFillMajorWireframe"), static=True)
+        if sc.object is not None:
+            rec.log("workspace/object", rr.Points3D([sc.object], colors=S.OBJECT,
+                                                    radii=S.R_OBJECT, labels=["object"],
+                                                    show_labels=False), static=True)
+            rec.log("workspace/tolerance", rr.Ellipsoids3D(
+                centers=[sc.object], half_sizes=[[sc.tolerance] * 3], colors=S.TOLERANCE_3D,
+                line_radii=S.R_WIRE, fill_mode="MajorWireframe"), static=True)
+        rec.log("workspace/base", rr.Points3D([[0.0, 0.0, 0.0]], colors=S.ARM_JOINT,
+                                              radii=S.R_TOOL), static=True)
+        for kind, style in (("capsules", rr.Capsules3D), ("spheres", rr.Ellipsoids3D),
+                            ("boxes", rr.Boxes3D)):
+            if per_kind(sc, kind):
+                rec.log(f"workspace/arm/{kind}", style.from_fields(
+                    colors=S.ARM_3D, fill_mode="Solid"), static=True)
+        rec.log("workspace/tool", rr.Points3D.from_fields(colors=S.TOOL, radii=S.R_TOOL),
+                static=True)
+
+    def _log_poses(self, path: str, pts: Sequence[Point], color: S.Rgba,
+                   labels: Sequence[str] | None = None) -> None:
+        """The arm posed at each of ``pts`` (wireframe), all in one row per primitive kind."""
+        if self.scene is None:
+            return
+        prims = self.scene.primitives(np.asarray(pts, dtype=np.int64).reshape(-1, self.n))
+        for kind, arch in _wireframes(prims, color):
+            self.rec.log(f"{path}/{kind}", arch)
+        if labels is not None:
+            self.rec.log(f"{path}/tool", rr.Points3D(
+                self.scene.tool_points(pts), colors=color, radii=S.R_TOOL, labels=labels,
+                show_labels=False))
+
     # ------------------------------------------------------------------ events
 
     def _on_select(self, r: Record) -> None:
@@ -543,6 +631,7 @@ class TraceViewer:
         if poses is not None:
             self.rec.log("workspace/target_arm", rr.LineStrips2D(
                 [_ws(poses[0])], colors=S.ARM_TARGET, radii=0.025, draw_order=15.0))
+        self._log_poses("workspace/target_arm", [q_t], S.TARGET_ARM_3D)
         self._scalar("n_bt", self.n_bt)
         self._text(f"select: q^T := B_T[{_short(r.get('index'))}] = {_fmt(q_t)}, "
                    f"N_BT = {self.n_bt} "
@@ -684,6 +773,9 @@ class TraceViewer:
             if tips is not None:
                 self.rec.log("workspace/tip_trail", rr.LineStrips2D(
                     [_ws(tips[:, -1, :])], colors=S.TIP_TRAIL, radii=0.008, draw_order=10.0))
+        if self.scene is not None:
+            self.rec.log("workspace/tool_trail", rr.LineStrips3D(
+                [np.concatenate(self.tool_trail)], colors=S.TIP_TRAIL, radii=S.R_TOOL_TRAIL))
         self._scalar("moves", self.moves)
         self._text(f"moves: {len(pts)} along the path to {_fmt(pts[-1])} "
                    f"(Algorithm 1 STEP 4; {self.moves} moves in all)")
@@ -714,6 +806,19 @@ class TraceViewer:
             self.rec.send_columns("workspace/joints", indexes=times, columns=rr.Points2D.columns(
                 positions=_ws(poses.reshape(-1, 2)), colors=[S.ARM_JOINT] * (m * k),
                 radii=[0.045] * (m * k), draw_order=[26.0] * (m * k)).partition([k] * m))
+        if self.scene is not None:
+            self._log_arm_moves(arr, times)
+
+    def _log_arm_moves(self, arr: IntArray, times: list[rr.TimeColumn]) -> None:
+        """The spatial arm's bodies and tool point at each move (one send_columns each)."""
+        assert self.scene is not None
+        prims = self.scene.primitives(arr)
+        for kind, cols in _columns(prims):
+            self.rec.send_columns(f"workspace/arm/{kind}", indexes=times, columns=cols)
+        tool = self.scene.tool_points(arr)
+        self.tool_trail.append(tool)
+        self.rec.send_columns("workspace/tool", indexes=times,
+                              columns=rr.Points3D.columns(positions=tool))
 
     def _log_run(self, run_start: int, numbers: Sequence[int]) -> None:
         """cspace/run: the current run of moves, grown move by move (on the move timeline)."""
@@ -751,6 +856,9 @@ class TraceViewer:
                                                        colors=S.BLOCKED, radii=0.12,
                                                        draw_order=S.D_BLOCKED))
         self._scalar("path_changes", self.path_changes)
+        self.ghosts.append(at)
+        self._log_poses("workspace/ghosts", self.ghosts, S.GHOST_3D,
+                        labels=[f"q^n at {_fmt(g)}" for g in self.ghosts])
         self._text(f"blocked at {_fmt(at)}: the next path point {_fmt(nxt)} is forbidden; "
                    f"path-changing point q^n := {_fmt(at)} (Algorithm 1 STEP 4, case 2)",
                    level="WARN")
@@ -854,6 +962,7 @@ class TraceViewer:
                                      draw_order=S.D_VIOLATION),
                          rr.Ellipses2D(centers=xy, half_sizes=rings, colors=S.VIOLATION,
                                        line_radii=0.18, draw_order=S.D_VIOLATION))
+        self._log_poses("workspace/violations", [p for p, _ in marks], S.VIOLATION, labels)
         poses = self.truth.arm_joints(arr) if self.truth is not None else None
         if poses is not None:
             self.rec.log("workspace/violations", rr.LineStrips2D(
@@ -861,6 +970,18 @@ class TraceViewer:
                 draw_order=40.0))
 
     # ------------------------------------------------------------------ layout
+
+    def _workspace_view(self, sc: Scene) -> rrb.Spatial3DView:
+        """The spatial arm's workspace, looked at from the side (-y), a little above."""
+        q0 = self.trajectory[0] if self.trajectory else tuple([0] * self.n)
+        lo, hi = sc.bounds(q0)
+        centre = (lo + hi) / 2
+        size = max(float(np.linalg.norm(hi - lo)), 0.3)
+        eye = centre + size * np.array([0.7, -1.6, 0.75])
+        return rrb.Spatial3DView(
+            origin="workspace", name="Workspace (3-D, metres)", background=S.BACKGROUND[:3],
+            eye_controls=rrb.EyeControls3D(position=eye.tolist(), look_target=centre.tolist(),
+                                           eye_up=[0.0, 0.0, 1.0]))
 
     def blueprint(self) -> rrb.Blueprint:
         """The default layout: configuration space | workspace, counts and the event log."""
@@ -902,12 +1023,17 @@ class TraceViewer:
                 visual_bounds=rrb.VisualBounds2D(x_range=[bx - reach, bx + reach],
                                                  y_range=[by - reach, by + reach])))
             shares.append(3.0)
+        left: rrb.Container | rrb.View = cspace
+        if self.scene is not None:  # a spatial arm: the workspace is the big view
+            left = self._workspace_view(self.scene)
+            right.append(cspace)
+            shares.append(4.0)
         if self.n > 3:
             right.append(rrb.TimeSeriesView(origin="joints", name="Joints (lattice index)"))
             shares.append(2.0)
         right += [counts, log]
         shares += [2.0, 2.0]
-        layout = rrb.Horizontal(cspace, rrb.Vertical(*right, row_shares=shares),
+        layout = rrb.Horizontal(left, rrb.Vertical(*right, row_shares=shares),
                                 column_shares=[3, 2])
         return rrb.Blueprint(
             layout,
@@ -915,6 +1041,50 @@ class TraceViewer:
             rrb.SelectionPanel(state="collapsed"),
             rrb.TimePanel(timeline=EVENT, state="collapsed" if self._compact else "expanded"),
         )
+
+
+def per_kind(sc: Scene, kind: str) -> int:
+    """How many primitives of a kind (capsules, spheres, boxes) one pose of the arm has."""
+    shape = {"capsules": "cylinder", "spheres": "sphere", "boxes": "box"}[kind]
+    return sum(b.shape == shape for b in sc.arm.bodies)
+
+
+def _columns(p: Primitives) -> list[tuple[str, rr.ComponentColumnList]]:
+    """Primitives of M poses as Rerun columns, one row per pose (colour and fill are static)."""
+    per, m = p.per, p.poses
+    out: list[tuple[str, rr.ComponentColumnList]] = []
+    if per["capsules"]:
+        out.append(("capsules", rr.Capsules3D.columns(
+            lengths=p.caps_length, radii=p.caps_radius, translations=p.caps_start,
+            quaternions=p.caps_quat).partition([per["capsules"]] * m)))
+    if per["spheres"]:
+        out.append(("spheres", rr.Ellipsoids3D.columns(
+            centers=p.sph_center, half_sizes=np.repeat(p.sph_radius[:, None], 3, axis=1)
+        ).partition([per["spheres"]] * m)))
+    if per["boxes"]:
+        out.append(("boxes", rr.Boxes3D.columns(
+            centers=p.box_center, half_sizes=p.box_half, quaternions=p.box_quat
+        ).partition([per["boxes"]] * m)))
+    return out
+
+
+def _wireframes(p: Primitives, color: S.Rgba) -> list[tuple[str, rr.AsComponents]]:
+    """Primitives of any number of poses as faint wireframes, one archetype per kind."""
+    out: list[tuple[str, rr.AsComponents]] = []
+    wire = rr.components.FillMode.MajorWireframe
+    if len(p.caps_start):
+        out.append(("capsules", rr.Capsules3D(
+            lengths=p.caps_length, radii=p.caps_radius, translations=p.caps_start,
+            quaternions=p.caps_quat, colors=color, line_radii=S.R_WIRE, fill_mode=wire)))
+    if len(p.sph_center):
+        out.append(("spheres", rr.Ellipsoids3D(
+            centers=p.sph_center, half_sizes=np.repeat(p.sph_radius[:, None], 3, axis=1),
+            colors=color, line_radii=S.R_WIRE, fill_mode=wire)))
+    if len(p.box_center):
+        out.append(("boxes", rr.Boxes3D(
+            centers=p.box_center, half_sizes=p.box_half, quaternions=p.box_quat, colors=color,
+            radii=S.R_WIRE, fill_mode=wire)))
+    return out
 
 
 def app_id(scenario: Any, joints: Sequence[int] | None = None) -> str:

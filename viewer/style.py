@@ -59,6 +59,18 @@ ARM_JOINT: Rgba = (120, 170, 255, 255)
 ARM_TARGET: Rgba = (70, 220, 100, 110)
 TIP_TRAIL: Rgba = (150, 170, 200, 160)
 
+# workspace of a spatial (urdf) arm, 3-D, metres
+ARM_3D: Rgba = (200, 212, 232, 255)  # the collision bodies at the current configuration
+GHOST_3D: Rgba = (170, 150, 45, 255)  # the arm at each path-changing point (dim wireframe)
+TARGET_ARM_3D: Rgba = (70, 220, 100, 90)  # the arm at the current q^T (wireframe)
+OBSTACLE_3D: Rgba = (232, 90, 80, 200)  # obstacles: edges, over a faint see-through fill
+TOLERANCE_3D: Rgba = (255, 200, 0, 120)  # the ball of radius tolerance round the object
+TOOL: Rgba = (255, 255, 255, 255)  # the tool point now
+R_TOOL = 0.012
+R_TOOL_TRAIL = 0.004
+R_OBJECT = 0.015
+R_WIRE = 0.002  # line width of wireframes
+
 # series
 SERIES: tuple[tuple[str, str, Rgba], ...] = (  # entity under stats/, legend name, colour
     ("known_q", "|known Q|", KNOWN),

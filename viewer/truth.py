@@ -34,9 +34,12 @@ BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
-WORLD_KINDS = ("cspace", "planar-arm")  # the robot kinds whose world the verifier evaluates
+# the robot kinds whose world the verifier may evaluate ("urdf" once verifier.spatial gives
+# one: until then type_header gives no world for it and no truth is drawn)
+WORLD_KINDS = ("cspace", "planar-arm", "urdf")
 MAX_TRUTH_2D = 4_000_000  # lattice points evaluated for the 2-joint image
 MAX_TRUTH_3D = 2_000_000  # ... and for the 3-joint surface
+MAX_TRUTH_SPATIAL = 250_000  # ... for a spatial arm, whose points cost far more each
 _CHUNK = 1 << 20
 
 Circle = tuple[tuple[float, float], float]  # (centre, radius)
@@ -72,6 +75,8 @@ class GroundTruth:
         if sorted(axes) != list(range(lat.n)):
             return None
         limit = MAX_TRUTH_2D if lat.n <= 2 else MAX_TRUTH_3D
+        if self.spec.kind == "urdf":
+            limit = MAX_TRUTH_SPATIAL
         size = lat.size
         if size > limit:
             return None
@@ -155,6 +160,9 @@ def rebuild(header: dict[str, Any]) -> tuple[GroundTruth | None, str]:
         typed, problems = type_header(header)
         if typed is None or typed.world is None:
             why = problems[-1] if problems else "no world"
+            if kind == "urdf" and typed is not None:
+                return None, ("the verifier's world model builds no world for this urdf "
+                              "header, so configuration space has no true obstacles")
             return None, f"the scenario in the header does not rebuild ({why})"
         world = vw.build(typed.world, typed.lattice)
     except Exception as e:  # a malformed header from another producer: draw without truth
