@@ -225,6 +225,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
         sc = sc.with_options(**overrides)
     out = _output_path(a.output, sc, sc_file)
     view = a.view if a.view is not None or a.rrd is None else "save"  # --rrd alone saves
+    if a.joints and view is None:
+        raise UsageError("--joints: only with --view or --rrd (it picks the joints drawn)")
     if view is not None:
         return _run_with_view(sc, out, view, a, sc_file)
     return _do_run(sc, out, a.json)
@@ -406,15 +408,16 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
         _check_out(save, _default(save, "recording", "give another with --rrd FILE.rrd"))
     header = header_record(header_fields(sc))  # line 1 of the trace the run will write
     try:
-        tv.check_header(header)
+        shape = tv.check_header(header)
+        joints = tv.parse_joints(a.joints, len(shape.sizes)) if a.joints else None
     except tv.ViewError as e:
         raise UsageError(f"{sc.name}: {e}") from None
-    session = _open_session(tv.app_id(header["scenario"]), save, mode == "spawn",
+    session = _open_session(tv.app_id(header["scenario"], joints), save, mode == "spawn",
                             mode == "serve")
     msg = sys.stderr if a.json else sys.stdout
     if session.url is not None:
         print(f"graspcert: streaming to the web viewer at {session.url}", file=msg)
-    viewer = tv.TraceViewer(session.rec, header=header)
+    viewer = tv.TraceViewer(session.rec, header=header, joints=joints)
     try:
         code = _do_run(sc, out, a.json, observers=[viewer.observe])
         viewer.finish()
@@ -445,6 +448,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "there is a display, else save)")
     r.add_argument("--rrd", metavar="FILE.rrd", help="also write the recording here (alone, "
                    "it means --view save; the default for save: next to the trace)")
+    r.add_argument("--joints", metavar="I,J[,K]", help="with --view: the joints to draw, as "
+                   "for graspcert view --joints")
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=_cmd_scenarios)
@@ -461,7 +466,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--verify", action="store_true",
                    help="run the verifier and mark every violation on the timeline")
     v.add_argument("--joints", metavar="I,J[,K]",
-                   help="joints to draw for a space of more than 3 (default 0,1,2)")
+                   help="joints to draw for a space of more than 3 (default 0,1,2; for a "
+                   "urdf arm the three along which q0 and B_T differ most)")
     v.set_defaults(func=_cmd_view)
     vf = sub.add_parser("verify", add_help=False,
                         help="check proof traces with the independent verifier "

@@ -6,9 +6,15 @@ GPU or display needed: Debian's ``mesa-vulkan-drivers`` is enough) and writes a
 palette PNG under 300 KB::
 
     python scripts/screenshot.py [--out docs/images/detour.png] [--seq N]
+    python scripts/screenshot.py --scenario panda-shelf    # docs/images/panda-shelf.png
+    python scripts/screenshot.py --trace run.jsonl --out run.png [--joints 0,1,3]
 
-``--seq`` picks the event to show (default: the last, the grasp).  Exit 1 with one
-line when the headless viewer cannot start.
+``--scenario`` runs another built-in (the image is then docs/images/<name>.png),
+``--trace`` draws an existing trace instead of running one, ``--joints`` picks the
+configuration-space projection as ``graspcert view --joints`` does.  ``--seq``
+picks the event to show (default: the last, the grasp).  Exit 1 with one line when
+the headless viewer cannot start; exit 2 with one line for a trace that cannot be
+drawn.
 """
 
 from __future__ import annotations
@@ -27,8 +33,9 @@ sys.path.insert(0, str(ROOT))
 from PIL import Image  # noqa: E402
 
 import graspcert  # noqa: E402
-from graspcert.traces.io import read_all  # noqa: E402
-from graspcert.viewer.record import EVENT, save_rrd  # noqa: E402
+from graspcert.traces.io import TraceError, read_all  # noqa: E402
+from graspcert.viewer.record import EVENT, RecordingError, ViewError, save_rrd  # noqa: E402
+from graspcert.viewer.record import parse_joints as joints_of  # noqa: E402
 from graspcert.viewer.sinks import HeadlessUnavailable, HeadlessViewer  # noqa: E402
 
 SIZE = (1600, 900)
@@ -37,15 +44,22 @@ MAX_BYTES = 300_000
 NOTIFICATIONS_FADE = 6.0  # seconds after start-up the viewer's notifications are gone
 
 
-def render(out: Path, seq: int | None = None) -> int:
-    """Write the screenshot; returns its size in bytes."""
+DEFAULT = "two-link-detour"
+
+
+def render(out: Path, seq: int | None = None, *, scenario: str = DEFAULT,
+           trace: Path | None = None, joints: str | None = None) -> int:
+    """Write the screenshot of a built-in's run (or of ``trace``); returns its size in bytes."""
     os.environ.setdefault("CI", "1")  # no analytics from the viewer
     with tempfile.TemporaryDirectory(prefix="graspcert-shot-") as tmp:
-        trace = Path(tmp) / "two-link-detour.jsonl"
-        graspcert.run(graspcert.load_scenario("two-link-detour"), trace)
-        rrd = Path(tmp) / "two-link-detour.rrd"
-        save_rrd(trace, rrd, compact=True)
-        last = int(read_all(trace)[-1]["seq"])
+        if trace is None:
+            trace = Path(tmp) / f"{scenario}.jsonl"
+            graspcert.run(graspcert.load_scenario(scenario), trace)
+        records = read_all(trace)
+        n = len(records[0].get("q0") or [])
+        rrd = Path(tmp) / "shot.rrd"
+        save_rrd(trace, rrd, compact=True, joints=joints_of(joints, n) if joints else None)
+        last = int(records[-1]["seq"])
         started = time.monotonic()
         with HeadlessViewer(SIZE) as hv:
             hv.open(rrd)
@@ -62,14 +76,26 @@ def render(out: Path, seq: int | None = None) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0] if __doc__ else None)
-    p.add_argument("--out", type=Path, default=ROOT / "docs" / "images" / "detour.png")
+    p.add_argument("--out", type=Path, default=None,
+                   help="the PNG (default: docs/images/detour.png, or <scenario>.png there)")
     p.add_argument("--seq", type=int, default=None, help="event to show (default: the last)")
+    p.add_argument("--scenario", default=DEFAULT, help=f"a built-in scenario (default {DEFAULT})")
+    p.add_argument("--trace", type=Path, default=None, help="draw this trace instead of a run")
+    p.add_argument("--joints", default=None, help="joints of the configuration-space view")
     a = p.parse_args(argv)
+    if a.out is None:
+        if a.trace is not None:
+            p.error("--trace needs --out")
+        name = "detour" if a.scenario == DEFAULT else a.scenario
+        a.out = ROOT / "docs" / "images" / f"{name}.png"
     try:
-        size = render(a.out, a.seq)
+        size = render(a.out, a.seq, scenario=a.scenario, trace=a.trace, joints=a.joints)
     except HeadlessUnavailable as e:
         print(f"screenshot: the headless Rerun viewer cannot start: {e}", file=sys.stderr)
         return 1
+    except (TraceError, ViewError, RecordingError, KeyError, ValueError) as e:
+        print(f"screenshot: {' '.join(str(e).split())[:200]}", file=sys.stderr)
+        return 2
     print(f"wrote {a.out} ({size / 1000:.0f} KB)")
     if size > MAX_BYTES:
         print(f"screenshot: {a.out} is over {MAX_BYTES // 1000} KB", file=sys.stderr)
