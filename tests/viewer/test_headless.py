@@ -96,3 +96,46 @@ def test_screenshot_script(tmp_path: Path) -> None:
     assert img.width == 1600 and img.height > 800
     committed = ROOT / "docs" / "images" / "detour.png"
     assert committed.exists() and committed.stat().st_size < 300_000
+
+
+def test_spatial_arm_on_screen(viewer: HeadlessViewer, tmp_path: Path) -> None:
+    """A hand-written Panda trace: the 3-D workspace shows the obstacles, and a ghost of
+    the arm appears at the first path-changing point."""
+    from tests.viewer.spatial_traces import panda_records, write
+
+    recs = panda_records()
+    trace = write(recs, tmp_path / "panda.jsonl")
+    rrd = tmp_path / "panda.rrd"
+    save_rrd(trace, rrd)
+    first_block = next(r["seq"] for r in recs if r.get("type") == "blocked")
+    viewer.open(rrd)
+    view = viewer.view_id("Workspace")
+    before = pixels(viewer.shot(EVENT, first_block - 1, view))
+    after = pixels(viewer.shot(EVENT, recs[-1]["seq"], view))
+    ghost = (near(before, S.GHOST_3D, 25), near(after, S.GHOST_3D, 25))
+    edges = (near(before, S.OBSTACLE_3D, 30), near(after, S.OBSTACLE_3D, 30))
+    arm = (near(before, S.ARM_3D, 30), near(after, S.ARM_3D, 30))
+    print(f"ghost {ghost} obstacle edges {edges} arm {arm}")
+    assert ghost[1] > 200 and ghost[1] > 5 * max(ghost[0], 1), ghost
+    assert min(edges) > 100, edges
+    assert min(arm) > 500, arm
+
+
+def test_screenshot_script_draws_a_trace(tmp_path: Path) -> None:
+    """scripts/screenshot.py --trace renders a given trace (the path for panda-shelf)."""
+    from tests.viewer.spatial_traces import panda_records, write
+
+    trace = write(panda_records(), tmp_path / "panda.jsonl")
+    out = tmp_path / "panda.png"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "screenshot.py"), "--trace",
+                        str(trace), "--out", str(out), "--joints", "0,1,3"],
+                       capture_output=True, text=True, timeout=120,
+                       env={**os.environ, "CI": os.environ.get("CI", "1")})
+    if r.returncode == 1 and "cannot start" in r.stderr and not os.environ.get("CI"):
+        pytest.skip(r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    assert 10_000 < out.stat().st_size < 300_000
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "screenshot.py"), "--trace",
+                          str(trace), "--out", str(out), "--joints", "0,9"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
