@@ -434,10 +434,12 @@ class SpatialArmWorld:
         rot[:, np_:] = np.eye(3)
         return centre, rot
 
-    def _float_block(self, pts: IntArray) -> tuple[BoolArray, BoolArray]:
-        """(surely forbidden (N,), unsure tests (N, T)) for a block of rows."""
+    def _float_block(self, pts: IntArray, every: bool = False) -> tuple[BoolArray, BoolArray]:
+        """(surely forbidden (N,), unsure tests (N, T)) for a block of rows; with
+        ``every``, (surely meeting tests (N, T), unsure tests (N, T)), no row skipped."""
         n, nt = len(pts), len(self._tests)
         meets = np.zeros(n, dtype=bool)
+        hits = np.zeros((n, nt), dtype=bool)
         unsure = np.zeros((n, nt), dtype=bool)
         if nt == 0 or n == 0:
             return meets, unsure
@@ -445,7 +447,7 @@ class SpatialArmWorld:
         diff = centre[:, self._ta] - centre[:, self._tb]
         near = np.einsum("nti,nti->nt", diff, diff) <= self._reach[None, :] ** 2
         for ka, kb, ids in self._groups:  # the cheap kinds first
-            rows, cols = np.nonzero(near[:, ids] & ~meets[:, None])
+            rows, cols = np.nonzero(near[:, ids] if every else near[:, ids] & ~meets[:, None])
             if len(rows) == 0:
                 continue
             tid = ids[cols]
@@ -455,8 +457,11 @@ class SpatialArmWorld:
                 centre[rows, b], rot[rows, b], self._half[b], self._rsum[tid],
                 self.m1, self.m2)
             meets[rows[meet]] = True
+            hits[rows[meet], tid[meet]] = True
             open_ = ~meet & ~apart
             unsure[rows[open_], tid[open_]] = True
+        if every:
+            return hits, unsure
         unsure[meets] = False
         return meets, unsure
 
@@ -496,8 +501,13 @@ class SpatialArmWorld:
         if self._always is not None:
             return f"{self._always} (at every configuration)"
         k = tuple(int(v) for v in pt)
-        hit = self._exact_any(self._values(k), list(self._tests), 0, f"configuration {list(k)}")
-        return None if hit is None else hit.phrase
+        hits, unsure = self._float_block(np.array([k], dtype=np.int64), every=True)
+        values = self._values(k)
+        for i, t in enumerate(self._tests):  # the first pair that meets, in test order
+            if hits[0, i] or (unsure[0, i] and self._exact_any(
+                    values, [t], 0, f"configuration {list(k)}") is not None):
+                return t.phrase
+        return None
 
     def tool_points(self, pts: IntArray) -> FloatArray:
         """The tool point in the base frame, (m, 3), float64 (for display)."""

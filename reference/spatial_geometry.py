@@ -357,11 +357,8 @@ def tri_or(ts: Sequence[Tri]) -> Tri:
 
 
 def tri_and(ts: Sequence[Tri]) -> Tri:
-    if any(t is False for t in ts):
-        return False
-    if all(t is True for t in ts):
-        return True
-    return None
+    """All true, by De Morgan: not (any not)."""
+    return tri_not(tri_or([tri_not(t) for t in ts]))
 
 
 def _max(x: Num, y: Num) -> Num:

@@ -206,7 +206,9 @@ def test_float_pass_agrees_with_exact_path(name: str, seed: int) -> None:
     allowed = PANDA_ALWAYS if name == "panda" else UR5_ALWAYS
     w = _world(arm, points=9, allowed_pairs=allowed, **OBSTACLES)  # type: ignore[arg-type]
     pts = np.random.default_rng(seed).integers(0, 9, size=(25, arm.n))
-    assert w.forbidden(pts).tolist() == w.forbidden_exact(pts).tolist()
+    got = w.forbidden(pts)
+    assert got.tolist() == w.forbidden_exact(pts).tolist()
+    assert [w.explain(tuple(p)) is not None for p in pts[:6].tolist()] == got[:6].tolist()
 
 
 # --------------------------------------------------------------------------------------
