@@ -10,6 +10,7 @@ lattice is small (4 to 6 points per joint), so an omniscient search over it is c
 from __future__ import annotations
 
 import json
+import math
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -83,11 +84,13 @@ def spatial_chains(draw: Any, joints: tuple[int, int] = (3, 4)) -> dict[str, Any
             obstacles.append({"sphere": {"center": c, "radius": _dec(draw, 0.03, 0.15)}})
     start = [0.0] * n
     steps = [(hi - lo) / (p - 1) for (lo, hi), p in zip(limits, points, strict=True)]
-    radius = max(steps) * draw(st.sampled_from((1.0, 1.5)))
+    adjacency = draw(st.sampled_from(("axis", "full")))
+    reach = math.sqrt(sum(x * x for x in steps)) if adjacency == "full" else max(steps)
+    radius = round(reach * draw(st.sampled_from((1.01, 1.5))), 6)
     scenario: dict[str, Any] = {
         "name": "random-chain",
         "space": {"lower": [lo for lo, _ in limits], "upper": [hi for _, hi in limits],
-                  "points": points, "adjacency": draw(st.sampled_from(("axis", "full")))},
+                  "points": points, "adjacency": adjacency},
         "robot": {"kind": "urdf", "urdf": "arm.urdf", "base": "base", "tip": "tool",
                   "self_collision": draw(st.booleans())},
         "obstacles": obstacles,
