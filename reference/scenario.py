@@ -22,6 +22,7 @@ from graspcert.reference.lattice import ADJACENCIES, Lattice, Point, exact
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
 from graspcert.reference.urdf import (
     BUILTIN_ARMS,
+    BUILTIN_COVER_PAIRS,
     ChainJoint,
     UrdfArm,
     URDFError,
@@ -492,6 +493,11 @@ def read_urdf_robot(rb: dict[str, Any], folder: Path | None = None) -> UrdfRobot
     if not isinstance(sc, bool):
         raise ScenarioError(f"robot.self_collision: expected true or false, got {sc!r}")
     pairs = _allowed_pairs(rb.get("allowed_pairs", []), arm)
+    if builtin:  # the built-in's cover pairs that meet by construction (docs/spatial.md)
+        body = set(arm.links)
+        cover = {(min(a, b), max(a, b)) for a, b in BUILTIN_COVER_PAIRS[where]
+                 if a in body and b in body}
+        pairs = sorted(set(pairs) | cover)
     spec = {
         "kind": "urdf", "urdf": where, "urdf_text": text, "urdf_sha256": sha,
         "base": base, "tip": tip, "joints": joints, "tool": list(tool),

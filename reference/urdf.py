@@ -51,6 +51,17 @@ BUILTIN_ARMS: dict[str, tuple[str, str, str]] = {
     "panda": ("panda.urdf", "panda_link0", "panda_hand_tcp"),
 }
 
+# name -> the link pairs of the built-in's collision covers that meet at every
+# configuration by construction (like the disabled pairs of an SRDF): a scenario using
+# the built-in always allows them, in addition to its own ``allowed_pairs``
+BUILTIN_COVER_PAIRS: dict[str, tuple[tuple[str, str], ...]] = {
+    "ur5": (("base_link", "upper_arm_link"), ("forearm_link", "wrist_2_link")),
+    "panda": (("panda_link0", "panda_link2"), ("panda_link2", "panda_link4"),
+              ("panda_link3", "panda_link5"), ("panda_link5", "panda_link7"),
+              ("panda_hand", "panda_link7"), ("panda_leftfinger", "panda_link7"),
+              ("panda_link7", "panda_rightfinger"), ("panda_leftfinger", "panda_rightfinger")),
+}
+
 
 class URDFError(ValueError):
     """A URDF (or a request on it) that the arm model cannot take; one line."""

@@ -160,9 +160,6 @@ def rebuild(header: dict[str, Any]) -> tuple[GroundTruth | None, str]:
         typed, problems = type_header(header)
         if typed is None or typed.world is None:
             why = problems[-1] if problems else "no world"
-            if kind == "urdf" and typed is not None:
-                return None, ("the verifier's world model builds no world for this urdf "
-                              "header, so configuration space has no true obstacles")
             return None, f"the scenario in the header does not rebuild ({why})"
         world = vw.build(typed.world, typed.lattice)
     except Exception as e:  # a malformed header from another producer: draw without truth

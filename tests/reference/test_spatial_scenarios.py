@@ -20,7 +20,7 @@ import pytest
 import graspcert
 from graspcert.reference.scenario import Scenario, ScenarioError, load, parse
 from graspcert.reference.spatial import SpatialArmWorld
-from graspcert.reference.urdf import builtin_path
+from graspcert.reference.urdf import BUILTIN_COVER_PAIRS, builtin_path
 from graspcert.traces.io import read_all, schema
 from tests.support import ROOT, edited, subprocess_env
 from tests.support.oracle import free_component
@@ -115,9 +115,14 @@ BAD: list[tuple[str, dict[str, Any], str]] = [
      "obstacles[1].sphere.center: expected 3 numbers"),
     ("object in 2-D", _with(UR5, ("targets", {"object": [0.5, 0.0], "tolerance": 0.1})),
      "targets.object: expected 3 numbers, got 2"),
-    ("self-collision at the start", _with(UR5, ("robot.allowed_pairs", None)),
-     "start.q: the start configuration [0.0, -0.9, 0.9, -1.8, -1.5, 0.0] is forbidden: "
-     "links 'base_link' and 'upper_arm_link' meet"),
+    ("self-collision at the start",
+     _with(UR5, ("space", {"lower": [0.0, -1.2, 1.2, -6.0, -3.0, -0.6],
+                           "upper": [0.6, -0.6, 2.4, 0.0, 0.0, 0.0],
+                           "points": [3, 3, 5, 21, 11, 3]}),
+           ("start.q", [0.0, -1.2, 1.8, -5.7, -1.8, -0.3]), ("obstacles", []),
+           ("targets", {"configurations": [[0.0, -1.2, 1.8, -5.7, -1.8, -0.3]]})),
+     "start.q: the start configuration [0.0, -1.2, 1.8, -5.7, -1.8, -0.3] is forbidden: "
+     "links 'forearm_link' and 'wrist_3_link' meet"),
     ("obstacle at the start", _with(UR5, ("obstacles.0.box", {"lower": [-1.0, -1.0, -1.0],
                                                               "upper": [1.0, 1.0, 0.0]})),
      "start.q: the start configuration [0.0, -0.9, 0.9, -1.8, -1.5, 0.0] is forbidden: link '"),
@@ -342,3 +347,24 @@ def test_panda_shelf_is_large() -> None:
     assert sc.lattice.dim == 7 and sc.lattice.size >= 16**7
     assert sc.spec["robot"]["urdf"] == "panda" and len(sc.targets) == 40
     assert all(sc.world.grasps(np.array(sc.targets), (0.62, 0.0, 0.43), 0.03))
+
+
+@pytest.mark.parametrize("arm", ["ur5", "panda"])
+def test_builtin_cover_pairs_are_allowed_by_default(arm: str) -> None:
+    """A built-in arm with self-collision on and no allowed_pairs can start: the pairs
+    its covers make meet at every configuration are allowed (and written to the header);
+    without them every configuration would be forbidden."""
+    data = {"name": "covers", "space": {"points": [3] * (6 if arm == "ur5" else 7)},
+            "robot": {"kind": "urdf", "urdf": arm},
+            "sensor": {"radius": 7.0}, "start": {"q": [0.0] * (6 if arm == "ur5" else 7)},
+            "targets": {"configurations": [[0.0] * (6 if arm == "ur5" else 7)]}}
+    if arm == "panda":  # q = 0 is outside joints 4 and 6: near the arm's "ready" pose
+        ready = [0.0, -0.8, 0.0, -2.4, 0.0, 1.5, 0.7]
+        data["space"] = {"lower": ready, "upper": [x + 0.1 for x in ready], "points": [3] * 7}
+        data["start"]["q"] = ready
+        data["targets"]["configurations"] = [ready]
+    sc = parse(data)
+    pairs = {tuple(p) for p in sc.spec["robot"]["allowed_pairs"]}
+    assert pairs == {tuple(sorted(p)) for p in BUILTIN_COVER_PAIRS[arm]}
+    bare = SpatialArmWorld(sc.lattice, sc.world.arm)  # type: ignore[attr-defined]
+    assert bool(bare.forbidden(np.array([sc.q0]))[0])  # the covers meet without them

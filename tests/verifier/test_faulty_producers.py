@@ -1,5 +1,8 @@
 """Faulty producers: variants of the reference with one part broken; their traces are rejected.
 
+The spatial (urdf) built-ins take part too: the UR5 in its crate and the UR5 whose
+wrist folds into its forearm.
+
 The faults live here, in the test code (subclasses and wrappers of the reference's
 parts); the reference itself is untouched.  A faulty run may never end (a planner
 that forgets what it knows can walk into the same wall forever), so each run is cut
@@ -110,7 +113,8 @@ def rejected_for(recs: list[dict[str, Any]], invariant: str, world: bool = True)
     assert invariant in invariants(report), explain(report, 4)
 
 
-@pytest.mark.parametrize("name", ["two-link-detour", "four-joint-maze", "walled-target"])
+@pytest.mark.parametrize("name", ["two-link-detour", "four-joint-maze", "walled-target",
+                                  "ur5-enclosed"])
 def test_planner_that_ignores_known_q(name: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", planner=IgnoresKnown(sc.lattice))
@@ -118,7 +122,8 @@ def test_planner_that_ignores_known_q(name: str, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("sensor", [MissesPoints, Lossy])
-@pytest.mark.parametrize("name", ["two-link-detour", "sealed-start", "four-joint-maze"])
+@pytest.mark.parametrize("name", ["two-link-detour", "sealed-start", "four-joint-maze",
+                                  "ur5-self-collision"])
 def test_sensor_that_misses_points(name: str, sensor: type[Sensor], tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", sensor=sensor)
@@ -127,14 +132,16 @@ def test_sensor_that_misses_points(name: str, sensor: type[Sensor], tmp_path: Pa
     assert invariants(blind) - {"format"}, explain(blind, 4)
 
 
-@pytest.mark.parametrize("name", ["two-link-detour", "walled-target", "three-link-clutter"])
+@pytest.mark.parametrize("name", ["two-link-detour", "walled-target", "three-link-clutter",
+                                  "ur5-enclosed"])
 def test_planner_that_gives_up_early(name: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", planner=GivesUpEarly(sc.lattice))
     rejected_for(recs, "certificate")
 
 
-@pytest.mark.parametrize("name", ["colliding-object", "two-link-detour", "sealed-start"])
+@pytest.mark.parametrize("name", ["colliding-object", "two-link-detour", "sealed-start",
+                                  "ur5-enclosed"])
 def test_procedure1_that_prunes_too_much(name: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name)
     recs = run_faulty(sc, tmp_path / "t.jsonl", run_class=PrunesTooMuch)

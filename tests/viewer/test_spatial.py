@@ -176,10 +176,11 @@ def test_panda_static_scene(tmp_path: Path, panda: list[Record]) -> None:
                                [[sc["targets"]["tolerance"]] * 3], rtol=1e-6)
     for entity in ("/workspace/obstacles/boxes", "/workspace/object", "/workspace/tolerance"):
         assert all("event" not in r for r in rows[entity]), entity  # static
-    # no true obstacles in configuration space: the verifier builds no urdf world yet
+    # the verifier builds the urdf world, but 7 joints are shown projected on 3 of them,
+    # where true obstacles are not drawn (a projection of a 7-D set would mislead)
     log = [t for r in rows["/events"] for t in r.get("TextLog:text") or []]
     assert "/cspace/truth" not in rows
-    assert any("no ground truth drawn" in t and "urdf" in t for t in log)
+    assert any("the true obstacles are not drawn" in t for t in log)
     assert any("collision primitives" in t for t in log)
 
 
