@@ -16,10 +16,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
 
 from graspcert.reference.lattice import ADJACENCIES, Lattice, Point, exact
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
+from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
 from graspcert.reference.urdf import (
     BUILTIN_ARMS,
     BUILTIN_COVER_PAIRS,
