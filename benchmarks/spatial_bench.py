@@ -76,7 +76,7 @@ def measure(name: str, repeat: int) -> dict[str, Any]:
         out["run"] = best(lambda: graspcert.run(sc, trace), repeat)
         res = graspcert.run(sc, trace)
         out["claim"] = res.claim
-        out["path_changes"] = res.path_changes
+        out["path_changes"] = res.counts.path_changes
         out["with_world"] = best(lambda: verifier.check(trace), repeat)
         out["no_world"] = best(lambda: verifier.check(trace, world=False), repeat)
         report = verifier.check(trace)
