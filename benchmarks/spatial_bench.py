@@ -56,7 +56,6 @@ def spatial_builtins() -> list[str]:
 def measure(name: str, repeat: int) -> dict[str, Any]:
     """Every figure for one scenario (run in the child process)."""
     from graspcert.reference.spatial import SpatialArmWorld
-
     from graspcert.verifier import world as vw
     from graspcert.verifier.records import type_header
     from graspcert.verifier.spatial import SpatialWorld, grasp_walk

@@ -77,7 +77,8 @@ TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
 ROUNDING = 1e-12  # float64 pass: bound on the rounding of a distance, relative to scale
 PRECISION_CAP = CAP_BITS  # interval bits before a test is undecided
 KEEP_UNDECIDED = 5
-CHUNK = 4096  # configurations per float batch, prefixes per walk block
+CHUNK = 4096  # configurations per float batch
+WALK_CHUNK = 1 << 15  # candidate points per block of the grasp walk
 
 POINT, SEGMENT, BOX = 0, 1, 2
 SHAPES = {"sphere": POINT, "cylinder": SEGMENT, "box": BOX}
@@ -1169,9 +1170,10 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
     of the previous joint at once, as A + B cos v + C sin v (Rodrigues' formula on the
     constant vector to P; a slide: A + v B), and builds full frames only for the
     prefixes that survive; the last joint yields the tool points, judged as
-    :meth:`SpatialWorld.grasp_verdicts` judges them.  Blocks of at most CHUNK
-    prefixes are walked depth first, so memory stays bounded and the codes come out in
-    lexicographic order.
+    :meth:`SpatialWorld.grasp_verdicts` judges them.  Blocks of at most WALK_CHUNK
+    candidates are walked depth first (each joint gathers the prefixes offered to it
+    into such blocks before expanding them), so memory stays bounded and the codes
+    come out in lexicographic order.
     """
     reach = _reaches(world)
     m = world._grasp_margin(obj, tol)
@@ -1199,13 +1201,31 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
         sure.append(codes[verdict == 1])
         maybe.append(codes[verdict >= 1])
 
+    # prefixes waiting at each joint, in lexicographic order: a joint's rows are
+    # gathered into blocks of about WALK_CHUNK candidates before they are expanded, so that
+    # the few survivors of many small expansions do not each cost a numpy round
+    waiting: list[list[tuple[Floats, Floats, IntRows]]] = [[] for _ in range(n)]
+    held = [0] * n
+
+    def offer(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
+        waiting[j].append((rot, pos, codes))
+        held[j] += len(codes)
+        if held[j] * lattice.points[j] >= WALK_CHUNK:
+            flush(j)
+
+    def flush(j: int) -> None:
+        if not waiting[j]:
+            return
+        parts, waiting[j], held[j] = waiting[j], [], 0
+        rot = np.concatenate([p[0] for p in parts])
+        pos = np.concatenate([p[1] for p in parts])
+        codes = np.concatenate([p[2] for p in parts])
+        block = max(1, WALK_CHUNK // lattice.points[j])
+        for lo in range(0, len(codes), block):
+            walk(j, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
+
     def walk(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
         """Rows: the frames of joint j's parent; P_j was kept by the caller."""
-        block = max(1, CHUNK // lattice.points[j])
-        if len(codes) > block:
-            for lo in range(0, len(codes), block):
-                walk(j, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
-            return
         o_rot, o_pos, moves, u, g_rot, g_pos, nxt = chain[j]
         jr = rot @ o_rot  # joint j's frame
         jp = pos + rot @ o_pos
@@ -1232,12 +1252,14 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
         if len(r) == 0:
             return
         nr, npos = _child(jr[r], jp[r], moves, u, values[j][k])
-        walk(j + 1, nr @ g_rot, npos + nr @ g_pos, sub[r, k])
+        offer(j + 1, nr @ g_rot, npos + nr @ g_pos, sub[r, k])
 
     p0 = head[1] + head[0] @ chain[0][1]
     if np.linalg.norm(p0 - target) > reach[0] + tol + m and np.isfinite(p0).all():
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty
-    walk(0, head[0][None, :, :], head[1][None, :], np.zeros(1, dtype=np.int64))
+    offer(0, head[0][None, :, :], head[1][None, :], np.zeros(1, dtype=np.int64))
+    for j in range(n):  # shallow first: a flush feeds the joints below it
+        flush(j)
     empty = np.zeros(0, dtype=np.int64)
     return (np.concatenate(sure) if sure else empty, np.concatenate(maybe) if maybe else empty)
