@@ -11,16 +11,22 @@ which grasp, is decided exactly for the model of docs/spatial.md ("Which sets me
    poses rebuilt from the decimals (joint value ``lower + k·step`` as a Fraction,
    cosines and sines in arb, axes normalised in arb), from 128 bits doubling up to
    16384;
-3. what is still open, in Fractions when the poses are rational (every angle on the
-   way is 0, every length rational);
+3. what is still open, exactly: the two cores are rebuilt in
+   :class:`reference.spatial_exact.ExpRoot` (cosines, sines and reciprocal roots as
+   symbols, in a form unique for the number), and when every number describing them
+   is rational the test is decided in Fractions;
 4. else :class:`reference.exact_trig.UndecidedSign`, naming the configuration.
+
+Every pair is judged in the frame of a *root* link: the base for a pair with an
+obstacle, the two links' lowest common ancestor for a self-collision pair (distances
+do not change under the rigid motion to the base, and only the joints between the
+root and the two links enter, so more cores are rational there).
 
 Pairs whose two bodies cannot move relative to each other (two links joined only by
 fixed or held joints, or a link fixed to the base against an obstacle) have the same
 answer at every configuration; they are decided once, when the world is built, in
-the frame of the link they ride on (their relative pose is often rational there,
-as for the Panda's two fingers).  If such a pair meets, every configuration is
-forbidden.
+the same root frame (their relative pose is often rational there, as for the Panda's
+two fingers).  If such a pair meets, every configuration is forbidden.
 
 B_T (:meth:`SpatialArmWorld.grasp_targets`) is found by the pruned prefix walk of
 docs/spatial.md ("B_T without a full scan").
@@ -39,6 +45,7 @@ from flint import ctx
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
 from graspcert.reference.lattice import IntArray, Lattice, Point, exact
+from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.urdf import ExactOrigin, LinkStep, UrdfArm, step_motions
 
 BoolArray = npt.NDArray[np.bool_]
@@ -85,11 +92,13 @@ class _Body:
 
 @dataclass(frozen=True)
 class _Test:
-    """One pair to judge: bodies ``a`` and ``b`` with kind(a) ≤ kind(b)."""
+    """One pair to judge: bodies ``a`` and ``b`` with kind(a) ≤ kind(b), in the frame
+    of link ``root`` (module docstring)."""
 
     a: int
     b: int
     phrase: str
+    root: int = 0
 
 
 def _arm_body(arm: UrdfArm, p: int) -> _Body:
@@ -124,11 +133,12 @@ def _obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> _Body:
 
 
 class _Poses:
-    """Link poses of one configuration in a :class:`reference.spatial_geometry.Field`,
-    computed on demand from the decimals; ``root`` is the link taken as the frame
-    (``base``, or the link a rigid pair rides on)."""
+    """Link poses of one configuration in a :class:`reference.spatial_geometry.Field`
+    (arb) or a :class:`reference.spatial_exact.ExactField`, computed on demand from
+    the decimals; ``root`` is the link taken as the frame (``_Test.root``).  A joint
+    whose value is exactly 0 (and a fixed joint) is the identity."""
 
-    def __init__(self, f: sg.Field, steps: tuple[LinkStep, ...],
+    def __init__(self, f: sg.Field | ExactField, steps: tuple[LinkStep, ...],
                  values: list[Fraction], root: int = 0) -> None:
         self.f, self.steps, self.values, self.root = f, steps, values, root
         self.memo: dict[int, tuple[sg.Mat, sg.Vec]] = {}
@@ -159,8 +169,8 @@ class _Poses:
         if s.motion == "none" or value == 0:
             return ident
         a = tuple(f.num(v) for v in s.axis_raw)
-        norm = f.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-        x, y, z = (a[0] / norm, a[1] / norm, a[2] / norm)
+        inv = f.inv_sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+        x, y, z = (a[0] * inv, a[1] * inv, a[2] * inv)
         if s.motion == "slide":
             v = f.num(value)
             return ident[0], (v * x, v * y, v * z)
@@ -188,6 +198,30 @@ class _Poses:
 
 def _compose(a: tuple[sg.Mat, sg.Vec], b: tuple[sg.Mat, sg.Vec]) -> tuple[sg.Mat, sg.Vec]:
     return sg.mmul(a[0], b[0]), sg.vadd(sg.mvec(a[0], b[1]), a[1])
+
+
+def _rational_core(c: sg.Core) -> sg.Core:
+    """An exactly built core in Fractions, or :class:`NotRational`.  What must be
+    rational is what describes the set: a point's centre; a segment's two ends (its
+    frame's other axes are not part of it and are dropped: a zero axis never
+    separates); a box's centre and three axes.  Half sizes are decimals already."""
+    def vec(v: sg.Vec) -> sg.Vec:
+        return (rational(v[0]), rational(v[1]), rational(v[2]))
+
+    zero = Fraction(0)
+    half = vec(c.half)
+    if c.kind == sg.POINT:
+        ident = ((Fraction(1), zero, zero), (zero, Fraction(1), zero), (zero, zero, Fraction(1)))
+        return sg.Core(c.kind, vec(c.centre), ident, half)
+    if c.kind == sg.SEGMENT:
+        z = sg.column(c.axes, 2)
+        centre, reach = vec(c.centre), vec(sg.vscale(c.half[2], z))
+        h = half[2]
+        unit = sg.vscale(1 / h, reach) if h else (zero, zero, zero)
+        return sg.Core(c.kind, centre, ((zero, zero, unit[0]), (zero, zero, unit[1]),
+                                        (zero, zero, unit[2])), half)
+    axes = c.axes
+    return sg.Core(c.kind, vec(c.centre), (vec(axes[0]), vec(axes[1]), vec(axes[2])), half)
 
 
 class SpatialArmWorld:
@@ -240,10 +274,9 @@ class SpatialArmWorld:
         moving: list[_Test] = []
         self._always: str | None = None
         for t in tests:
-            root = self._rigid_root(t)
-            if root is None:
+            if not self._rigid(t):
                 moving.append(t)
-            elif self._always is None and self._decide_rigid(t, root):
+            elif self._always is None and self._decide_rigid(t):
                 self._always = t.phrase
         self._tests = tuple(moving)
         self._prepare_arrays()
@@ -282,7 +315,8 @@ class SpatialArmWorld:
 
         def add(i: int, j: int, phrase: str) -> None:
             a, b = (i, j) if self._bodies[i].kind <= self._bodies[j].kind else (j, i)
-            tests.append(_Test(a, b, phrase))
+            root = self._lowest_common(self._link_of(a), self._link_of(b))
+            tests.append(_Test(a, b, phrase, root))
 
         for p in range(n_prim):
             link = arm.primitives[p].link
@@ -302,13 +336,14 @@ class SpatialArmWorld:
         b = self._bodies[body]
         return self.arm.primitive_links[b.prim] if b.prim >= 0 else 0
 
-    def _rigid_root(self, t: _Test) -> int | None:
-        """For a pair without relative motion, the link to judge it in: the lowest
-        common ancestor of the two links (so that the relative pose is built only from
-        the origins between them, rational where those are); None for a moving pair."""
-        la, lb = self._link_of(t.a), self._link_of(t.b)
-        if self._group[la] != self._group[lb]:
-            return None
+    def _rigid(self, t: _Test) -> bool:
+        """The pair's two bodies never move relative to each other."""
+        return self._group[self._link_of(t.a)] == self._group[self._link_of(t.b)]
+
+    def _lowest_common(self, la: int, lb: int) -> int:
+        """The lowest common ancestor of two body links (an obstacle counts as the base,
+        link 0): the frame a pair is judged in, so that its relative pose is built only
+        from the steps between the root and the two links."""
         above = set()
         at = la
         while at >= 0:
@@ -379,44 +414,59 @@ class SpatialArmWorld:
 
     def _judge(self, poses: _Poses, t: _Test) -> sg.Tri:
         f = poses.f
+        assert isinstance(f, sg.Field)
         self.exact_checks += 1
         r = f.num(self._bodies[t.a].radius_q) + f.num(self._bodies[t.b].radius_q)
         return sg.exact_meet(f, self._core(poses, t.a), self._core(poses, t.b), r * r)
 
-    def _exact_any(self, values: list[Fraction], tests: list[_Test], root: int,
+    def _judge_rational(self, poses: _Poses, t: _Test) -> bool:
+        """Step 3: the cores rebuilt exactly; decided in Fractions when every number
+        describing them is rational, else :class:`NotRational`."""
+        self.exact_checks += 1
+        f = sg.Field(True)
+        a = _rational_core(self._core(poses, t.a))
+        b = _rational_core(self._core(poses, t.b))
+        r = self._bodies[t.a].radius_q + self._bodies[t.b].radius_q
+        return bool(sg.exact_meet(f, a, b, r * r))
+
+    def _exact_any(self, values: list[Fraction], tests: list[_Test],
                    where: str) -> _Test | None:
-        """The first of ``tests`` that meets (None if none does), decided exactly."""
+        """The first of ``tests`` that meets (None if none does), decided exactly, each
+        in the frame of its root link."""
         todo = list(tests)
         prec = START_PRECISION
         while todo and prec <= MAX_PRECISION:
             with ctx.workprec(prec):
-                poses = _Poses(sg.Field(False), self._steps, values, root)
+                field = sg.Field(False)
+                poses: dict[int, _Poses] = {}
                 keep = []
                 for t in todo:
-                    v = self._judge(poses, t)
+                    if t.root not in poses:
+                        poses[t.root] = _Poses(field, self._steps, values, t.root)
+                    v = self._judge(poses[t.root], t)
                     if v is True:
                         return t
                     if v is None:
                         keep.append(t)
                 todo = keep
             prec *= 2
-        if not todo:
-            return None
-        poses = _Poses(sg.Field(True), self._steps, values, root)
+        exact: dict[int, _Poses] = {}
         for t in todo:
+            if t.root not in exact:
+                exact[t.root] = _Poses(ExactField(), self._steps, values, t.root)
             try:
-                v = self._judge(poses, t)
+                v = self._judge_rational(exact[t.root], t)
             except sg.NotRational:
                 raise UndecidedSign(
                     f"urdf arm: {where} cannot be decided ({t.phrase}? {MAX_PRECISION} "
-                    "bits do not tell, and the poses are not rational)") from None
+                    "bits do not tell, and the cores are not rational)") from None
             if v:
                 return t
         return None
 
-    def _decide_rigid(self, t: _Test, root: int) -> bool:
+    def _decide_rigid(self, t: _Test) -> bool:
         zero = [Fraction(0)] * self.arm.n  # unused: no chain joint moves inside a group
-        return self._exact_any(zero, [t], root, "every configuration") is not None
+        return self._exact_any(zero, [t], "every configuration") is not None
 
     # --- float pass -------------------------------------------------------------------
 
@@ -481,7 +531,7 @@ class SpatialArmWorld:
                 self.exact_decided += 1
                 k = tuple(int(v) for v in block[row])
                 todo = [self._tests[i] for i in np.flatnonzero(unsure[row]).tolist()]
-                hit = self._exact_any(self._values(k), todo, 0, f"configuration {list(k)}")
+                hit = self._exact_any(self._values(k), todo, f"configuration {list(k)}")
                 out[start + row] = hit is not None
         return out
 
@@ -491,7 +541,7 @@ class SpatialArmWorld:
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
         saved = self.exact_checks
         out = np.array([self._always is not None or self._exact_any(
-            self._values(tuple(k)), list(self._tests), 0, f"configuration {k}") is not None
+            self._values(tuple(k)), list(self._tests), f"configuration {k}") is not None
             for k in pts.tolist()], dtype=bool).reshape(len(pts))
         self.exact_checks = saved
         return out
@@ -505,7 +555,7 @@ class SpatialArmWorld:
         values = self._values(k)
         for i, t in enumerate(self._tests):  # the first pair that meets, in test order
             if hits[0, i] or (unsure[0, i] and self._exact_any(
-                    values, [t], 0, f"configuration {list(k)}") is not None):
+                    values, [t], f"configuration {list(k)}") is not None):
                 return t.phrase
         return None
 
@@ -544,19 +594,23 @@ class SpatialArmWorld:
                 return v
             prec *= 2
         try:
-            return bool(self._grasp_in(sg.Field(True), values, tip, obj_q, tol_q))
+            return bool(self._grasp_in(ExactField(), values, tip, obj_q, tol_q))
         except sg.NotRational:
             raise UndecidedSign(f"urdf arm: whether configuration {list(k)} grasps cannot be "
-                                f"decided ({MAX_PRECISION} bits do not tell, and the pose "
-                                "is not rational)") from None
+                                f"decided ({MAX_PRECISION} bits do not tell, and the tool "
+                                "point is not rational)") from None
 
-    def _grasp_in(self, f: sg.Field, values: list[Fraction], tip: int,
+    def _grasp_in(self, f: sg.Field | ExactField, values: list[Fraction], tip: int,
                   obj_q: list[Fraction], tol_q: Fraction) -> sg.Tri:
+        """|tool point − obj| ≤ tol in balls, or (ExactField) in Fractions when the
+        tool point is rational."""
         self.exact_checks += 1
         poses = _Poses(f, self._steps, values)
         rot, t = poses.pose(tip)
         tool = sg.vadd(sg.mvec(rot, (f.num(self._tool_q[0]), f.num(self._tool_q[1]),
                                      f.num(self._tool_q[2]))), t)
+        if isinstance(f, ExactField):
+            tool = (rational(tool[0]), rational(tool[1]), rational(tool[2]))
         w = sg.vsub(tool, (f.num(obj_q[0]), f.num(obj_q[1]), f.num(obj_q[2])))
         tol = f.num(tol_q)
         return sg.le(sg.vdot(w, w), tol * tol)

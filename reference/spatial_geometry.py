@@ -290,7 +290,8 @@ class NotRational(ArithmeticError):
 class Field:
     """Numbers of the exact path: ``arb`` balls (the caller sets the precision), or,
     with ``rational=True``, exact Fractions (raising :class:`NotRational` for a
-    non-zero angle or an irrational root)."""
+    non-zero angle or an irrational root).  The rational step builds its poses in
+    ``reference.spatial_exact.ExactField`` instead and comes here with rational cores."""
 
     def __init__(self, rational: bool) -> None:
         self.rational = rational
@@ -310,14 +311,15 @@ class Field:
         s, c = self.num(q).sin_cos()
         return c, s
 
-    def sqrt(self, x: Num) -> Num:
+    def inv_sqrt(self, x: Num) -> Num:
+        """1/√x for x > 0 (the reciprocal length of an axis)."""
         if not self.rational:
-            return x.sqrt()
+            return 1 / x.sqrt()
         q = Fraction(x)
         num, den = _isqrt_exact(q.numerator), _isqrt_exact(q.denominator)
-        if num is None or den is None:
+        if num is None or den is None or num == 0:
             raise NotRational("an irrational length")
-        return Fraction(num, den)
+        return Fraction(den, num)
 
     def is_zero(self, x: Num) -> bool:
         """Exactly zero (as opposed to: possibly zero)."""

@@ -36,15 +36,20 @@ zero vector (parallel edges) never separates and is skipped.
    primitives, ``mpmath.libmp.libmpi``, the arithmetic of ``mpmath.iv``) from the
    exact decimals: a joint value is ``lower + k * step`` as a Fraction, cos, sin and
    sqrt are interval enclosures; 128 bits, then
-3. if every input of the test is rational (every angle entering the two poses is 0,
-   every sliding axis has a rational length) the same formulas in Fractions, where the
+3. the two cores rebuilt exactly, in :class:`verifier.trigsum.TrigSum` (cosines,
+   sines and reciprocal axis lengths kept symbolically, in an expansion unique for
+   the number); if every number describing them (a point's centre, a segment's ends,
+   a box's centre and axes) is rational, the same formulas in Fractions, where the
    solver's x^ is the exact minimiser and the bounds coincide; otherwise the interval
    precision doubles up to PRECISION_CAP bits;
 4. anything still open is UNSURE (counted; the first KEEP_UNDECIDED kept).
 
+Each pair is judged in the frame of a root link (:class:`_ExactPoses`): the base
+against an obstacle, the lowest common ancestor of the two links for a self pair.
+
 The rational step comes after one interval pass rather than after the last: its answer
-is exact either way, and an exactly touching pose (rational by nature) would otherwise
-pay for every precision up to the cap.
+is exact either way, and an exactly touching pair (rational cores, typically) would
+otherwise pay for every precision up to the cap.
 """
 
 from __future__ import annotations
@@ -70,6 +75,7 @@ from mpmath.libmp.libmpi import (
 
 from graspcert.verifier.exact import CAP_BITS, START_BITS, mpi_of
 from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.trigsum import NotRational, TrigSum
 from graspcert.verifier.urdf import SpatialArm, turns
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
@@ -98,10 +104,6 @@ def _values(lattice: Lattice, rows: IntRows) -> Floats:
 
 
 # =============================================================== exact numbers
-
-
-class NotRational(Exception):
-    """A pose needs a sine, cosine or square root that is not rational."""
 
 
 class IV:
@@ -164,7 +166,7 @@ class IV:
         return IV(mpi_abs(self.v), self.prec)
 
 
-Num = Fraction | IV
+Num = Fraction | IV | TrigSum
 Arg = Fraction | int | IV
 V3 = list[Num]
 M3 = list[list[Num]]
@@ -218,21 +220,21 @@ def nmax(a: Num, b: Num) -> Num:
     return -nmin(-a, -b)
 
 
-def _sqrt(q: Fraction, prec: int | None) -> Num:
+def _sqrt(q: Fraction, prec: int) -> Num:
     """sqrt(q) for q >= 0: exact when q is a rational square, else an interval."""
     a, b = math.isqrt(q.numerator), math.isqrt(q.denominator)
     if a * a == q.numerator and b * b == q.denominator:
         return Fraction(a, b)
-    if prec is None:
-        raise NotRational
     return IV(mpi_sqrt(mpi_of(q, prec + 16), prec), prec)
 
 
 def _cos_sin(theta: Fraction, prec: int | None) -> tuple[Num, Num]:
+    """Intervals of ``prec`` bits, or (None) exact :class:`verifier.trigsum.TrigSum`;
+    exactly 1 and 0 for the angle 0."""
     if theta == 0:
         return ONE, ZERO
     if prec is None:
-        raise NotRational
+        return TrigSum.cos_sin(theta)
     c, s = mpi_cos_sin(mpi_of(theta, prec + 16), prec)
     return IV(c, prec), IV(s, prec)
 
@@ -300,7 +302,11 @@ def _rpy(rpy: Sequence[Fraction], prec: int | None) -> M3:
 
 
 def _unit(axis: Sequence[Fraction], prec: int | None) -> V3:
-    n = _sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2, prec)
+    m = axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2
+    if prec is None:
+        inv = TrigSum.inv_root(m)
+        return [a * inv for a in axis]
+    n = _sqrt(m, prec)
     return [a / n for a in axis]
 
 
@@ -325,7 +331,9 @@ Core = tuple[int, Any, Num]  # (kind, data, radius); data per kind, see _core_da
 
 class _ExactPoses:
     """The exact poses of one configuration, built on demand (one system: intervals of
-    ``prec`` bits, or Fractions when ``prec`` is None, which raise NotRational).
+    ``prec`` bits, or, when ``prec`` is None, exact :class:`verifier.trigsum.TrigSum`
+    numbers; then the cores handed out are in Fractions, or NotRational is raised).
+    A joint whose value is exactly 0 is the identity.
 
     Poses are taken in the frame of a ``root`` link, an ancestor of the links
     concerned: the base for a test against an obstacle, the two links' lowest common
@@ -373,17 +381,25 @@ class _ExactPoses:
         r, p = self.body(c, root)
         kind = w.kind[c]
         size = w.arm.exact_bodies[c].size
+        q = self._rational
         if kind == POINT:
-            return POINT, p, size[0]
+            return POINT, q(p), size[0]
         if kind == SEGMENT:
             hl = size[1] / 2
             axis = _col(r, 2)
-            return SEGMENT, (_sub(p, _scale(hl, axis)), _scale(2 * hl, axis)), size[0]
-        return BOX, (p, r, [s / 2 for s in size]), ZERO
+            return SEGMENT, (q(_sub(p, _scale(hl, axis))), q(_scale(2 * hl, axis))), size[0]
+        return BOX, (q(p), [q(row) for row in r], [s / 2 for s in size]), ZERO
+
+    def _rational(self, v: Sequence[Num]) -> V3:
+        """In the exact system, the numbers as Fractions (NotRational unless every one
+        is rational): a test is decided exactly only on rational cores."""
+        if self.prec is not None:
+            return list(v)
+        return [x.value() if isinstance(x, TrigSum) else x for x in v]
 
     def tool(self, tool: Sequence[Fraction]) -> V3:
         r, p = self.link(self.world.tip_index)
-        return _add(p, _mat_vec(r, list(tool)))
+        return self._rational(_add(p, _mat_vec(r, list(tool))))
 
 
 def _clamp01(t: Fraction) -> Fraction:
@@ -1067,7 +1083,7 @@ class SpatialWorld:
             try:
                 v = _sub(poses.tool(self.q_tool), target)
             except NotRational:
-                continue
+                continue  # the tool point is not rational: more bits
             s = sgn(_dot(v, v) - t2)
             if s is not None:
                 self.exact_decided += 1
