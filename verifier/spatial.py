@@ -57,7 +57,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Iterator, Sequence
 from fractions import Fraction
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -166,7 +166,7 @@ class IV:
         return IV(mpi_abs(self.v), self.prec)
 
 
-Num = Fraction | IV | TrigSum
+Num = Fraction | IV
 Arg = Fraction | int | IV
 V3 = list[Num]
 M3 = list[list[Num]]
@@ -233,8 +233,8 @@ def _cos_sin(theta: Fraction, prec: int | None) -> tuple[Num, Num]:
     exactly 1 and 0 for the angle 0."""
     if theta == 0:
         return ONE, ZERO
-    if prec is None:
-        return TrigSum.cos_sin(theta)
+    if prec is None:  # typed as Num: pose numbers, Fractions again before any test
+        return cast(tuple[Num, Num], TrigSum.cos_sin(theta))
     c, s = mpi_cos_sin(mpi_of(theta, prec + 16), prec)
     return IV(c, prec), IV(s, prec)
 
@@ -304,7 +304,7 @@ def _rpy(rpy: Sequence[Fraction], prec: int | None) -> M3:
 def _unit(axis: Sequence[Fraction], prec: int | None) -> V3:
     m = axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2
     if prec is None:
-        inv = TrigSum.inv_root(m)
+        inv = cast(Num, TrigSum.inv_root(m))  # as in _cos_sin
         return [a * inv for a in axis]
     n = _sqrt(m, prec)
     return [a / n for a in axis]

@@ -5,6 +5,15 @@ or two collision primitives (sphere, box, cylinder), joint origins and rpy with 
 decimals, axes along a coordinate axis or tilted; a few obstacle boxes and spheres
 near the arm's reach; the object at the tool point of a random configuration. The
 lattice is small (4 to 6 points per joint), so an omniscient search over it is cheap.
+
+Exact touches are wanted (spheres of two decimals meet at exactly the sum of their
+radii), but not those neither side can decide: a capsule or a sphere whose centre
+keeps one coordinate rational while the others are not (a turn about a coordinate
+axis keeps that coordinate) can rest exactly on the face of an obstacle box, and
+then its cores are irrational and the touch undecided (docs/spatial.md, "Deciding
+exactly"; tests/test_spatial_agree.py shows it).  So the obstacle boxes' faces are
+moved off the grid the arm's rational coordinates live on (multiples of 1/600: two
+decimals, half sizes, prismatic steps of 0.2/3, 0.2/4 or 0.2/5) by 0.0003.
 """
 
 from __future__ import annotations
@@ -77,8 +86,9 @@ def spatial_chains(draw: Any, joints: tuple[int, int] = (3, 4)) -> dict[str, Any
         c = [_dec(draw, -0.5, 0.5), _dec(draw, -0.5, 0.5), _dec(draw, 0.0, 0.7)]
         if draw(st.booleans()):
             h = [_dec(draw, 0.03, 0.15) for _ in range(3)]
-            lo = [round(a - b, 4) for a, b in zip(c, h, strict=True)]
-            hi = [round(a + b, 4) for a, b in zip(c, h, strict=True)]
+            # faces off the arm's grid by 0.0003 (see the module docstring)
+            lo = [round(a - b - 0.0003, 4) for a, b in zip(c, h, strict=True)]
+            hi = [round(a + b + 0.0003, 4) for a, b in zip(c, h, strict=True)]
             obstacles.append({"box": {"lower": lo, "upper": hi}})
         else:
             obstacles.append({"sphere": {"center": c, "radius": _dec(draw, 0.03, 0.15)}})
