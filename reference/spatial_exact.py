@@ -39,6 +39,16 @@ Exact = Union[Fraction, "ExpRoot"]
 _ZERO = Fraction(0)
 
 
+def _accumulate(out: dict[Key, Gauss], key: Key, re: Fraction, im: Fraction) -> None:
+    """out[key] += re + i·im, dropping a coefficient that becomes zero."""
+    a, b = out.get(key, (_ZERO, _ZERO))
+    a, b = a + re, b + im
+    if a or b:
+        out[key] = (a, b)
+    else:
+        out.pop(key, None)
+
+
 class ExpRoot:
     """A finite sum of frequencies and reciprocal roots (module docstring)."""
 
@@ -57,12 +67,7 @@ class ExpRoot:
     def __add__(self, other: ExpRoot | Fraction | int) -> ExpRoot:
         out = dict(self.terms)
         for k, (re, im) in ExpRoot.of(other).terms.items():
-            a, b = out.get(k, (_ZERO, _ZERO))
-            a, b = a + re, b + im
-            if a or b:
-                out[k] = (a, b)
-            else:
-                out.pop(k, None)
+            _accumulate(out, k, re, im)
         return ExpRoot(out)
 
     __radd__ = __add__
@@ -90,12 +95,7 @@ class ExpRoot:
                 re, im = r1 * r2 - i1 * i2, r1 * i2 + i1 * r2
                 for m in shared:  # (m^(-1/2))² = 1/m
                     re, im = re / m, im / m
-                a, b = out.get(k, (_ZERO, _ZERO))
-                a, b = a + re, b + im
-                if a or b:
-                    out[k] = (a, b)
-                else:
-                    out.pop(k, None)
+                _accumulate(out, k, re, im)
         return ExpRoot(out)
 
     __rmul__ = __mul__

@@ -77,6 +77,7 @@ from graspcert.verifier.exact import CAP_BITS, START_BITS, mpi_of
 from graspcert.verifier.lattice import Lattice, Point, exact
 from graspcert.verifier.trigsum import NotRational, TrigSum
 from graspcert.verifier.urdf import SpatialArm, turns
+from graspcert.verifier.world import _values
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
 TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
@@ -93,14 +94,6 @@ Verdicts = npt.NDArray[np.int8]
 Floats = npt.NDArray[np.float64]
 Mask = npt.NDArray[np.bool_]
 Vec3 = tuple[float, float, float]
-
-
-def _values(lattice: Lattice, rows: IntRows) -> Floats:
-    """Joint values of index rows in float64."""
-    lo = np.array(lattice.lower, dtype=np.float64)
-    st = np.array([float(s) for s in lattice.steps], dtype=np.float64)
-    out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
-    return out
 
 
 # =============================================================== exact numbers
