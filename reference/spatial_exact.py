@@ -33,6 +33,8 @@ from typing import Union
 
 from graspcert.reference.spatial_geometry import NotRational
 
+MAX_PRODUCTS = 1 << 16  # term products one multiplication may form before giving up
+
 Key = tuple[Fraction, frozenset[Fraction]]
 Gauss = tuple[Fraction, Fraction]
 Exact = Union[Fraction, "ExpRoot"]
@@ -87,6 +89,10 @@ class ExpRoot:
             if not q:
                 return ExpRoot({})
             return ExpRoot({k: (re * q, im * q) for k, (re, im) in self.terms.items()})
+        if len(self.terms) * len(other.terms) > MAX_PRODUCTS:
+            # a chain of many non-zero angles: the expansion grows as 2^angles; past
+            # this bound the number is not seen to be rational (the test is undecided)
+            raise NotRational("the exact expansion of a pose is too large")
         out: dict[Key, Gauss] = {}
         for (b1, m1), (r1, i1) in self.terms.items():
             for (b2, m2), (r2, i2) in other.terms.items():

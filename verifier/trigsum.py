@@ -16,7 +16,9 @@ theorem, real form), so a number has one expansion in this basis whatever
 expression built it, and it is rational iff that expansion is a single rational
 constant.  Products of different roots (m and 4m, say) are not recognised as
 rational: such a number counts as not rational (docs/spatial.md says so for both
-sides).  Nothing is approximated; :meth:`TrigSum.value` answers or raises
+sides), and neither is a number whose expansion would need more than MAX_PRODUCTS
+term products in one multiplication (a pose of many non-zero angles).  Nothing is
+approximated; :meth:`TrigSum.value` answers or raises
 :class:`NotRational`.
 """
 
@@ -29,6 +31,7 @@ Base = tuple[str, Fraction, frozenset[Fraction]]
 Scalar = Fraction | int
 
 ONE_KEY: Base = ("c", Fraction(0), frozenset())
+MAX_PRODUCTS = 1 << 16  # term products one multiplication may form before giving up
 
 
 class NotRational(Exception):
@@ -104,6 +107,10 @@ class TrigSum:
     def __mul__(self, x: TrigSum | Scalar) -> TrigSum:
         if not isinstance(x, TrigSum):
             return TrigSum({k: c * x for k, c in self.parts.items()} if x else {})
+        if len(self.parts) * len(x.parts) > MAX_PRODUCTS:
+            # many non-zero angles: the expansion grows as 2^angles; past this bound
+            # the number is not seen to be rational (the test stays undecided)
+            raise NotRational
         out: dict[Base, Fraction] = {}
         for (k1, a, r1), c1 in self.parts.items():
             for (k2, b, r2), c2 in x.parts.items():
