@@ -29,6 +29,7 @@ from graspcert.api import load_scenario, run
 from graspcert.reference import __version__
 from graspcert.reference.algorithm import Run, RunResult, header_fields
 from graspcert.reference.exact_trig import UndecidedSign
+from graspcert.reference.planner import PLANNERS
 from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
 from graspcert.traces.io import Observer, deferred_interrupts, header_record
 
@@ -227,7 +228,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
         print(f"  loaded {sc.name} in {took:.1f}s: {sc.lattice.dim} joints, "
               f"{sc.lattice.size:,} lattice points, B_T {len(sc.targets)}", file=sys.stderr)
     sc_file = _scenario_file(a.scenario)
-    overrides = {k: v for k, v in (("memory", a.memory), ("target_order", a.order)) if v}
+    overrides = {k: v for k, v in (("memory", a.memory), ("target_order", a.order),
+                                   ("planner", a.planner)) if v}
     if overrides:
         sc = sc.with_options(**overrides)
     out = _output_path(a.output, sc, sc_file)
@@ -455,6 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--json", action="store_true", help="print one JSON object with the result")
     r.add_argument("--memory", choices=MEMORY_MODES, help="override options.memory")
     r.add_argument("--order", choices=TARGET_ORDERS, help="override options.target_order")
+    r.add_argument("--planner", choices=PLANNERS, help="override options.planner (PI's search)")
     r.add_argument("--view", nargs="?", const="auto", choices=("auto", "spawn", "serve", "save"),
                    help="stream the run to Rerun while it happens: spawn the native viewer, "
                    "serve the web viewer on 127.0.0.1, or save an .rrd (default: spawn when "

@@ -17,7 +17,9 @@ Choices the paper leaves open (documented in docs/model.md):
 * STEP 4 case 1 also counts the point the robot stands on when it starts to follow
   a path (this matters only when q0 itself is in B_T);
 * ``target_order = "nearest"`` picks the target of B_T closest in moves to the
-  robot instead of the first (an option beyond the paper).
+  robot instead of the first (an option beyond the paper);
+* ``planner`` names PI's search (``adaptive`` or ``astar``, reference/planner.py);
+  the paper asks only for a planner on known information.
 """
 
 from __future__ import annotations
@@ -30,7 +32,13 @@ import numpy as np
 
 from graspcert.reference import __version__
 from graspcert.reference.lattice import IntArray, Point
-from graspcert.reference.planner import AStarPlanner, Path, Unreachable
+from graspcert.reference.planner import (
+    AdaptivePlanner,
+    AStarPlanner,
+    Path,
+    Unreachable,
+    make_planner,
+)
 from graspcert.reference.scenario import Scenario
 from graspcert.reference.sensor import Sensor
 from graspcert.traces.io import TraceWriter
@@ -79,7 +87,7 @@ class Run:
 
     scenario: Scenario
     trace: TraceWriter
-    planner: AStarPlanner | None = None
+    planner: AStarPlanner | AdaptivePlanner | None = None
     on_progress: Callable[[Run], None] | None = None
     position: Point = ()
     targets: list[Point] = field(default_factory=list)  # B_T, in order
@@ -92,7 +100,7 @@ class Run:
         self.lattice = sc.lattice
         self.sensor = Sensor(sc.lattice, sc.world, sc.stencil)
         if self.planner is None:
-            self.planner = AStarPlanner(sc.lattice)
+            self.planner = make_planner(sc.options.planner, sc.lattice)
         self.position = sc.q0
         self.targets = list(sc.targets)
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from graspcert.reference.lattice import ADJACENCIES, Lattice, Point, exact
+from graspcert.reference.planner import PLANNERS
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
 from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
 from graspcert.reference.urdf import (
@@ -43,6 +44,7 @@ from graspcert.reference.world import (
 ROBOT_KINDS = ("cspace", "planar-arm", "urdf")
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
+DEFAULT_PLANNER = "astar"  # PI's search (reference/planner.py, docs/model.md "PI")
 SNAP_TOLERANCE = 1e-6  # of a lattice step
 MAX_ENUMERATED = 20_000_000  # lattice points scanned for object targets
 MAX_FLAT = 2**62
@@ -60,9 +62,11 @@ class Options:
 
     memory: str = "persistent"  # known forbidden set kept across Algorithm 1 calls
     target_order: str = "first"  # "nearest" is an option beyond the paper
+    planner: str = DEFAULT_PLANNER  # PI's search; the paper leaves it open
 
     def as_dict(self) -> dict[str, str]:
-        return {"memory": self.memory, "target_order": self.target_order}
+        return {"memory": self.memory, "target_order": self.target_order,
+                "planner": self.planner}
 
 
 @dataclass(frozen=True)
@@ -84,6 +88,7 @@ class Scenario:
         opts = Options(**{**self.options.as_dict(), **changes})
         _check_choice("options.memory", opts.memory, MEMORY_MODES)
         _check_choice("options.target_order", opts.target_order, TARGET_ORDERS)
+        _check_choice("options.planner", opts.planner, PLANNERS)
         spec = {**self.spec, "options": opts.as_dict()}
         return Scenario(self.name, spec, self.lattice, self.world, self.radius,
                         self.stencil, self.q0, self.targets, opts)
@@ -671,12 +676,13 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario
     op = data.get("options", {})
     if not isinstance(op, dict):
         raise ScenarioError("[options]: expected a table")
-    _no_unknown(op, {"memory", "target_order"}, "options")
+    _no_unknown(op, {"memory", "target_order", "planner"}, "options")
     options = Options(
         memory=_check_choice("options.memory", op.get("memory", "persistent"), MEMORY_MODES),
         target_order=_check_choice(
             "options.target_order", op.get("target_order", "first"), TARGET_ORDERS
         ),
+        planner=_check_choice("options.planner", op.get("planner", DEFAULT_PLANNER), PLANNERS),
     )
     spec: dict[str, Any] = {
         "name": name,

@@ -31,6 +31,7 @@ MIN_LINK = 1e-100  # planar arm: the shortest link (keeps the float64 pass clear
 SNAP = Fraction(1, 10**6)  # of a lattice step: how close q0 must be to start.q
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
+PLANNERS = ("adaptive", "astar")  # scenario.options.planner: informational only
 EVENT_TYPES = ("select", "algorithm1", "sense", "procedure1", "plan", "procedure2",
                "moves", "blocked", "end")
 TOTALS = ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls",
@@ -280,9 +281,11 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
         if radius <= 0:
             raise FormatError("scenario.sensor.radius: must be > 0")
         opts = _obj(sc["options"], "scenario.options")
-        extra = sorted(set(opts) - {"memory", "target_order"})
+        extra = sorted(set(opts) - {"memory", "target_order", "planner"})
         if extra:
             raise FormatError(f"scenario.options.{extra[0]}: unknown option")
+        if "planner" in opts:  # informational: PI's search; the checks do not depend on it
+            _choice(opts["planner"], "scenario.options.planner", PLANNERS)
         memory = _choice(_need(opts, "memory", "scenario.options"), "scenario.options.memory",
                          MEMORY_MODES)
         order = _choice(_need(opts, "target_order", "scenario.options"),

@@ -16,6 +16,8 @@ from hypothesis import HealthCheck, given, settings
 
 import graspcert
 from graspcert import scenarios, verifier
+from graspcert.reference.planner import PLANNERS
+from graspcert.reference.scenario import DEFAULT_PLANNER
 from tests.support import EXAMPLES
 from tests.support.traces import (
     arm_worlds,
@@ -47,6 +49,33 @@ def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", SMALL)
 def test_builtin_options_accepted(name: str, memory: str, order: str, tmp_path: Path) -> None:
     sc = graspcert.load_scenario(name).with_options(memory=memory, target_order=order)
+    produce(sc, tmp_path / "t.jsonl")
+    report = verifier.check(tmp_path / "t.jsonl")
+    assert report.accepted, explain(report)
+
+
+OTHER_PLANNERS = [p for p in PLANNERS if p != DEFAULT_PLANNER]
+
+
+@pytest.mark.parametrize("planner", OTHER_PLANNERS)
+@pytest.mark.parametrize("name", scenarios.names())
+def test_builtin_accepted_with_every_planner(name: str, planner: str, tmp_path: Path) -> None:
+    """PI's choice changes no invariant: the trace of each planner is accepted (the
+    default planner's are checked above), and its header names the planner."""
+    sc = graspcert.load_scenario(name).with_options(planner=planner)
+    recs = produce(sc, tmp_path / "t.jsonl")
+    report = verifier.check(tmp_path / "t.jsonl")
+    assert report.accepted, explain(report)
+    assert recs[0]["scenario"]["options"]["planner"] == planner
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+@pytest.mark.parametrize("name", ["walled-target", "sealed-start"])
+def test_per_call_memory_accepted_with_every_planner(name: str, planner: str,
+                                                     tmp_path: Path) -> None:
+    """Per-call memory gives each Algorithm 1 call a new known set: the adaptive
+    planner must drop what it learned (docs/model.md "PI")."""
+    sc = graspcert.load_scenario(name).with_options(planner=planner, memory="per-call")
     produce(sc, tmp_path / "t.jsonl")
     report = verifier.check(tmp_path / "t.jsonl")
     assert report.accepted, explain(report)
