@@ -16,7 +16,8 @@ of its own (so that its peak resident memory, ru_maxrss, is its own):
 * ``expanded``: points expanded by PI over the run (the sum of the ``plan``
   records' ``expanded``), ``plans``, ``path changes``, ``moves``;
 * ``moves / best``: moves against the omniscient shortest path from q0 to the
-  nearest reachable target (``benchmarks/run_bench.py``), where the run grasps;
+  nearest reachable target (``benchmarks/run_bench.py``), where the run grasps and
+  the world is not a URDF arm (judging its points one by one would take minutes);
 * ``peak MB``: the child's peak resident memory (Python and NumPy included).
 
 Results go to ``benchmarks/results/planner.md`` with the command.
@@ -90,7 +91,7 @@ def measure(scene: str, planner: str, repeat: int, budget: float) -> dict[str, A
     for key in ("plans", "path_changes", "moves"):
         out[key] = end[key]
     out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    if out["claim"] == "grasped":
+    if out["claim"] == "grasped" and sc.spec["robot"]["kind"] != "urdf":
         from benchmarks.run_bench import omniscient_shortest
 
         shortest = omniscient_shortest(sc)

@@ -23,31 +23,16 @@ from graspcert.reference.planner import (
     Unreachable,
     make_planner,
 )
+from tests.reference.test_parts import _bfs as bfs  # the breadth-first oracle
 
 SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
-def _bfs(lat: Lattice, start: Point, known: set[int]) -> dict[Point, int]:
-    dist = {start: 0}
-    frontier = [start]
-    moves = lat.moves.tolist()
-    while frontier:
-        nxt = []
-        for p in frontier:
-            for m in moves:
-                q = tuple(a + b for a, b in zip(p, m, strict=True))
-                if lat.contains(q) and lat.flat(q) not in known and q not in dist:
-                    dist[q] = dist[p] + 1
-                    nxt.append(q)
-        frontier = nxt
-    return dist
-
-
 def _check(lat: Lattice, s: Point, t: Point, known: set[int],
            res: Path | Unreachable) -> None:
     """The answer is what PI promises: a shortest valid path, or a closed certificate."""
-    dist = _bfs(lat, s, known)
+    dist = bfs(lat, s, known)
     if t in dist:
         assert isinstance(res, Path), "a path exists but the planner claims none"
         assert res.points[0] == s and res.points[-1] == t
