@@ -47,6 +47,7 @@ from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from graspcert.reference.lattice import IntArray, Lattice, Point
 
@@ -94,9 +95,9 @@ class _Side:
     goal_coords: IntArray
     batch: int
     learned: dict[int, int] | None = None  # learned heuristic (AdaptivePlanner), read only
-    closed: dict[int, int] = field(default_factory=dict)  # point -> parent (-1: root)
+    closed: dict[int, int] = field(default_factory=dict)  # point -> g, its exact distance
     layers: list[tuple[int, list[int]]] = field(default_factory=list)  # (g, points expanded)
-    buckets: dict[tuple[int, int], list[tuple[IntArray, IntArray]]] = field(default_factory=dict)
+    buckets: dict[tuple[int, int], list[IntArray]] = field(default_factory=dict)
     keys: list[tuple[int, int]] = field(default_factory=list)
     expanded: int = 0
     found: bool = False
@@ -104,7 +105,7 @@ class _Side:
     def __post_init__(self) -> None:
         root = np.array([self.root])
         h = self._h(self.lattice.unflat_many(root), root)
-        self._push(int(h[0]), int(h[0]), root, np.array([-1]))
+        self._push(int(h[0]), int(h[0]), root)
 
     def _h(self, coords: IntArray, flat: IntArray) -> IntArray:
         """The obstacle-free distance to the goal, raised to the learned values."""
@@ -116,12 +117,12 @@ class _Side:
             h = np.maximum(h, up)
         return h
 
-    def _push(self, f: int, h: int, nodes: IntArray, parents: IntArray) -> None:
+    def _push(self, f: int, h: int, nodes: IntArray) -> None:
         key = (f, h)
         if key not in self.buckets:
             self.buckets[key] = []
             heapq.heappush(self.keys, key)
-        self.buckets[key].append((nodes, parents))
+        self.buckets[key].append(nodes)
 
     @property
     def exhausted(self) -> bool:
@@ -131,25 +132,22 @@ class _Side:
         """Expand up to ``batch`` open points of the smallest key."""
         key = self.keys[0]
         chunks = self.buckets[key]
-        nodes = np.concatenate([c[0] for c in chunks])
-        parents = np.concatenate([c[1] for c in chunks])
+        nodes = np.concatenate(chunks)
         closed = self.closed
-        keep = _first_new(nodes, closed.keys())
-        nodes, parents = nodes[keep], parents[keep]
-        take, rest = slice(0, self.batch), slice(self.batch, None)
+        nodes = nodes[_first_new(nodes, closed.keys())]
         if len(nodes) > self.batch:
-            self.buckets[key] = [(nodes[rest], parents[rest])]
+            self.buckets[key] = [nodes[self.batch:]]
+            nodes = nodes[:self.batch]
         else:
             del self.buckets[key]
             heapq.heappop(self.keys)
-        nodes, parents = nodes[take], parents[take]
         if len(nodes) == 0:
             return
         node_list = nodes.tolist()
-        closed.update(zip(node_list, parents.tolist(), strict=True))
-        self.expanded += len(nodes)
         f, h = key
         g = f - h
+        closed.update(dict.fromkeys(node_list, g))
+        self.expanded += len(nodes)
         self.layers.append((g, node_list))
         if self.goal in closed:
             self.found = True
@@ -159,32 +157,92 @@ class _Side:
         nb = coords[:, None, :] + lat.moves[None, :, :]
         inside = lat.inside_mask(nb.reshape(-1, lat.dim))
         flat = (nodes[:, None] + (lat.moves @ lat.strides)[None, :]).reshape(-1)
-        src = np.repeat(nodes, len(lat.moves))
         nbc = nb.reshape(-1, lat.dim)
-        flat, src, nbc = flat[inside], src[inside], nbc[inside]
+        flat, nbc = flat[inside], nbc[inside]
         ok = _first_new(flat, closed.keys(), known)
-        flat, src, nbc = flat[ok], src[ok], nbc[ok]
+        flat, nbc = flat[ok], nbc[ok]
         if len(flat) == 0:
             return
         hn = self._h(nbc, flat)
         for hv in np.unique(hn).tolist():
-            sel = hn == hv
-            self._push(g + 1 + hv, hv, flat[sel], src[sel])
+            self._push(g + 1 + hv, hv, flat[hn == hv])
 
     def open_f(self, bound: int) -> int:
         """The smallest f among the open keys (stale ones included), at most ``bound``."""
         return min(bound, self.keys[0][0]) if self.keys else bound
 
-    def path_to_goal(self) -> list[int]:
-        out = [self.goal]
-        while self.closed[out[-1]] != -1:
-            out.append(self.closed[out[-1]])
-        out.reverse()
-        return out
+
+def _neighbours(lat: Lattice, nodes: IntArray) -> tuple[IntArray, npt.NDArray[np.bool_]]:
+    """Flat codes of every move from every node (rows), and which of them lie in X."""
+    coords = lat.unflat_many(nodes)
+    nb = coords[:, None, :] + lat.moves[None, :, :]
+    inside = lat.inside_mask(nb.reshape(-1, lat.dim)).reshape(len(nodes), len(lat.moves))
+    flat: IntArray = nodes[:, None] + (lat.moves @ lat.strides)[None, :]
+    return flat, inside
+
+
+def _walk(lat: Lattice, side: _Side, forward: bool, start: int, target: int,
+          order: list[int]) -> list[int]:
+    """The shortest path the tie order picks, through points ``side`` closed.
+
+    A closed point's g is its exact distance from the side's root.  If the forward
+    side reached the target, the points on a shortest path are found by a sweep back
+    from the target, layer by layer (a point of g = k adjacent to one of the layer
+    k + 1); if the backward side reached the robot, a neighbour is one step closer
+    along a shortest path exactly when its g (its distance to the target) is one less.
+    From the robot, each step takes the first move of ``order`` (most recently made
+    first) that stays on a shortest path, and that move becomes the most recent.
+    """
+    closed = side.closed
+    length = closed[side.goal]
+    if forward:
+        by_g: dict[int, list[int]] = {}
+        for g, nodes in side.layers:
+            by_g.setdefault(g, []).extend(nodes)
+        layer = np.array([target], dtype=np.int64)
+        dag = {length: {target}}
+        for k in range(length - 1, -1, -1):
+            cand = np.array(by_g.get(k, []), dtype=np.int64)
+            if len(cand):
+                flat, inside = _neighbours(lat, cand)
+                hit = (np.isin(flat, layer) & inside).any(axis=1)
+                layer = cand[hit]
+            else:
+                layer = cand
+            dag[k] = set(layer.tolist())
+
+        def on_path(k: int, n: int) -> bool:
+            return n in dag[k]
+    else:
+        def on_path(k: int, n: int) -> bool:
+            return closed.get(n) == length - k
+
+    order = list(order)
+    moves = lat.moves.tolist()
+    deltas = (lat.moves @ lat.strides).tolist()
+    sizes = lat.points
+    out = [start]
+    cur = start
+    for k in range(1, length + 1):
+        ks = lat.unflat(cur)
+        for j, m in enumerate(order):
+            if not all(0 <= a + d < n for a, d, n in zip(ks, moves[m], sizes, strict=True)):
+                continue
+            nxt = cur + deltas[m]
+            if on_path(k, nxt):
+                del order[j]
+                order.insert(0, m)
+                break
+        else:  # pragma: no cover - the closed g are exact, so a step always exists
+            raise AssertionError("no step along a shortest path")
+        cur = nxt
+        out.append(cur)
+    return out
 
 
 def _bidirectional(lat: Lattice, start: Point, target: Point, known: set[int], batch: int,
-                   learned: dict[int, int] | None) -> tuple[Path | Unreachable, _Side]:
+                   learned: dict[int, int] | None,
+                   order: list[int]) -> tuple[Path | Unreachable, _Side]:
     """Both sides in lockstep; ``learned`` raises the forward side's heuristic."""
     s, t = lat.flat(start), lat.flat(target)
     fwd = _Side(lat, s, t, np.array(target, dtype=np.int64), batch, learned)
@@ -200,12 +258,42 @@ def _bidirectional(lat: Lattice, start: Point, target: Point, known: set[int], b
             ), fwd
         side.step(known)
         if side.found:
-            flats = side.path_to_goal()
-            if side is bwd:
-                flats.reverse()
+            flats = _walk(lat, side, side is fwd, s, t, order)
             pts = lat.unflat_many(np.array(flats, dtype=np.int64))
             return Path([tuple(int(v) for v in row) for row in pts],
                         fwd.expanded + bwd.expanded), fwd
+
+
+@dataclass
+class _TieOrder:
+    """The robot's moves, most recently made first: PI's order among shortest paths.
+
+    It starts as the lattice's move order (``Lattice.moves``, lexicographic: the
+    negative step of the first joint first) and learns from the last path returned:
+    when the next plan starts on it, the robot has made its moves up to there.
+    """
+
+    order: list[int] = field(default_factory=list)
+    last: list[Point] = field(default_factory=list)
+
+    def before(self, lat: Lattice, start: Point) -> list[int]:
+        """The order for a plan from ``start``, after the moves made along the last path."""
+        if not self.order:
+            self.order = list(range(len(lat.moves)))
+        if start in self.last:
+            index = {tuple(m): i for i, m in enumerate(lat.moves.tolist())}
+            upto = self.last[:self.last.index(start) + 1]
+            for a, b in itertools.pairwise(upto):
+                m = index[tuple(y - x for x, y in zip(a, b, strict=True))]
+                self.order.remove(m)
+                self.order.insert(0, m)
+        self.last = []
+        return self.order
+
+    def after(self, res: Path | Unreachable) -> Path | Unreachable:
+        if isinstance(res, Path):
+            self.last = res.points
+        return res
 
 
 @dataclass
@@ -214,12 +302,15 @@ class AStarPlanner:
 
     lattice: Lattice
     batch: int = 256
+    ties: _TieOrder = field(default_factory=_TieOrder)
 
     def plan(self, start: Point, target: Point, known: set[int]) -> Path | Unreachable:
         """Algorithm 1 STEP 3: L(q^n, q^T) avoiding ``known`` (flat indices), or a certificate."""
+        order = self.ties.before(self.lattice, start)
         if start == target:
-            return Path([start], 0)
-        return _bidirectional(self.lattice, start, target, known, self.batch, None)[0]
+            return self.ties.after(Path([start], 0))
+        res = _bidirectional(self.lattice, start, target, known, self.batch, None, order)[0]
+        return self.ties.after(res)
 
 
 @dataclass
@@ -234,6 +325,7 @@ class AdaptivePlanner:
     lattice: Lattice
     batch: int = 256
     learned: dict[int, int] = field(default_factory=dict)
+    ties: _TieOrder = field(default_factory=_TieOrder)
     _target: Point | None = None
     _known: set[int] | None = None
     _known_size: int = 0
@@ -244,17 +336,19 @@ class AdaptivePlanner:
             self.learned = {}  # another target, or a known set that did not just grow
             self._target, self._known = target, known
         self._known_size = len(known)
+        order = self.ties.before(self.lattice, start)
         if start == target:
-            return Path([start], 0)
-        res, fwd = _bidirectional(self.lattice, start, target, known, self.batch, self.learned)
+            return self.ties.after(Path([start], 0))
+        res, fwd = _bidirectional(self.lattice, start, target, known, self.batch,
+                                  self.learned, order)
         if isinstance(res, Path):
             top = fwd.open_f(len(res.points) - 1)
             learned = self.learned
-            for g, nodes in fwd.layers:
-                if top - g > 0:
-                    get = learned.get
-                    learned.update((n, max(top - g, get(n, 0))) for n in nodes)
-        return res
+            get = learned.get
+            for n, g in fwd.closed.items():
+                if top - g > get(n, 0):
+                    learned[n] = top - g
+        return self.ties.after(res)
 
 
 PLANNERS = ("adaptive", "astar")

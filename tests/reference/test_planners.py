@@ -144,3 +144,20 @@ def test_make_planner_names() -> None:
     assert isinstance(make_planner("astar", lat), AStarPlanner)
     assert isinstance(make_planner("adaptive", lat), AdaptivePlanner)
     assert set(PLANNERS) == {"astar", "adaptive"}
+
+
+def test_tie_order_keeps_going_the_way_the_robot_went() -> None:
+    """Among shortest paths PI takes the move the robot made last (docs/model.md "PI"):
+    the path runs straight and turns once; after the robot has gone along it, the next
+    plan keeps its latest direction first."""
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (7, 7))
+    for name in PLANNERS:
+        planner = make_planner(name, lat)
+        first = planner.plan((0, 0), (2, 2), set())
+        assert isinstance(first, Path)
+        # fresh: the lattice's move order, (0, 1) before (1, 0); then straight on
+        assert first.points == [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2)]
+        # the robot went to (1, 2) (last move (1, 0)); from there to (4, 4): (1, 0) first
+        again = planner.plan((1, 2), (4, 4), set())
+        assert isinstance(again, Path)
+        assert again.points == [(1, 2), (2, 2), (3, 2), (4, 2), (4, 3), (4, 4)]
