@@ -16,7 +16,14 @@ obstacle-free distance (L1 for axis moves, L-infinity for full moves: admissible
 and consistent).  With unit costs, g = f - h is fixed by the key, so points of one
 key can be expanded as a NumPy batch (at most ``batch`` at a time) without losing
 optimality; preferring small h among equal f makes the search dive towards the
-goal.  State is dictionaries keyed by the touched points only: memory grows with
+goal.  A closed point's g is its exact distance from the side's root.
+
+Which shortest path (docs/model.md "PI", the tie order): not the one the search met
+first, but one walked from the robot through the winning side's closed points, each
+step the first move that stays on a shortest path in the order of the robot's moves
+most recently made first (:class:`_TieOrder`, :func:`_walk`): the robot keeps going
+the way it went instead of switching among equal detours.  State is dictionaries
+keyed by the touched points only: memory grows with
 what the search touches, never with the lattice.  networkx is not used here
 because its searches need the graph materialised, and the lattice (up to 10^9
 points) must stay implicit.
