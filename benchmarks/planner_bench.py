@@ -3,6 +3,7 @@
     python benchmarks/planner_bench.py                       # every scene; results file
     python benchmarks/planner_bench.py six-joint-giga        # one scene (name or file)
     python benchmarks/planner_bench.py --budget 120 --no-write
+    python benchmarks/planner_bench.py --baseline a633072 six-joint-giga   # old vs new code
 
 Scenes: the two slab scenes of issue 8 (``benchmarks/scenes/``: a 16^6 lattice, two
 slab walls whose openings lie at the far end of a joint from where the robot meets
@@ -100,9 +101,13 @@ def measure(scene: str, planner: str, repeat: int, budget: float) -> dict[str, A
     return out
 
 
-def _child(scene: str, planner: str, repeat: int, budget: float) -> dict[str, Any]:
-    cmd = [sys.executable, __file__, "--one", scene, planner, "--repeat", str(repeat),
-           "--budget", str(budget)]
+def _child(scene: str, planner: str, repeat: int, budget: float,
+           script: Path | None = None) -> dict[str, Any]:
+    """One measurement in a child process; ``script``: this benchmark as another
+    checkout of the repository has it (that checkout's code is imported, since the
+    script puts its own folder first on the path)."""
+    cmd = [sys.executable, str(script or __file__), "--one", scene, planner, "--repeat",
+           str(repeat), "--budget", str(budget)]
     done = subprocess.run(cmd, capture_output=True, text=True, check=True)
     row: dict[str, Any] = json.loads(done.stdout.splitlines()[-1])
     return row
@@ -126,11 +131,17 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=1, help="runs per figure; the best counts")
     ap.add_argument("--budget", type=float, default=300.0, help="CPU seconds per run")
     ap.add_argument("--no-write", action="store_true", help="table on stdout only")
+    ap.add_argument("--baseline", metavar="REV",
+                    help="also run every scene and planner with the code of git revision "
+                         "REV (a temporary checkout), alternating with this tree's, in this "
+                         "one run; rows are marked with the revision")
     ap.add_argument("--one", nargs=2, metavar=("SCENE", "PLANNER"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.one:
         print(json.dumps(measure(a.one[0], a.one[1], a.repeat, a.budget)))
         return 0
+    if a.baseline:
+        return _against(a)
     names = a.scenes or scene_names()
     head = ("| scene | planner | CPU s | expanded | plans | path changes | moves | "
             "omniscient moves | moves / omniscient | peak MB |\n"
@@ -155,6 +166,35 @@ def main() -> int:
         out = ROOT / "benchmarks" / "results" / "planner.md"
         out.write_text(text, encoding="utf-8")
         print(f"wrote {out.relative_to(ROOT)}")
+    return 0
+
+
+def _against(a: argparse.Namespace) -> int:
+    """The old code and the new, side by side in one run (results on stdout only)."""
+    names = a.scenes or scene_names()
+    with tempfile.TemporaryDirectory() as d:
+        old = Path(d) / "baseline"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q",
+                        str(old), a.baseline], check=True)
+        try:
+            print("| scene | planner | code | CPU s | expanded | plans | path changes | "
+                  "moves |\n|---|---|---|--:|--:|--:|--:|--:|", flush=True)
+            for name in names:
+                for planner in PLANNERS:
+                    for tag, script in ((a.baseline, old / "benchmarks" / "planner_bench.py"),
+                                        ("this tree", None)):
+                        try:
+                            row = _child(name, planner, a.repeat, a.budget, script)
+                        except subprocess.CalledProcessError:
+                            print(f"| {name} | {planner} | {tag} | (not available) |||||")
+                            continue
+                        cpu = "> budget" if row["cpu"] is None else f"{row['cpu']:.2f}"
+                        print(f"| {name} | {planner} | {tag} | {cpu} | {row['expanded']:,} | "
+                              f"{row['plans']:,} | {row['path_changes']:,} | "
+                              f"{row['moves']:,} |", flush=True)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                            str(old)], check=False)
     return 0
 
 
