@@ -531,7 +531,8 @@ def test_verify_marks_each_violation(tmp_path: Path, monkeypatch: pytest.MonkeyP
     rows = read_rrd(rrd)
     texts = violation_rows(rows)
     assert (10, texts[0][1]) == texts[0] and "plan" in texts[0][1] and "[29,27]" in texts[0][1]
-    assert texts[1][0] == 32 and "claim" in texts[1][1]  # no seq: marked at the end
+    last = read_all(EXAMPLES / "two-link-detour.jsonl")[-1]["seq"]
+    assert texts[1][0] == last and "claim" in texts[1][1]  # no seq: marked at the end
     marker = rows["/cspace/violations"]
     assert marker[0]["event"] == 10 and marker[0]["Points2D:labels"] == ["plan"]
     assert marker[0]["Points2D:colors"][0] == int.from_bytes(bytes(S.VIOLATION), "big")
@@ -777,7 +778,7 @@ def test_unreadable_line_mid_trace_is_skipped(tmp_path: Path,
     rows = read_rrd(rrd)
     warns = warn_texts(rows)
     assert (4, "line 6: not valid JSON (nested too deeply): skipped") in warns
-    assert max(r["event"] for r in rows["/events"]) == 32  # drawn to the end
+    assert max(r["event"] for r in rows["/events"]) == read_all(DETOUR)[-1]["seq"]  # to the end
 
 
 def test_non_utf8_line_mid_trace_is_skipped(tmp_path: Path) -> None:
@@ -787,7 +788,7 @@ def test_non_utf8_line_mid_trace_is_skipped(tmp_path: Path) -> None:
     trace.write_bytes(b"\n".join(raw))
     items = list(scan_trace(trace))
     assert BadLine(4, "unreadable (binary or not UTF-8)") in items
-    assert sum(not isinstance(i, BadLine) for i in items) == 32
+    assert sum(not isinstance(i, BadLine) for i in items) == len(read_all(DETOUR)) - 1
 
 
 def gz_bytes(records: list[dict[str, Any]], tmp_path: Path) -> bytes:
