@@ -2,7 +2,10 @@
 
 The verifier's own judgement of docs/spatial.md ("Which sets meet", "Deciding
 exactly", "B_T without a full scan"), written apart from the producer: the arm comes
-from :mod:`verifier.urdf`, the geometry and the exact arithmetic are here.
+from :mod:`verifier.urdf`; the exact numbers are :mod:`verifier.spatial_numbers`, the
+pair kernels (exact and float64) :mod:`verifier.spatial_pairs`.  Here: the world (its
+primitives, pairs and float margins), the exact poses, the decision sequence below,
+the grasp tests and the pruned walk for B_T.
 
 **The sets.**  Every collision primitive is a *core* grown by a radius: a point (URDF
 sphere, obstacle sphere), a segment (a URDF cylinder, judged as its capsule: the
@@ -11,20 +14,6 @@ frame, an obstacle box axis-aligned), r = 0 for boxes.  Two primitives meet iff 
 distance between their cores is <= r1 + r2; touching meets.  A configuration is
 FORBIDDEN iff an arm primitive meets an obstacle, or (self-collision) primitives of two
 links meet that are distinct, not joined by one joint, and not an allowed pair.
-
-**Distances as convex programs.**  Each core is the affine image of a box of
-parameters (a point: none; a segment: t in [0, 1]; a box: x in [-h, h]^3), so the
-squared distance of two cores is the minimum of a convex quadratic F over a box of
-parameters.  For any feasible parameter x^, F(x^) is an upper bound of the minimum and,
-by convexity, F(x^) + min over the parameter box of grad F(x^) . (x - x^) (a sum of
-per-coordinate minima at the box's ends: the Frank-Wolfe bound) is a lower bound; both
-are exact at the minimiser.  Point-point and point-box are closed forms; point-segment,
-segment-segment and segment-box use this with x^ from a direct solver (the clamped foot;
-the least of the interior and the four end candidates; the root of the piecewise linear
-derivative along the segment).  Box-box (r = 0) is judged by separating axes: the
-boxes are disjoint iff one of the 15 axes (three face normals of each, nine cross
-products of their edges) strictly separates them; a cross product that is exactly the
-zero vector (parallel edges) never separates and is skipped.
 
 **Deciding exactly** (docs/spatial.md, invariant 11):
 
@@ -57,24 +46,44 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Iterator, Sequence
 from fractions import Fraction
-from typing import Any, cast
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
-from mpmath.libmp import mpf_lt, mpf_sign, to_rational
-from mpmath.libmp.libmpi import (
-    mpi_abs,
-    mpi_add,
-    mpi_cos_sin,
-    mpi_div,
-    mpi_mul,
-    mpi_neg,
-    mpi_sqrt,
-    mpi_sub,
-)
 
-from graspcert.verifier.exact import CAP_BITS, START_BITS, mpi_of
+from graspcert.verifier.exact import CAP_BITS, START_BITS
 from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.spatial_numbers import (
+    M3,
+    V3,
+    ZERO,
+    Num,
+    add,
+    col,
+    cos_sin,
+    dot,
+    eye,
+    mat_mul,
+    mat_vec,
+    scale,
+    sgn,
+    sqrt,
+    sub,
+)
+from graspcert.verifier.spatial_pairs import (
+    BOX,
+    POINT,
+    SEGMENT,
+    Core,
+    Floats,
+    exact_test,
+    f_bb,
+    f_pb,
+    f_ps,
+    f_sb,
+    f_ss,
+    fdot,
+)
 from graspcert.verifier.trigsum import NotRational, TrigSum
 from graspcert.verifier.urdf import SpatialArm, turns
 from graspcert.verifier.world import _values
@@ -87,207 +96,24 @@ KEEP_UNDECIDED = 5
 CHUNK = 4096  # configurations per float batch
 WALK_CHUNK = 1 << 15  # candidate points per block of the grasp walk
 
-POINT, SEGMENT, BOX = 0, 1, 2
 SHAPES = {"sphere": POINT, "cylinder": SEGMENT, "box": BOX}
 
 IntRows = npt.NDArray[np.int64]
 Verdicts = npt.NDArray[np.int8]
-Floats = npt.NDArray[np.float64]
 Mask = npt.NDArray[np.bool_]
 Vec3 = tuple[float, float, float]
 
 
-# =============================================================== exact numbers
-
-
-class IV:
-    """A closed interval of mpmath floats at ``prec`` bits holding an exact real.
-
-    The operations round outwards (``mpi_*``), so by induction every result holds the
-    exact value of the expression.  Rational operands are converted with
-    :func:`verifier.exact.mpi_of` (the tightest enclosure); a product with an exact 0
-    is an exact 0, so the zeros of a structurally exact pose stay exact.
-    """
-
-    __slots__ = ("prec", "v")
-
-    def __init__(self, v: tuple[Any, Any], prec: int) -> None:
-        self.v = v
-        self.prec = prec
-
-    def _o(self, other: Arg) -> tuple[Any, Any]:
-        if isinstance(other, IV):
-            return other.v
-        return mpi_of(other, self.prec)
-
-    def __add__(self, other: Arg) -> Num:
-        if not isinstance(other, IV) and other == 0:
-            return self
-        return IV(mpi_add(self.v, self._o(other), self.prec), self.prec)
-
-    __radd__ = __add__
-
-    def __sub__(self, other: Arg) -> Num:
-        if not isinstance(other, IV) and other == 0:
-            return self
-        return IV(mpi_sub(self.v, self._o(other), self.prec), self.prec)
-
-    def __rsub__(self, other: Arg) -> Num:
-        return IV(mpi_sub(self._o(other), self.v, self.prec), self.prec)
-
-    def __mul__(self, other: Arg) -> Num:
-        if not isinstance(other, IV):
-            if other == 0:
-                return Fraction(0)
-            if other == 1:
-                return self
-        return IV(mpi_mul(self.v, self._o(other), self.prec), self.prec)
-
-    __rmul__ = __mul__
-
-    def __truediv__(self, other: Arg) -> Num:
-        return IV(mpi_div(self.v, self._o(other), self.prec), self.prec)
-
-    def __rtruediv__(self, other: Arg) -> Num:
-        if not isinstance(other, IV) and other == 0:
-            return Fraction(0)
-        return IV(mpi_div(self._o(other), self.v, self.prec), self.prec)
-
-    def __neg__(self) -> IV:
-        return IV(mpi_neg(self.v), self.prec)
-
-    def __abs__(self) -> IV:
-        return IV(mpi_abs(self.v), self.prec)
-
-
-Num = Fraction | IV
-Arg = Fraction | int | IV
-V3 = list[Num]
-M3 = list[list[Num]]
-ZERO, ONE, HALF = Fraction(0), Fraction(1), Fraction(1, 2)
-
-
-def sgn(x: Num) -> int | None:
-    """The exact sign of x, or None when its interval holds 0 and is not the point 0."""
-    if isinstance(x, Fraction):
-        return (x > 0) - (x < 0)
-    lo, hi = x.v
-    if mpf_sign(lo) > 0:
-        return 1
-    if mpf_sign(hi) < 0:
-        return -1
-    if mpf_sign(lo) == 0 and mpf_sign(hi) == 0:
-        return 0
-    return None
-
-
-def _ends(x: IV) -> tuple[Fraction, Fraction]:
-    p, q = to_rational(x.v[0])
-    r, s = to_rational(x.v[1])
-    return Fraction(p, q), Fraction(r, s)
-
-
-def mid(x: Num) -> Fraction:
-    """A rational inside x (its midpoint): where the solvers work."""
-    if isinstance(x, Fraction):
-        return x
-    a, b = _ends(x)
-    return (a + b) / 2
-
-
-def _lift(x: Num, prec: int) -> IV:
-    return x if isinstance(x, IV) else IV(mpi_of(x, prec), prec)
-
-
-def nmin(a: Num, b: Num) -> Num:
-    """min(a, b), an enclosure when either is an interval (min is monotone)."""
-    if isinstance(a, Fraction) and isinstance(b, Fraction):
-        return min(a, b)
-    prec = a.prec if isinstance(a, IV) else b.prec  # type: ignore[union-attr]
-    x, y = _lift(a, prec).v, _lift(b, prec).v
-    return IV((y[0] if mpf_lt(y[0], x[0]) else x[0], y[1] if mpf_lt(y[1], x[1]) else x[1]),
-              prec)
-
-
-def nmax(a: Num, b: Num) -> Num:
-    """max(a, b), likewise."""
-    return -nmin(-a, -b)
-
-
-def _sqrt(q: Fraction, prec: int) -> Num:
-    """sqrt(q) for q >= 0: exact when q is a rational square, else an interval."""
-    a, b = math.isqrt(q.numerator), math.isqrt(q.denominator)
-    if a * a == q.numerator and b * b == q.denominator:
-        return Fraction(a, b)
-    return IV(mpi_sqrt(mpi_of(q, prec + 16), prec), prec)
-
-
-def _cos_sin(theta: Fraction, prec: int | None) -> tuple[Num, Num]:
-    """Intervals of ``prec`` bits, or (None) exact :class:`verifier.trigsum.TrigSum`;
-    exactly 1 and 0 for the angle 0."""
-    if theta == 0:
-        return ONE, ZERO
-    if prec is None:  # typed as Num: pose numbers, Fractions again before any test
-        return cast(tuple[Num, Num], TrigSum.cos_sin(theta))
-    c, s = mpi_cos_sin(mpi_of(theta, prec + 16), prec)
-    return IV(c, prec), IV(s, prec)
-
-
-def _dot(a: Sequence[Num], b: Sequence[Num]) -> Num:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _sub(a: Sequence[Num], b: Sequence[Num]) -> V3:
-    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-
-
-def _add(a: Sequence[Num], b: Sequence[Num]) -> V3:
-    return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-
-
-def _scale(k: Num, a: Sequence[Num]) -> V3:
-    return [k * a[0], k * a[1], k * a[2]]
-
-
-def nabs(x: Num) -> Num:
-    if isinstance(x, Fraction):
-        return abs(x)
-    return abs(x)
-
-
-def _cross(a: Sequence[Num], b: Sequence[Num]) -> V3:
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _mat_vec(m: M3, v: Sequence[Num]) -> V3:
-    return [_dot(m[0], v), _dot(m[1], v), _dot(m[2], v)]
-
-
-def _tmat_vec(m: M3, v: Sequence[Num]) -> V3:
-    """m^T v."""
-    return [m[0][k] * v[0] + m[1][k] * v[1] + m[2][k] * v[2] for k in range(3)]
-
-
-def _mat_mul(a: M3, b: M3) -> M3:
-    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)]
-            for i in range(3)]
-
-
-def _col(m: M3, k: int) -> V3:
-    return [m[0][k], m[1][k], m[2][k]]
-
-
-def _eye() -> M3:
-    return [[ONE, ZERO, ZERO], [ZERO, ONE, ZERO], [ZERO, ZERO, ONE]]
+# =============================================================== exact poses
 
 
 def _rpy(rpy: Sequence[Fraction], prec: int | None) -> M3:
     """Rz(yaw) Ry(pitch) Rx(roll) (docs/urdf.md), from exact angles."""
     if not any(rpy):
-        return _eye()
-    cr, sr = _cos_sin(rpy[0], prec)
-    cp, sp = _cos_sin(rpy[1], prec)
-    cy, sy = _cos_sin(rpy[2], prec)
+        return eye()
+    cr, sr = cos_sin(rpy[0], prec)
+    cp, sp = cos_sin(rpy[1], prec)
+    cy, sy = cos_sin(rpy[2], prec)
     return [
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
@@ -298,17 +124,17 @@ def _rpy(rpy: Sequence[Fraction], prec: int | None) -> M3:
 def _unit(axis: Sequence[Fraction], prec: int | None) -> V3:
     m = axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2
     if prec is None:
-        inv = cast(Num, TrigSum.inv_root(m))  # as in _cos_sin
+        inv = cast(Num, TrigSum.inv_root(m))  # as in spatial_numbers.cos_sin
         return [a * inv for a in axis]
-    n = _sqrt(m, prec)
+    n = sqrt(m, prec)
     return [a / n for a in axis]
 
 
 def _turn(u: Sequence[Num], angle: Fraction, prec: int | None) -> M3:
     """The rotation by ``angle`` about the unit axis u: c I + s [u]x + (1 - c) u u^T."""
     if angle == 0:
-        return _eye()
-    c, s = _cos_sin(angle, prec)
+        return eye()
+    c, s = cos_sin(angle, prec)
     v = 1 - c
     ux, uy, uz = u
     return [
@@ -316,11 +142,6 @@ def _turn(u: Sequence[Num], angle: Fraction, prec: int | None) -> M3:
         [uy * ux * v + uz * s, c + uy * uy * v, uy * uz * v - ux * s],
         [uz * ux * v - uy * s, uz * uy * v + ux * s, c + uz * uz * v],
     ]
-
-
-# =============================================================== exact cores and tests
-
-Core = tuple[int, Any, Num]  # (kind, data, radius); data per kind, see _core_data
 
 
 class _ExactPoses:
@@ -349,24 +170,24 @@ class _ExactPoses:
             return got
         ex = self.world.arm.exact_links[i]
         if i == root:
-            got = (_eye(), [ZERO, ZERO, ZERO])
+            got = (eye(), [ZERO, ZERO, ZERO])
         else:
             pr, pp = self.link(ex.parent, root)
             own = _rpy(ex.rpy, self.prec)
             off: V3 = list(ex.xyz)
             value = ex.bias + (ex.gain * self.q[ex.source] if ex.source >= 0 else 0)
             if ex.moves == "turn" and value != 0:
-                own = _mat_mul(own, _turn(_unit(ex.axis, self.prec), value, self.prec))
+                own = mat_mul(own, _turn(_unit(ex.axis, self.prec), value, self.prec))
             elif ex.moves == "slide" and value != 0:
-                off = _add(off, _mat_vec(own, _scale(value, _unit(ex.axis, self.prec))))
-            got = (_mat_mul(pr, own), _add(pp, _mat_vec(pr, off)))
+                off = add(off, mat_vec(own, scale(value, _unit(ex.axis, self.prec))))
+            got = (mat_mul(pr, own), add(pp, mat_vec(pr, off)))
         self._frames[(i, root)] = got
         return got
 
     def body(self, k: int, root: int) -> tuple[M3, V3]:
         eb = self.world.arm.exact_bodies[k]
         r, p = self.link(eb.at, root)
-        return _mat_mul(r, _rpy(eb.rpy, self.prec)), _add(p, _mat_vec(r, list(eb.xyz)))
+        return mat_mul(r, _rpy(eb.rpy, self.prec)), add(p, mat_vec(r, list(eb.xyz)))
 
     def core(self, c: int, root: int) -> Core:
         w = self.world
@@ -380,8 +201,8 @@ class _ExactPoses:
             return POINT, q(p), size[0]
         if kind == SEGMENT:
             hl = size[1] / 2
-            axis = _col(r, 2)
-            return SEGMENT, (q(_sub(p, _scale(hl, axis))), q(_scale(2 * hl, axis))), size[0]
+            axis = col(r, 2)
+            return SEGMENT, (q(sub(p, scale(hl, axis))), q(scale(2 * hl, axis))), size[0]
         return BOX, (q(p), [q(row) for row in r], [s / 2 for s in size]), ZERO
 
     def _rational(self, v: Sequence[Num]) -> V3:
@@ -393,364 +214,7 @@ class _ExactPoses:
 
     def tool(self, tool: Sequence[Fraction]) -> V3:
         r, p = self.link(self.world.tip_index)
-        return self._rational(_add(p, _mat_vec(r, list(tool))))
-
-
-def _clamp01(t: Fraction) -> Fraction:
-    return min(max(t, ZERO), ONE)
-
-
-def _clampv(u: Num, h: Num) -> Num:
-    """clamp(u, -h, h)."""
-    return nmin(nmax(u, -h), h)
-
-
-def _fw(value: Num, grads: Sequence[Num], at: Sequence[Fraction],
-        bounds: Sequence[tuple[Fraction, Fraction]]) -> tuple[Num, Num]:
-    """(lower, upper) bounds of a convex function's minimum over a box of parameters
-    from its value and gradient at a feasible point (module docstring)."""
-    lo = value
-    for g, x, (a, b) in zip(grads, at, bounds, strict=True):
-        lo = lo + nmin(g * (a - x), g * (b - x))
-    return lo, value
-
-
-Q3 = Sequence[Fraction]
-
-
-def _qdot(a: Q3, b: Q3) -> Fraction:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _qsub(a: Q3, b: Q3) -> list[Fraction]:
-    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-
-
-def _qadd(a: Q3, b: Q3) -> list[Fraction]:
-    return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-
-
-def _qscale(k: Fraction, a: Q3) -> list[Fraction]:
-    return [k * a[0], k * a[1], k * a[2]]
-
-
-def _ps_solve(p: Q3, a: Q3, d: Q3) -> Fraction:
-    dd = _qdot(d, d)
-    return _clamp01(_qdot(_qsub(p, a), d) / dd) if dd else ZERO
-
-
-def _e_ps(p: V3, a: V3, d: V3) -> tuple[Num, Num]:
-    """Point p to segment a + t d: squared distance bounds."""
-    t = _ps_solve([mid(x) for x in p], [mid(x) for x in a], [mid(x) for x in d])
-    v = _sub(_add(a, _scale(t, d)), p)
-    return _fw(_dot(v, v), [2 * _dot(d, v)], [t], [(ZERO, ONE)])
-
-
-def _ss_value(a1: Q3, d1: Q3, a2: Q3, d2: Q3, s: Fraction, t: Fraction) -> Fraction:
-    v = _qsub(_qadd(a1, _qscale(s, d1)), _qadd(a2, _qscale(t, d2)))
-    return _qdot(v, v)
-
-
-def _ss_solve(a1: Q3, d1: Q3, a2: Q3, d2: Q3) -> tuple[Fraction, Fraction]:
-    """The exact minimiser (s, t) of |a1 + s d1 - a2 - t d2|^2 over [0, 1]^2: the least
-    of the interior stationary point (when valid) and the four edge candidates (a
-    minimiser on the square's boundary is a point-segment foot)."""
-    cands: list[tuple[Fraction, Fraction]] = [
-        (ZERO, _ps_solve(a1, a2, d2)), (ONE, _ps_solve(_qadd(a1, d1), a2, d2)),
-        (_ps_solve(a2, a1, d1), ZERO), (_ps_solve(_qadd(a2, d2), a1, d1), ONE),
-    ]
-    r = _qsub(a1, a2)
-    aa, ee, bb = _qdot(d1, d1), _qdot(d2, d2), _qdot(d1, d2)
-    cc, ff = _qdot(d1, r), _qdot(d2, r)
-    den = aa * ee - bb * bb
-    if den:
-        s = (bb * ff - cc * ee) / den
-        t = (aa * ff - bb * cc) / den
-        if 0 <= s <= 1 and 0 <= t <= 1:
-            cands.append((s, t))
-    return min(cands, key=lambda st: _ss_value(a1, d1, a2, d2, *st))
-
-
-def _e_ss(a1: V3, d1: V3, a2: V3, d2: V3) -> tuple[Num, Num]:
-    s, t = _ss_solve(*([mid(x) for x in v] for v in (a1, d1, a2, d2)))
-    v = _sub(_add(a1, _scale(s, d1)), _add(a2, _scale(t, d2)))
-    return _fw(_dot(v, v), [2 * _dot(d1, v), -2 * _dot(d2, v)], [s, t],
-               [(ZERO, ONE), (ZERO, ONE)])
-
-
-def _e_pb(p: V3, c: V3, r: M3, h: V3) -> tuple[Num, Num]:
-    """Point to box: the squared distance in the box's frame, a closed form."""
-    x = _tmat_vec(r, _sub(p, c))
-    e = [x[k] - _clampv(x[k], h[k]) for k in range(3)]
-    f = _dot(e, e)
-    return f, f
-
-
-def _sb_slope(a: Sequence[Fraction], d: Sequence[Fraction], h: Sequence[Fraction],
-              t: Fraction) -> Fraction:
-    out = ZERO
-    for k in range(3):
-        u = a[k] + t * d[k]
-        out += 2 * (u - min(max(u, -h[k]), h[k])) * d[k]
-    return out
-
-
-def _sb_solve(a: Sequence[Fraction], d: Sequence[Fraction], h: Sequence[Fraction]) -> Fraction:
-    """The exact minimiser over [0, 1] of the squared distance from a + t d to the box
-    [-h, h]: the root of its derivative, which is nondecreasing and linear between the
-    breakpoints a_k + t d_k = +-h_k."""
-    ts = {ZERO, ONE}
-    for k in range(3):
-        if d[k]:
-            for e in (-h[k], h[k]):
-                t = (e - a[k]) / d[k]
-                if 0 < t < 1:
-                    ts.add(t)
-    order = sorted(ts)
-    slopes = [_sb_slope(a, d, h, t) for t in order]
-    if slopes[0] >= 0:
-        return ZERO
-    for i in range(1, len(order)):
-        if slopes[i] >= 0:
-            t0, t1, f0, f1 = order[i - 1], order[i], slopes[i - 1], slopes[i]
-            return t0 - f0 * (t1 - t0) / (f1 - f0)
-    return ONE
-
-
-def _e_sb(a: V3, d: V3, c: V3, r: M3, h: V3) -> tuple[Num, Num]:
-    """Segment a + t d to box: in the box's frame, the Frank-Wolfe bounds at the
-    solver's t."""
-    al = _tmat_vec(r, _sub(a, c))
-    dl = _tmat_vec(r, d)
-    t = _sb_solve([mid(x) for x in al], [mid(x) for x in dl], [mid(x) for x in h])
-    u = _add(al, _scale(t, dl))
-    e = [u[k] - _clampv(u[k], h[k]) for k in range(3)]
-    return _fw(_dot(e, e), [2 * _dot(e, dl)], [t], [(ZERO, ONE)])
-
-
-def _zero(v: Sequence[Num]) -> bool:
-    return all(sgn(x) == 0 for x in v)
-
-
-def _e_bb(c1: V3, r1: M3, h1: V3, c2: V3, r2: M3, h2: V3) -> int | None:
-    """Box-box by separating axes: 0 apart, 1 meet, None open."""
-    e1 = [_col(r1, k) for k in range(3)]
-    e2 = [_col(r2, k) for k in range(3)]
-    dc = _sub(c2, c1)
-    axes = e1 + e2 + [_cross(a, b) for a in e1 for b in e2]
-    unknown = False
-    for ax in axes:
-        if _zero(ax):
-            continue  # parallel edges: never a separating axis
-        sep = nabs(_dot(ax, dc))
-        for k in range(3):
-            sep = sep - h1[k] * nabs(_dot(ax, e1[k])) - h2[k] * nabs(_dot(ax, e2[k]))
-        s = sgn(sep)
-        if s == 1:
-            return 0
-        if s is None:
-            unknown = True
-    return None if unknown else 1
-
-
-def _exact_test(a: Core, b: Core) -> int | None:
-    """Do two cores grown by their radii meet: 1, 0, or None (open in this system)."""
-    if a[0] > b[0]:
-        a, b = b, a
-    ka, da, ra = a
-    kb, db, rb = b
-    if (ka, kb) == (BOX, BOX):
-        return _e_bb(*da, *db)
-    if (ka, kb) == (POINT, POINT):
-        v = _sub(da, db)
-        lo = hi = _dot(v, v)
-    elif (ka, kb) == (POINT, SEGMENT):
-        lo, hi = _e_ps(da, *db)
-    elif (ka, kb) == (POINT, BOX):
-        lo, hi = _e_pb(da, *db)
-    elif (ka, kb) == (SEGMENT, SEGMENT):
-        lo, hi = _e_ss(*da, *db)
-    else:
-        lo, hi = _e_sb(*da, *db)
-    r2 = (ra + rb) * (ra + rb)
-    s = sgn(hi - r2)
-    if s is not None and s <= 0:
-        return 1
-    if sgn(lo - r2) == 1:
-        return 0
-    return None
-
-
-# =============================================================== float kernels
-# Each takes per-entry arrays (E, 3), (E, 3, 3) and returns (lower, upper) bounds of the
-# squared distance of the FLOAT cores (box-box: a verdict directly).  They use only
-# sums, products and quotients of magnitudes bounded by the scale, whose rounding
-# ROUNDING * scale^2 bounds; no step divides by a quantity that may vanish without a
-# guard.
-
-
-def _fdot(a: Floats, b: Floats) -> Floats:
-    out: Floats = (a * b).sum(axis=-1)
-    return out
-
-
-def _f_ps(p: Floats, a: Floats, d: Floats) -> tuple[Floats, Floats]:
-    dd = _fdot(d, d)
-    t = np.clip(_fdot(p - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    v = a + t[:, None] * d - p
-    f = _fdot(v, v)
-    g = 2.0 * _fdot(d, v)
-    return f + np.minimum(-g * t, g * (1.0 - t)), f
-
-
-def _f_ss(a1: Floats, d1: Floats, a2: Floats, d2: Floats) -> tuple[Floats, Floats]:
-    """The clamped closest points of two segments (interior point, else the best end
-    candidate), then the Frank-Wolfe bounds there."""
-    r = a1 - a2
-    aa, ee, bb = _fdot(d1, d1), _fdot(d2, d2), _fdot(d1, d2)
-    cc, ff = _fdot(d1, r), _fdot(d2, r)
-    den = aa * ee - bb * bb
-    ok = den > 1e-12 * aa * ee
-    safe = np.where(ok, den, 1.0)
-    s = np.clip((bb * ff - cc * ee) / safe, 0.0, 1.0)
-    s = np.where(ok, s, 0.0)
-    t = (bb * s + ff) / np.where(ee > 0, ee, 1.0)
-    low, high = t < 0.0, t > 1.0
-    aa1 = np.where(aa > 0, aa, 1.0)
-    s = np.where(low, np.clip(-cc / aa1, 0.0, 1.0), np.where(high, np.clip((bb - cc) / aa1,
-                                                                          0.0, 1.0), s))
-    t = np.clip(t, 0.0, 1.0)
-    v = r + s[:, None] * d1 - t[:, None] * d2
-    f = _fdot(v, v)
-    gs, gt = 2.0 * _fdot(d1, v), -2.0 * _fdot(d2, v)
-    lo = f + np.minimum(-gs * s, gs * (1.0 - s)) + np.minimum(-gt * t, gt * (1.0 - t))
-    return lo, f
-
-
-def _tmul(r: Floats, v: Floats) -> Floats:
-    """r^T v per entry: r (E, 3, 3), v (E, 3)."""
-    out: Floats = (v[:, None, :] @ r)[:, 0, :]
-    return out
-
-
-def _local(p: Floats, c: Floats, r: Floats) -> Floats:
-    """r^T (p - c) per entry."""
-    return _tmul(r, p - c)
-
-
-def _f_pb(p: Floats, c: Floats, r: Floats, h: Floats) -> tuple[Floats, Floats]:
-    x = _local(p, c, r)
-    e = x - np.clip(x, -h, h)
-    f = _fdot(e, e)
-    return f, f
-
-
-def _f_sb_at(al: Floats, dl: Floats, h: Floats, t: Floats) -> tuple[Floats, Floats]:
-    """Squared distance to [-h, h] of al + t dl, and its derivative in t."""
-    u = al + t[..., None] * dl
-    e = u - np.clip(u, -h, h)
-    return _fdot(e, e), 2.0 * _fdot(e, dl)
-
-
-def _f_sb(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> tuple[Floats, Floats]:
-    al = _local(a, c, r)
-    dl = _tmul(r, d)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        br = np.concatenate([(-h - al) / dl, (h - al) / dl], axis=1)
-    br = np.where(np.isfinite(br), np.clip(br, 0.0, 1.0), 0.0)
-    ts = np.sort(np.concatenate([np.zeros((len(a), 1)), np.ones((len(a), 1)), br], axis=1),
-                 axis=1)
-    _, slopes = _f_sb_at(al[:, None, :], dl[:, None, :], h[:, None, :], ts)
-    nonneg = slopes >= 0.0
-    k = np.where(nonneg.any(axis=1), np.argmax(nonneg, axis=1), ts.shape[1])
-    idx = np.arange(len(a))
-    k1 = np.clip(k, 1, ts.shape[1] - 1)
-    t0, t1 = ts[idx, k1 - 1], ts[idx, k1]
-    f0, f1 = slopes[idx, k1 - 1], slopes[idx, k1]
-    dif = f1 - f0
-    inter = t0 - f0 * (t1 - t0) / np.where(dif > 0, dif, 1.0)
-    t = np.where(k == 0, 0.0, np.where(k >= ts.shape[1], 1.0, np.clip(inter, 0.0, 1.0)))
-    f, g = _f_sb_at(al, dl, h, t)
-    return f + np.minimum(-g * t, g * (1.0 - t)), f
-
-
-
-def _edge_starts() -> list[tuple[int, Floats]]:
-    """The 12 edges of a box: the axis each runs along, and the signs of its start
-    corner (-1 on that axis, +-1 on the two others)."""
-    out = []
-    for k in range(3):
-        others = [i for i in range(3) if i != k]
-        for a in (-1.0, 1.0):
-            for b in (-1.0, 1.0):
-                sg = np.full(3, -1.0)
-                sg[others[0]], sg[others[1]] = a, b
-                out.append((k, sg))
-    return out
-
-
-_EDGES = _edge_starts()
-
-
-def _edges(c: Floats, r: Floats, h: Floats) -> tuple[Floats, Floats]:
-    """The 12 edges of boxes (E, ...): starts (E, 12, 3), vectors (E, 12, 3)."""
-    starts = []
-    vecs = []
-    for k, sg in _EDGES:
-        starts.append(c + (r @ (sg[None, :] * h)[:, :, None])[:, :, 0])
-        vecs.append(2.0 * h[:, k:k + 1] * r[:, :, k])
-    return np.stack(starts, axis=1), np.stack(vecs, axis=1)
-
-
-def _depth(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> Floats:
-    """The depth inside box (c, r, h) of a point of each segment a + t d (E, m, 3):
-    the midpoint of the part of its line the box's slabs clip (a witness; its depth is
-    evaluated directly, so a poor clip only loses depth)."""
-    al = (a - c[:, None, :]) @ r
-    dl = d @ r
-    hh = h[:, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1, t2 = (-hh - al) / dl, (hh - al) / dl
-    flat = dl == 0.0
-    inside = np.abs(al) <= hh
-    lo = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
-    hi = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
-    tlo = np.maximum(lo.max(axis=2), 0.0)
-    thi = np.minimum(hi.min(axis=2), 1.0)
-    with np.errstate(invalid="ignore"):
-        t = np.where(tlo <= thi, 0.5 * (tlo + thi), 0.5)
-    u = al + t[..., None] * dl
-    out: Floats = (hh - np.abs(u)).min(axis=2)
-    return out
-
-
-def _f_bb(c1: Floats, r1: Floats, h1: Floats, c2: Floats, r2: Floats, h2: Floats,
-          slack: float) -> npt.NDArray[np.int8]:
-    """Box-box: apart when some axis (normalised) separates the float boxes by more
-    than ``slack``, meeting when a point of an edge of one lies deeper than ``slack``
-    inside the other; else open (-1)."""
-    e1 = np.transpose(r1, (0, 2, 1))  # rows: edge directions
-    e2 = np.transpose(r2, (0, 2, 1))
-    cr = np.cross(e1[:, :, None, :], e2[:, None, :, :]).reshape(-1, 9, 3)
-    axes = np.concatenate([e1, e2, cr], axis=1)  # (E, 15, 3)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        axes = axes / np.linalg.norm(axes, axis=2, keepdims=True)
-        dc = c2 - c1
-        proj = np.abs((axes @ dc[:, :, None])[:, :, 0])
-        rad1 = (np.abs(axes @ r1) * h1[:, None, :]).sum(axis=2)
-        rad2 = (np.abs(axes @ r2) * h2[:, None, :]).sum(axis=2)
-        gap = proj - rad1 - rad2
-        gap = np.where(np.isfinite(gap), gap, -np.inf)
-    out = np.where(gap.max(axis=1) > slack, 0, -1).astype(np.int8)
-    todo = np.flatnonzero(out == -1)
-    if len(todo):
-        a1, b1, a2, b2 = c1[todo], r1[todo], c2[todo], r2[todo]
-        s1, v1 = _edges(a1, b1, h1[todo])
-        s2, v2 = _edges(a2, b2, h2[todo])
-        deep = np.maximum(_depth(s1, v1, a2, b2, h2[todo]).max(axis=1),
-                          _depth(s2, v2, a1, b1, h1[todo]).max(axis=1))
-        out[todo[deep > slack]] = 1
-    return out
+        return self._rational(add(p, mat_vec(r, list(tool))))
 
 
 # =============================================================== the world
@@ -801,7 +265,7 @@ class SpatialWorld:
             halves.append(tuple((b - a) / 2 for a, b in zip(lo, hi, strict=True)))  # type: ignore[arg-type]
             qlo, qhi = [exact(x) for x in lo], [exact(x) for x in hi]
             self.q_obstacles.append((BOX, ([(a + b) / 2 for a, b in zip(qlo, qhi, strict=True)],
-                                           _eye(),
+                                           eye(),
                                            [(b - a) / 2 for a, b in zip(qlo, qhi, strict=True)]),
                                      ZERO))
         for c, r in spheres:
@@ -960,21 +424,21 @@ class SpatialWorld:
                 a = self._gather(cen, rot, ns, self.pi[qq], ka)
                 b = self._gather(cen, rot, ns, self.pj[qq], kb)
                 if (ka, kb) == (BOX, BOX):
-                    got = _f_bb(a[0], a[1], a[2], b[0], b[1], b[2], slack1)
+                    got = f_bb(a[0], a[1], a[2], b[0], b[1], b[2], slack1)
                     status[ns, qq] = got
                     done[ns[got == 1]] = not full
                     continue
                 if (ka, kb) == (POINT, POINT):
                     v = a[0] - b[0]
-                    lo = hi = _fdot(v, v)
+                    lo = hi = fdot(v, v)
                 elif (ka, kb) == (POINT, SEGMENT):
-                    lo, hi = _f_ps(a[0], *b)
+                    lo, hi = f_ps(a[0], *b)
                 elif (ka, kb) == (POINT, BOX):
-                    lo, hi = _f_pb(a[0], *b)
+                    lo, hi = f_pb(a[0], *b)
                 elif (ka, kb) == (SEGMENT, SEGMENT):
-                    lo, hi = _f_ss(*a, *b)
+                    lo, hi = f_ss(*a, *b)
                 else:
-                    lo, hi = _f_sb(*a, *b)
+                    lo, hi = f_sb(*a, *b)
                 rs = self.psum[qq]
                 inner = rs - big
                 meet = (inner > 0) & (hi <= inner * inner - slack2)
@@ -1021,7 +485,7 @@ class SpatialWorld:
             for q in left:
                 try:
                     root = int(self.root[q])
-                    v = _exact_test(poses.core(int(self.pi[q]), root),
+                    v = exact_test(poses.core(int(self.pi[q]), root),
                                     poses.core(int(self.pj[q]), root))
                 except NotRational:
                     v = None
@@ -1075,10 +539,10 @@ class SpatialWorld:
         t2 = exact(tol) ** 2
         for poses in self._systems(row):
             try:
-                v = _sub(poses.tool(self.q_tool), target)
+                v = sub(poses.tool(self.q_tool), target)
             except NotRational:
                 continue  # the tool point is not rational: more bits
-            s = sgn(_dot(v, v) - t2)
+            s = sgn(dot(v, v) - t2)
             if s is not None:
                 self.exact_decided += 1
                 return 1 if s <= 0 else 0

@@ -1,4 +1,5 @@
-"""The verifier's ground truth for the urdf world (verifier/spatial.py), on its own.
+"""The verifier's ground truth for the urdf world (verifier/spatial.py and its
+spatial_numbers.py, spatial_pairs.py), on its own.
 
 Known answers on hand-made arms (exact touching at q = 0, near touching 1e-12 apart,
 every pair kind, capsule-versus-box corners, adjacency and allowed pairs), the float
@@ -19,7 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspcert.verifier import spatial as sp
+from graspcert.verifier import spatial_numbers as sn
+from graspcert.verifier import spatial_pairs as spp
 from graspcert.verifier import world as gw
+from graspcert.verifier.exact import mpi_of
 from graspcert.verifier.lattice import Lattice
 from graspcert.verifier.urdf import SpatialArm, parse_urdf
 from tests.support.urdf_text import joint, link, robot
@@ -156,38 +160,38 @@ def q3(v: tuple[float, float, float]) -> list[Fraction]:
     return [Q(repr(x)) for x in v]
 
 
-def seg_core(a: list[Fraction], d: list[Fraction], r: Fraction) -> sp.Core:
-    return sp.SEGMENT, (a, d), r
+def seg_core(a: list[Fraction], d: list[Fraction], r: Fraction) -> spp.Core:
+    return spp.SEGMENT, (a, d), r
 
 
 def test_segment_segment_known_answers() -> None:
     r = Q(1, 2)
     x = seg_core([Q(-1), Q(0), Q(0)], [Q(2), Q(0), Q(0)], Q(0))
     crossing_above = seg_core([Q(0), Q(-1), Q(1)], [Q(0), Q(2), Q(0)], r)
-    assert sp._exact_test(x, crossing_above) == 0  # 1 apart, radii 1/2
+    assert spp.exact_test(x, crossing_above) == 0  # 1 apart, radii 1/2
     touching = seg_core([Q(0), Q(-1), Q(1)], [Q(0), Q(2), Q(0)], Q(1))
-    assert sp._exact_test(x, touching) == 1
+    assert spp.exact_test(x, touching) == 1
     parallel = seg_core([Q(3), Q(1), Q(0)], [Q(1), Q(0), Q(0)], Q(1))  # from x=3: end gap
-    assert sp._exact_test(x, parallel) == 0  # |(3,1,0)-(1,0,0)| = sqrt 5 > 1
+    assert spp.exact_test(x, parallel) == 0  # |(3,1,0)-(1,0,0)| = sqrt 5 > 1
     parallel_close = seg_core([Q(-3), Q(1), Q(0)], [Q(6), Q(0), Q(0)], Q(1))
-    assert sp._exact_test(x, parallel_close) == 1  # overlapping, 1 apart, radius 1
+    assert spp.exact_test(x, parallel_close) == 1  # overlapping, 1 apart, radius 1
 
 
 def test_interval_kernels_enclose_the_rational_answer() -> None:
     # the same cores as 128-bit intervals: the interval bounds hold the exact distance
     a1, d1 = [Q(1, 3), Q(0), Q(0)], [Q(1), Q(2, 7), Q(0)]
     a2, d2 = [Q(0), Q(1), Q(1, 5)], [Q(0), Q(1), Q(3)]
-    exact_lo, exact_hi = sp._e_ss(a1, d1, a2, d2)
+    exact_lo, exact_hi = spp.e_ss(a1, d1, a2, d2)
     assert exact_lo == exact_hi
 
-    def iv(v: list[Fraction]) -> list[sp.Num]:
-        return [sp.IV(sp.mpi_of(x, 128), 128) * Q(1) for x in v]
+    def iv(v: list[Fraction]) -> list[sn.Num]:
+        return [sn.IV(mpi_of(x, 128), 128) * Q(1) for x in v]
 
-    lo, hi = sp._e_ss(iv(a1), iv(d1), iv(a2), iv(d2))
-    assert sp.sgn(lo - exact_lo) in (-1, 0, None)
-    assert sp.sgn(hi - exact_hi) in (1, 0, None)
-    assert sp.sgn(lo - (exact_lo - Q(1, 10**30))) == 1
-    assert sp.sgn(hi - (exact_hi + Q(1, 10**30))) == -1
+    lo, hi = spp.e_ss(iv(a1), iv(d1), iv(a2), iv(d2))
+    assert sn.sgn(lo - exact_lo) in (-1, 0, None)
+    assert sn.sgn(hi - exact_hi) in (1, 0, None)
+    assert sn.sgn(lo - (exact_lo - Q(1, 10**30))) == 1
+    assert sn.sgn(hi - (exact_hi + Q(1, 10**30))) == -1
 
 
 coord = st.integers(-40, 40).map(lambda k: Q(k, 16))
@@ -201,7 +205,7 @@ def rotation(k: int) -> list[list[Fraction]]:
     rz = [[c, -s, Q(0)], [s, c, Q(0)], [Q(0), Q(0), Q(1)]]
     c2, s2 = [(Q(1), Q(0)), (Q(8, 17), Q(15, 17))][k // 4 % 2]
     rx = [[Q(1), Q(0), Q(0)], [Q(0), c2, -s2], [Q(0), s2, c2]]
-    return sp._mat_mul(rz, rx)
+    return sn.mat_mul(rz, rx)
 
 
 def as_float(v):  # nested lists of Fractions -> arrays
@@ -216,33 +220,33 @@ def test_float_bounds_hold_the_exact_distance(kinds, c1, c2, v1, v2, h1, h2, k1,
     """On rational cores: the exact kernels' bounds coincide (the solvers are exact),
     and the float kernels' bounds hold the exact squared distance."""
     def make(kind, c, v, h, k):
-        if kind == sp.POINT:
+        if kind == spp.POINT:
             return (list(c),)
-        if kind == sp.SEGMENT:
+        if kind == spp.SEGMENT:
             return list(c), list(v)
         return list(c), rotation(k), list(h)
 
     ka, kb = sorted(kinds)
     a = make(ka, c1, v1, h1, k1)
     b = make(kb, c2, v2, h2, k2)
-    if (ka == sp.SEGMENT and not any(a[1])) or (kb == sp.SEGMENT and not any(b[1])):
+    if (ka == spp.SEGMENT and not any(a[1])) or (kb == spp.SEGMENT and not any(b[1])):
         return
     fa = [as_float(x) for x in a]
     fb = [as_float(x) for x in b]
-    if (ka, kb) == (sp.BOX, sp.BOX):
-        truth = sp._e_bb(*a, *b)
+    if (ka, kb) == (spp.BOX, spp.BOX):
+        truth = spp.e_bb(*a, *b)
         assert truth in (0, 1)
-        got = int(sp._f_bb(*fa, *fb, 1e-9)[0])
+        got = int(spp.f_bb(*fa, *fb, 1e-9)[0])
         assert got in (-1, truth)
         return
-    if (ka, kb) == (sp.POINT, sp.POINT):
-        v = sp._sub(a[0], b[0])
-        lo = hi = sp._dot(v, v)
+    if (ka, kb) == (spp.POINT, spp.POINT):
+        v = sn.sub(a[0], b[0])
+        lo = hi = sn.dot(v, v)
         flo = fhi = float(lo)
     else:
         exact_k, float_k = {
-            (0, 1): (sp._e_ps, sp._f_ps), (0, 2): (sp._e_pb, sp._f_pb),
-            (1, 1): (sp._e_ss, sp._f_ss), (1, 2): (sp._e_sb, sp._f_sb)}[(ka, kb)]
+            (0, 1): (spp.e_ps, spp.f_ps), (0, 2): (spp.e_pb, spp.f_pb),
+            (1, 1): (spp.e_ss, spp.f_ss), (1, 2): (spp.e_sb, spp.f_sb)}[(ka, kb)]
         lo, hi = exact_k(*a, *b)
         flo_a, fhi_a = float_k(*fa, *fb)
         flo, fhi = float(flo_a[0]), float(fhi_a[0])
@@ -254,12 +258,12 @@ def test_float_bounds_hold_the_exact_distance(kinds, c1, c2, v1, v2, h1, h2, k1,
 
 def test_a_zero_cross_axis_never_separates() -> None:
     # two axis-aligned boxes with all edges parallel, overlapping: every cross axis is 0
-    eye = sp._eye()
+    eye = sn.eye()
     a = ([Q(0), Q(0), Q(0)], eye, [Q(1), Q(1), Q(1)])
     b = ([Q(2), Q(0), Q(0)], eye, [Q(1), Q(1), Q(1)])  # touching faces at x = 1
     c = ([Q(2) + Q(1, 10**12), Q(0), Q(0)], eye, [Q(1), Q(1), Q(1)])
-    assert sp._e_bb(*a, *b) == 1
-    assert sp._e_bb(*a, *c) == 0
+    assert spp.e_bb(*a, *b) == 1
+    assert spp.e_bb(*a, *c) == 0
 
 
 # ------------------------------------------------------------ the interval path
@@ -374,7 +378,7 @@ def test_builtin_covers_meet_by_construction() -> None:
                   (3,) * 7, "axis")
     w = world(arm, lat, self_collision=True)
     row = np.array([[1, 1, 1, 1, 1, 0, 1]])  # q4 -1.57..., q6 -0.0175: inside the limits
-    status = w._status(sp._values(lat, row), full=True)[0]
+    status = w._status(gw._values(lat, row), full=True)[0]
     meets = {frozenset((arm.bodies[w.pi[q]].link, arm.bodies[w.pj[q]].link))
              for q in np.flatnonzero(status == 1)}
     assert frozenset(("panda_link7", "panda_hand")) in meets

@@ -1,0 +1,217 @@
+"""The number layer of the ``urdf`` world's exact path (docs/spatial.md, "Deciding
+exactly"): what :mod:`verifier.spatial` and :mod:`verifier.spatial_pairs` compute with.
+
+A number is a :class:`fractions.Fraction` or an :class:`IV`, a closed interval of
+mpmath floats built on mpmath's interval primitives (``mpmath.libmp.libmpi``, the
+arithmetic of ``mpmath.iv``), rounded outwards so that it holds the exact real; in the
+exact system of :class:`verifier.trigsum.TrigSum` a pose number may also be a TrigSum
+(cosines, sines and reciprocal roots kept symbolically), turned back into Fractions
+before any test.  Here: the interval type, exact signs (:func:`sgn`, None when the
+interval holds 0), a rational inside a number (:func:`mid`, where the solvers work),
+min and max as enclosures, square roots, cosine and sine of exact angles, and the
+3-vector and 3x3 matrix helpers over these numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from fractions import Fraction
+from typing import Any, cast
+
+from mpmath.libmp import mpf_lt, mpf_sign, to_rational
+from mpmath.libmp.libmpi import (
+    mpi_abs,
+    mpi_add,
+    mpi_cos_sin,
+    mpi_div,
+    mpi_mul,
+    mpi_neg,
+    mpi_sqrt,
+    mpi_sub,
+)
+
+from graspcert.verifier.exact import mpi_of
+from graspcert.verifier.trigsum import TrigSum
+
+
+class IV:
+    """A closed interval of mpmath floats at ``prec`` bits holding an exact real.
+
+    The operations round outwards (``mpi_*``), so by induction every result holds the
+    exact value of the expression.  Rational operands are converted with
+    :func:`verifier.exact.mpi_of` (the tightest enclosure); a product with an exact 0
+    is an exact 0, so the zeros of a structurally exact pose stay exact.
+    """
+
+    __slots__ = ("prec", "v")
+
+    def __init__(self, v: tuple[Any, Any], prec: int) -> None:
+        self.v = v
+        self.prec = prec
+
+    def _o(self, other: Arg) -> tuple[Any, Any]:
+        if isinstance(other, IV):
+            return other.v
+        return mpi_of(other, self.prec)
+
+    def __add__(self, other: Arg) -> Num:
+        if not isinstance(other, IV) and other == 0:
+            return self
+        return IV(mpi_add(self.v, self._o(other), self.prec), self.prec)
+
+    __radd__ = __add__
+
+    def __sub__(self, other: Arg) -> Num:
+        if not isinstance(other, IV) and other == 0:
+            return self
+        return IV(mpi_sub(self.v, self._o(other), self.prec), self.prec)
+
+    def __rsub__(self, other: Arg) -> Num:
+        return IV(mpi_sub(self._o(other), self.v, self.prec), self.prec)
+
+    def __mul__(self, other: Arg) -> Num:
+        if not isinstance(other, IV):
+            if other == 0:
+                return Fraction(0)
+            if other == 1:
+                return self
+        return IV(mpi_mul(self.v, self._o(other), self.prec), self.prec)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other: Arg) -> Num:
+        return IV(mpi_div(self.v, self._o(other), self.prec), self.prec)
+
+    def __rtruediv__(self, other: Arg) -> Num:
+        if not isinstance(other, IV) and other == 0:
+            return Fraction(0)
+        return IV(mpi_div(self._o(other), self.v, self.prec), self.prec)
+
+    def __neg__(self) -> IV:
+        return IV(mpi_neg(self.v), self.prec)
+
+    def __abs__(self) -> IV:
+        return IV(mpi_abs(self.v), self.prec)
+
+
+Num = Fraction | IV
+Arg = Fraction | int | IV
+V3 = list[Num]
+M3 = list[list[Num]]
+ZERO, ONE, HALF = Fraction(0), Fraction(1), Fraction(1, 2)
+
+
+def sgn(x: Num) -> int | None:
+    """The exact sign of x, or None when its interval holds 0 and is not the point 0."""
+    if isinstance(x, Fraction):
+        return (x > 0) - (x < 0)
+    lo, hi = x.v
+    if mpf_sign(lo) > 0:
+        return 1
+    if mpf_sign(hi) < 0:
+        return -1
+    if mpf_sign(lo) == 0 and mpf_sign(hi) == 0:
+        return 0
+    return None
+
+
+def _ends(x: IV) -> tuple[Fraction, Fraction]:
+    p, q = to_rational(x.v[0])
+    r, s = to_rational(x.v[1])
+    return Fraction(p, q), Fraction(r, s)
+
+
+def mid(x: Num) -> Fraction:
+    """A rational inside x (its midpoint): where the solvers work."""
+    if isinstance(x, Fraction):
+        return x
+    a, b = _ends(x)
+    return (a + b) / 2
+
+
+def _lift(x: Num, prec: int) -> IV:
+    return x if isinstance(x, IV) else IV(mpi_of(x, prec), prec)
+
+
+def nmin(a: Num, b: Num) -> Num:
+    """min(a, b), an enclosure when either is an interval (min is monotone)."""
+    if isinstance(a, Fraction) and isinstance(b, Fraction):
+        return min(a, b)
+    prec = a.prec if isinstance(a, IV) else b.prec  # type: ignore[union-attr]
+    x, y = _lift(a, prec).v, _lift(b, prec).v
+    return IV((y[0] if mpf_lt(y[0], x[0]) else x[0], y[1] if mpf_lt(y[1], x[1]) else x[1]),
+              prec)
+
+
+def nmax(a: Num, b: Num) -> Num:
+    """max(a, b), likewise."""
+    return -nmin(-a, -b)
+
+
+def sqrt(q: Fraction, prec: int) -> Num:
+    """sqrt(q) for q >= 0: exact when q is a rational square, else an interval."""
+    a, b = math.isqrt(q.numerator), math.isqrt(q.denominator)
+    if a * a == q.numerator and b * b == q.denominator:
+        return Fraction(a, b)
+    return IV(mpi_sqrt(mpi_of(q, prec + 16), prec), prec)
+
+
+def cos_sin(theta: Fraction, prec: int | None) -> tuple[Num, Num]:
+    """Intervals of ``prec`` bits, or (None) exact :class:`verifier.trigsum.TrigSum`;
+    exactly 1 and 0 for the angle 0."""
+    if theta == 0:
+        return ONE, ZERO
+    if prec is None:  # typed as Num: pose numbers, Fractions again before any test
+        return cast(tuple[Num, Num], TrigSum.cos_sin(theta))
+    c, s = mpi_cos_sin(mpi_of(theta, prec + 16), prec)
+    return IV(c, prec), IV(s, prec)
+
+
+def dot(a: Sequence[Num], b: Sequence[Num]) -> Num:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def sub(a: Sequence[Num], b: Sequence[Num]) -> V3:
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def add(a: Sequence[Num], b: Sequence[Num]) -> V3:
+    return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+
+
+def scale(k: Num, a: Sequence[Num]) -> V3:
+    return [k * a[0], k * a[1], k * a[2]]
+
+
+def nabs(x: Num) -> Num:
+    if isinstance(x, Fraction):
+        return abs(x)
+    return abs(x)
+
+
+def cross(a: Sequence[Num], b: Sequence[Num]) -> V3:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def mat_vec(m: M3, v: Sequence[Num]) -> V3:
+    return [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
+
+
+def tmat_vec(m: M3, v: Sequence[Num]) -> V3:
+    """m^T v."""
+    return [m[0][k] * v[0] + m[1][k] * v[1] + m[2][k] * v[2] for k in range(3)]
+
+
+def mat_mul(a: M3, b: M3) -> M3:
+    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)]
+            for i in range(3)]
+
+
+def col(m: M3, k: int) -> V3:
+    return [m[0][k], m[1][k], m[2][k]]
+
+
+def eye() -> M3:
+    return [[ONE, ZERO, ZERO], [ZERO, ONE, ZERO], [ZERO, ZERO, ONE]]
+
