@@ -18,7 +18,7 @@ Choices the paper leaves open (documented in docs/model.md):
   a path (this matters only when q0 itself is in B_T);
 * ``target_order = "nearest"`` picks the target of B_T closest in moves to the
   robot instead of the first (an option beyond the paper);
-* ``planner`` names PI's search (``adaptive`` or ``astar``, reference/planner.py);
+* ``planner`` names PI's search (``adaptive``, the default, or ``astar``, reference/planner.py);
   the paper asks only for a planner on known information.
 """
 

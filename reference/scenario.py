@@ -44,7 +44,7 @@ from graspcert.reference.world import (
 ROBOT_KINDS = ("cspace", "planar-arm", "urdf")
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
-DEFAULT_PLANNER = "astar"  # PI's search (reference/planner.py, docs/model.md "PI")
+DEFAULT_PLANNER = "adaptive"  # PI's search (reference/planner.py, docs/model.md "PI")
 SNAP_TOLERANCE = 1e-6  # of a lattice step
 MAX_ENUMERATED = 20_000_000  # lattice points scanned for object targets
 MAX_FLAT = 2**62

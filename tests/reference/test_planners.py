@@ -77,15 +77,35 @@ def test_every_planner_is_shortest_or_certifies(lat: Lattice, name: str, batch: 
     _check(lat, s, t, known, planner.plan(s, t, known))
 
 
+def _tie_path(lat: Lattice, s: Point, t: Point, known: set[int], order: list[int]) -> list[Point]:
+    """The tie order by brute force: exact distances to t by breadth-first search, then
+    from s the first move of ``order`` that stays on a shortest path, made most recent."""
+    dist = bfs(lat, t, known)
+    order = list(order)
+    moves = lat.moves.tolist()
+    out = [s]
+    while out[-1] != t:
+        cur = out[-1]
+        for j, m in enumerate(order):
+            nxt = tuple(a + b for a, b in zip(cur, moves[m], strict=True))
+            if dist.get(nxt, -1) == dist[cur] - 1:
+                order.insert(0, order.pop(j))
+                out.append(nxt)
+                break
+    return out
+
+
 @SETTINGS
-@given(lattices(), st.sampled_from([1, 4, 256]), st.booleans(), st.data())
-def test_adaptive_stays_shortest_through_a_run(lat: Lattice, batch: int, fresh_sets: bool,
+@given(lattices(), st.sampled_from([1, 4]), st.booleans(), st.data())
+def test_adaptive_stays_shortest_through_a_run(lat: Lattice, ratio: int, fresh_sets: bool,
                                                data: st.DataObject) -> None:
     """A run's sequence of calls: the known set grows, the robot moves along its path,
     and now and then the target changes (or, ``fresh_sets``, the known set is a new,
-    possibly smaller one, as with per-call memory); every answer is checked."""
+    possibly smaller one, as with per-call memory); every answer is checked, and every
+    path is the one the tie order picks (brute force, :func:`_tie_path`), whatever the
+    planner learned before."""
     cells = _cells(lat)
-    planner = AdaptivePlanner(lat, batch=batch)
+    planner = AdaptivePlanner(lat, ratio=ratio)
     known: set[int] = set()
     s = data.draw(st.sampled_from(cells))
     t = data.draw(st.sampled_from(cells))
@@ -96,8 +116,12 @@ def test_adaptive_stays_shortest_through_a_run(lat: Lattice, batch: int, fresh_s
         known.update(lat.flat(p) for p in grow if p not in (s, t))
         if data.draw(st.integers(0, 4)) == 0:
             t = data.draw(st.sampled_from([c for c in cells if lat.flat(c) not in known]))
+        order = list(planner.ties.before(lat, s))
+        planner.ties.last = []  # ``before`` already applied the moves made
         res = planner.plan(s, t, known)
         _check(lat, s, t, known, res)
+        if isinstance(res, Path):
+            assert res.points == _tie_path(lat, s, t, known, order)
         if isinstance(res, Path):  # the robot goes part of the way
             s = res.points[data.draw(st.integers(0, len(res.points) - 1))]
 
@@ -110,9 +134,9 @@ def test_adaptive_learns_and_forgets() -> None:
     planner = AdaptivePlanner(lat)
     first = planner.plan((0, 0), (11, 0), wall)
     assert isinstance(first, Path) and len(first.points) - 1 == 11 + 2 * 10
-    assert planner.learned, "nothing was learned"
+    assert planner.bounds, "nothing was learned"
     d0 = lat.distance
-    assert any(h > d0(lat.unflat(p), (11, 0)) for p, h in planner.learned.items())
+    assert any(h > d0(lat.unflat(p), (11, 0)) for p, h in planner.bounds.items())
     again = planner.plan((0, 1), (11, 0), wall)
     assert isinstance(again, Path) and again.expanded < first.expanded
     # the same target on a new, smaller known set (per-call memory): the table learned
@@ -121,7 +145,7 @@ def test_adaptive_learns_and_forgets() -> None:
     big = {lat.flat(p) for p in [(0, 1), (1, 0), (2, 0), (2, 1), (3, 2), (4, 0), (5, 2),
                                  (7, 2), (7, 3)]}
     small = {lat.flat(p) for p in [(0, 1), (1, 0), (3, 2), (4, 0)]}
-    planner = AdaptivePlanner(lat, batch=1)
+    planner = AdaptivePlanner(lat, ratio=1)
     planner.plan((8, 0), (2, 2), big)
     fresh = planner.plan((8, 0), (2, 2), small)
     assert isinstance(fresh, Path) and len(fresh.points) - 1 == 8
@@ -151,8 +175,8 @@ def test_tie_order_keeps_going_the_way_the_robot_went() -> None:
     the path runs straight and turns once; after the robot has gone along it, the next
     plan keeps its latest direction first."""
     lat = Lattice((0.0, 0.0), (1.0, 1.0), (7, 7))
-    for name in PLANNERS:
-        planner = make_planner(name, lat)
+    for ratio in (1, 4):
+        planner = AdaptivePlanner(lat, ratio=ratio)
         first = planner.plan((0, 0), (2, 2), set())
         assert isinstance(first, Path)
         # fresh: the lattice's move order, (0, 1) before (1, 0); then straight on

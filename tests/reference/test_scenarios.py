@@ -32,7 +32,7 @@ EXPECTED = {
     "sealed-start": ("cannot-grasp", lambda t: t["path_changes"] >= 5),
     "three-link-clutter": ("grasped", lambda t: t["path_changes"] >= 5),
     "four-joint-maze": ("grasped", lambda t: t["path_changes"] >= 50),
-    "six-joint-giga": ("grasped", lambda t: t["path_changes"] >= 10 and t["moves"] <= 100),
+    "six-joint-giga": ("grasped", lambda t: t["path_changes"] >= 3 and t["moves"] <= 60),
     # spatial arms from URDF (tests/reference/test_spatial_scenarios.py has more)
     "panda-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
     "ur5-enclosed": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
@@ -157,9 +157,9 @@ def test_documented_path_changes_match_the_run(name: str, tmp_path: Path) -> Non
         assert (abs(n - actual) <= actual // 10) if about else n == actual, (name, n, actual)
 
 
-def test_six_joint_giga_says_12_path_changes() -> None:
+def test_six_joint_giga_says_4_path_changes() -> None:
     sc = graspcert.load_scenario("six-joint-giga")
-    assert _documented_path_changes(sc.spec["description"]) == [(False, 12)]
+    assert _documented_path_changes(sc.spec["description"]) == [(False, 4)]
 
 
 # ------------------------------------------------------------ extreme numbers
