@@ -12,7 +12,7 @@ contracts live in pyproject.toml ([tool.importlinter]), one per rule:
   the verifier as a library);
 * reference does not import verifier, viewer, cli or api (it writes traces).
 
-graspcert.cli and graspcert.api, on top, may import everything.
+graspcert.cli, graspcert.api and graspcert.campaigns, on top, may import everything.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ import pytest
 
 from tests.support import ROOT, subprocess_env
 
-FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios")  # graspcert.<folder>
-TOP = ("cli", "api")  # the command line and the API: graspcert/cli.py, graspcert/api.py
+FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns")
+TOP = ("cli", "api", "campaigns")  # on top: graspcert/cli.py, graspcert/api.py, campaigns/
 
 # package -> the project packages it may not import (what pyproject.toml's contracts say)
 RULES: dict[str, tuple[str, ...]] = {
@@ -115,7 +115,7 @@ def test_installed_under_the_project_name_only() -> None:
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     packages = cfg["tool"]["setuptools"]["packages"]
     assert packages == ["graspcert", *map(_full, ("reference", "traces", "scenarios",
-                                                  "verifier", "viewer"))]
+                                                  "verifier", "viewer", "campaigns"))]
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
     for k in FOLDERS:  # the links that show a source checkout the installed layout

@@ -1,0 +1,17 @@
+"""Campaigns: many runs of the Algorithm, each verified, summarised and plotted (issue 9).
+
+``graspcert campaign SPEC.toml -o DIR`` expands a spec (scenarios, random scenes from
+families, a grid of scenario keys) into runs; each run is made by the reference (or
+another implementation, ``[producer]``), its trace is checked by the independent
+verifier, and one row per run goes to ``DIR/results.csv``.  docs/campaigns.md is the
+user's account.  This package sits on top with the command line: it may import the
+producer, the verifier and the trace contract; none of them imports it.
+
+* :mod:`.spec`: the spec file, read and checked;
+* :mod:`.families`: random scenes, deterministic from (family, seed, index);
+* :mod:`.baselines`: the omniscient shortest path and the physical breadth-first
+  exploration the paper argues against;
+* :mod:`.worker`: one run (produce, verify, count) in a worker process;
+* :mod:`.driver`: the run list, the pool or Dask cluster, ``--resume``, the progress bar;
+* :mod:`.report`: results.csv / results.jsonl, summary.md and plots.
+"""
