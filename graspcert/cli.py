@@ -485,6 +485,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="joints to draw for a space of more than 3 (default 0,1,2; for a "
                    "urdf arm the three along which q0 and B_T differ most)")
     v.set_defaults(func=_cmd_view)
+    c = sub.add_parser("campaign", help="many verified runs from a spec, summarised and "
+                       "plotted (docs/campaigns.md)")
+    c.add_argument("spec", help="a campaign spec (TOML; docs/campaigns.md)")
+    c.add_argument("-o", "--output", required=True, metavar="DIR",
+                   help="the campaign's folder (new, or with --resume the one to continue)")
+    c.add_argument("--jobs", type=int, metavar="N",
+                   help="worker processes (default: the number of cores)")
+    c.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster: the scheduler's "
+                   "address, or 'local' for a LocalCluster here (pip install 'graspcert[dask]')")
+    c.add_argument("--resume", action="store_true", help="continue the campaign in DIR: "
+                   "runs whose trace and row are there and verify are not made again")
+    c.set_defaults(func=_cmd_campaign)
     vf = sub.add_parser("verify", add_help=False,
                         help="check proof traces with the independent verifier "
                         "(graspcert-verify; docs/verifier.md)")
@@ -492,6 +504,29 @@ def build_parser() -> argparse.ArgumentParser:
                     help="TRACE... [--json] [--no-world], passed to graspcert-verify")
     vf.set_defaults(func=_cmd_verify)
     return p
+
+
+def _cmd_campaign(a: argparse.Namespace) -> int:
+    """``graspcert campaign SPEC -o DIR``: exit 0 every run verified and ACCEPTED, 1 some
+    run crashed, timed out, was invalid or REJECTED, 2 a bad spec or folder, 130
+    interrupted (the rows so far are kept; --resume continues)."""
+    from graspcert.campaigns import driver
+    from graspcert.campaigns.spec import SpecError, load
+
+    try:
+        spec = load(a.spec)
+        summary = driver.run(spec, Path(a.output), jobs=a.jobs, dask=a.dask,
+                             resume=a.resume)
+    except (SpecError, driver.CampaignError) as e:
+        return _fail(str(e))
+    parts = [f"{n} {k}" for k, n in sorted(summary.outcomes.items())]
+    kept = f"; {summary.skipped} kept from before" if summary.skipped else ""
+    note = "" if summary.plots else " (no plots: pip install 'graspcert[campaign]')"
+    print(f"campaign {spec.name}: {summary.total} runs: {', '.join(parts) or 'none'}{kept}; "
+          f"{summary.out / 'results.csv'}, {summary.out / 'summary.md'}{note}")
+    if summary.interrupted:
+        print("graspcert: interrupted; continue with --resume", file=sys.stderr)
+    return summary.status
 
 
 def _cmd_verify(a: argparse.Namespace) -> int:

@@ -1,0 +1,196 @@
+"""Campaigns end to end (campaigns/driver.py, worker.py, ``graspcert campaign``).
+
+Small campaigns of built-in scenarios: every row against the run's own trace, the
+traces verified, the outcome of every way a run can fail (a faulty external producer),
+``--resume`` after a kill giving the rows of an uninterrupted campaign, the same
+campaign on a Dask LocalCluster, and the command line's bad input.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from graspcert import verifier
+from graspcert.campaigns import driver
+from graspcert.campaigns.spec import parse
+from tests.support import subprocess_env
+
+HERE = Path(__file__).resolve().parent
+FAULTY = HERE / "data" / "faulty_producer.py"
+TIMING = ("cpu_s", "verify_cpu_s")  # measured, so not equal between two campaigns
+
+
+def _spec(tmp: Path, text: str) -> Path:
+    p = tmp / "spec.toml"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _rows(out: Path) -> list[dict[str, str]]:
+    with open(out / "results.csv", encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _untimed(rows: list[dict[str, str]]) -> list[dict[str, str]]:
+    return [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "graspcert", *args], cwd=cwd,
+                          env=subprocess_env(), capture_output=True, text=True, timeout=600)
+
+
+SMALL = """name = "small"
+scenarios = ["two-link-reach", "two-link-detour", "walled-target"]
+[grid]
+"sensor.radius" = [0.25, 0.4]
+[compare]
+omniscient = true
+breadth_first = true
+"""
+
+
+def test_a_small_campaign_counts_what_its_traces_say(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    summary = driver.run(parse(SMALL, tmp_path), out, jobs=2,
+                         progress=driver.Progress(6, stream=open(os.devnull, "w")))  # noqa: SIM115
+    assert summary.status == 0 and summary.outcomes == {"ok": 6}
+    rows = _rows(out)
+    assert [r["run"] for r in rows] == [f"{i:05d}" for i in range(6)]
+    assert [r["sensor.radius"] for r in rows] == ["0.25", "0.4"] * 3
+    assert [r["claim"] for r in rows[::2]] == ["grasped", "grasped", "cannot-grasp"]
+    for r in rows:
+        assert r["outcome"] == "ok" and r["verdict"] == "ACCEPTED" and not r["error"]
+        trace = out / r["trace"]
+        assert verifier.check(trace).accepted
+        assert int(r["trace_bytes"]) == trace.stat().st_size
+        end = _records(trace)[-1]
+        assert end["type"] == "end" and end["claim"] == r["claim"]
+        for k in ("moves", "path_changes", "sensor_calls", "plans", "known_forbidden"):
+            assert int(r[k]) == end["totals"][k], k
+        assert int(r["targets"]) == len(_records(trace)[0]["targets"])
+        assert int(r["path_changes"]) <= int(r["known_forbidden"])  # the theorem's bound
+        if r["claim"] == "grasped":
+            assert int(r["omniscient"]) <= int(r["moves"]) <= int(r["breadth_first"])
+    jsonl = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert [j["run"] for j in jsonl] == [r["run"] for r in rows]
+    assert jsonl[0]["sensor.radius"] == 0.25 and isinstance(jsonl[0]["moves"], int)
+    assert (out / "summary.md").is_file() and (out / "spec.toml").read_text() == SMALL
+
+
+def _records(path: Path) -> list[dict[str, Any]]:
+    import gzip
+
+    with gzip.open(path, "rt", encoding="utf-8") as f:
+        return [json.loads(line) for line in f]
+
+
+def test_a_faulty_external_producer_is_caught(tmp_path: Path) -> None:
+    """Every way another implementation can go wrong is a row; the campaign goes on
+    and exits 1."""
+    text = (f'name = "conformance"\nscenarios = ["two-link-detour"]\ntimeout = 8\n'
+            f'[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.45, 0.55]\n'
+            f'[producer]\ncommand = "{sys.executable} {FAULTY} {{scenario}} {{trace}}"\n')
+    out = tmp_path / "out"
+    res = _cli("campaign", str(_spec(tmp_path, text)), "-o", str(out), "--jobs", "2",
+               cwd=tmp_path)
+    assert res.returncode == 1, res.stderr
+    rows = _rows(out)
+    got = [(r["sensor.radius"], r["outcome"], r["verdict"]) for r in rows]
+    assert got == [("0.25", "ok", "ACCEPTED"), ("0.3", "rejected", "REJECTED"),
+                   ("0.35", "rejected", "REJECTED"), ("0.45", "crashed", ""),
+                   ("0.55", "timeout", "")]
+    assert rows[1]["invariant"] and rows[1]["error"].startswith(rows[1]["invariant"])
+    assert rows[2]["invariant"] and rows[2]["trace"]  # a rejected trace is kept
+    assert rows[3]["error"] == "exit status 3: faulty producer: out of cheese"
+    assert rows[4]["error"] == "over 8 s" and not rows[4]["trace"]
+    assert "5 runs: 1 crashed, 1 ok, 2 rejected, 1 timeout" in res.stdout
+
+
+def test_resume_after_a_kill_gives_the_uninterrupted_rows(tmp_path: Path) -> None:
+    text = ('name = "resume"\nscenarios = ["two-link-detour", "walled-target", '
+            '"sealed-start"]\n[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4]\n')
+    spec = _spec(tmp_path, text)
+    whole = tmp_path / "whole"
+    assert _cli("campaign", str(spec), "-o", str(whole), "--jobs", "2",
+                cwd=tmp_path).returncode == 0
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen([sys.executable, "-m", "graspcert", "campaign", str(spec), "-o",
+                             str(cut), "--jobs", "1"], cwd=tmp_path, env=subprocess_env(),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    journal = cut / "journal.jsonl"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if journal.is_file() and journal.read_text().count("\n") >= 3:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = journal.read_text().count("\n")
+    assert 3 <= done < 12, "the campaign was not killed half-way"
+    with open(journal, "a", encoding="utf-8") as f:
+        f.write('{"run":"00011","outc')  # a row cut short by the kill
+    res = _cli("campaign", str(spec), "-o", str(cut), "--resume", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert f"{done} kept from before" in res.stdout
+    assert _untimed(_rows(cut)) == _untimed(_rows(whole))
+    assert _cli("campaign", str(spec), "-o", str(cut), cwd=tmp_path).returncode == 2
+
+
+def test_resume_runs_again_what_no_longer_verifies(tmp_path: Path) -> None:
+    text = 'name = "r"\nscenarios = ["two-link-reach", "two-link-detour"]\n'
+    out = tmp_path / "out"
+    quiet = driver.Progress(2, stream=open(os.devnull, "w"))  # noqa: SIM115
+    driver.run(parse(text, tmp_path), out, jobs=1, progress=quiet)
+    before = _rows(out)
+    (out / before[1]["trace"]).write_bytes(b"not a trace")
+    again = driver.run(parse(text, tmp_path), out, jobs=1, resume=True, progress=quiet)
+    assert again.skipped == 1 and again.status == 0
+    assert _untimed(_rows(out)) == _untimed(before)
+
+
+def test_the_same_campaign_on_a_dask_local_cluster(tmp_path: Path) -> None:
+    pytest.importorskip("distributed")
+    text = 'name = "d"\nscenarios = ["two-link-detour", "walled-target"]\n' \
+           '[grid]\n"options.planner" = ["astar", "adaptive"]\n'
+    quiet = driver.Progress(4, stream=open(os.devnull, "w"))  # noqa: SIM115
+    local = driver.run(parse(text, tmp_path), tmp_path / "local", jobs=2, progress=quiet)
+    dask = driver.run(parse(text, tmp_path), tmp_path / "dask", jobs=2, dask="local",
+                      progress=quiet)
+    assert local.status == dask.status == 0
+    assert _untimed(_rows(tmp_path / "dask")) == _untimed(_rows(tmp_path / "local"))
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["missing.toml", "-o", "out"], "missing.toml: no such file"),
+    (["spec.toml"], "the following arguments are required: -o"),
+    (["spec.toml", "-o", "spec.toml"], "exists and is not a folder"),
+    (["spec.toml", "-o", "out", "--jobs", "0"], "--jobs: expected at least 1"),
+])
+def test_bad_command_lines_get_one_line(tmp_path: Path, args: list[str], message: str) -> None:
+    _spec(tmp_path, 'name = "x"\nscenarios = ["two-link-reach"]\n')
+    res = _cli("campaign", *args, cwd=tmp_path)
+    assert res.returncode == 2
+    assert res.stderr.count("\n") == 1 and message in res.stderr, res.stderr
+
+
+def test_an_invalid_grid_value_is_a_row_not_a_stop(tmp_path: Path) -> None:
+    text = 'name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensor.radius" = [0.25, -1]\n'
+    out = tmp_path / "out"
+    res = _cli("campaign", str(_spec(tmp_path, text)), "-o", str(out), cwd=tmp_path)
+    assert res.returncode == 1
+    rows = _rows(out)
+    assert [r["outcome"] for r in rows] == ["ok", "invalid"]
+    assert "sensor.radius" in rows[1]["error"]
+    assert "2/2" in res.stderr  # the progress line
