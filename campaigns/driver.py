@@ -161,6 +161,17 @@ def _still_good(out: Path, row: dict[str, Any]) -> bool:
     return verdict == row.get("verdict") and invariant == row.get("invariant")
 
 
+def _cut_partial_line(path: Path) -> None:
+    """Drop a last journal line cut short by a kill, so that rows appended now start on
+    a line of their own."""
+    if not path.is_file():
+        return
+    with open(path, "rb+") as f:
+        data = f.read()
+        if data and not data.endswith(b"\n"):
+            f.truncate(data.rfind(b"\n") + 1)
+
+
 def _write_atomic(path: Path, data: bytes) -> None:
     tmp = path.with_name(path.name + ".part")
     tmp.write_bytes(data)
@@ -269,7 +280,8 @@ class Summary:
 def run(spec: Spec, out: Path, *, jobs: int | None = None, dask: str | None = None,
         resume: bool = False, progress: Progress | None = None) -> Summary:
     """Run a campaign into ``out`` (docs/campaigns.md)."""
-    jobs = jobs or os.cpu_count() or 1
+    if jobs is None:
+        jobs = os.cpu_count() or 1
     if jobs < 1:
         raise CampaignError(f"--jobs: expected at least 1, got {jobs}")
     runs = expand(spec)
@@ -287,6 +299,7 @@ def run(spec: Spec, out: Path, *, jobs: int | None = None, dask: str | None = No
     prog = progress or Progress(len(runs))
     prog.total, prog.skipped = len(runs), len(kept)
     interrupted = False
+    _cut_partial_line(out / "journal.jsonl")
     with open(out / "journal.jsonl", "a", encoding="utf-8") as journal:
         def record(task: RunSpec, res: RunOutput | BaseException) -> None:
             if isinstance(res, BaseException):
@@ -375,11 +388,10 @@ def _cell(v: object) -> str:
 def _report(out: Path, rows: Sequence[dict[str, Any]], spec: Spec) -> bool:
     """summary.md and plots/; False when matplotlib is missing (the summary then says
     so and has no plots)."""
+    import importlib.util
+
     from graspcert.campaigns import report
 
-    try:
-        report.write_report(rows, spec.grid_keys, out, spec.name)
-    except ImportError:
-        report.write_report(rows, spec.grid_keys, out, spec.name, plots=False)
-        return False
-    return True
+    plots = importlib.util.find_spec("matplotlib") is not None
+    report.write_report(rows, spec.grid_keys, out, spec.name, plots=plots)
+    return plots

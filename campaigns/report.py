@@ -138,7 +138,7 @@ class Axis:
 
 
 def write_report(rows: Sequence[Mapping[str, object]], grid_keys: Sequence[str],
-                 out: Path, title: str) -> None:
+                 out: Path, title: str, *, plots: bool = True) -> None:
     """Write ``out/summary.md`` and ``out/plots/*.png`` for a campaign's rows.
 
     ``rows`` are the campaign's rows (docs/campaigns.md, "results.csv"): ``run``,
@@ -147,13 +147,14 @@ def write_report(rows: Sequence[Mapping[str, object]], grid_keys: Sequence[str],
     ``breadth_first``, ``cpu_s``, and one value per grid key (the dotted key).  A missing
     key or None is a blank; a number may also come as its decimal text (a row read back
     from results.csv).  ``grid_keys`` name the grid's keys in the spec's order (none: one
-    cell, "all").  ``title`` heads the summary and the plots.
+    cell, "all").  ``title`` heads the summary and the plots.  With ``plots`` False
+    (matplotlib is not installed) only the summary is written.
     """
     keys = list(dict.fromkeys(grid_keys))
     runs = [read_row(i, row, keys) for i, row in enumerate(rows)]
     out.mkdir(parents=True, exist_ok=True)
-    plots = write_plots(runs, keys, out / "plots", title)
-    (out / "summary.md").write_text(summary(runs, keys, title, plots), encoding="utf-8")
+    drawn = write_plots(runs, keys, out / "plots", title) if plots else []
+    (out / "summary.md").write_text(summary(runs, keys, title, drawn), encoding="utf-8")
 
 
 # ----- reading rows
