@@ -7,9 +7,10 @@ Per scenario (each in its own process, so peak memory is its own): wall time of 
 run, peak resident memory (ru_maxrss, including the ~30 MB of Python and NumPy), moves,
 path changes, sensor calls, plans, trace size, and moves / omniscient shortest moves
 (the shortest truly free path from q0 to the nearest reachable target, found with
-full knowledge: a dense breadth-first search for lattices up to 5e6 points, else the
-reference planner given the true world as its known set).  Figures are written to
-``benchmarks/results/reference.md`` together with the command and the machine.
+full knowledge: campaigns/baselines.py's dense breadth-first search for lattices up to
+5e6 points, else the reference planner given the true world as its known set).
+Figures are written to ``benchmarks/results/reference.md`` together with the command
+and the machine.
 """
 
 from __future__ import annotations
@@ -35,35 +36,12 @@ sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
 from graspcert import scenarios  # noqa: E402
+from graspcert.campaigns.baselines import omniscient  # noqa: E402
 from graspcert.reference.planner import AStarPlanner  # noqa: E402
 from graspcert.reference.planner import Path as PlanPath  # noqa: E402
 from graspcert.reference.scenario import Scenario  # noqa: E402
 
 DENSE_LIMIT = 5_000_000
-
-
-def _dense_shortest(sc: Scenario) -> int | None:
-    lat = sc.lattice
-    shape = lat.points
-    flats = np.arange(lat.size, dtype=np.int64)
-    free = ~sc.world.forbidden(lat.unflat_many(flats)).reshape(shape)
-    dist = np.full(shape, -1, dtype=np.int64)
-    front = np.zeros(shape, dtype=bool)
-    front[sc.q0] = True
-    dist[sc.q0] = 0
-    d = 0
-    while front.any():
-        d += 1
-        nxt = np.zeros(shape, dtype=bool)
-        for m in lat.moves.tolist():
-            src = tuple(slice(max(0, -k), n - max(0, k)) for k, n in zip(m, shape, strict=True))
-            dst = tuple(slice(max(0, k), n - max(0, -k)) for k, n in zip(m, shape, strict=True))
-            nxt[dst] |= front[src]
-        nxt &= free & (dist < 0)
-        dist[nxt] = d
-        front = nxt
-    reach = [int(dist[t]) for t in sc.targets if dist[t] >= 0]
-    return min(reach) if reach else None
 
 
 class _TrueForbidden(AbstractSet[int]):
@@ -90,7 +68,7 @@ class _TrueForbidden(AbstractSet[int]):
 
 def omniscient_shortest(sc: Scenario) -> int | None:
     if sc.lattice.size <= DENSE_LIMIT:
-        return _dense_shortest(sc)
+        return omniscient(sc, DENSE_LIMIT).moves
     planner = AStarPlanner(sc.lattice)
     best = None
     truth = _TrueForbidden(sc)
