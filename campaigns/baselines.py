@@ -428,11 +428,14 @@ def _open_box(n: int, side: int, adjacency: str) -> dict[str, object]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m graspcert.campaigns.baselines [--random K]``: the cost table."""
+    """``python -m graspcert.campaigns.baselines [--random K] [--open]``: the cost table
+    (CPU seconds are process time, baselines only) of docs/campaigns-baselines.md."""
     import argparse
 
     from graspcert import load_scenario, scenarios
+    from graspcert.reference.algorithm import Run
     from graspcert.reference.scenario import ScenarioError, parse
+    from graspcert.traces.io import TraceWriter
 
     ap = argparse.ArgumentParser(description="CPU seconds and visited vertices of the "
                                  "baselines on the built-ins and random cspace lattices")
@@ -450,21 +453,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         scenes += [parse(_open_box(n, side, adj)) for n, side, adj in
                    [(2, 400, "axis"), (2, 400, "full"), (3, 60, "axis"), (3, 50, "full"),
                     (4, 16, "full"), (5, 9, "full"), (6, 7, "full")]]
-    print("| scenario | lattice | points | omniscient | CPU s | breadth-first | visited "
-          "| queried | A* expansions | CPU s |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| scenario | lattice | points | Algorithm | omniscient | CPU s | breadth-first "
+          "| visited | queried | A* expansions | CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for sc in scenes:
         t0 = time.process_time()
         om = omniscient(sc)
         t1 = time.process_time()
         bf = breadth_first_run(sc)
         t2 = time.process_time()
+        res = Run(sc, TraceWriter(None)).algorithm()  # the Algorithm's moves, beside them
         show = [f"{b.moves} ({b.status})" if b.status != OK else str(b.moves)
                 for b in (om, bf.baseline())]
         lat = sc.lattice
         shape = "×".join(map(str, lat.points)) + f" {lat.adjacency}"
-        print(f"| {sc.name} | {shape} | {lat.size:,} | {show[0]} | {t1 - t0:.2f} | {show[1]} "
-              f"| {bf.visited:,} | {bf.queried:,} | {bf.searched:,} | {t2 - t1:.2f} |")
+        algo = f"{res.counts.moves}" + (" (cannot grasp)" if res.claim != "grasped" else "")
+        print(f"| {sc.name} | {shape} | {lat.size:,} | {algo} | {show[0]} | {t1 - t0:.2f} "
+              f"| {show[1]} | {bf.visited:,} | {bf.queried:,} | {bf.searched:,} | {t2 - t1:.2f} |")
     return 0
 
 
