@@ -16,19 +16,21 @@ from typing import Any
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import graspcert
 from graspcert.campaigns.baselines import (
     Baseline,
+    BreadthFirstRun,
     breadth_first,
     breadth_first_run,
     omniscient,
 )
 from graspcert.reference.lattice import Point
-from graspcert.reference.scenario import Scenario, ScenarioError, parse
+from graspcert.reference.scenario import Scenario, parse
 from tests.support.oracle import cspace_scenarios
+from tests.support.traces import drawn_scenario
 
 SETTINGS = settings(max_examples=80, deadline=None,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
@@ -50,14 +52,6 @@ def _scene(points: list[int], q0: list[int], targets: list[list[int]],
         "start": {"q": [float(c) for c in q0]},
         "targets": {"configurations": [[float(c) for c in t] for t in targets]},
     })
-
-
-def _random(data: dict[str, Any]) -> Scenario:
-    try:
-        return parse(data)
-    except ScenarioError as e:
-        assume("is forbidden" not in str(e))  # a start inside an obstacle: draw again
-        raise
 
 
 # --------------------------------------------------------------------------------------
@@ -217,10 +211,17 @@ def plain_breadth_first(sc: Scenario) -> tuple[int, str, int]:
     return total, "unreachable", visited.number_of_nodes()
 
 
+def _agrees_with_plain(sc: Scenario) -> BreadthFirstRun:
+    moves, status, visited = plain_breadth_first(sc)
+    run = breadth_first_run(sc)
+    assert (run.moves, run.status, run.visited) == (moves, status, visited)
+    return run
+
+
 @SETTINGS
 @given(cspace_scenarios())
 def test_omniscient_matches_networkx(data: dict[str, Any]) -> None:
-    sc = _random(data)
+    sc = drawn_scenario(data)
     expect = _nx_omniscient(sc)
     got = omniscient(sc)
     assert got == (Baseline(expect, "ok") if expect is not None
@@ -230,10 +231,8 @@ def test_omniscient_matches_networkx(data: dict[str, Any]) -> None:
 @SETTINGS
 @given(cspace_scenarios())
 def test_breadth_first_matches_plain_simulation(data: dict[str, Any]) -> None:
-    sc = _random(data)
-    moves, status, visited = plain_breadth_first(sc)
-    run = breadth_first_run(sc)
-    assert (run.moves, run.status, run.visited) == (moves, status, visited)
+    sc = drawn_scenario(data)
+    run = _agrees_with_plain(sc)
     # the sorted-array marks (for huge lattices) give the same run
     assert breadth_first_run(sc, dense_cap=0) == run
     om = omniscient(sc)
@@ -280,16 +279,10 @@ def walled_scenarios(draw: Any) -> dict[str, Any]:
           suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(walled_scenarios())
 def test_breadth_first_round_walls_matches_plain_simulation(data: dict[str, Any]) -> None:
-    sc = _random(data)
-    moves, status, visited = plain_breadth_first(sc)
-    run = breadth_first_run(sc)
-    assert (run.moves, run.status, run.visited) == (moves, status, visited)
+    _agrees_with_plain(drawn_scenario(data))
 
 
 @pytest.mark.parametrize("name", ["two-link-reach", "ur5-enclosed"])
 def test_breadth_first_on_arm_worlds_matches_plain_simulation(name: str) -> None:
     """A planar arm (grasped) and a URDF arm (unreachable): the same world queries."""
-    sc = graspcert.load_scenario(name)
-    moves, status, visited = plain_breadth_first(sc)
-    run = breadth_first_run(sc)
-    assert (run.moves, run.status, run.visited) == (moves, status, visited)
+    _agrees_with_plain(graspcert.load_scenario(name))
