@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import csv
+import itertools
 import json
 import multiprocessing
 import os
@@ -223,8 +224,8 @@ def _completions_dask(client: Any, todo: Sequence[RunSpec], in_flight: int,
         tasks[fut.key] = task
         return fut
 
-    first = [submit(t) for t, _ in zip(it, range(in_flight), strict=False)]
-    seq = as_completed(first)
+    first = [submit(t) for t in itertools.islice(it, in_flight)]
+    seq = as_completed(first)  # type: ignore[no-untyped-call]
     for fut in seq:
         task = tasks.pop(fut.key)
         try:
@@ -234,7 +235,7 @@ def _completions_dask(client: Any, todo: Sequence[RunSpec], in_flight: int,
         fut.release()
         nxt = next(it, None)
         if nxt is not None:
-            seq.add(submit(nxt))
+            seq.add(submit(nxt))  # type: ignore[no-untyped-call]
 
 
 def _dask_client(address: str, jobs: int) -> tuple[Any, Any]:

@@ -162,12 +162,14 @@ def test_resume_runs_again_what_no_longer_verifies(tmp_path: Path) -> None:
 
 def test_the_same_campaign_on_a_dask_local_cluster(tmp_path: Path) -> None:
     pytest.importorskip("distributed")
-    text = 'name = "d"\nscenarios = ["two-link-detour", "walled-target"]\n' \
+    text = 'name = "d"\nscenarios = ["two-link-detour", "walled-target", "sealed-start"]\n' \
            '[grid]\n"options.planner" = ["astar", "adaptive"]\n'
-    quiet = driver.Progress(4, stream=open(os.devnull, "w"))  # noqa: SIM115
+    quiet = driver.Progress(6, stream=open(os.devnull, "w"))  # noqa: SIM115
     local = driver.run(parse(text, tmp_path), tmp_path / "local", jobs=2, progress=quiet)
-    dask = driver.run(parse(text, tmp_path), tmp_path / "dask", jobs=2, dask="local",
+    # one worker: 2 runs in flight, so most runs are submitted as others come back
+    dask = driver.run(parse(text, tmp_path), tmp_path / "dask", jobs=1, dask="local",
                       progress=quiet)
+    assert dask.outcomes == {"ok": 6}
     assert local.status == dask.status == 0
     assert _untimed(_rows(tmp_path / "dask")) == _untimed(_rows(tmp_path / "local"))
 

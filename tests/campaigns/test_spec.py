@@ -118,8 +118,8 @@ def test_expand_orders_sources_then_grid(tmp_path: Path) -> None:
         (tmp_path / "scenes" / f"{n}.toml").write_text(
             dumps({**base, "name": f"scene-{n}"}), encoding="utf-8")
     spec = parse('name = "t"\nscenarios = ["scenes/*.toml", "two-link-detour"]\n'
-                 '[grid]\n"sensor.radius" = [0.3, 0.5]\n"options.planner" = ["astar", "adaptive"]\n',
-                 tmp_path)
+                 '[grid]\n"sensor.radius" = [0.3, 0.5]\n'
+                 '"options.planner" = ["astar", "adaptive"]\n', tmp_path)
     runs = expand(spec)
     assert [r.run for r in runs] == [f"{i:05d}" for i in range(12)]
     assert [r.data["name"] for r in runs[::4]] == ["scene-a", "scene-b", "two-link-detour"]
@@ -137,5 +137,5 @@ def test_apply_grid_makes_tables_and_leaves_the_source_alone() -> None:
     out = apply_grid(base, {"options.memory": "per-call", "sensor.radius": 2.0})
     assert out == {"name": "n", "sensor": {"radius": 2.0}, "options": {"memory": "per-call"}}
     assert base == {"name": "n", "sensor": {"radius": 1.0}}
-    with pytest.raises(SpecError, match="grid.name.x: name is not a table"):
+    with pytest.raises(SpecError, match=r"grid\.name\.x: name is not a table"):
         apply_grid(base, {"name.x": 1})
