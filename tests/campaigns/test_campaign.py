@@ -196,3 +196,18 @@ def test_an_invalid_grid_value_is_a_row_not_a_stop(tmp_path: Path) -> None:
     assert [r["outcome"] for r in rows] == ["ok", "invalid"]
     assert "sensor.radius" in rows[1]["error"]
     assert "2/2" in res.stderr  # the progress line
+
+
+def test_without_matplotlib_the_summary_is_written_without_plots(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "matplotlib" else real(name, *a))
+    quiet = driver.Progress(1, stream=open(os.devnull, "w"))  # noqa: SIM115
+    out = tmp_path / "out"
+    summary = driver.run(parse('name = "x"\nscenarios = ["two-link-reach"]\n', tmp_path), out,
+                         jobs=1, progress=quiet)
+    assert summary.status == 0 and not summary.plots
+    assert (out / "summary.md").is_file() and not (out / "plots").exists()
