@@ -221,6 +221,8 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
 
 
 def _cmd_run(a: argparse.Namespace) -> int:
+    if a.dry_run:
+        return _cmd_check(argparse.Namespace(scenario=a.scenario, json=a.json))
     t0 = time.monotonic()
     sc = load_scenario(a.scenario)
     took = time.monotonic() - t0
@@ -243,15 +245,67 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 def _cmd_scenarios(a: argparse.Namespace) -> int:
     """One line per built-in, from its file alone: loading a URDF arm and finding its B_T
-    takes seconds, and the built-ins are checked by the tests."""
+    takes seconds, and the built-ins are checked by the tests.  ``--show NAME`` prints a
+    built-in's file; ``--json`` one JSON object for scripts."""
+    if a.show is not None:
+        if a.show not in scenarios.names():
+            raise UsageError(f"--show: no built-in scenario {a.show!r} (built-ins: "
+                             f"{', '.join(scenarios.names())})")
+        sys.stdout.write(scenarios.path(a.show).read_text(encoding="utf-8"))
+        return 0
+    rows = []
     for name in scenarios.names():
         data = tomllib.loads(scenarios.path(name).read_text(encoding="utf-8"))
         first = str(data.get("description", "")).strip().split("\n\n")[0].replace("\n", " ")
         points = data["space"]["points"]
         robot = data["robot"]["kind"]
-        arm = f" ({data['robot']['urdf']})" if robot == "urdf" else ""
-        print(f"{name:24s} {len(points)} joints{arm}, {math.prod(points):>13,} lattice points. "
-              f"{first}")
+        rows.append({"name": name, "robot": robot, "arm": data["robot"].get("urdf"),
+                     "joints": len(points), "lattice_points": math.prod(points),
+                     "description": first, "default": name == scenarios.DEFAULT})
+    if a.json:
+        print(json.dumps({"scenarios": rows}, separators=(",", ":")))
+        return 0
+    for r in rows:
+        arm = f" ({r['arm']})" if r["arm"] else ""
+        print(f"{r['name']:24s} {r['joints']} joints{arm}, {r['lattice_points']:>13,} "
+              f"lattice points. {r['description']}")
+    return 0
+
+
+def _cmd_new(a: argparse.Namespace) -> int:
+    """``graspcert new FILE --robot KIND``: a commented scenario that runs as it is."""
+    from graspcert.authoring import template
+
+    out = Path(a.file)
+    if out.suffix != ".toml":
+        raise UsageError(f"{out}: a scenario file name ends in .toml")
+    if out.exists() and not a.force:
+        raise UsageError(f"{out}: exists; give --force to write over it")
+    if out.exists() and not out.is_file():
+        raise UsageError(f"{out}: exists and is not a regular file")
+    name = re.sub(r"[^A-Za-z0-9._-]+", "-", out.stem).strip("-") or "my-scene"
+    out.write_text(template(a.robot, name, str(out)), encoding="utf-8")
+    print(f"wrote {out} (a {a.robot} scenario); run it with: graspcert run {out}")
+    return 0
+
+
+def _cmd_check(a: argparse.Namespace) -> int:
+    """``graspcert check FILE`` (``run --dry-run``): load and validate a scenario, print
+    what a run would use and any warning; nothing is run or written."""
+    from graspcert.authoring import check
+
+    sc = load_scenario(a.scenario)
+    rep = check(sc)
+    if a.json:
+        print(json.dumps({"status": "ok", "scenario": a.scenario, **rep.as_dict()},
+                         separators=(",", ":"), ensure_ascii=False))
+        return 0
+    width = max(len(k) for k, _ in rep.facts)
+    print(f"{a.scenario}: a valid scenario")
+    for k, v in rep.facts:
+        print(f"  {k:<{width}}  {v}")
+    for w in rep.warnings:
+        print(f"  warning: {w}")
     return 0
 
 
@@ -466,9 +520,24 @@ def build_parser() -> argparse.ArgumentParser:
                    "it means --view save; the default for save: next to the trace)")
     r.add_argument("--joints", metavar="I,J[,K]", help="with --view: the joints to draw, as "
                    "for graspcert view --joints")
+    r.add_argument("--dry-run", action="store_true",
+                   help="only check the scenario and print what the run would use "
+                   "(as graspcert check)")
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
+    s.add_argument("--show", metavar="NAME", help="print a built-in's scenario file")
+    s.add_argument("--json", action="store_true", help="print one JSON object for scripts")
     s.set_defaults(func=_cmd_scenarios)
+    n = sub.add_parser("new", help="write a commented scenario template that runs as it is")
+    n.add_argument("file", help="the scenario file to write (NAME.toml)")
+    n.add_argument("--robot", choices=("cspace", "planar-arm", "urdf"), default="planar-arm",
+                   help="the robot kind (default planar-arm)")
+    n.add_argument("--force", action="store_true", help="write over an existing file")
+    n.set_defaults(func=_cmd_new)
+    ck = sub.add_parser("check", help="validate a scenario and print what a run would use")
+    ck.add_argument("scenario", help="a scenario file, or a built-in name")
+    ck.add_argument("--json", action="store_true", help="print one JSON object")
+    ck.set_defaults(func=_cmd_check)
     d = sub.add_parser("demo", help="run the default built-in scenario")
     d.add_argument("--dir", default="graspcert-demo", help="output folder (default graspcert-demo)")
     d.set_defaults(func=_cmd_demo)

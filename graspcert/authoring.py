@@ -1,0 +1,165 @@
+"""Writing a scenario: templates that run as they are, and a check of what a run would use.
+
+``graspcert new FILE --robot KIND`` writes :data:`TEMPLATES` [KIND]; ``graspcert check
+FILE`` (and ``graspcert run --dry-run``) prints :func:`check` 's lines.  docs/scenarios.md
+is the reference for every key; the templates say in comments what each one does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from graspcert.reference.scenario import Scenario
+
+TEMPLATES: dict[str, str] = {
+    "cspace": '''\
+# A scenario in configuration space: the obstacles are boxes and balls of joint
+# values (docs/scenarios.md has every key).  Run it:  graspcert run {file}
+name = "{name}"
+description = """A 2-joint configuration space with one unseen box between the start
+and the target."""
+
+[space]                       # the box X of joint limits, sampled as a lattice
+lower = [0.0, 0.0]            # a1: the lowest value of each joint
+upper = [10.0, 10.0]          # a2: the highest
+points = [21, 21]             # lattice points per joint (here 0.5 apart)
+adjacency = "axis"            # "axis": one joint moves one step; "full": any joints
+
+[robot]
+kind = "cspace"               # forbidden = inside an obstacle below
+
+[[obstacles]]                 # a closed box of joint values
+box = {{ lower = [4.0, 2.0], upper = [6.0, 9.0] }}
+
+[[obstacles]]                 # a closed ball of joint values
+ball = {{ center = [8.0, 2.0], radius = 1.0 }}
+
+[sensor]
+radius = 1.0                  # the sensor ball, in joint units (at least one step)
+
+[start]
+q = [1.0, 5.0]                # joint values, snapped to the nearest lattice point
+
+[targets]                     # B_T: the configurations that grasp the object
+configurations = [[9.0, 5.0], [9.0, 6.0]]
+''',
+    "planar-arm": '''\
+# A planar arm: links turning about their joints in the plane, obstacles in the
+# workspace (docs/scenarios.md has every key).  Run it:  graspcert run {file}
+name = "{name}"
+description = """A 2-link arm reaches for an object behind an unseen circle."""
+
+[space]                       # joint limits in radians, sampled as a lattice
+lower = [-3.0, -3.0]
+upper = [3.0, 3.0]
+points = [61, 61]             # 0.1 rad apart
+adjacency = "axis"
+
+[robot]
+kind = "planar-arm"
+links = [1.0, 0.8]            # link lengths
+base = [0.0, 0.0]             # where the first joint stands
+self_collision = true         # links that cross each other are forbidden too
+
+[[obstacles]]                 # a circle of the workspace
+circle = {{ center = [0.0, 1.5], radius = 0.3 }}
+
+[[obstacles]]                 # a polygon: its corners in order
+polygon = [[1.2, -0.6], [1.6, -0.6], [1.6, -0.2]]
+
+[sensor]
+radius = 0.25                 # in radians, at least one lattice step
+
+[start]
+q = [0.0, 0.0]
+
+[targets]                     # B_T: every lattice configuration whose tip is within
+object = [-1.2, 0.6]          # tolerance of the object
+tolerance = 0.06
+''',
+    "urdf": '''\
+# A spatial arm from URDF (the built-in UR5; "panda" is the other, or a file path):
+# obstacles are boxes and spheres in metres in the arm's base frame
+# (docs/scenarios.md and docs/spatial.md).  Run it:  graspcert run {file}
+name = "{name}"
+description = """A UR5 turns its base to reach over a low wall for an object."""
+
+[space]                       # one row per joint of the arm, radians
+lower = [0.0, -1.5, 0.3, -2.4, -1.8, -0.3]
+upper = [3.6, -0.3, 1.5, -1.2, -1.2, 0.3]
+points = [13, 5, 5, 3, 2, 2]  # keep lattices of object targets small: B_T is searched
+
+[robot]
+kind = "urdf"
+urdf = "ur5"
+
+[[obstacles]]                 # a box: its lowest and highest corners
+box = {{ lower = [0.30, -0.60, -0.10], upper = [0.34, 0.60, 0.15] }}
+
+[sensor]
+radius = 0.6
+
+[start]
+q = [0.0, -0.9, 0.9, -1.8, -1.8, -0.3]
+
+[targets]                     # grasps: the tool point within tolerance of the object
+object = [0.6, 0.0, 0.3]
+tolerance = 0.08
+''',
+}
+
+HUGE_OBJECT_LATTICE = 10**7  # an object target searches the lattice for its grasps
+
+
+def template(kind: str, name: str, file: str) -> str:
+    """The template for a robot kind, with the scenario's name and file filled in."""
+    return TEMPLATES[kind].format(name=name, file=file)
+
+
+@dataclass
+class Check:
+    """What a run of a scenario would use, and what looks wrong."""
+
+    facts: list[tuple[str, str]] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"facts": dict(self.facts), "warnings": list(self.warnings)}
+
+
+def check(sc: Scenario) -> Check:
+    """The lattice, the stencil, B_T, the start; warnings for a target on the boundary
+    of X (the arm may not get round an obstacle there) and for an object target on a
+    huge lattice (finding B_T searches it)."""
+    lat = sc.lattice
+    out = Check()
+    steps = ", ".join(f"{(hi - lo) / (n - 1):g}" for lo, hi, n in
+                      zip(lat.lower, lat.upper, lat.points, strict=True))
+    out.facts += [
+        ("scenario", sc.name),
+        ("robot", str(sc.spec["robot"]["kind"])),
+        ("joints", str(lat.dim)),
+        ("lattice", f"{' × '.join(map(str, lat.points))} = {math.prod(lat.points):,} points "
+                    f"(steps {steps}; {lat.adjacency} moves, {len(lat.moves)} neighbours)"),
+        ("sensor", f"radius {sc.radius:g}: {len(sc.stencil):,} lattice points in the ball"),
+        ("start", f"lattice point {list(sc.q0)}, allowed"),
+        ("B_T", f"{len(sc.targets):,} target{'' if len(sc.targets) == 1 else 's'}"),
+        ("options", ", ".join(f"{k} = {v}" for k, v in sc.options.as_dict().items())),
+    ]
+    if not sc.targets:
+        out.warnings.append("B_T is empty: the run will claim cannot-grasp at once")
+    edge = [t for t in sc.targets
+            if any(v in (0, n - 1) for v, n in zip(t, lat.points, strict=True))]
+    if edge:
+        out.warnings.append(f"{len(edge)} target{'s lie' if len(edge) > 1 else ' lies'} on "
+                            f"the boundary of X (first: {list(edge[0])}): widen the joint "
+                            "limits if the arm must get round an obstacle there")
+    if sc.q0 in sc.targets:
+        out.warnings.append("the start is itself a target: the run grasps at once")
+    if "object" in sc.spec["targets"] and math.prod(lat.points) > HUGE_OBJECT_LATTICE:
+        out.warnings.append(f"an object target on a lattice of {math.prod(lat.points):,} "
+                            "points: finding B_T searches it, which can take a while; "
+                            "list configurations or use fewer points")
+    return out

@@ -1,0 +1,86 @@
+"""Writing a scenario (graspcert/authoring.py): ``graspcert new``, ``check``, ``run
+--dry-run``, ``scenarios --show`` and ``scenarios --json`` (issue 10, "Writing a
+scenario").
+
+Each template must run as it is and its trace must be ACCEPTED; the check must report
+what a run would use without running; the built-ins must print as their files.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from graspcert import scenarios, verifier
+from graspcert.authoring import TEMPLATES
+from graspcert.cli import main
+
+
+@pytest.mark.parametrize("kind", sorted(TEMPLATES))
+def test_every_template_runs_as_it_is(kind: str, tmp_path: Path,
+                                      monkeypatch: pytest.MonkeyPatch,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["new", "my scene.toml", "--robot", kind]) == 0
+    text = Path("my scene.toml").read_text(encoding="utf-8")
+    assert 'name = "my-scene"' in text and "#" in text  # commented
+    assert main(["check", "my scene.toml"]) == 0
+    out = capsys.readouterr().out
+    assert "a valid scenario" in out and "lattice" in out and "B_T" in out
+    assert not list(tmp_path.glob("*.jsonl"))  # a check runs nothing
+    assert main(["run", "my scene.toml", "-o", "t.jsonl"]) == 0
+    assert verifier.check(tmp_path / "t.jsonl").accepted
+
+
+def test_new_never_writes_over_a_file_unless_forced(tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    Path("mine.toml").write_text("keep me", encoding="utf-8")
+    assert main(["new", "mine.toml"]) == 2
+    assert "exists; give --force" in capsys.readouterr().err
+    assert Path("mine.toml").read_text(encoding="utf-8") == "keep me"
+    assert main(["new", "mine.toml", "--force", "--robot", "cspace"]) == 0
+    assert "kind = \"cspace\"" in Path("mine.toml").read_text(encoding="utf-8")
+    assert main(["new", "mine.txt"]) == 2
+    assert "ends in .toml" in capsys.readouterr().err
+
+
+def test_check_json_and_dry_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "two-link-detour", "--json"]) == 0
+    obj = json.loads(capsys.readouterr().out)
+    assert obj["status"] == "ok" and obj["facts"]["joints"] == "2"
+    assert obj["facts"]["B_T"] == "4 targets"
+    assert any("boundary of X" in w for w in obj["warnings"])  # its grasps lie on a limit
+    assert main(["run", "two-link-reach", "--dry-run"]) == 0
+    assert "a valid scenario" in capsys.readouterr().out
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_check_warns_when_the_start_is_a_target(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    text = TEMPLATES["cspace"].format(name="s", file="s.toml").replace(
+        "configurations = [[9.0, 5.0], [9.0, 6.0]]", "configurations = [[1.0, 5.0]]")
+    f = tmp_path / "s.toml"
+    f.write_text(text, encoding="utf-8")
+    assert main(["check", str(f)]) == 0
+    assert "the start is itself a target" in capsys.readouterr().out
+
+
+def test_scenarios_show_and_json(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios", "--show", "walled-target"]) == 0
+    assert capsys.readouterr().out == scenarios.path("walled-target").read_text("utf-8")
+    assert main(["scenarios", "--show", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no built-in scenario 'nope'" in err
+    assert main(["scenarios", "--json"]) == 0
+    obj = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in obj["scenarios"]] == scenarios.names()
+    default = [r["name"] for r in obj["scenarios"] if r["default"]]
+    assert default == [scenarios.DEFAULT]
+    ur5 = next(r for r in obj["scenarios"] if r["name"] == "ur5-enclosed")
+    assert ur5["arm"] == "ur5" and ur5["joints"] == 6 and ur5["lattice_points"] == 3900
