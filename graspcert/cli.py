@@ -1,5 +1,6 @@
-"""The ``graspcert`` command: run scenarios, list them, run the demo, view a trace in
-Rerun, and (``graspcert verify``) hand a trace to ``graspcert-verify``.
+"""The ``graspcert`` command: run scenarios, list, write and check them, run the demo,
+view a trace in Rerun, run campaigns of verified runs, and (``graspcert verify``) hand a
+trace to ``graspcert-verify``.
 
 Exit status: 0 done, 2 bad input (one line on stderr naming the problem), 3 a sign the
 exact planar-arm geometry left undecided at its precision cap (never seen; one line, and
@@ -341,7 +342,7 @@ def _cmd_demo(a: argparse.Namespace) -> int:
             save_rrd(out, rrd)
         except (RecordingError, TraceError, ViewError) as e:
             raise UsageError(str(e)) from None
-        print(f"  the Rerun recording is in {rrd}; open it with: rerun {rrd}")
+        print(f"  the Rerun recording is in {rrd}; open it with: {_rerun_command()} {rrd}")
         print(f"  (or: graspcert view {out} --spawn, or --serve for a web viewer)")
     return code
 
@@ -384,10 +385,22 @@ def _verify(trace: Path) -> Any:
         raise UsageError(f"--verify: {msg}") from None
 
 
+def _rerun_command() -> str:
+    """How to start the Rerun viewer from here: ``rerun`` when it is on PATH, else the
+    one installed beside this Python (a venv that is not activated)."""
+    import shutil
+
+    beside = Path(sys.executable).parent / "rerun"
+    found = shutil.which("rerun")
+    if found is not None and Path(found).resolve() == beside.resolve():
+        return "rerun"
+    return str(beside) if beside.exists() else "rerun"
+
+
 def _after_view(session: Any, out: Any) -> None:
     if session.save_path is not None:
-        print(f"  Rerun recording: {session.save_path}; open it with: rerun {session.save_path}",
-              file=out)
+        print(f"  Rerun recording: {session.save_path}; open it with: {_rerun_command()} "
+              f"{session.save_path}", file=out)
     if session.url is not None:
         print(f"  web viewer (127.0.0.1 only): {session.url}  (Ctrl-C stops it)", file=out)
 
@@ -501,7 +514,8 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="graspcert", description=__doc__.split("\n")[0] if __doc__ else None)
+    summary = " ".join(__doc__.split("\n\n")[0].split()).replace("``", "") if __doc__ else None
+    p = _Parser(prog="graspcert", description=summary)
     p.add_argument("--version", action="version", version=f"graspcert {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     r = sub.add_parser("run", help="run the Algorithm on a scenario and write its proof trace")

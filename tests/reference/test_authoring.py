@@ -84,3 +84,20 @@ def test_scenarios_show_and_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert default == [scenarios.DEFAULT]
     ur5 = next(r for r in obj["scenarios"] if r["name"] == "ur5-enclosed")
     assert ur5["arm"] == "ur5" and ur5["joints"] == 6 and ur5["lattice_points"] == 3900
+
+
+def test_help_has_no_raw_markup(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out and "campaign" in out and "check" in out
+
+
+def test_the_rerun_command_offered_works_without_an_activated_venv() -> None:
+    """The demo and view print how to open a recording: a command that exists."""
+    import shutil
+
+    from graspcert.cli import _rerun_command
+
+    cmd = _rerun_command()
+    assert Path(cmd).is_file() if "/" in cmd else shutil.which(cmd) is not None
