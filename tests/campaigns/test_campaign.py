@@ -211,3 +211,27 @@ def test_without_matplotlib_the_summary_is_written_without_plots(
                          jobs=1, progress=quiet)
     assert summary.status == 0 and not summary.plots
     assert (out / "summary.md").is_file() and not (out / "plots").exists()
+
+
+def test_ctrl_c_keeps_the_rows_so_far_and_exits_130(tmp_path: Path) -> None:
+    text = ('name = "int"\nscenarios = ["two-link-detour", "walled-target", "sealed-start"]\n'
+            '[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4, 0.45, 0.5]\n')
+    spec = _spec(tmp_path, text)
+    proc = subprocess.Popen([sys.executable, "-m", "graspcert", "campaign", str(spec), "-o",
+                             str(tmp_path / "out"), "--jobs", "1"], cwd=tmp_path,
+                            env=subprocess_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    journal = tmp_path / "out" / "journal.jsonl"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if journal.is_file() and journal.read_text().count("\n") >= 3:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted; continue with --resume" in err
+    done = journal.read_text().count("\n")
+    assert 3 <= done < 18
+    assert len(_rows(tmp_path / "out")) == done and f"{18 - done} not run" in out
