@@ -27,6 +27,8 @@ import numpy as np
 import numpy.typing as npt
 
 from graspcert.reference.arm_geometry import (
+    REL,
+    TINY,
     ArmModel,
     Check,
     DiscCheck,
@@ -87,27 +89,82 @@ def _box_index_ranges(lattice: Lattice, box: Box) -> tuple[IntArray, IntArray]:
     return np.array(lo_k, dtype=np.int64), np.array(hi_k, dtype=np.int64)
 
 
+BROAD_ROWS = 256  # rows that share one broad-phase query (consecutive rows lie near)
+BROAD_PAIRS = 1 << 22  # rows x obstacles judged in one NumPy array
+
+
+def _row_groups(n: int) -> list[slice]:
+    """Consecutive slices of at most BROAD_ROWS rows: each is one broad-phase query."""
+    return [slice(s, min(s + BROAD_ROWS, n)) for s in range(0, n, BROAD_ROWS)]
+
+
 @dataclass
 class CSpaceWorld:
-    """Forbidden = inside any closed box or closed ball of configuration space."""
+    """Forbidden = inside any closed box or closed ball of configuration space.
+
+    With ``broad_phase`` (the default) each group of BROAD_ROWS consecutive rows first
+    keeps the obstacles that can hold one of its points: boxes whose index ranges meet
+    the group's own index ranges (integers, exact), balls whose bounding box, widened
+    by far more than any rounding, meets the group's value ranges.  An obstacle
+    dropped so holds none of the group's points exactly, so the answer is the one
+    without it (``docs/model.md``, "Worlds").
+    """
 
     lattice: Lattice
     boxes: tuple[Box, ...] = ()
     balls: tuple[Ball, ...] = ()
-    _ranges: list[tuple[IntArray, IntArray]] = field(init=False, repr=False)
+    broad_phase: bool = True
+    _box_lo: IntArray = field(init=False, repr=False)
+    _box_hi: IntArray = field(init=False, repr=False)
+    _ball_lo: FloatArray = field(init=False, repr=False)
+    _ball_hi: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        self._ranges = [_box_index_ranges(self.lattice, b) for b in self.boxes]
+        d = self.lattice.dim
+        ranges = [_box_index_ranges(self.lattice, b) for b in self.boxes]
+        self._box_lo = np.array([lo for lo, _ in ranges], dtype=np.int64).reshape(-1, d)
+        self._box_hi = np.array([hi for _, hi in ranges], dtype=np.int64).reshape(-1, d)
+        # a ball's box in joint units, widened by 1e-6 of every magnitude involved: the
+        # float centre, radius and joint values are within ulps of their decimals
+        c = np.array([b.center for b in self.balls], dtype=np.float64).reshape(-1, d)
+        r = np.array([b.radius for b in self.balls], dtype=np.float64)[:, None]
+        span = np.array([abs(lo) + abs(hi) for lo, hi in zip(self.lattice.lower,
+                                                            self.lattice.upper, strict=True)],
+                        dtype=np.float64)
+        widen = 1e-6 * (np.abs(c) + r + span[None, :]) + 1e-300
+        self._ball_lo, self._ball_hi = c - r - widen, c + r + widen
 
     def forbidden(self, pts: IntArray) -> BoolArray:
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
         out = np.zeros(len(pts), dtype=bool)
-        for lo, hi in self._ranges:
-            out |= np.all((pts >= lo) & (pts <= hi), axis=1)
+        groups = _row_groups(len(pts)) if self.broad_phase else [slice(0, len(pts))]
+        for rows in groups:
+            out[rows] = self._forbidden_group(pts[rows])
+        return out
+
+    def _forbidden_group(self, pts: IntArray) -> BoolArray:
+        out = np.zeros(len(pts), dtype=bool)
+        if len(pts) == 0:
+            return out
+        boxes = np.arange(len(self._box_lo))
+        if self.broad_phase and len(boxes):
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            boxes = np.flatnonzero(np.all((self._box_lo <= hi) & (self._box_hi >= lo), axis=1))
+        for start in range(0, len(boxes), max(1, BROAD_PAIRS // len(pts))):
+            part = boxes[start:start + max(1, BROAD_PAIRS // len(pts))]
+            lo_b, hi_b = self._box_lo[part], self._box_hi[part]
+            inside = np.all((pts[:, None, :] >= lo_b[None]) & (pts[:, None, :] <= hi_b[None]),
+                            axis=2)
+            out |= inside.any(axis=1)
         if self.balls:
             vals = self.lattice.values(pts)
-            for ball in self.balls:
-                out |= self._in_ball(pts, vals, ball)
+            balls: list[int] = list(range(len(self.balls)))
+            if self.broad_phase:
+                vlo, vhi = vals.min(axis=0), vals.max(axis=0)
+                balls = np.flatnonzero(np.all((self._ball_lo <= vhi) & (self._ball_hi >= vlo),
+                                              axis=1)).tolist()
+            for j in balls:
+                out |= self._in_ball(pts, vals, self.balls[j])
         return out
 
     def _in_ball(self, pts: IntArray, vals: FloatArray, ball: Ball) -> BoolArray:
@@ -236,6 +293,33 @@ def _point_in_polygon_exact(p: tuple[Fraction, Fraction],
     return inside
 
 
+def _obstacle_boxes(checks: tuple[Check, ...]) -> tuple[int, IntArray, FloatArray]:
+    """The broad phase's view of the leading disc and edge checks: how many there are,
+    the link of each, and the box of its disc or edge as [xmin, xmax, ymin, ymax],
+    widened by REL of the magnitudes involved (the float conversion of a decimal, the
+    square root of r² and the subtraction of a radius round by far less)."""
+    boxes: list[tuple[float, float, float, float]] = []
+    sizes: list[float] = []
+    links: list[int] = []
+    for c in checks:
+        if isinstance(c, DiscCheck):
+            x, y, r = float(c.center[0]), float(c.center[1]), math.sqrt(float(c.r2))
+            boxes.append((x - r, x + r, y - r, y + r))
+            sizes.append(abs(x) + abs(y) + r)
+        elif isinstance(c, EdgeCheck):
+            xs = (float(c.a[0]), float(c.b[0]))
+            ys = (float(c.a[1]), float(c.b[1]))
+            boxes.append((min(xs), max(xs), min(ys), max(ys)))
+            sizes.append(max(map(abs, xs + ys)))
+        else:
+            break
+        links.append(c.link)
+    box = np.array(boxes, dtype=np.float64).reshape(-1, 4)
+    widen = REL * np.array(sizes, dtype=np.float64)[:, None] + TINY
+    box = box + np.array([-1.0, 1.0, -1.0, 1.0]) * widen
+    return len(boxes), np.array(links, dtype=np.int64), box
+
+
 EXACT_BLOCK = 1 << 12  # rows judged together: bounds the memory of the three-valued masks
 
 
@@ -268,6 +352,7 @@ class PlanarArmWorld:
     circles: tuple[Circle, ...] = ()
     polygons: tuple[Polygon, ...] = ()
     self_collision: bool = True
+    broad_phase: bool = True
     exact_decided: int = field(default=0, init=False, compare=False)
     exact_grasps: int = field(default=0, init=False, compare=False)
     exact_checks: int = field(default=0, init=False, compare=False)
@@ -276,6 +361,9 @@ class PlanarArmWorld:
     _radii: FloatArray = field(init=False, repr=False, compare=False)
     _checks: tuple[Check, ...] = field(init=False, repr=False, compare=False)
     _base_inside: bool = field(init=False, repr=False, compare=False)
+    _obstacle_checks: int = field(init=False, repr=False, compare=False)
+    _check_link: IntArray = field(init=False, repr=False, compare=False)
+    _check_box: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         lat = self.lattice
@@ -287,6 +375,7 @@ class PlanarArmWorld:
         )
         self._radii = joint_radii(lat.lower, lat.upper, self.links, self.base)
         self._checks = self._make_checks()
+        self._obstacle_checks, self._check_link, self._check_box = _obstacle_boxes(self._checks)
         verts = [[(exact(x), exact(y)) for x, y in p.vertices] for p in self.polygons]
         self._base_inside = any(_point_in_polygon_exact(self._arm.base, v) for v in verts)
 
@@ -323,9 +412,45 @@ class PlanarArmWorld:
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
         if self._base_inside:
             return np.ones(len(pts), dtype=bool)
-        out, sent = self._any_check(pts, self._checks)
-        self.exact_decided += sent
+        if not self.broad_phase:
+            out, sent = self._any_check(pts, self._checks)
+            self.exact_decided += sent
+            return out
+        out = np.zeros(len(pts), dtype=bool)
+        for rows in _row_groups(len(pts)):
+            res, sent = self._any_check(pts[rows], self._nearby_checks(pts[rows]))
+            out[rows] = res
+            self.exact_decided += sent
         return out
+
+    def _nearby_checks(self, pts: IntArray) -> tuple[Check, ...]:
+        """The checks that can hold for some row of ``pts``: every self-collision check,
+        and the link-obstacle checks whose obstacle's box meets the box of that link
+        over the rows (the broad phase).
+
+        Both boxes are widened beyond every error: a link's by the radii of its two
+        joints (:func:`reference.arm_geometry.joint_radii`, a proven bound on the float
+        joint positions) and REL of its coordinates; an obstacle's (:func:`_obstacle_boxes`)
+        by REL of its own.  A check dropped so is false in exact arithmetic (its link
+        and its disc or edge lie in disjoint boxes), so :meth:`forbidden` gives the
+        answer it gives without the broad phase.  A non-finite position keeps all.
+        """
+        k = self._obstacle_checks
+        if k == 0 or len(pts) == 0:
+            return self._checks
+        pos = self.joints(pts)  # (m, n + 1, 2)
+        with np.errstate(invalid="ignore", over="ignore"):
+            lo, hi = pos.min(axis=0), pos.max(axis=0)  # per joint, (n + 1, 2); NaN stays
+            rad = np.maximum(self._radii[:-1], self._radii[1:])[:, None]  # per link
+            link_lo = np.minimum(lo[:-1], lo[1:])
+            link_hi = np.maximum(hi[:-1], hi[1:])
+            link_lo = link_lo - (rad * (1 + REL) + REL * np.abs(link_lo) + TINY)
+            link_hi = link_hi + (rad * (1 + REL) + REL * np.abs(link_hi) + TINY)
+            box, lk = self._check_box, self._check_link
+            apart = ((box[:, 0] > link_hi[lk, 0]) | (box[:, 1] < link_lo[lk, 0])
+                     | (box[:, 2] > link_hi[lk, 1]) | (box[:, 3] < link_lo[lk, 1]))
+        keep = np.flatnonzero(~apart).tolist()
+        return tuple(self._checks[i] for i in keep) + self._checks[k:]
 
     def grasps(self, pts: IntArray, obj: tuple[float, float], tolerance: float) -> BoolArray:
         """Exact: the gripper tip P_n lies within ``tolerance`` of ``obj`` (closed)."""
