@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Protocol
 
@@ -60,10 +61,12 @@ MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to t
 MAX_MOVES = 100_000  # and with at most this many neighbours per point
 MAX_GRASP_SCAN = 20_000_000  # lattice points scanned for the grasps of an object
 CHUNK = 1 << 16
+BROAD_ROWS = 256  # consecutive rows that share one broad-phase query
 
 IntRows = npt.NDArray[np.int64]
 Verdicts = npt.NDArray[np.int8]
 Floats = npt.NDArray[np.float64]
+ExactBall = tuple[tuple[Fraction, ...], Fraction, Floats, float]  # centre, r², as floats
 
 
 class World(Protocol):
@@ -107,7 +110,7 @@ def _values(lattice: Lattice, rows: IntRows) -> Floats:
 class CSpaceWorld:
     """Closed boxes and balls in joint units, decided exactly."""
 
-    def __init__(self, spec: WorldSpec, lattice: Lattice) -> None:
+    def __init__(self, spec: WorldSpec, lattice: Lattice, *, broad_phase: bool = True) -> None:
         self.lattice = lattice
         lows, highs = [], []
         for lo, hi in spec.boxes:
@@ -125,20 +128,52 @@ class CSpaceWorld:
             highs.append(b)
         self.box_lo = np.array(lows, dtype=np.int64).reshape(-1, lattice.n)
         self.box_hi = np.array(highs, dtype=np.int64).reshape(-1, lattice.n)
-        self.balls = [(tuple(exact(c) for c in center), exact(r) ** 2,
-                       np.array(center, dtype=np.float64), float(r))
-                      for center, r in spec.balls]
+        self.balls: list[ExactBall] = [(tuple(exact(c) for c in center), exact(r) ** 2,
+                                        np.array(center, dtype=np.float64), float(r))
+                                       for center, r in spec.balls]
+        self.broad_phase = broad_phase
+        # each ball's box in joint units, widened by 1e-6 of the magnitudes involved
+        n = lattice.n
+        cen = np.array([b[2] for b in self.balls], dtype=np.float64).reshape(-1, n)
+        rad = np.array([b[3] for b in self.balls], dtype=np.float64).reshape(-1, 1)
+        span = np.array([abs(lo) + abs(hi) for lo, hi in zip(lattice.lower, lattice.upper,
+                                                             strict=True)], dtype=np.float64)
+        wide = rad + 1e-6 * (np.abs(cen) + rad + span[None, :]) + 1e-300
+        self.ball_lo, self.ball_hi = cen - wide, cen + wide
 
     def classify(self, rows: IntRows) -> Verdicts:
+        """FREE or FORBIDDEN, exactly.  With the broad phase, each BROAD_ROWS
+        consecutive rows test only the boxes whose index intervals meet their own
+        (integers: exact) and the balls whose bounding box, widened by 1e-6 of the
+        magnitudes involved, meets their float joint values (an exact value is within
+        ulps of its float, so a ball dropped holds none of the rows)."""
         hit = np.zeros(len(rows), dtype=bool)
-        for lo, hi in zip(self.box_lo, self.box_hi, strict=True):
-            hit |= ((rows >= lo) & (rows <= hi)).all(axis=1)
-        if self.balls and len(rows):
-            with np.errstate(all="ignore"):
-                hit = self._balls(rows, hit)
+        step = BROAD_ROWS if self.broad_phase else max(len(rows), 1)
+        for start in range(0, len(rows), step):
+            part = rows[start:start + step]
+            hit[start:start + len(part)] = self._classify_part(part)
         return hit.astype(np.int8)
 
-    def _balls(self, rows: IntRows, hit: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    def _classify_part(self, rows: IntRows) -> npt.NDArray[np.bool_]:
+        hit = np.zeros(len(rows), dtype=bool)
+        boxes = np.arange(len(self.box_lo))
+        balls = list(range(len(self.balls)))
+        if self.broad_phase and len(rows):
+            lo, hi = rows.min(axis=0), rows.max(axis=0)
+            boxes = np.flatnonzero(((self.box_lo <= hi) & (self.box_hi >= lo)).all(axis=1))
+            vals = _values(self.lattice, rows)
+            vlo, vhi = vals.min(axis=0), vals.max(axis=0)
+            balls = np.flatnonzero(((self.ball_lo <= vhi) & (self.ball_hi >= vlo))
+                                   .all(axis=1)).tolist()
+        for b in boxes.tolist():
+            hit |= ((rows >= self.box_lo[b]) & (rows <= self.box_hi[b])).all(axis=1)
+        if balls and len(rows):
+            with np.errstate(all="ignore"):
+                hit = self._balls(rows, hit, [self.balls[b] for b in balls])
+        return hit
+
+    def _balls(self, rows: IntRows, hit: npt.NDArray[np.bool_],
+               balls: list[ExactBall]) -> npt.NDArray[np.bool_]:
         """Ball membership: float64 where it is clear, exact Fractions near the surface.
 
         The float test decides only where it is clearly far from the surface (its band is
@@ -152,7 +187,7 @@ class CSpaceWorld:
         lat = self.lattice
         span = np.array([abs(lo) + abs(hi) for lo, hi in zip(lat.lower, lat.upper, strict=True)],
                         dtype=np.float64)
-        for exact_c, exact_r2, c, r in self.balls:
+        for exact_c, exact_r2, c, r in balls:
             d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
             scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + span[None, :] + 1.0) ** 2,
                            axis=1) + r * r
@@ -262,6 +297,22 @@ def _arm_margin(spec: WorldSpec, lattice: Lattice) -> float:
     return TOLERANCE * reach + reach * 8 * n * float(np.spacing(max(theta, 1.0)))
 
 
+@dataclass(frozen=True)
+class Obstacles:
+    """Some of a planar world's circles and polygons (all, or those the broad phase
+    keeps), with the indices they have in the world."""
+
+    circles: IntRows
+    cx: Floats
+    cy: Floats
+    cr: Floats
+    circle_margin: Floats
+    polygons: IntRows
+    edges: tuple[Floats, Floats, Floats, Floats]  # each (1, edges of these polygons)
+    first: IntRows  # polygon j owns edges first[j] .. first[j + 1] - 1
+    edge_margin: Floats  # (1, edges)
+
+
 class PlanarArmWorld:
     """A planar serial arm among circles and simple polygons, decided exactly.
 
@@ -274,8 +325,9 @@ class PlanarArmWorld:
     the precision cap.
     """
 
-    def __init__(self, spec: WorldSpec, lattice: Lattice) -> None:
+    def __init__(self, spec: WorldSpec, lattice: Lattice, *, broad_phase: bool = True) -> None:
         self.lattice = lattice
+        self.broad_phase = broad_phase
         self.links = np.array(spec.links, dtype=np.float64)
         self.base = spec.base
         self.self_collision = spec.self_collision
@@ -308,6 +360,22 @@ class PlanarArmWorld:
         e_x1, e_y1, e_x2, e_y2 = self.edges
         self.edge_margin: Floats = self.margin + TOLERANCE * np.maximum(
             np.abs(e_x1) + np.abs(e_y1), np.abs(e_x2) + np.abs(e_y2))
+        self.all_obstacles = self._obstacles(np.arange(len(self.cr)),
+                                             np.arange(len(self.first_edge)))
+        # the broad phase's boxes [xmin, xmax, ymin, ymax]: a circle's, and a polygon's
+        # (its vertices'), each widened by its own margin
+        cm = self.circle_margin
+        self.circle_box = np.stack([self.cx - self.cr - cm, self.cx + self.cr + cm,
+                                    self.cy - self.cr - cm, self.cy + self.cr + cm], axis=1)
+        self.polygon_box = np.zeros((len(first), 4), dtype=np.float64)
+        if first:
+            em = np.maximum.reduceat(self.edge_margin[0], self.first_edge)
+            self.polygon_box = np.stack([
+                np.minimum.reduceat(np.minimum(e_x1, e_x2)[0], self.first_edge) - em,
+                np.maximum.reduceat(np.maximum(e_x1, e_x2)[0], self.first_edge) + em,
+                np.minimum.reduceat(np.minimum(e_y1, e_y2)[0], self.first_edge) - em,
+                np.maximum.reduceat(np.maximum(e_y1, e_y2)[0], self.first_edge) + em],
+                axis=1)
         obj = spec.grasp_object
         self.tip_margin = (self._tip_margin(obj, spec.grasp_tolerance) if obj is not None
                            else self.margin)
@@ -355,25 +423,74 @@ class PlanarArmWorld:
         n = self.lattice.n
         return [(i, j) for i in range(n) for j in range(i + 2, n)] if self.self_collision else []
 
+    def _obstacles(self, circles: IntRows, polygons: IntRows) -> Obstacles:
+        """The circles and polygons of the given indices, as the float pass wants them."""
+        counts = np.diff(np.append(self.first_edge, self.edges[0].shape[1]))[polygons]
+        starts = np.cumsum(counts) - counts
+        edge = (np.repeat(self.first_edge[polygons] - starts, counts)
+                + np.arange(int(counts.sum()), dtype=np.int64))
+        x1, y1, x2, y2 = (e[:, edge] for e in self.edges)
+        return Obstacles(circles, self.cx[circles], self.cy[circles], self.cr[circles],
+                         self.circle_margin[circles], polygons, (x1, y1, x2, y2),
+                         starts.astype(np.int64), self.edge_margin[:, edge])
+
+    def _near(self, xs: Floats, ys: Floats) -> Obstacles:
+        """The broad phase: the circles and polygons whose box meets the box that some
+        link sweeps over these rows, widened by twice the arm's margin (the exact
+        joints lie within the margin of the float ones, :func:`_arm_margin`) and 1e-9
+        of its coordinates.  A closed link that meets a disc or a polygon region has a
+        point in it, so in its box: one whose box is apart from every link's is met by
+        no link of these rows, exactly.  A non-finite joint keeps everything."""
+        lo_x = np.minimum(xs[:, :-1], xs[:, 1:]).min(axis=0)
+        hi_x = np.maximum(xs[:, :-1], xs[:, 1:]).max(axis=0)
+        lo_y = np.minimum(ys[:, :-1], ys[:, 1:]).min(axis=0)
+        hi_y = np.maximum(ys[:, :-1], ys[:, 1:]).max(axis=0)
+        links = np.stack([lo_x, hi_x, lo_y, hi_y], axis=1)  # (n, 4); NaN stays NaN
+        grow = 2 * self.margin + TOLERANCE * np.abs(links)
+        links = links + np.array([-1.0, 1.0, -1.0, 1.0]) * grow
+
+        def meets(boxes: Floats) -> IntRows:
+            b, lk = boxes[:, None, :], links[None, :, :]
+            apart = ((b[..., 0] > lk[..., 1]) | (b[..., 1] < lk[..., 0])
+                     | (b[..., 2] > lk[..., 3]) | (b[..., 3] < lk[..., 2]))  # NaN: not apart
+            out: IntRows = np.flatnonzero(~apart.all(axis=1))
+            return out
+
+        return self._obstacles(meets(self.circle_box), meets(self.polygon_box))
+
     def _classify(self, rows: IntRows) -> Verdicts:
+        if not self.broad_phase:
+            xs, ys = self.joints(rows)
+            return self._classify_among(rows, xs, ys, self.all_obstacles)
+        out = np.zeros(len(rows), dtype=np.int8)
+        for start in range(0, len(rows), BROAD_ROWS):
+            part = rows[start:start + BROAD_ROWS]
+            xs, ys = self.joints(part)
+            out[start:start + len(part)] = self._classify_among(part, xs, ys,
+                                                                self._near(xs, ys))
+        return out
+
+    def _classify_among(self, rows: IntRows, xs: Floats, ys: Floats,
+                        near: Obstacles) -> Verdicts:
+        """The float pass and the exact path over the given obstacles (and the arm's own
+        links): the verdict is the world's when no other obstacle can meet a link."""
         k = len(rows)
         n = self.lattice.n
-        xs, ys = self.joints(rows)
         broken = np.asarray(~(np.isfinite(xs) & np.isfinite(ys)).all(axis=1), dtype=bool)
         # every link of every configuration as one column: shape (k * n, 1)
         ax, ay = xs[:, :-1].reshape(-1, 1), ys[:, :-1].reshape(-1, 1)
         bx, by = xs[:, 1:].reshape(-1, 1), ys[:, 1:].reshape(-1, 1)
         hit = np.zeros(k, dtype=bool)
-        open_c = np.zeros((k, n, len(self.cr)), dtype=bool)
-        open_p = np.zeros((k, n, len(self.first_edge)), dtype=bool)
-        if len(self.cr):
-            gap = _point_segment(self.cx[None, :], self.cy[None, :], ax, ay, bx, by) - self.cr
-            m = self.circle_margin[None, :]
+        open_c = np.zeros((k, n, len(near.cr)), dtype=bool)
+        open_p = np.zeros((k, n, len(near.first)), dtype=bool)
+        if len(near.cr):
+            gap = _point_segment(near.cx[None, :], near.cy[None, :], ax, ay, bx, by) - near.cr
+            m = near.circle_margin[None, :]
             hit |= (gap < -m).reshape(k, -1).any(axis=1)
             open_c = ~(gap > m) & ~(gap < -m)  # NaN is open
             open_c = open_c.reshape(k, n, -1)
-        if len(self.first_edge):
-            sure, apart = self._polygons(ax, ay, bx, by)
+        if len(near.first):
+            sure, apart = self._polygons(ax, ay, bx, by, near)
             hit |= sure.reshape(k, -1).any(axis=1)
             open_p = (~sure & ~apart).reshape(k, n, -1)
         pairs = self._pairs()
@@ -393,21 +510,21 @@ class PlanarArmWorld:
             if broken[r]:
                 tests = self._all_tests()
             else:
-                tests = ([("c", int(i), int(c)) for i, c in zip(*np.nonzero(open_c[r]),
-                                                                strict=True)]
-                         + [("p", int(i), int(p)) for i, p in zip(*np.nonzero(open_p[r]),
-                                                                  strict=True)]
+                tests = ([("c", int(i), int(near.circles[c]))
+                          for i, c in zip(*np.nonzero(open_c[r]), strict=True)]
+                         + [("p", int(i), int(near.polygons[p]))
+                            for i, p in zip(*np.nonzero(open_p[r]), strict=True)]
                          + [("s", *pairs[int(c)]) for c in np.flatnonzero(open_s[r])])
             out[r] = self._exact_verdict(rows[r].tolist(), tests)
         return out
 
-    def _polygons(self, ax: Floats, ay: Floats, bx: Floats,
-                  by: Floats) -> tuple[Mask, Mask]:
+    def _polygons(self, ax: Floats, ay: Floats, bx: Floats, by: Floats,
+                  near: Obstacles) -> tuple[Mask, Mask]:
         """(surely meets, surely apart) per link and polygon, shapes (k*n, polygons)."""
-        x1, y1, x2, y2 = self.edges
-        first = self.first_edge
-        em = self.edge_margin
-        apart, crossing, a_edge, b_edge = _segments((ax, ay, bx, by), self.edges, em,
+        x1, y1, x2, y2 = near.edges
+        first = near.first
+        em = near.edge_margin
+        apart, crossing, a_edge, b_edge = _segments((ax, ay, bx, by), near.edges, em,
                                                     2 * self.margin, 0.0)
         clear = np.logical_and.reduceat(apart, first, axis=1)  # (k*n, polygons)
         crosses = np.logical_or.reduceat(crossing, first, axis=1)
