@@ -29,8 +29,10 @@ __all__ = [
 ]
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """A built-in scenario by name, or a scenario file by path."""
+def load_scenario(name_or_path: str | Path,
+                  on_stage: Callable[[str], None] | None = None) -> Scenario:
+    """A built-in scenario by name, or a scenario file by path (``on_stage``, if
+    given, is told in words what a long load is doing)."""
     p = Path(name_or_path)
     if not p.exists() and str(name_or_path) in scenarios.names():
         p = scenarios.path(str(name_or_path))
@@ -39,7 +41,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             f"{name_or_path}: no such file or built-in scenario "
             f"(built-ins: {', '.join(scenarios.names())})"
         )
-    return _load(p)
+    return _load(p) if on_stage is None else _load(p, on_stage)
 
 
 def run(

@@ -18,6 +18,7 @@ import math
 import os
 import re
 import sys
+import threading
 import time
 import tomllib
 from collections.abc import Sequence
@@ -73,6 +74,44 @@ class _Progress:
             f"  plans {c.plans}  known forbidden {len(r.learned)}  B_T {len(r.targets)}",
             file=sys.stderr,
         )
+
+
+class _LoadProgress:
+    """A progress line on stderr while a scenario loads for more than a second or so
+    (thousands of obstacles take seconds): the load's stage, in the style of
+    :class:`_Progress`, once a second from a helper thread that ends with the load."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.stage = "starting"
+        self.start = time.monotonic()
+        self.shown = False
+        self._done = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def __call__(self, stage: str) -> None:
+        self.stage = stage
+
+    def __enter__(self) -> _LoadProgress:
+        if self.enabled:
+            self._thread = threading.Thread(target=self._tick, daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._done.set()
+        if self._thread is not None:
+            self._thread.join()
+
+    def _tick(self) -> None:
+        if self._done.wait(1.5):
+            return
+        while True:
+            print(f"  … {time.monotonic() - self.start:5.1f}s  loading: {self.stage}",
+                  file=sys.stderr, flush=True)
+            self.shown = True
+            if self._done.wait(1.0):
+                return
 
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]")
@@ -222,7 +261,8 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
 
 def _cmd_run(a: argparse.Namespace) -> int:
     t0 = time.monotonic()
-    sc = load_scenario(a.scenario)
+    with _LoadProgress(enabled=not a.json) as stage:
+        sc = load_scenario(a.scenario, stage)
     took = time.monotonic() - t0
     if took >= 1.0 and not a.json:  # a URDF arm, B_T found by a walk of the joint prefixes
         print(f"  loaded {sc.name} in {took:.1f}s: {sc.lattice.dim} joints, "

@@ -11,6 +11,7 @@ import hashlib
 import math
 import tomllib
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -50,6 +51,14 @@ MAX_ENUMERATED = 20_000_000  # lattice points scanned for object targets
 MAX_FLAT = 2**62
 NUMBER_LIMIT = 1e100  # |x| <= this for every number: the verifier's GEOMETRY_LIMIT
 MIN_LINK = 1e-100  # shortest planar-arm link: keeps every square of an arm length normal
+
+
+Stage = Callable[[str], None]  # told what a long load is doing (a progress line)
+STAGE_EVERY = 1000  # obstacles read between two reports
+
+
+def _quiet(stage: str) -> None:
+    """The default :data:`Stage`: says nothing."""
 
 
 class ScenarioError(ValueError):
@@ -281,7 +290,7 @@ def _check_polygon_vertices(key: str, verts: tuple[tuple[float, ...], ...]) -> N
 
 
 def _read_obstacles(
-    data: dict[str, Any], kind: str, n: int
+    data: dict[str, Any], kind: str, n: int, on_stage: Stage = _quiet
 ) -> tuple[list[Any], list[dict[str, Any]]]:
     raw = data.get("obstacles", [])
     if not isinstance(raw, list):
@@ -291,6 +300,8 @@ def _read_obstacles(
     allowed = {"cspace": {"box", "ball"}, "planar-arm": {"circle", "polygon"},
                "urdf": {"box", "sphere"}}[kind]
     for j, ob in enumerate(raw):
+        if j % STAGE_EVERY == 0:
+            on_stage(f"reading obstacles: {j:,} of {len(raw):,}")
         key = f"obstacles[{j}]"
         if not isinstance(ob, dict) or len(ob) != 1:
             raise ScenarioError(
@@ -346,11 +357,12 @@ def _read_obstacles(
 
 
 def _read_robot(
-    data: dict[str, Any], lattice: Lattice
+    data: dict[str, Any], lattice: Lattice, on_stage: Stage = _quiet
 ) -> tuple[World, dict[str, Any], list[dict[str, Any]]]:
     rb = _table(data, "robot", {"kind", "links", "base", "self_collision"})
     kind = _check_choice("robot.kind", _require(rb, "kind", "robot"), ROBOT_KINDS)
-    shapes, norm = _read_obstacles(data, kind, lattice.dim)
+    shapes, norm = _read_obstacles(data, kind, lattice.dim, on_stage)
+    on_stage(f"building the world: {len(shapes):,} obstacles")
     if kind == "cspace":
         for key in ("links", "base", "self_collision"):
             if key in rb:
@@ -536,13 +548,14 @@ def _allowed_pairs(raw: object, arm: UrdfArm) -> list[tuple[str, str]]:
 
 
 def _read_urdf_world(
-    data: dict[str, Any], folder: Path | None
+    data: dict[str, Any], folder: Path | None, on_stage: Stage = _quiet
 ) -> tuple[Lattice, SpatialArmWorld, dict[str, Any], list[dict[str, Any]]]:
     """The lattice, world, header robot and obstacles of a ``kind = "urdf"`` scenario."""
     rb = _table(data, "robot", URDF_KEYS | URDF_HEADER_KEYS)
     robot = read_urdf_robot(rb, folder)
     lattice = _read_lattice(data, robot.arm.joints)
-    shapes, norm = _read_obstacles(data, "urdf", 3)
+    shapes, norm = _read_obstacles(data, "urdf", 3, on_stage)
+    on_stage(f"building the world: {len(shapes):,} obstacles")
     world = SpatialArmWorld(
         lattice, robot.arm, tool=robot.tool,
         boxes=tuple(s for s in shapes if isinstance(s, ObstacleBox)),
@@ -637,11 +650,13 @@ def _read_targets(
     return targets, spec
 
 
-def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario:
+def parse(data: dict[str, Any], *, folder: str | Path | None = None,
+          on_stage: Stage = _quiet) -> Scenario:
     """Validate a scenario mapping (the content of a TOML file).
 
     ``folder`` is where a URDF file named by a relative path is looked for (the
-    scenario file's folder; the current folder when None).
+    scenario file's folder; the current folder when None).  ``on_stage`` is told, in
+    words, what the load is doing (for a progress line: many obstacles take seconds).
     """
     _no_unknown(data, {"name", "description", "space", "robot", "obstacles", "sensor",
                        "start", "targets", "options"}, "")
@@ -654,10 +669,10 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario
     world: World
     if _robot_kind(data) == "urdf":
         lattice, world, robot_spec, obstacles = _read_urdf_world(
-            data, None if folder is None else Path(folder))
+            data, None if folder is None else Path(folder), on_stage)
     else:
         lattice = _read_lattice(data)
-        world, robot_spec, obstacles = _read_robot(data, lattice)
+        world, robot_spec, obstacles = _read_robot(data, lattice, on_stage)
     se = _table(data, "sensor", {"radius"})
     radius = _positive("sensor.radius", _require(se, "radius", "sensor"))
     try:
@@ -668,10 +683,12 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario
     st = _table(data, "start", {"q"})
     q_vals = _numbers("start.q", _require(st, "q", "start"), lattice.dim)
     q0 = snap(lattice, "start.q", q_vals)
+    on_stage("checking the start")
     if bool(world.forbidden(np.array([q0], dtype=np.int64))[0]):
         why = world.explain(q0) if isinstance(world, SpatialArmWorld) else None
         raise ScenarioError(f"start.q: the start configuration {list(q_vals)} is forbidden"
                             + (f": {why}" if why else ""))
+    on_stage("forming B_T")
     targets, tspec = _read_targets(data, lattice, world)
     op = data.get("options", {})
     if not isinstance(op, dict):
@@ -699,9 +716,10 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario
     return Scenario(name, spec, lattice, world, radius, stencil, q0, tuple(targets), options)
 
 
-def load(path: str | Path) -> Scenario:
-    """Read and validate a scenario file."""
+def load(path: str | Path, on_stage: Stage = _quiet) -> Scenario:
+    """Read and validate a scenario file (``on_stage``: as for :func:`parse`)."""
     p = Path(path)
+    on_stage("reading the file")
     try:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
@@ -713,6 +731,6 @@ def load(path: str | Path) -> Scenario:
     except ValueError as e:  # e.g. an integer of more than 4300 digits
         raise ScenarioError(f"{p}: not valid TOML ({str(e).splitlines()[0][:100]})") from None
     try:
-        return parse(data, folder=p.parent)
+        return parse(data, folder=p.parent, on_stage=on_stage)
     except ScenarioError as e:
         raise ScenarioError(f"{p}: {e}") from None
