@@ -88,7 +88,9 @@ def test_sign_cap_raises(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_undecided_configuration_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
     # all angles 0: the link lies along the polygon's edge line, float cannot decide
-    w = fixed_arm([0.0], [1.0], polygons=(Polygon(((2.0, 0.0), (3.0, 0.0), (3.0, 1.0))),))
+    # (the broad phase would drop that edge, whose box lies beyond the link's: off)
+    w = fixed_arm([0.0], [1.0], polygons=(Polygon(((2.0, 0.0), (3.0, 0.0), (3.0, 1.0))),),
+                  broad_phase=False)
     monkeypatch.setattr(exact_trig, "MAX_PRECISION", 64)
     with pytest.raises(UndecidedSign, match=r"configuration \[0\]"):
         w.forbidden(zero(1))
@@ -115,9 +117,14 @@ def test_link_along_polygon_edge_at_angle_zero() -> None:
     touch_vertex = Polygon(((1.0, 0.0), (2.0, 0.0), (2.0, 1.0)))
     gap = Polygon(((1.0000001, 0.0), (2.0, 0.0), (2.0, 1.0)))
     for poly, expected in ((overlap, True), (touch_vertex, True), (gap, False)):
-        w = fixed_arm([0.0], [1.0], polygons=(poly,))
+        w = fixed_arm([0.0], [1.0], polygons=(poly,), broad_phase=False)
         assert verdict(w, 1) is expected
         assert w.exact_decided == 1  # float could not tell: orientations exactly 0
+        # the broad phase gives the same answer (for the gap without the exact path:
+        # the edge's box starts beyond the link's)
+        w = fixed_arm([0.0], [1.0], polygons=(poly,))
+        assert verdict(w, 1) is expected
+        assert w.exact_decided == (0 if poly is gap else 1)
 
 
 def test_link_touches_polygon_vertex_from_above() -> None:
