@@ -283,7 +283,9 @@ def _check_polygon_vertices(key: str, verts: tuple[tuple[float, ...], ...]) -> N
     m = len(verts)
     for i in range(m):
         prev = (i - 1) % m
-        if [exact(c) for c in verts[i]] == [exact(c) for c in verts[prev]]:
+        # float equality is the equality of the decimals they stand for (exact() is
+        # one-to-one on finite floats, and -0.0 == 0.0 both ways)
+        if tuple(verts[i]) == tuple(verts[prev]):
             why = (" (a polygon closes itself: do not repeat the first vertex at the end)"
                    if i == 0 else "")
             raise ScenarioError(f"{key}[{max(i, prev)}]: repeats vertex {min(i, prev)}{why}")

@@ -374,19 +374,20 @@ class PlanarArmWorld:
             base=(exact(self.base[0]), exact(self.base[1])),
         )
         self._radii = joint_radii(lat.lower, lat.upper, self.links, self.base)
-        self._checks = self._make_checks()
-        self._obstacle_checks, self._check_link, self._check_box = _obstacle_boxes(self._checks)
         verts = [[(exact(x), exact(y)) for x, y in p.vertices] for p in self.polygons]
+        self._checks = self._make_checks(verts)
+        self._obstacle_checks, self._check_link, self._check_box = _obstacle_boxes(self._checks)
         self._base_inside = any(_point_in_polygon_exact(self._arm.base, v) for v in verts)
 
-    def _make_checks(self) -> tuple[Check, ...]:
+    def _make_checks(self, verts: list[list[tuple[Fraction, Fraction]]]) -> tuple[Check, ...]:
+        """Every check, in kind order (discs, edges, self): ``verts`` are the polygons'
+        exact vertices."""
         n = len(self.links)
         checks: list[Check] = []
         for c in self.circles:
             center = (exact(c.center[0]), exact(c.center[1]))
             checks += [DiscCheck(i, center, exact(c.radius) ** 2) for i in range(n)]
-        for poly in self.polygons:
-            v = [(exact(x), exact(y)) for x, y in poly.vertices]
+        for v in verts:
             for a, b in zip(v, v[1:] + v[:1], strict=True):
                 checks += [EdgeCheck(i, a, b) for i in range(n)]
         if self.self_collision:
