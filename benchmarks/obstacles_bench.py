@@ -10,8 +10,8 @@ with a fixed seed is written as a TOML file; the table gives the CPU seconds
 the verifier checking the trace with ground truth, side by side, with the verdict.
 The obstacles are small and spread over a region larger than the robot can reach,
 and none touches the start, so the run senses and moves as in an ordinary scene.
-Results go to ``benchmarks/results/obstacles.md`` with the command (``--no-write``
-leaves that file alone).
+``--write FILE`` also writes the table with the command to FILE;
+``benchmarks/results/obstacles.md`` holds the table before and after the broad phase.
 """
 
 from __future__ import annotations
@@ -159,7 +159,7 @@ def main() -> int:
     ap.add_argument("--kinds", nargs="+", choices=KINDS, default=list(KINDS))
     ap.add_argument("--sizes", nargs="+", type=int, default=list(SIZES))
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--no-write", action="store_true", help="do not write the results file")
+    ap.add_argument("--write", metavar="FILE", type=Path, help="write the table to FILE")
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -169,10 +169,9 @@ def main() -> int:
                 print(table(rows[-1:]).splitlines()[-1], flush=True)
     text = table(rows)
     print(text)
-    if not a.no_write:
+    if a.write is not None:
         cmd = "python benchmarks/obstacles_bench.py " + " ".join(sys.argv[1:])
-        res = ROOT / "benchmarks" / "results" / "obstacles.md"
-        res.write_text(f"# Many obstacles: CPU seconds\n\nCommand: `{cmd.strip()}`\n\n"
+        a.write.write_text(f"# Many obstacles: CPU seconds\n\nCommand: `{cmd.strip()}`\n\n"
                        f"Machine: {platform.machine()}, Python {platform.python_version()}\n\n"
                        f"{text}\n", encoding="utf-8")
     return 0
