@@ -141,7 +141,7 @@ def _journal_rows(path: Path) -> Iterator[dict[str, Any]]:
                 return
             try:
                 row = json.loads(line)
-            except ValueError:
+            except (ValueError, RecursionError):  # RecursionError: nested too deeply
                 continue
             if isinstance(row, dict) and isinstance(row.get("run"), str):
                 yield row

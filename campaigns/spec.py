@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from graspcert import scenarios
+from graspcert.traces.io import FileProblem, file_text
 
 DEFAULT_TIMEOUT = 300.0  # seconds of wall time per run
 KEYS = {"name", "description", "scenarios", "generate", "grid", "compare", "timeout",
@@ -174,7 +175,9 @@ def parse(text: str, folder: Path, where: str = "") -> Spec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise SpecError(f"{where}not valid TOML ({e})") from None
-    except (ValueError, RecursionError) as e:
+    except RecursionError:  # tomllib recurses once per level of nesting
+        raise SpecError(f"{where}not valid TOML (nested too deeply)") from None
+    except ValueError as e:
         raise SpecError(f"{where}not valid TOML ({str(e).splitlines()[0][:100]})") from None
     unknown = sorted(set(data) - KEYS)
     if unknown:
@@ -220,13 +223,12 @@ def parse(text: str, folder: Path, where: str = "") -> Spec:
 
 def load(path: str | Path) -> Spec:
     p = Path(path)
-    if not p.is_file():
-        what = "no such file" if not p.exists() else "not a regular file"
-        raise SpecError(f"{p}: {what}")
+    if not p.exists():
+        raise SpecError(f"{p}: no such file")
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise SpecError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
+        text = file_text(p)
+    except FileProblem as e:
+        raise SpecError(f"{p}: {e}") from None
     try:
         return parse(text, p.resolve().parent, "")
     except SpecError as e:
@@ -235,11 +237,13 @@ def load(path: str | Path) -> Spec:
 
 def _read_toml(path: Path, entry: str) -> dict[str, Any]:
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as e:
-        raise _err(f"scenarios: {entry}", f"{path}: cannot read ({e.__class__.__name__})") \
+        data = tomllib.loads(file_text(path))
+    except FileProblem as e:
+        raise _err(f"scenarios: {entry}", f"{path}: {e}") from None
+    except RecursionError:
+        raise _err(f"scenarios: {entry}", f"{path}: not valid TOML (nested too deeply)") \
             from None
-    except (tomllib.TOMLDecodeError, ValueError, RecursionError) as e:
+    except (tomllib.TOMLDecodeError, ValueError) as e:
         raise _err(f"scenarios: {entry}", f"{path}: not valid TOML ({e})") from None
     return data
 

@@ -141,7 +141,7 @@ def count(path: Path) -> dict[str, Any]:
         for line in f:
             try:
                 r = json.loads(line)
-            except ValueError:
+            except (ValueError, RecursionError):  # RecursionError: nested too deeply
                 continue
             if not isinstance(r, dict):
                 continue

@@ -40,6 +40,7 @@ from graspcert.reference.world import (
     polygon_area2,
     polygon_is_simple,
 )
+from graspcert.traces.io import FileProblem, file_text
 
 ROBOT_KINDS = ("cspace", "planar-arm", "urdf")
 MEMORY_MODES = ("persistent", "per-call")
@@ -424,10 +425,9 @@ def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
         return text, name
     path = builtin_path(name) if name in BUILTIN_ARMS else (folder or Path()) / name
     try:
-        return path.read_bytes().decode("utf-8"), name
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(
-            f"robot.urdf: {path}: cannot read the file ({e.__class__.__name__})") from None
+        return file_text(path), name
+    except FileProblem as e:
+        raise ScenarioError(f"robot.urdf: {path}: {e}") from None
 
 
 def _urdf_root(text: str, where: str) -> str:
@@ -646,8 +646,10 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None) -> Scenario
     _no_unknown(data, {"name", "description", "space", "robot", "obstacles", "sensor",
                        "start", "targets", "options"}, "")
     name = data.get("name")
-    if not isinstance(name, str) or not name:
+    if not isinstance(name, str):
         raise ScenarioError("name: missing or not a string")
+    if not name.strip():
+        raise ScenarioError("name: is empty (give the scenario a name)")
     desc = data.get("description", "")
     if not isinstance(desc, str):
         raise ScenarioError("description: expected a string")
@@ -703,13 +705,15 @@ def load(path: str | Path) -> Scenario:
     """Read and validate a scenario file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
+        text = file_text(p)
+    except FileProblem as e:
+        raise ScenarioError(f"{p}: {e}") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{p}: not valid TOML ({e})") from None
+    except RecursionError:  # tomllib recurses once per level of nesting
+        raise ScenarioError(f"{p}: not valid TOML (nested too deeply)") from None
     except ValueError as e:  # e.g. an integer of more than 4300 digits
         raise ScenarioError(f"{p}: not valid TOML ({str(e).splitlines()[0][:100]})") from None
     try:

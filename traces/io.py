@@ -15,7 +15,10 @@ import contextlib
 import gzip
 import io
 import json
+import os
+import re
 import signal
+import stat
 import threading
 import zlib
 from collections.abc import Callable, Iterator, Sequence
@@ -255,6 +258,71 @@ def _raw_lines(f: IO[bytes], gz: bool) -> Iterator[bytes]:
         yield buf
 
 
+def not_regular(path: str | Path) -> str | None:
+    """Why ``path`` is no file to read or write, in words (a folder, a named pipe, a
+    device: reading one may block or never end), or None for a regular file, a symbolic
+    link to one, or a name that does not exist (opening it says why)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "is a directory"
+    kind = ("a named pipe (FIFO)" if stat.S_ISFIFO(mode) else "a character device"
+            if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode)
+            else "a socket" if stat.S_ISSOCK(mode) else "not a file")
+    return f"{kind}, not a regular file"
+
+
+class FileProblem(ValueError):
+    """A file that cannot be read as text; the message says why in words, without the path."""
+
+
+def file_text(path: str | Path) -> str:
+    """The UTF-8 text of a regular file (scenario, campaign spec, URDF).
+
+    Raises :class:`FileProblem` for a folder, a named pipe or a device (refused before
+    opening: reading one may block or never end), a file that cannot be read, or text
+    that is not UTF-8.
+    """
+    why = not_regular(path)
+    if why is not None:
+        raise FileProblem(why)
+    try:
+        return Path(path).read_bytes().decode("utf-8")  # as written: no newline translation
+    except OSError as e:
+        raise FileProblem(f"cannot read the file ({e.strerror or 'read error'})") from None
+    except UnicodeDecodeError:
+        raise FileProblem("cannot read the file (not UTF-8 text)") from None
+
+
+_HEADER_START = re.compile(rb'\s*\{[^\n]*"format"\s*:\s*"' + FORMAT.encode() + rb'"')
+
+
+def starts_as_trace(path: str | Path, limit: int = _CHUNK) -> bool:
+    """Whether a regular file begins as a trace: its first line (plain or gzip) opens a
+    JSON object naming ``"format": "graspcert-trace"`` within ``limit`` bytes.  A
+    truncated or damaged trace still counts; nothing more than ``limit`` is read."""
+    try:
+        with open(path, "rb") as f:
+            gz = f.read(2) == b"\x1f\x8b"
+            f.seek(0)
+            head = b""
+            chunks = _gunzip(f) if gz else iter(lambda: f.read(limit), b"")
+            try:
+                for chunk in chunks:
+                    head += chunk
+                    if len(head) >= limit or b"\n" in head:
+                        break
+            except _Unreadable:
+                pass
+    except OSError:
+        return False
+    return _HEADER_START.match(head[:limit]) is not None
+
+
 def _parse(raw: bytes) -> Record | str:
     """A record, or the reason the line is not one."""
     try:
@@ -283,16 +351,19 @@ def scan_trace(path: str | Path) -> Iterator[Record | BadLine]:
     semantics (that is the verifier's job).
     """
     p = Path(path)
+    why = not_regular(p)
+    if why is not None:  # a FIFO or a device would block, or never end
+        raise TraceError(f"{p}: {why}")
     try:
         f = open(p, "rb")  # noqa: SIM115 - closed below
     except OSError as e:
-        raise TraceError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
+        raise TraceError(f"{p}: cannot read the file ({e.strerror or 'error'})") from None
     with f:
         try:
             gz = f.read(2) == b"\x1f\x8b"
             f.seek(0)
         except OSError as e:
-            raise TraceError(f"{p}: cannot read the file ({e.__class__.__name__})") from None
+            raise TraceError(f"{p}: cannot read the file ({e.strerror or 'error'})") from None
         line_no = 0
         header = False
         lines = _raw_lines(f, gz)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import gzip
 import os
+import stat
 import zlib
 from collections.abc import Iterable
 
@@ -48,6 +49,9 @@ def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
     Raises :class:`UnusableTrace` when the file cannot be read or is not a trace.
     """
     p = os.fspath(path)
+    why = _not_regular(p)
+    if why is not None:  # a FIFO would block the open, a device never end
+        raise UnusableTrace(f"{p}: {why}")
     try:
         f = open(p, "rb")  # noqa: SIM115 - closed below
     except OSError as e:
@@ -65,6 +69,23 @@ def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
         checker = Checker(world=world)
         _feed(checker, stream)
     return checker.finish()
+
+
+def _not_regular(p: str) -> str | None:
+    """Why ``p`` is no file to read, in words, or None (a regular file, a link to one, or
+    a name whose open says what is wrong).  The producer's reader has its own copy
+    (``traces.io.not_regular``): the verifier shares no code with it."""
+    try:
+        mode = os.stat(p).st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "is a directory"
+    kind = {stat.S_IFIFO: "a named pipe (FIFO)", stat.S_IFCHR: "a character device",
+            stat.S_IFBLK: "a block device", stat.S_IFSOCK: "a socket"}
+    return f"{kind.get(stat.S_IFMT(mode), 'not a file')}, not a regular file"
 
 
 def _feed(checker: Checker, stream: Iterable[bytes]) -> None:
