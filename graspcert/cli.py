@@ -31,7 +31,14 @@ from graspcert.reference.algorithm import Run, RunResult, header_fields
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.planner import PLANNERS
 from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
-from graspcert.traces.io import Observer, deferred_interrupts, header_record
+from graspcert.traces.io import (
+    Observer,
+    deferred_interrupts,
+    file_text,
+    header_record,
+    not_regular,
+    starts_as_trace,
+)
 
 
 class UsageError(Exception):
@@ -47,9 +54,17 @@ def _count(k: int, noun: str) -> str:
     return f"{k} {noun}{'' if k == 1 else 's'}"
 
 
-def _fail(msg: str) -> int:
+def _fail(msg: str, as_json: bool = False) -> int:
     print(f"graspcert: error: {msg}", file=sys.stderr)
+    if as_json:
+        _json_status("BAD-INPUT", 2, msg)
     return 2
+
+
+def _json_status(status: str, code: int, error: str, **fields: object) -> None:
+    """``--json`` when a command stops short: still one object on stdout, with the status
+    (BAD-INPUT, UNDECIDED, INTERRUPTED), the exit status and the message of stderr."""
+    print(json.dumps({"status": status, "exit": code, "error": error, **fields}))
 
 
 class _Progress:
@@ -102,16 +117,35 @@ def _default(path: Path, what: str, hint: str) -> str:
     return f"{path} (the default {what}; {hint})"
 
 
-def _check_out(path: Path, where: str) -> Path:
-    """A file to be written: not a folder, in a folder that exists.
+_RRD_MAGIC = b"RRF"  # a Rerun recording begins RRF0, RRF2, ... (the version after it)
+
+
+def _ours(path: Path) -> bool:
+    """Whether an existing file is one graspcert may write over: empty, a trace (its
+    first line a graspcert-trace header), or a Rerun recording."""
+    try:
+        with path.open("rb") as f:
+            head = f.read(len(_RRD_MAGIC))
+    except OSError:
+        return False
+    return not head or head == _RRD_MAGIC or starts_as_trace(path)
+
+
+def _check_out(path: Path, where: str, force: bool = False) -> Path:
+    """A file to be written: not a folder, a named pipe or a device, in a folder that
+    exists; an existing file only if :func:`_ours` (or with ``force``).
 
     ``where`` names it in the message: the option and the path (``-o x.jsonl``), or
     :func:`_default` for a name the command chose.
     """
-    if path.is_dir():
-        raise UsageError(f"{where}: is a directory")
+    why = not_regular(path)
+    if why is not None:
+        raise UsageError(f"{where}: {why}")
     if not path.parent.is_dir():
         raise UsageError(f"{where}: folder {path.parent} does not exist")
+    if path.exists() and not force and not _ours(path):
+        raise UsageError(f"{where}: the file exists and is not a graspcert trace or Rerun "
+                         "recording; add --force to write over it")
     return path
 
 
@@ -140,32 +174,35 @@ def _not_a_scenario(label: str, path: Path, sc_file: Path | None) -> None:
 
 
 def _recording_path(opt: str, arg: str | None, trace: Path,
-                    sc_file: Path | None) -> Path | None:
+                    sc_file: Path | None, force: bool) -> Path | None:
     """The .rrd an option names (or None): writable, and neither the trace nor a scenario."""
     save = _given(opt, arg)
     if save is not None:
-        _check_out(save, f"{opt} {save}")
+        _check_out(save, f"{opt} {save}", force)
         if _same_file(save, trace):
             raise UsageError(f"{opt} {save}: is the trace file itself")
         _not_a_scenario(f"{opt} {save}", save, sc_file)
     return save
 
 
-def _output_path(arg: str | None, sc: Scenario, sc_file: Path | None = None) -> Path:
+def _output_path(arg: str | None, sc: Scenario, sc_file: Path | None = None,
+                 force: bool = False) -> Path:
     given = _given("-o", arg)
     if given is not None:
         out, where = given, f"-o {given}"
     else:
         out = Path(f"{safe_name(sc.name)}.trace.jsonl")
         where = _default(out, "trace file", "give another with -o FILE")
-    _check_out(out, where)
     _not_a_scenario(where, out, sc_file)
+    _check_out(out, where, force)
     return out
 
 
 def _summary(sc: Scenario, res: RunResult, trace: Path) -> dict[str, object]:
     c = res.counts
     return {
+        "status": "DONE",
+        "exit": 0,
         "scenario": sc.name,
         "result": res.claim,
         "grasp": None if res.grasp is None else list(res.grasp),
@@ -204,12 +241,16 @@ def _do_run(sc: Scenario, out: Path, as_json: bool, quiet: bool = False,
         with deferred_interrupts():  # Ctrl-C never lands inside a record being written
             res = run(sc, out, observers=observers, on_progress=progress)
     except KeyboardInterrupt:
-        print(f"graspcert: interrupted; the trace so far (no end record) is in {out}",
-              file=sys.stderr)
+        msg = f"interrupted; the trace so far (no end record) is in {out}"
+        print(f"graspcert: {msg}", file=sys.stderr)
+        if as_json:
+            _json_status("INTERRUPTED", 130, msg, scenario=sc.name, trace=str(out))
         return 130
     except UndecidedSign as e:  # the geometry's precision cap: the run cannot go on
-        print(f"graspcert: error: {e}; the run stopped, and the trace so far (no end "
-              f"record) is in {out}", file=sys.stderr)
+        msg = f"{e}; the run stopped, and the trace so far (no end record) is in {out}"
+        print(f"graspcert: error: {msg}", file=sys.stderr)
+        if as_json:
+            _json_status("UNDECIDED", 3, msg, scenario=sc.name, trace=str(out))
         return 3
     except OSError as e:
         raise UsageError(f"{out}: cannot write the trace ({e.strerror or e})") from None
@@ -232,7 +273,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
                                    ("planner", a.planner)) if v}
     if overrides:
         sc = sc.with_options(**overrides)
-    out = _output_path(a.output, sc, sc_file)
+    out = _output_path(a.output, sc, sc_file, a.force)
     view = a.view if a.view is not None or a.rrd is None else "save"  # --rrd alone saves
     if a.joints and view is None:
         raise UsageError("--joints: only with --view or --rrd (it picks the joints drawn)")
@@ -261,12 +302,12 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise UsageError(f"--dir {folder}: cannot create ({e.__class__.__name__})") from None
+        raise UsageError(f"--dir {folder}: cannot create ({e.strerror or 'error'})") from None
     stem = safe_name(sc.name)
     hint = "choose another folder with --dir"
     out, rrd = folder / f"{stem}.trace.jsonl", folder / f"{stem}.rrd"
-    _check_out(out, _default(out, "trace file", hint))
-    _check_out(rrd, _default(rrd, "recording", hint))
+    _check_out(out, _default(out, "trace file", hint), a.force)
+    _check_out(rrd, _default(rrd, "recording", hint), a.force)
     print(f"graspcert demo: running the default scenario '{sc.name}'")
     code = _do_run(sc, out, as_json=False)
     if code == 0:
@@ -330,6 +371,18 @@ def _verify(trace: Path) -> Any:
         raise UsageError(f"--verify: {msg}") from None
 
 
+def _looks_like_scenario(path: Path) -> bool:
+    """Whether a file that is no trace reads as a scenario: TOML (up to 1 MiB) with a
+    ``[space]`` or ``[robot]`` table."""
+    try:
+        if not_regular(path) is not None or path.stat().st_size > 1 << 20:
+            return False
+        data = tomllib.loads(file_text(path))
+    except (OSError, ValueError, RecursionError):  # FileProblem, TOMLDecodeError too
+        return False
+    return isinstance(data.get("space"), dict) or isinstance(data.get("robot"), dict)
+
+
 def _after_view(session: Any, out: Any) -> None:
     if session.save_path is not None:
         print(f"  Rerun recording: {session.save_path}; open it with: rerun {session.save_path}",
@@ -346,6 +399,10 @@ def _cmd_view(a: argparse.Namespace) -> int:
     try:  # lines that are not records are skipped later; no usable header is exit 2
         items = list(scan_trace(trace))
     except TraceError as e:
+        if _looks_like_scenario(trace):
+            raise UsageError(f"{trace}: looks like a scenario file, not a proof trace; run it "
+                             f"with: graspcert run {trace} (then view the trace it writes)") \
+                from None
         raise UsageError(str(e)) from None
     header = items[0]
     assert not isinstance(header, BadLine)
@@ -358,7 +415,7 @@ def _cmd_view(a: argparse.Namespace) -> int:
     except tv.ViewError as e:
         raise UsageError(str(e)) from None
     report = _verify(trace) if a.verify else None
-    save = _recording_path("--save", a.save, trace, None)
+    save = _recording_path("--save", a.save, trace, None, a.force)
     spawn, serve = a.spawn, a.serve
     if save is None and not spawn and not serve:
         from graspcert.viewer.sinks import has_display
@@ -366,7 +423,8 @@ def _cmd_view(a: argparse.Namespace) -> int:
         spawn = has_display()
         if not spawn:
             save = Path(_rrd_name(trace))
-            _check_out(save, _default(save, "recording", "give another with --save FILE.rrd"))
+            _check_out(save, _default(save, "recording", "give another with --save FILE.rrd"),
+                       a.force)
     session = _open_session(tv.app_id(header.get("scenario"), joints), save, spawn, serve)
     try:
         viewer = tv.TraceViewer(session.rec, joints=joints).feed(items)
@@ -417,10 +475,11 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
 
     if mode == "auto":
         mode = "spawn" if has_display() else "save"
-    save = _recording_path("--rrd", a.rrd, out, sc_file)
+    save = _recording_path("--rrd", a.rrd, out, sc_file, a.force)
     if mode == "save" and save is None:
         save = out.parent / _rrd_name(out)
-        _check_out(save, _default(save, "recording", "give another with --rrd FILE.rrd"))
+        _check_out(save, _default(save, "recording", "give another with --rrd FILE.rrd"),
+                   a.force)
     header = header_record(header_fields(sc))  # line 1 of the trace the run will write
     try:
         shape = tv.check_header(header)
@@ -446,6 +505,9 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
     return code
 
 
+_FORCE_HELP = "write over an existing file that is not a graspcert trace or Rerun recording"
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="graspcert", description=__doc__.split("\n")[0] if __doc__ else None)
     p.add_argument("--version", action="version", version=f"graspcert {__version__}")
@@ -466,11 +528,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "it means --view save; the default for save: next to the trace)")
     r.add_argument("--joints", metavar="I,J[,K]", help="with --view: the joints to draw, as "
                    "for graspcert view --joints")
+    r.add_argument("--force", action="store_true", help=_FORCE_HELP)
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=_cmd_scenarios)
     d = sub.add_parser("demo", help="run the default built-in scenario")
     d.add_argument("--dir", default="graspcert-demo", help="output folder (default graspcert-demo)")
+    d.add_argument("--force", action="store_true", help=_FORCE_HELP)
     d.set_defaults(func=_cmd_demo)
     v = sub.add_parser("view", help="show a proof trace in Rerun (docs/viewer.md)")
     v.add_argument("trace", help="a proof trace (.jsonl or .jsonl.gz) from any producer")
@@ -484,6 +548,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--joints", metavar="I,J[,K]",
                    help="joints to draw for a space of more than 3 (default 0,1,2; for a "
                    "urdf arm the three along which q0 and B_T differ most)")
+    v.add_argument("--force", action="store_true", help=_FORCE_HELP)
     v.set_defaults(func=_cmd_view)
     c = sub.add_parser("campaign", help="many verified runs from a spec, summarised and "
                        "plotted (docs/campaigns.md)")
@@ -542,6 +607,7 @@ def main(argv: list[str] | None = None) -> int:
     if args[:1] == ["verify"]:  # every option goes to the verifier's own parser
         return _cmd_verify(argparse.Namespace(args=args[1:]))
     parser = build_parser()
+    as_json = args[:1] == ["run"] and "--json" in args  # known even if parsing fails
     try:
         a = parser.parse_args(argv)
         if not getattr(a, "func", None):
@@ -549,16 +615,18 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         code: int = a.func(a)
         return code
-    except UsageError as e:
-        return _fail(str(e))
-    except ScenarioError as e:
-        return _fail(str(e))
+    except (UsageError, ScenarioError) as e:
+        return _fail(str(e), as_json)
     except UndecidedSign as e:  # while loading (q0, an object's grasps): not bad input
         print(f"graspcert: error: {e}", file=sys.stderr)
+        if as_json:
+            _json_status("UNDECIDED", 3, str(e))
         return 3
     except OSError as e:
         name = getattr(e, "filename", None)
-        return _fail(f"{name}: {e.strerror or e}" if name else str(e.strerror or e))
+        return _fail(f"{name}: {e.strerror or e}" if name else str(e.strerror or e), as_json)
     except KeyboardInterrupt:
         print("graspcert: interrupted", file=sys.stderr)
+        if as_json:
+            _json_status("INTERRUPTED", 130, "interrupted")
         return 130

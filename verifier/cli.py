@@ -53,6 +53,9 @@ def main(argv: list[str] | None = None, prog: str = PROG) -> int:
         a = build_parser(prog).parse_args(argv)
     except _UsageError as e:
         _error(prog, str(e))
+        if "--json" in (sys.argv[1:] if argv is None else argv):  # still one object
+            print(json.dumps({"trace": None, "status": "USAGE-ERROR", "accepted": False,
+                              "error": " ".join(str(e).split())}, separators=(",", ":")))
         return 2
     worst = 0
     for path in a.traces:
