@@ -104,7 +104,7 @@ def test_a_bad_spec_names_its_key(tmp_path: Path, text: str, message: str) -> No
 def test_load_refuses_what_is_not_a_file(tmp_path: Path) -> None:
     with pytest.raises(SpecError, match="no such file"):
         load(tmp_path / "missing.toml")
-    with pytest.raises(SpecError, match="not a regular file"):
+    with pytest.raises(SpecError, match="is a directory"):
         load(tmp_path)
 
 

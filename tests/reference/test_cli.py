@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import subprocess
@@ -234,12 +235,19 @@ def test_empty_file_names_are_refused(args: list[str], tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full here")
-def test_write_error_names_the_file() -> None:
-    r = cli("run", "two-link-reach", "-o", "/dev/full")
-    assert r.returncode == 2
-    assert r.stderr == ("graspcert: error: /dev/full: cannot write the trace "
-                        "(No space left on device)\n")
+def test_write_error_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    """A disk that fills during the run (``/dev/full`` itself is refused: a device)."""
+    from graspcert import cli as gc
+
+    def full(*args: object, **kwargs: object) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(gc, "run", full)
+    out = tmp_path / "t.jsonl"
+    assert gc.main(["run", "two-link-reach", "-o", str(out)]) == 2
+    assert capsys.readouterr().err == (f"graspcert: error: {out}: cannot write the trace "
+                                       f"({os.strerror(errno.ENOSPC)})\n")
 
 
 def test_verify_is_labelled_graspcert_verify() -> None:
