@@ -72,7 +72,7 @@ BAD: list[tuple[str, dict[str, Any], str]] = [
     ("no urdf", _with(UR5, ("robot.urdf", None)), "robot.urdf: missing"),
     ("urdf not a string", _with(UR5, ("robot.urdf", 5)), "robot.urdf: expected a built-in arm"),
     ("no such file", _with(UR5, ("robot.urdf", "nope.urdf")),
-     "nope.urdf: cannot read the file (FileNotFoundError)"),
+     "nope.urdf: cannot read the file (No such file or directory)"),
     ("unknown tip", _with(UR5, ("robot.tip", "hand")), "robot.tip: no link named 'hand'"),
     ("unknown base", _with(UR5, ("robot.base", "floor")), "robot.base: no link named 'floor'"),
     ("tip above base", _with(UR5, ("robot.base", "tool0"), ("robot.tip", "base_link")),
