@@ -53,7 +53,7 @@ def test_check_json_and_dry_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     monkeypatch.chdir(tmp_path)
     assert main(["check", "two-link-detour", "--json"]) == 0
     obj = json.loads(capsys.readouterr().out)
-    assert obj["status"] == "ok" and obj["facts"]["joints"] == "2"
+    assert obj["status"] == "VALID" and obj["facts"]["joints"] == "2"
     assert obj["facts"]["B_T"] == "4 targets"
     assert any("boundary of X" in w for w in obj["warnings"])  # its grasps lie on a limit
     assert main(["run", "two-link-reach", "--dry-run"]) == 0
@@ -101,3 +101,10 @@ def test_the_rerun_command_offered_works_without_an_activated_venv() -> None:
 
     cmd = _rerun_command()
     assert Path(cmd).is_file() if "/" in cmd else shutil.which(cmd) is not None
+
+
+def test_check_json_on_bad_input_is_one_object(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", str(tmp_path / "missing.toml"), "--json"]) == 2
+    obj = json.loads(capsys.readouterr().out)
+    assert obj["status"] == "BAD-INPUT" and obj["exit"] == 2 and "missing.toml" in obj["error"]
