@@ -50,6 +50,15 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
                           env=subprocess_env(), capture_output=True, text=True, timeout=600)
 
 
+def _wait_for_rows(journal: Path, n: int, proc: subprocess.Popen[Any]) -> None:
+    """Until a running campaign's journal has ``n`` rows (or it ended, or 300 s)."""
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if journal.is_file() and journal.read_text().count("\n") >= n:
+            return
+        time.sleep(0.05)
+
+
 SMALL = """name = "small"
 scenarios = ["two-link-reach", "two-link-detour", "walled-target"]
 [grid]
@@ -130,11 +139,7 @@ def test_resume_after_a_kill_gives_the_uninterrupted_rows(tmp_path: Path) -> Non
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     journal = cut / "journal.jsonl"
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline and proc.poll() is None:
-        if journal.is_file() and journal.read_text().count("\n") >= 3:
-            break
-        time.sleep(0.05)
+    _wait_for_rows(journal, 3, proc)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     done = journal.read_text().count("\n")
@@ -223,11 +228,7 @@ def test_ctrl_c_keeps_the_rows_so_far_and_exits_130(tmp_path: Path) -> None:
                             text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     journal = tmp_path / "out" / "journal.jsonl"
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline and proc.poll() is None:
-        if journal.is_file() and journal.read_text().count("\n") >= 3:
-            break
-        time.sleep(0.05)
+    _wait_for_rows(journal, 3, proc)
     os.killpg(proc.pid, signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
@@ -235,3 +236,41 @@ def test_ctrl_c_keeps_the_rows_so_far_and_exits_130(tmp_path: Path) -> None:
     done = journal.read_text().count("\n")
     assert 3 <= done < 18
     assert len(_rows(tmp_path / "out")) == done and f"{18 - done} not run" in out
+
+
+def test_a_campaign_on_a_separate_dask_scheduler_and_worker(tmp_path: Path) -> None:
+    """``--dask ADDRESS``: a scheduler and a worker of their own, the worker in a folder
+    of its own; rows and traces come back to the client, which alone writes DIR."""
+    pytest.importorskip("distributed")
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    exe = Path(sys.executable).parent / "dask"
+    if not exe.exists():
+        pytest.skip("the dask command is not installed beside this Python")
+    elsewhere = tmp_path / "worker"
+    elsewhere.mkdir()
+    procs = [subprocess.Popen([str(exe), "scheduler", "--host", "127.0.0.1", "--port",
+                               str(port), "--no-dashboard"], cwd=tmp_path,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        procs.append(subprocess.Popen([str(exe), "worker", address, "--nworkers", "1",
+                                       "--nthreads", "1", "--no-dashboard",
+                                       "--local-directory", str(elsewhere)], cwd=elsewhere,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        text = ('name = "remote"\nscenarios = ["two-link-detour", "walled-target"]\n'
+                '[grid]\n"sensor.radius" = [0.25, 0.3, 0.4]\n')
+        quiet = driver.Progress(6, stream=open(os.devnull, "w"))  # noqa: SIM115
+        local = driver.run(parse(text, tmp_path), tmp_path / "local", jobs=1, progress=quiet)
+        remote = driver.run(parse(text, tmp_path), tmp_path / "remote", jobs=1, dask=address,
+                            progress=quiet)
+        assert local.status == remote.status == 0
+        assert _untimed(_rows(tmp_path / "remote")) == _untimed(_rows(tmp_path / "local"))
+        assert not list(elsewhere.rglob("*.jsonl.gz"))  # no trace left on the worker's side
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            p.wait(timeout=30)
