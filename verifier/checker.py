@@ -14,6 +14,7 @@ and at the end ``truth.check_claim``.  Nothing is patched or guessed.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from typing import Any
 
@@ -31,6 +32,8 @@ from graspcert.verifier.records import (
 )
 from graspcert.verifier.report import MAX_VIOLATIONS, Report, Violation, trim
 
+# a first line as TOML starts: a comment, a [table], or a key = value
+_TOMLISH = re.compile(r"""^\s*(#|\[|[A-Za-z0-9_."'-]+\s*=)""")
 
 class Checker:
     """Feed it the lines of a trace in order; :meth:`finish` gives the :class:`Report`."""
@@ -155,7 +158,10 @@ class Checker:
         try:
             rec = parse_line(line)
         except FormatError as e:
-            raise UnusableTrace(f"line 1: {e}") from None
+            hint = ("; it looks like TOML, such as a scenario file: run a scenario with "
+                    "graspcert run, then verify the trace that writes" if _TOMLISH.match(line)
+                    else "")
+            raise UnusableTrace(f"line 1: {e}{hint}") from None
         self.header = open_header(rec)
         hdr, problems = type_header(rec)
         for p in problems:

@@ -103,6 +103,14 @@ def test_missing_file_and_directory(tmp_path: Path) -> None:
         assert len(res.stderr.splitlines()) == 1 and "Traceback" not in res.stderr
 
 
+def test_a_scenario_given_as_trace_gets_a_hint() -> None:
+    """A newcomer's slip (issue 10): verify a scenario file instead of its trace."""
+    res = verify_cli(str(Path(graspcert.__file__).parent / "scenarios" / "two-link-detour.toml"))
+    assert res.returncode == 2 and len(res.stderr.splitlines()) == 1
+    assert "looks like TOML, such as a scenario file" in res.stderr
+    assert "graspcert run" in res.stderr
+
+
 def test_bad_command_line() -> None:
     for args in ([], ["--frobnicate", "x"]):
         res = verify_cli(*args)
