@@ -151,14 +151,14 @@ def _still_good(out: Path, row: dict[str, Any]) -> bool:
     """A journal row whose run need not be made again: its trace is there and the
     verifier gives it the same verdict (runs that failed, with no trace, are run
     again)."""
-    from graspcert.campaigns.worker import _verify
+    from graspcert.campaigns.worker import verify_trace
 
     if row.get("outcome") not in ("ok", "rejected") or not row.get("trace"):
         return False
     path = out / row["trace"]
     if not path.is_file():
         return False
-    verdict, invariant, _, _ = _verify(path)
+    verdict, invariant, _, _ = verify_trace(path)
     return verdict == row.get("verdict") and invariant == row.get("invariant")
 
 

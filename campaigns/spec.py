@@ -169,16 +169,21 @@ def _producer(t: object) -> tuple[str, ...]:
     return words
 
 
-def parse(text: str, folder: Path, where: str = "") -> Spec:
-    """Check a spec's text; ``folder`` is where its relative names are looked for."""
+def _toml(text: str, where: str) -> dict[str, Any]:
+    """tomllib's reading, its errors as one line after ``where``."""
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise SpecError(f"{where}not valid TOML ({e})") from None
     except RecursionError:  # tomllib recurses once per level of nesting
         raise SpecError(f"{where}not valid TOML (nested too deeply)") from None
     except ValueError as e:
         raise SpecError(f"{where}not valid TOML ({str(e).splitlines()[0][:100]})") from None
+
+
+def parse(text: str, folder: Path, where: str = "") -> Spec:
+    """Check a spec's text; ``folder`` is where its relative names are looked for."""
+    data = _toml(text, where)
     unknown = sorted(set(data) - KEYS)
     if unknown:
         raise _err(unknown[0], f"unknown key (allowed: {', '.join(sorted(KEYS))})")
@@ -237,15 +242,10 @@ def load(path: str | Path) -> Spec:
 
 def _read_toml(path: Path, entry: str) -> dict[str, Any]:
     try:
-        data = tomllib.loads(file_text(path))
+        text = file_text(path)
     except FileProblem as e:
         raise _err(f"scenarios: {entry}", f"{path}: {e}") from None
-    except RecursionError:
-        raise _err(f"scenarios: {entry}", f"{path}: not valid TOML (nested too deeply)") \
-            from None
-    except (tomllib.TOMLDecodeError, ValueError) as e:
-        raise _err(f"scenarios: {entry}", f"{path}: not valid TOML ({e})") from None
-    return data
+    return _toml(text, f"scenarios: {entry}: {path}: ")
 
 
 def sources(spec: Spec) -> list[tuple[str, dict[str, Any], str | None]]:

@@ -167,7 +167,7 @@ def count(path: Path) -> dict[str, Any]:
             "plans": plans, "known_forbidden": len(forbidden), "targets": targets}
 
 
-def _verify(path: Path) -> tuple[str, str | None, str | None, float]:
+def verify_trace(path: Path) -> tuple[str, str | None, str | None, float]:
     """(verdict, first violated invariant, its message, CPU s) by the independent
     verifier."""
     from graspcert import verifier
@@ -225,7 +225,7 @@ def execute(task: RunSpec) -> RunOutput:
         except Exception as e:
             row.update(outcome="crashed", error=_one_line(e))
             return RunOutput(row, None)
-        verdict, invariant, message, vcpu = _verify(trace)
+        verdict, invariant, message, vcpu = verify_trace(trace)
         row.update(verdict=verdict, invariant=invariant, verify_cpu_s=round(vcpu, 4),
                    outcome="ok" if verdict == "ACCEPTED" else "rejected", error=message)
         row.update(count(trace))
