@@ -92,8 +92,8 @@ def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
     step of exactly 3/10) can fall short of it; the message names the smallest
     float radius that is enough.
     """
-    worst = max(
-        sum((m * s) ** 2 for m, s in zip(row, lattice.steps, strict=True))
+    worst: Fraction = max(
+        sum(((m * s) ** 2 for m, s in zip(row, lattice.steps, strict=True)), Fraction(0))
         for row in lattice.moves.tolist()
     )
     if exact(radius) ** 2 < worst:

@@ -425,7 +425,8 @@ class PlanarArmWorld:
 
     def _obstacles(self, circles: IntRows, polygons: IntRows) -> Obstacles:
         """The circles and polygons of the given indices, as the float pass wants them."""
-        counts = np.diff(np.append(self.first_edge, self.edges[0].shape[1]))[polygons]
+        ends = np.append(self.first_edge, self.edges[0].shape[1]).astype(np.int64)
+        counts: IntRows = np.diff(ends)[polygons]
         starts = np.cumsum(counts) - counts
         edge = (np.repeat(self.first_edge[polygons] - starts, counts)
                 + np.arange(int(counts.sum()), dtype=np.int64))
