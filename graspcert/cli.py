@@ -320,6 +320,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
     view = a.view if a.view is not None or a.rrd is None else "save"  # --rrd alone saves
     if a.joints and view is None:
         raise UsageError("--joints: only with --view or --rrd (it picks the joints drawn)")
+    if a.slice and view is None:
+        raise UsageError("--slice: only with --view or --rrd (it picks the slice drawn)")
     if view is not None:
         return _run_with_view(sc, out, view, a, sc_file)
     return _do_run(sc, out, a.json)
@@ -520,6 +522,7 @@ def _cmd_view(a: argparse.Namespace) -> int:
         raise UsageError(f"{trace}: line 1: {e}") from None
     try:
         joints = tv.parse_joints(a.joints, len(shape.sizes)) if a.joints else None
+        plane = tv.check_slice(a.slice, len(shape.sizes)) if a.slice else None
     except tv.ViewError as e:
         raise UsageError(str(e)) from None
     report = _verify(trace) if a.verify else None
@@ -533,9 +536,9 @@ def _cmd_view(a: argparse.Namespace) -> int:
             save = Path(_rrd_name(trace))
             _check_out(save, _default(save, "recording", "give another with --save FILE.rrd"),
                        a.force)
-    session = _open_session(tv.app_id(header.get("scenario"), joints), save, spawn, serve)
+    session = _open_session(tv.app_id(header.get("scenario"), joints, plane), save, spawn, serve)
     try:
-        viewer = tv.TraceViewer(session.rec, joints=joints).feed(items)
+        viewer = tv.TraceViewer(session.rec, joints=joints, slice_joints=plane).feed(items)
         viewer.finish()
         if report is not None:
             viewer.mark_report(report)
@@ -592,14 +595,15 @@ def _run_with_view(sc: Scenario, out: Path, mode: str, a: argparse.Namespace,
     try:
         shape = tv.check_header(header)
         joints = tv.parse_joints(a.joints, len(shape.sizes)) if a.joints else None
+        plane = tv.check_slice(a.slice, len(shape.sizes)) if a.slice else None
     except tv.ViewError as e:
         raise UsageError(f"{sc.name}: {e}") from None
-    session = _open_session(tv.app_id(header["scenario"], joints), save, mode == "spawn",
-                            mode == "serve")
+    session = _open_session(tv.app_id(header["scenario"], joints, plane), save,
+                            mode == "spawn", mode == "serve")
     msg = sys.stderr if a.json else sys.stdout
     if session.url is not None:
         print(f"graspcert: streaming to the web viewer at {session.url}", file=msg)
-    viewer = tv.TraceViewer(session.rec, header=header, joints=joints)
+    viewer = tv.TraceViewer(session.rec, header=header, joints=joints, slice_joints=plane)
     try:
         code = _do_run(sc, out, a.json, observers=[viewer.observe])
         viewer.finish()
@@ -637,6 +641,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "it means --view save; the default for save: next to the trace)")
     r.add_argument("--joints", metavar="I,J[,K]", help="with --view: the joints to draw, as "
                    "for graspcert view --joints")
+    r.add_argument("--slice", metavar="I,J", help="with --view: the two joints of the slice "
+                   "through the robot, as for graspcert view --slice")
     r.add_argument("--dry-run", action="store_true",
                    help="only check the scenario and print what the run would use "
                    "(as graspcert check)")
@@ -672,6 +678,10 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--joints", metavar="I,J[,K]",
                    help="joints to draw for a space of more than 3 (default 0,1,2; for a "
                    "urdf arm the three along which q0 and B_T differ most)")
+    v.add_argument("--slice", metavar="I,J",
+                   help="for 3 joints or more: the two joints of the slice through the robot's "
+                   "configuration, every other joint held at its value (default: the first "
+                   "two drawn joints)")
     v.add_argument("--force", action="store_true", help=_FORCE_HELP)
     v.set_defaults(func=_cmd_view)
     c = sub.add_parser("campaign", help="many verified runs from a spec, summarised and "

@@ -31,7 +31,7 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -41,6 +41,7 @@ import rerun.blueprint.encodings as rrbe
 
 from graspcert.traces.io import VERSION, BadLine, Record, scan_trace
 from graspcert.viewer import style as S
+from graspcert.viewer.slices import KnownByPlane, Plane, SliceTruth, parse_slice, slice_budget
 from graspcert.viewer.spatial import (
     Primitives,
     Scene,
@@ -54,12 +55,14 @@ from graspcert.viewer.truth import GroundTruth, rebuild, surface
 APP_ID = "graspcert"
 EVENT = "event"
 MOVE = "move"
+JOINT_WINDOW = 100  # the joints plot shows this many moves (or events) up to the time cursor
 RUN_ROWS = 400  # at most this many prefix rows per run of moves (cspace/run)
 I64 = 2**63  # coordinates, counts and seq must fit in int64 (what numpy and Rerun take)
 
 FloatArray = npt.NDArray[np.float32]
 IntArray = npt.NDArray[np.int64]
 Point = tuple[int, ...]
+Corner = Literal["LeftTop", "RightTop"]
 
 
 class ViewError(ValueError):
@@ -161,6 +164,56 @@ def default_joints(n: int, shape: HeaderShape | None = None) -> tuple[int, ...]:
     return tuple(range(min(n, 3)))
 
 
+def default_slice(n: int, joints: Sequence[int]) -> tuple[int, int] | None:
+    """The slice's joints: none for a space of up to two joints (the full view is the
+    slice), else the first two of the projection's joints."""
+    if n < 3:
+        return None
+    return joints[0], joints[1]
+
+
+def check_slice(text: str, n: int) -> tuple[int, int]:
+    """``--slice I,J``: two distinct joints of a space of at least three (ViewError)."""
+    if n < 3:
+        raise ViewError(f"--slice {text}: the space has {n} joints, so configuration space "
+                        "is drawn whole (a slice needs at least 3)")
+    try:
+        return parse_slice(text, n)
+    except ValueError as e:
+        raise ViewError(str(e)) from None
+
+
+def _num_text(x: float) -> str:
+    return f"{x:.3g}".replace("-", "\u2212")
+
+
+def joint_labels(h: Record, n: int, scene: Scene | None) -> list[str]:
+    """One axis label per joint: its number and, where the header says, its name, the
+    range a1..a2 of the box X (inequality (1)) and the unit."""
+    def table(raw: Any) -> dict[str, Any]:
+        return raw if isinstance(raw, dict) else {}
+
+    sc = table(h.get("scenario"))
+    robot, space = table(sc.get("robot")), table(sc.get("space"))
+    kind = robot.get("kind")
+    out = []
+    for j in range(n):
+        label = f"joint {j}"
+        unit = " rad" if kind == "planar-arm" else ""
+        if scene is not None and j < len(scene.arm.joints):
+            joint = scene.arm.joints[j]
+            label += f" {joint.name}"
+            unit = " m" if joint.kind == "prismatic" else " rad"
+        try:
+            lo, hi = float(space["lower"][j]), float(space["upper"][j])
+            if math.isfinite(lo) and math.isfinite(hi):
+                label += f": {_num_text(lo)} \u2026 {_num_text(hi)}{unit}"
+        except (KeyError, TypeError, ValueError, IndexError, OverflowError):
+            pass
+        out.append(label)
+    return out
+
+
 @dataclass(frozen=True)
 class Projection:
     """Lattice points -> display coordinates.
@@ -198,6 +251,13 @@ class Projection:
         return out
 
 
+def _margins(width: int, height: int) -> tuple[float, float]:
+    """A 2-D view's gap between the box and its axis arrows, and about one line of text,
+    both in lattice steps (a box is drawn some 20 lines tall, whatever its size)."""
+    gap = max(0.6, 0.03 * max(width, height))
+    return gap, max(gap, 0.055 * max(width, height))
+
+
 def _ws(xy: npt.ArrayLike) -> FloatArray:
     """Workspace (x, y) -> 2-D view coordinates (the view's y axis points down)."""
     a = np.asarray(xy, dtype=np.float32).copy()
@@ -221,7 +281,10 @@ class TraceViewer:
     raises :class:`ViewError` before the run starts.  The header record is still the
     first record to :meth:`observe`; if it differs from ``header``, its own truth is
     rebuilt.  With ``blueprint`` the default layout is sent when the header arrives;
-    ``compact`` collapses the side and time panels (for screenshots).
+    ``compact`` hides the time panel as well as the side panels (for screenshots).
+    ``slice_joints`` picks the two joints of the slice through the robot's
+    configuration (:mod:`viewer.slices`; default: the first two drawn joints), drawn
+    for a space of three joints or more.
     """
 
     def __init__(
@@ -232,9 +295,11 @@ class TraceViewer:
         header: Record | None = None,
         blueprint: bool = True,
         compact: bool = False,
+        slice_joints: Sequence[int] | None = None,
     ) -> None:
         self.rec = rec
         self.joints = tuple(joints) if joints is not None else None
+        self.slice_joints = tuple(slice_joints) if slice_joints is not None else None
         self._early: tuple[Record, GroundTruth | None, str] | None = None
         if header is not None:
             check_header(header)
@@ -269,6 +334,13 @@ class TraceViewer:
         self.scene: Scene | None = None
         self.tool_trail: list[npt.NDArray[np.float64]] = []  # tool points, per batch of moves
         self.ghosts: list[Point] = []  # the path-changing points q^n of blocked events
+        self.labels: list[str] = []  # one axis label per joint
+        # the slice through the robot's configuration (viewer.slices), for n >= 3
+        self.plane: Plane | None = None
+        self.plane_known: KnownByPlane | None = None
+        self.plane_truth: SliceTruth | None = None
+        self.plane_key: tuple[int, ...] | None = None
+        self.plane_note = False  # the log said the slice's truth stops (budget spent)
         self.ended = False
         self.truncated = False
         self.problems = 0
@@ -403,6 +475,133 @@ class TraceViewer:
             return np.zeros((0, len(self.proj.axes)), dtype=np.float32)
         return np.array(sorted(s), dtype=np.float32)
 
+    def _square(self, path: str, xy: FloatArray, is3d: bool, *, color: S.Rgba, half: float,
+                label: str, draw_order: float) -> None:
+        """An outlined square (a wireframe cube in 3-D): the start q0."""
+        if is3d:
+            self.rec.log(path, rr.Boxes3D(centers=xy, half_sizes=[[half * S.SCALE_3D] * 3],
+                                          colors=color, radii=0.04, labels=[label],
+                                          show_labels=True, fill_mode="MajorWireframe"))
+        else:
+            self.rec.log(path, rr.Boxes2D(centers=xy, half_sizes=[[half, half]], colors=color,
+                                          radii=S.R_MARKER_LINE, labels=[label],
+                                          show_labels=True, draw_order=draw_order))
+
+    def _ring(self, path: str, xy: FloatArray, is3d: bool, *, color: S.Rgba, radius: float,
+              label: str, draw_order: float) -> None:
+        """A ring (a wireframe ball in 3-D): the current target q^T, the grasp.  Its
+        radius grows with the lattice, so that it stays visible on a big one."""
+        radius *= max(1.0, max(self.proj.sizes) / 40)
+        if is3d:
+            self.rec.log(path, rr.Ellipsoids3D(
+                centers=xy, half_sizes=[[radius * S.SCALE_3D] * 3], colors=color,
+                line_radii=0.03, labels=[label], show_labels=True, fill_mode="MajorWireframe"))
+        else:
+            self.rec.log(path, rr.Ellipses2D(centers=xy, half_sizes=[[radius, radius]],
+                                             colors=color, line_radii=S.R_MARKER_LINE,
+                                             labels=[label], show_labels=True,
+                                             draw_order=draw_order))
+
+    def _axes_2d(self, path: str, x: int, y: int, width: int, height: int) -> None:
+        """Labelled arrows along the bottom (joint x) and the left side (joint y)."""
+        gap, u = _margins(width, height)
+        self.rec.log(path, rr.Arrows2D(
+            origins=[[0.0, height + gap], [-gap, float(height)]],
+            vectors=[[float(width), 0.0], [0.0, -float(height)]],
+            colors=S.AXIS, radii=S.R_AXIS * max(1.0, gap / 0.6), draw_order=S.D_BOUNDS),
+            static=True)
+        # the names as labels of invisible points: under the x arrow, over the y arrow's tip
+        self.rec.log(f"{path}/names", rr.Points2D(
+            [[width / 2, height + gap + 0.9 * u], [-gap, -gap - 1.4 * u]], radii=0.0,
+            colors=S.AXIS,
+            labels=[self.labels[x] + " \u2192", "\u2191 " + self.labels[y]], show_labels=True,
+            draw_order=S.D_BOUNDS), static=True)
+
+    def _axes_3d(self, path: str, axes: Sequence[int], ext: Sequence[int]) -> None:
+        """Labelled arrows along three edges of the box, one per drawn joint."""
+        vec = np.diag(np.asarray(ext, dtype=np.float32))
+        self.rec.log(path, rr.Arrows3D(
+            origins=np.full((3, 3), -0.5, dtype=np.float32), vectors=vec,
+            labels=[self.labels[a] for a in axes], show_labels=True, colors=S.AXIS,
+            radii=0.03), static=True)
+
+    def _legend(self, path: str, x: float, height: int, entries: Sequence[tuple[str, S.Rgba]]
+                ) -> None:
+        """A colour key beside a 2-D view: each meaning written in its own colour."""
+        step = height / 16
+        xy = np.array([[x, (i + 0.5) * step] for i in range(len(entries))], dtype=np.float32)
+        self.rec.log(path, rr.Points2D(xy, radii=0.0, colors=[c for _, c in entries],
+                                       labels=[t for t, _ in entries], show_labels=True,
+                                       draw_order=S.D_BOUNDS), static=True)
+
+    # ------------------------------------------------------------------ slice
+
+    def _slice_static(self, q0: Point) -> None:
+        """The slice's box, axes and key, and its first plane: the one through q0."""
+        plane = self.plane
+        if plane is None:
+            return
+        (a, b), (w, hgt) = plane.axes, plane.shape
+        box = np.array([[0, 0], [w, 0], [w, hgt], [0, hgt], [0, 0]], dtype=np.float32)
+        self.rec.log("slice/bounds", rr.LineStrips2D([box], colors=S.BOUNDS, radii=S.R_BOUNDS,
+                                                     draw_order=S.D_BOUNDS), static=True)
+        self._axes_2d("slice/axes", a, b, w, hgt)
+        self._legend("slice/legend", w + S.LEGEND_X * hgt, hgt, S.SLICE_LEGEND)
+        self.rec.log("slice/targets", rr.AnnotationContext(
+            [rr.AnnotationInfo(id=i, label=label, color=color)
+             for i, label, color in S.TARGET_CLASSES]), static=True)
+        self._square("slice/start", plane.xy([q0]), False, color=S.START, half=S.R_START,
+                     label="start q0", draw_order=S.D_START)
+        self._slice_targets()
+        if self.truth is None:
+            self._text("slice: no true obstacles drawn (" + self.truth_note + ")")
+        self._slice_plane(plane.key(q0))
+
+    def _slice_plane(self, key: tuple[int, ...]) -> None:
+        """The robot entered the plane ``key``: its true obstacles and known points."""
+        plane = self.plane
+        assert plane is not None
+        self.plane_key = key
+        where = (f"joint {plane.others[0]} = {key[0]}" if len(key) == 1 else
+                 f"joints {','.join(map(str, plane.others))} = {','.join(map(str, key))}")
+        w, hgt = plane.shape
+        gap, u = _margins(w, hgt)
+        self.rec.log("slice/where", rr.Points2D(
+            [[w / 2, -gap - 0.2 * u]], radii=0.0, colors=S.AXIS,
+            labels=[f"slice through the robot: {where}"], show_labels=True,
+            draw_order=S.D_BOUNDS))
+        grid = self.plane_truth.grid(key) if self.plane_truth is not None else None
+        if grid is not None:
+            img = np.empty((hgt, w, 4), dtype=np.uint8)
+            img[:] = S.FREE
+            img[grid.T[::-1, :]] = S.TRUTH
+            self.rec.log("slice/truth", rr.Image(img, draw_order=S.D_TRUTH))
+        elif self.plane_truth is not None:
+            self.rec.log("slice/truth", rr.Clear(recursive=False))
+            if not self.plane_note:
+                self.plane_note = True
+                self._text(f"slice: the true obstacles are drawn for at most "
+                           f"{self.plane_truth.budget:,} lattice points of the planes visited; "
+                           "from here on the slice shows the known points only", level="WARN")
+        self._slice_known()
+
+    def _slice_known(self) -> None:
+        """The known forbidden points of the current plane (exact, not a projection)."""
+        if self.plane is None or self.plane_known is None or self.plane_key is None:
+            return
+        pts = self.plane_known.lattice_points(self.plane_key)
+        self.rec.log("slice/known", rr.Points2D(self.plane.xy(pts), colors=S.KNOWN,
+                                                radii=S.R_KNOWN_SLICE, draw_order=S.D_KNOWN))
+
+    def _slice_targets(self) -> None:
+        if self.plane is None:
+            return
+        cls = [self.state[t] for t in self.targets]
+        radii = [S.R_TARGET_GRASPED if c == S.GRASPED else S.R_TARGET_SLICE for c in cls]
+        self.rec.log("slice/targets", rr.Points2D(
+            self.plane.xy(np.asarray(self.targets, dtype=np.int64)), class_ids=cls, radii=radii,
+            show_labels=False, draw_order=S.D_TARGET))
+
     # ------------------------------------------------------------------ header
 
     def _header(self, h: Record) -> None:
@@ -420,6 +619,18 @@ class TraceViewer:
             _, self.truth, self.truth_note = self._early
         else:
             self.truth, self.truth_note = rebuild(h)
+        self.labels = joint_labels(h, self.n, self.scene)
+        pair = self.slice_joints if self.slice_joints is not None else default_slice(self.n,
+                                                                                   joints)
+        if pair is not None:
+            if self.n < 3 or len(pair) != 2 or len(set(pair)) != 2 \
+                    or any(not 0 <= j < self.n for j in pair):
+                raise ViewError(f"slice joints {tuple(pair)} cannot be drawn for a space of "
+                                f"{self.n} joints")
+            self.plane = Plane(sizes, (pair[0], pair[1]))
+            self.plane_known = KnownByPlane(self.plane)
+            if self.truth is not None:
+                self.plane_truth = SliceTruth(self.plane, self.truth, slice_budget(self.truth))
         opts = h["scenario"].get("options", {})
         self.memory = opts.get("memory", "persistent") if isinstance(opts, dict) else "persistent"
         self.half_sizes = self._ball_half_sizes(h)
@@ -433,9 +644,10 @@ class TraceViewer:
         self._at(0)
         self._static()
         self._log_targets()
-        self._points("cspace/start", self.proj(np.asarray([q0])), color=S.START,
-                     radius=S.R_ROBOT * 0.8, draw_order=S.D_START, labels=["q0"])
+        self._square("cspace/start", self.proj(np.asarray([q0])), self.proj.is3d,
+                     color=S.START, half=S.R_START, label="start q0", draw_order=S.D_START)
         self._log_robot_moves([q0], [0])
+        self._slice_static(q0)
         self._scalar("n_bt", self.n_bt)
         for key in ("known_q", "moves", "plans", "path_changes"):
             self._scalar(key, 0)
@@ -499,20 +711,31 @@ class TraceViewer:
             ext = np.array([proj.extent(i) for i in range(3)], dtype=np.float32)
             rec.log("cspace/bounds", rr.Boxes3D(mins=[-0.5, -0.5, -0.5], sizes=[ext],
                                                 colors=S.BOUNDS, radii=0.03), static=True)
+            self._axes_3d("cspace/axes", [a for a in proj.axes if a is not None],
+                          [proj.extent(i) for i in range(3)])
         else:
             w, hgt = proj.extent(0), proj.extent(1)
             box = np.array([[0, 0], [w, 0], [w, hgt], [0, hgt], [0, 0]], dtype=np.float32)
             rec.log("cspace/bounds", rr.LineStrips2D([box], colors=S.BOUNDS, radii=S.R_BOUNDS,
                                                      draw_order=S.D_BOUNDS), static=True)
+            a0, a1 = proj.axes[0], proj.axes[1]
+            if a0 is not None and a1 is not None:
+                self._axes_2d("cspace/axes", a0, a1, w, hgt)
+            self._legend("cspace/legend", w + S.LEGEND_X * hgt, hgt, S.CSPACE_LEGEND)
         self._static_truth()
         rec.log("cspace/targets", rr.AnnotationContext(
             [rr.AnnotationInfo(id=i, label=label, color=color)
              for i, label, color in S.TARGET_CLASSES]), static=True)
         for key, name, color in S.SERIES:
-            rec.log(f"stats/{key}", rr.SeriesLines(names=name, colors=color, widths=2),
-                    static=True)
+            # counts are step functions: a value holds until the next one, so a plot cut at
+            # the time cursor never slopes towards a later value
+            rec.log(f"stats/{key}", rr.SeriesLines(names=name, colors=color, widths=2,
+                                                   interpolation_mode="StepAfter"), static=True)
         for j in range(self.n):
-            rec.log(f"joints/q{j}", rr.SeriesLines(names=f"joint {j}"), static=True)
+            name = f"q{j}" + (f" {self.scene.arm.joints[j].name}" if self.scene else "")
+            rec.log(f"joints/q{j}", rr.SeriesLines(
+                names=name, colors=S.JOINT_PALETTE[j % len(S.JOINT_PALETTE)], widths=2,
+                interpolation_mode="StepAfter"), static=True)
         self._static_workspace()
 
     def _static_truth(self) -> None:
@@ -565,9 +788,13 @@ class TraceViewer:
         obj = t.object()
         if obj is not None:
             (ox, oy), tol = obj
+            # a disc under the arm and a ring over it, so a grasped object stays visible
             rec.log("workspace/object", rr.Points2D(_ws([[ox, oy]]), colors=S.OBJECT,
                                                     radii=max(tol, 0.04), labels=["object"],
                                                     show_labels=False, draw_order=20.0),
+                    rr.Ellipses2D(centers=_ws([[ox, oy]]),
+                                  half_sizes=[[max(tol, 0.04) * 1.6] * 2], colors=S.OBJECT,
+                                  line_radii=0.012, draw_order=40.0),
                     static=True)
         rec.log("workspace/base", rr.Points2D([base], colors=S.ARM_JOINT, radii=0.06,
                                               draw_order=30.0), static=True)
@@ -625,8 +852,12 @@ class TraceViewer:
         q_t, n_bt = self._pt(r["target"], "target"), self._n_bt(r)
         self.q_t = q_t
         self.n_bt = n_bt
-        self._points("cspace/target", self.proj(np.asarray([q_t])), color=S.CURRENT_TARGET,
-                     radius=S.R_CURRENT_TARGET, draw_order=S.D_CURRENT_TARGET, labels=["q^T"])
+        self._ring("cspace/target", self.proj(np.asarray([q_t])), self.proj.is3d,
+                   color=S.CURRENT_TARGET, radius=S.R_CURRENT_TARGET, label="q^T",
+                   draw_order=S.D_CURRENT_TARGET)
+        if self.plane is not None:
+            self._ring("slice/target", self.plane.xy([q_t]), False, color=S.CURRENT_TARGET,
+                       radius=S.R_CURRENT_TARGET, label="q^T", draw_order=S.D_CURRENT_TARGET)
         poses = self.truth.arm_joints(np.asarray([q_t])) if self.truth is not None else None
         if poses is not None:
             self.rec.log("workspace/target_arm", rr.LineStrips2D(
@@ -642,6 +873,8 @@ class TraceViewer:
         start, target = self._pt(r["from"], "from"), self._pt(r["target"], "target")
         if self.memory == "per-call":
             self.known, self.known_proj = set(), set()
+            if self.plane_known is not None:
+                self.plane_known.clear()
         self._text(f"Algorithm 1 call {_short(r.get('call'))} from q^c = {_fmt(start)} "
                    f"towards q^T = {_fmt(target)}")
 
@@ -659,7 +892,15 @@ class TraceViewer:
         self.balls.append(at)
         self.changes.append(at)
         self._points("cspace/known", self._proj_set(self.known_proj), color=S.KNOWN,
-                     radius=S.R_KNOWN, draw_order=S.D_KNOWN)
+                     radius=S.R_KNOWN_3D / S.SCALE_3D if self.proj.is3d else S.R_KNOWN,
+                     draw_order=S.D_KNOWN)
+        if self.plane is not None and self.plane_known is not None:
+            self.plane_known.add(new)
+            self._slice_known()
+            self.rec.log("slice/path_changes", rr.Points2D(
+                self.plane.xy(self.changes), colors=S.PATH_CHANGE_SLICE,
+                radii=S.R_PATH_CHANGE_SLICE,
+                draw_order=S.D_PATH_CHANGE))
         if self.memory == "per-call":
             self._points("cspace/forgotten", self._proj_set(self.learned_proj - self.known_proj),
                          color=S.FORGOTTEN, radius=S.R_KNOWN, draw_order=S.D_FORGOTTEN)
@@ -667,7 +908,9 @@ class TraceViewer:
                      draw_order=S.D_SENSED)
         self._log_balls()
         self._points("cspace/path_changes", self.proj(np.asarray(self.changes)),
-                     color=S.PATH_CHANGE, radius=S.R_PATH_CHANGE, draw_order=S.D_PATH_CHANGE,
+                     color=S.PATH_CHANGE, draw_order=S.D_PATH_CHANGE,
+                     radius=S.R_PATH_CHANGE_3D / S.SCALE_3D if self.proj.is3d
+                     else S.R_PATH_CHANGE,
                      labels=[f"q^n at {_fmt(c)}" for c in self.changes])
         self._scalar("known_q", len(self.known))
         self._text(f"sense at q^n = {_fmt(at)}: |Q(q^n)| = {len(new)}, |known Q| = "
@@ -728,6 +971,13 @@ class TraceViewer:
             self._strips(f"cspace/plans/{k:04d}", [self.proj(path)], color=color,
                          radius=S.R_PLAN, draw_order=S.D_PLAN,
                          labels=[f"plan {k}: L({a}, {b})"])
+            if self.proj.is3d:  # the current plan, on its own (older plans start hidden)
+                self._strips("cspace/plan", [self.proj(path)], color=color,
+                             radius=S.R_PLAN_NOW, draw_order=S.D_PLAN)
+            if self.plane is not None:
+                self.rec.log("slice/plan", rr.LineStrips2D(
+                    [self.plane.xy(path)], colors=color, radii=S.R_PLAN_SLICE,
+                    draw_order=S.D_PLAN))
             self._text(f"PI: plan {k}, a path of {len(path) - 1} moves from q^n = {a} to "
                        f"q^T = {b} avoiding {len(self.known)} known forbidden points "
                        "(Algorithm 1 STEP 3, result 1)")
@@ -735,6 +985,10 @@ class TraceViewer:
             xy = np.unique(self.proj(pts), axis=0)
             self._points(f"cspace/certificates/{k:04d}", xy, color=S.CERTIFICATE,
                          radius=S.R_CERTIFICATE, draw_order=S.D_CERTIFICATE)
+            if self.proj.is3d:
+                self.rec.log("cspace/plan", rr.Clear(recursive=False))
+            if self.plane is not None:
+                self.rec.log("slice/plan", rr.Clear(recursive=False))
             self._text(f"PI: plan {k}, q^T = {b} unreachable from {a}: a closed set of "
                        f"{len(pts)} points holding the {_short(cert.get('contains'))} "
                        "(Algorithm 1 STEP 3, result 2)", level="WARN")
@@ -765,9 +1019,21 @@ class TraceViewer:
         numbers = list(range(first, self.moves + 1))
         self._log_robot_moves(pts, numbers)
         self._log_run(run_start, numbers)
+        if self.plane is not None:
+            keys = self.plane.keys(np.asarray(pts, dtype=np.int64))
+            for i, key in enumerate(map(tuple, keys.tolist())):
+                if key != self.plane_key:
+                    self.rec.set_time(MOVE, sequence=numbers[i])
+                    self._slice_plane(key)
         self.rec.set_time(MOVE, sequence=self.moves)
+        if self.plane is not None:
+            self.rec.log("slice/trajectory", rr.LineStrips2D(
+                [self.plane.xy(self.trajectory)], colors=S.TRAJECTORY_SLICE,
+                radii=S.R_TRAJECTORY_SLICE, draw_order=S.D_TRAJECTORY))
         self._strips("cspace/trajectory", [self.proj(np.asarray(self.trajectory))],
-                     color=S.TRAJECTORY, radius=S.R_TRAJECTORY, draw_order=S.D_TRAJECTORY)
+                     color=S.TRAJECTORY,
+                     radius=S.R_TRAJECTORY_3D if self.proj.is3d else S.R_TRAJECTORY,
+                     draw_order=S.D_TRAJECTORY)
         if self.truth is not None and self.truth.arm is not None:
             tips = self.truth.arm_joints(np.asarray(self.trajectory))
             if tips is not None:
@@ -794,6 +1060,11 @@ class TraceViewer:
                                        radii=[S.R_ROBOT] * len(xy),
                                        draw_order=[S.D_ROBOT] * len(xy))
         self.rec.send_columns("cspace/robot", indexes=times, columns=cols)
+        if self.plane is not None:
+            m = len(arr)
+            self.rec.send_columns("slice/robot", indexes=times, columns=rr.Points2D.columns(
+                positions=self.plane.xy(arr), colors=[S.ROBOT] * m, radii=[S.R_ROBOT] * m,
+                draw_order=[S.D_ROBOT] * m))
         for j in range(self.n):
             self.rec.send_columns(f"joints/q{j}", indexes=times,
                                   columns=rr.Scalars.columns(scalars=arr[:, j].astype(float)))
@@ -834,7 +1105,7 @@ class TraceViewer:
         m = len(idx)
         if self.proj.is3d:
             cols = rr.LineStrips3D.columns(strips=strips, colors=[S.TRAJECTORY] * m,
-                                           radii=[S.R_TRAJECTORY] * m)
+                                           radii=[S.R_TRAJECTORY_3D] * m)
         else:
             cols = rr.LineStrips2D.columns(strips=strips, colors=[S.TRAJECTORY] * m,
                                            radii=[S.R_TRAJECTORY] * m,
@@ -880,6 +1151,13 @@ class TraceViewer:
             if g in self.state:
                 self.state[g] = S.GRASPED
             self._log_targets()
+            self.rec.log("cspace/target", rr.Clear(recursive=False))  # the grasp ring replaces it
+            self._ring("cspace/grasp", self.proj(np.asarray([g])), self.proj.is3d,
+                       color=S.GRASP, radius=S.R_GRASP, label="grasped", draw_order=S.D_GRASP)
+            if self.plane is not None:
+                self.rec.log("slice/target", rr.Clear(recursive=False))
+                self._ring("slice/grasp", self.plane.xy([g]), False, color=S.GRASP,
+                           radius=S.R_GRASP, label="grasped", draw_order=S.D_GRASP)
             self._text(f"end: grasped at {_fmt(g)}{summary}")
         else:
             self._text(f"end: {claim[:40]}: every target of B_T was pruned or proved "
@@ -899,6 +1177,7 @@ class TraceViewer:
             self.rec.log("cspace/targets", rr.Points2D(xy, class_ids=cls, radii=radii,
                                                        labels=labels, show_labels=False,
                                                        draw_order=S.D_TARGET))
+        self._slice_targets()
 
     # ------------------------------------------------------------------ verification
 
@@ -983,27 +1262,47 @@ class TraceViewer:
             eye_controls=rrb.EyeControls3D(position=eye.tolist(), look_target=centre.tolist(),
                                            eye_up=[0.0, 0.0, 1.0]))
 
+    def _view_2d(self, origin: str, name: str, width: int, height: int) -> rrb.Spatial2DView:
+        """A 2-D view framed on its box, the axis labels below and left, the key right."""
+        gap, u = _margins(width, height)
+        return rrb.Spatial2DView(
+            origin=origin, name=name, background=S.BACKGROUND[:3],
+            visual_bounds=rrb.VisualBounds2D(
+                x_range=[-gap - 0.2 * height, width + (2 * S.LEGEND_X + 0.02) * height],
+                y_range=[-gap - 2.6 * u, height + gap + 2.2 * u]))
+
+    def _plot(self, name: str, contents: list[str], corner: Corner) -> rrb.TimeSeriesView:
+        """A time series that ends at the time cursor (no future), its key in a corner."""
+        return rrb.TimeSeriesView(
+            origin="stats", name=name, contents=contents,
+            plot_legend=rrb.PlotLegend(corner=corner, visible=True),
+            time_ranges=[rrb.VisibleTimeRange(timeline, start=rrb.TimeRangeBoundary.infinite(),
+                                              end=rrb.TimeRangeBoundary.cursor_relative())
+                         for timeline in (EVENT, MOVE)])
+
     def blueprint(self) -> rrb.Blueprint:
-        """The default layout: configuration space | workspace, counts and the event log."""
+        """The default layout: the views take the screen, plots and the log share a strip.
+
+        Left, the big view: configuration space for up to two joints, the slice through
+        the robot for more, the 3-D workspace for a spatial arm.  Right, the other views
+        (the planar workspace, the 3-D configuration space or its projection, the slice
+        for a spatial arm) above the per-joint series, the counts and the event log.
+        """
         proj = self.proj
         title = "Configuration space (lattice steps)"
         if not proj.full:
-            title = f"Configuration space: joints {','.join(str(a) for a in proj.axes)}"
+            title = f"Configuration space projected on joints {','.join(str(a) for a in proj.axes)}"
         cspace: rrb.View
         if proj.is3d:
             cspace = rrb.Spatial3DView(
                 origin="cspace", name=title, background=S.BACKGROUND[:3],
-                overrides={"cspace/sensor/balls": rrb.EntityBehavior(visible=False)})
+                contents=["+ $origin/**", "- /cspace/plans/**", "- /cspace/sensor/balls"])
         else:
-            cspace = rrb.Spatial2DView(
-                origin="cspace", name=title, background=S.BACKGROUND[:3],
-                visual_bounds=rrb.VisualBounds2D(x_range=[-0.5, proj.extent(0) + 0.5],
-                                                 y_range=[-0.5, proj.extent(1) + 0.5]))
+            cspace = self._view_2d("cspace", title, proj.extent(0), proj.extent(1))
         counts = rrb.Horizontal(
-            rrb.TimeSeriesView(origin="stats", name="|known Q|, moves",
-                               contents=["/stats/known_q", "/stats/moves"]),
-            rrb.TimeSeriesView(origin="stats", name="N_BT, plans, path changes",
-                               contents=["/stats/n_bt", "/stats/plans", "/stats/path_changes"]),
+            self._plot("|Q|, moves", ["/stats/known_q", "/stats/moves"], "LeftTop"),
+            self._plot("Plans", ["/stats/plans", "/stats/path_changes"], "LeftTop"),
+            self._plot("N_BT", ["/stats/n_bt"], "RightTop"),
         )
         log = rrb.TextLogView(
             origin="/", name="Events", contents=["/events", "/verify/**"],
@@ -1012,34 +1311,59 @@ class TraceViewer:
                                   rrbe.TimelineColumn(MOVE, visible=False)],
                 text_log_columns=[rrbe.TextLogColumn("LogLevel"), rrbe.TextLogColumn("Body"),
                                   rrbe.TextLogColumn("EntityPath", visible=False)]))
-        right: list[rrb.Container | rrb.View] = []
-        shares: list[float] = []
+        views: list[rrb.View] = []  # the smaller views, top right
         t = self.truth
         if t is not None and t.arm is not None:
             reach = t.reach() * 1.08
             bx, by = float(t.base[0]), -float(t.base[1])
-            right.append(rrb.Spatial2DView(
+            views.append(rrb.Spatial2DView(
                 origin="workspace", name="Workspace", background=S.BACKGROUND[:3],
                 visual_bounds=rrb.VisualBounds2D(x_range=[bx - reach, bx + reach],
                                                  y_range=[by - reach, by + reach])))
-            shares.append(3.0)
-        left: rrb.Container | rrb.View = cspace
-        if self.scene is not None:  # a spatial arm: the workspace is the big view
-            left = self._workspace_view(self.scene)
-            right.append(cspace)
-            shares.append(4.0)
+        big: rrb.View = cspace
+        top: rrb.Container | rrb.View | None = None
+        if self.plane is not None:
+            (a, b), (w, hgt) = self.plane.axes, self.plane.shape
+            sliced = self._view_2d("slice", f"Slice through the robot: joints {a},{b}", w, hgt)
+            if self.scene is not None:  # the slice in front, the projection a tab behind
+                top = rrb.Tabs(sliced, cspace, active_tab=0)
+            else:
+                big, views = sliced, [*views, cspace]
+        if self.scene is not None:
+            big = self._workspace_view(self.scene)
+        if top is None and views:
+            top = views[0] if len(views) == 1 else rrb.Horizontal(*views)
+        right: list[rrb.Container | rrb.View] = []
+        shares: list[float] = []
+        if top is not None:
+            right.append(top)
+            shares.append(3.6)
+        left: rrb.Container | rrb.View = big
         if self.n > 3:
-            right.append(rrb.TimeSeriesView(origin="joints", name="Joints (lattice index)"))
-            shares.append(2.0)
+            highest = max(self.proj.sizes) - 1
+            joint_plot = rrb.TimeSeriesView(
+                origin="joints", name=f"Joints (lattice index), the last {JOINT_WINDOW}",
+                plot_legend=rrb.PlotLegend(corner="RightTop", visible=True),
+                axis_y=rrb.ScalarAxis(range=(-0.5, highest * 1.45 + 1), zoom_lock=False),
+                time_ranges=[
+                    rrb.VisibleTimeRange(MOVE, start=rrb.TimeRangeBoundary.cursor_relative(
+                        seq=-JOINT_WINDOW), end=rrb.TimeRangeBoundary.cursor_relative()),
+                    rrb.VisibleTimeRange(EVENT, start=rrb.TimeRangeBoundary.cursor_relative(
+                        seq=-JOINT_WINDOW), end=rrb.TimeRangeBoundary.cursor_relative())])
+            if self.scene is not None:  # under the 3-D workspace, tall enough for 7 keys
+                left = rrb.Vertical(big, joint_plot, row_shares=[2.6, 1.4])
+            else:
+                right.append(joint_plot)
+                shares.append(2.0)
         right += [counts, log]
-        shares += [2.0, 2.0]
+        shares += [1.5, 1.4]
         layout = rrb.Horizontal(left, rrb.Vertical(*right, row_shares=shares),
-                                column_shares=[3, 2])
+                                column_shares=[1, 1] if self.scene is not None else [3, 2])
         return rrb.Blueprint(
             layout,
             rrb.BlueprintPanel(state="collapsed"),
             rrb.SelectionPanel(state="collapsed"),
-            rrb.TimePanel(timeline=EVENT, state="collapsed" if self._compact else "expanded"),
+            rrb.TimePanel(timeline=EVENT, state="hidden" if self._compact else "collapsed"),
         )
 
 
@@ -1087,7 +1411,8 @@ def _wireframes(p: Primitives, color: S.Rgba) -> list[tuple[str, rr.AsComponents
     return out
 
 
-def app_id(scenario: Any, joints: Sequence[int] | None = None) -> str:
+def app_id(scenario: Any, joints: Sequence[int] | None = None,
+           slice_joints: Sequence[int] | None = None) -> str:
     """The Rerun application id of a trace: ``graspcert <scenario name>`` (+ the joints).
 
     The viewer keeps one blueprint per application id, so traces that need different
@@ -1101,6 +1426,8 @@ def app_id(scenario: Any, joints: Sequence[int] | None = None) -> str:
         out += "-" + re.sub(r"[^A-Za-z0-9_-]", "-", name)[:60]
     if joints is not None:
         out += "-joints-" + "-".join(str(j) for j in joints)
+    if slice_joints is not None:
+        out += "-slice-" + "-".join(str(j) for j in slice_joints)
     return out
 
 
@@ -1118,6 +1445,7 @@ def save_rrd(
     joints: Sequence[int] | None = None,
     report: Any = None,
     compact: bool = False,
+    slice_joints: Sequence[int] | None = None,
 ) -> TraceViewer:
     """Convert a trace file into an .rrd file (reads the whole trace first).
 
@@ -1130,10 +1458,11 @@ def save_rrd(
     header = items[0]
     assert not isinstance(header, BadLine)
     check_header(header)
-    rec = new_recording(app_id(header.get("scenario"), joints))
+    rec = new_recording(app_id(header.get("scenario"), joints, slice_joints))
     save_to(rec, Path(rrd))
     try:
-        viewer = TraceViewer(rec, joints=joints, compact=compact).feed(items)
+        viewer = TraceViewer(rec, joints=joints, compact=compact,
+                             slice_joints=slice_joints).feed(items)
         viewer.finish()
         if report is not None:
             viewer.mark_report(report)

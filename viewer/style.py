@@ -25,10 +25,14 @@ TRAJECTORY: Rgba = (245, 245, 245, 255)
 ROBOT: Rgba = (255, 255, 255, 255)
 START: Rgba = (200, 200, 200, 255)
 PATH_CHANGE: Rgba = (255, 226, 40, 255)  # path-changing points q^n
+PATH_CHANGE_SLICE: Rgba = (255, 226, 40, 170)  # ... projected on the slice
 BLOCKED: Rgba = (255, 150, 40, 255)  # q^n -> the forbidden next point
 CERTIFICATE: Rgba = (150, 120, 255, 90)  # the closed set behind "unreachable"
 VIOLATION: Rgba = (255, 0, 0, 255)
-CURRENT_TARGET: Rgba = (255, 255, 255, 200)
+CURRENT_TARGET: Rgba = (255, 255, 255, 230)  # a ring round q^T
+GRASP: Rgba = (255, 200, 0, 255)  # a ring round the grasped target
+AXIS: Rgba = (175, 178, 190, 255)  # the labelled axis arrows
+TRAJECTORY_SLICE: Rgba = (245, 245, 245, 150)  # the trajectory projected on the slice
 
 # each planned path L(q^n, q^T) gets the next colour of this cycle
 PLAN_PALETTE: tuple[Rgba, ...] = (
@@ -50,9 +54,10 @@ TARGET_CLASSES: tuple[tuple[int, str, Rgba], ...] = (
 )
 STATE_NAMES: tuple[str, ...] = ("active", "pruned", "dropped", "grasped")  # by class id
 
-# workspace
-OBSTACLE: Rgba = (232, 90, 80, 255)
-OBSTACLE_FILL: Rgba = (120, 50, 50, 255)
+# workspace: the true obstacles in the purple of the configuration-space truth, so red
+# means one thing only (the known forbidden set)
+OBSTACLE: Rgba = (160, 140, 230, 255)
+OBSTACLE_FILL: Rgba = (72, 64, 112, 255)
 OBJECT: Rgba = (255, 200, 0, 255)
 ARM: Rgba = (215, 225, 240, 255)
 ARM_JOINT: Rgba = (120, 170, 255, 255)
@@ -63,13 +68,49 @@ TIP_TRAIL: Rgba = (150, 170, 200, 160)
 ARM_3D: Rgba = (200, 212, 232, 255)  # the collision bodies at the current configuration
 GHOST_3D: Rgba = (170, 150, 45, 255)  # the arm at each path-changing point (dim wireframe)
 TARGET_ARM_3D: Rgba = (70, 220, 100, 90)  # the arm at the current q^T (wireframe)
-OBSTACLE_3D: Rgba = (232, 90, 80, 200)  # obstacles: edges, over a faint see-through fill
+OBSTACLE_3D: Rgba = (160, 140, 230, 200)  # obstacles: edges, over a faint see-through fill
 TOLERANCE_3D: Rgba = (255, 200, 0, 120)  # the ball of radius tolerance round the object
 TOOL: Rgba = (255, 255, 255, 255)  # the tool point now
 R_TOOL = 0.012
 R_TOOL_TRAIL = 0.004
 R_OBJECT = 0.015
 R_WIRE = 0.002  # line width of wireframes
+
+# per-joint series (joints/qJ), one colour each
+JOINT_PALETTE: tuple[Rgba, ...] = (
+    (255, 99, 71, 255), (80, 200, 120, 255), (80, 160, 255, 255), (255, 210, 60, 255),
+    (220, 110, 255, 255), (60, 220, 220, 255), (255, 150, 200, 255), (200, 200, 200, 255),
+)
+
+# the colour keys beside the 2-D views, each meaning written in its colour
+TRUTH_KEY: Rgba = (150, 138, 200, 255)  # the truth's purple, light enough to read
+CSPACE_LEGEND: tuple[tuple[str, Rgba], ...] = (
+    ("true obstacle", TRUTH_KEY),
+    ("known forbidden (every Q)", KNOWN),
+    ("Q(q^n) of the latest call", SENSED),
+    ("sensor ball Y(q^n)", BALL_NOW),
+    ("planned path L(q^n, q^T)", PLAN_PALETTE[0]),
+    ("trajectory", TRAJECTORY),
+    ("path-changing point q^n", PATH_CHANGE),
+    ("target in B_T", TARGET_CLASSES[0][2]),
+    ("pruned by Procedure1", TARGET_CLASSES[1][2]),
+    ("dropped by Procedure2", TARGET_CLASSES[2][2]),
+    ("unreachable: closed set", (170, 145, 255, 255)),
+    ("square: start q0", START),
+    ("ring: q^T; gold ring: grasped", CURRENT_TARGET),
+)
+SLICE_LEGEND: tuple[tuple[str, Rgba], ...] = (
+    ("exact, in the slice:", AXIS),
+    ("true obstacle", TRUTH_KEY),
+    ("known forbidden", KNOWN),
+    ("projected on it:", AXIS),
+    ("current plan", PLAN_PALETTE[0]),
+    ("trajectory", TRAJECTORY),
+    ("path-changing point q^n", PATH_CHANGE),
+    ("target in B_T", TARGET_CLASSES[0][2]),
+    ("square: q0; ring: q^T", CURRENT_TARGET),
+)
+LEGEND_X = 0.24  # the key's centre, right of the box, in box heights
 
 # series
 SERIES: tuple[tuple[str, str, Rgba], ...] = (  # entity under stats/, legend name, colour
@@ -84,6 +125,19 @@ SERIES: tuple[tuple[str, str, Rgba], ...] = (  # entity under stats/, legend nam
 R_TRUTH_3D = 0.08
 SCALE_3D = 0.6  # point sizes in 3-D views, relative to 2-D
 R_KNOWN = 0.5
+R_KNOWN_3D = 0.1  # small, so the paths and path-changing points show through
+R_KNOWN_SLICE = 0.36
+R_START = 0.75  # half the side of the start's square
+R_MARKER_LINE = 0.13
+R_GRASP = 1.25  # times the marker scale (viewer.record._marker_scale)
+R_AXIS = 0.06
+R_PLAN_NOW = 0.1  # the current plan in a 3-D projection
+R_TRAJECTORY_3D = 0.05
+R_PLAN_SLICE = 0.1
+R_TRAJECTORY_SLICE = 0.08
+R_PATH_CHANGE_SLICE = 0.16
+R_PATH_CHANGE_3D = 0.14
+R_TARGET_SLICE = 0.35
 R_SENSED = 0.22
 R_PLAN = 0.12
 R_TRAJECTORY = 0.2
@@ -91,7 +145,7 @@ R_ROBOT = 0.7
 R_PATH_CHANGE = 0.45
 R_TARGET = 0.55
 R_TARGET_GRASPED = 0.9
-R_CURRENT_TARGET = 1.2
+R_CURRENT_TARGET = 0.9  # a ring, times the marker scale
 R_CERTIFICATE = 0.3
 R_VIOLATION = 0.35
 R_VIOLATION_RING = 1.6
@@ -114,5 +168,6 @@ D_PATH_CHANGE = 30.0
 D_CURRENT_TARGET = 31.0
 D_TARGET = 32.0
 D_START = 34.0
+D_GRASP = 36.0
 D_ROBOT = 35.0
 D_VIOLATION = 40.0

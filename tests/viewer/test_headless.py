@@ -53,6 +53,12 @@ def near(img: npt.NDArray[np.int16], color: S.Rgba, tol: int = 40) -> int:
     return int((d <= tol).sum())
 
 
+def box_part(img: npt.NDArray[np.int16]) -> npt.NDArray[np.int16]:
+    """The left 70 % of a 2-D view: the lattice box, without the colour key at its right
+    (which writes every colour it explains)."""
+    return img[:, : int(0.7 * img.shape[1])]
+
+
 def test_path_and_known_set_grow_on_screen(viewer: HeadlessViewer, tmp_path: Path) -> None:
     rrd = tmp_path / "detour.rrd"
     save_rrd(DETOUR, rrd)
@@ -61,8 +67,8 @@ def test_path_and_known_set_grow_on_screen(viewer: HeadlessViewer, tmp_path: Pat
     end = recs[-1]["seq"]
     viewer.open(rrd)
     view = viewer.view_id("Configuration space")
-    early = pixels(viewer.shot(EVENT, first_moves, view))
-    late = pixels(viewer.shot(EVENT, end, view))
+    early = box_part(pixels(viewer.shot(EVENT, first_moves, view)))
+    late = box_part(pixels(viewer.shot(EVENT, end, view)))
     assert early.shape == late.shape and early.shape[0] > 200
     known = (near(early, S.KNOWN), near(late, S.KNOWN))
     trajectory = (near(early, S.TRAJECTORY, 12), near(late, S.TRAJECTORY, 12))
@@ -79,6 +85,29 @@ def test_path_and_known_set_grow_on_screen(viewer: HeadlessViewer, tmp_path: Pat
     # the true obstacles are drawn, faint, under the known set (which covers part of them)
     assert truth[0] > 1000 and truth[1] < truth[0], truth
     Image.fromarray(late.astype(np.uint8)).save(tmp_path / "late.png")
+
+
+def test_slice_on_screen(viewer: HeadlessViewer, tmp_path: Path) -> None:
+    """four-joint-maze: the slice through the robot shows the true walls of its plane from
+    the start, the known points of the plane grow, and the plane follows the robot."""
+    maze = EXAMPLES / "four-joint-maze.jsonl"
+    rrd = tmp_path / "maze.rrd"
+    save_rrd(maze, rrd)
+    recs = read_all(maze)
+    first_moves = next(r["seq"] for r in recs if r.get("type") == "moves")
+    viewer.open(rrd)
+    view = viewer.view_id("Slice through the robot")
+    early = box_part(pixels(viewer.shot(EVENT, first_moves, view)))
+    late = box_part(pixels(viewer.shot(EVENT, recs[-1]["seq"], view)))
+    truth = (near(early, S.TRUTH, 12), near(late, S.TRUTH, 12))
+    known = (near(early, S.KNOWN, 30), near(late, S.KNOWN, 30))
+    robot = (near(early, S.ROBOT, 8), near(late, S.ROBOT, 8))
+    print(f"truth {truth} known {known} robot {robot}")
+    # three walls of the plane, faint purple, at the first moves; the known points of the
+    # last plane cover much of them at the end
+    assert truth[0] > 5000 and truth[1] < truth[0], truth
+    assert known[1] > 5000 and known[1] > 10 * max(known[0], 1), known
+    assert min(robot) > 60, robot  # a shaded disc: its brightest pixels
 
 
 def test_screenshot_script(tmp_path: Path) -> None:
@@ -117,7 +146,7 @@ def test_spatial_arm_on_screen(viewer: HeadlessViewer, tmp_path: Path) -> None:
     arm = (near(before, S.ARM_3D, 30), near(after, S.ARM_3D, 30))
     print(f"ghost {ghost} obstacle edges {edges} arm {arm}")
     assert ghost[1] > 200 and ghost[1] > 5 * max(ghost[0], 1), ghost
-    assert min(edges) > 100, edges
+    assert min(edges) > 40, edges  # thin see-through edges in a half-width view
     assert min(arm) > 500, arm
 
 
