@@ -1128,8 +1128,9 @@ class TraceViewer:
                                                        draw_order=S.D_BLOCKED))
         self._scalar("path_changes", self.path_changes)
         self.ghosts.append(at)
-        self._log_poses("workspace/ghosts", self.ghosts, S.GHOST_3D,
-                        labels=[f"q^n at {_fmt(g)}" for g in self.ghosts])
+        # each ghost its own entity, logged once: the rows grow with the stops, not their square
+        self._log_poses(f"workspace/ghosts/{len(self.ghosts):04d}", [at], S.GHOST_3D,
+                        labels=[f"q^n at {_fmt(at)}"])
         self._text(f"blocked at {_fmt(at)}: the next path point {_fmt(nxt)} is forbidden; "
                    f"path-changing point q^n := {_fmt(at)} (Algorithm 1 STEP 4, case 2)",
                    level="WARN")

@@ -145,12 +145,14 @@ def test_panda_recording_reads_back(tmp_path: Path, panda: list[Record]) -> None
     np.testing.assert_allclose(strip, expect, atol=1e-5)
     np.testing.assert_allclose(last(rows, "/workspace/tool", "Points3D:positions")[0],
                                expect[-1], atol=1e-5)
-    # a ghost of the arm at each path-changing point: one row per blocked event, all so far
-    stops = [r["at"] for r in panda if r.get("type") == "blocked"]
-    assert len(stops) == 2 and len(rows["/workspace/ghosts/capsules"]) == 2
-    check_pose(rows, "/workspace/ghosts", arm, joint_values(h, stops), poses=2)
-    blocked_seqs = [r["seq"] for r in panda if r.get("type") == "blocked"]
-    assert [r["event"] for r in rows["/workspace/ghosts/spheres"]] == blocked_seqs
+    # a ghost of the arm at each path-changing point: its own entity, one row, at its event
+    stops = [r for r in panda if r.get("type") == "blocked"]
+    ghosts = sorted({e.split("/")[3] for e in rows if e.startswith("/workspace/ghosts/")})
+    assert len(stops) == 2 and ghosts == ["0001", "0002"]
+    for stop, g in zip(stops, ghosts, strict=True):
+        check_pose(rows, f"/workspace/ghosts/{g}", arm, joint_values(h, [stop["at"]]))
+        for kind in ("capsules", "spheres", "boxes", "tool"):
+            assert [r["event"] for r in rows[f"/workspace/ghosts/{g}/{kind}"]] == [stop["seq"]]
     # the arm at q^T, once per select
     check_pose(rows, "/workspace/target_arm", arm, joint_values(h, [h["targets"][0]]))
 
@@ -227,10 +229,17 @@ def test_live_run_draws_the_same_arm(tmp_path: Path, panda: list[Record]) -> Non
     rec.disconnect()
     live = read_rrd(rrd)
     filed, _ = convert(tmp_path, panda)
-    for entity in ("/workspace/arm/capsules", "/workspace/tool", "/workspace/ghosts/boxes"):
+    for entity in ("/workspace/arm/capsules", "/workspace/tool"):
         key = next(k for r in live[entity] for k in r
                    if k.endswith(("translations", "positions", "centers")))
         assert count(live, entity, key) > 1
+        assert [r.get(key) for r in live[entity]] == [r.get(key) for r in filed[entity]]
+    ghosts = [e for e in live if e.startswith("/workspace/ghosts/")]
+    assert len(ghosts) == 8 and sorted(ghosts) == sorted(e for e in filed
+                                                         if e.startswith("/workspace/ghosts/"))
+    for entity in ghosts:
+        key = next(k for r in live[entity] for k in r
+                   if k.endswith(("translations", "positions", "centers")))
         assert [r.get(key) for r in live[entity]] == [r.get(key) for r in filed[entity]]
 
 
