@@ -15,7 +15,7 @@ sys.path.insert(0, str(ROOT))
 import graspcert  # noqa: E402
 from graspcert import scenarios  # noqa: E402
 
-# the 6-joint scene is a benchmark, not an example: its trace is about 1 MB; the panda
+# the 6-joint scene is a benchmark (benchmarks/run_bench.py), not an example; the panda
 # shelf takes seconds to load (tests/reference/test_scenarios.py, NO_EXAMPLE)
 EXAMPLES = [n for n in scenarios.names() if n not in ("six-joint-giga", "panda-shelf")]
 
