@@ -52,6 +52,7 @@ BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
 
 BLOCK = 1 << 12  # configurations judged together by the float pass
+BROAD_ROWS = 256  # consecutive rows that share one broad-phase query (as reference.world)
 WALK_CHUNK = 1 << 15  # prefixes expanded together by the B_T walk
 
 
@@ -224,6 +225,29 @@ def _rational_core(c: sg.Core) -> sg.Core:
     return sg.Core(c.kind, vec(c.centre), (vec(axes[0]), vec(axes[1]), vec(axes[2])), half)
 
 
+class _Pairs:
+    """Tests as the float pass wants them: body indices ``ta``, ``tb``, radius sums,
+    prefilter reaches, kind codes (3·kind(a) + kind(b)); for the broad phase, the
+    arm primitive and obstacle of each test with an obstacle (those come first, as
+    :meth:`SpatialArmWorld._make_tests` makes them: ``obstacle_tests`` of them)."""
+
+    def __init__(self, world: SpatialArmWorld, tests: tuple[_Test, ...] | list[_Test]) -> None:
+        self.tests = tuple(tests)
+        bodies = world._bodies
+        self.ta = np.array([t.a for t in tests], dtype=np.int64)
+        self.tb = np.array([t.b for t in tests], dtype=np.int64)
+        self.rsum = world._radius[self.ta] + world._radius[self.tb]
+        self.reach = world._bound[self.ta] + world._bound[self.tb] + world.m1
+        self.code = 3 * world._kind[self.ta] + world._kind[self.tb]
+        obs = [max(bodies[t.a].obstacle, bodies[t.b].obstacle) for t in tests]
+        self.obstacle_tests = sum(1 for o in obs if o >= 0)
+        assert all(o >= 0 for o in obs[:self.obstacle_tests])
+        self.obs = np.array(obs, dtype=np.int64)
+        self.prim = np.array([bodies[t.a].prim if bodies[t.a].prim >= 0 and o >= 0
+                              else bodies[t.b].prim for t, o in zip(tests, obs, strict=True)],
+                             dtype=np.int64)
+
+
 class SpatialArmWorld:
     """Forbidden = an arm primitive meets an obstacle, or (with ``self_collision``)
     primitives of two non-adjacent body links, not in ``allowed_pairs``, meet.
@@ -241,13 +265,15 @@ class SpatialArmWorld:
                  boxes: tuple[ObstacleBox, ...] = (),
                  spheres: tuple[ObstacleSphere, ...] = (),
                  self_collision: bool = True,
-                 allowed_pairs: frozenset[frozenset[str]] = frozenset()) -> None:
+                 allowed_pairs: frozenset[frozenset[str]] = frozenset(),
+                 broad_phase: bool = True) -> None:
         if lattice.dim != arm.n:
             raise ValueError(f"the lattice has {lattice.dim} axes, the arm {arm.n} joints")
         self.lattice, self.arm = lattice, arm
         self.tool = (float(tool[0]), float(tool[1]), float(tool[2]))
         self.boxes, self.spheres = tuple(boxes), tuple(spheres)
         self.self_collision = self_collision
+        self.broad_phase = broad_phase
         self.allowed_pairs = frozenset(allowed_pairs)
         for pair in self.allowed_pairs:
             for name in pair:
@@ -270,16 +296,11 @@ class SpatialArmWorld:
         self._scale, self._joint_size = self._bounds()
         self.m1, self.m2 = sg.margins(self._scale, self._joint_size)
 
-        tests = self._make_tests()
-        moving: list[_Test] = []
-        self._always: str | None = None
-        for t in tests:
-            if not self._rigid(t):
-                moving.append(t)
-            elif self._always is None and self._decide_rigid(t):
-                self._always = t.phrase
-        self._tests = tuple(moving)
         self._prepare_arrays()
+        tests = self._make_tests()
+        self._tests = tuple(t for t in tests if not self._rigid(t))
+        self._moving = _Pairs(self, self._tests)
+        self._always = self._first_rigid_meeting([t for t in tests if self._rigid(t)])
 
     # --- set-up -----------------------------------------------------------------------
 
@@ -374,25 +395,19 @@ class SpatialArmWorld:
 
     def _prepare_arrays(self) -> None:
         bodies = self._bodies
+        self._n_prim = len(self.arm.primitives)
         self._half = np.array([b.half for b in bodies], dtype=np.float64).reshape(-1, 3)
         self._radius = np.array([b.radius for b in bodies], dtype=np.float64)
         self._bound = np.array([b.bound for b in bodies], dtype=np.float64)
+        self._kind = np.array([b.kind for b in bodies], dtype=np.int64)
         obs = [b for b in bodies if b.obstacle >= 0]
         self._obs_centre = np.array([[float(c) for c in b.centre_q] for b in obs],
                                     dtype=np.float64).reshape(-1, 3)
-        ta = np.array([t.a for t in self._tests], dtype=np.int64)
-        tb = np.array([t.b for t in self._tests], dtype=np.int64)
-        self._ta, self._tb = ta, tb
-        self._rsum = self._radius[ta] + self._radius[tb]
-        self._reach = self._bound[ta] + self._bound[tb] + self.m1
-        kinds = np.array([b.kind for b in bodies], dtype=np.int64)
-        self._groups: list[tuple[int, int, IntArray]] = []
-        for ka in range(3):
-            for kb in range(ka, 3):
-                ids = np.flatnonzero((kinds[ta] == ka) & (kinds[tb] == kb)) if len(ta) else \
-                    np.zeros(0, dtype=np.int64)
-                if len(ids):
-                    self._groups.append((ka, kb, ids))
+        # the broad phase's obstacle boxes (O, 2, 3): the box itself, or the sphere's
+        # centre ± radius, widened by m1 (far beyond the rounding of these few floats)
+        ext = self._half[self._n_prim:] + self._radius[self._n_prim:, None]
+        grow = ext + self.m1
+        self._obs_box = np.stack([self._obs_centre - grow, self._obs_centre + grow], axis=1)
 
     # --- exact machinery --------------------------------------------------------------
 
@@ -464,73 +479,144 @@ class SpatialArmWorld:
                 return t
         return None
 
-    def _decide_rigid(self, t: _Test) -> bool:
+    def _first_rigid_meeting(self, tests: list[_Test]) -> str | None:
+        """The phrase of the first of the rigid ``tests`` that meets, or None.
+
+        Their answer is the same at every configuration (exactly), so the float pass
+        at one lattice point (index 0) gives it where it is sure: its margins hold at
+        every point.  Only the pairs it leaves open go to the exact path (with many
+        obstacles most base-fixed pairs are plainly apart)."""
+        if not tests:
+            return None
+        pairs = _Pairs(self, tests)
+        row = np.zeros((1, self.lattice.dim), dtype=np.int64)
+        _, hits, unsure = self._float_pass(row, pairs, np.arange(len(tests)), every=True)
         zero = [Fraction(0)] * self.arm.n  # unused: no chain joint moves inside a group
-        return self._exact_any(zero, [t], "every configuration") is not None
+        for i, t in enumerate(tests):
+            if hits[0, i] or (unsure[0, i] and self._exact_any(
+                    zero, [t], "every configuration") is not None):
+                return t.phrase
+        return None
 
     # --- float pass -------------------------------------------------------------------
 
-    def _frames(self, pts: IntArray) -> tuple[FloatArray, FloatArray]:
-        """Every body's centre (N, B, 3) and rotation (N, B, 3, 3), float64."""
-        n = len(pts)
-        poses = self.arm.primitive_poses(self.lattice.values(pts))
-        nb = len(self._bodies)
-        np_ = poses.shape[1]
-        centre = np.empty((n, nb, 3))
-        rot = np.empty((n, nb, 3, 3))
+    def _poses(self, pts: IntArray) -> FloatArray:
+        """The arm primitives' float poses (N, P, 4, 4)."""
+        out: FloatArray = self.arm.primitive_poses(self.lattice.values(pts))
+        return out
+
+    def _frames(self, poses: FloatArray, bodies: IntArray
+                ) -> tuple[FloatArray, FloatArray, IntArray]:
+        """Centres (N, C, 3) and rotations (N, C, 3, 3), float64, of the arm's
+        primitives and of the obstacles among ``bodies``, and ``where``: each body's
+        column (−1 for an obstacle left out), so that the obstacles the broad phase
+        dropped cost nothing."""
+        n, np_ = poses.shape[0], self._n_prim
+        obs = np.unique(bodies[bodies >= np_]) - np_
+        where = np.full(len(self._bodies), -1, dtype=np.int64)
+        where[:np_] = np.arange(np_)
+        where[np_ + obs] = np_ + np.arange(len(obs))
+        centre = np.empty((n, np_ + len(obs), 3))
+        rot = np.empty((n, np_ + len(obs), 3, 3))
         centre[:, :np_] = poses[:, :, :3, 3]
         rot[:, :np_] = poses[:, :, :3, :3]
-        centre[:, np_:] = self._obs_centre[None]
+        centre[:, np_:] = self._obs_centre[obs][None]
         rot[:, np_:] = np.eye(3)
-        return centre, rot
+        return centre, rot, where
 
-    def _float_block(self, pts: IntArray, every: bool = False) -> tuple[BoolArray, BoolArray]:
-        """(surely forbidden (N,), unsure tests (N, T)) for a block of rows; with
-        ``every``, (surely meeting tests (N, T), unsure tests (N, T)), no row skipped."""
-        n, nt = len(pts), len(self._tests)
+    def _nearby(self, poses: FloatArray) -> IntArray:
+        """The broad phase: the indices of the moving tests that can meet at some of
+        the rows whose poses are given: every self-collision test, and the tests of an
+        arm primitive with an obstacle whose boxes are not apart.
+
+        The primitive's box holds its float core over the rows (the centre ± |R|·half
+        sizes), grown by its radius and m1; the obstacle's by m1 (``_obs_box``).  m1
+        bounds how far a float core point lies from the exact one (``margins``: poses
+        are off by far less), so the exact primitive and the exact obstacle lie in
+        their boxes; boxes apart along an axis mean the pair is apart at every row,
+        exactly, and the float and exact passes would say so.  A non-finite pose keeps
+        every test."""
+        pairs = self._moving
+        every = np.arange(len(pairs.tests))
+        if not self.broad_phase or poses.shape[0] == 0 or not pairs.obstacle_tests:
+            return every
+        np_ = self._n_prim
+        with np.errstate(invalid="ignore", over="ignore"):
+            centre = poses[:, :, :3, 3]
+            ext = np.einsum("npij,pj->npi", np.abs(poses[:, :, :3, :3]), self._half[:np_])
+            grow = (self._radius[:np_] + self.m1)[:, None]
+            lo = (centre - ext).min(axis=0) - grow  # (P, 3)
+            hi = (centre + ext).max(axis=0) + grow
+        if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+            return every
+        k = pairs.obstacle_tests
+        prim, ob = pairs.prim[:k], pairs.obs[:k]
+        box = self._obs_box[ob]
+        apart = ((box[:, 0] > hi[prim]) | (box[:, 1] < lo[prim])).any(axis=1)
+        out: IntArray = np.concatenate([np.flatnonzero(~apart), every[k:]])
+        return out
+
+    def _float_pass(self, pts: IntArray, pairs: _Pairs, ids: IntArray, every: bool = False,
+                    poses: FloatArray | None = None
+                    ) -> tuple[BoolArray, BoolArray, BoolArray]:
+        """For a block of rows and the tests ``pairs.tests[ids]``: (surely forbidden
+        (N,), surely meeting (N, K), unsure (N, K)).  Without ``every`` a row stops at
+        its first meeting test (its later tests stay False, a forbidden row has no
+        unsure test); with it every test of every row is judged."""
+        n, k = len(pts), len(ids)
         meets = np.zeros(n, dtype=bool)
-        hits = np.zeros((n, nt), dtype=bool)
-        unsure = np.zeros((n, nt), dtype=bool)
-        if nt == 0 or n == 0:
-            return meets, unsure
-        centre, rot = self._frames(pts)
-        diff = centre[:, self._ta] - centre[:, self._tb]
-        near = np.einsum("nti,nti->nt", diff, diff) <= self._reach[None, :] ** 2
-        for ka, kb, ids in self._groups:  # the cheap kinds first
-            rows, cols = np.nonzero(near[:, ids] if every else near[:, ids] & ~meets[:, None])
+        hits = np.zeros((n, k), dtype=bool)
+        unsure = np.zeros((n, k), dtype=bool)
+        if k == 0 or n == 0:
+            return meets, hits, unsure
+        if poses is None:
+            poses = self._poses(pts)
+        ta, tb = pairs.ta[ids], pairs.tb[ids]
+        centre, rot, where = self._frames(poses, np.concatenate([ta, tb]))
+        ca, cb = where[ta], where[tb]
+        diff = centre[:, ca] - centre[:, cb]
+        near = np.einsum("nti,nti->nt", diff, diff) <= pairs.reach[ids][None, :] ** 2
+        rsum, codes = pairs.rsum[ids], pairs.code[ids]
+        for code in np.unique(codes).tolist():  # the cheap kinds first
+            sel = np.flatnonzero(codes == code)
+            rows, cols = np.nonzero(near[:, sel] if every else near[:, sel] & ~meets[:, None])
             if len(rows) == 0:
                 continue
-            tid = ids[cols]
-            a, b = self._ta[tid], self._tb[tid]
+            tid = sel[cols]
+            a, b = ta[tid], tb[tid]
             meet, apart = sg.float_meet(
-                ka, kb, centre[rows, a], rot[rows, a], self._half[a],
-                centre[rows, b], rot[rows, b], self._half[b], self._rsum[tid],
+                code // 3, code % 3, centre[rows, ca[tid]], rot[rows, ca[tid]], self._half[a],
+                centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b], rsum[tid],
                 self.m1, self.m2)
             meets[rows[meet]] = True
             hits[rows[meet], tid[meet]] = True
             open_ = ~meet & ~apart
             unsure[rows[open_], tid[open_]] = True
-        if every:
-            return hits, unsure
-        unsure[meets] = False
-        return meets, unsure
+        if not every:
+            unsure[meets] = False
+        return meets, hits, unsure
 
     # --- the World protocol and the rest of the API ------------------------------------
 
     def forbidden(self, pts: IntArray) -> BoolArray:
-        """Exact: for index rows inside X, True where the configuration is forbidden."""
+        """Exact: for index rows inside X, True where the configuration is forbidden.
+        With ``broad_phase`` each group of BROAD_ROWS consecutive rows is judged only
+        on the tests :meth:`_nearby` keeps (the others are apart, exactly)."""
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
         if self._always is not None:
             return np.ones(len(pts), dtype=bool)
         out = np.zeros(len(pts), dtype=bool)
-        for start in range(0, len(pts), BLOCK):
-            block = pts[start:start + BLOCK]
-            meets, unsure = self._float_block(block)
+        step = BROAD_ROWS if self.broad_phase else BLOCK
+        for start in range(0, len(pts), step):
+            block = pts[start:start + step]
+            poses = self._poses(block)
+            ids = self._nearby(poses)
+            meets, _, unsure = self._float_pass(block, self._moving, ids, poses=poses)
             out[start:start + len(block)] = meets
             for row in np.flatnonzero(~meets & unsure.any(axis=1)).tolist():
                 self.exact_decided += 1
                 k = tuple(int(v) for v in block[row])
-                todo = [self._tests[i] for i in np.flatnonzero(unsure[row]).tolist()]
+                todo = [self._tests[i] for i in ids[np.flatnonzero(unsure[row])].tolist()]
                 hit = self._exact_any(self._values(k), todo, f"configuration {list(k)}")
                 out[start + row] = hit is not None
         return out
@@ -551,10 +637,14 @@ class SpatialArmWorld:
         if self._always is not None:
             return f"{self._always} (at every configuration)"
         k = tuple(int(v) for v in pt)
-        hits, unsure = self._float_block(np.array([k], dtype=np.int64), every=True)
+        row = np.array([k], dtype=np.int64)
+        poses = self._poses(row)
+        ids = self._nearby(poses)  # the tests left out do not meet
+        _, hits, unsure = self._float_pass(row, self._moving, ids, every=True, poses=poses)
         values = self._values(k)
-        for i, t in enumerate(self._tests):  # the first pair that meets, in test order
-            if hits[0, i] or (unsure[0, i] and self._exact_any(
+        for j, i in enumerate(ids.tolist()):  # the first pair that meets, in test order
+            t: _Test = self._tests[int(i)]
+            if hits[0, j] or (unsure[0, j] and self._exact_any(
                     values, [t], f"configuration {list(k)}") is not None):
                 return t.phrase
         return None

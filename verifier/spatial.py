@@ -86,7 +86,7 @@ from graspcert.verifier.spatial_pairs import (
 )
 from graspcert.verifier.trigsum import NotRational, TrigSum
 from graspcert.verifier.urdf import SpatialArm, turns
-from graspcert.verifier.world import _values
+from graspcert.verifier.world import BROAD_ROWS, _values
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
 TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
@@ -233,8 +233,9 @@ class SpatialWorld:
 
     def __init__(self, arm: SpatialArm, lattice: Lattice, *, tool: Vec3,
                  boxes: Sequence[Box3], spheres: Sequence[Sphere3], self_collision: bool,
-                 allowed_pairs: Collection[frozenset[str]]) -> None:
+                 allowed_pairs: Collection[frozenset[str]], broad_phase: bool = True) -> None:
         self.arm = arm
+        self.broad_phase = broad_phase
         self.lattice = lattice
         self.tool = np.array(tool, dtype=np.float64)
         self.q_tool = [exact(x) for x in tool]
@@ -301,11 +302,15 @@ class SpatialWorld:
         self.prho = self.rho[self.pi] + self.rho[self.pj]
         self.root = np.array([self._common(i, j) for i, j in pairs], dtype=np.int64)
         self.psum = self.radius[self.pi] + self.radius[self.pj]
-        self.groups: dict[tuple[int, int], IntRows] = {}
-        for g in sorted({(int(self.kind[i]), int(self.kind[j])) for i, j in pairs}):
-            sel = (self.kind[self.pi] == g[0]) & (self.kind[self.pj] == g[1])
-            self.groups[g] = np.flatnonzero(sel)
+        self.code = 3 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
         self.scale, self.margin = self._margin(boxes, spheres)
+        # the broad phase (:meth:`_near_pairs`): pair i * n_obstacles + o is arm
+        # primitive i against obstacle o; each obstacle's box, widened by the slack
+        self.n_obstacles = len(boxes) + len(spheres)
+        self.slack = 4 * self.margin + ROUNDING * self.scale
+        reach = self.half[n_arm:] + self.radius[n_arm:, None]
+        self.obs_lo = self.obs_centre - reach - self.slack
+        self.obs_hi = self.obs_centre + reach + self.slack
 
     def _common(self, i: int, j: int) -> int:
         """The frame a pair is judged in exactly: the lowest common ancestor of two arm
@@ -379,50 +384,108 @@ class SpatialWorld:
 
     # ------------------------------------------------------------ classify
 
-    def _cores(self, vals: Floats) -> tuple[Floats, Floats]:
-        """Centres (N, C, 3) and frames (N, C, 3, 3) of every core, arm then obstacles."""
+    def _cores(self, vals: Floats, obstacles: IntRows | None = None,
+               arm: tuple[Floats, Floats] | None = None) -> tuple[Floats, Floats]:
+        """Centres (N, C, 3) and frames (N, C, 3, 3) of the arm's cores, then of the
+        given obstacles (all by default); ``arm``: the arm's ``body_frames`` if known."""
         count = vals.shape[0]
-        rot, pos = self.arm.body_frames(vals)
-        m = len(self.obs_centre)
-        c = np.concatenate([pos, np.broadcast_to(self.obs_centre, (count, m, 3))], axis=1)
+        rot, pos = self.arm.body_frames(vals) if arm is None else arm
+        cen = self.obs_centre if obstacles is None else self.obs_centre[obstacles]
+        m = len(cen)
+        c = np.concatenate([pos, np.broadcast_to(cen, (count, m, 3))], axis=1)
         r = np.concatenate([rot, np.broadcast_to(np.eye(3), (count, m, 3, 3))], axis=1)
         return c, r
 
-    def _gather(self, cen: Floats, rot: Floats, ns: IntRows, i: IntRows,
+    def _gather(self, cen: Floats, rot: Floats, ns: IntRows, at: IntRows, i: IntRows,
                 kind: int) -> tuple[Floats, ...]:
-        """The float cores of entries: (p,), (a, d) or (c, r, h)."""
+        """The float cores of entries (rows ``ns``, columns ``at`` of ``cen`` and
+        ``rot``, of cores ``i``): (p,), (a, d) or (c, r, h)."""
         if kind == POINT:
-            return (cen[ns, i],)
+            return (cen[ns, at],)
         if kind == SEGMENT:
-            z = rot[ns, i][:, :, 2] * self.half[i, 2:3]
-            return cen[ns, i] - z, 2.0 * z
-        return cen[ns, i], rot[ns, i], self.half[i]
+            z = rot[ns, at][:, :, 2] * self.half[i, 2:3]
+            return cen[ns, at] - z, 2.0 * z
+        return cen[ns, at], rot[ns, at], self.half[i]
 
-    def _status(self, vals: Floats, full: bool = False) -> npt.NDArray[np.int8]:
-        """Per configuration and pair: 1 meets, 0 apart, -1 open (the float pass).
+    def _near_pairs(self, rot: Floats, pos: Floats) -> IntRows | None:
+        """The broad phase, for the float frames of some rows' arm cores (``rot``
+        (N, A, 3, 3), ``pos`` (N, A, 3)): the pairs that may meet at one of them, in
+        order (None: all of them).  Every self pair is kept; an arm core and an
+        obstacle are kept unless their boxes, each widened by ``slack``, are apart
+        along an axis.
+
+        Why a dropped pair is apart at every row, exactly.  Every point of an exact
+        core, c + R·h' with |h'| <= h componentwise, lies within E (:meth:`_margin`)
+        of the float point c~ + R~·h', which lies in [c~ - |R~|·h, c~ + |R~|·h]; the
+        exact primitive (core grown by r) so lies in that box grown by r + E.  The
+        box is computed in float64 from numbers below 4 S: each bound is off by a few
+        ulps of 4 S, less than ROUNDING * S; the exact obstacle lies in its float box
+        (a decimal's float is within an ulp of it) up to the same.  ``slack`` = 4 E +
+        ROUNDING * S covers each side with room (E >= 1e-9 S, thousands of times these
+        roundings, as ROUNDING is for the distances), so widened boxes that are apart
+        in float64 hold exact sets that are apart: the pair's exact test says apart,
+        and a verdict, FREE or FORBIDDEN, is the one without the broad phase.  Any
+        non-finite number in the rows' frames keeps every pair; a comparison with a
+        NaN (an obstacle's) is False, which keeps the pair."""
+        if not self.broad_phase or self.n_obstacles == 0 or len(pos) == 0:
+            return None
+        with np.errstate(all="ignore"):
+            if not (np.isfinite(rot).all() and np.isfinite(pos).all()):
+                return None
+            n = self.n_arm
+            ext = np.einsum("kaij,aj->kai", np.abs(rot), self.half[:n])  # |R~|·h
+            grow = (self.radius[:n] + self.slack)[:, None]
+            lo = (pos - ext).min(axis=0) - grow  # (A, 3)
+            hi = (pos + ext).max(axis=0) + grow
+            apart = ((self.obs_lo[None, :, :] > hi[:, None, :])
+                     | (self.obs_hi[None, :, :] < lo[:, None, :])).any(axis=2)  # (A, O)
+        own = np.arange(n * self.n_obstacles, len(self.pi), dtype=np.int64)
+        out: IntRows = np.concatenate([np.flatnonzero(~apart.ravel()), own])
+        return out
+
+    def _status(self, vals: Floats, full: bool = False, pairs: IntRows | None = None,
+                arm: tuple[Floats, Floats] | None = None) -> npt.NDArray[np.int8]:
+        """Per configuration and pair: 1 meets, 0 apart, -1 open (the float pass), for
+        every pair or, given ``pairs``, for those (columns in their order).
 
         Kinds are taken cheapest first; once a pair of a configuration meets, its
         later pairs are left at 0 (the verdict is FORBIDDEN whatever they are), unless
         ``full``."""
-        count, q = vals.shape[0], len(self.pi)
+        count = vals.shape[0]
+        every = pairs is None
+        sel = np.arange(len(self.pi), dtype=np.int64) if pairs is None else pairs
+        q = len(sel)
         status = np.zeros((count, q), dtype=np.int8)
         if q == 0:
             return status
+        pi, pj = self.pi[sel], self.pj[sel]
+        if every:
+            cen, rot = self._cores(vals, arm=arm)
+            ci, cj = pi, pj
+        else:  # the cores of the obstacles these pairs use, after the arm's
+            used = np.unique(np.concatenate([pi, pj]))
+            used = used[used >= self.n_arm] - self.n_arm
+            cen, rot = self._cores(vals, used, arm)
+            col = np.arange(self.n_arm + self.n_obstacles, dtype=np.int64)
+            col[self.n_arm + used] = self.n_arm + np.arange(len(used), dtype=np.int64)
+            ci, cj = col[pi], col[pj]
+        codes = self.code[sel]
         big = 4 * self.margin
         slack1 = big + ROUNDING * self.scale
         slack2 = ROUNDING * self.scale ** 2
         with np.errstate(all="ignore"):
-            cen, rot = self._cores(vals)
-            dist = np.linalg.norm(cen[:, self.pi] - cen[:, self.pj], axis=2)
-            near = ~(dist > self.prho[None, :] + slack1)  # NaN: near
+            dist = np.linalg.norm(cen[:, ci] - cen[:, cj], axis=2)
+            near = ~(dist > (self.prho[sel])[None, :] + slack1)  # NaN: near
             done = np.zeros(count, dtype=bool)  # a pair already meets
-            for (ka, kb), qs in self.groups.items():
+            for code in np.unique(codes).tolist():
+                ka, kb = divmod(int(code), 3)
+                qs = np.flatnonzero(codes == code)
                 ns, ks = np.nonzero(near[:, qs] & ~done[:, None])
                 if len(ns) == 0:
                     continue
                 qq = qs[ks]
-                a = self._gather(cen, rot, ns, self.pi[qq], ka)
-                b = self._gather(cen, rot, ns, self.pj[qq], kb)
+                a = self._gather(cen, rot, ns, ci[qq], pi[qq], ka)
+                b = self._gather(cen, rot, ns, cj[qq], pj[qq], kb)
                 if (ka, kb) == (BOX, BOX):
                     got = f_bb(a[0], a[1], a[2], b[0], b[1], b[2], slack1)
                     status[ns, qq] = got
@@ -439,7 +502,7 @@ class SpatialWorld:
                     lo, hi = f_ss(*a, *b)
                 else:
                     lo, hi = f_sb(*a, *b)
-                rs = self.psum[qq]
+                rs = self.psum[sel[qq]]
                 inner = rs - big
                 meet = (inner > 0) & (hi <= inner * inner - slack2)
                 apart = lo > (rs + big) ** 2 + slack2
@@ -448,15 +511,23 @@ class SpatialWorld:
         return status
 
     def classify(self, rows: IntRows) -> Verdicts:
-        """FREE, FORBIDDEN or UNSURE per index row (docs/spatial.md rules 1 and 2)."""
+        """FREE, FORBIDDEN or UNSURE per index row (docs/spatial.md rules 1 and 2).
+        With the broad phase, each BROAD_ROWS consecutive rows are judged on the pairs
+        :meth:`_near_pairs` keeps; the pairs dropped are apart there, exactly."""
         out = np.zeros(len(rows), dtype=np.int8)
-        for start in range(0, len(rows), CHUNK):
-            part = rows[start:start + CHUNK]
-            status = self._status(_values(self.lattice, part))
+        step = BROAD_ROWS if self.broad_phase and self.n_obstacles else CHUNK
+        for start in range(0, len(rows), step):
+            part = rows[start:start + step]
+            vals = _values(self.lattice, part)
+            with np.errstate(all="ignore"):
+                arm = self.arm.body_frames(vals)
+            pairs = self._near_pairs(*arm)
+            status = self._status(vals, pairs=pairs, arm=arm)
             meet = (status == 1).any(axis=1)
             out[start:start + len(part)] = np.where(meet, FORBIDDEN, FREE)
             for r in np.flatnonzero(~meet & (status == -1).any(axis=1)).tolist():
-                tests = np.flatnonzero(status[r] == -1).tolist()
+                cols = np.flatnonzero(status[r] == -1)
+                tests = (cols if pairs is None else pairs[cols]).tolist()
                 out[start + r] = self._exact_verdict(part[r].tolist(), tests)
         return out
 
