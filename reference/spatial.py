@@ -298,9 +298,11 @@ class SpatialArmWorld:
 
         self._prepare_arrays()
         tests = self._make_tests()
-        self._tests = tuple(t for t in tests if not self._rigid(t))
+        rigid = [self._rigid(t) for t in tests]
+        self._tests = tuple(t for t, r in zip(tests, rigid, strict=True) if not r)
         self._moving = _Pairs(self, self._tests)
-        self._always = self._first_rigid_meeting([t for t in tests if self._rigid(t)])
+        self._always = self._first_rigid_meeting([t for t, r in zip(tests, rigid, strict=True)
+                                                  if r])
 
     # --- set-up -----------------------------------------------------------------------
 
@@ -334,16 +336,16 @@ class SpatialArmWorld:
         tests: list[_Test] = []
         n_prim = len(arm.primitives)
 
-        def add(i: int, j: int, phrase: str) -> None:
+        def add(i: int, j: int, phrase: str, root: int | None = None) -> None:
             a, b = (i, j) if self._bodies[i].kind <= self._bodies[j].kind else (j, i)
-            root = self._lowest_common(self._link_of(a), self._link_of(b))
+            if root is None:
+                root = self._lowest_common(self._link_of(a), self._link_of(b))
             tests.append(_Test(a, b, phrase, root))
 
         for p in range(n_prim):
             link = arm.primitives[p].link
-            for j in range(len(self._obstacle_kinds)):
-                add(p, n_prim + j,
-                    f"link {link!r} meets obstacles[{j}] ({self._obstacle_kinds[j]})")
+            for j, kind in enumerate(self._obstacle_kinds):  # root: the base, link 0
+                add(p, n_prim + j, f"link {link!r} meets obstacles[{j}] ({kind})", 0)
         for a, b in self.self_pairs:
             for p in range(n_prim):
                 if arm.primitives[p].link != a:
@@ -354,8 +356,8 @@ class SpatialArmWorld:
         return tests
 
     def _link_of(self, body: int) -> int:
-        b = self._bodies[body]
-        return self.arm.primitive_links[b.prim] if b.prim >= 0 else 0
+        prim = self._bodies[body].prim
+        return self.arm.primitive_links[prim] if prim >= 0 else 0
 
     def _rigid(self, t: _Test) -> bool:
         """The pair's two bodies never move relative to each other."""
@@ -485,12 +487,17 @@ class SpatialArmWorld:
         Their answer is the same at every configuration (exactly), so the float pass
         at one lattice point (index 0) gives it where it is sure: its margins hold at
         every point.  Only the pairs it leaves open go to the exact path (with many
-        obstacles most base-fixed pairs are plainly apart)."""
+        obstacles most base-fixed pairs are plainly apart).  Without ``broad_phase``
+        every one goes to the exact path, as before."""
         if not tests:
             return None
-        pairs = _Pairs(self, tests)
-        row = np.zeros((1, self.lattice.dim), dtype=np.int64)
-        _, hits, unsure = self._float_pass(row, pairs, np.arange(len(tests)), every=True)
+        if self.broad_phase:
+            pairs = _Pairs(self, tests)
+            row = np.zeros((1, self.lattice.dim), dtype=np.int64)
+            _, hits, unsure = self._float_pass(row, pairs, np.arange(len(tests)), every=True)
+        else:
+            hits = np.zeros((1, len(tests)), dtype=bool)
+            unsure = ~hits
         zero = [Fraction(0)] * self.arm.n  # unused: no chain joint moves inside a group
         for i, t in enumerate(tests):
             if hits[0, i] or (unsure[0, i] and self._exact_any(
