@@ -1,7 +1,8 @@
 """Benchmark many obstacles: CPU seconds of load + run (producer) and of verification.
 
-    python benchmarks/obstacles_bench.py                      # all kinds and sizes
+    python benchmarks/obstacles_bench.py                      # the cspace and planar kinds
     python benchmarks/obstacles_bench.py --sizes 10 1000 --kinds circle
+    python benchmarks/obstacles_bench.py --kinds urdf --sizes 2000 20000 --repeats 2
 
 Per kind of obstacle (cspace boxes, cspace balls, planar-arm circles, planar-arm
 polygons) and per count (10, 100, 1,000, 10,000, 20,000 by default), a random scene
@@ -12,6 +13,14 @@ The obstacles are small and spread over a region larger than the robot can reach
 and none touches the start, so the run senses and moves as in an ordinary scene.
 ``--write FILE`` also writes the table with the command to FILE;
 ``benchmarks/results/obstacles.md`` holds the table before and after the broad phase.
+
+``urdf``: the scenario ``scenarios/panda-shelf.toml`` (a Panda reaching into a shelf,
+16^7 lattice) with ``count`` more small spheres and boxes (radius or half side 1 to 4
+cm) scattered between 0.9 and 3 m from the shoulder, none within 0.35 m of a
+primitive's centre at the start; 95 % lie beyond 1.4 m, out of the arm's reach.  Each
+scene is measured with the broad phase off (both sides' worlds built with
+``broad_phase=False``) and on, alternately, ``--repeats`` times; the table gives the
+least CPU seconds of each step.
 """
 
 from __future__ import annotations
@@ -24,6 +33,8 @@ import random
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +47,7 @@ from graspcert.reference.scenario import load  # noqa: E402
 
 KINDS = ("box", "ball", "circle", "polygon")
 SIZES = (10, 100, 1_000, 10_000, 20_000)
+URDF_SIZES = (2_000, 20_000)
 
 
 def _toml_value(v: Any) -> str:
@@ -120,16 +132,102 @@ def _planar(kind: str, count: int, rng: random.Random) -> str:
     return _toml(spec, obstacles)
 
 
+def _urdf(count: int, rng: random.Random) -> str:
+    """panda-shelf.toml with ``count`` more small spheres and boxes (module docstring)."""
+    import numpy as np
+
+    from graspcert.reference.urdf import builtin_arm
+
+    arm = builtin_arm("panda")
+    start = np.array([[0.0, -0.3, 0.0, -1.9, 0.0, 2.8, 0.8]])  # the scenario's q0
+    centres = arm.primitive_poses(start)[0, :, :3, 3]
+    shoulder = np.array([0.0, 0.0, 0.333])
+    lines: list[str] = []
+    while len(lines) < count:
+        r = rng.uniform(0.9, 1.4) if rng.random() < 0.05 else rng.uniform(1.4, 3.0)
+        d = np.array([rng.gauss(0.0, 1.0) for _ in range(3)])
+        c = shoulder + r * d / np.linalg.norm(d)
+        if np.min(np.linalg.norm(centres - c, axis=1)) < 0.35:
+            continue
+        size = round(rng.uniform(0.01, 0.04), 3)
+        xyz = [round(float(x), 4) for x in c]
+        if rng.random() < 0.5:
+            lines.append(f"[[obstacles]]\nsphere = {{ center = {_toml_value(xyz)}, "
+                         f"radius = {size} }}")
+        else:
+            lo = _toml_value([round(x - size, 4) for x in xyz])
+            hi = _toml_value([round(x + size, 4) for x in xyz])
+            lines.append(f"[[obstacles]]\nbox = {{ lower = {lo}, upper = {hi} }}")
+    base = (ROOT / "scenarios" / "panda-shelf.toml").read_text(encoding="utf-8")
+    return base + "\n" + "\n".join(lines) + "\n"
+
+
 def scene_text(kind: str, count: int, seed: int) -> str:
     """The TOML text of one benchmark scene (deterministic in its arguments)."""
     rng = random.Random(f"{seed}-{kind}-{count}")
+    if kind == "urdf":
+        return _urdf(count, rng)
     return (_cspace if kind in ("box", "ball") else _planar)(kind, count, rng)
 
 
-def measure(kind: str, count: int, seed: int, folder: Path) -> dict[str, Any]:
-    """CPU seconds of load, run and verify for one scene."""
+@contextmanager
+def broad_phase(on: bool) -> Iterator[None]:
+    """With ``on`` False, the urdf worlds both sides build have the broad phase off."""
+    if on:
+        yield
+        return
+    from graspcert.reference import scenario as rs
+    from graspcert.reference.spatial import SpatialArmWorld
+    from graspcert.verifier import spatial as vs
+
+    class Producer(SpatialArmWorld):
+        def __init__(self, *args: Any, **kw: Any) -> None:
+            super().__init__(*args, **kw, broad_phase=False)
+
+    class Verifier(vs.SpatialWorld):
+        def __init__(self, *args: Any, **kw: Any) -> None:
+            super().__init__(*args, **kw, broad_phase=False)
+
+    # the scenario loader and the verifier's world builder look these names up when
+    # they build a urdf world
+    saved = vars(rs)["SpatialArmWorld"], vars(vs)["SpatialWorld"]
+    vars(rs)["SpatialArmWorld"], vars(vs)["SpatialWorld"] = Producer, Verifier
+    try:
+        yield
+    finally:
+        vars(rs)["SpatialArmWorld"], vars(vs)["SpatialWorld"] = saved
+
+
+def measure_urdf(count: int, seed: int, folder: Path, repeats: int) -> list[dict[str, Any]]:
+    """Off and on, alternately, ``repeats`` times: the least CPU seconds of each step."""
+    path = folder / f"urdf-{count}.toml"
+    path.write_text(scene_text("urdf", count, seed), encoding="utf-8")
+    load(ROOT / "scenarios" / "panda-shelf.toml")  # untimed: the URDF reader's imports
+    best: dict[bool, dict[str, Any]] = {}
+    for _ in range(repeats):
+        for on in (False, True):
+            with broad_phase(on):
+                got = measure("urdf", count, seed, folder, write=False)
+            got["phase"] = "on" if on else "off"
+            old = best.get(on)
+            if old is not None:
+                for key in ("load", "run", "verify"):
+                    got[key] = min(got[key], old[key])
+                assert (got["claim"], got["events"], got["verdict"]) == \
+                    (old["claim"], old["events"], old["verdict"])
+            best[on] = got
+            print(f"  urdf {count:,} broad phase {got['phase']}: load {got['load']:.2f} "
+                  f"run {got['run']:.2f} verify {got['verify']:.2f}", flush=True)
+    return [best[False], best[True]]
+
+
+def measure(kind: str, count: int, seed: int, folder: Path, write: bool = True
+            ) -> dict[str, Any]:
+    """CPU seconds of load, run and verify for one scene (written first unless
+    ``write`` is False)."""
     path = folder / f"{kind}-{count}.toml"
-    path.write_text(scene_text(kind, count, seed), encoding="utf-8")
+    if write:
+        path.write_text(scene_text(kind, count, seed), encoding="utf-8")
     trace = folder / f"{kind}-{count}.trace.jsonl"
     t0 = time.process_time()
     sc = load(path)
@@ -144,30 +242,42 @@ def measure(kind: str, count: int, seed: int, folder: Path) -> dict[str, Any]:
 
 
 def table(rows: list[dict[str, Any]]) -> str:
-    out = ["| obstacles | count | load s | run s | load + run s | verify s | claim | "
-           "events | verdict |",
-           "|---|---:|---:|---:|---:|---:|---|---:|---|"]
+    """The rows as a Markdown table; rows with a ``phase`` (urdf) get that column."""
+    phase = any("phase" in r for r in rows)
+    out = ["| obstacles | count | " + ("broad phase | " if phase else "")
+           + "load s | run s | load + run s | verify s | claim | events | verdict |",
+           "|---|---:|" + ("---|" if phase else "") + "---:|---:|---:|---:|---|---:|---|"]
     for r in rows:
-        out.append(f"| {r['kind']} | {r['count']:,} | {r['load']:.2f} | {r['run']:.2f} | "
-                   f"{r['load'] + r['run']:.2f} | {r['verify']:.2f} | {r['claim']} | "
-                   f"{r['events']} | {r['verdict']} |")
+        out.append(f"| {r['kind']} | {r['count']:,} | "
+                   + (f"{r['phase']} | " if phase else "")
+                   + f"{r['load']:.2f} | {r['run']:.2f} | {r['load'] + r['run']:.2f} | "
+                   f"{r['verify']:.2f} | {r['claim']} | {r['events']} | {r['verdict']} |")
     return "\n".join(out)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--kinds", nargs="+", choices=KINDS, default=list(KINDS))
-    ap.add_argument("--sizes", nargs="+", type=int, default=list(SIZES))
+    ap.add_argument("--kinds", nargs="+", choices=(*KINDS, "urdf"), default=list(KINDS))
+    ap.add_argument("--sizes", nargs="+", type=int, default=None,
+                    help=f"default {' '.join(map(str, SIZES))}; urdf alone: "
+                         f"{' '.join(map(str, URDF_SIZES))}")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeats", type=int, default=2, help="urdf: runs of each, off and on")
     ap.add_argument("--write", metavar="FILE", type=Path, help="write the table to FILE")
     a = ap.parse_args()
     rows = []
+    urdf_rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for kind in a.kinds:
-            for count in a.sizes:
+            sizes = a.sizes or (URDF_SIZES if kind == "urdf" else SIZES)
+            for count in sizes:
+                if kind == "urdf":
+                    urdf_rows += measure_urdf(count, a.seed, Path(tmp), a.repeats)
+                    continue
                 rows.append(measure(kind, count, a.seed, Path(tmp)))
                 print(table(rows[-1:]).splitlines()[-1], flush=True)
-    text = table(rows)
+    text = "\n\n".join(([table(rows)] if rows else [])
+                        + ([table(urdf_rows)] if urdf_rows else []))
     print(text)
     if a.write is not None:
         cmd = "python benchmarks/obstacles_bench.py " + " ".join(sys.argv[1:])

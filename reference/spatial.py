@@ -4,6 +4,9 @@ Ground truth for the ``urdf`` world kind.  Which configurations are forbidden, a
 which grasp, is decided exactly for the model of docs/spatial.md ("Which sets meet",
 "Deciding exactly"):
 
+0. with ``broad_phase`` (the default), per group of BROAD_ROWS consecutive rows, the
+   (primitive, obstacle) pairs whose boxes, widened by m1, are apart are left out
+   (:meth:`SpatialArmWorld._nearby`; docs/spatial.md "Broad phase: many obstacles");
 1. a float64 pass, vectorised over configurations and primitive pairs, with a
    bounding-sphere prefilter; it answers a pair only where the answer is clear by a
    margin that bounds its rounding error (:func:`reference.spatial_geometry.margins`);

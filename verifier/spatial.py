@@ -17,6 +17,9 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
 
 **Deciding exactly** (docs/spatial.md, invariant 11):
 
+0. the broad phase (:meth:`SpatialWorld._near_pairs`, docs/spatial.md "Broad phase:
+   many obstacles"): per group of BROAD_ROWS consecutive rows, the (primitive,
+   obstacle) pairs whose widened boxes are apart are dropped, being apart exactly;
 1. float64, vectorised over configurations and primitive pairs, behind a bounding
    sphere prefilter; a pair is settled only beyond the margin of :meth:`_margin`
    (which bounds the float error of every core point) plus a bound on the rounding of
