@@ -616,7 +616,7 @@ class SpatialArmWorld:
         if self._always is not None:
             return np.ones(len(pts), dtype=bool)
         out = np.zeros(len(pts), dtype=bool)
-        step = BROAD_ROWS if self.broad_phase else BLOCK
+        step = BROAD_ROWS if self.broad_phase and self._moving.obstacle_tests else BLOCK
         for start in range(0, len(pts), step):
             block = pts[start:start + step]
             poses = self._poses(block)

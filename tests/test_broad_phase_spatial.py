@@ -263,7 +263,7 @@ def test_builtin_arms_among_many_obstacles(name: str, seed: int, points: int) ->
     assert sc.kept_covers_open(shuffle=seed) > 0
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                   HealthCheck.data_too_large])
 @given(chain=spatial_chains(), seed=st.integers(0, 2**31), count=st.integers(20, 150),
        shuffle=st.booleans())
