@@ -167,7 +167,7 @@ def clip_inside(a: FloatArray, d: FloatArray, h: FloatArray,
     Such a midpoint is a witness: a point of the segment in the box."""
     inside_slab = np.abs(a) <= h
     flat = d == 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # tiny d: ±inf, the limit
         t1 = (-h - a) / np.where(flat, 1.0, d)
         t2 = (h - a) / np.where(flat, 1.0, d)
     lo = np.where(flat, np.where(inside_slab, -np.inf, np.inf), np.minimum(t1, t2))
