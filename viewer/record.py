@@ -1242,6 +1242,14 @@ class TraceViewer:
                                      draw_order=S.D_VIOLATION),
                          rr.Ellipses2D(centers=xy, half_sizes=rings, colors=S.VIOLATION,
                                        line_radii=0.18, draw_order=S.D_VIOLATION))
+        if self.plane is not None:  # projected on the slice, like the path they are on
+            sxy = self.plane.xy(arr)
+            rings = np.full((len(sxy), 2), S.R_VIOLATION_RING, dtype=np.float32)
+            self.rec.log("slice/violations",
+                         rr.Points2D(sxy, colors=S.VIOLATION, radii=S.R_VIOLATION,
+                                     labels=labels, draw_order=S.D_VIOLATION),
+                         rr.Ellipses2D(centers=sxy, half_sizes=rings, colors=S.VIOLATION,
+                                       line_radii=0.18, draw_order=S.D_VIOLATION))
         self._log_poses("workspace/violations", [p for p, _ in marks], S.VIOLATION, labels)
         poses = self.truth.arm_joints(arr) if self.truth is not None else None
         if poses is not None:

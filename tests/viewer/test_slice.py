@@ -9,6 +9,7 @@ without the verifier's world model that the viewer uses.
 from __future__ import annotations
 
 import itertools
+import types
 from pathlib import Path
 from typing import Any
 
@@ -216,3 +217,24 @@ def test_a_bad_slice_for_the_viewer_object_raises() -> None:
     header = read_all(MAZE)[0]
     with pytest.raises(ViewError, match="slice joints"):
         TraceViewer(new_recording(), slice_joints=(0, 9), blueprint=False).observe(header)
+
+
+def test_violations_are_marked_on_the_slice(tmp_path: Path) -> None:
+    """A verifier report's violation points appear in the slice too (projected)."""
+
+    class V:
+        invariant, check, message, context = "plan", None, "forged", None
+
+        def __init__(self, seq: int, point: list[int]) -> None:
+            self.seq, self.point = seq, point
+
+    report = types.SimpleNamespace(accepted=False,
+                                   violations=[V(5, [3, 5, 5, 5]), V(9, [6, 2, 0, 1])])
+    rrd = tmp_path / "maze.rrd"
+    save_rrd(MAZE, rrd, report=report)
+    rows = read_rrd(rrd)
+    marks = rows["/slice/violations"]
+    plane = Plane((12,) * 4, (0, 1))
+    assert [r["event"] for r in marks] == [5, 9]
+    assert np.allclose(marks[-1]["Points2D:positions"], plane.xy([[3, 5, 5, 5], [6, 2, 0, 1]]))
+    assert marks[-1]["Points2D:labels"] == ["plan", "plan"]
