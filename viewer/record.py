@@ -547,9 +547,7 @@ class TraceViewer:
                                                      draw_order=S.D_BOUNDS), static=True)
         self._axes_2d("slice/axes", a, b, w, hgt)
         self._legend("slice/legend", w + S.LEGEND_X * hgt, hgt, S.SLICE_LEGEND)
-        self.rec.log("slice/targets", rr.AnnotationContext(
-            [rr.AnnotationInfo(id=i, label=label, color=color)
-             for i, label, color in S.TARGET_CLASSES]), static=True)
+        self.rec.log("slice/targets", _target_classes(), static=True)
         self._square("slice/start", plane.xy([q0]), False, color=S.START, half=S.R_START,
                      label="start q0", draw_order=S.D_START)
         self._slice_targets()
@@ -723,9 +721,7 @@ class TraceViewer:
                 self._axes_2d("cspace/axes", a0, a1, w, hgt)
             self._legend("cspace/legend", w + S.LEGEND_X * hgt, hgt, S.CSPACE_LEGEND)
         self._static_truth()
-        rec.log("cspace/targets", rr.AnnotationContext(
-            [rr.AnnotationInfo(id=i, label=label, color=color)
-             for i, label, color in S.TARGET_CLASSES]), static=True)
+        rec.log("cspace/targets", _target_classes(), static=True)
         for key, name, color in S.SERIES:
             # counts are step functions: a value holds until the next one, so a plot cut at
             # the time cursor never slopes towards a later value
@@ -1235,27 +1231,25 @@ class TraceViewer:
         if self.proj.is3d:
             self.rec.log("cspace/violations", rr.Points3D(xy, colors=S.VIOLATION,
                                                           radii=S.R_VIOLATION, labels=labels))
-        else:  # a dot at the point and a ring round it, so what is there stays visible
-            rings = np.full((len(xy), 2), S.R_VIOLATION_RING, dtype=np.float32)
-            self.rec.log("cspace/violations",
-                         rr.Points2D(xy, colors=S.VIOLATION, radii=S.R_VIOLATION, labels=labels,
-                                     draw_order=S.D_VIOLATION),
-                         rr.Ellipses2D(centers=xy, half_sizes=rings, colors=S.VIOLATION,
-                                       line_radii=0.18, draw_order=S.D_VIOLATION))
+        else:
+            self._marks_2d("cspace/violations", xy, labels)
         if self.plane is not None:  # projected on the slice, like the path they are on
-            sxy = self.plane.xy(arr)
-            rings = np.full((len(sxy), 2), S.R_VIOLATION_RING, dtype=np.float32)
-            self.rec.log("slice/violations",
-                         rr.Points2D(sxy, colors=S.VIOLATION, radii=S.R_VIOLATION,
-                                     labels=labels, draw_order=S.D_VIOLATION),
-                         rr.Ellipses2D(centers=sxy, half_sizes=rings, colors=S.VIOLATION,
-                                       line_radii=0.18, draw_order=S.D_VIOLATION))
+            self._marks_2d("slice/violations", self.plane.xy(arr), labels)
         self._log_poses("workspace/violations", [p for p, _ in marks], S.VIOLATION, labels)
         poses = self.truth.arm_joints(arr) if self.truth is not None else None
         if poses is not None:
             self.rec.log("workspace/violations", rr.LineStrips2D(
                 [_ws(p) for p in poses], colors=S.VIOLATION, radii=0.03, labels=labels,
                 draw_order=40.0))
+
+    def _marks_2d(self, path: str, xy: FloatArray, labels: list[str]) -> None:
+        """A dot at each point and a ring round it, so what is there stays visible."""
+        rings = np.full((len(xy), 2), S.R_VIOLATION_RING, dtype=np.float32)
+        self.rec.log(path,
+                     rr.Points2D(xy, colors=S.VIOLATION, radii=S.R_VIOLATION, labels=labels,
+                                 draw_order=S.D_VIOLATION),
+                     rr.Ellipses2D(centers=xy, half_sizes=rings, colors=S.VIOLATION,
+                                   line_radii=0.18, draw_order=S.D_VIOLATION))
 
     # ------------------------------------------------------------------ layout
 
@@ -1285,9 +1279,7 @@ class TraceViewer:
         return rrb.TimeSeriesView(
             origin="stats", name=name, contents=contents,
             plot_legend=rrb.PlotLegend(corner=corner, visible=True),
-            time_ranges=[rrb.VisibleTimeRange(timeline, start=rrb.TimeRangeBoundary.infinite(),
-                                              end=rrb.TimeRangeBoundary.cursor_relative())
-                         for timeline in (EVENT, MOVE)])
+            time_ranges=_until_cursor(rrb.TimeRangeBoundary.infinite()))
 
     def blueprint(self) -> rrb.Blueprint:
         """The default layout: the views take the screen, plots and the log share a strip.
@@ -1354,11 +1346,8 @@ class TraceViewer:
                 origin="joints", name=f"Joints (lattice index), the last {JOINT_WINDOW}",
                 plot_legend=rrb.PlotLegend(corner="RightTop", visible=True),
                 axis_y=rrb.ScalarAxis(range=(-0.5, highest * 1.45 + 1), zoom_lock=False),
-                time_ranges=[
-                    rrb.VisibleTimeRange(MOVE, start=rrb.TimeRangeBoundary.cursor_relative(
-                        seq=-JOINT_WINDOW), end=rrb.TimeRangeBoundary.cursor_relative()),
-                    rrb.VisibleTimeRange(EVENT, start=rrb.TimeRangeBoundary.cursor_relative(
-                        seq=-JOINT_WINDOW), end=rrb.TimeRangeBoundary.cursor_relative())])
+                time_ranges=_until_cursor(rrb.TimeRangeBoundary.cursor_relative(
+                    seq=-JOINT_WINDOW)))
             if self.scene is not None:  # under the 3-D workspace, tall enough for 7 keys
                 left = rrb.Vertical(big, joint_plot, row_shares=[2.6, 1.4])
             else:
@@ -1374,6 +1363,19 @@ class TraceViewer:
             rrb.SelectionPanel(state="collapsed"),
             rrb.TimePanel(timeline=EVENT, state="hidden" if self._compact else "collapsed"),
         )
+
+
+def _target_classes() -> rr.AnnotationContext:
+    """Class ids of the target states (colour and label), for cspace/ and slice/ targets."""
+    return rr.AnnotationContext([rr.AnnotationInfo(id=i, label=label, color=color)
+                                 for i, label, color in S.TARGET_CLASSES])
+
+
+def _until_cursor(start: rrb.TimeRangeBoundary) -> list[rrb.VisibleTimeRange]:
+    """A plot's visible range on both timelines: from ``start`` to the time cursor."""
+    return [rrb.VisibleTimeRange(timeline, start=start,
+                                 end=rrb.TimeRangeBoundary.cursor_relative())
+            for timeline in (EVENT, MOVE)]
 
 
 def per_kind(sc: Scene, kind: str) -> int:
