@@ -12,6 +12,7 @@ nothing.  Ground truth's header part (q0 free, the object's grasps) is in
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from typing import TypeVar
 
@@ -166,10 +167,11 @@ def _snap(lat: Lattice, q: tuple[float, ...]) -> list[int]:
     """
     out = []
     for i, v in enumerate(q):
-        step_f = float(lat.steps[i])
+        step = lat.steps[i]
+        step_f = float(step) if step < 2 ** 1000 else math.inf
         # the float estimate only where its rounding is far below 10^-6 of a step (and
-        # never with a step that underflows): else decide exactly
-        if step_f > 0 and max(abs(v), abs(lat.lower[i])) < 1e6 * step_f:
+        # never with a step that underflows or is beyond float64): else decide exactly
+        if 0 < step_f < math.inf and max(abs(v), abs(lat.lower[i])) < 1e6 * step_f:
             kf = (v - lat.lower[i]) / step_f
             kk = round(kf) if abs(kf) < 1e12 else 0
             if abs(kf) < 1e6 and abs(kf - kk) < SNAP_F / 2:

@@ -49,13 +49,13 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Iterator, Sequence
 from fractions import Fraction
-from typing import cast
 
 import numpy as np
 import numpy.typing as npt
 
 from graspcert.verifier.exact import CAP_BITS, START_BITS
 from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.spatial_bound import SCALE_CAP, float_bound
 from graspcert.verifier.spatial_numbers import (
     M3,
     V3,
@@ -63,15 +63,16 @@ from graspcert.verifier.spatial_numbers import (
     Num,
     add,
     col,
-    cos_sin,
     dot,
     eye,
     mat_mul,
     mat_vec,
+    rpy_matrix,
     scale,
     sgn,
-    sqrt,
     sub,
+    turn_matrix,
+    unit_axis,
 )
 from graspcert.verifier.spatial_pairs import (
     BOX,
@@ -89,11 +90,11 @@ from graspcert.verifier.spatial_pairs import (
 )
 from graspcert.verifier.trigsum import NotRational, TrigSum
 from graspcert.verifier.urdf import SpatialArm, turns
-from graspcert.verifier.world import BROAD_ROWS, _values
+from graspcert.verifier.world import BROAD_ROWS, _float, _values
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
 TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
-ROUNDING = 1e-12  # float64 pass: bound on the rounding of a distance, relative to scale
+ROUNDING = 1e-11  # float64 pass: bound on the rounding of a distance, relative to scale
 PRECISION_CAP = CAP_BITS  # interval bits before a test is undecided
 KEEP_UNDECIDED = 5
 CHUNK = 4096  # configurations per float batch
@@ -108,43 +109,6 @@ Vec3 = tuple[float, float, float]
 
 
 # =============================================================== exact poses
-
-
-def _rpy(rpy: Sequence[Fraction], prec: int | None) -> M3:
-    """Rz(yaw) Ry(pitch) Rx(roll) (docs/urdf.md), from exact angles."""
-    if not any(rpy):
-        return eye()
-    cr, sr = cos_sin(rpy[0], prec)
-    cp, sp = cos_sin(rpy[1], prec)
-    cy, sy = cos_sin(rpy[2], prec)
-    return [
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
-
-
-def _unit(axis: Sequence[Fraction], prec: int | None) -> V3:
-    m = axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2
-    if prec is None:
-        inv = cast(Num, TrigSum.inv_root(m))  # as in spatial_numbers.cos_sin
-        return [a * inv for a in axis]
-    n = sqrt(m, prec)
-    return [a / n for a in axis]
-
-
-def _turn(u: Sequence[Num], angle: Fraction, prec: int | None) -> M3:
-    """The rotation by ``angle`` about the unit axis u: c I + s [u]x + (1 - c) u u^T."""
-    if angle == 0:
-        return eye()
-    c, s = cos_sin(angle, prec)
-    v = 1 - c
-    ux, uy, uz = u
-    return [
-        [c + ux * ux * v, ux * uy * v - uz * s, ux * uz * v + uy * s],
-        [uy * ux * v + uz * s, c + uy * uy * v, uy * uz * v - ux * s],
-        [uz * ux * v - uy * s, uz * uy * v + ux * s, c + uz * uz * v],
-    ]
 
 
 class _ExactPoses:
@@ -176,13 +140,13 @@ class _ExactPoses:
             got = (eye(), [ZERO, ZERO, ZERO])
         else:
             pr, pp = self.link(ex.parent, root)
-            own = _rpy(ex.rpy, self.prec)
+            own = rpy_matrix(ex.rpy, self.prec)
             off: V3 = list(ex.xyz)
             value = ex.bias + (ex.gain * self.q[ex.source] if ex.source >= 0 else 0)
             if ex.moves == "turn" and value != 0:
-                own = mat_mul(own, _turn(_unit(ex.axis, self.prec), value, self.prec))
+                own = mat_mul(own, turn_matrix(unit_axis(ex.axis, self.prec), value, self.prec))
             elif ex.moves == "slide" and value != 0:
-                off = add(off, mat_vec(own, scale(value, _unit(ex.axis, self.prec))))
+                off = add(off, mat_vec(own, scale(value, unit_axis(ex.axis, self.prec))))
             got = (mat_mul(pr, own), add(pp, mat_vec(pr, off)))
         self._frames[(i, root)] = got
         return got
@@ -190,7 +154,7 @@ class _ExactPoses:
     def body(self, k: int, root: int) -> tuple[M3, V3]:
         eb = self.world.arm.exact_bodies[k]
         r, p = self.link(eb.at, root)
-        return mat_mul(r, _rpy(eb.rpy, self.prec)), add(p, mat_vec(r, list(eb.xyz)))
+        return mat_mul(r, rpy_matrix(eb.rpy, self.prec)), add(p, mat_vec(r, list(eb.xyz)))
 
     def core(self, c: int, root: int) -> Core:
         w = self.world
@@ -306,7 +270,12 @@ class SpatialWorld:
         self.root = np.array([self._common(i, j) for i, j in pairs], dtype=np.int64)
         self.psum = self.radius[self.pi] + self.radius[self.pj]
         self.code = 3 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
-        self.scale, self.margin = self._margin(boxes, spheres)
+        # the float pass's error bound (verifier.spatial_bound); off when none is given
+        bound = float_bound(arm, lattice, self.q_tool,
+                            [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
+                            [([exact(x) for x in c], exact(r)) for c, r in spheres])
+        self.scale, self.float_ok = bound.scale, bound.usable
+        self.margin = TOLERANCE * bound.scale + bound.error
         # the broad phase (:meth:`_near_pairs`): pair i * n_obstacles + o is arm
         # primitive i against obstacle o; each obstacle's box, widened by the slack
         self.n_obstacles = len(boxes) + len(spheres)
@@ -333,57 +302,15 @@ class SpatialWorld:
 
     # ------------------------------------------------------------ float margins
 
-    def _margin(self, boxes: Sequence[Box3], spheres: Sequence[Sphere3]) -> tuple[float, float]:
-        """(scale S, margin E): S bounds every coordinate and length the float pass
-        forms; E bounds how far a float core point lies from its exact place.
-
-        The error it bounds: a joint value lower + k*step is off its decimal by a few
-        ulps of max(|lower|, |upper|); a held or mimic value, a decimal of the file and
-        an rpy angle by an ulp or two of themselves; so every angle entering a pose is
-        within 4 ulps of Theta (the sum of the largest |angle| of every turn in the
-        tree and of every rpy component), its cos and sin within that plus an ulp;
-        each of the L levels of frames then adds a few ulps of rotation error, and a
-        rotation error rho moves a point at most rho times its lever (<= S).  So E <=
-        S * L * (4 ulp(Theta) + 8 * 1.1e-16), and :attr:`margin` takes TOLERANCE * S
-        (1e-9 S) plus S * 8 L ulp(Theta), orders of magnitude above it.  The tests
-        settle only beyond 4 E (both cores, and the point found on them), plus
-        ROUNDING * S (linear quantities) or ROUNDING * S^2 (squared ones) for the
-        rounding of the distance formulas themselves: each is a short sum of products
-        of quantities below 4 S, off by at most ~1e-14 S^2.
-        """
-        arm, lat = self.arm, self.lattice
-        theta = 0.0
-        length = 1.0
-        depth = [0] * len(arm.exact_links)
-        for i, ex in enumerate(arm.exact_links):
-            if ex.parent >= 0:
-                depth[i] = depth[ex.parent] + 1
-            length += math.hypot(*(float(x) for x in ex.xyz))
-            theta += sum(abs(float(x)) for x in ex.rpy)
-            top = abs(float(ex.bias))
-            if ex.source >= 0:
-                j = ex.source
-                top += abs(float(ex.gain)) * max(abs(lat.lower[j]), abs(lat.upper[j]))
-            if ex.moves == "turn":
-                theta += top
-            elif ex.moves == "slide":
-                length += top
-        extent = 0.0
-        for b, eb in zip(arm.bodies, arm.exact_bodies, strict=True):
-            theta += sum(abs(float(x)) for x in eb.rpy)
-            extent = max(extent, math.hypot(*(float(x) for x in eb.xyz)) + sum(b.size))
-        for lo, hi in boxes:
-            extent = max(extent, sum(abs(x) for x in lo) + sum(abs(x) for x in hi))
-        for c, r in spheres:
-            extent = max(extent, sum(abs(x) for x in c) + abs(r))
-        scale = length + extent + float(np.abs(self.tool).sum())
-        levels = max(depth, default=0) + 2
-        e = TOLERANCE * scale + scale * 8 * levels * float(np.spacing(max(theta, 1.0)))
-        return scale, e
-
     def _grasp_margin(self, obj: Vec3, tol: float) -> float:
-        return 4 * self.margin + TOLERANCE * (sum(abs(x) for x in obj) + abs(tol)) \
-            + ROUNDING * self.scale
+        """The margin of a float grasp test: both points' errors (the tool's, within
+        the margin; the object's, an ulp of it), the gap's rounding and 1e-9 of the
+        object's magnitudes.  inf (the float test off) when the float pass is off or
+        the object's numbers could overflow a square."""
+        size = sum(abs(x) for x in obj) + abs(tol)
+        if not self.float_ok or not size <= SCALE_CAP:
+            return math.inf
+        return 4 * self.margin + TOLERANCE * size + ROUNDING * (self.scale + size)
 
     # ------------------------------------------------------------ classify
 
@@ -518,6 +445,11 @@ class SpatialWorld:
         With the broad phase, each BROAD_ROWS consecutive rows are judged on the pairs
         :meth:`_near_pairs` keeps; the pairs dropped are apart there, exactly."""
         out = np.zeros(len(rows), dtype=np.int8)
+        if not self.float_ok:  # no bound on the float pass: every test exactly
+            every = list(range(len(self.pi)))
+            for r, row in enumerate(rows.tolist()):
+                out[r] = self._exact_verdict(row, every)
+            return out
         step = BROAD_ROWS if self.broad_phase and self.n_obstacles else CHUNK
         for start in range(0, len(rows), step):
             part = rows[start:start + step]
@@ -730,8 +662,9 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
     strides = np.ones(n, dtype=np.int64)
     for i in range(n - 2, -1, -1):
         strides[i] = strides[i + 1] * dims[i + 1]
-    values = [float(lattice.lower[j]) + np.arange(lattice.points[j], dtype=np.float64)
-              * float(lattice.steps[j]) for j in range(n)]
+    with np.errstate(all="ignore"):  # a step beyond float64: inf, which settles nothing
+        values = [float(lattice.lower[j]) + np.arange(lattice.points[j], dtype=np.float64)
+                  * _float(lattice.steps[j]) for j in range(n)]
     trig = [(np.cos(v), np.sin(v)) for v in values]
     head, chain = _chain(world)
     sure: list[IntRows] = []

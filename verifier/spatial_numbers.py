@@ -15,7 +15,7 @@ min and max as enclosures, square roots, cosine and sine of exact angles, and th
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 from typing import Any, cast
 
@@ -215,3 +215,85 @@ def col(m: M3, k: int) -> V3:
 def eye() -> M3:
     return [[ONE, ZERO, ZERO], [ZERO, ONE, ZERO], [ZERO, ZERO, ONE]]
 
+
+
+# --- the URDF conventions over these numbers (docs/urdf.md) ------------------------
+
+
+def rpy_matrix(rpy: Sequence[Fraction], prec: int | None) -> M3:
+    """Rz(yaw) Ry(pitch) Rx(roll) of exact angles (intervals of ``prec`` bits, or
+    TrigSums when ``prec`` is None); the identity, exactly, for rpy 0 0 0."""
+    if not any(rpy):
+        return eye()
+    cr, sr = cos_sin(rpy[0], prec)
+    cp, sp = cos_sin(rpy[1], prec)
+    cy, sy = cos_sin(rpy[2], prec)
+    return [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+
+
+def unit_axis(axis: Sequence[Fraction], prec: int | None) -> V3:
+    """The axis divided by its exact length (not the zero vector)."""
+    m = axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2
+    if prec is None:
+        inv = cast(Num, TrigSum.inv_root(m))  # typed as Num, as in cos_sin
+        return [a * inv for a in axis]
+    n = sqrt(m, prec)
+    return [a / n for a in axis]
+
+
+def turn_matrix(u: Sequence[Num], angle: Fraction, prec: int | None) -> M3:
+    """The rotation by ``angle`` about the unit axis u: c I + s [u]x + (1 - c) u u^T."""
+    if angle == 0:
+        return eye()
+    c, s = cos_sin(angle, prec)
+    v = 1 - c
+    ux, uy, uz = u
+    return [
+        [c + ux * ux * v, ux * uy * v - uz * s, ux * uz * v + uy * s],
+        [uy * ux * v + uz * s, c + uy * uy * v, uy * uz * v - ux * s],
+        [uz * ux * v - uy * s, uz * uy * v + ux * s, c + uz * uz * v],
+    ]
+
+
+# --- float64 constants, accurate whatever the size of the decimals --------------------
+
+CONSTANT_ERROR = 2.0 ** -52  # |float constant - exact| bound of accurate_floats
+_WIDTH = Fraction(1, 2 ** 60)  # an enclosure this narrow rounds to within CONSTANT_ERROR
+
+
+def accurate_floats(build: Callable[[int], Sequence[Num]], bits: int) -> list[float]:
+    """The float64 nearest the midpoint of each number ``build(prec)`` encloses, at a
+    precision doubling from ``bits`` until every enclosure is narrower than 2^-60.
+
+    For numbers of magnitude at most 2 (the entries of a rotation, the components of a
+    unit axis) each result is then within 2^-60 + 2^-53 < CONSTANT_ERROR of the exact
+    number, however large or small the decimals it was built from: nothing here is a
+    float64 operation, so nothing overflows or underflows on the way (docs/spatial.md,
+    "Numbers").  Intervals shrink with the precision, so the loop ends."""
+    prec = max(bits, 64)
+    while True:
+        nums = build(prec)
+        out: list[float] = []
+        for x in nums:
+            if isinstance(x, Fraction):
+                out.append(float(x))
+                continue
+            lo, hi = _ends(x)
+            if hi - lo > _WIDTH:
+                break
+            out.append(float((lo + hi) / 2))
+        else:
+            return out
+        prec *= 2
+
+
+def angle_bits(angles: Sequence[Fraction]) -> int:
+    """The precision at which :func:`accurate_floats` should start for cosines of these
+    angles: the bits of their integer parts and 80 more (the argument's enclosure is
+    then about 2^-96 wide, whatever its size)."""
+    top = max((abs(a) for a in angles), default=Fraction(0))
+    return 80 + int(top).bit_length()

@@ -30,10 +30,13 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from graspcert.verifier.spatial_numbers import accurate_floats, angle_bits, rpy_matrix, unit_axis
+
 Floats = npt.NDArray[np.float64]
 Q3 = tuple[Fraction, Fraction, Fraction]
 
 MOVING = ("revolute", "continuous", "prismatic")
+JUDGED = Fraction(10) ** 300  # a joint's value rule through <mimic> is refused beyond
 TYPES = (*MOVING, "fixed", "floating", "planar")
 
 
@@ -137,16 +140,22 @@ def _q3(v: tuple[float, ...]) -> Q3:
     return (_exact(v[0]), _exact(v[1]), _exact(v[2]))
 
 
-def _rpy(roll: float, pitch: float, yaw: float) -> Floats:
-    """Rz(yaw) Ry(pitch) Rx(roll), written out."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+def float_rotation(rpy: Q3) -> Floats:
+    """Rz(yaw) Ry(pitch) Rx(roll) of the exact angles as float64, each entry within
+    2^-52 of the exact one whatever the angles' size (a float cosine of the float
+    angle would carry the angle's own rounding, ulps of a large angle)."""
+    if not any(rpy):
+        return np.eye(3)
+    flat = accurate_floats(lambda prec: [x for row in rpy_matrix(rpy, prec) for x in row],
+                           angle_bits(rpy))
+    return np.array(flat).reshape(3, 3)
+
+
+def float_unit(axis: Q3) -> Floats:
+    """The axis divided by its exact length, as float64 (each component within 2^-52):
+    no float square is formed, so no axis overflows or underflows (an axis of
+    1e154 1e154 is (1, 1)/sqrt(2) as any other)."""
+    return np.array(accurate_floats(lambda prec: unit_axis(axis, prec), 64))
 
 
 def _placement(el: ET.Element | None, what: str) -> tuple[Floats, Floats, Q3, Q3]:
@@ -155,8 +164,8 @@ def _placement(el: ET.Element | None, what: str) -> tuple[Floats, Floats, Q3, Q3
         zero = (Fraction(0), Fraction(0), Fraction(0))
         return np.eye(3), np.zeros(3), zero, zero
     xyz = _numbers(el.get("xyz", "0 0 0"), 3, f"{what}: <origin xyz>")
-    rpy = _numbers(el.get("rpy", "0 0 0"), 3, f"{what}: <origin rpy>")
-    return _rpy(*rpy), np.array(xyz), _q3(xyz), _q3(rpy)
+    rpy = _q3(_numbers(el.get("rpy", "0 0 0"), 3, f"{what}: <origin rpy>"))
+    return float_rotation(rpy), np.array(xyz), _q3(xyz), rpy
 
 
 def turns(axis: Floats, angles: Floats) -> Floats:
@@ -196,12 +205,11 @@ def _read_joint(el: ET.Element) -> _Elem:
         ends.append(link)
     rot, pos, xyz_q, rpy_q = _placement(el.find("origin"), what)
     ax = el.find("axis")
-    raw = _numbers(ax.get("xyz", "1 0 0") if ax is not None else "1 0 0", 3,
-                   f"{what}: <axis xyz>")
-    length = math.sqrt(raw[0] ** 2 + raw[1] ** 2 + raw[2] ** 2)
-    if kind in MOVING and length == 0.0:
+    raw = _q3(_numbers(ax.get("xyz", "1 0 0") if ax is not None else "1 0 0", 3,
+                       f"{what}: <axis xyz>"))
+    if kind in MOVING and not any(raw):
         raise UrdfRefused(f"{what}: <axis> is the zero vector")
-    axis = np.array(raw) / length if length else np.array([1.0, 0.0, 0.0])
+    axis = float_unit(raw) if any(raw) else np.array([1.0, 0.0, 0.0])
     limits: tuple[float, float] | None = None
     if kind in ("revolute", "prismatic"):
         lim = el.find("limit")
@@ -222,7 +230,7 @@ def _read_joint(el: ET.Element) -> _Elem:
         off = _numbers(mi.get("offset", "0"), 1, f"{what}: <mimic offset>")[0]
         mimic = (master, _exact(mult), _exact(off))
     return _Elem(name, kind, ends[0], ends[1], rot, pos, axis, limits, mimic, xyz_q, rpy_q,
-                 _q3(raw))
+                 raw)
 
 
 def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], Floats, Floats,
@@ -477,6 +485,9 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
             src, gain, bias = resolve(master, [*via, name])
             r = (src, mult * gain, mult * bias + off) if src >= 0 else \
                 (-1, nil, mult * bias + off)
+            if abs(r[1]) > JUDGED or abs(r[2]) > JUDGED:
+                raise UrdfRefused(f"joint {name!r}: its value through <mimic> is beyond the "
+                                  "numbers judged (|multiplier| or |offset| above 1e300)")
         else:
             r = (-1, nil, nil)
         rule[name] = r

@@ -14,9 +14,9 @@ stood in a forbidden configuration, and that "cannot be grasped" is true.
   segment meets a closed disc or a closed simple polygon region, or (self_collision)
   two links i, j >= i+2 share a point; touching counts as meeting.  Decided
   **exactly** (invariant 11, preliminary condition 6): a float64 pass settles each
-  test beyond a margin that bounds its error (TOLERANCE = 1e-9 of the magnitudes
-  involved, see :func:`_arm_margin` and :func:`_segments`); the tests it leaves open
-  are decided by :mod:`verifier.exact` (interval signs, symbolic zero test).  UNSURE
+  test beyond a margin that bounds its error (a proven bound plus TOLERANCE = 1e-9 of
+  the magnitudes involved, see :func:`_arm_error` and :func:`_segments`); the tests
+  it leaves open are decided by :mod:`verifier.exact` (interval signs, symbolic zero test).  UNSURE
   only where a sign is undecided at PRECISION_CAP bits (none expected).
 
 API of :class:`PlanarArmWorld` (besides :func:`build`, ``classify``, ``margin``,
@@ -55,6 +55,7 @@ from graspcert.verifier.records import WorldSpec
 
 FREE, FORBIDDEN, UNSURE = 0, 1, 2
 TOLERANCE = 1e-9  # planar-arm float64 path: relative margin beyond which it judges
+ROUNDING = 1e-11  # planar-arm float64 path: an orientation's rounding, relative to scale²
 PRECISION_CAP = 16384  # planar-arm exact path: interval bits before a sign is undecided
 KEEP_UNDECIDED = 5  # undecided configurations named per world
 MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
@@ -96,11 +97,22 @@ def _xyz(v: tuple[float, ...]) -> tuple[float, float, float]:
     return (x, y, z)
 
 
+def _float(x: Fraction) -> float:
+    """x as a float64, inf past the float range (never raises OverflowError)."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf
+
+
 def _values(lattice: Lattice, rows: IntRows) -> Floats:
-    """Joint values of index rows in float64 (error ~1 ulp of the value)."""
+    """Joint values of index rows in float64: lower + k * step, each within 5 ulps of
+    |lower| + k |step| of the exact value (inf or NaN where a step is beyond float64,
+    which no float test accepts)."""
     lo = np.array(lattice.lower, dtype=np.float64)
-    st = np.array([float(s) for s in lattice.steps], dtype=np.float64)
-    out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
+    st = np.array([_float(s) for s in lattice.steps], dtype=np.float64)
+    with np.errstate(all="ignore"):
+        out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
     return out
 
 
@@ -227,22 +239,27 @@ Mask = npt.NDArray[np.bool_]
 
 
 def _segments(a: Seg, b: Seg, margin: float | Floats, lever_a: float,
-              lever_b: float) -> tuple[Mask, Mask, Floats, Floats]:
+              lever_b: float, floor: float) -> tuple[Mask, Mask, Floats, Floats]:
     """Segments a = AB and b = CD (broadcasting): (surely apart, surely crossing,
     distance from A to b, distance from B to b), in float64.
 
-    The float points may be off their exact positions by up to the arm's margin E
-    (:func:`_arm_margin`); ``lever_a`` (``lever_b``) is 2E when segment a (b) moves
-    with the arm, else 0.  An orientation o1 = AB x AC is *robust* when it exceeds
-    ``margin * |AB| + lever_a * |AC|``: moving A, B, C by up to E changes it by at
-    most 2E |AC| + 2E |AB|, and rounding by ~1e-16 |AB| |AC|, which the margins (1e-9
-    of every magnitude involved) dominate, so its sign is the exact sign.
+    The float joints of the arm may be off their exact positions by up to its error
+    E <= ``margin`` (:func:`_arm_error`), an obstacle's vertices by an ulp of their
+    coordinates (``margin`` adds 1e-9 of them); ``lever_a`` (``lever_b``) is 2
+    ``margin`` when segment a (b) moves with the arm, else 0.  An orientation o1 = AB
+    x AC is *robust* when |o1| exceeds ``margin * |AB| + lever_a * |AC| + floor``:
+    moving the points changes it by at most (e_A + e_B)|AC| + (e_A + e_C)|AB| + (e_A +
+    e_B)(e_A + e_C), the first two within the margins; ``floor`` (ROUNDING S^2, S the
+    world's scale) covers the rest: the product of errors (E <= 2^-20 S), an obstacle
+    edge's own ulps times a lever below 2 S, and the rounding of o1 and of the lengths
+    (a few ulps of products below 4 S^2).  So a robust sign is the exact sign.
 
     *Surely crossing*: each segment's endpoints on opposite sides of the other's line,
     robustly, so the exact segments cross too.  *Surely apart*: one segment on one side
     of the other's line, robustly (so the exact segments do not meet and their
     distance is the least endpoint-to-segment distance), and that distance beyond
-    ``margin`` (distances are 1-Lipschitz in the points).
+    ``margin`` (distances are 1-Lipschitz in the points; their rounding, a few ulps of
+    S, is inside the margins' 1e-9 of the magnitudes).
     """
     ax, ay, bx, by = a
     cx, cy, dx, dy = b
@@ -260,10 +277,10 @@ def _segments(a: Seg, b: Seg, margin: float | Floats, lever_a: float,
         out: npt.NDArray[np.int8] = np.where(o > thr, 1, np.where(o < -thr, -1, 0)).astype(np.int8)
         return out
 
-    s1 = side(_cross(abx, aby, acx, acy), margin * lab + lever_a * lac)
-    s2 = side(_cross(abx, aby, adx, ady), margin * lab + lever_a * lad)
-    s3 = side(_cross(cdx, cdy, -acx, -acy), margin * lcd + lever_b * lac)
-    s4 = side(_cross(cdx, cdy, -bcx, -bcy), margin * lcd + lever_b * lbc)
+    s1 = side(_cross(abx, aby, acx, acy), margin * lab + lever_a * lac + floor)
+    s2 = side(_cross(abx, aby, adx, ady), margin * lab + lever_a * lad + floor)
+    s3 = side(_cross(cdx, cdy, -acx, -acy), margin * lcd + lever_b * lac + floor)
+    s4 = side(_cross(cdx, cdy, -bcx, -bcy), margin * lcd + lever_b * lbc + floor)
     crossing: Mask = (s1 * s2 < 0) & (s3 * s4 < 0)
     separated = (s1 * s2 > 0) | (s3 * s4 > 0)
     a_to_b = _point_segment(ax, ay, cx, cy, dx, dy)
@@ -276,25 +293,39 @@ def _segments(a: Seg, b: Seg, margin: float | Floats, lever_a: float,
     return apart, crossing, a_to_b, b_to_b
 
 
-def _arm_margin(spec: WorldSpec, lattice: Lattice) -> float:
-    """A bound E on how far the float64 joints of the arm lie from their exact positions.
+U = 2.0 ** -53  # float64's unit roundoff
+TINY = 2.0 ** -1000  # per operation: more than any underflow's absolute error (2^-1074)
+LIBM = 2.0 ** -50  # numpy's cos and sin: within 4 ulps of 1 (verifier.spatial_bound, 3)
+SCALE_CAP = 2.0 ** 400  # beyond, the float pass is off: its quantities are at most
+# quadratic in lengths below 4 S, so below 2^805 here, far from overflowing
 
-    Relative, not absolute: TOLERANCE (1e-9) times the arm's reach from the origin,
-    plus what an angle's rounding can move the arm (its reach times 8 ulps of the
-    largest cumulative joint angle, per joint).  The error it bounds: a joint value
-    lower + k*step is off its decimal by at most ~2 ulps of max(|lower|, |upper|), the
-    cumulative angle theta_i by at most ~3n ulps of sum_i max(|lower_i|, |upper_i|),
-    cos and sin by that plus an ulp, so the joints by reach * (3n ulps(theta) + (n+3)
-    * 1.1e-16).  Each obstacle, and the object, adds TOLERANCE times its own
-    coordinates (:class:`PlanarArmWorld`), which covers the rounding of distances and
-    orientations formed with them.  A float answer is taken only many orders of
-    magnitude clear of all this; anything closer goes to the exact path.
-    """
-    reach = abs(spec.base[0]) + abs(spec.base[1]) + sum(spec.links)  # inf if beyond float64
-    theta = sum(max(abs(lo), abs(hi)) for lo, hi in zip(lattice.lower, lattice.upper,
-                                                         strict=True))
-    n = max(lattice.n, 1)
-    return TOLERANCE * reach + reach * 8 * n * float(np.spacing(max(theta, 1.0)))
+
+def _arm_error(spec: WorldSpec, lattice: Lattice) -> float:
+    """A proven bound E on how far the float64 joints of the arm (:meth:`joints`) lie
+    from their exact positions, for the numbers actually given (docs/model.md,
+    "Numbers"; the facts are those of :mod:`verifier.spatial_bound`).
+
+    A joint value lower + k*step is within eps_q = 5u M + 4 TINY of the exact one,
+    M = |lower| + (points - 1)|step| (the decimal's rounding, the step's, the product's
+    and the sum's).  The cumulative angle theta_i (``np.cumsum``) adds one rounding of
+    at most u times a partial sum per term, so it is within sum_{j<=i} eps_q,j + i u
+    Theta_i, Theta_i = sum_{j<=i} M_j; cosine and sine are 1-Lipschitz and numpy's are
+    within LIBM, so each l_j cos theta_j is within l_j (eps_theta,j + LIBM + 3u) (with
+    the length's own rounding and the product's).  The sums base + sum_j l_j (cos, sin)
+    add n + 2 roundings of at most u R, R = |base| + sum l.  Computed from
+    non-negative terms and multiplied by 1.001 for its own rounding; inf when a
+    number is beyond float64 (then the float pass is off)."""
+    with np.errstate(all="ignore"):
+        big = [abs(lo) + (p - 1) * abs(_float(st))
+               for lo, p, st in zip(lattice.lower, lattice.points, lattice.steps, strict=True)]
+        reach = abs(spec.base[0]) + abs(spec.base[1]) + sum(abs(x) for x in spec.links)
+        error, eps_theta, theta = 0.0, 0.0, 0.0
+        for i, (m, length) in enumerate(zip(big, spec.links, strict=True)):
+            theta += m
+            eps_theta += 5 * U * m + 4 * TINY + (i + 1) * U * theta
+            error += abs(length) * (min(eps_theta, 2.0) + LIBM + 3 * U)
+        error += (len(spec.links) + 2) * (U * reach + TINY)
+    return 1.001 * error if math.isfinite(error) else math.inf
 
 
 @dataclass(frozen=True)
@@ -354,7 +385,18 @@ class PlanarArmWorld:
         # margins (distance units) within which a float test is left open: the arm's
         # own (a bound on its float error), and per circle / per edge / for the object
         # plus TOLERANCE times their coordinates
-        self.margin = _arm_margin(spec, lattice)
+        # the scale: every length and coordinate the float pass forms is below it
+        reach = abs(spec.base[0]) + abs(spec.base[1]) + sum(abs(x) for x in spec.links)
+        coords = [abs(c[0][0]) + abs(c[0][1]) + abs(c[1]) for c in spec.circles]
+        coords += [abs(x) + abs(y) for poly in spec.polygons for x, y in poly]
+        if spec.grasp_object is not None:
+            coords.append(sum(abs(x) for x in spec.grasp_object) + abs(spec.grasp_tolerance))
+        self.scale = max(1.0, reach, *coords)
+        error = _arm_error(spec, lattice)
+        # off (every test exact) when no bound can be given (docs/model.md, "Numbers")
+        self.float_ok = self.scale <= SCALE_CAP and error <= 2.0 ** -20 * self.scale
+        self.margin = TOLERANCE * max(1.0, reach) + error
+        self.floor = ROUNDING * self.scale ** 2 if self.float_ok else math.inf
         self.circle_margin = self.margin + TOLERANCE * (np.abs(self.cx) + np.abs(self.cy)
                                                         + self.cr)
         e_x1, e_y1, e_x2, e_y2 = self.edges
@@ -392,6 +434,9 @@ class PlanarArmWorld:
         self.undecided: list[Point] = []  # the first few of those
 
     def _tip_margin(self, obj: tuple[float, ...], tol: float) -> float:
+        """The margin of a float grasp test (inf, the test off, without a float pass)."""
+        if not self.float_ok:
+            return math.inf
         return self.margin + TOLERANCE * (abs(obj[0]) + abs(obj[1]) + tol)
 
     def describe(self) -> str:
@@ -438,7 +483,7 @@ class PlanarArmWorld:
     def _near(self, xs: Floats, ys: Floats) -> Obstacles:
         """The broad phase: the circles and polygons whose box meets the box that some
         link sweeps over these rows, widened by twice the arm's margin (the exact
-        joints lie within the margin of the float ones, :func:`_arm_margin`) and 1e-9
+        joints lie within the margin of the float ones, :func:`_arm_error`) and 1e-9
         of its coordinates.  A closed link that meets a disc or a polygon region has a
         point in it, so in its box: one whose box is apart from every link's is met by
         no link of these rows, exactly.  A non-finite joint keeps everything."""
@@ -460,6 +505,10 @@ class PlanarArmWorld:
         return self._obstacles(meets(self.circle_box), meets(self.polygon_box))
 
     def _classify(self, rows: IntRows) -> Verdicts:
+        if not self.float_ok:  # no bound on the float pass: every test exactly
+            every = self._all_tests()
+            return np.array([self._exact_verdict(r, every) for r in rows.tolist()],
+                            dtype=np.int8)
         if not self.broad_phase:
             xs, ys = self.joints(rows)
             return self._classify_among(rows, xs, ys, self.all_obstacles)
@@ -500,7 +549,7 @@ class PlanarArmWorld:
         for col, (i, j) in enumerate(pairs):
             seg_i = (xs[:, i], ys[:, i], xs[:, i + 1], ys[:, i + 1])
             seg_j = (xs[:, j], ys[:, j], xs[:, j + 1], ys[:, j + 1])
-            apart, crossing, _, _ = _segments(seg_i, seg_j, lever, lever, lever)
+            apart, crossing, _, _ = _segments(seg_i, seg_j, lever, lever, lever, self.floor)
             hit |= crossing
             open_s[:, col] = ~apart & ~crossing
         hit &= ~broken  # a non-finite float answer settles nothing
@@ -526,7 +575,7 @@ class PlanarArmWorld:
         first = near.first
         em = near.edge_margin
         apart, crossing, a_edge, b_edge = _segments((ax, ay, bx, by), near.edges, em,
-                                                    2 * self.margin, 0.0)
+                                                    2 * self.margin, 0.0, self.floor)
         clear = np.logical_and.reduceat(apart, first, axis=1)  # (k*n, polygons)
         crosses = np.logical_or.reduceat(crossing, first, axis=1)
 
@@ -798,8 +847,9 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
     if size > MAX_GRASP_SCAN:
         return None
     n, last = lattice.n, lattice.points[-1]
-    v_last = (float(lattice.lower[-1])
-              + np.arange(last, dtype=np.int64).astype(np.float64) * float(lattice.steps[-1]))
+    with np.errstate(all="ignore"):
+        v_last = (float(lattice.lower[-1]) + np.arange(last, dtype=np.int64).astype(np.float64)
+                  * _float(lattice.steps[-1]))
     dims = np.array(lattice.points, dtype=np.int64)
     all_strides = strides_of(lattice)
     strides = all_strides[:-1] // last
