@@ -29,6 +29,17 @@ def exact(x: float) -> Fraction:
     the user wrote it relative to the lattice.
     """
     return Fraction(repr(float(x)))
+
+
+def nearest_float(q: Fraction) -> float:
+    """float(q), correctly rounded, or ±inf where ``float(q)`` would raise
+    OverflowError (a Fraction beyond 1.8e308): the float passes treat it as "unsure"."""
+    try:
+        return float(q)
+    except OverflowError:
+        return float("inf") if q > 0 else float("-inf")
+
+
 IntArray = npt.NDArray[np.int64]
 
 ADJACENCIES = ("axis", "full")
@@ -62,7 +73,10 @@ class Lattice:
 
     @cached_property
     def steps_f(self) -> npt.NDArray[np.float64]:
-        return np.array([float(s) for s in self.steps], dtype=np.float64)
+        """The steps rounded to float64 (correctly); a step beyond the float range
+        (upper − lower above 1.8e308) is inf, never an OverflowError: the worlds' float
+        passes leave what it touches to their exact paths."""
+        return np.array([nearest_float(s) for s in self.steps], dtype=np.float64)
 
     @cached_property
     def strides(self) -> IntArray:
@@ -120,9 +134,14 @@ class Lattice:
         return out
 
     def values(self, pts: IntArray) -> npt.NDArray[np.float64]:
-        """Joint values of index rows (float64; used only by world geometry)."""
+        """Joint values of index rows (float64; used only by world geometry).  An
+        infinite step (``steps_f``) gives inf or NaN, which the worlds leave to their
+        exact paths."""
         lo = np.array(self.lower, dtype=np.float64)
-        return lo[None, :] + np.asarray(pts, dtype=np.float64) * self.steps_f[None, :]
+        with np.errstate(over="ignore", invalid="ignore"):
+            out: npt.NDArray[np.float64] = (
+                lo[None, :] + np.asarray(pts, dtype=np.float64) * self.steps_f[None, :])
+        return out
 
     def adjacent(self, a: Point, b: Point) -> bool:
         d = [y - x for x, y in zip(a, b, strict=True)]
