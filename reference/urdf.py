@@ -39,6 +39,8 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
+from graspcert.reference.lattice import nearest_float
+
 FloatArray = npt.NDArray[np.float64]
 Shape = Literal["sphere", "box", "cylinder"]
 
@@ -101,6 +103,84 @@ def _dec(x: float) -> Fraction:
     """The decimal a URDF number stands for: its float's shortest round-trip form
     (docs/spatial.md, "Which sets meet")."""
     return Fraction(repr(float(x)))
+
+
+# a constant's arb ball is narrowed below 2^-CONST_BITS before it is rounded to float64
+CONST_BITS = 80
+MIMIC_LIMIT = Fraction(10) ** 300  # |multiplier|, |offset| of a composed <mimic> rule
+
+
+def _arb_float(x: Any) -> float:
+    """The float64 nearest to the midpoint of an arb ball (exactly: via its mantissa
+    and exponent)."""
+    man, exp = x.mid().man_exp()
+    return nearest_float(Fraction(int(man)) * Fraction(2) ** int(exp))
+
+
+def _accurate(build: Any, magnitude: Fraction) -> list[float]:
+    """Entries computed in arb by ``build()`` (a list of balls), at a precision that
+    grows with ``magnitude`` (the largest |angle|) until every ball's radius is below
+    2^-CONST_BITS, then rounded to float64: each entry is within u·|x| + 2^-CONST_BITS
+    + 2^-1075 of the exact value (u = 2^-53), whatever the angle
+    (docs/spatial.md, "Which sets meet")."""
+    from flint import arb, ctx
+
+    bits = max(0, abs(magnitude).numerator.bit_length() - abs(magnitude).denominator.bit_length()
+               + 1)
+    prec = 128 + bits
+    bound = arb(2) ** -CONST_BITS
+    while True:
+        with ctx.workprec(prec):
+            vals = build()
+            if all(v.rad() < bound for v in vals):
+                return [_arb_float(v) for v in vals]
+        prec *= 2
+
+
+def rotation_matrix(rpy: tuple[Fraction, Fraction, Fraction]) -> FloatArray:
+    """R = Rz(yaw) · Ry(pitch) · Rx(roll) of the exact decimal angles, each entry
+    within u·|x| + 2^-80 + 2^-1075 of the exact one (:func:`_accurate`), for any
+    finite angle: the float angle of 1e10 + 0.3 is 7.6e-7 off the decimal, the matrix
+    built here is not."""
+    if not any(rpy):
+        return np.eye(3)
+    from flint import arb
+
+    def cos_sin(q: Fraction) -> tuple[Any, Any]:
+        if q == 0:
+            return arb(1), arb(0)
+        s, c = (arb(q.numerator) / arb(q.denominator)).sin_cos()
+        return c, s
+
+    def build() -> list[Any]:
+        (cr, sr), (cp, sp), (cy, sy) = (cos_sin(q) for q in rpy)
+        return [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+                sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+                -sp, cp * sr, cp * cr]
+
+    return np.array(_accurate(build, max(abs(q) for q in rpy))).reshape(3, 3)
+
+
+def unit_axis(raw: tuple[Fraction, Fraction, Fraction], what: str) -> FloatArray:
+    """The exact unit axis raw/|raw| rounded to float64, each entry within u·|x| +
+    2^-80 + 2^-1075 of the exact one.  The decimals are first divided by their largest
+    magnitude (exactly, in Fractions), so nothing overflows or underflows on the way
+    (``0 1e154 1e154`` is (0, 1, 1)/√2; squares of 3e-162 would be subnormal); the zero
+    axis is refused."""
+    big = max(abs(v) for v in raw)
+    if big == 0:
+        raise URDFError(f"{what} is the zero vector")
+    b = [v / big for v in raw]
+    if sum(1 for v in b if v) == 1:  # an axis along a coordinate: exactly ±1
+        return np.array([float(v) for v in b])
+    from flint import arb
+
+    def build() -> list[Any]:
+        xs = [arb(v.numerator) / arb(v.denominator) for v in b]
+        inv = 1 / (xs[0] * xs[0] + xs[1] * xs[1] + xs[2] * xs[2]).sqrt()
+        return [x * inv for x in xs]
+
+    return np.array(_accurate(build, Fraction(1)))
 
 
 @dataclass(frozen=True)
@@ -317,14 +397,22 @@ def _exact_origins(data: bytes) -> _Origins:
 
 
 def _origin_checked(m: Any, ex: ExactOrigin, what: str) -> FloatArray:
-    """The float origin, after checking that it is the one the decimals ``ex`` give."""
+    """The origin the decimals ``ex`` give, after checking that yourdfpy read the same
+    numbers: its float matrix (built from the float angles) is compared with the one
+    the float angles of ``ex`` give, like with like.  What is returned is built from
+    the decimals instead: the rotation accurate to about an ulp (:func:`rotation_matrix`;
+    yourdfpy's is off by |angle|·u, 7.6e-7 for an angle of 1e10), the translation the
+    floats of the decimals."""
     a = _origin(m, what)
     want = np.eye(4)
     want[:3, :3] = _rpy_matrix(tuple(float(v) for v in ex.rpy))
     want[:3, 3] = [float(v) for v in ex.xyz]
     if not np.allclose(a, want, rtol=0.0, atol=1e-9 * (1.0 + float(np.max(np.abs(want))))):
         raise URDFError(f"{what}: <origin> reads differently twice (xyz/rpy unclear)")
-    return a
+    out = np.eye(4)
+    out[:3, :3] = rotation_matrix(ex.rpy)
+    out[:3, 3] = want[:3, 3]
+    return out
 
 
 def _rpy_matrix(rpy: tuple[float, ...]) -> FloatArray:
@@ -482,6 +570,9 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
             sq, oq = memo_q[j.mimic.joint]
             mq, fq = _dec(mult), _dec(off)
             memo_q[name] = (mq * sq if col >= 0 else Fraction(0), mq * oq + fq)
+            if max(abs(memo_q[name][0]), abs(memo_q[name][1])) > MIMIC_LIMIT:
+                raise URDFError(f"joint {name!r}: its value through <mimic> is beyond the "
+                                "numbers judged (|multiplier| or |offset| above 1e300)")
         else:
             got = (-1, 0.0, 0.0)
             memo_q[name] = (Fraction(0), Fraction(0))
@@ -545,12 +636,8 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
 
 
 def _axis(j: Any) -> tuple[float, float, float]:
-    a = _finite(j.axis if j.axis is not None else (1.0, 0.0, 0.0),
-                f"joint {j.name!r}: <axis>", 3)
-    norm = float(np.linalg.norm(a))
-    if norm == 0.0:
-        raise URDFError(f"joint {j.name!r}: <axis> is the zero vector")
-    u = a / norm
+    """The unit axis of a joint, from its decimals (:func:`unit_axis`)."""
+    u = unit_axis(_raw_axis(j), f"joint {j.name!r}: <axis>")
     return (float(u[0]), float(u[1]), float(u[2]))
 
 
