@@ -37,6 +37,7 @@ docs/spatial.md ("B_T without a full scan").
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
@@ -47,9 +48,14 @@ from flint import ctx
 
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
-from graspcert.reference.lattice import IntArray, Lattice, Point, exact
+from graspcert.reference.lattice import IntArray, Lattice, Point, exact, nearest_float
 from graspcert.reference.spatial_exact import ExactField, rational
-from graspcert.reference.urdf import ExactOrigin, LinkStep, UrdfArm, step_motions
+from graspcert.reference.urdf import (
+    ExactOrigin,
+    LinkStep,
+    UrdfArm,
+    step_motions,
+)
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -57,6 +63,21 @@ FloatArray = npt.NDArray[np.float64]
 BLOCK = 1 << 12  # configurations judged together by the float pass
 BROAD_ROWS = 256  # consecutive rows that share one broad-phase query (as reference.world)
 WALK_CHUNK = 1 << 15  # prefixes expanded together by the B_T walk
+_TINY = 2.0 ** -1000  # an absolute floor on the error bounds: covers every underflow
+
+
+def _norm(v: object) -> float:
+    """|v| of three floats, within an ulp, without overflowing on the way (math.hypot
+    scales; an infinite length is inf, never an error)."""
+    x, y, z = (float(c) for c in np.asarray(v, dtype=np.float64).reshape(3))
+    return math.hypot(x, y, z)
+
+
+def _off(x: float, q: Fraction) -> float:
+    """An upper bound on |x − q|: how far a float stands from the decimal it computes."""
+    if not math.isfinite(x):
+        return math.inf
+    return nearest_float(abs(Fraction(x) - q)) * (1.0 + 2.0 * sg.U) + _TINY
 
 
 @dataclass(frozen=True)
@@ -91,7 +112,7 @@ class _Body:
     @property
     def bound(self) -> float:
         """The radius of a ball round the core's centre holding the whole primitive."""
-        return float(np.linalg.norm(self.half)) + self.radius
+        return _norm(self.half) + self.radius
 
 
 @dataclass(frozen=True)
@@ -296,8 +317,9 @@ class SpatialArmWorld:
         self._bodies = tuple(bodies)
         self._group = self._rigid_groups()
         self.self_pairs = self._make_self_pairs()
-        self._scale, self._joint_size = self._bounds()
-        self.m1, self.m2 = sg.margins(self._scale, self._joint_size)
+        self._scale, self._joint_size, self._rot_err, self._pos_err = self._bounds()
+        self.m1, self.m2, self.m2p = sg.margins(self._scale, self._joint_size,
+                                                self._rot_err, self._pos_err)
 
         self._prepare_arrays()
         tests = self._make_tests()
@@ -380,23 +402,78 @@ class SpatialArmWorld:
             at = self._steps[at].parent
         return at
 
-    def _bounds(self) -> tuple[float, float]:
-        """S: a bound on every coordinate and radius the geometry meets; V: the sum of
-        |joint values| and the number of steps (see ``margins``)."""
+    def _bounds(self) -> tuple[float, float, float, float]:
+        """(S, V, E_R, E_T) for :func:`reference.spatial_geometry.margins`: S bounds
+        every coordinate and radius the geometry meets, V is the sum of |joint values|
+        and the number of steps; E_R bounds ‖R̃ − R‖_F and E_T bounds |p̃ − p| for every
+        float rotation and origin of a link, a primitive, a walk frame or the tool point
+        (docs/spatial.md, "Deciding exactly"; u = 2⁻⁵³).  Why they are bounds:
+
+        * numbers: a decimal's float is within u·|x| + 2⁻¹⁰⁷⁵ of it; a constant
+          rotation (``reference.urdf.rotation_matrix``) and a unit axis are within
+          u·|x| + 2⁻⁸⁰ + 2⁻¹⁰⁷⁵ per entry, so 2u in Frobenius norm (0 for no rpy);
+        * a chain joint's float value lower + k·step_f is within 8u·(|lower| + |upper|)
+          + 2⁻¹⁰⁰⁰ of lower + k·step (lower, step_f and k each rounded by u, the product
+          and the sum once each, k·step ≤ upper − lower); a value through a rule
+          offset + scale·q (mimic, held) adds |offset_f − offset| + |scale_f − scale|·|q|
+          (computed exactly) + |scale|·Δq + the rounding of the two operations;
+        * a revolute motion I + sin v·K + (1 − cos v)·K²: NumPy's sin and cos are within
+          4 ulps of 1 of the sine and cosine of the float value, and 1-Lipschitz, so off
+          by ≤ min(2, Δv) + 8u; with ‖K‖_F = ‖K²‖_F = √2, the axis off by 2u and the
+          rounding of K², of the products and sums, the rotation is off by
+          ≤ 3·min(2, Δv) + 100u; a prismatic slide v·k is off by ≤ 1.01·Δv + 4u·|v|;
+        * a product of two poses in float (4×4, the rotation a 3-term and the
+          translation a 4-term dot product per entry) adds ≤ 10u to the rotation's error
+          and ≤ 24u·s (s = max(S, 1)) to the translation's, and carries the factors'
+          errors additively: e ≤ e₁ + e₂ (to first order: every ‖R̃‖₂ ≤ 1 + 2⁻²⁰ when the
+          float pass is on), d ≤ d₁ + d₂ + e₁·|t₂|.  Three products per step (the
+          kinematics use two, the B_T walk's frames three) and three more (primitive
+          origin, tool point) are counted; Σ e·|t| ≤ E_R·S.
+        The totals are multiplied by 1.01 (the second-order terms and the rounding of
+        these sums themselves).
+        """
         lat = self.lattice
+        u = sg.U
         qmax = [max(abs(lo), abs(hi)) for lo, hi in zip(lat.lower, lat.upper, strict=True)]
-        reach = 0.0
+        dq = [8.0 * u * (abs(lo) + abs(hi)) + _TINY
+              for lo, hi in zip(lat.lower, lat.upper, strict=True)]
+        reach = rot = pos = 0.0
         for s in self._steps:
-            reach += float(np.linalg.norm(s.origin[:3, 3]))
-            if s.motion == "slide":
-                reach += abs(s.offset) + (abs(s.scale) * qmax[s.column] if s.column >= 0 else 0)
-        arm_part = max((float(np.linalg.norm(o[:3, 3])) + b.bound for o, b in
+            a = _norm(s.origin[:3, 3])
+            reach += a
+            pos += u * a + _TINY
+            if any(s.exact.rpy):
+                rot += 2.0 * u
+            if s.motion == "none":
+                continue
+            if s.column >= 0:
+                c = s.column
+                dv = (_off(s.offset, s.offset_q) + _off(s.scale, s.scale_q) * qmax[c]
+                      + abs(s.scale) * dq[c]
+                      + 2.0 * u * (abs(s.offset) + 2.0 * abs(s.scale) * (qmax[c] + dq[c])))
+                value = abs(s.offset) + abs(s.scale) * qmax[c] + dv
+            else:
+                dv = _off(s.offset, s.offset_q)
+                value = abs(s.offset) + dv
+            if s.motion == "rotate":
+                rot += 3.0 * min(2.0, dv) + 100.0 * u + 2.0 * u  # the axis too
+            else:
+                reach += value
+                pos += 1.01 * dv + 4.0 * u * value
+        products = 3 * len(self._steps) + 3
+        rot += 10.0 * u * products + 2.0 * u  # a primitive's own rpy
+        arm_part = max((_norm(o[:3, 3]) + b.bound for o, b in
                         zip(self.arm.primitive_origins, self._bodies, strict=False)),
                        default=0.0)
-        obst = max((float(np.linalg.norm([float(c) for c in b.centre_q])) + b.bound
+        prim_shift = max((u * _norm(o[:3, 3]) for o in self.arm.primitive_origins),
+                         default=0.0)
+        obst = max((_norm([nearest_float(c) for c in b.centre_q]) + b.bound
                     for b in self._bodies if b.obstacle >= 0), default=0.0)
-        scale = reach + arm_part + obst + float(np.linalg.norm(self.tool))
-        return scale, sum(qmax) + len(self._steps)
+        tool = _norm(self.tool)
+        scale = reach + arm_part + obst + tool
+        pos += prim_shift + u * tool + _TINY + rot * scale
+        pos += 24.0 * u * max(scale, 1.0) * products
+        return scale, sum(qmax) + len(self._steps), 1.01 * rot, 1.01 * pos
 
     def _prepare_arrays(self) -> None:
         bodies = self._bodies
@@ -511,8 +588,10 @@ class SpatialArmWorld:
     # --- float pass -------------------------------------------------------------------
 
     def _poses(self, pts: IntArray) -> FloatArray:
-        """The arm primitives' float poses (N, P, 4, 4)."""
-        out: FloatArray = self.arm.primitive_poses(self.lattice.values(pts))
+        """The arm primitives' float poses (N, P, 4, 4); inf or NaN, quietly, where a
+        value overflows (the float pass leaves such a row to the exact path)."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            out: FloatArray = self.arm.primitive_poses(self.lattice.values(pts))
         return out
 
     def _frames(self, poses: FloatArray, bodies: IntArray
@@ -585,7 +664,9 @@ class SpatialArmWorld:
         centre, rot, where = self._frames(poses, np.concatenate([ta, tb]))
         ca, cb = where[ta], where[tb]
         diff = centre[:, ca] - centre[:, cb]
-        near = np.einsum("nti,nti->nt", diff, diff) <= pairs.reach[ids][None, :] ** 2
+        with np.errstate(over="ignore", invalid="ignore"):  # NaN or inf: near, judged
+            reach = pairs.reach[ids][None, :]
+            near = ~(np.einsum("nti,nti->nt", diff, diff) > reach * reach)
         rsum, codes = pairs.rsum[ids], pairs.code[ids]
         for code in np.unique(codes).tolist():  # the cheap kinds first
             sel = np.flatnonzero(codes == code)
@@ -597,7 +678,7 @@ class SpatialArmWorld:
             meet, apart = sg.float_meet(
                 code // 3, code % 3, centre[rows, ca[tid]], rot[rows, ca[tid]], self._half[a],
                 centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b], rsum[tid],
-                self.m1, self.m2)
+                self.m1, self.m2p if code // 3 == sg.POINT else self.m2)
             meets[rows[meet]] = True
             hits[rows[meet], tid[meet]] = True
             open_ = ~meet & ~apart
@@ -662,23 +743,29 @@ class SpatialArmWorld:
     def tool_points(self, pts: IntArray) -> FloatArray:
         """The tool point in the base frame, (m, 3), float64 (for display)."""
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
-        tip = self.arm.tip_poses(self.lattice.values(pts))
-        out: FloatArray = tip[:, :3, :3] @ np.array(self.tool) + tip[:, :3, 3]
+        with np.errstate(over="ignore", invalid="ignore"):
+            tip = self.arm.tip_poses(self.lattice.values(pts))
+            out: FloatArray = tip[:, :3, :3] @ np.array(self.tool) + tip[:, :3, 3]
         return out
 
-    def _grasp_margin(self, obj: tuple[float, float, float], tolerance: float) -> float:
-        scale = self._scale + float(np.linalg.norm(obj)) + abs(float(tolerance))
-        return sg.margins(scale, self._joint_size)[1]
+    def _grasp_margins(self, obj: tuple[float, float, float],
+                       tolerance: float) -> tuple[float, float, float]:
+        """The margins of the grasp test and the B_T walk: those of the world
+        (:meth:`_bounds`) with the object and the tolerance in the scale."""
+        scale = self._scale + _norm(obj) + abs(float(tolerance))
+        return sg.margins(scale, self._joint_size, self._rot_err, self._pos_err)
 
     def _grasp_float(self, tool: FloatArray, obj: tuple[float, float, float],
                      tolerance: float) -> tuple[BoolArray, BoolArray]:
         """(surely grasps, unsure) from float tool points."""
-        m2 = self._grasp_margin(obj, tolerance)
-        w = tool - np.array(obj, dtype=np.float64)
-        d2 = np.einsum("ni,ni->n", w, w)
-        t2 = float(tolerance) ** 2
-        sure = d2 <= t2 - m2
-        return sure, ~sure & ~(d2 > t2 + m2)
+        m2 = self._grasp_margins(obj, tolerance)[2]  # a point against a point
+        with np.errstate(over="ignore", invalid="ignore"):  # NaN or inf: unsure
+            w = tool - np.array(obj, dtype=np.float64)
+            d2 = np.einsum("ni,ni->n", w, w)
+            tol = float(tolerance)
+            t2 = tol * tol
+            sure = d2 <= t2 - m2
+            return sure, ~sure & ~(d2 > t2 + m2)
 
     def _grasp_exact(self, k: Point, obj: tuple[float, float, float], tolerance: float) -> bool:
         self.exact_grasps += 1
@@ -749,7 +836,7 @@ class SpatialArmWorld:
         length = 0.0
         for li in path:
             g = g @ steps[li].origin
-            length += float(np.linalg.norm(steps[li].origin[:3, 3]))
+            length += _norm(steps[li].origin[:3, 3])
             if li in chain:
                 fixed.append(g)
                 lengths.append(length)
@@ -759,8 +846,11 @@ class SpatialArmWorld:
         lat = self.lattice
         slide = [max(abs(lo), abs(hi)) if steps[li].motion == "slide" else 0.0
                  for li, lo, hi in zip(chain, lat.lower, lat.upper, strict=True)]
-        tool = float(np.linalg.norm(self.tool))
-        reach = [sum(slide[k:]) + sum(lengths[k + 1:]) + tool for k in range(len(chain))]
+        tool = _norm(self.tool)
+        # an upper bound on the exact reach: the float lengths are within an ulp or two
+        # of the decimals' (and the sums round by (steps + 2)·u at most)
+        reach = [(sum(slide[k:]) + sum(lengths[k + 1:]) + tool) * (1.0 + 2.0 ** -30) + _TINY
+                 for k in range(len(chain))]
         return chain, fixed, reach
 
     def grasp_targets(self, obj: tuple[float, float, float], tolerance: float) -> list[Point]:
@@ -772,24 +862,26 @@ class SpatialArmWorld:
         margin.  The full points left are judged by :meth:`grasps` (exactly)."""
         chain, fixed, reach = self._walk_plan()
         lat = self.lattice
-        motions = [step_motions(self._steps[li], lat.lower[k] + np.arange(
-            lat.points[k], dtype=np.float64) * float(lat.steps[k])) for k, li in enumerate(chain)]
         objv = np.array(obj, dtype=np.float64)
-        m2 = self._grasp_margin(obj, tolerance)
+        m1 = self._grasp_margins(obj, tolerance)[0]
         tol = float(tolerance)
         found: list[Point] = []
         prefixes = np.zeros((1, 0), dtype=np.int64)
         poses = np.eye(4)[None]
-        for rows, frames in self._walk(0, prefixes, poses, chain, fixed, reach, motions,
-                                       objv, tol, m2):
-            tool = frames[:, :3, :3] @ np.array(self.tool) + frames[:, :3, 3]
-            ok = self._grasps_from(rows, tool, obj, tolerance)
-            found.extend(tuple(int(v) for v in r) for r in rows[ok])
+        with np.errstate(over="ignore", invalid="ignore"):  # inf, NaN: kept, judged exactly
+            motions = [step_motions(self._steps[li], lat.lower[k] + np.arange(
+                lat.points[k], dtype=np.float64) * lat.steps_f[k])
+                for k, li in enumerate(chain)]
+            for rows, frames in self._walk(0, prefixes, poses, chain, fixed, reach, motions,
+                                           objv, tol, m1):
+                tool = frames[:, :3, :3] @ np.array(self.tool) + frames[:, :3, 3]
+                ok = self._grasps_from(rows, tool, obj, tolerance)
+                found.extend(tuple(int(v) for v in r) for r in rows[ok])
         return found
 
     def _walk(self, k: int, prefixes: IntArray, poses: FloatArray, chain: list[int],
               fixed: list[FloatArray], reach: list[float], motions: list[FloatArray],
-              obj: FloatArray, tol: float, m2: float) -> Iterator[tuple[IntArray, FloatArray]]:
+              obj: FloatArray, tol: float, m1: float) -> Iterator[tuple[IntArray, FloatArray]]:
         """Yield (full index rows, tip poses) in lexicographic order."""
         n = len(chain)
         frames = poses @ fixed[k]
@@ -797,7 +889,11 @@ class SpatialArmWorld:
             yield prefixes, frames
             return
         w = frames[:, :3, 3] - obj
-        keep = np.einsum("ni,ni->n", w, w) <= (reach[k] + tol) ** 2 + m2
+        # dropped only when farther than R_k + tol by the length margin m1: the frame
+        # origin is within m1/16 of the exact one; NaN or inf keeps the prefix
+        bound = reach[k] + tol + m1
+        with np.errstate(over="ignore", invalid="ignore"):
+            keep = ~(np.einsum("ni,ni->n", w, w) > bound * bound)
         prefixes, frames = prefixes[keep], frames[keep]
         p = len(motions[k])
         step = max(1, WALK_CHUNK // p)
@@ -808,4 +904,4 @@ class SpatialArmWorld:
                                    np.tile(np.arange(p, dtype=np.int64), len(pre))[:, None]],
                                   axis=1)
             yield from self._walk(k + 1, rows, moved, chain, fixed, reach, motions,
-                                  obj, tol, m2)
+                                  obj, tol, m1)

@@ -31,6 +31,7 @@ The pair kinds, with r the sum of the two radii:
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
@@ -63,31 +64,88 @@ EDGE_START = np.array(_EDGE_START)  # (12, 3): times the half sizes, the edge's 
 EDGE_DIR = 2.0 * np.eye(3)[_EDGE_AXIS]  # (12, 3): times the half sizes, its direction
 
 
-def margins(scale: float, joint_size: float) -> tuple[float, float]:
-    """The float pass's margins ``(m1, m2)`` on lengths and on squared lengths.
+U = 2.0 ** -53  # float64's unit roundoff
+MAX_SCALE = 2.0 ** 200  # beyond this scale the float pass is off (squares could overflow)
+MAX_ROTATION_ERROR = 2.0 ** -20  # and beyond this error on a float rotation
+PAD = 1e-9  # the relative padding kept on top of the proven bound
 
-    Why they bound the rounding error.  ``scale`` S bounds every coordinate the
-    geometry meets (every core point of the arm, reached through all its
-    translations, every obstacle point, every radius), and ``joint_size`` V bounds
-    the sum of |joint values| plus the number of kinematic steps.  In float64 each
-    operation rounds by a relative u = 2⁻⁵³ ≈ 1.1e-16:
 
-    * a pose (a product of at most V rotations and translations, with cosines and
-      sines of joint values that are themselves rounded by u·|value|) is off by at
-      most a few·V·u in its rotation entries and a few·V·u·S in its translation;
-    * every float quantity below is a fixed, short polynomial in those (ends of a
-      segment, a point's coordinates in a box's frame, a support gap along a unit
-      axis, a squared distance), so its error is at most some tens of V·u·S for a
-      length and V·u·S² for a squared length; the one division whose conditioning
-      is not bounded by S, the line distance of two segments, is only used when
-      sin²(angle) ≥ COND, where it adds a factor 1/sin(angle) ≤ 10³.
+def margins(scale: float, joint_size: float, rot_err: float = 0.0,
+            pos_err: float = 0.0) -> tuple[float, float, float]:
+    """The float pass's margins ``(m1, m2, m2p)``: on lengths, on squared lengths for a
+    pair with a segment (segment–segment, segment–box), and on squared lengths for a
+    pair with a point (point–point, point–segment, point–box, and the grasp); or all
+    three infinite: the float pass is off (docs/spatial.md, "Deciding exactly", step 1).
 
-    ``m1 = 1e-9·S·(1 + V)`` and ``m2 = 1e-9·S²·(1 + V)`` exceed these bounds by more
-    than a factor 10³, so an answer given with these margins is the exact one.
-    A value that overflowed or is NaN never passes a margin test.
+    The arguments: ``scale`` S bounds every coordinate the geometry meets (every core
+    point of the arm, reached through all its translations, every obstacle point, every
+    half size and radius; for the grasp the object and the tolerance too);
+    ``joint_size`` V is the sum of the joints' largest |values| plus the number of
+    kinematic steps; ``rot_err`` E_R bounds ‖R̃ − R‖_F for every float rotation of a
+    link or a primitive (R̃ float, R exact) and ``pos_err`` E_T bounds |p̃ − p| for
+    every float origin.  The caller proves E_R and E_T
+    (``reference.spatial.SpatialArmWorld._bounds``: decimal→float64 rounding, the
+    accurate constants of ``reference.urdf``, NumPy's sin and cos within 4 ulps of 1,
+    every product's rounding, added along the chain).  Write s = max(S, 1) (so that
+    underflow, at most 2⁻¹⁰⁷⁵ per operation, is negligible: every margin has an
+    absolute floor), u = 2⁻⁵³ and
+
+        L = E_T + 2·(E_R + 4u)·s,
+
+    a bound on how far any float core point c̃ + R̃·h' (|h'| ≤ s: a segment end, a box
+    corner, a point along an axis) lies from the exact one; ρ = E_R + 4u bounds the
+    relative error of every direction (a segment's, a box's axes), and ρ·s ≤ L/2.
+    Exact coordinates are ≤ s, float ones ≤ 2s (the guard keeps L ≤ 2⁻²⁰·s).  Then,
+    kernel by kernel (each predicate is the sign of one of these quantities against a
+    margin; every quantity is ≤ 9s²):
+
+    * point–point, point–segment, point–box: the vector from a core to the point is
+      off by δ ≤ 5L + 23u·s; the float clamped parameter of a segment moves the witness
+      by ≤ 8L + 17u·s (|d|·|Δt|: the numerator (p − a)·d carries relative errors only);
+      a squared length is then off by ≤ 2·3s·δ + δ² + 28u·s², with the witness's shift:
+      ≤ 2⁸·L·s + 2⁸·L² + 2¹⁰·u·s² (m2p);
+    * segment–segment, and a segment against a box's twelve edges (in the box's frame,
+      its ends off by L' = 5L + 20u·s, its direction by 2ρ): ``bmin`` as above; the line
+      distance (sin² ≥ COND) is |r·n̂|, off by 2L' + |r|·|Δn̂| with |Δn̂| ≤ 2|Δn|/|n| ≤
+      4.1·10³·2ρ, so ≤ 1.3·10⁴·L, its square by ≤ 7.8·10⁴·L·s; bmin − 4·den/(a + e) is
+      off by bmin's error plus 64·ρ·s²; where the interior critical point is judged
+      outside the square it may in truth lie inside, within |d|·|Δs| ≤ 2·10⁷·L +
+      4.4·10⁸·u·s of its edge (two factors 1/sin ≤ 10³), and the least value is then
+      at most that squared below bmin: ≤ 2¹⁷·L·s + 2⁴⁹·L² + 2¹⁸·u·s² (m2);
+    * segment–box and box–box gaps along an axis n̂ (any float vector will do: the
+      exact gap along it bounds the distance from below), and witness points inside a
+      box: off by ≤ 9L + 2.1·10⁴·u·s (a segment's own extent along a float cross axis
+      included); the prefilter's bounding spheres and the broad phase's boxes by
+      ≤ 2L + 20u·s: ≤ 16·L + 2¹⁶·u·s (m1).
+
+    The kernels' own rounding is in the u·s and u·s² terms (short computations on
+    numbers ≤ a few s, with at most the factor 10³ = COND^(-1/2) of a division, twice
+    for the parameter s).  The margins are these bounds plus the padding kept from
+    before, PAD·s·(1 + V) on lengths and PAD·s²·(1 + V) on squares.
+
+    The guard: if any bound is not finite, s > MAX_SCALE (2²⁰⁰: the kernels form
+    products of up to five lengths, ≤ 2¹⁰¹⁰), E_R > 2⁻²⁰ or L > 2⁻²⁰·s, the float pass
+    is off: the margins are infinite, so no margin test can pass, and every test goes
+    to the exact path.  A value that overflowed or is NaN never passes a margin test
+    either (``float_meet`` checks its inputs; the callers' comparisons are False on
+    NaN in the deciding direction).
     """
+    inf = math.inf
+    off = inf, inf, inf
+    if not all(math.isfinite(x) for x in (scale, joint_size, rot_err, pos_err)):
+        return off
     s = max(scale, 1.0)
-    return 1e-9 * s * (1.0 + joint_size), 1e-9 * s * s * (1.0 + joint_size)
+    if s > MAX_SCALE or rot_err > MAX_ROTATION_ERROR:
+        return off
+    length = pos_err + 2.0 * (rot_err + 4.0 * U) * s
+    if length > MAX_ROTATION_ERROR * s:
+        return off
+    pad = PAD * (1.0 + joint_size)
+    m1 = 16.0 * length + 2.0 ** 16 * U * s + pad * s
+    m2 = 2.0 ** 17 * length * s + 2.0 ** 49 * length * length + 2.0 ** 18 * U * s * s
+    m2p = 2.0 ** 8 * length * s + 2.0 ** 8 * length * length + 2.0 ** 10 * U * s * s
+    out = m1, m2 + pad * s * s, m2p + pad * s * s
+    return out if all(math.isfinite(m) for m in out) else off
 
 
 # --------------------------------------------------------------------------------------
@@ -137,8 +195,8 @@ def float_segment_segment(a1: FloatArray, d1: FloatArray, a2: FloatArray,
         s = np.clip((b * t - c) / a, 0.0, 1.0)
         w = (a1 + s[..., None] * d1) - (a2 + t[..., None] * d2)
         upper = np.minimum(bmin, _dot(w, w))
-        rn = _dot(r, n)
-        line = np.where(well, rn * rn / safe, -np.inf)
+        rn = _dot(r, n) / np.sqrt(safe)  # r·n̂: (r·n)² itself could overflow
+        line = np.where(well, rn * rn, -np.inf)
         # how far off s_line and t_line may be: their numerators are off by a few
         # u·|r|·|d1|·|d2|² (resp. |d1|²·|d2|), nn is |d1|²|d2|²·sin², sin² ≥ COND
         slack = 1e-12 * np.sqrt(_dot(r, r)) * a * e / safe
@@ -603,7 +661,20 @@ def float_meet(kind_a: int, kind_b: int, ca: FloatArray, ra: FloatArray, ha: Flo
                m1: float, m2: float) -> tuple[BoolArray, BoolArray]:
     """(surely meet, surely apart) for K pairs of cores of the given kinds (ordered
     kind_a ≤ kind_b): centres (K, 3), rotations (K, 3, 3) whose columns are the axes,
-    half sizes (K, 3), radius sums (K,)."""
+    half sizes (K, 3), radius sums (K,).  A pair with a non-finite input is neither
+    (docs/spatial.md, "Deciding exactly": the float pass never decides on inf or NaN)."""
+    finite = (np.isfinite(ca).all(axis=-1) & np.isfinite(cb).all(axis=-1)
+              & np.isfinite(ra).all(axis=(-2, -1)) & np.isfinite(rb).all(axis=(-2, -1))
+              & np.isfinite(ha).all(axis=-1) & np.isfinite(hb).all(axis=-1)
+              & np.isfinite(rsum))
+    with np.errstate(over="ignore", invalid="ignore"):
+        meet, apart = _float_meet(kind_a, kind_b, ca, ra, ha, cb, rb, hb, rsum, m1, m2)
+    return meet & finite, apart & finite
+
+
+def _float_meet(kind_a: int, kind_b: int, ca: FloatArray, ra: FloatArray, ha: FloatArray,
+                cb: FloatArray, rb: FloatArray, hb: FloatArray, rsum: FloatArray,
+                m1: float, m2: float) -> tuple[BoolArray, BoolArray]:
     r2 = rsum * rsum
     if kind_a == BOX:
         return float_box_box(ca, ra, ha, cb, rb, hb, m1)
