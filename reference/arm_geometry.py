@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from graspcert.reference.exact_trig import ExpSum, sign
+from graspcert.reference.lattice import nearest_float
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -235,7 +236,8 @@ class FloatGeometry(Geometry[Approx, FloatPoint, Tri]):
         return self.consts([c])
 
     def consts(self, cs: Sequence[Fraction]) -> Approx:
-        v = np.array([float(c) for c in cs], dtype=np.float64)  # correctly rounded
+        # correctly rounded; beyond the float range ±inf with an infinite radius (unsure)
+        v = np.array([nearest_float(c) for c in cs], dtype=np.float64)
         return Approx(v, REL * np.abs(v) + TINY)
 
     def point(self, x: Fraction, y: Fraction) -> FloatPoint:

@@ -19,7 +19,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.reference.lattice import IntArray, Lattice, exact
+from graspcert.reference.lattice import IntArray, Lattice, exact, nearest_float
 
 MAX_STENCIL = 250_000
 
@@ -76,13 +76,14 @@ def _sqrt_estimate(x: Fraction) -> float:
     tiny step) the root is taken in decimal arithmetic, which has no such limit, so the
     caller's one-ulp-at-a-time search starts next to the answer.
     """
-    f = float(x)
-    if f >= sys.float_info.min:
+    f = nearest_float(x)
+    if sys.float_info.min <= f < math.inf:
         return math.sqrt(f)
     with decimal.localcontext() as ctx:
         ctx.prec = 40
+        ctx.Emax = decimal.MAX_EMAX
         root = (decimal.Decimal(x.numerator) / decimal.Decimal(x.denominator)).sqrt()
-    return float(root)
+    return float(root)  # inf when even the root is beyond float64
 
 
 def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
@@ -98,11 +99,13 @@ def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
     )
     if exact(radius) ** 2 < worst:
         need = _sqrt_estimate(worst)
-        while exact(need) ** 2 < worst:
+        while need < math.inf and exact(need) ** 2 < worst:
             need = math.nextafter(need, math.inf)
+        least = (f"use at least {need!r}" if need < math.inf
+                 else "no float64 radius is that large")
         raise StencilError(
             f"{radius!r} is less than one lattice move (the ball must hold the blocked "
-            f"next point); use at least {need!r}"
+            f"next point); {least}"
         )
 
 

@@ -41,7 +41,7 @@ from graspcert.reference.arm_geometry import (
     joint_radii,
 )
 from graspcert.reference.exact_trig import UndecidedSign
-from graspcert.reference.lattice import IntArray, Lattice, exact
+from graspcert.reference.lattice import IntArray, Lattice, exact, nearest_float
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -159,27 +159,34 @@ class CSpaceWorld:
         if self.balls:
             vals = self.lattice.values(pts)
             balls: list[int] = list(range(len(self.balls)))
-            if self.broad_phase:
+            if self.broad_phase:  # a NaN value (an infinite step) keeps every ball
                 vlo, vhi = vals.min(axis=0), vals.max(axis=0)
-                balls = np.flatnonzero(np.all((self._ball_lo <= vhi) & (self._ball_hi >= vlo),
-                                              axis=1)).tolist()
+                balls = np.flatnonzero(~np.any((self._ball_lo > vhi) | (self._ball_hi < vlo),
+                                               axis=1)).tolist()
             for j in balls:
                 out |= self._in_ball(pts, vals, self.balls[j])
         return out
 
     def _in_ball(self, pts: IntArray, vals: FloatArray, ball: Ball) -> BoolArray:
         c = np.array(ball.center, dtype=np.float64)
-        d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
-        r2 = ball.radius**2
-        inside: BoolArray = d2 <= r2
         # float rounding can only matter within a tiny band round the sphere: decide
         # those points exactly.  The band is fixed by the lattice, not by the batch (the
         # same point gets the same answer in any batch): a joint value lower + k*step is
-        # rounded by up to an ulp of |lower| + |upper|, however small the value is.
-        span = sum((abs(lo) + abs(hi)) ** 2 for lo, hi in zip(self.lattice.lower,
-                                                               self.lattice.upper, strict=True))
-        scale = float(np.sum(c**2)) + r2 + span * len(c) + 1.0
-        near = np.abs(d2 - r2) <= 1e-9 * scale
+        # rounded by up to 8 ulps of |lower| + |upper|, however small the value is, and
+        # the sum of n squares by (n + 19)·u of |lower| + |upper| + |centre| squared,
+        # far below 1e-9 of the scale for any n of a lattice (docs/model.md, "Worlds").
+        # Squares are taken in NumPy (no OverflowError for 1e200); a square or a sum that
+        # overflows, and a NaN, is decided exactly too.
+        with np.errstate(over="ignore", invalid="ignore"):
+            diff = vals - c[None, :]
+            d2 = np.sum(diff * diff, axis=1)
+            r = np.float64(ball.radius)
+            r2 = r * r
+            inside: BoolArray = d2 <= r2
+            span_j = np.array([abs(lo) + abs(hi) for lo, hi in zip(
+                self.lattice.lower, self.lattice.upper, strict=True)], dtype=np.float64)
+            scale = np.sum(c * c) + r2 + np.sum(span_j * span_j) * len(c) + 1.0
+            near = ~(np.abs(d2 - r2) > 1e-9 * scale) | ~np.isfinite(d2)
         for j in np.flatnonzero(near):
             inside[j] = self._in_ball_exact(pts[j], ball)
         return inside
@@ -200,14 +207,17 @@ class CSpaceWorld:
 def forward_kinematics(
     angles: FloatArray, links: tuple[float, ...], base: tuple[float, float]
 ) -> FloatArray:
-    """Joint positions, shape (m, n+1, 2): joint i's angle is relative to link i-1."""
-    theta = np.cumsum(angles, axis=1)
-    steps = np.stack(
-        [np.cos(theta) * np.array(links), np.sin(theta) * np.array(links)], axis=2
-    )
-    pos = np.zeros((angles.shape[0], len(links) + 1, 2))
-    pos[:, 0, :] = base
-    pos[:, 1:, :] = base + np.cumsum(steps, axis=1)
+    """Joint positions, shape (m, n+1, 2): joint i's angle is relative to link i-1.
+    A non-finite angle or an overflow gives inf or NaN, quietly: the world's float
+    checks take it as unsure."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        theta = np.cumsum(angles, axis=1)
+        steps = np.stack(
+            [np.cos(theta) * np.array(links), np.sin(theta) * np.array(links)], axis=2
+        )
+        pos = np.zeros((angles.shape[0], len(links) + 1, 2))
+        pos[:, 0, :] = base
+        pos[:, 1:, :] = base + np.cumsum(steps, axis=1)
     return pos
 
 
@@ -303,12 +313,13 @@ def _obstacle_boxes(checks: tuple[Check, ...]) -> tuple[int, IntArray, FloatArra
     links: list[int] = []
     for c in checks:
         if isinstance(c, DiscCheck):
-            x, y, r = float(c.center[0]), float(c.center[1]), math.sqrt(float(c.r2))
+            x, y = nearest_float(c.center[0]), nearest_float(c.center[1])
+            r = math.sqrt(nearest_float(c.r2))
             boxes.append((x - r, x + r, y - r, y + r))
             sizes.append(abs(x) + abs(y) + r)
         elif isinstance(c, EdgeCheck):
-            xs = (float(c.a[0]), float(c.b[0]))
-            ys = (float(c.a[1]), float(c.b[1]))
+            xs = (nearest_float(c.a[0]), nearest_float(c.b[0]))
+            ys = (nearest_float(c.a[1]), nearest_float(c.b[1]))
             boxes.append((min(xs), max(xs), min(ys), max(ys)))
             sizes.append(max(map(abs, xs + ys)))
         else:
