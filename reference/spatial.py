@@ -50,12 +50,7 @@ from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
 from graspcert.reference.lattice import IntArray, Lattice, Point, exact, nearest_float
 from graspcert.reference.spatial_exact import ExactField, rational
-from graspcert.reference.urdf import (
-    ExactOrigin,
-    LinkStep,
-    UrdfArm,
-    step_motions,
-)
+from graspcert.reference.urdf import ExactOrigin, LinkStep, UrdfArm, step_motions
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]

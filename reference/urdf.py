@@ -376,23 +376,35 @@ def _exact_origins(data: bytes) -> _Origins:
     root = etree.parse(io.BytesIO(data), parser=etree.XMLParser(remove_blank_text=True))
     robot = root.getroot()
 
-    def origin(el: Any) -> ExactOrigin:
+    def origin(el: Any) -> ExactOrigin | None:
+        """The decimals, or None for a number that is not finite (``1e400``, ``nan``:
+        ``_build`` refuses such an origin in the body, from yourdfpy's matrix, as
+        before; elsewhere in the tree it does not matter)."""
         if el is None:
             return ExactOrigin()
 
-        def three(key: str) -> Exact3:
-            vals = [_dec(float(t)) for t in el.get(key, default="0 0 0").split()]
+        def three(key: str) -> Exact3 | None:
+            vals = [float(t) for t in el.get(key, default="0 0 0").split()]
             if len(vals) != 3:
                 raise URDFError(f"<origin {key}>: expected 3 numbers")
-            return (vals[0], vals[1], vals[2])
+            if not all(math.isfinite(v) for v in vals):
+                return None
+            return (_dec(vals[0]), _dec(vals[1]), _dec(vals[2]))
 
-        return ExactOrigin(three("xyz"), three("rpy"))
+        xyz, rpy = three("xyz"), three("rpy")
+        return None if xyz is None or rpy is None else ExactOrigin(xyz, rpy)
 
-    joints = {j.get("name"): origin(j.find("origin")) for j in robot.findall("joint")}
+    joints: dict[str, ExactOrigin] = {}
+    for j in robot.findall("joint"):
+        got = origin(j.find("origin"))
+        if got is not None:
+            joints[j.get("name")] = got
     colls: dict[tuple[str, int], ExactOrigin] = {}
     for lk in robot.findall("link"):
         for i, c in enumerate(lk.findall("collision")):
-            colls[(lk.get("name"), i)] = origin(c.find("origin"))
+            got = origin(c.find("origin"))
+            if got is not None:
+                colls[(lk.get("name"), i)] = got
     return joints, colls
 
 
@@ -438,9 +450,10 @@ def _parse(data: bytes, where: str) -> Any:
     level = log.level
     log.setLevel(logging.CRITICAL)  # its recovery notes are not ours to print
     try:
-        urdf = yourdfpy.URDF.load(io.BytesIO(data), build_scene_graph=False,
-                                  build_collision_scene_graph=False, load_meshes=False,
-                                  load_collision_meshes=False)
+        with np.errstate(all="ignore"):  # an inf or NaN origin: refused below, quietly
+            urdf = yourdfpy.URDF.load(io.BytesIO(data), build_scene_graph=False,
+                                      build_collision_scene_graph=False, load_meshes=False,
+                                      load_collision_meshes=False)
     except Exception as exc:  # yourdfpy raises whatever its parsing meets
         msg = " ".join(str(exc).split()) or type(exc).__name__
         raise URDFError(f"{where}: not a readable URDF ({msg})") from None

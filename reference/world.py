@@ -172,7 +172,7 @@ class CSpaceWorld:
         # float rounding can only matter within a tiny band round the sphere: decide
         # those points exactly.  The band is fixed by the lattice, not by the batch (the
         # same point gets the same answer in any batch): a joint value lower + k*step is
-        # rounded by up to 8 ulps of |lower| + |upper|, however small the value is, and
+        # rounded by up to 8u·(|lower| + |upper|), however small the value is, and
         # the sum of n squares by (n + 19)·u of |lower| + |upper| + |centre| squared,
         # far below 1e-9 of the scale for any n of a lattice (docs/model.md, "Worlds").
         # Squares are taken in NumPy (no OverflowError for 1e200); a square or a sum that

@@ -23,7 +23,7 @@ from graspcert.api import run
 from graspcert.reference.lattice import Lattice
 from graspcert.reference.scenario import ScenarioError, load
 from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
-from graspcert.reference.urdf import URDFError, UrdfArm, loads_urdf
+from graspcert.reference.urdf import UrdfArm, URDFError, loads_urdf
 from graspcert.reference.world import Ball, Circle, CSpaceWorld, PlanarArmWorld
 
 SPHERE = ('<collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.05"/></geometry>'
@@ -220,6 +220,16 @@ def test_a_mimic_rule_of_1e300_is_judged() -> None:
         warnings.simplefilter("error")
         assert w.forbidden(rows).tolist() == [False, True, False]
     assert w.forbidden_exact(rows).tolist() == [False, True, False]
+
+
+@pytest.mark.parametrize("origin", ['xyz="1e400 0 0"', 'rpy="0 nan 0"'])
+def test_an_origin_beyond_float64_is_refused_in_one_line(origin: str) -> None:
+    """A number that is no finite float64 is refused as before, naming the joint;
+    reading the decimals once raised a ValueError first."""
+    text = _two_joints().replace('<axis xyz="0 0 1"/><limit lower="0"',
+                                 f'<origin {origin}/><axis xyz="0 0 1"/><limit lower="0"', 1)
+    with pytest.raises(URDFError, match=r"^joint 'j1': <origin> needs finite xyz and rpy"):
+        loads_urdf(text, "base", "l2")
 
 
 def test_a_tolerance_beyond_the_float_squares() -> None:
