@@ -9,7 +9,10 @@ which grasp, is decided exactly for the model of docs/spatial.md ("Which sets me
    (:meth:`SpatialArmWorld._nearby`; docs/spatial.md "Broad phase: many obstacles");
 1. a float64 pass, vectorised over configurations and primitive pairs, with a
    bounding-sphere prefilter; it answers a pair only where the answer is clear by a
-   margin that bounds its rounding error (:func:`reference.spatial_geometry.margins`);
+   margin proven to bound its rounding error for the numbers given
+   (:meth:`SpatialArmWorld._bounds`, :func:`reference.spatial_geometry.margins`), never
+   on an inf or a NaN; for a world whose bounds are not finite, or whose scale is
+   beyond 2²⁰⁰, the float pass is off and every test goes to step 2;
 2. the pairs it leaves open, per configuration, in python-flint ``arb`` balls: the
    poses rebuilt from the decimals (joint value ``lower + k·step`` as a Fraction,
    cosines and sines in arb, axes normalised in arb), from 128 bits doubling up to

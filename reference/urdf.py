@@ -20,6 +20,12 @@ batch of configurations.
 * ``rpy`` is roll, pitch, yaw about the fixed x, y, z axes (R = Rz(y) Ry(p) Rx(r));
   ``<axis>`` defaults to 1 0 0 and is normalised; a joint's child frame is
   parent · origin · motion(value).
+* The float constants of the kinematics come from the decimals the numbers stand for
+  (docs/spatial.md, "Which sets meet"): each unit axis and each constant rotation is
+  computed in arb and rounded, so it is within about an ulp of the exact one whatever
+  the magnitudes (an axis ``0 1e154 1e154``, an rpy of 1e10 + 0.3); translations are
+  the floats of the decimals.  A ``<mimic>`` rule composed to a multiplier or offset
+  beyond 1e300 in magnitude is refused.
 
 The verifier has its own parser and kinematics (``verifier/urdf.py``); the two are
 compared in ``tests/test_urdf_agree.py``.
