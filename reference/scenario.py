@@ -236,7 +236,14 @@ def _joint_bounds(sp: dict[str, Any], key: str,
                 raise ScenarioError(
                     f"space.{key}: missing, and joint {j.name!r} is continuous (no limits "
                     "to default to): give space.lower and space.upper")
-        return tuple(j.limits[side] for j in joints if j.limits is not None)
+        out = tuple(j.limits[side] for j in joints if j.limits is not None)
+        for i, (v, j) in enumerate(zip(out, joints, strict=True)):
+            if not abs(v) <= NUMBER_LIMIT:  # the header's numbers are held to it
+                raise ScenarioError(
+                    f"space.{key}: missing, and the limit {v!r} of joint {j.name!r} it "
+                    f"defaults to is beyond the limit |x| <= {NUMBER_LIMIT:g}: give "
+                    f"space.{key}[{i}]")
+        return out
     vals = _numbers(f"space.{key}", sp[key], len(joints))
     for i, (v, j) in enumerate(zip(vals, joints, strict=True)):
         if j.limits is None:

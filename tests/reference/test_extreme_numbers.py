@@ -239,15 +239,26 @@ def test_a_tolerance_beyond_the_float_squares() -> None:
     assert not w.grasps(EVERY, (1e200, 0.0, 0.0), 1e199).any()
 
 
-def test_a_lattice_move_beyond_float64_is_refused_in_one_line(tmp_path: Path) -> None:
-    """The space defaults to the URDF's limits ±1e300: a move of 2e300 that the sensor
-    radius must cover; the message once crashed squaring it in float."""
+def test_space_bounds_defaulting_to_limits_beyond_1e100_are_refused(tmp_path: Path) -> None:
+    """The space defaults to the URDF's limits ±1e300, beyond what a header may carry
+    (the verifier's GEOMETRY_LIMIT): refused naming the joint, as the verifier would."""
     toml = "\n".join(line for line in SCENARIO.splitlines()
-                     if not line.startswith(("lower", "upper"))).replace(
-        "points = [7, 3]", "points = [2, 3]")
+                     if not line.startswith(("lower", "upper")))
+    path = _scenario(tmp_path, _two_joints(lower="-1e300", upper="1e300"), toml)
+    with pytest.raises(ScenarioError, match=r"space\.lower: missing, and the limit -1e\+300 "
+                                            r"of joint 'j1' .* give space\.lower\[0\]"):
+        load(path)
+
+
+def test_a_lattice_move_beyond_float64_squares_is_refused_in_one_line(tmp_path: Path) -> None:
+    """A move of 2e100 that the sensor radius must cover: the message once crashed
+    squaring such a move in float."""
+    toml = SCENARIO.replace("lower = [0.0, -1.0]", "lower = [-1e100, -1.0]").replace(
+        "upper = [3.0, 1.0]", "upper = [1e100, 1.0]").replace(
+        "points = [7, 3]", "points = [2, 3]").replace("[[3.0, 0.0]]", "[[1e100, 0.0]]")
     path = _scenario(tmp_path, _two_joints(lower="-1e300", upper="1e300"), toml)
     with pytest.raises(ScenarioError, match=r"sensor\.radius: 1\.0 is less than one lattice "
-                                            r"move .*use at least 2e\+300"):
+                                            r"move .*use at least 2e\+100"):
         load(path)
 
 
