@@ -665,7 +665,7 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
     with np.errstate(all="ignore"):  # a step beyond float64: inf, which settles nothing
         values = [float(lattice.lower[j]) + np.arange(lattice.points[j], dtype=np.float64)
                   * _float(lattice.steps[j]) for j in range(n)]
-    trig = [(np.cos(v), np.sin(v)) for v in values]
+        trig = [(np.cos(v), np.sin(v)) for v in values]
     head, chain = _chain(world)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
