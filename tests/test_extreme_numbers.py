@@ -398,4 +398,7 @@ def test_header_numbers_out_of_range_are_refused_alike(base: dict[str, Any], key
     _set(hdr["scenario"], key, value)
     typed, problems = type_header(hdr)
     v_refused = typed is None or typed.world is None or bool(problems)
-    assert (p_refused, v_refused) == (refused, refused), problems
+    assert (p_refused, v_refused) == (refused, refused), (
+        f"{key} = {value!r}: the producer {'refused' if p_refused else 'accepted'} it, the "
+        f"verifier {'refused' if v_refused else 'accepted'} it (problems {problems}); both "
+        f"should {'refuse' if refused else 'accept'} it")

@@ -157,8 +157,8 @@ def _checks(report: Record) -> set[tuple[str, str | None]]:
 def _rejected(proc: subprocess.CompletedProcess[str], report: Record, *want: tuple[str, str]
               ) -> None:
     assert report["status"] == "REJECTED" and proc.returncode == 1, (
-        f"{report['status']} (exit {proc.returncode}): {report.get('error', '')}"
-        f"{proc.stderr[-400:]}")
+        f"expected REJECTED (exit 1) naming {sorted(want)}; got {report['status']} (exit "
+        f"{proc.returncode}) {report.get('error', '')} {proc.stderr[-400:]}")
     missing = set(want) - _checks(report)
     assert not missing, (f"missing {sorted(missing)}; the verifier reported "
                          f"{sorted(_checks(report))}")
@@ -166,7 +166,8 @@ def _rejected(proc: subprocess.CompletedProcess[str], report: Record, *want: tup
 
 def _accepted(proc: subprocess.CompletedProcess[str], report: Record) -> None:
     assert report["status"] == "ACCEPTED" and proc.returncode == 0, (
-        f"{report['status']} (exit {proc.returncode}): {report.get('error', '')} "
+        f"expected ACCEPTED (exit 0); got {report['status']} (exit {proc.returncode}) "
+        f"{report.get('error', '')} "
         f"{[(v['invariant'], v['check'], v['message']) for v in report.get('violations', [])][:3]}")
 
 
@@ -262,7 +263,9 @@ def test_the_honest_run_beside_the_1e10_yaw_is_accepted(tmp_path: Path) -> None:
     assert [r for r in scene.rows() if forbidden3(scene, r)] == [(0, 0), (0, 1), (0, 2)]
     run = _run(_spec(chain, RPY_SPACE, [RPY_SPHERE], [1.0, 0.0], [0.0, 0.0]), tmp_path)
     first = next(r for r in run if r["type"] == "sense")
-    assert [0, 1] in first["forbidden"], f"the producer's reading {first['forbidden']}"
+    assert [0, 1] in first["forbidden"], (
+        f"the producer's first reading at {first['at']} reports {first['forbidden']} "
+        "forbidden; the exact model forbids (0, 0), (0, 1), (0, 2)")
     assert _claim(run) == "cannot-grasp"
     proc, report = _verify(run, tmp_path)
     _accepted(proc, report)
