@@ -21,7 +21,10 @@ false in the model of docs/spatial.md (and that the honest one is true).
    is accepted;
 
 and the one new refusal: a mimic rule composed beyond 1e300 is REJECTED at the header
-(format, check ``header``), in one line, never an internal error.
+(format, check ``header``), in one line, never an internal error.  Two more: an honest
+trace stays ACCEPTED when its URDF writes an axis the extreme way (``0 1e154 1e154``
+for ``0 1 1``: the same unit axis), and a joint origin 1.5e154 away is judged (the
+verifier squared its float scale: an internal error).
 """
 
 from __future__ import annotations
@@ -237,6 +240,48 @@ def test_an_axis_whose_square_overflows_is_judged(tmp_path: Path) -> None:
     assert forbidden3(_scene(chain, ARM1_SPACE, [FLOOR]), (2, 1)) is True
     proc, report = _verify(_forged(honest, obstacles=[FAR, FLOOR]), tmp_path)
     _rejected(proc, report, TRAJECTORY, MISSES)
+
+
+@pytest.mark.parametrize("extreme, plain, top", [
+    ("0 1e154 1e154", "0 1 1", -0.3),  # case 1's axis
+    ("0 3e-162 3e-162", "0 1 1", -0.3),  # case 2's
+    ("0 1e200 0", "0 1 0", -0.3),  # case 4's
+    ("1e-170 1e-170 1e-170", "1 1 1", -0.19),  # squares that vanish: "the zero vector"
+])
+def test_an_honest_trace_stays_accepted_under_the_same_axis_written_extreme(
+        extreme: str, plain: str, top: float, tmp_path: Path) -> None:
+    """An axis is divided by its exact length, so ``0 1e154 1e154`` is the axis
+    ``0 1 1``.  The producer's run with the plain axis above a floor box at z = ``top``
+    (its readings report points in the box) stays an honest trace when the header's
+    URDF writes the axis the extreme way, and must still be ACCEPTED: judged, not
+    refused, not crashed on."""
+    x, y, z = plain.split()
+    chain = _arm1((x, y, z))
+    floor = {"box": {"lower": [-1.0, -1.0, -1.0], "upper": [1.0, 1.0, top]}}
+    run = _run(_spec(chain, ARM1_SPACE, [floor], [0.0, 0.0], [3.0, 0.0]), tmp_path)
+    assert any(r["type"] == "sense" and r["forbidden"] for r in run)
+    text = chain.urdf()
+    assert text.count(f'<axis xyz="{plain}"/>') == 1
+    proc, report = _verify(_with_urdf(run, text.replace(f'<axis xyz="{plain}"/>',
+                                                       f'<axis xyz="{extreme}"/>')), tmp_path)
+    _accepted(proc, report)
+
+
+def test_an_origin_whose_square_overflows_is_judged(tmp_path: Path) -> None:
+    """A further hole: a joint origin 1.5e154 away (on a link without primitives)
+    made the verifier square its float scale (OverflowError, exit 3) for an honest
+    trace; it must be ACCEPTED."""
+    chain = Chain({"base": (), "l1": (Prim("sphere", ("0.05",), ("0.5", "0", "0")),),
+                   "l2": ()},
+                  (Joint("j1", "revolute", "base", "l1", axis=("0", "0", "1"),
+                         limits=("0", "3")),
+                   Joint("j2", "revolute", "l1", "l2", xyz=("0", "0", "1.5e154"),
+                         axis=("0", "0", "1"), limits=("-1", "1"))))
+    far = {"sphere": {"center": [0.0, 0.0, 5.0], "radius": 0.1}}
+    honest = _run(_spec(chain, ARM1_SPACE, [far], [0.0, 0.0], [3.0, 0.0]), tmp_path)
+    assert _claim(honest) == "grasped"
+    proc, report = _verify(honest, tmp_path, "honest.jsonl")
+    _accepted(proc, report)
 
 
 # ------------------------------------------------------------------ 5: the rpy margin
