@@ -427,7 +427,9 @@ def _type_world(kind: str, robot: dict[str, Any], obstacles: Any, tspec: dict[st
         else:
             circles.append(((c[0], c[1]), r))
     if kind == "cspace":
-        return WorldSpec(kind, boxes=tuple(boxes), balls=tuple(balls))
+        spec = WorldSpec(kind, boxes=tuple(boxes), balls=tuple(balls))
+        _geometry_in_range(spec, lattice)
+        return spec
     links = _nums(_need(robot, "links", "scenario.robot"), "scenario.robot.links", n)
     if any(x <= 0 for x in links):
         raise FormatError("scenario.robot.links: every link must be > 0")
@@ -569,11 +571,11 @@ def _type_urdf_world(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any
 
 
 def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
-    """Planar-arm geometry runs in float64: every number must keep it finite.
+    """Every geometry number is at most GEOMETRY_LIMIT in magnitude, for every world
+    kind (the range the producer's loader holds scenarios to, docs/scenarios.md).
 
-    With every joint limit, link, coordinate, radius and tolerance within
-    GEOMETRY_LIMIT in magnitude, no sum, product or square the geometry forms can
-    overflow (and an angle stays a finite float), so no derived quantity is inf or NaN.
+    The float passes are sound beyond it too (docs/spatial.md, "Numbers"); the limit
+    is the contract's, so that a header the producer would refuse is refused here.
     """
     named: list[tuple[str, float]] = []
     named += [(f"scenario.space.lower[{i}]", v) for i, v in enumerate(lattice.lower)]
@@ -584,10 +586,11 @@ def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
         named += [(f"circle {j}", cx), (f"circle {j}", cy), (f"circle {j} radius", r)]
     for j, poly in enumerate(spec.polygons):
         named += [(f"polygon {j}", c) for xy in poly for c in xy]
-    for j, (lo, hi) in enumerate(spec.boxes if spec.kind == "urdf" else ()):
+    ball = "sphere" if spec.kind == "urdf" else "ball"
+    for j, (lo, hi) in enumerate(spec.boxes):
         named += [(f"box {j}", c) for c in (*lo, *hi)]
-    for j, (c3, r) in enumerate(spec.balls if spec.kind == "urdf" else ()):
-        named += [(f"sphere {j}", c) for c in c3] + [(f"sphere {j} radius", r)]
+    for j, (c3, r) in enumerate(spec.balls):
+        named += [(f"{ball} {j}", c) for c in c3] + [(f"{ball} {j} radius", r)]
     named += [(f"scenario.robot.tool[{i}]", c) for i, c in enumerate(spec.tool)]
     if spec.grasp_object is not None:
         named += [("scenario.targets.object", c) for c in spec.grasp_object]
@@ -595,7 +598,7 @@ def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
     for key, v in named:
         if not abs(v) <= GEOMETRY_LIMIT:
             raise FormatError(f"{key}: {v:g} is beyond {GEOMETRY_LIMIT:g} in magnitude (the "
-                              f"{spec.kind} geometry, in float64, would overflow)")
+                              "range of a scenario's numbers, docs/scenarios.md)")
 
 
 def polygon_is_simple(poly: tuple[tuple[float, float], ...]) -> bool:

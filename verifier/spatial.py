@@ -62,6 +62,7 @@ from graspcert.verifier.spatial_numbers import (
     ZERO,
     Num,
     add,
+    angle_bits,
     col,
     dot,
     eye,
@@ -275,6 +276,17 @@ class SpatialWorld:
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
                             [([exact(x) for x in c], exact(r)) for c, r in spheres])
         self.scale, self.float_ok = bound.scale, bound.usable
+        # the first interval precision: enough for the integer part of the largest angle
+        # (an rpy of 1e300 needs a thousand bits before its cosine is known at all), so
+        # that the symbolic system, slow with many such angles, is seldom reached
+        angles = [a for ex in arm.exact_links for a in ex.rpy]
+        angles += [a for eb in arm.exact_bodies for a in eb.rpy]
+        angles += [abs(ex.bias) + abs(ex.gain) * max(abs(lattice.value(ex.source, 0)),
+                                                     abs(lattice.value(ex.source,
+                                                                       lattice.points[ex.source]
+                                                                       - 1)))
+                   for ex in arm.exact_links if ex.moves == "turn" and ex.source >= 0]
+        self.start_bits = min(max(START_BITS, angle_bits(angles)), PRECISION_CAP)
         self.margin = TOLERANCE * bound.scale + bound.error
         # the broad phase (:meth:`_near_pairs`): pair i * n_obstacles + o is arm
         # primitive i against obstacle o; each obstacle's box, widened by the slack
@@ -474,11 +486,12 @@ class SpatialWorld:
             self.undecided.append(tuple(row))
 
     def _systems(self, row: Sequence[int]) -> Iterator[_ExactPoses]:
-        """The exact systems in the order tried: 128-bit intervals, Fractions, then
-        intervals of doubling precision up to the cap."""
-        yield _ExactPoses(self, row, START_BITS)
+        """The exact systems in the order tried: intervals of 128 bits (more when an
+        angle is large: :attr:`start_bits`), Fractions, then intervals of doubling
+        precision up to the cap."""
+        yield _ExactPoses(self, row, self.start_bits)
         yield _ExactPoses(self, row, None)
-        prec = 2 * START_BITS
+        prec = 2 * self.start_bits
         while prec <= PRECISION_CAP:
             yield _ExactPoses(self, row, prec)
             prec *= 2
