@@ -4,6 +4,44 @@ Read this beside the paper: each function is one of its programs and each STEP i
 labelled block.  Every action that the proof relies on is written to the trace
 (:class:`traces.io.TraceWriter`) as it happens; the verifier re-checks them.
 
+The programs, restated in this project's words as numbered lines.  The code below
+and the verifier's checks (verifier/kernel.py) cite these labels; the paper's own
+step names are in brackets.
+
+  The Algorithm: grasp the object at some point of B_T, or prove that none can be.
+    A0  If B_T is empty, stop: the object cannot be grasped.  Else let q^T be the
+        first point of B_T.                                   [opening]
+    A1  The robot stands at q^c.  Run Algorithm 1 from q^c towards q^T.  If it
+        finds q^T not forbidden, stop: grasped at the point reached.     [STEP 1]
+    A2  If B_T is now empty, stop: the object cannot be grasped.  Else let q^T
+        be the first point of B_T and go to A1.                          [STEP 2]
+
+  Algorithm 1 (from q^c towards q^T): is q^T reachable?
+    B0  n := 0, q^n := q^c.
+    B1  The robot stands at the path-changing point q^n.  The sensor reports
+        which points of the ball Y(q^n) are forbidden: Q(q^n).           [STEP 1]
+    B2  Procedure1 drops the points of Q(q^n) from B_T.  If B_T is empty, or q^T
+        was dropped, return "q^T forbidden".                             [STEP 2]
+    B3  PI plans a path L(q^n, q^T) inside X that avoids every forbidden point
+        known so far (Q(q^0) ∪ … ∪ Q(q^n)).  If there is none, Procedure2 drops
+        q^T from B_T; return "q^T forbidden".                            [STEP 3]
+    B4  The robot follows L(q^n, q^T), looking at each next point:       [STEP 4]
+    B4.1    on reaching a point of B_T, that point becomes q^T; return
+            "q^T not forbidden";
+    B4.2    when the next point is forbidden, the robot stops there, at q*:
+            n := n + 1, q^n := q*; go to B1.
+
+  P1  Procedure1(B_T, N_BT, Q): remove from B_T the points that lie in Q, keep the
+      others in order, N_BT := how many are left.     [preliminary condition 7]
+  P2  Procedure2(B_T, N_BT, q^T): remove q^T from B_T likewise.       [condition 8]
+
+  Why it ends (the Theorem's proof): T1 two path-changing points of one Algorithm 1
+  call are distinct, since the later one's blocked neighbour was known when the path
+  through it was planned otherwise; T2 so there are finitely many, X being a finite
+  lattice here; T3 each Algorithm 1 call removes q^T from B_T or grasps, so A1 runs
+  at most N_BT times; T4 a "forbidden" answer is true of q^T as seen from q^0 too
+  (Note 2: the robot reached q^c through allowed points).
+
 Choices the paper leaves open (documented in docs/model.md):
 
 * the known forbidden set persists across Algorithm 1 calls (``memory =
@@ -109,21 +147,21 @@ class Run:
     def algorithm(self) -> RunResult:
         """The Algorithm: explore the targets of B_T one Algorithm 1 call at a time."""
         self.trace.header(self._header())
-        if not self.targets:  # N_BT = 0: the object cannot be grasped
+        if not self.targets:  # A0: N_BT = 0, the object cannot be grasped
             return self._end("cannot-grasp", None)
         q_t = self._select_target()
         while True:
-            # STEP 1: from the current configuration q^c, ask Algorithm 1 about q^T.
+            # A1 (STEP 1): from the current configuration q^c, ask Algorithm 1 about q^T.
             forbidden, reached = self.algorithm1(self.position, q_t)
             if not forbidden:
                 return self._end("grasped", reached)
-            # STEP 2: B_T empty -> the object cannot be grasped; else next target.
+            # A2 (STEP 2): B_T empty -> the object cannot be grasped; else next target.
             if not self.targets:
                 return self._end("cannot-grasp", None)
             q_t = self._select_target()
 
     def _select_target(self) -> Point:
-        """q^T := the first point of B_T (or, as an option, the nearest)."""
+        """A0, A2: q^T := the first point of B_T (or, as an option, the nearest)."""
         index = 0
         if self.scenario.options.target_order == "nearest":
             dist = [self.lattice.distance(self.position, t) for t in self.targets]
@@ -144,30 +182,30 @@ class Run:
                         **{"from": _pt(q_c)}, target=_pt(q_t))
         if self.scenario.options.memory == "per-call":
             self.known = set()  # the union in STEP 3 runs over this call's q^i only
-        q_n = q_c  # n := 0, q^n := q^c
+        q_n = q_c  # B0: n := 0, q^n := q^c
         while True:
-            # STEP 1: the robot is at the path-changing point q^n; SS reports Q(q^n).
+            # B1 (STEP 1): the robot is at the path-changing point q^n; SS reports Q(q^n).
             q_forbidden = self._sense(q_n)
-            # STEP 2: Procedure1 drops the targets in Q(q^n).
+            # B2 (STEP 2): Procedure1 drops the targets in Q(q^n).
             self.procedure1(q_forbidden)
             if not self.targets or q_t not in self.targets:
                 return True, None
-            # STEP 3: PI plans L(q^n, q^T) avoiding the known forbidden points.
+            # B3 (STEP 3): PI plans L(q^n, q^T) avoiding the known forbidden points.
             plan = self._plan(q_n, q_t)
             if not isinstance(plan, Path):
                 self.procedure2(q_t)
                 return True, None
-            # STEP 4: follow L(q^n, q^T) point by point.
+            # B4 (STEP 4): follow L(q^n, q^T) point by point.
             reached, stop = self._follow(plan.points)
-            if reached is not None:  # case 1: a target of B_T is reached
+            if reached is not None:  # B4.1 (case 1): a target of B_T is reached
                 return False, reached
             assert stop is not None
-            q_n = stop  # case 2: n := n + 1, q^n := q*; back to STEP 1
+            q_n = stop  # B4.2 (case 2): n := n + 1, q^n := q*; back to B1
             if self.on_progress is not None:
                 self.on_progress(self)
 
     def _sense(self, c: Point) -> IntArray:
-        """STEP 1 of Algorithm 1: one sensor call; Q(c) joins the known set."""
+        """B1 (STEP 1 of Algorithm 1): one sensor call; Q(c) joins the known set."""
         q = self.sensor.sense(c)
         self.counts.sensor_calls += 1
         flats = self.lattice.flat_many(q).tolist()
@@ -177,7 +215,7 @@ class Run:
         return q
 
     def _plan(self, q_n: Point, q_t: Point) -> Path | Unreachable:
-        """STEP 3 of Algorithm 1: PI on known information, logged with its evidence."""
+        """B3 (STEP 3 of Algorithm 1): PI on known information, logged with its evidence."""
         assert self.planner is not None
         self.counts.plans += 1
         result = self.planner.plan(q_n, q_t, self.known)
@@ -193,7 +231,7 @@ class Run:
         return result
 
     def _follow(self, path: list[Point]) -> tuple[Point | None, Point | None]:
-        """STEP 4 of Algorithm 1: move along the path, probing each next point.
+        """B4 (STEP 4 of Algorithm 1): move along the path, probing each next point.
 
         The probes of the whole remaining path are made in one batch and read in
         order; in a static world that equals probing before each move.
@@ -202,19 +240,19 @@ class Run:
         """
         in_bt = set(self.targets)
         here = path[0]
-        if here in in_bt:  # case 1 at the very first point of the path
+        if here in in_bt:  # B4.1 at the very first point of the path
             return here, None
         ahead = self.sensor.probe(np.array(path[1:], dtype=np.int64))
         moved: list[Point] = []
         for nxt, blocked in zip(path[1:], ahead.tolist(), strict=True):
-            if blocked:  # case 2: the next point is forbidden; q* := here
+            if blocked:  # B4.2: the next point is forbidden; q* := here
                 self._moved(moved)
                 self.counts.path_changes += 1
                 self.trace.emit("blocked", at=_pt(here), next=_pt(nxt))
                 return None, here
             here = nxt
             moved.append(here)
-            if here in in_bt:  # case 1: q^T := q_i^T
+            if here in in_bt:  # B4.1: q^T := q_i^T
                 self._moved(moved)
                 return here, None
         raise AssertionError("a path ends at its target, which is in B_T")
@@ -228,7 +266,7 @@ class Run:
     # ---------------------------------------------------------------- Procedures
 
     def procedure1(self, q_forbidden: IntArray) -> None:
-        """Procedure1(B_T, N_BT, Q(q^n)): drop the targets that lie in Q(q^n)."""
+        """P1, Procedure1(B_T, N_BT, Q(q^n)): drop the targets that lie in Q(q^n)."""
         q_set = set(self.lattice.flat_many(q_forbidden).tolist())
         flat = self.lattice.flat
         removed = [t for t in self.targets if flat(t) in q_set]
@@ -238,7 +276,7 @@ class Run:
         self.trace.emit("procedure1", removed=_pts(removed), n_bt=len(self.targets))
 
     def procedure2(self, q_t: Point) -> None:
-        """Procedure2(B_T, N_BT, q^T): drop q^T, which PI proved unreachable."""
+        """P2, Procedure2(B_T, N_BT, q^T): drop q^T, which PI proved unreachable."""
         self.targets.remove(q_t)
         self.trace.emit("procedure2", removed=_pt(q_t), n_bt=len(self.targets))
 

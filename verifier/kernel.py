@@ -8,16 +8,20 @@ memory mode), the current plan - plus what the proof reasons about: the
 path-changing points.  For every typed event the driver (:mod:`verifier.checker`)
 runs, in this order:
 
-    check_format        1  the run has the Algorithm's shape (the table SHAPE)
+    check_format        1  A0-A2, B0-B4: the run has the Algorithm's shape (SHAPE)
     check_bounds        2  inequality (1): every point lies in X
-    check_sensor        3  Algorithm 1 STEP 1: a sense at the robot, Q(c) within Y(c)
+    check_sensor        3  B1 (Algorithm 1 STEP 1): a sense at the robot, Q(c) within Y(c)
     check_static_world  4  conditions 3-4: no point both forbidden and allowed
-    check_plan          5  Algorithm 1 STEP 3 result 1: the path PI returned
-    check_follow        6  Algorithm 1 STEP 4: the moves follow the plan, stops are blocked
-    check_distinct      7  the proof: path-changing points distinct, at most |known|
-    check_pruning       8  Procedure1, Procedure2, the choice of q^T, N_BT
-    check_certificate   9  Algorithm 1 STEP 3 result 2: the closed set behind "unreachable"
-    check_claim        10  the Algorithm's final message and the totals
+    check_plan          5  B3 (STEP 3 result 1): the path PI returned
+    check_follow        6  B4 (STEP 4): the moves follow the plan, stops are blocked
+    check_distinct      7  T1-T2, the proof: path-changing points distinct, at most |known|
+    check_pruning       8  P1, P2 and the choice of q^T in A0/A2; N_BT
+    check_certificate   9  B3 (STEP 3 result 2): the closed set behind "unreachable"
+    check_claim        10  A0-A2 and B4.1: the Algorithm's final message and the totals
+
+The labels (A0 ... B4.2, P1, P2, T1-T4) are the numbered restatement of the paper's
+programs at the top of reference/algorithm.py: the verifier shares no code with it,
+only those line labels, as the two read the same paper.
 
 then ground truth (11, :mod:`verifier.truth`, which only reads this state), and then
 :func:`advance`, the one state transition.  A check is a function of (state, event)
@@ -178,7 +182,8 @@ def start(hdr: Header) -> State:
 
 
 def check_format(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 1 "format" (``shape``, ``call-number``): the run has the Algorithm's shape.
+    """Invariant 1 "format" (``shape``, ``call-number``): the run has the Algorithm's shape
+    (A0-A2, B0-B4.2).
 
     The event must be one the Algorithm performs next (the Algorithm's STEP 1-2,
     Algorithm 1's STEP 1-4).  A misplaced event is charged to the invariant whose step
@@ -215,7 +220,8 @@ def check_bounds(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_sensor(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 3 "sensor": Algorithm 1 STEP 1, condition 6 - sensed where the robot is, Q in Y."""
+    """Invariant 3 "sensor": B1 (Algorithm 1 STEP 1), condition 6 - sensed where the robot
+    is, Q in Y."""
     if ev["type"] != "sense":
         return
     at, seq = ev["at"], ev["seq"]
@@ -269,7 +275,8 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_plan(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 5 "plan": Algorithm 1 STEP 3 result 1 - L(q^n, q^T) as PI must return it.
+    """Invariant 5 "plan": B3 (Algorithm 1 STEP 3 result 1) - L(q^n, q^T) as PI must
+    return it.
 
     It starts at the robot (``from-robot``, ``ends``), ends at q^T (``to-target``),
     moves between adjacent lattice points (``adjacent``) and meets no point of the
@@ -306,7 +313,8 @@ def check_plan(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_follow(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 6 "follow": Algorithm 1 STEP 4 and Note 2 - the robot follows L(q^n, q^T).
+    """Invariant 6 "follow": B4, B4.1, B4.2 (Algorithm 1 STEP 4) and Note 2 - the robot
+    follows L(q^n, q^T).
 
     The trajectory starts at q0 and is connected (``connected``: each Algorithm 1 call
     starts where the robot stands); every move is the plan's next point (``on-plan``)
@@ -362,7 +370,8 @@ def check_follow(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_distinct(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 7 "distinct": the theorem's proof, its two arguments made concrete.
+    """Invariant 7 "distinct": the theorem's proof (T1, T2), its two arguments made
+    concrete.
 
     ``different``: every path-changing point differs from the earlier ones (those of
     this Algorithm 1 call; of the whole run when memory persists); ``finite``: after
@@ -382,7 +391,8 @@ def check_distinct(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_pruning(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 8 "pruning": Procedure1, Procedure2 and the choice of q^T.
+    """Invariant 8 "pruning": P1 (Procedure1), P2 (Procedure2) and the choice of q^T in
+    A0 and A2.
 
     ``procedure1`` (preliminary condition 7, Algorithm 1 STEP 2) removes exactly the
     targets in the last Q, keeping B_T's order; ``procedure2`` (condition 8, STEP 3
@@ -440,7 +450,8 @@ def check_pruning(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_certificate(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 9 "certificate": Algorithm 1 STEP 3 result 2 - "unreachable" is proved.
+    """Invariant 9 "certificate": B3 (Algorithm 1 STEP 3 result 2) - "unreachable" is
+    proved.
 
     The set S holds exactly one endpoint (``holds-endpoint``, ``one-endpoint``) and is
     closed (``closed``): every neighbour of a point of S is in S, known forbidden, or
@@ -471,7 +482,8 @@ def check_certificate(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_claim(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 10 "claim": the Algorithm's final message, and the totals.
+    """Invariant 10 "claim": the Algorithm's final message (A0, A1 with B4.1, A2), and
+    the totals.
 
     ``grasp-target``, ``grasp-reached``: "grasped" only at a target of the current B_T
     on which the robot stands (Algorithm STEP 1, Algorithm 1 STEP 4 case 1);
