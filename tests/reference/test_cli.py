@@ -205,8 +205,9 @@ def test_output_cannot_be_a_builtin_scenario(tmp_path: Path) -> None:
             assert r.returncode == 2, r.stderr
             assert r.stderr.count("\n") == 1 and "scenario" in r.stderr, r.stderr
             assert builtin.read_bytes() == before
-    finally:
-        builtin.write_bytes(before)
+    finally:  # put it back only if it was changed: other tests (xdist workers) read it
+        if builtin.read_bytes() != before:
+            builtin.write_bytes(before)
 
 
 def test_output_cannot_be_the_scenario_file(tmp_path: Path) -> None:

@@ -27,6 +27,11 @@ from tests.support import EXAMPLES, ROOT
 
 DETOUR = EXAMPLES / "two-link-detour.jsonl"
 
+# One xdist worker for the whole module (--dist loadgroup, pyproject.toml): each viewer
+# here, the module's and scripts/screenshot.py's, takes port 9880 when it looks free, so
+# two started at once from two workers could pick the same one.
+pytestmark = pytest.mark.xdist_group("headless-viewer")
+
 
 @pytest.fixture(scope="module")
 def viewer() -> Iterator[HeadlessViewer]:
