@@ -106,8 +106,12 @@ def _records(path: Path) -> list[dict[str, Any]]:
 
 def test_a_faulty_external_producer_is_caught(tmp_path: Path) -> None:
     """Every way another implementation can go wrong is a row; the campaign goes on
-    and exits 1."""
-    text = (f'name = "conformance"\nscenarios = ["two-link-detour"]\ntimeout = 8\n'
+    and exits 1.
+
+    The timeout is generous: the honest runs (a Python start and a ``graspcert run``
+    each, about a second) must finish within it however busy the machine is, and the
+    sleeper sleeps far past it."""
+    text = (f'name = "conformance"\nscenarios = ["two-link-detour"]\ntimeout = 20\n'
             f'[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.45, 0.55]\n'
             f'[producer]\ncommand = "{sys.executable} {FAULTY} {{scenario}} {{trace}}"\n')
     out = tmp_path / "out"
@@ -122,7 +126,7 @@ def test_a_faulty_external_producer_is_caught(tmp_path: Path) -> None:
     assert rows[1]["invariant"] and rows[1]["error"].startswith(rows[1]["invariant"])
     assert rows[2]["invariant"] and rows[2]["trace"]  # a rejected trace is kept
     assert rows[3]["error"] == "exit status 3: faulty producer: out of cheese"
-    assert rows[4]["error"] == "over 8 s" and not rows[4]["trace"]
+    assert rows[4]["error"] == "over 20 s" and not rows[4]["trace"]
     assert "5 runs: 1 crashed, 1 ok, 2 rejected, 1 timeout" in res.stdout
 
 
@@ -219,8 +223,13 @@ def test_without_matplotlib_the_summary_is_written_without_plots(
 
 
 def test_ctrl_c_keeps_the_rows_so_far_and_exits_130(tmp_path: Path) -> None:
+    """72 runs, interrupted after the first 3 rows: the runs not yet done when the
+    interrupt lands are far more than a busy machine could finish meanwhile (they are
+    never run, so they cost nothing)."""
     text = ('name = "int"\nscenarios = ["two-link-detour", "walled-target", "sealed-start"]\n'
-            '[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4, 0.45, 0.5]\n')
+            '[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4, 0.45, 0.5]\n'
+            '"options.memory" = ["persistent", "per-call"]\n'
+            '"options.target_order" = ["first", "nearest"]\n')
     spec = _spec(tmp_path, text)
     proc = subprocess.Popen([sys.executable, "-m", "graspcert", "campaign", str(spec), "-o",
                              str(tmp_path / "out"), "--jobs", "1"], cwd=tmp_path,
@@ -234,8 +243,8 @@ def test_ctrl_c_keeps_the_rows_so_far_and_exits_130(tmp_path: Path) -> None:
     assert proc.returncode == 130, err
     assert "interrupted; continue with --resume" in err
     done = journal.read_text().count("\n")
-    assert 3 <= done < 18
-    assert len(_rows(tmp_path / "out")) == done and f"{18 - done} not run" in out
+    assert 3 <= done < 72
+    assert len(_rows(tmp_path / "out")) == done and f"{72 - done} not run" in out
 
 
 def test_a_campaign_on_a_separate_dask_scheduler_and_worker(tmp_path: Path) -> None:

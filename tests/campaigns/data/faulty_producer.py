@@ -26,7 +26,7 @@ if radius == 0.45:
     print("faulty producer: out of cheese", file=sys.stderr)
     sys.exit(3)
 if radius == 0.55:
-    time.sleep(60)
+    time.sleep(600)  # the campaign kills it at its timeout
 subprocess.run([sys.executable, "-m", "graspcert", "run", scenario, "-o", trace],
                check=True, stdout=subprocess.DEVNULL)
 if radius in (0.3, 0.35):
