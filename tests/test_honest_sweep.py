@@ -4,11 +4,11 @@ For 300 fixed seeds (``tests.support.scenes.scene``, the first 300 of the benchm
 1300 in ``benchmarks/honest_sweep.py``), each scene the loader accepts is run by the
 reference and its trace checked by the verifier with ground truth; the trace must be
 ACCEPTED. Where the lattice is small enough for the omniscient oracle
-(``tests.support.oracle.free_component``, a networkx search over every lattice edge: at most
-ORACLE_POINTS points and ORACLE_EDGES point-neighbour pairs, which leaves out only the
-larger 5- and 6-joint lattices with full adjacency, about 8 % of the scenes), the claim
-must also be the oracle's: grasped exactly when some initial target lies in q0's truly
-free component.
+(``tests.support.oracle.reaches_a_target``, a breadth-first search of q0's truly free
+component that stops at the first target: at most ORACLE_POINTS points and ORACLE_EDGES
+point-neighbour pairs, which leaves out only the larger 5- and 6-joint lattices with full
+adjacency, about 8 % of the scenes), the claim must also be the oracle's: grasped exactly
+when some initial target lies in q0's truly free component.
 
 A scene the loader refuses (a forbidden start, no grasp configuration near the
 object) is skipped, by name, so the count of scenes really exercised shows.
@@ -28,12 +28,12 @@ from hypothesis import given, settings
 import graspcert
 from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError, parse
-from tests.support.oracle import free_component
+from tests.support.oracle import reaches_a_target
 from tests.support.scenes import PI, family, lattice_size, limits_label, scene, scenes, to_toml
 
 SEEDS = range(300)
 ORACLE_POINTS = 5000
-ORACLE_EDGES = 200_000  # points x neighbours per point: ~1 s of networkx at the limit
+ORACLE_EDGES = 200_000  # points x neighbours per point
 MIX_SEEDS = range(1000)  # the first 1000 of the benchmark's default sweep (1300)
 
 
@@ -68,8 +68,7 @@ def test_honest_scene_accepted_and_claim_true(seed: int, tmp_path: Path) -> None
         problems.append(f"the honest trace was REJECTED ({k} violation{'s' * (k != 1)}):\n"
                         f"{_violations(report)}")
     if _oracle_fits(spec):
-        comp = free_component(sc)
-        expect = "grasped" if any(t in comp for t in sc.targets) else "cannot-grasp"
+        expect = "grasped" if reaches_a_target(sc) else "cannot-grasp"
         if res.claim != expect:
             problems.append(f"the claim is {res.claim!r}, the omniscient oracle says "
                             f"{expect!r}")
