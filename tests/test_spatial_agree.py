@@ -39,6 +39,7 @@ from graspcert.verifier.spatial import SpatialWorld, grasp_walk
 from graspcert.verifier.urdf import parse_urdf
 from tests.support import message_lines
 from tests.support.spatial_scenes import spatial_chains, to_toml, written
+from tests.support.traces import builtin
 from tests.support.urdf_text import joint, link, robot
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
@@ -145,7 +146,7 @@ def test_random_chains_agree_on_every_lattice_point(chain: dict[str, Any]) -> No
 
 @pytest.mark.parametrize("name", ["panda-shelf", "ur5-enclosed", "ur5-self-collision"])
 def test_builtin_scenes_agree_on_random_configurations(name: str) -> None:
-    sc = load(SCENARIOS / f"{name}.toml")
+    sc = builtin(name)
     rng = np.random.default_rng(len(name))
     pts = np.array(sc.lattice.points)
     rows = rng.integers(0, pts, size=(BUILTIN_SAMPLES, len(pts)), dtype=np.int64)
@@ -158,7 +159,7 @@ def test_builtin_scenes_agree_on_random_configurations(name: str) -> None:
 
 def test_builtin_grasp_sets_agree() -> None:
     """panda-shelf has an object: B_T by both walks."""
-    sc = load(SCENARIOS / "panda-shelf.toml")
+    sc = builtin("panda-shelf")
     world, vlat = _verifier_world(sc)
     tg = sc.spec["targets"]
     obj = (float(tg["object"][0]), float(tg["object"][1]), float(tg["object"][2]))

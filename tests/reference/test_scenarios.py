@@ -22,6 +22,7 @@ from graspcert import scenarios, verifier
 from graspcert.reference.scenario import ScenarioError, load, parse
 from graspcert.traces.io import read_all, schema
 from tests.support import EXAMPLES, ROOT, edited, subprocess_env
+from tests.support.traces import builtin
 
 # name -> (claim, what the run must show)
 EXPECTED = {
@@ -52,7 +53,7 @@ def test_every_builtin_has_an_expectation() -> None:
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_builtin_claim(name: str, tmp_path: Path) -> None:
     claim, shape = EXPECTED[name]
-    res = graspcert.run(graspcert.load_scenario(name), tmp_path / "t.jsonl")
+    res = graspcert.run(builtin(name), tmp_path / "t.jsonl")
     end = read_all(tmp_path / "t.jsonl")[-1]
     assert end["type"] == "end"
     assert res.claim == claim == end["claim"]
@@ -145,7 +146,7 @@ def _documented_path_changes(text: str) -> list[tuple[bool, int]]:
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_documented_path_changes_match_the_run(name: str, tmp_path: Path) -> None:
     """The description (`graspcert scenarios`) and docs/scenarios.md say what the run does."""
-    sc = graspcert.load_scenario(name)
+    sc = builtin(name)
     docs = (ROOT / "docs" / "scenarios.md").read_text(encoding="utf-8")
     row = next(line for line in docs.splitlines() if line.startswith(f"| `{name}`"))
     claims = _documented_path_changes(sc.spec["description"]) + _documented_path_changes(row)

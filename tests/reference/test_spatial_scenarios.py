@@ -24,6 +24,7 @@ from graspcert.reference.urdf import BUILTIN_COVER_PAIRS, builtin_path
 from graspcert.traces.io import read_all, schema
 from tests.support import ROOT, edited, message_lines, subprocess_env
 from tests.support.oracle import free_component
+from tests.support.traces import builtin
 
 XACRO = ROOT / "tests" / "data" / "xacro_arm.urdf"
 
@@ -343,7 +344,7 @@ def test_self_collision_decides_the_ur5_run(tmp_path: Path) -> None:
 
 
 def test_panda_shelf_is_large() -> None:
-    sc = graspcert.load_scenario("panda-shelf")
+    sc = builtin("panda-shelf")
     assert sc.lattice.dim == 7 and sc.lattice.size >= 16**7
     assert sc.spec["robot"]["urdf"] == "panda" and len(sc.targets) == 40
     assert all(sc.world.grasps(np.array(sc.targets), (0.62, 0.0, 0.43), 0.03))

@@ -7,6 +7,7 @@ verifier itself may not (tests/test_architecture.py).
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import subprocess
 import sys
@@ -24,6 +25,16 @@ from tests.support import EXAMPLES, ROOT, subprocess_env
 from tests.support.oracle import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]
+
+
+@functools.cache
+def builtin(name: str) -> Scenario:
+    """A built-in scenario, loaded once per test process (``graspcert.load_scenario``):
+    panda-shelf's load, the walk that finds its B_T, takes seconds, and several tests
+    run it.  A Scenario is frozen and a run changes nothing of its world but the exact
+    path's counters, so the tests that only run and read it share one; a test that
+    counts on fresh counters, or edits a scenario, loads its own."""
+    return graspcert.load_scenario(name)
 
 
 def produce(sc: Scenario, path: Path) -> list[Record]:

@@ -21,6 +21,7 @@ from graspcert.reference.scenario import DEFAULT_PLANNER
 from tests.support import EXAMPLES
 from tests.support.traces import (
     arm_worlds,
+    builtin,
     cspace_worlds,
     drawn_scenario,
     explain,
@@ -37,7 +38,7 @@ SMALL = [n for n in scenarios.names() if n != "six-joint-giga"]
 def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
     """docs/accepted.md G1-G4 and C1-C5 hold of every honest run: no false rejection."""
     out = tmp_path / f"{name}.jsonl"
-    res = graspcert.run(graspcert.load_scenario(name), out)
+    res = graspcert.run(builtin(name), out)
     report = verifier.check(out)
     assert report.accepted, explain(report)
     assert report.events == res.events
@@ -48,7 +49,7 @@ def test_builtin_scenario_accepted(name: str, tmp_path: Path) -> None:
 @pytest.mark.parametrize("order", ["first", "nearest"])
 @pytest.mark.parametrize("name", SMALL)
 def test_builtin_options_accepted(name: str, memory: str, order: str, tmp_path: Path) -> None:
-    sc = graspcert.load_scenario(name).with_options(memory=memory, target_order=order)
+    sc = builtin(name).with_options(memory=memory, target_order=order)
     produce(sc, tmp_path / "t.jsonl")
     report = verifier.check(tmp_path / "t.jsonl")
     assert report.accepted, explain(report)
@@ -62,7 +63,7 @@ OTHER_PLANNERS = [p for p in PLANNERS if p != DEFAULT_PLANNER]
 def test_builtin_accepted_with_every_planner(name: str, planner: str, tmp_path: Path) -> None:
     """PI's choice changes no invariant: the trace of each planner is accepted (the
     default planner's are checked above), and its header names the planner."""
-    sc = graspcert.load_scenario(name).with_options(planner=planner)
+    sc = builtin(name).with_options(planner=planner)
     recs = produce(sc, tmp_path / "t.jsonl")
     report = verifier.check(tmp_path / "t.jsonl")
     assert report.accepted, explain(report)
@@ -75,7 +76,7 @@ def test_per_call_memory_accepted_with_every_planner(name: str, planner: str,
                                                      tmp_path: Path) -> None:
     """Per-call memory gives each Algorithm 1 call a new known set: the adaptive
     planner must drop what it learned (docs/model.md "PI")."""
-    sc = graspcert.load_scenario(name).with_options(planner=planner, memory="per-call")
+    sc = builtin(name).with_options(planner=planner, memory="per-call")
     produce(sc, tmp_path / "t.jsonl")
     report = verifier.check(tmp_path / "t.jsonl")
     assert report.accepted, explain(report)
