@@ -6,7 +6,7 @@ wrist folds into its forearm.
 The faults live here, in the test code (subclasses and wrappers of the reference's
 parts); the reference itself is untouched.  A faulty run may never end (a planner
 that forgets what it knows can walk into the same wall forever), so each run is cut
-after a fixed number of events; the cut trace is then also truncated.
+after a fixed number of events (CAP); the cut trace is then also truncated.
 """
 
 from __future__ import annotations
@@ -28,7 +28,12 @@ from graspcert.reference.sensor import Sensor
 from graspcert.traces.io import TraceWriter
 from tests.support.traces import explain, invariants, read, verify
 
-CAP = 3000
+# Every fault here shows in the first 20 events of its trace (the first violation of the
+# invariant each test names is at seq 3 to 18 in every case, with the world and without),
+# and the runs that end by themselves end within 250 events: a cut at 300 leaves all of
+# them whole and the looping ones 15 times what their faults need (it was 3000, which
+# cost a minute of looping and checking on the UR5s)
+CAP = 300
 
 
 class _Enough(Exception):
