@@ -260,15 +260,18 @@ def test_verify_is_labelled_graspcert_verify() -> None:
 
 
 def test_sigint_closes_the_gzip_trace_cleanly(tmp_path: Path) -> None:
-    """Review item 3: Ctrl-C mid-run left a corrupt gzip stream; now a clean, shorter one."""
+    """Review item 3: Ctrl-C mid-run left a corrupt gzip stream; now a clean, shorter one.
+
+    six-joint-giga with the A* planner: a run of seconds and a 100 kB trace (with the
+    default planner it ends in a fraction of a second, before 20 kB, and this skipped)."""
     import gzip
     import signal
     import time
 
     out = tmp_path / "int.jsonl.gz"
     p = subprocess.Popen([sys.executable, "-m", "graspcert", "run", "six-joint-giga", "-o",
-                          str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         env=subprocess_env())
+                          str(out), "--planner", "astar"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=subprocess_env())
     deadline = time.monotonic() + 60
     while (not out.exists() or out.stat().st_size < 20_000) and time.monotonic() < deadline:
         if p.poll() is not None:
