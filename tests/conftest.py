@@ -12,6 +12,16 @@ so a test module's name may repeat from one room to another.
 from __future__ import annotations
 
 import pytest
+from hypothesis import HealthCheck, settings
+
+# Hypothesis's two clocks off for every test: no deadline per example and no "too slow"
+# health check (a test that sets suppress_health_check names too_slow itself), so that no
+# test depends on how fast or how busy the machine is (the tests run on every core at
+# once, pyproject.toml).  Its example database stays .hypothesis/ (shared by the xdist
+# workers, which it allows).
+settings.register_profile("graspcert", deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("graspcert")
 
 
 @pytest.fixture

@@ -196,7 +196,8 @@ def test_planar_geometry_cases() -> None:
     assert _arm([1.0, 0.8, 1.0], [], selfc=False).classify(crossing)[0] == vw.FREE
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(n=st.integers(1, 4), data=st.data())
 def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObject) -> None:
     """The prefix-broadcast scan of the object's grasps gives exactly the points whose
