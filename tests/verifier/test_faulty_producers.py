@@ -31,8 +31,8 @@ from tests.support.traces import explain, invariants, read, verify
 # Every fault here shows in the first 20 events of its trace (the first violation of the
 # invariant each test names is at seq 3 to 18 in every case, with the world and without),
 # and the runs that end by themselves end within 250 events: a cut at 300 leaves all of
-# them whole and the looping ones 15 times what their faults need (it was 3000, which
-# cost a minute of looping and checking on the UR5s)
+# them whole and the looping ones 15 times what their faults need (it was 3000: most of
+# the 45 s this file took went to looping and checking, the UR5s most)
 CAP = 300
 
 
