@@ -22,8 +22,9 @@ from graspcert.reference.scenario import Scenario, ScenarioError, load, parse
 from graspcert.reference.spatial import SpatialArmWorld
 from graspcert.reference.urdf import BUILTIN_COVER_PAIRS, builtin_path
 from graspcert.traces.io import read_all, schema
-from tests.support import ROOT, edited, subprocess_env
+from tests.support import ROOT, edited, message_lines, subprocess_env
 from tests.support.oracle import free_component
+from tests.support.traces import builtin
 
 XACRO = ROOT / "tests" / "data" / "xacro_arm.urdf"
 
@@ -295,7 +296,7 @@ def test_cli_refuses_a_bad_urdf_scenario(line: str, needle: str, tmp_path: Path)
     (tmp_path / "s.toml").write_text(src)
     shutil.copy(XACRO, tmp_path / "xacro_arm.urdf")
     r = _cli("run", str(tmp_path / "s.toml"), "-o", str(tmp_path / "t.jsonl"))
-    lines = r.stderr.strip().splitlines()
+    lines = message_lines(r.stderr)  # the URDF's load may take long enough for progress
     assert r.returncode == 2 and len(lines) == 1, r.stderr
     assert (needle if "tip" in line else "missing.urdf: cannot read the file") in lines[0]
     assert not (tmp_path / "t.jsonl").exists()
@@ -343,7 +344,7 @@ def test_self_collision_decides_the_ur5_run(tmp_path: Path) -> None:
 
 
 def test_panda_shelf_is_large() -> None:
-    sc = graspcert.load_scenario("panda-shelf")
+    sc = builtin("panda-shelf")
     assert sc.lattice.dim == 7 and sc.lattice.size >= 16**7
     assert sc.spec["robot"]["urdf"] == "panda" and len(sc.targets) == 40
     assert all(sc.world.grasps(np.array(sc.targets), (0.62, 0.0, 0.43), 0.03))
