@@ -27,6 +27,7 @@ from tests.support import subprocess_env
 
 HERE = Path(__file__).resolve().parent
 FAULTY = HERE / "data" / "faulty_producer.py"
+GATED = HERE / "data" / "gated_producer.py"
 TIMING = ("cpu_s", "verify_cpu_s")  # measured, so not equal between two campaigns
 
 
@@ -131,12 +132,22 @@ def test_a_faulty_external_producer_is_caught(tmp_path: Path) -> None:
 
 
 def test_resume_after_a_kill_gives_the_uninterrupted_rows(tmp_path: Path) -> None:
+    """A campaign killed after its third row and resumed gives the rows of one never
+    killed.  The runs come from an external producer that holds every run after the
+    third behind a gate (tests/campaigns/data/gated_producer.py), so the kill lands at
+    the same place on any machine."""
+    gate, counter = tmp_path / "gate", tmp_path / "calls"
     text = ('name = "resume"\nscenarios = ["two-link-detour", "walled-target", '
-            '"sealed-start"]\n[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4]\n')
+            '"sealed-start"]\n[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4]\n'
+            f'[producer]\ncommand = "{sys.executable} {GATED} {gate} {counter} '
+            '{scenario} {trace}"\n')
     spec = _spec(tmp_path, text)
     whole = tmp_path / "whole"
+    gate.touch()
     assert _cli("campaign", str(spec), "-o", str(whole), "--jobs", "2",
                 cwd=tmp_path).returncode == 0
+    gate.unlink()
+    counter.unlink()
     cut = tmp_path / "cut"
     proc = subprocess.Popen([sys.executable, "-m", "graspcert", "campaign", str(spec), "-o",
                              str(cut), "--jobs", "1"], cwd=tmp_path, env=subprocess_env(),
@@ -144,15 +155,16 @@ def test_resume_after_a_kill_gives_the_uninterrupted_rows(tmp_path: Path) -> Non
                             start_new_session=True)
     journal = cut / "journal.jsonl"
     _wait_for_rows(journal, 3, proc)
-    os.killpg(proc.pid, signal.SIGKILL)
+    os.killpg(proc.pid, signal.SIGKILL)  # the fourth run waits at the gate
     proc.wait()
     done = journal.read_text().count("\n")
-    assert 3 <= done < 12, "the campaign was not killed half-way"
+    assert done == 3
     with open(journal, "a", encoding="utf-8") as f:
         f.write('{"run":"00011","outc')  # a row cut short by the kill
+    gate.touch()
     res = _cli("campaign", str(spec), "-o", str(cut), "--resume", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    assert f"{done} kept from before" in res.stdout
+    assert "3 kept from before" in res.stdout
     assert _untimed(_rows(cut)) == _untimed(_rows(whole))
     assert _cli("campaign", str(spec), "-o", str(cut), cwd=tmp_path).returncode == 2
 
