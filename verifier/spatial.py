@@ -21,7 +21,7 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
    many obstacles"): per group of BROAD_ROWS consecutive rows, the (primitive,
    obstacle) pairs whose widened boxes are apart are dropped, being apart exactly;
 1. float64, vectorised over configurations and primitive pairs, behind a bounding
-   sphere prefilter; a pair is settled only beyond the margin of :meth:`_margin`
+   sphere prefilter; a pair is settled only beyond the margin (:mod:`verifier.spatial_bound`)
    (which bounds the float error of every core point) plus a bound on the rounding of
    the distance computation itself, else it stays open;
 2. the open pairs of a configuration, in interval arithmetic (mpmath's interval
@@ -357,7 +357,7 @@ class SpatialWorld:
         along an axis.
 
         Why a dropped pair is apart at every row, exactly.  Every point of an exact
-        core, c + R·h' with |h'| <= h componentwise, lies within E (:meth:`_margin`)
+        core, c + R·h' with |h'| <= h componentwise, lies within E (the margin)
         of the float point c~ + R~·h', which lies in [c~ - |R~|·h, c~ + |R~|·h]; the
         exact primitive (core grown by r) so lies in that box grown by r + E.  The
         box is computed in float64 from numbers below 4 S: each bound is off by a few
