@@ -1,5 +1,10 @@
 """Where a recording goes: an .rrd file, the native viewer, a web viewer, a headless viewer.
 
+A recording stream is made by :func:`new_recording` under the application id of its
+trace (:func:`app_id`); :func:`save_to` and :class:`Session` send it to an .rrd file
+(:func:`check_rrd_path` refuses a folder or a missing folder first), the viewers, or
+both.
+
 Every server this module starts binds 127.0.0.1 only: the viewer processes are the
 ``rerun`` binary shipped in the ``rerun_cli`` package, started with ``--bind 127.0.0.1``
 (the SDK's own ``serve_web_viewer`` listens on every interface, so it is not used).
@@ -27,8 +32,7 @@ from urllib.parse import quote
 
 import rerun as rr
 
-from graspcert.viewer.record import APP_ID, RecordingError, check_rrd_path, new_recording
-
+APP_ID = "graspcert"
 HOST = "127.0.0.1"
 GRPC_PORT = 9876  # the Rerun viewer's usual port
 WEB_PORT = 9090
@@ -37,6 +41,60 @@ SERVE_GRPC_PORT = 9877
 
 class SinkError(RuntimeError):
     """A viewer or server that could not be started; the message is one line."""
+
+
+class RecordingError(OSError):
+    """An .rrd file that cannot be written; the message is one line naming it."""
+
+
+def app_id(scenario: Any, joints: Sequence[int] | None = None,
+           slice_joints: Sequence[int] | None = None) -> str:
+    """The Rerun application id of a trace: ``graspcert <scenario name>`` (+ the joints).
+
+    The viewer keeps one blueprint per application id, so traces that need different
+    layouts (2-D or 3-D, with or without a workspace) must not share one.  Only ASCII
+    letters, digits, ``-`` and ``_`` are kept, anything else becomes ``-`` (Rerun 0.41
+    renames, with a warning, an id holding anything else, even ``.``).
+    """
+    name = scenario.get("name") if isinstance(scenario, dict) else None
+    out = APP_ID
+    if isinstance(name, str) and name:
+        out += "-" + re.sub(r"[^A-Za-z0-9_-]", "-", name)[:60]
+    if joints is not None:
+        out += "-joints-" + "-".join(str(j) for j in joints)
+    if slice_joints is not None:
+        out += "-slice-" + "-".join(str(j) for j in slice_joints)
+    return out
+
+
+def new_recording(app: str = APP_ID, recording_id: str | None = None) -> rr.RecordingStream:
+    """A recording stream for one trace; no wall-clock timeline (only event and move)."""
+    rec = rr.RecordingStream(app, recording_id=recording_id)
+    rec.set_log_time_enabled(False)
+    return rec
+
+
+def check_rrd_path(path: Path) -> None:
+    """:class:`RecordingError` if ``path`` cannot be an .rrd file (a folder, no folder)."""
+    if path.is_dir():
+        raise RecordingError(f"{path}: is a directory")
+    if not path.parent.is_dir():
+        raise RecordingError(f"{path}: folder {path.parent} does not exist")
+
+
+def _cannot_write(path: Path, e: Exception) -> str:
+    """Rerun's failure to create a file (RuntimeError("Failed to create file: ...")), as
+    one line naming it."""
+    return f"{path}: cannot write the recording ({' '.join(str(e).split())[:120]})"
+
+
+def save_to(rec: rr.RecordingStream, path: Path) -> None:
+    """``rec.save(path)``, with a failure as :class:`RecordingError` rather than Rerun's own."""
+    check_rrd_path(path)
+    try:
+        rec.save(path)
+    except Exception as e:
+        raise RecordingError(_cannot_write(path, e)) from None
 
 
 def rerun_binary() -> str:
@@ -160,9 +218,8 @@ class Session:
                     sinks.append(rr.FileSink(str(save)))
                 except RecordingError as e:
                     raise SinkError(str(e)) from None
-                except Exception as e:  # Rerun: RuntimeError("Failed to create file: ...")
-                    raise SinkError(f"{save}: cannot write the recording "
-                                    f"({' '.join(str(e).split())[:120]})") from None
+                except Exception as e:
+                    raise SinkError(_cannot_write(save, e)) from None
             if spawn:
                 if not port_in_use(GRPC_PORT):
                     viewer = Child(spawn_command(exe, GRPC_PORT))

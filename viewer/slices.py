@@ -18,7 +18,7 @@ redraws the truth and the known points of the new plane at that move.  The curre
 plan, the trajectory, q0 and q^T are drawn as their projections on (a, b), since they
 leave the plane; docs/viewer.md says which entities are exact and which projected.
 
-Nothing here judges a trace.  The coordinates follow :class:`viewer.record.Projection`
+Nothing here judges a trace.  The coordinates follow :class:`viewer.draw.Projection`
 in 2-D: x = k[a] + 1/2 and y = (extent_b - 1 - k[b]) + 1/2, joint ``b`` growing upwards.
 """
 
