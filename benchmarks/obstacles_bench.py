@@ -178,7 +178,7 @@ def broad_phase(on: bool) -> Iterator[None]:
         return
     from graspcert.reference import scenario as rs
     from graspcert.reference.spatial import SpatialArmWorld
-    from graspcert.verifier import spatial as vs
+    from graspcert.verifier.world import urdf as vs
 
     class Producer(SpatialArmWorld):
         def __init__(self, *args: Any, **kw: Any) -> None:

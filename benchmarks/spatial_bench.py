@@ -58,7 +58,9 @@ def measure(name: str, repeat: int) -> dict[str, Any]:
     from graspcert.reference.spatial import SpatialArmWorld
     from graspcert.verifier import world as vw
     from graspcert.verifier.records import type_header
-    from graspcert.verifier.spatial import SpatialWorld, grasp_walk
+    from graspcert.verifier.world.spec import type_world
+    from graspcert.verifier.world.urdf import SpatialWorld
+    from graspcert.verifier.world.urdf_grasps import grasp_walk
 
     out: dict[str, Any] = {"scenario": name}
     sc = graspcert.load_scenario(name)
@@ -83,8 +85,8 @@ def measure(name: str, repeat: int) -> dict[str, Any]:
         # the verifier's world, from the header of the trace just written
         with trace.open(encoding="utf-8") as f:
             hdr, _ = type_header(json.loads(f.readline()))
-    assert hdr is not None and hdr.world is not None
-    vworld = vw.build(hdr.world, hdr.lattice)
+    assert hdr is not None and type_world(hdr) is not None
+    vworld = vw.build(type_world(hdr), hdr.lattice)
     vlat = hdr.lattice
     ball = np.asarray(sc.stencil, dtype=np.int64) + np.asarray(sc.q0, dtype=np.int64)
     ball = ball[np.all((ball >= 0) & (ball < np.asarray(lat.points)), axis=1)]

@@ -1,4 +1,4 @@
-"""Benchmark the verifier's ground truth for the urdf world (verifier/spatial.py).
+"""Benchmark the verifier's ground truth for the urdf world (verifier/world/urdf.py).
 
     python benchmarks/spatial_verify_bench.py
     python benchmarks/spatial_verify_bench.py --repeat 5 --tolerance 0.01
@@ -27,8 +27,9 @@ sys.path.insert(0, str(ROOT))
 
 from benchmarks.cpu import best  # noqa: E402
 from graspcert.verifier.lattice import Lattice  # noqa: E402
-from graspcert.verifier.spatial import SpatialWorld, grasp_walk  # noqa: E402
-from graspcert.verifier.urdf import parse_urdf  # noqa: E402
+from graspcert.verifier.world.urdf import SpatialWorld  # noqa: E402
+from graspcert.verifier.world.urdf_grasps import grasp_walk  # noqa: E402
+from graspcert.verifier.world.urdf_reader import parse_urdf  # noqa: E402
 
 PANDA = ROOT / "reference" / "robots" / "panda.urdf"
 # pairs of the Panda's cover that meet by construction (tests/verifier/test_spatial.py)

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 from benchmarks.cpu import best  # noqa: E402
 from graspcert.reference import urdf  # noqa: E402
-from graspcert.verifier.urdf import read_urdf  # noqa: E402
+from graspcert.verifier.world.urdf_reader import read_urdf  # noqa: E402
 
 
 def bench(name: str, count: int, repeat: int) -> dict[str, Any]:
@@ -73,7 +73,8 @@ def main() -> int:
         f"{platform.python_version()}, {platform.system()} {platform.release()}.",
         "",
         f"{a.count:,} random configurations within the joint limits per arm, producer "
-        "(`graspcert.reference.urdf`) and verifier (`graspcert.verifier.urdf`) side by "
+        "(`graspcert.reference.urdf`) and verifier (`graspcert.verifier.world.urdf_reader`) "
+        "side by "
         f"side in one process; CPU seconds, the least of {a.repeat} runs.",
         "",
         "| arm | joints | primitives | all poses: producer (s) | all poses: verifier (s) "

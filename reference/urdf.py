@@ -27,7 +27,7 @@ batch of configurations.
   the floats of the decimals.  A ``<mimic>`` rule composed to a multiplier or offset
   beyond 1e300 in magnitude is refused.
 
-The verifier has its own parser and kinematics (``verifier/urdf.py``); the two are
+The verifier has its own parser and kinematics (``verifier/world/urdf_reader.py``); the two are
 compared in ``tests/test_urdf_agree.py``.
 """
 

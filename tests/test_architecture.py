@@ -50,11 +50,31 @@ def _contracts() -> list[dict[str, object]]:
     return contracts
 
 
+# inside the verifier (docs/trusted-base.md): container -> its layers, top first
+LAYERS: dict[str, list[str]] = {
+    "graspcert.verifier": ["__main__", "cli", "checker", "truth", "header", "world", "kernel",
+                           "records", "fields | report | text", "lattice"],
+    "graspcert.verifier.world": ["urdf_grasps", "urdf | planar | cspace",
+                                 "urdf_bound | urdf_pairs | spec | search | planar_exact",
+                                 "urdf_reader", "urdf_numbers", "urdf_trig", "common"],
+}
+
+
+def test_the_verifier_layers_are_the_contracts() -> None:
+    """One layers contract per container, exhaustive (every module of it is placed)."""
+    got = {c["containers"][0]: c["layers"] for c in _contracts()  # type: ignore[index]
+           if c["type"] == "layers"}
+    assert got == LAYERS
+    assert all(c["exhaustive"] for c in _contracts() if c["type"] == "layers")
+
+
 def test_one_contract_per_rule() -> None:
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     assert cfg["tool"]["importlinter"]["root_packages"] == ["graspcert"]
     got: dict[str, tuple[str, ...]] = {}
     for c in _contracts():
+        if c["type"] == "layers":
+            continue
         assert c["type"] == "forbidden", c["name"]
         sources = c["source_modules"]
         assert isinstance(sources, list) and len(sources) == 1, c["name"]
@@ -75,7 +95,7 @@ def test_import_linter_contracts_hold() -> None:
     assert res.returncode == 0, res.stdout + res.stderr
     out = " ".join(res.stdout.split())
     names = [str(c["name"]) for c in _contracts()]
-    assert len(names) == len(RULES)
+    assert len(names) == len(RULES) + len(LAYERS)
     for name in names:
         assert f"{name} KEPT" in out, (name, res.stdout)
     assert f"{len(names)} kept, 0 broken" in out
@@ -96,7 +116,7 @@ def _imports(f: Path) -> list[str]:
 @pytest.mark.parametrize("package", sorted(RULES))
 def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
     """A grep beside import-linter: also catches ``importlib.import_module("…")``."""
-    files = sorted((ROOT / package).glob("*.py"))
+    files = sorted((ROOT / package).rglob("*.py"))
     assert files
     forbidden = [_full(w) for w in RULES[package]]
     for f in files:
@@ -114,8 +134,12 @@ def test_installed_under_the_project_name_only() -> None:
     """No top-level ``reference``, ``verifier``, … in site-packages: one name, graspcert."""
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     packages = cfg["tool"]["setuptools"]["packages"]
-    assert packages == ["graspcert", *map(_full, ("reference", "traces", "scenarios",
-                                                  "verifier", "viewer", "campaigns"))]
+    # every package directory of the tree is listed, so that a wheel holds all of them
+    found = sorted(_full(".".join(d.relative_to(ROOT).parts))
+                   for k in FOLDERS for d in [ROOT / k, *(ROOT / k).rglob("*")]
+                   if d.is_dir() and (d / "__init__.py").is_file())
+    assert packages[0] == "graspcert" and sorted(packages[1:]) == found
+    assert _full("verifier.world") in found
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
     for k in FOLDERS:  # the links that show a source checkout the installed layout
@@ -139,7 +163,7 @@ def test_importing_the_verifier_loads_no_producer_code() -> None:
 def test_verifier_dependencies_are_stdlib_numpy_and_mpmath() -> None:
     """And mpmath, for exact planar-arm signs; never python-flint (the producer's)."""
     allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath"}
-    for f in sorted((ROOT / "verifier").glob("*.py")):
+    for f in sorted((ROOT / "verifier").rglob("*.py")):
         for m in _imports(f):
             if m.startswith("graspcert."):
                 assert m.startswith("graspcert.verifier"), f"{f.name} imports {m}"
@@ -160,3 +184,34 @@ def test_viewer_lives_in_its_own_package() -> None:
     assert not list((ROOT / "traces").glob("view*.py")), "the viewer belongs in viewer/"
     assert {f.name for f in (ROOT / "viewer").glob("*.py")} >= {
         "__init__.py", "record.py", "sinks.py", "style.py", "truth.py"}
+
+
+def _private_uses(f: Path, project: str) -> list[str]:
+    """Names starting with one underscore that ``f`` takes from another module of the
+    project: ``from x import _y``, or ``m._y`` where ``m`` names an imported module."""
+    tree = ast.parse(f.read_text("utf-8"), filename=str(f))
+    modules: set[str] = set()
+    out: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith(project):
+            for a in node.names:
+                if a.name.startswith("_") and not a.name.startswith("__"):
+                    out.append(f"from {node.module} import {a.name}")
+                modules.add(a.asname or a.name)
+        elif isinstance(node, ast.Import):
+            modules.update(a.asname or a.name for a in node.names if a.name.startswith(project))
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and node.attr.startswith("_")
+                and not node.attr.startswith("__") and isinstance(node.value, ast.Name)
+                and node.value.id in modules):
+            out.append(f"{node.value.id}.{node.attr}")
+    return out
+
+
+def test_no_private_names_across_verifier_files() -> None:
+    """Inside the verifier a file uses only the public names of another (the trusted
+    base's rule, docs/trusted-base.md: what a file offers is what it names without
+    ``_``)."""
+    for f in sorted((ROOT / "verifier").rglob("*.py")):
+        assert _private_uses(f, "graspcert.verifier") == [], f.relative_to(ROOT)
+

@@ -27,6 +27,7 @@ from graspcert.reference.scenario import Scenario, ScenarioError, parse
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.records import type_header
+from graspcert.verifier.world.spec import type_world
 from tests.support.scenes import lattice_size, scene
 
 MAX_POINTS = 5_000
@@ -42,10 +43,10 @@ def _rows(sc: Scenario, shuffle: int | None) -> np.ndarray:
 
 def _verifier_worlds(sc: Scenario) -> tuple[Any, Any]:
     hdr, problems = type_header(header_record(header_fields(sc)))
-    assert hdr is not None and hdr.world is not None, problems
-    cls = vw.CSpaceWorld if hdr.world.kind == "cspace" else vw.PlanarArmWorld
-    return (cls(hdr.world, hdr.lattice),
-            cls(hdr.world, hdr.lattice, broad_phase=False))
+    assert hdr is not None and type_world(hdr) is not None, problems
+    cls = vw.CSpaceWorld if type_world(hdr).kind == "cspace" else vw.PlanarArmWorld
+    return (cls(type_world(hdr), hdr.lattice),
+            cls(type_world(hdr), hdr.lattice, broad_phase=False))
 
 
 def _same_decisions(sc: Scenario, shuffle: int | None = None) -> int:

@@ -28,9 +28,10 @@ from hypothesis import strategies as st
 from graspcert.reference.lattice import Lattice as RefLattice
 from graspcert.reference.spatial import BROAD_ROWS, ObstacleBox, ObstacleSphere, SpatialArmWorld
 from graspcert.reference.urdf import BUILTIN_COVER_PAIRS, UrdfArm, loads_urdf
-from graspcert.verifier import spatial as vs
 from graspcert.verifier.lattice import Lattice as VerLattice
-from graspcert.verifier.urdf import parse_urdf
+from graspcert.verifier.world import urdf as vs
+from graspcert.verifier.world.common import joint_values
+from graspcert.verifier.world.urdf_reader import parse_urdf
 from tests.support.spatial_scenes import spatial_chains
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -115,7 +116,7 @@ class Scene:
             for r, i in zip(*np.nonzero(unsure & ~kept), strict=True):
                 k = tuple(int(v) for v in part[r])
                 assert prod._exact_any(prod._values(k), [prod._tests[i]], "") is None
-            vals = vs._values(ver.lattice, part)
+            vals = joint_values(ver.lattice, part)
             status = ver._status(vals, full=True)
             got = ver._near_pairs(*ver.arm.body_frames(vals))
             assert got is not None
@@ -313,7 +314,7 @@ def test_the_broad_phase_drops_obstacles() -> None:
     obstacle_tests = prod._moving.obstacle_tests
     assert 0 < int((kept < obstacle_tests).sum()) < obstacle_tests // 10
     ver = sc.ver[0]
-    pairs = ver._near_pairs(*ver.arm.body_frames(vs._values(ver.lattice, row)))
+    pairs = ver._near_pairs(*ver.arm.body_frames(joint_values(ver.lattice, row)))
     assert pairs is not None
     n_obs = ver.n_arm * ver.n_obstacles
     assert 0 < int((pairs < n_obs).sum()) < n_obs // 10
@@ -325,7 +326,7 @@ def test_a_non_finite_frame_keeps_every_pair(bad: float) -> None:
     """The verifier's broad phase drops nothing when a float frame is not finite (an
     overflowed pose would otherwise make every box look apart, or none)."""
     ver = _far_panda().ver[0]
-    vals = vs._values(ver.lattice, np.zeros((2, 7), dtype=np.int64))
+    vals = joint_values(ver.lattice, np.zeros((2, 7), dtype=np.int64))
     rot, pos = ver.arm.body_frames(vals)
     assert ver._near_pairs(rot, pos) is not None
     for arr in (rot, pos):
@@ -346,4 +347,4 @@ def test_the_switch_is_off_on_request() -> None:
     row = np.zeros((1, 7), dtype=np.int64)
     assert len(sc.prod[1]._nearby(sc.prod[1]._poses(row))) == len(sc.prod[1]._tests)
     off = sc.ver[1]
-    assert off._near_pairs(*off.arm.body_frames(vs._values(off.lattice, row))) is None
+    assert off._near_pairs(*off.arm.body_frames(joint_values(off.lattice, row))) is None

@@ -44,7 +44,8 @@ from graspcert.reference.algorithm import header_fields
 from graspcert.reference.scenario import ScenarioError, parse
 from graspcert.traces.io import header_record
 from graspcert.verifier.records import type_header
-from graspcert.verifier.spatial import grasp_walk
+from graspcert.verifier.world.spec import type_world
+from graspcert.verifier.world.urdf_grasps import grasp_walk
 from tests.support.exact_oracle import (
     Chain,
     Joint,
@@ -397,7 +398,7 @@ def test_header_numbers_out_of_range_are_refused_alike(base: dict[str, Any], key
     hdr = header_record(header_fields(parse(base)))
     _set(hdr["scenario"], key, value)
     typed, problems = type_header(hdr)
-    v_refused = typed is None or typed.world is None or bool(problems)
+    v_refused = typed is None or type_world(typed) is None or bool(problems)
     assert (p_refused, v_refused) == (refused, refused), (
         f"{key} = {value!r}: the producer {'refused' if p_refused else 'accepted'} it, the "
         f"verifier {'refused' if v_refused else 'accepted'} it (problems {problems}); both "

@@ -35,8 +35,10 @@ from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Lattice as VerLattice
 from graspcert.verifier.records import type_header
-from graspcert.verifier.spatial import SpatialWorld, grasp_walk
-from graspcert.verifier.urdf import parse_urdf
+from graspcert.verifier.world.spec import type_world
+from graspcert.verifier.world.urdf import SpatialWorld
+from graspcert.verifier.world.urdf_grasps import grasp_walk
+from graspcert.verifier.world.urdf_reader import parse_urdf
 from tests.support import message_lines
 from tests.support.spatial_scenes import spatial_chains, to_toml, written
 from tests.support.traces import builtin
@@ -49,8 +51,8 @@ BUILTIN_SAMPLES = 3000  # random configurations per built-in scene
 def _verifier_world(sc: Scenario) -> tuple[SpatialWorld, VerLattice]:
     """The verifier's world, from the header the producer would write."""
     hdr, problems = type_header(header_record(header_fields(sc)))
-    assert hdr is not None and hdr.world is not None, problems
-    world = vw.build(hdr.world, hdr.lattice)
+    assert hdr is not None and type_world(hdr) is not None, problems
+    world = vw.build(type_world(hdr), hdr.lattice)
     assert isinstance(world, SpatialWorld)
     return world, hdr.lattice
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from graspcert.reference import urdf as ru
-from graspcert.verifier import urdf as vu
+from graspcert.verifier.world import urdf_reader as vu
 from tests.support.urdf_text import joint as _j
 from tests.support.urdf_text import link as _l
 from tests.support.urdf_text import robot as _doc

@@ -24,6 +24,7 @@ from graspcert.reference.world import PlanarArmWorld as ReferenceArm
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.records import type_header
+from graspcert.verifier.world.spec import type_world
 from tests.support.scenes import lattice_size, scene
 
 MAX_POINTS = 5_000  # every lattice point is judged by both sides
@@ -31,10 +32,10 @@ MAX_POINTS = 5_000  # every lattice point is judged by both sides
 
 def _both(sc: Scenario) -> tuple[np.ndarray, vw.World]:
     hdr, problems = type_header(header_record(header_fields(sc)))
-    assert hdr is not None and hdr.world is not None, problems
+    assert hdr is not None and type_world(hdr) is not None, problems
     lat = sc.lattice
     rows = np.array(list(itertools.product(*(range(p) for p in lat.points))), dtype=np.int64)
-    return rows, vw.build(hdr.world, hdr.lattice)
+    return rows, vw.build(type_world(hdr), hdr.lattice)
 
 
 def _arm_scene(seed: int) -> Scenario | None:

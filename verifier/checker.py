@@ -19,18 +19,18 @@ from collections.abc import Iterable
 from typing import Any
 
 from graspcert.verifier import kernel, truth
+from graspcert.verifier.fields import FormatError
 from graspcert.verifier.header import ENDS_SEMANTICS, check_header
 from graspcert.verifier.kernel import Bad, State
 from graspcert.verifier.lattice import Point
 from graspcert.verifier.records import (
-    FormatError,
     UnusableTrace,
     open_header,
     parse_line,
     type_event,
-    type_header,
 )
 from graspcert.verifier.report import MAX_VIOLATIONS, Report, Violation, trim
+from graspcert.verifier.world.spec import type_header_and_world
 
 # a first line as TOML starts: a comment, a [table], or a key = value
 _TOMLISH = re.compile(r"""^\s*(#|\[|[A-Za-z0-9_."'-]+\s*=)""")
@@ -163,14 +163,14 @@ class Checker:
                     else "")
             raise UnusableTrace(f"line 1: {e}{hint}") from None
         self.header = open_header(rec)
-        hdr, problems = type_header(rec)
+        hdr, spec, problems = type_header_and_world(rec)
         for p in problems:
             self.add(Bad("format", None, f"header: {p}", None, "header"))
         if hdr is None:
             self._stop_semantics("the header: X cannot be read")
             return
         self.st = st = kernel.start(hdr)
-        self.truth, opened = truth.open_world(hdr, st.lat, self.use_world)
+        self.truth, opened = truth.open_world(hdr, spec, st.lat, self.use_world)
         self.take(opened)
         usable = True
         for bad in check_header(st):

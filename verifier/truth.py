@@ -33,20 +33,23 @@ from graspcert.verifier.header import left_out, subsample
 from graspcert.verifier.kernel import Bad, Event, State
 from graspcert.verifier.lattice import IntRows, Lattice, Point
 from graspcert.verifier.records import Header
-from graspcert.verifier.spatial import SpatialWorld, grasp_walk
 from graspcert.verifier.text import fmt, more
+from graspcert.verifier.world import planar, search
+from graspcert.verifier.world.common import CAP_BITS, Floats, Verdicts
+from graspcert.verifier.world.spec import KINDS, WorldSpec
+from graspcert.verifier.world.urdf import SpatialWorld
+from graspcert.verifier.world.urdf_grasps import grasp_walk
 
 Tally = tuple[Point, int | None, int]  # the first unsettled point, its seq (None: q0), count
-WORLD_KINDS = ("cspace", "planar-arm", "urdf")
 
 
 class GraspWorld(Protocol):
     """An arm's world: it judges grasps of an object as well as configurations."""
 
-    def classify(self, rows: IntRows) -> gt.Verdicts: ...
+    def classify(self, rows: IntRows) -> Verdicts: ...
     def grasp_verdicts(self, rows: IntRows, obj: tuple[float, ...],
-                       tol: float) -> gt.Verdicts: ...
-    def tip_gaps(self, rows: IntRows, obj: tuple[float, ...]) -> gt.Floats: ...
+                       tol: float) -> Verdicts: ...
+    def tip_gaps(self, rows: IntRows, obj: tuple[float, ...]) -> Floats: ...
     def describe(self) -> str: ...
 
 
@@ -60,6 +63,7 @@ class Truth:
     """Ground truth's own state: the world, and what its geometry left open (planar arm)."""
 
     world: gt.World
+    spec: WorldSpec
     unsure_q: Tally | None = None  # reported forbidden, UNSURE
     unsure_at: Tally | None = None  # stood on (q0, moves), UNSURE
     grasp_extra: list[Point] = field(default_factory=list)  # possible grasps not in B_T
@@ -75,8 +79,8 @@ def final_notes(tr: Truth) -> list[str]:
     return [w.describe()] if w is not None else []
 
 
-def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None,
-                                                                      list[Bad | str]]:
+def open_world(hdr: Header, spec: WorldSpec | None, lat: Lattice,
+               use_world: bool) -> tuple[Truth | None, list[Bad | str]]:
     """The world to judge the trace against, or None; and the rule ``no-world``.
 
     A trace whose world the verifier cannot judge (a robot kind other than ``cspace``,
@@ -86,15 +90,15 @@ def open_world(hdr: Header, lat: Lattice, use_world: bool) -> tuple[Truth | None
     """
     if not use_world:
         return None, ["ground truth skipped: --no-world"]
-    if hdr.world is not None:
-        return Truth(gt.build(hdr.world, lat)), []
-    if hdr.kind in WORLD_KINDS:
+    if spec is not None:
+        return Truth(gt.build(spec, lat), spec), []
+    if hdr.kind in KINDS:
         note = "ground truth skipped: the header's world is malformed"
         why = f"the header's {hdr.kind} world is malformed (see the format violations)"
     else:
         note = f"ground truth skipped: no world (robot kind {hdr.kind!r})"
         why = (f"robot kind {hdr.kind!r} carries no world the verifier can evaluate (only "
-               f"{', '.join(map(repr, WORLD_KINDS))})")
+               f"{', '.join(map(repr, KINDS))})")
     return None, [note, Bad("ground-truth", None, f"{why}, so no sensor reading can be "
                             "checked against the world; --no-world checks the proof relative "
                             "to its sensor readings", None, "no-world")]
@@ -111,14 +115,14 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     hdr, lat = st.hdr, st.lat
     tr.left_by_max = left_out(hdr, lat)
     if lat.inside(hdr.q0):
-        v0 = gt.classify_points(tr.world, [hdr.q0], lat.n)[0]
+        v0 = search.classify_points(tr.world, [hdr.q0], lat.n)[0]
         if v0 == gt.FORBIDDEN:
             yield Bad("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world",
                       hdr.q0, "start")
         elif v0 == gt.UNSURE:
             tr.unsure_at = (hdr.q0, None, 1)
-    spec, w = hdr.world, _arm(tr.world)
-    if w is None or spec is None or spec.grasp_object is None:
+    spec, w = tr.spec, _arm(tr.world)
+    if w is None or spec.grasp_object is None:
         return
     inside = [t for t in hdr.targets if lat.inside(t)]
     rows = np.array(inside, dtype=np.int64).reshape(-1, lat.n)
@@ -145,7 +149,7 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
     lat, hdr = st.lat, st.hdr
     scan = _grasps(w, lat, obj, tol)
     if scan is None:
-        size = f"the lattice has {lat.size:,} points (limit {gt.MAX_GRASP_SCAN:,})"
+        size = f"the lattice has {lat.size:,} points (limit {planar.MAX_GRASP_SCAN:,})"
         tr.grasps_open = f"the object's grasps were not scanned: {size}"
         tr.unscanned = True
         yield f"grasp set of the object not checked: {size}"
@@ -176,7 +180,7 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
                "claim is about those")
     else:
         why = (f"the max_targets subsample of the object's grasps is not determined: "
-               f"{len(maybe) - len(sure)} configurations are undecided at {gt.PRECISION_CAP} "
+               f"{len(maybe) - len(sure)} configurations are undecided at {CAP_BITS} "
                f"bits")
         tr.grasps_open = why
         yield f"B_T not checked: {why}"
@@ -187,7 +191,7 @@ def _grasps(w: GraspWorld, lat: Lattice, obj: tuple[float, ...],
             tol: float) -> tuple[IntRows, IntRows] | None:
     """(sure, possible) grasp codes of the object, or None when X is too large to scan."""
     if isinstance(w, gt.PlanarArmWorld):
-        return gt.grasp_scan(w, lat, obj, tol)
+        return planar.grasp_scan(w, lat, obj, tol)
     assert isinstance(w, SpatialWorld)
     x, y, z = obj
     return grasp_walk(w, lat, (x, y, z), tol)
@@ -203,7 +207,7 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     w, lat, seq = tr.world, st.lat, ev["seq"]
     if ev["type"] == "moves":
         pts = [p for p in ev["points"] if lat.inside(p)]
-        verdict = gt.classify_points(w, pts, lat.n)
+        verdict = search.classify_points(w, pts, lat.n)
         bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
         near = np.flatnonzero(verdict == gt.UNSURE).tolist()
         if near:
@@ -258,16 +262,16 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
         if grasp in tr.unsure_targets:
             yield Bad("ground-truth", seq, f"'grasped' is not proved: whether the tip at "
                       f"{fmt(grasp)} is within the tolerance of the object is undecided at "
-                      f"{gt.PRECISION_CAP} bits", grasp, "unsure-grasp")
+                      f"{CAP_BITS} bits", grasp, "unsure-grasp")
         return
     if not lat.inside(hdr.q0):
         return
     why = _unjudged(tr)
     moves = 2 * lat.n if lat.adjacency == "axis" else 3**lat.n - 1
     if why is None:  # the local proof rests on exact judgements only: it stands
-        if tr.left_by_max and lat.size <= gt.MAX_SEARCH and moves <= gt.MAX_MOVES:
+        if tr.left_by_max and lat.size <= search.MAX_SEARCH and moves <= search.MAX_MOVES:
             # the claim is about B_T; say if a target max_targets left out could be reached
-            out = gt.reachable_targets(w, lat, hdr.q0, tr.left_by_max, unsure_free=False)
+            out = search.reachable_targets(w, lat, hdr.q0, tr.left_by_max, unsure_free=False)
             if out:
                 yield (f"'cannot grasp' holds for B_T only: {fmt(out[0])}, left out by "
                        f"max_targets = {hdr.max_targets}, is reachable from q0{more(len(out))}")
@@ -278,13 +282,13 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
         yield Bad("ground-truth", seq, f"'cannot grasp' is not proved: {why[0]}, so B_T may "
                   "leave a grasp out", None, "cannot-grasp-unsure")
         return
-    if moves > gt.MAX_MOVES:
-        skipped = f"{moves:,} moves per point (limit {gt.MAX_MOVES:,})"
+    if moves > search.MAX_MOVES:
+        skipped = f"{moves:,} moves per point (limit {search.MAX_MOVES:,})"
     else:
         # undecided points count as free: the claim stands only if no target is
         # reachable whatever they are
-        maybe = gt.reachable_targets(w, lat, hdr.q0, targets, unsure_free=True)
-        skipped = f"the lattice has {lat.size:,} points (limit {gt.MAX_SEARCH:,})"
+        maybe = search.reachable_targets(w, lat, hdr.q0, targets, unsure_free=True)
+        skipped = f"the lattice has {lat.size:,} points (limit {search.MAX_SEARCH:,})"
     if maybe is None:
         yield f"full-knowledge search skipped: {skipped}"
         text, point = why
@@ -294,7 +298,7 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
         return
     if not maybe:
         return
-    found = gt.reachable_targets(w, lat, hdr.q0, targets, unsure_free=False)
+    found = search.reachable_targets(w, lat, hdr.q0, targets, unsure_free=False)
     if found:
         yield Bad("ground-truth", seq, f"'cannot grasp' is false: the target {fmt(found[0])} "
                   f"is reachable from q0 in the world{more(len(found))}", found[0],
@@ -308,7 +312,7 @@ def check_claim(tr: Truth, st: State, claim: str, seq: int | None) -> Iterator[B
 
 def _unjudged(tr: Truth) -> tuple[str, Point | None] | None:
     """The first thing a "cannot grasp" proof rests on that ground truth left undecided."""
-    cap = f"undecided at {gt.PRECISION_CAP} bits"
+    cap = f"undecided at {CAP_BITS} bits"
     if tr.unsure_q is not None:
         p, at, count = tr.unsure_q
         return (f"it rests on {fmt(p)} reported forbidden{_at(at)}, which the geometry left "
@@ -336,4 +340,4 @@ def _at(seq: int | None) -> str:
 def _stood_on(tally: Tally) -> str:
     p, seq, count = tally
     return (f"the robot stood on {fmt(p)}{_at(seq)}, which the geometry left undecided at "
-            f"{gt.PRECISION_CAP} bits{more(count)}")
+            f"{CAP_BITS} bits{more(count)}")

@@ -4,7 +4,7 @@ A trace of a spatial arm (docs/spatial.md, "The header") carries everything need
 draw the arm: the URDF text, the chain's ``base`` and ``tip``, the ``tool`` point, the
 held ``fixed_joints``, the lattice (joint value ``lower + k·step``), the obstacles
 (``box`` and ``sphere``) and the object with its tolerance.  :func:`read_scene` reads
-those from a header with :func:`verifier.urdf.parse_urdf`, and :class:`Scene` poses the
+those from a header with :func:`verifier.world.urdf_reader.parse_urdf`, and :class:`Scene` poses the
 collision primitives (:meth:`SpatialArm.body_frames`) and the tool point
 (:meth:`SpatialArm.tip_frame`) for a batch of lattice points.
 
@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.urdf import SpatialArm, UrdfRefused, parse_urdf
+from graspcert.verifier.world.urdf_reader import SpatialArm, UrdfRefused, parse_urdf
 
 Floats = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

@@ -1,9 +1,9 @@
 """Ground truth for the viewer: the true obstacles and the arm, rebuilt from a trace header.
 
 The viewer does not use the producer.  It rebuilds the lattice and the world from the
-header with the verifier, used as a library: :func:`verifier.records.type_header`
-types the header (its lattice and the :class:`~verifier.records.WorldSpec` of the
-obstacles, the arm and the object), and :func:`verifier.world.build` gives the world
+header with the verifier, used as a library: :func:`verifier.world.spec.type_header_and_world`
+types the header (its lattice) and its world (the :class:`~verifier.world.spec.WorldSpec`
+of the obstacles, the arm and the object), and :func:`verifier.world.build` gives the world
 that classifies lattice points and poses the arm.  A trace from another producer may
 name a robot kind the verifier does not evaluate (a real robot, say), or hold a world
 the verifier refuses to type; then there is no ground truth and the viewer draws only
@@ -28,14 +28,13 @@ import numpy.typing as npt
 
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Lattice
-from graspcert.verifier.records import WorldSpec, type_header
+from graspcert.verifier.world.spec import WorldSpec, type_header_and_world
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
-# the robot kinds whose world the verifier may evaluate ("urdf" once verifier.spatial gives
-# one: until then type_header gives no world for it and no truth is drawn)
+# the robot kinds whose world the verifier evaluates (verifier.world.spec.KINDS)
 WORLD_KINDS = ("cspace", "planar-arm", "urdf")
 MAX_TRUTH_2D = 4_000_000  # lattice points evaluated for the 2-joint image
 MAX_TRUTH_3D = 2_000_000  # ... and for the 3-joint surface
@@ -157,15 +156,15 @@ def rebuild(header: dict[str, Any]) -> tuple[GroundTruth | None, str]:
     if kind not in WORLD_KINDS:
         return None, f"robot kind {kind!r} is not one the verifier can evaluate"
     try:
-        typed, problems = type_header(header)
-        if typed is None or typed.world is None:
+        typed, spec_w, problems = type_header_and_world(header)
+        if typed is None or spec_w is None:
             why = problems[-1] if problems else "no world"
             return None, f"the scenario in the header does not rebuild ({why})"
-        world = vw.build(typed.world, typed.lattice)
+        world = vw.build(spec_w, typed.lattice)
     except Exception as e:  # a malformed header from another producer: draw without truth
         msg = " ".join(str(e).split())[:120] or e.__class__.__name__
         return None, f"the scenario in the header does not rebuild ({msg})"
-    return GroundTruth(typed.lattice, typed.world, world), ""
+    return GroundTruth(typed.lattice, spec_w, world), ""
 
 
 def surface(grid: BoolArray) -> IntArray:

@@ -407,8 +407,8 @@ def producer_world(scene: Scene3, broad_phase: bool = True) -> Any:
 def verifier_world(scene: Scene3, broad_phase: bool = True) -> Any:
     """The verifier's world for a scene (raises what the verifier raises)."""
     from graspcert.verifier.lattice import Lattice
-    from graspcert.verifier.spatial import SpatialWorld
-    from graspcert.verifier.urdf import parse_urdf
+    from graspcert.verifier.world.urdf import SpatialWorld
+    from graspcert.verifier.world.urdf_reader import parse_urdf
 
     arm = parse_urdf(scene.chain.urdf(), scene.chain.base, scene.chain.tip)
     return SpatialWorld(arm, Lattice(scene.lower, scene.upper, scene.points, "axis"),
@@ -505,8 +505,8 @@ def planar_worlds(arm: Any) -> tuple[Any, Any]:
     from graspcert.reference.lattice import Lattice as RefLattice
     from graspcert.reference.world import Circle, PlanarArmWorld, Polygon
     from graspcert.verifier.lattice import Lattice as VerLattice
-    from graspcert.verifier.records import WorldSpec
     from graspcert.verifier.world import PlanarArmWorld as VerPlanar
+    from graspcert.verifier.world.spec import WorldSpec
 
     prod = PlanarArmWorld(RefLattice(arm.lower, arm.upper, arm.points), arm.links, arm.base,
                           tuple(Circle(c, r) for c, r in arm.circles),
@@ -575,8 +575,8 @@ def cspace_worlds(sc: dict[str, Any]) -> tuple[Any, Any]:
     from graspcert.reference.lattice import Lattice as RefLattice
     from graspcert.reference.world import Ball, Box, CSpaceWorld
     from graspcert.verifier.lattice import Lattice as VerLattice
-    from graspcert.verifier.records import WorldSpec
     from graspcert.verifier.world import CSpaceWorld as VerCSpace
+    from graspcert.verifier.world.spec import WorldSpec
 
     prod = CSpaceWorld(RefLattice(sc["lower"], sc["upper"], sc["points"]),
                        tuple(Box(lo, hi) for lo, hi in sc["boxes"]),

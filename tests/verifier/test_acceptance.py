@@ -141,13 +141,13 @@ def test_cannot_grasp_needs_no_search(tmp_path: Path, monkeypatch: pytest.Monkey
     """
     recs = produce(graspcert.load_scenario("sealed-start"), tmp_path / "t.jsonl")
     assert recs[-1]["claim"] == "cannot-grasp"
-    from graspcert.verifier import world
+    from graspcert.verifier.world import search
 
     def no_search(*args: object, **kwargs: object) -> None:
         raise AssertionError("the verifier searched")
 
-    monkeypatch.setattr(world, "MAX_SEARCH", 10)
-    monkeypatch.setattr(world, "reachable_targets", no_search)
+    monkeypatch.setattr(search, "MAX_SEARCH", 10)
+    monkeypatch.setattr(search, "reachable_targets", no_search)
     report = verify(recs)
     assert report.accepted and not any("search" in n for n in report.notes)
 

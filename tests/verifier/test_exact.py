@@ -1,4 +1,4 @@
-"""The verifier's exact planar-arm ground truth (invariant 11, verifier/exact.py).
+"""The verifier's exact planar-arm ground truth (invariant 11, verifier/world/planar_exact.py).
 
 Hand-made configurations that touch exactly (float64 cannot tell them from a miss
 by 1e-16), checked against the model of docs/invariants.md section 11 and against
@@ -20,10 +20,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspcert.verifier import exact as ex
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Lattice, exact
-from graspcert.verifier.records import WorldSpec
+from graspcert.verifier.world import planar
+from graspcert.verifier.world import planar_exact as ex
+from graspcert.verifier.world.planar import grasp_scan
+from graspcert.verifier.world.spec import WorldSpec
 
 PI = 3.141592653589793  # the float nearest pi, as a decimal: not pi
 
@@ -45,7 +47,7 @@ def float_only(w: vw.PlanarArmWorld, rows: np.ndarray, monkeypatch: pytest.Monke
                ) -> np.ndarray:
     """The float path's answers alone: the exact path switched off (cap below start)."""
     with monkeypatch.context() as m:
-        m.setattr(vw, "PRECISION_CAP", 0)
+        m.setattr(planar, "PRECISION_CAP", 0)
         fresh = vw.PlanarArmWorld.__new__(vw.PlanarArmWorld)
         fresh.__dict__.update(w.__dict__)
         fresh.undecided, fresh.undecided_count, fresh.exact_decided = [], 0, 0
@@ -176,7 +178,7 @@ def test_tip_exactly_at_the_tolerance_is_a_grasp() -> None:
     assert w.grasp_verdicts(rows, (2.0, 0.0), 0.2).tolist() == [1, 0, 0]
     assert w.grasp_verdicts(rows, (2.0, 0.0), 0.1999999999).tolist() == [0, 0, 0]
     assert w.grasp_verdicts(rows, (1.6, 0.0), 0.2).tolist()[0] == 1  # at the far side
-    scan = vw.grasp_scan(w, w.lattice, (2.0, 0.0), 0.2)
+    scan = grasp_scan(w, w.lattice, (2.0, 0.0), 0.2)
     assert scan is not None
     sure, maybe = scan
     code = 30 * 61 + 30
@@ -185,7 +187,7 @@ def test_tip_exactly_at_the_tolerance_is_a_grasp() -> None:
 
 
 def test_undecided_are_counted_and_named(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(vw, "PRECISION_CAP", 0)
+    monkeypatch.setattr(planar, "PRECISION_CAP", 0)
     w = arm([0.5, 0.5], polygons=(((0.1, 0.0), (0.2, 0.0), (0.15, 0.1)),), selfc=False)
     assert w.classify(np.array([[30, 30], [30, 30]])).tolist() == [vw.UNSURE] * 2
     assert w.undecided_count == 2 and w.undecided[0] == (30, 30)
@@ -268,7 +270,7 @@ def test_non_finite_geometry_is_decided_exactly(monkeypatch: pytest.MonkeyPatch)
         warnings.simplefilter("error")
         assert vw.build(spec, lat).classify(np.array([[0, 0]])).tolist() == [vw.FORBIDDEN]
         assert vw.build(off, lat).classify(np.array([[0, 0]])).tolist() == [vw.FREE]
-        monkeypatch.setattr(vw, "PRECISION_CAP", 0)
+        monkeypatch.setattr(planar, "PRECISION_CAP", 0)
         w = vw.build(spec, lat)
         assert w.classify(np.array([[0, 0]], dtype=np.int64)).tolist() == [vw.UNSURE]
         assert isinstance(w, vw.PlanarArmWorld) and w.undecided == [(0, 0)]

@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspcert.verifier import world as gt
 from graspcert.verifier.header import subsample
 from graspcert.verifier.lattice import Lattice
-from graspcert.verifier.records import WorldSpec
+from graspcert.verifier.world import planar, search
+from graspcert.verifier.world.spec import WorldSpec
 from tests.support.traces import Record, checks, example, produce, verify
 
 NEAR_TOUCH = """
@@ -79,7 +79,7 @@ def test_cannot_grasp_through_unsure_points_is_not_proved(
     """The same traces with the exact path switched off (precision cap 0), so that the
     near-touching column stays UNSURE, as a sign undecided at the cap would: a
     'cannot grasp' true only if the unsure points are forbidden is not proved."""
-    monkeypatch.setattr(gt, "PRECISION_CAP", 0)
+    monkeypatch.setattr(planar, "PRECISION_CAP", 0)
     honest = run_toml(tmp_path, "honest", NEAR_TOUCH % "")
     assert honest[-1]["claim"] == "grasped"
     # the honest run walks along that column: its grasp is not proved either (strict:
@@ -158,8 +158,8 @@ def test_unjudged_points_without_the_search(tmp_path: Path,
     not rest on a point reported forbidden that ground truth cannot confirm (modelled
     with the exact path switched off)."""
     recs = near_touch_forgery(tmp_path)
-    monkeypatch.setattr(gt, "MAX_SEARCH", 10)
-    monkeypatch.setattr(gt, "PRECISION_CAP", 0)
+    monkeypatch.setattr(search, "MAX_SEARCH", 10)
+    monkeypatch.setattr(planar, "PRECISION_CAP", 0)
     report = verify(recs)
     hit = [v for v in report.violations if v.check == "cannot-grasp-unsure"]
     assert hit and "reported forbidden" in hit[0].message and "skipped" in hit[0].message
@@ -173,15 +173,15 @@ def test_object_grasps_unscanned_leave_cannot_grasp_unproved(
     claim is not proved (cannot-grasp-unsure, "not scanned")."""
     recs = example("colliding-object")
     assert recs[-1]["claim"] == "cannot-grasp" and verify(recs).accepted
-    monkeypatch.setattr(gt, "MAX_SEARCH", 10)
+    monkeypatch.setattr(search, "MAX_SEARCH", 10)
     assert verify(recs).accepted  # every point it rests on is judged, all grasps in B_T
-    monkeypatch.setattr(gt, "MAX_GRASP_SCAN", 10)
+    monkeypatch.setattr(planar, "MAX_GRASP_SCAN", 10)
     report = verify(recs)
     assert checks(report) == {("ground-truth", "cannot-grasp-unsure")}
     assert "not scanned" in report.violations[0].message
     # with the search allowed, it still cannot settle the claim: it would check B_T's
     # targets only, not the grasps the missing scan might have found
-    monkeypatch.setattr(gt, "MAX_SEARCH", 2_000_000)
+    monkeypatch.setattr(search, "MAX_SEARCH", 2_000_000)
     report = verify(recs)
     assert checks(report) == {("ground-truth", "cannot-grasp-unsure")}
     assert "may leave a grasp out" in report.violations[0].message
@@ -232,7 +232,7 @@ def test_grasp_at_the_tolerance_is_decided(monkeypatch: pytest.MonkeyPatch) -> N
                      grasp_object=tuple(tspec["object"]))
     sp = hdr["scenario"]["space"]
     lat = Lattice(tuple(sp["lower"]), tuple(sp["upper"]), tuple(sp["points"]), "axis")
-    w = gt.PlanarArmWorld(spec, lat)
+    w = planar.PlanarArmWorld(spec, lat)
     gap = float(w.tip_gaps(np.array([grasp], dtype=np.int64), spec.grasp_object)[0])
     edge = copy.deepcopy(recs)
     edge[0]["scenario"]["targets"]["tolerance"] = gap
@@ -249,7 +249,7 @@ def test_grasp_at_the_tolerance_is_decided(monkeypatch: pytest.MonkeyPatch) -> N
         inside = (x - ox) ** 2 + (y - oy) ** 2 <= mpmath.mpf(repr(gap)) ** 2
     want = set() if inside else {("ground-truth", "grasp-target")}
     assert checks(verify(edge)) == want
-    monkeypatch.setattr(gt, "PRECISION_CAP", 0)
+    monkeypatch.setattr(planar, "PRECISION_CAP", 0)
     assert ("ground-truth", "unsure-grasp") in checks(verify(edge))
 
 

@@ -32,6 +32,7 @@ from graspcert.reference.world import Circle, PlanarArmWorld, Polygon
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.records import type_header
+from graspcert.verifier.world.spec import type_world
 from tests.support.traces import produce, verify
 
 Record = dict[str, Any]
@@ -383,7 +384,7 @@ def test_a_link_shorter_than_1e_100_is_refused() -> None:
     hdr["scenario"]["robot"]["links"] = [1e-100]
     hdr["scenario"]["obstacles"] = [{"circle": {"center": [2.002e-100, 0.0], "radius": 1e-100}}]
     h, problems = type_header(hdr)
-    assert h is not None and h.world is not None, problems
+    assert h is not None and type_world(h) is not None, problems
 
 
 mpmath.mp.dps = 320
@@ -503,8 +504,8 @@ def test_producer_verifier_and_brute_force_agree_on_exact_touching(name: str) ->
     hdr["scenario"]["robot"]["self_collision"] = True
     spec = hdr["scenario"]
     h, problems = type_header(hdr)
-    assert h is not None and h.world is not None, problems
-    world = vw.build(h.world, h.lattice)
+    assert h is not None and type_world(h) is not None, problems
+    world = vw.build(type_world(h), h.lattice)
     sc = parse({**spec, "obstacles": [], "robot": {**spec["robot"], "self_collision": False}})
     ref = PlanarArmWorld(sc.lattice, tuple(links), tuple(base),
                          tuple(Circle(tuple(o["circle"]["center"]), o["circle"]["radius"])

@@ -1,4 +1,4 @@
-"""The verifier's ground truth for the urdf world (verifier/spatial.py and its
+"""The verifier's ground truth for the urdf world (verifier/world/urdf.py and its
 spatial_numbers.py, spatial_pairs.py), on its own.
 
 Known answers on hand-made arms (exact touching at q = 0, near touching 1e-12 apart,
@@ -19,13 +19,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspcert.verifier import spatial as sp
-from graspcert.verifier import spatial_numbers as sn
-from graspcert.verifier import spatial_pairs as spp
-from graspcert.verifier import world as gw
-from graspcert.verifier.exact import mpi_of
 from graspcert.verifier.lattice import Lattice
-from graspcert.verifier.urdf import SpatialArm, parse_urdf
+from graspcert.verifier.world import common as gw
+from graspcert.verifier.world import urdf as sp
+from graspcert.verifier.world import urdf_numbers as sn
+from graspcert.verifier.world import urdf_pairs as spp
+from graspcert.verifier.world.planar_exact import mpi_of
+from graspcert.verifier.world.urdf_grasps import grasp_walk
+from graspcert.verifier.world.urdf_reader import SpatialArm, parse_urdf
 from tests.support.urdf_text import joint, link, robot
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -66,7 +67,7 @@ def verdict(w: sp.SpatialWorld, rows: np.ndarray = ZERO_ROW) -> int:
 
 def test_constants_are_the_worlds() -> None:
     assert (sp.FREE, sp.FORBIDDEN, sp.UNSURE) == (gw.FREE, gw.FORBIDDEN, gw.UNSURE)
-    assert sp.PRECISION_CAP == gw.PRECISION_CAP
+    assert sp.PRECISION_CAP == gw.CAP_BITS
 
 
 # ------------------------------------------------------------ touching at q = 0
@@ -378,7 +379,7 @@ def test_builtin_covers_meet_by_construction() -> None:
                   (3,) * 7, "axis")
     w = world(arm, lat, self_collision=True)
     row = np.array([[1, 1, 1, 1, 1, 0, 1]])  # q4 -1.57..., q6 -0.0175: inside the limits
-    status = w._status(gw._values(lat, row), full=True)[0]
+    status = w._status(gw.joint_values(lat, row), full=True)[0]
     meets = {frozenset((arm.bodies[w.pi[q]].link, arm.bodies[w.pj[q]].link))
              for q in np.flatnonzero(status == 1)}
     assert frozenset(("panda_link7", "panda_hand")) in meets
@@ -414,7 +415,7 @@ def test_grasp_walk_equals_a_full_scan() -> None:
     lat = Lattice((-1.0, -1.0, 0.0), (1.0, 1.0, 0.2), (21, 23, 5), "axis")
     w = world(arm, lat, tool=(0.0, 0.02, 0.01))
     for obj, tol in (((0.3, 0.1, 0.5), 0.05), ((0.0, 0.0, 0.0), 0.3), ((0.2, -0.2, 0.4), 0.1)):
-        sure, maybe = sp.grasp_walk(w, lat, obj, tol)
+        sure, maybe = grasp_walk(w, lat, obj, tol)
         want_sure, want_maybe = scan(w, lat, obj, tol)
         assert sure.tolist() == want_sure.tolist()
         assert maybe.tolist() == want_maybe.tolist()
@@ -427,7 +428,7 @@ def test_grasp_walk_on_the_panda_equals_a_full_scan() -> None:
                   (4, 4, 4, 4, 4, 4, 3), "axis")
     w = world(arm, lat, tool=(0.0, 0.0, 0.01))
     obj, tol = (0.3, 0.1, 0.5), 0.15
-    sure, maybe = sp.grasp_walk(w, lat, obj, tol)
+    sure, maybe = grasp_walk(w, lat, obj, tol)
     want_sure, want_maybe = scan(w, lat, obj, tol)
     assert sure.tolist() == want_sure.tolist() and len(sure) > 0
     assert maybe.tolist() == want_maybe.tolist()
@@ -441,7 +442,7 @@ def test_grasp_exactly_at_the_tolerance() -> None:
     assert w.grasp_verdicts(rows, (0.400000000001, 0.0, 0.0), 0.3).tolist() == [0]
     assert w.exact_decided == 2
     np.testing.assert_allclose(w.tip_gaps(rows, (0.4, 0.0, 0.0)), [0.3])
-    sure, maybe = sp.grasp_walk(w, lattice(1), (0.4, 0.0, 0.0), 0.3)
+    sure, maybe = grasp_walk(w, lattice(1), (0.4, 0.0, 0.0), 0.3)
     assert sure.tolist() == [1] and maybe.tolist() == [1]
 
 

@@ -1,5 +1,5 @@
 """The verifier's float pass for the urdf world is sound for the numbers it is given
-(issue 18; verifier/spatial_bound.py, docs/spatial.md "Numbers").
+(issue 18; verifier/world/urdf_bound.py, docs/spatial.md "Numbers").
 
 * the facts the bound rests on: numpy's sine and cosine within LIBM at any argument,
   constants (rotations of an rpy, unit axes) within CONSTANT_ERROR of the exact ones
@@ -23,11 +23,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from graspcert.verifier import spatial as sp
-from graspcert.verifier import spatial_bound as sb
-from graspcert.verifier import spatial_numbers as sn
 from graspcert.verifier.lattice import Lattice
-from graspcert.verifier.urdf import parse_urdf
+from graspcert.verifier.world import urdf as sp
+from graspcert.verifier.world import urdf_bound as sb
+from graspcert.verifier.world import urdf_numbers as sn
+from graspcert.verifier.world.common import joint_values
+from graspcert.verifier.world.urdf_grasps import grasp_walk
+from graspcert.verifier.world.urdf_reader import parse_urdf
 from tests.support.urdf_text import joint, link, robot
 
 
@@ -156,7 +158,7 @@ def test_every_float_core_point_is_within_the_bound(xyz1: str, rpy1: str, axis1:
         return
     rows = np.array([[i, j] for i in range(3) for j in range(3)], dtype=np.int64)
     with np.errstate(all="ignore"):
-        rot, pos = arm.body_frames(sp._values(lat, rows))
+        rot, pos = arm.body_frames(joint_values(lat, rows))
         tools = w.tool_points(rows)
     for r, row in enumerate(rows.tolist()):
         poses = sp._ExactPoses(w, row, 2048)
@@ -214,7 +216,7 @@ def test_a_joint_range_beyond_float64_steps_is_judged_without_raising() -> None:
                         self_collision=False, allowed_pairs=[])
     assert not w.float_ok
     assert w.classify(np.array([[0], [1]], dtype=np.int64)).tolist() == [sp.FREE, sp.FREE]
-    codes, maybe = sp.grasp_walk(w, lat, (0.5 * math.cos(1e308), 0.0, 0.0), 10.0)
+    codes, maybe = grasp_walk(w, lat, (0.5 * math.cos(1e308), 0.0, 0.0), 10.0)
     assert codes.tolist() == maybe.tolist() == [0, 1]  # |tool| = 0, within 10 of both
 
 

@@ -1,4 +1,4 @@
-"""The verifier's own URDF reader and kinematics (verifier/urdf.py), on its own.
+"""The verifier's own URDF reader and kinematics (verifier/world/urdf_reader.py), on its own.
 
 Nothing here uses the producer: the built-in files are read as files, and known
 poses are recomputed by the textbook Denavit-Hartenberg products.
@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspcert.verifier import urdf as vu
+from graspcert.verifier.world import urdf_reader as vu
 from tests.support.urdf_text import joint
 from tests.support.urdf_text import link as lk
 from tests.support.urdf_text import robot as doc

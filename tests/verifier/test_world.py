@@ -24,6 +24,9 @@ from graspcert.reference.sensor import ball_stencil
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Ball, Lattice, exact
 from graspcert.verifier.records import Header, type_header
+from graspcert.verifier.world.planar import grasp_scan
+from graspcert.verifier.world.search import reachable_targets, strides_of
+from graspcert.verifier.world.spec import type_world
 from tests.support.traces import cspace_worlds, drawn_scenario
 
 PLANAR = ["two-link-reach", "two-link-detour", "colliding-object", "walled-target",
@@ -46,7 +49,7 @@ def world_of(spec: dict[str, Any]) -> tuple[Scenario, Header]:
     world); a spec the scenario parser refuses is skipped."""
     sc = drawn_scenario(spec)
     hdr = header_of(sc)
-    assert hdr.world is not None
+    assert type_world(hdr) is not None
     return sc, hdr
 
 
@@ -110,7 +113,7 @@ def test_stencil_agrees_with_reference(name: str) -> None:
 @given(spec=cspace_worlds())
 def test_cspace_world_agrees_exactly(spec: dict[str, Any]) -> None:
     sc, hdr = world_of(spec)
-    mine = vw.build(hdr.world, hdr.lattice)
+    mine = vw.build(type_world(hdr), hdr.lattice)
     rows = all_rows(sc.lattice.points)
     ref = sc.world.forbidden(rows)
     got = mine.classify(rows)
@@ -141,7 +144,7 @@ def _bfs(sc: Scenario) -> set[tuple[int, ...]]:
 @given(spec=cspace_worlds())
 def test_full_knowledge_search_agrees_with_bfs(spec: dict[str, Any]) -> None:
     sc, hdr = world_of(spec)
-    found = vw.reachable_targets(vw.build(hdr.world, hdr.lattice), hdr.lattice, hdr.q0,
+    found = reachable_targets(vw.build(type_world(hdr), hdr.lattice), hdr.lattice, hdr.q0,
                                  list(hdr.targets), unsure_free=False)
     comp = _bfs(sc)
     assert found == [t for t in hdr.targets if t in comp]
@@ -154,8 +157,8 @@ def test_full_knowledge_search_agrees_with_bfs(spec: dict[str, Any]) -> None:
 def test_planar_world_agrees_where_sure(name: str) -> None:
     sc = graspcert.load_scenario(name)
     hdr = header_of(sc)
-    assert hdr.world is not None
-    mine = vw.build(hdr.world, hdr.lattice)
+    assert type_world(hdr) is not None
+    mine = vw.build(type_world(hdr), hdr.lattice)
     rows = all_rows(sc.lattice.points)
     ref = sc.world.forbidden(rows)
     got = mine.classify(rows)
@@ -165,7 +168,7 @@ def test_planar_world_agrees_where_sure(name: str) -> None:
 
 
 def _arm(links: list[float], obstacles: list[dict[str, Any]], selfc: bool = True) -> vw.World:
-    from graspcert.verifier.records import WorldSpec
+    from graspcert.verifier.world.spec import WorldSpec
 
     lat = Lattice((-3.0,) * len(links), (3.0,) * len(links), (61,) * len(links), "axis")
     circles = tuple((tuple(o["circle"]["center"]), o["circle"]["radius"])
@@ -213,9 +216,9 @@ def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObje
             "sensor": {"radius": 10.0}, "start": {"q": [-3.0] * n},
             "targets": {"object": list(obj), "tolerance": tol}}
     sc, hdr = world_of(spec)
-    world = vw.build(hdr.world, hdr.lattice)
+    world = vw.build(type_world(hdr), hdr.lattice)
     assert isinstance(world, vw.PlanarArmWorld)
-    scan = vw.grasp_scan(world, hdr.lattice, obj, tol)
+    scan = grasp_scan(world, hdr.lattice, obj, tol)
     assert scan is not None
     rows = np.array(list(itertools.product(*[range(p) for p in points])), dtype=np.int64)
     gaps = world.tip_gaps(rows, obj)
@@ -227,7 +230,7 @@ def test_grasp_scan_agrees_with_the_tip_of_every_point(n: int, data: st.DataObje
     assert set(flat[gaps <= tol - world.tip_margin].tolist()) <= set(scan[0].tolist())
     assert set(scan[1].tolist()) <= set(flat[~(gaps > tol + world.tip_margin)].tolist())
     # and the producer's own B_T (its geometry, its scan) is the sure set here
-    codes = [int(np.dot(t, vw.strides_of(hdr.lattice))) for t in sc.targets]
+    codes = [int(np.dot(t, strides_of(hdr.lattice))) for t in sc.targets]
     assert set(scan[0].tolist()) <= set(codes) <= set(scan[1].tolist())
 
 
@@ -247,6 +250,6 @@ def test_ball_band_grows_with_the_joint_limits() -> None:
     assert hdr.lattice.value(0, k) == Fraction(3, 10)
     assert sc.world.forbidden(np.array([[k]])).tolist() == [True]
     assert sc.world.forbidden(np.array([[0], [k], [k + 1]])).tolist() == [False, True, False]
-    mine = vw.build(hdr.world, hdr.lattice)
+    mine = vw.build(type_world(hdr), hdr.lattice)
     got = mine.classify(np.array([[k], [k + 1], [k - 1], [k + 6]], dtype=np.int64)).tolist()
     assert got == [vw.FORBIDDEN, vw.FREE, vw.FREE, vw.FREE]

@@ -3,7 +3,7 @@
 The traces are hand-written (tests/viewer/spatial_traces.py): a header per
 docs/spatial.md carrying the built-in Panda's or the tests' xacro arm's URDF text,
 and a run with path changes.  Every posed body is checked against the verifier's own
-kinematics (:mod:`verifier.urdf`) evaluated here at the lattice's joint values, and the
+kinematics (:mod:`verifier.world.urdf_reader`) evaluated here at the lattice's joint values, and the
 rotations against an independent quaternion-to-matrix formula.
 """
 
@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 from graspcert.cli import main
 from graspcert.traces.io import read_all
-from graspcert.verifier.urdf import SpatialArm, parse_urdf
+from graspcert.verifier.world.urdf_reader import SpatialArm, parse_urdf
 from graspcert.viewer.record import TraceViewer, ViewError, check_header, new_recording, save_rrd
 from graspcert.viewer.spatial import quaternions, spread_joints
 from tests.viewer import spatial_traces as T

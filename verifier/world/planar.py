@@ -1,26 +1,17 @@
-"""Ground truth (invariant "ground-truth"): the verifier's own model of the world.
+"""Ground truth for ``planar-arm`` worlds (invariant 11, preliminary condition 6).
 
-The header of a trace recorded in simulation holds the world: obstacles, and for a
-planar arm its links.  This module re-evaluates it independently of the producer,
-to confirm what the sensor reported (preliminary condition 6), that the robot never
-stood in a forbidden configuration, and that "cannot be grasped" is true.
+Joint i turns link i relative to link i-1 (the first from the x axis), the chain
+starts at ``base``.  A configuration is forbidden iff a closed link segment meets a
+closed disc or a closed simple polygon region, or (self_collision) two links i,
+j >= i+2 share a point; touching counts as meeting.  Decided **exactly**: a float64
+pass settles each test beyond a margin that bounds its error (a proven bound plus
+TOLERANCE = 1e-9 of the magnitudes involved, see :func:`_arm_error` and
+:func:`_segments`); the tests it leaves open are decided by
+:mod:`verifier.world.planar_exact` (interval signs, symbolic zero test).  UNSURE only
+where a sign is undecided at CAP_BITS bits (none expected).
 
-* ``cspace``: closed boxes and closed balls in joint units, decided **exactly**: every
-  header number stands for its decimal (:func:`verifier.lattice.exact`); a box becomes
-  an integer index interval per joint; a ball is evaluated in float64 and re-evaluated in Fractions
-  whenever the float result is within a safe margin of the boundary.
-* ``planar-arm``: joint i turns link i relative to link i-1 (the first from the x
-  axis), the chain starts at ``base``.  A configuration is forbidden iff a closed link
-  segment meets a closed disc or a closed simple polygon region, or (self_collision)
-  two links i, j >= i+2 share a point; touching counts as meeting.  Decided
-  **exactly** (invariant 11, preliminary condition 6): a float64 pass settles each
-  test beyond a margin that bounds its error (a proven bound plus TOLERANCE = 1e-9 of
-  the magnitudes involved, see :func:`_arm_error` and :func:`_segments`); the tests
-  it leaves open are decided by :mod:`verifier.exact` (interval signs, symbolic zero test).  UNSURE
-  only where a sign is undecided at PRECISION_CAP bits (none expected).
-
-API of :class:`PlanarArmWorld` (besides :func:`build`, ``classify``, ``margin``,
-``tip_margin``, ``tip_gaps``, :func:`grasp_scan`, :func:`reachable_targets`):
+API of :class:`PlanarArmWorld` (besides ``classify``, ``margin``, ``tip_margin``,
+``tip_gaps``, :func:`grasp_scan`):
 
 * ``grasp_verdicts(rows, obj, tol) -> int8 array``: 0 not a grasp, 1 a grasp
   (|tip - obj| <= tol exactly), 2 undecided.
@@ -41,180 +32,55 @@ stays bounded by the batch.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.exact import XY, ExactArm, IntervalCache, Scalar, Undecided, sign
 from graspcert.verifier.lattice import Lattice, Point, exact
-from graspcert.verifier.records import WorldSpec
+from graspcert.verifier.world.common import (
+    BROAD_ROWS,
+    CAP_BITS,
+    FORBIDDEN,
+    FREE,
+    KEEP_UNDECIDED,
+    LIBM,
+    TINY,
+    UNSURE,
+    Floats,
+    IntRows,
+    U,
+    Verdicts,
+    joint_values,
+    to_float,
+)
+from graspcert.verifier.world.planar_exact import (
+    XY,
+    ExactArm,
+    IntervalCache,
+    Scalar,
+    Undecided,
+    disc_meets,
+    joint_at,
+    polygon_meets,
+    segments_meet,
+    sign,
+)
+from graspcert.verifier.world.search import strides_of
+from graspcert.verifier.world.spec import WorldSpec
 
-FREE, FORBIDDEN, UNSURE = 0, 1, 2
 TOLERANCE = 1e-9  # planar-arm float64 path: relative margin beyond which it judges
 ROUNDING = 1e-11  # planar-arm float64 path: an orientation's rounding, relative to scale²
-PRECISION_CAP = 16384  # planar-arm exact path: interval bits before a sign is undecided
-KEEP_UNDECIDED = 5  # undecided configurations named per world
-MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
-MAX_MOVES = 100_000  # and with at most this many neighbours per point
+PRECISION_CAP = CAP_BITS  # planar-arm exact path: interval bits before a sign is undecided
 MAX_GRASP_SCAN = 20_000_000  # lattice points scanned for the grasps of an object
 CHUNK = 1 << 16
-BROAD_ROWS = 256  # consecutive rows that share one broad-phase query
-
-IntRows = npt.NDArray[np.int64]
-Verdicts = npt.NDArray[np.int8]
-Floats = npt.NDArray[np.float64]
-ExactBall = tuple[tuple[Fraction, ...], Fraction, Floats, float]  # centre, r², as floats
+SCALE_CAP = 2.0 ** 400  # beyond, the float pass is off: its quantities are at most
+# quadratic in lengths below 4 S, so below 2^805 here, far from overflowing
 
 
-class World(Protocol):
-    """Classifies index rows (inside X) as FREE, FORBIDDEN or UNSURE."""
 
-    def classify(self, rows: IntRows) -> Verdicts: ...
-
-
-def build(spec: WorldSpec, lattice: Lattice) -> World:
-    """The world a header describes."""
-    if spec.kind == "cspace":
-        return CSpaceWorld(spec, lattice)
-    if spec.kind == "urdf":
-        from graspcert.verifier.spatial import SpatialWorld  # it builds on this module
-
-        assert spec.arm is not None
-        return SpatialWorld(spec.arm, lattice, tool=spec.tool,
-                            boxes=[(_xyz(lo), _xyz(hi)) for lo, hi in spec.boxes],
-                            spheres=[(_xyz(c), r) for c, r in spec.balls],
-                            self_collision=spec.self_collision,
-                            allowed_pairs=spec.allowed_pairs)
-    return PlanarArmWorld(spec, lattice)
-
-
-def _xyz(v: tuple[float, ...]) -> tuple[float, float, float]:
-    x, y, z = v
-    return (x, y, z)
-
-
-def _float(x: Fraction) -> float:
-    """x as a float64, inf past the float range (never raises OverflowError)."""
-    try:
-        return float(x)
-    except OverflowError:
-        return math.inf
-
-
-def _values(lattice: Lattice, rows: IntRows) -> Floats:
-    """Joint values of index rows in float64: lower + k * step, each within 5 ulps of
-    |lower| + k |step| of the exact value (inf or NaN where a step is beyond float64,
-    which no float test accepts)."""
-    lo = np.array(lattice.lower, dtype=np.float64)
-    st = np.array([_float(s) for s in lattice.steps], dtype=np.float64)
-    with np.errstate(all="ignore"):
-        out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
-    return out
-
-
-# ---------------------------------------------------------------------------- cspace
-
-
-class CSpaceWorld:
-    """Closed boxes and balls in joint units, decided exactly."""
-
-    def __init__(self, spec: WorldSpec, lattice: Lattice, *, broad_phase: bool = True) -> None:
-        self.lattice = lattice
-        lows, highs = [], []
-        for lo, hi in spec.boxes:
-            a, b = [], []
-            for i in range(lattice.n):
-                # indices k with lo <= lower + k*step <= hi, exactly
-                base = exact(lattice.lower[i])
-                s = lattice.steps[i]
-                kmin = math.ceil((exact(lo[i]) - base) / s)
-                kmax = math.floor((exact(hi[i]) - base) / s)
-                top = lattice.points[i]
-                a.append(min(max(kmin, -1), top))
-                b.append(min(max(kmax, -1), top))
-            lows.append(a)
-            highs.append(b)
-        self.box_lo = np.array(lows, dtype=np.int64).reshape(-1, lattice.n)
-        self.box_hi = np.array(highs, dtype=np.int64).reshape(-1, lattice.n)
-        self.balls: list[ExactBall] = [(tuple(exact(c) for c in center), exact(r) ** 2,
-                                        np.array(center, dtype=np.float64), float(r))
-                                       for center, r in spec.balls]
-        self.broad_phase = broad_phase
-        # each ball's box in joint units, widened by 1e-6 of the magnitudes involved
-        n = lattice.n
-        cen = np.array([b[2] for b in self.balls], dtype=np.float64).reshape(-1, n)
-        rad = np.array([b[3] for b in self.balls], dtype=np.float64).reshape(-1, 1)
-        span = np.array([abs(lo) + abs(hi) for lo, hi in zip(lattice.lower, lattice.upper,
-                                                             strict=True)], dtype=np.float64)
-        wide = rad + 1e-6 * (np.abs(cen) + rad + span[None, :]) + 1e-300
-        self.ball_lo, self.ball_hi = cen - wide, cen + wide
-
-    def classify(self, rows: IntRows) -> Verdicts:
-        """FREE or FORBIDDEN, exactly.  With the broad phase, each BROAD_ROWS
-        consecutive rows test only the boxes whose index intervals meet their own
-        (integers: exact) and the balls whose bounding box, widened by 1e-6 of the
-        magnitudes involved, meets their float joint values (an exact value is within
-        ulps of its float, so a ball dropped holds none of the rows)."""
-        hit = np.zeros(len(rows), dtype=bool)
-        step = BROAD_ROWS if self.broad_phase else max(len(rows), 1)
-        for start in range(0, len(rows), step):
-            part = rows[start:start + step]
-            hit[start:start + len(part)] = self._classify_part(part)
-        return hit.astype(np.int8)
-
-    def _classify_part(self, rows: IntRows) -> npt.NDArray[np.bool_]:
-        hit = np.zeros(len(rows), dtype=bool)
-        boxes = np.arange(len(self.box_lo))
-        balls = list(range(len(self.balls)))
-        if self.broad_phase and len(rows):
-            lo, hi = rows.min(axis=0), rows.max(axis=0)
-            boxes = np.flatnonzero(((self.box_lo <= hi) & (self.box_hi >= lo)).all(axis=1))
-            vals = _values(self.lattice, rows)
-            vlo, vhi = vals.min(axis=0), vals.max(axis=0)
-            balls = np.flatnonzero(((self.ball_lo <= vhi) & (self.ball_hi >= vlo))
-                                   .all(axis=1)).tolist()
-        for b in boxes.tolist():
-            hit |= ((rows >= self.box_lo[b]) & (rows <= self.box_hi[b])).all(axis=1)
-        if balls and len(rows):
-            with np.errstate(all="ignore"):
-                hit = self._balls(rows, hit, [self.balls[b] for b in balls])
-        return hit
-
-    def _balls(self, rows: IntRows, hit: npt.NDArray[np.bool_],
-               balls: list[ExactBall]) -> npt.NDArray[np.bool_]:
-        """Ball membership: float64 where it is clear, exact Fractions near the surface.
-
-        The float test decides only where it is clearly far from the surface (its band is
-        at least 1e-9 absolute, and 1e-9 relative to the joint limits, far above the float
-        error of the values, also when a step underflows); anything else (close,
-        overflowed to inf, NaN) is decided exactly.
-        """
-        vals = _values(self.lattice, rows)
-        # a value lower + k*step is rounded by up to an ulp of |lower| + |upper|, however
-        # small the value itself is: the band grows with the joint's limits
-        lat = self.lattice
-        span = np.array([abs(lo) + abs(hi) for lo, hi in zip(lat.lower, lat.upper, strict=True)],
-                        dtype=np.float64)
-        for exact_c, exact_r2, c, r in balls:
-            d2 = np.sum((vals - c[None, :]) ** 2, axis=1)
-            scale = np.sum((np.abs(vals) + np.abs(c[None, :]) + span[None, :] + 1.0) ** 2,
-                           axis=1) + r * r
-            near = ~(np.abs(d2 - r * r) > 1e-9 * scale)  # NaN and inf land here
-            hit |= (d2 <= r * r) & ~near
-            for j in np.flatnonzero(near & ~hit).tolist():
-                hit[j] = self._in_ball(rows[j].tolist(), exact_c, exact_r2)
-        return hit
-
-    def _in_ball(self, k: list[int], c: tuple[Fraction, ...], r2: Fraction) -> bool:
-        lat = self.lattice
-        return sum((lat.value(i, k[i]) - c[i]) ** 2 for i in range(lat.n)) <= r2
-
-
-# ---------------------------------------------------------------------------- planar arm
 
 
 def _cross(ax: Floats, ay: Floats, bx: Floats, by: Floats) -> Floats:
@@ -293,17 +159,10 @@ def _segments(a: Seg, b: Seg, margin: float | Floats, lever_a: float,
     return apart, crossing, a_to_b, b_to_b
 
 
-U = 2.0 ** -53  # float64's unit roundoff
-TINY = 2.0 ** -1000  # per operation: more than any underflow's absolute error (2^-1074)
-LIBM = 2.0 ** -50  # numpy's cos and sin: within 4 ulps of 1 (verifier.spatial_bound, 3)
-SCALE_CAP = 2.0 ** 400  # beyond, the float pass is off: its quantities are at most
-# quadratic in lengths below 4 S, so below 2^805 here, far from overflowing
-
-
 def _arm_error(spec: WorldSpec, lattice: Lattice) -> float:
     """A proven bound E on how far the float64 joints of the arm (:meth:`joints`) lie
     from their exact positions, for the numbers actually given (docs/model.md,
-    "Numbers"; the facts are those of :mod:`verifier.spatial_bound`).
+    "Numbers"; the facts are those of :mod:`verifier.world.urdf_bound`).
 
     A joint value lower + k*step is within eps_q = 5u M + 4 TINY of the exact one,
     M = |lower| + (points - 1)|step| (the decimal's rounding, the step's, the product's
@@ -316,7 +175,7 @@ def _arm_error(spec: WorldSpec, lattice: Lattice) -> float:
     non-negative terms and multiplied by 1.001 for its own rounding; inf when a
     number is beyond float64 (then the float pass is off)."""
     with np.errstate(all="ignore"):
-        big = [abs(lo) + (p - 1) * abs(_float(st))
+        big = [abs(lo) + (p - 1) * abs(to_float(st))
                for lo, p, st in zip(lattice.lower, lattice.points, lattice.steps, strict=True)]
         reach = abs(spec.base[0]) + abs(spec.base[1]) + sum(abs(x) for x in spec.links)
         error, eps_theta, theta = 0.0, 0.0, 0.0
@@ -352,7 +211,7 @@ class PlanarArmWorld:
     settled (surely meets, surely apart) beyond its margin, or left open.  A
     configuration no settled test makes forbidden and with an open test (or whose
     float geometry is not finite) goes to the exact path, which decides exactly its
-    open tests (:mod:`verifier.exact`): UNSURE only if a sign is still undecided at
+    open tests (:mod:`verifier.world.planar_exact`): UNSURE only if a sign is still undecided at
     the precision cap.
     """
 
@@ -419,7 +278,7 @@ class PlanarArmWorld:
                 np.maximum.reduceat(np.maximum(e_y1, e_y2)[0], self.first_edge) + em],
                 axis=1)
         obj = spec.grasp_object
-        self.tip_margin = (self._tip_margin(obj, spec.grasp_tolerance) if obj is not None
+        self.tip_margin = (self.grasp_margin(obj, spec.grasp_tolerance) if obj is not None
                            else self.margin)
         # the exact model: every header number as its decimal
         self.q_links = [exact(x) for x in spec.links]
@@ -433,7 +292,7 @@ class PlanarArmWorld:
         self.undecided_count = 0  # ... left undecided at the precision cap
         self.undecided: list[Point] = []  # the first few of those
 
-    def _tip_margin(self, obj: tuple[float, ...], tol: float) -> float:
+    def grasp_margin(self, obj: tuple[float, ...], tol: float) -> float:
         """The margin of a float grasp test (inf, the test off, without a float pass)."""
         if not self.float_ok:
             return math.inf
@@ -449,7 +308,7 @@ class PlanarArmWorld:
 
     def joints(self, rows: IntRows) -> tuple[Floats, Floats]:
         """Forward kinematics: x and y of the base and every link's far end, shape (k, n+1)."""
-        theta = np.cumsum(_values(self.lattice, rows), axis=1)
+        theta = np.cumsum(joint_values(self.lattice, rows), axis=1)
         x = np.cumsum(self.links[None, :] * np.cos(theta), axis=1) + self.base[0]
         y = np.cumsum(self.links[None, :] * np.sin(theta), axis=1) + self.base[1]
         k = len(rows)
@@ -625,12 +484,12 @@ class PlanarArmWorld:
             try:
                 if kind == "c":
                     cx, cy, r2 = self.q_circles[j]
-                    meets = _disc_meets(arm, i, (cx, cy), r2, self.q_links[i] ** 2, cap)
+                    meets = disc_meets(arm, i, (cx, cy), r2, self.q_links[i] ** 2, cap)
                 elif kind == "p":
-                    meets = _polygon_meets(arm, i, self.q_polygons[j], cap)
+                    meets = polygon_meets(arm, i, self.q_polygons[j], cap)
                 else:
-                    meets = _segments_meet(arm, (_joint(i), _joint(i + 1)),
-                                           (_joint(j), _joint(j + 1)), cap)
+                    meets = segments_meet(arm, (joint_at(i), joint_at(i + 1)),
+                                           (joint_at(j), joint_at(j + 1)), cap)
             except Undecided:
                 open_ = True
                 continue
@@ -657,7 +516,7 @@ class PlanarArmWorld:
         if len(rows) == 0:
             return np.zeros(0, dtype=np.int8)
         gaps = self.tip_gaps(rows, obj)
-        m = self._tip_margin(obj, tol)
+        m = self.grasp_margin(obj, tol)
         out = np.where(gaps <= tol - m, 1, 0).astype(np.int8)
         for r in np.flatnonzero(~(gaps <= tol - m) & ~(gaps > tol + m)).tolist():
             out[r] = self._exact_grasp(rows[r].tolist(), obj, tol)
@@ -681,155 +540,6 @@ class PlanarArmWorld:
         return 1 if s <= 0 else 0
 
 
-# ------------------------------------------------------------ exact predicates
-# Each is a boolean function of exact signs (verifier.exact.sign) of polynomials in the
-# joints P_0..P_n of one configuration and rational constants; touching counts as
-# meeting (closed obstacles, closed links: invariant 11).
-
-PointOf = Callable[[Sequence[XY]], XY]
-
-
-def _joint(i: int) -> PointOf:
-    def get(p: Sequence[XY]) -> XY:
-        return p[i]
-    return get
-
-
-def _fixed(x: Fraction, y: Fraction) -> PointOf:
-    def get(p: Sequence[XY]) -> XY:
-        return (x, y)  # type: ignore[return-value]  # rationals mix with either system
-    return get
-
-
-def _orient(a: PointOf, b: PointOf, c: PointOf) -> Callable[[Sequence[XY]], Scalar]:
-    """(B - A) x (C - A): > 0 iff C lies left of the line AB."""
-    def q(p: Sequence[XY]) -> Scalar:
-        (ax, ay), (bx, by), (cx, cy) = a(p), b(p), c(p)
-        return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    return q
-
-
-def _between(a: PointOf, b: PointOf, c: PointOf) -> Callable[[Sequence[XY]], Scalar]:
-    """(C - A) . (C - B): <= 0 iff C lies on the segment AB, given that it is on its line."""
-    def q(p: Sequence[XY]) -> Scalar:
-        (ax, ay), (bx, by), (cx, cy) = a(p), b(p), c(p)
-        return (cx - ax) * (cx - bx) + (cy - ay) * (cy - by)
-    return q
-
-
-def _segments_meet(arm: ExactArm, s: tuple[PointOf, PointOf], t: tuple[PointOf, PointOf],
-                   cap: int) -> bool:
-    """Closed segments AB and CD share a point (every degenerate case included)."""
-    (a, b), (c, d) = s, t
-    o1 = sign(_orient(a, b, c), arm, cap)
-    o2 = sign(_orient(a, b, d), arm, cap)
-    if o1 * o2 > 0:
-        return False  # C and D strictly on one side of the line AB
-    o3 = sign(_orient(c, d, a), arm, cap)
-    o4 = sign(_orient(c, d, b), arm, cap)
-    if o3 * o4 > 0:
-        return False
-    if o1 * o2 < 0 and o3 * o4 < 0:
-        return True  # a proper crossing
-    return ((o1 == 0 and sign(_between(a, b, c), arm, cap) <= 0)
-            or (o2 == 0 and sign(_between(a, b, d), arm, cap) <= 0)
-            or (o3 == 0 and sign(_between(c, d, a), arm, cap) <= 0)
-            or (o4 == 0 and sign(_between(c, d, b), arm, cap) <= 0))
-
-
-def _disc_meets(arm: ExactArm, i: int, c: tuple[Fraction, Fraction], r2: Fraction,
-                l2: Fraction, cap: int) -> bool:
-    """Link i (P_i-1 P_i, of squared length l2 > 0) meets the closed disc |x - c|^2 <= r2.
-
-    With w = c - A and d = B - A: the nearest point is A if w.d <= 0, B if w.d >= d.d,
-    else the foot of the perpendicular, at squared distance (w x d)^2 / |d|^2.
-    """
-    cx, cy = c
-
-    def wd(p: Sequence[XY]) -> Scalar:
-        (ax, ay), (bx, by) = p[i], p[i + 1]
-        return (cx - ax) * (bx - ax) + (cy - ay) * (by - ay)
-
-    def to(k: int) -> Callable[[Sequence[XY]], Scalar]:
-        def q(p: Sequence[XY]) -> Scalar:
-            dx, dy = cx - p[k][0], cy - p[k][1]
-            return dx * dx + dy * dy - r2
-        return q
-
-    def beyond(p: Sequence[XY]) -> Scalar:
-        return wd(p) - l2
-
-    def foot(p: Sequence[XY]) -> Scalar:
-        (ax, ay), (bx, by) = p[i], p[i + 1]
-        cr = (cx - ax) * (by - ay) - (cy - ay) * (bx - ax)
-        return cr * cr - r2 * l2
-
-    if sign(wd, arm, cap) <= 0:
-        return sign(to(i), arm, cap) <= 0
-    if sign(beyond, arm, cap) >= 0:
-        return sign(to(i + 1), arm, cap) <= 0
-    return sign(foot, arm, cap) <= 0
-
-
-def _polygon_meets(arm: ExactArm, i: int, poly: list[tuple[Fraction, Fraction]],
-                   cap: int) -> bool:
-    """Link i meets the closed polygon region: it meets an edge, or an end lies inside.
-
-    Inside by the even-odd rule with exact signs: an edge straddles the horizontal
-    through P (sign of V.y - P.y) and P lies left of it directed upwards (orientation).
-    An end on no edge is never on the horizontal's crossing point, so this is exact.
-    """
-    m = len(poly)
-    a, b = _joint(i), _joint(i + 1)
-    for e in range(m):
-        v1, v2 = _fixed(*poly[e]), _fixed(*poly[(e + 1) % m])
-        if _segments_meet(arm, (a, b), (v1, v2), cap):
-            return True
-    return _inside(arm, i, poly, cap) or _inside(arm, i + 1, poly, cap)
-
-
-def _inside(arm: ExactArm, k: int, poly: list[tuple[Fraction, Fraction]], cap: int) -> bool:
-    m = len(poly)
-    odd = False
-    p = _joint(k)
-    for e in range(m):
-        (x1, y1), (x2, y2) = poly[e], poly[(e + 1) % m]
-
-        def above(vy: Fraction) -> Callable[[Sequence[XY]], Scalar]:
-            def q(pts: Sequence[XY]) -> Scalar:
-                return vy - pts[k][1]
-            return q
-
-        up1 = sign(above(y1), arm, cap) > 0
-        up2 = sign(above(y2), arm, cap) > 0
-        if up1 == up2:
-            continue
-        o = sign(_orient(_fixed(x1, y1), _fixed(x2, y2), p), arm, cap)
-        if o == 0:
-            return True  # on the edge (the callers have ruled it out)
-        if (o > 0) == up2:
-            odd = not odd
-    return odd
-
-
-# ---------------------------------------------------------------------------- search
-
-
-def classify_points(world: World, pts: Sequence[Point], n: int) -> Verdicts:
-    """Verdicts for a list of lattice points (all inside X)."""
-    rows = np.array(pts, dtype=np.int64).reshape(-1, n)
-    return world.classify(rows)
-
-
-def strides_of(lattice: Lattice) -> IntRows:
-    """Row-major strides: the flat index of a point is its dot product with them."""
-    n = lattice.n
-    strides = np.ones(n, dtype=np.int64)
-    for i in range(n - 2, -1, -1):
-        strides[i] = strides[i + 1] * lattice.points[i + 1]
-    return strides
-
-
 def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
                tol: float) -> tuple[IntRows, IntRows] | None:
     """The grasps of an object, by a scan of the whole lattice (no search), exactly.
@@ -849,13 +559,13 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
     n, last = lattice.n, lattice.points[-1]
     with np.errstate(all="ignore"):
         v_last = (float(lattice.lower[-1]) + np.arange(last, dtype=np.int64).astype(np.float64)
-                  * _float(lattice.steps[-1]))
+                  * to_float(lattice.steps[-1]))
     dims = np.array(lattice.points, dtype=np.int64)
     all_strides = strides_of(lattice)
     strides = all_strides[:-1] // last
     n_prefix = size // last
     step = max(1, CHUNK // last)
-    margin = world._tip_margin(obj, tol)
+    margin = world.grasp_margin(obj, tol)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
     with np.errstate(all="ignore"):
@@ -864,7 +574,7 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
             k = len(pflat)
             if n > 1:
                 prow = (pflat[:, None] // strides[None, :]) % dims[None, :-1]
-                theta = np.cumsum(_values(lattice, np.concatenate(
+                theta = np.cumsum(joint_values(lattice, np.concatenate(
                     [prow, np.zeros((k, 1), dtype=np.int64)], axis=1))[:, :-1], axis=1)
                 links = world.links[None, :-1]
                 px = np.cumsum(links * np.cos(theta), axis=1)[:, -1]
@@ -893,55 +603,3 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
                     sure.append(flat[yes])
                     maybe.append(flat[yes])
     return np.concatenate(sure), np.concatenate(maybe)
-
-
-def reachable_targets(world: World, lattice: Lattice, q0: Point,
-                      targets: Sequence[Point], *, unsure_free: bool) -> list[Point] | None:
-    """Full-knowledge search: the targets reachable from q0 in the world.
-
-    Breadth-first over the whole lattice with the true world (the one search the
-    verifier makes: it judges the world, not the proof).  None when the lattice is
-    larger than MAX_SEARCH points.  With ``unsure_free`` the UNSURE points count as
-    free, so an empty answer proves that no target is reachable whatever the rounding
-    (the test for "cannot be grasped"); without, they count as blocked, so a reported
-    target is reachable whatever the rounding.
-    """
-    size = lattice.size
-    if size > MAX_SEARCH:
-        return None
-    n = lattice.n
-    dims = np.array(lattice.points, dtype=np.int64)
-    strides = strides_of(lattice)
-    free = np.empty(size, dtype=bool)
-    for start in range(0, size, CHUNK):
-        flat = np.arange(start, min(start + CHUNK, size), dtype=np.int64)
-        rows = (flat[:, None] // strides[None, :]) % dims[None, :]
-        verdict = world.classify(rows)
-        free[start:start + len(flat)] = ((verdict == FREE) | (verdict == UNSURE)
-                                         if unsure_free else verdict == FREE)
-    seen = np.zeros(size, dtype=bool)
-    found: list[IntRows] = []
-    s0 = int(np.dot(np.array(q0, dtype=np.int64), strides))
-    if not free[s0]:
-        return []
-    seen[s0] = True
-    frontier = np.array([s0], dtype=np.int64)
-    moves = np.array(lattice.moves(), dtype=np.int64).reshape(-1, n)
-    steps = moves @ strides
-    while len(frontier):
-        for lo in range(0, len(frontier), CHUNK // len(moves) + 1):
-            part = frontier[lo:lo + CHUNK // len(moves) + 1]
-            rows = (part[:, None] // strides[None, :]) % dims[None, :]
-            nb = rows[:, None, :] + moves[None, :, :]
-            ok = np.all((nb >= 0) & (nb < dims), axis=2)
-            flat = (part[:, None] + steps[None, :])[ok]
-            flat = np.unique(flat[free[flat] & ~seen[flat]])
-            seen[flat] = True
-            found.append(flat)
-        frontier = np.concatenate(found) if found else np.zeros(0, dtype=np.int64)
-        found = []
-    out = []
-    for t in targets:
-        if seen[int(np.dot(np.array(t, dtype=np.int64), strides))]:
-            out.append(t)
-    return out

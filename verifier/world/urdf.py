@@ -1,11 +1,12 @@
 """Ground truth for the ``urdf`` world: a spatial serial arm among boxes and spheres.
 
 The verifier's own judgement of docs/spatial.md ("Which sets meet", "Deciding
-exactly", "B_T without a full scan"), written apart from the producer: the arm comes
-from :mod:`verifier.urdf`; the exact numbers are :mod:`verifier.spatial_numbers`, the
-pair kernels (exact and float64) :mod:`verifier.spatial_pairs`.  Here: the world (its
-primitives, pairs and float margins), the exact poses, the decision sequence below,
-the grasp tests and the pruned walk for B_T.
+exactly"), written apart from the producer: the arm comes from
+:mod:`verifier.world.urdf_reader`; the exact numbers are
+:mod:`verifier.world.urdf_numbers`, the pair kernels (exact and float64)
+:mod:`verifier.world.urdf_pairs`, B_T of an object :mod:`verifier.world.urdf_grasps`.
+Here: the world (its primitives, pairs and float margins), the exact poses, the
+decision sequence below and the grasp tests.
 
 **The sets.**  Every collision primitive is a *core* grown by a radius: a point (URDF
 sphere, obstacle sphere), a segment (a URDF cylinder, judged as its capsule: the
@@ -21,14 +22,14 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
    many obstacles"): per group of BROAD_ROWS consecutive rows, the (primitive,
    obstacle) pairs whose widened boxes are apart are dropped, being apart exactly;
 1. float64, vectorised over configurations and primitive pairs, behind a bounding
-   sphere prefilter; a pair is settled only beyond the margin (:mod:`verifier.spatial_bound`)
+   sphere prefilter; a pair is settled only beyond the margin (:mod:`verifier.world.urdf_bound`)
    (which bounds the float error of every core point) plus a bound on the rounding of
    the distance computation itself, else it stays open;
 2. the open pairs of a configuration, in interval arithmetic (mpmath's interval
    primitives, ``mpmath.libmp.libmpi``, the arithmetic of ``mpmath.iv``) from the
    exact decimals: a joint value is ``lower + k * step`` as a Fraction, cos, sin and
    sqrt are interval enclosures; 128 bits, then
-3. the two cores rebuilt exactly, in :class:`verifier.trigsum.TrigSum` (cosines,
+3. the two cores rebuilt exactly, in :class:`verifier.world.urdf_trig.TrigSum` (cosines,
    sines and reciprocal axis lengths kept symbolically, in an expansion unique for
    the number); if every number describing them (a point's centre, a segment's ends,
    a box's centre and axes) is rational, the same formulas in Fractions, where the
@@ -53,10 +54,22 @@ from fractions import Fraction
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.exact import CAP_BITS, START_BITS
 from graspcert.verifier.lattice import Lattice, Point, exact
-from graspcert.verifier.spatial_bound import SCALE_CAP, float_bound
-from graspcert.verifier.spatial_numbers import (
+from graspcert.verifier.world.common import (
+    BROAD_ROWS,
+    CAP_BITS,
+    FORBIDDEN,
+    FREE,
+    KEEP_UNDECIDED,
+    START_BITS,
+    UNSURE,
+    Floats,
+    IntRows,
+    Verdicts,
+    joint_values,
+)
+from graspcert.verifier.world.urdf_bound import SCALE_CAP, float_bound
+from graspcert.verifier.world.urdf_numbers import (
     M3,
     V3,
     ZERO,
@@ -75,12 +88,11 @@ from graspcert.verifier.spatial_numbers import (
     turn_matrix,
     unit_axis,
 )
-from graspcert.verifier.spatial_pairs import (
+from graspcert.verifier.world.urdf_pairs import (
     BOX,
     POINT,
     SEGMENT,
     Core,
-    Floats,
     exact_test,
     f_bb,
     f_pb,
@@ -89,22 +101,16 @@ from graspcert.verifier.spatial_pairs import (
     f_ss,
     fdot,
 )
-from graspcert.verifier.trigsum import NotRational, TrigSum
-from graspcert.verifier.urdf import SpatialArm, turns
-from graspcert.verifier.world import BROAD_ROWS, _float, _values
+from graspcert.verifier.world.urdf_reader import SpatialArm
+from graspcert.verifier.world.urdf_trig import NotRational, TrigSum
 
-FREE, FORBIDDEN, UNSURE = 0, 1, 2  # the values of verifier.world's
 TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
 ROUNDING = 1e-11  # float64 pass: bound on the rounding of a distance, relative to scale
 PRECISION_CAP = CAP_BITS  # interval bits before a test is undecided
-KEEP_UNDECIDED = 5
 CHUNK = 4096  # configurations per float batch
-WALK_CHUNK = 1 << 15  # candidate points per block of the grasp walk
 
 SHAPES = {"sphere": POINT, "cylinder": SEGMENT, "box": BOX}
 
-IntRows = npt.NDArray[np.int64]
-Verdicts = npt.NDArray[np.int8]
 Mask = npt.NDArray[np.bool_]
 Vec3 = tuple[float, float, float]
 
@@ -114,7 +120,7 @@ Vec3 = tuple[float, float, float]
 
 class _ExactPoses:
     """The exact poses of one configuration, built on demand (one system: intervals of
-    ``prec`` bits, or, when ``prec`` is None, exact :class:`verifier.trigsum.TrigSum`
+    ``prec`` bits, or, when ``prec`` is None, exact :class:`verifier.world.urdf_trig.TrigSum`
     numbers; then the cores handed out are in Fractions, or NotRational is raised).
     A joint whose value is exactly 0 is the identity.
 
@@ -271,7 +277,7 @@ class SpatialWorld:
         self.root = np.array([self._common(i, j) for i, j in pairs], dtype=np.int64)
         self.psum = self.radius[self.pi] + self.radius[self.pj]
         self.code = 3 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
-        # the float pass's error bound (verifier.spatial_bound); off when none is given
+        # the float pass's error bound (verifier.world.urdf_bound); off when none is given
         bound = float_bound(arm, lattice, self.q_tool,
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
                             [([exact(x) for x in c], exact(r)) for c, r in spheres])
@@ -314,7 +320,7 @@ class SpatialWorld:
 
     # ------------------------------------------------------------ float margins
 
-    def _grasp_margin(self, obj: Vec3, tol: float) -> float:
+    def grasp_margin(self, obj: Vec3, tol: float) -> float:
         """The margin of a float grasp test: both points' errors (the tool's, within
         the margin; the object's, an ulp of it), the gap's rounding and 1e-9 of the
         object's magnitudes.  inf (the float test off) when the float pass is off or
@@ -465,7 +471,7 @@ class SpatialWorld:
         step = BROAD_ROWS if self.broad_phase and self.n_obstacles else CHUNK
         for start in range(0, len(rows), step):
             part = rows[start:start + step]
-            vals = _values(self.lattice, part)
+            vals = joint_values(self.lattice, part)
             with np.errstate(all="ignore"):
                 arm = self.arm.body_frames(vals)
             pairs = self._near_pairs(*arm)
@@ -529,7 +535,7 @@ class SpatialWorld:
 
     def tool_points(self, rows: IntRows) -> Floats:
         """The tool point (float64) of each row, in the base frame."""
-        rot, pos = self.arm.tip_frame(_values(self.lattice, rows))
+        rot, pos = self.arm.tip_frame(joint_values(self.lattice, rows))
         out: Floats = pos + rot @ self.tool
         return out
 
@@ -547,7 +553,7 @@ class SpatialWorld:
         if len(rows) == 0:
             return out
         gaps = self.tip_gaps(rows, obj)
-        m = self._grasp_margin(obj, tol)
+        m = self.grasp_margin(obj, tol)
         out[gaps <= tol - m] = 1
         for r in np.flatnonzero(~(gaps <= tol - m) & ~(gaps > tol + m)).tolist():
             out[r] = self._exact_grasp(rows[r].tolist(), obj, tol)
@@ -577,182 +583,3 @@ class SpatialWorld:
         if self.undecided:
             line += " (first " + ", ".join(str(p) for p in self.undecided) + ")"
         return line
-
-
-# =============================================================== B_T without a full scan
-
-
-def _reaches(world: SpatialWorld) -> list[float]:
-    """R_k per chain joint k (0-based: joints 0..k-1 fixed): the lengths of every
-    translation from joint k's frame to the tool point, plus the largest |value| of
-    every prismatic joint from k on (docs/spatial.md), rounded up."""
-    arm, lat = world.arm, world.lattice
-    out = [0.0] * lat.n
-    acc = float(np.linalg.norm(world.tool))
-    slides = 0.0
-    path = arm.path
-    for pos in range(len(path) - 1, 0, -1):
-        ex = arm.exact_links[path[pos]]
-        if ex.source >= 0:
-            j = ex.source
-            if ex.moves == "slide":
-                slides += max(abs(lat.lower[j]), abs(lat.upper[j]))
-            out[j] = (acc + slides) * (1 + 1e-12)
-        acc += math.hypot(*(float(x) for x in ex.xyz))
-    return out
-
-
-def _compose(a: tuple[Floats, Floats], rot: Floats, pos: Floats) -> tuple[Floats, Floats]:
-    """The frame a · (rot, pos), one frame (3, 3), (3,)."""
-    return a[0] @ rot, a[0] @ pos + a[1]
-
-
-def _chain(world: SpatialWorld) -> tuple[tuple[Floats, Floats], list[tuple[Floats, Floats, str,
-                                                                        Floats, Floats,
-                                                                        Floats, Floats]]]:
-    """The path from base to the tool point as constants between chain joints.
-
-    Returns the frame of joint 0's parent in the base frame, and per chain joint j:
-    its origin (rotation, translation), motion and unit axis, the fixed frame G from
-    its child to joint j+1's parent, and ``nxt``: the point the walk looks at next
-    (joint j+1's origin, or for the last joint the tool point) in j's child frame."""
-    arm = world.arm
-    frame = (np.eye(3), np.zeros(3))
-    head: tuple[Floats, Floats] | None = None
-    joints: list[tuple[Floats, Floats, str, Floats]] = []
-    fixed: list[tuple[Floats, Floats]] = []
-    for i in arm.path[1:]:
-        rot, pos, moves, axis = arm.motion(i)
-        if arm.exact_links[i].source < 0:
-            frame = _compose(frame, rot, pos)
-            continue
-        if head is None:
-            head = frame
-        else:
-            fixed.append(frame)
-        joints.append((rot, pos, moves, axis))
-        frame = (np.eye(3), np.zeros(3))
-    fixed.append(frame)
-    assert head is not None  # the chain has an actuated joint (verifier.urdf)
-    out = []
-    for j, (rot, pos, moves, axis) in enumerate(joints):
-        g = fixed[j]
-        later = joints[j + 1][1] if j + 1 < len(joints) else world.tool
-        out.append((rot, pos, moves, axis, g[0], g[1], g[0] @ later + g[1]))
-    return head, out
-
-
-def _child(rot: Floats, pos: Floats, moves: str, u: Floats,
-           v: Floats) -> tuple[Floats, Floats]:
-    """The child frames of joint frames (rot, pos) moved by values v."""
-    if moves == "turn":
-        return rot @ turns(u, v), pos
-    return rot, pos + v[:, None] * (rot @ u)
-
-
-def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
-               tol: float) -> tuple[IntRows, IntRows]:
-    """B_T by the pruned prefix walk (docs/spatial.md, "B_T without a full scan").
-
-    Returns the flat row-major codes, increasing, of the configurations whose tool
-    point is within ``tol`` of ``obj`` exactly, and of those possibly within it (the
-    same plus any undecided).  With joints 0..j-1 fixed, the origin P of joint j's
-    frame is fixed; a prefix is dropped when |P - obj| > R_j + tol + the grasp margin
-    (the float error of P and of the distance).  The walk computes P for every value
-    of the previous joint at once, as A + B cos v + C sin v (Rodrigues' formula on the
-    constant vector to P; a slide: A + v B), and builds full frames only for the
-    prefixes that survive; the last joint yields the tool points, judged as
-    :meth:`SpatialWorld.grasp_verdicts` judges them.  Blocks of at most WALK_CHUNK
-    candidates are walked depth first (each joint gathers the prefixes offered to it
-    into such blocks before expanding them), so memory stays bounded and the codes
-    come out in lexicographic order.
-    """
-    reach = _reaches(world)
-    m = world._grasp_margin(obj, tol)
-    target = np.array(obj, dtype=np.float64)
-    n = lattice.n
-    dims = np.array(lattice.points, dtype=np.int64)
-    strides = np.ones(n, dtype=np.int64)
-    for i in range(n - 2, -1, -1):
-        strides[i] = strides[i + 1] * dims[i + 1]
-    with np.errstate(all="ignore"):  # a step beyond float64: inf, which settles nothing
-        values = [float(lattice.lower[j]) + np.arange(lattice.points[j], dtype=np.float64)
-                  * _float(lattice.steps[j]) for j in range(n)]
-        trig = [(np.cos(v), np.sin(v)) for v in values]
-    head, chain = _chain(world)
-    sure: list[IntRows] = []
-    maybe: list[IntRows] = []
-
-    def finish(points: Floats, codes: IntRows) -> None:
-        gaps = np.linalg.norm(points - target, axis=1)
-        yes = gaps <= tol - m
-        near = ~yes & ~(gaps > tol + m)  # NaN: near
-        verdict = yes.astype(np.int8)
-        if near.any():
-            rows = (codes[near][:, None] // strides[None, :]) % dims[None, :]
-            verdict[near] = world.grasp_verdicts(rows, obj, tol)
-        sure.append(codes[verdict == 1])
-        maybe.append(codes[verdict >= 1])
-
-    # prefixes waiting at each joint, in lexicographic order: a joint's rows are
-    # gathered into blocks of about WALK_CHUNK candidates before they are expanded, so that
-    # the few survivors of many small expansions do not each cost a numpy round
-    waiting: list[list[tuple[Floats, Floats, IntRows]]] = [[] for _ in range(n)]
-    held = [0] * n
-
-    def offer(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
-        waiting[j].append((rot, pos, codes))
-        held[j] += len(codes)
-        if held[j] * lattice.points[j] >= WALK_CHUNK:
-            flush(j)
-
-    def flush(j: int) -> None:
-        if not waiting[j]:
-            return
-        parts, waiting[j], held[j] = waiting[j], [], 0
-        rot = np.concatenate([p[0] for p in parts])
-        pos = np.concatenate([p[1] for p in parts])
-        codes = np.concatenate([p[2] for p in parts])
-        block = max(1, WALK_CHUNK // lattice.points[j])
-        for lo in range(0, len(codes), block):
-            walk(j, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
-
-    def walk(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
-        """Rows: the frames of joint j's parent; P_j was kept by the caller."""
-        o_rot, o_pos, moves, u, g_rot, g_pos, nxt = chain[j]
-        jr = rot @ o_rot  # joint j's frame
-        jp = pos + rot @ o_pos
-        if moves == "turn":
-            along = u * float(u @ nxt)
-            a = jp + jr @ along
-            b = jr @ (nxt - along)
-            c = jr @ np.cross(u, nxt)
-            cos, sin = trig[j]
-            pts = a[:, None, :] + cos[None, :, None] * b[:, None, :] \
-                + sin[None, :, None] * c[:, None, :]
-        else:
-            a = jp + jr @ nxt
-            b = jr @ u
-            pts = a[:, None, :] + values[j][None, :, None] * b[:, None, :]
-        count = lattice.points[j]
-        sub = (codes[:, None] * count + np.arange(count, dtype=np.int64)[None, :])
-        if j == n - 1:
-            finish(pts.reshape(-1, 3), sub.ravel())
-            return
-        with np.errstate(invalid="ignore"):
-            keep = ~(np.linalg.norm(pts - target, axis=2) > reach[j + 1] + tol + m)
-        r, k = np.nonzero(keep)
-        if len(r) == 0:
-            return
-        nr, npos = _child(jr[r], jp[r], moves, u, values[j][k])
-        offer(j + 1, nr @ g_rot, npos + nr @ g_pos, sub[r, k])
-
-    p0 = head[1] + head[0] @ chain[0][1]
-    if np.linalg.norm(p0 - target) > reach[0] + tol + m and np.isfinite(p0).all():
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty
-    offer(0, head[0][None, :, :], head[1][None, :], np.zeros(1, dtype=np.int64))
-    for j in range(n):  # shallow first: a flush feeds the joints below it
-        flush(j)
-    empty = np.zeros(0, dtype=np.int64)
-    return (np.concatenate(sure) if sure else empty, np.concatenate(maybe) if maybe else empty)

@@ -1,10 +1,10 @@
 """The pair kernels of the ``urdf`` world (docs/spatial.md, "Which sets meet" and
 "Deciding exactly"): do two collision cores, grown by their radii, meet?
 
-A core is a point, a segment or a box (:mod:`verifier.spatial`, "The sets"); here are
-its distance tests twice over: exact three-valued kernels on :mod:`verifier.spatial_numbers`
+A core is a point, a segment or a box (:mod:`verifier.world.urdf`, "The sets"); here are
+its distance tests twice over: exact three-valued kernels on :mod:`verifier.world.urdf_numbers`
 numbers (Fractions or intervals: 1 meet, 0 apart, None open in this system), and float64
-kernels vectorised over entries, giving bounds that :class:`verifier.spatial.SpatialWorld`
+kernels vectorised over entries, giving bounds that :class:`verifier.world.urdf.SpatialWorld`
 settles only beyond its margins.
 
 **Distances as convex programs.**  Each core is the affine image of a box of
@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.spatial_numbers import (
+from graspcert.verifier.world.common import Floats
+from graspcert.verifier.world.urdf_numbers import (
     M3,
     ONE,
     V3,
@@ -53,7 +54,6 @@ from graspcert.verifier.spatial_numbers import (
 
 POINT, SEGMENT, BOX = 0, 1, 2
 
-Floats = npt.NDArray[np.float64]
 Core = tuple[int, Any, Num]  # (kind, data, radius); data per kind, see exact_test
 
 
@@ -249,7 +249,7 @@ def exact_test(a: Core, b: Core) -> int | None:
 # Each takes per-entry arrays (E, 3), (E, 3, 3) and returns (lower, upper) bounds of the
 # squared distance of the FLOAT cores (box-box: a verdict directly).  They use only
 # sums, products and quotients of magnitudes bounded by the scale, whose rounding
-# verifier.spatial's ROUNDING * scale^2 bounds; no step divides by a quantity that may
+# verifier.world.urdf's ROUNDING * scale^2 bounds; no step divides by a quantity that may
 # vanish without a guard.
 
 

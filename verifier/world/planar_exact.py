@@ -47,16 +47,11 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from fractions import Fraction
-from typing import Any
 
-from mpmath.libmp import from_rational, mpf_sign, round_ceiling, round_floor
+from mpmath.libmp import mpf_sign
 from mpmath.libmp.libmpi import mpi_add, mpi_cos_sin, mpi_mul, mpi_neg, mpi_sub
 
-START_BITS = 128  # the first interval precision
-CAP_BITS = 16384  # the last one tried before a sign is Undecided
-
-Rational = Fraction | int
-Mpi = tuple[Any, Any]  # an mpmath interval: (lower, upper) raw mpf tuples
+from graspcert.verifier.world.common import CAP_BITS, START_BITS, Mpi, Rational, mpi_of
 
 
 class Undecided(Exception):
@@ -96,12 +91,6 @@ class Scalar:
 
 
 # ------------------------------------------------------------------- intervals
-
-
-def mpi_of(q: Rational, prec: int) -> Mpi:
-    """The tightest interval of ``prec`` bits holding the rational q (exact if it fits)."""
-    n, d = q.numerator, q.denominator
-    return (from_rational(n, d, prec, round_floor), from_rational(n, d, prec, round_ceiling))
 
 
 class Iv(Scalar):
@@ -349,3 +338,134 @@ def sign(quantity: Quantity, arm: ExactArm, cap: int = CAP_BITS,
                 return 0
         prec *= 2
     raise Undecided
+
+
+# ------------------------------------------------------------------- the planar predicates
+# Each is a boolean function of exact signs (:func:`sign`) of polynomials in the
+# joints P_0..P_n of one configuration and rational constants; touching counts as
+# meeting (closed obstacles, closed links: invariant 11).
+
+PointOf = Callable[[Sequence[XY]], XY]
+
+
+def joint_at(i: int) -> PointOf:
+    def get(p: Sequence[XY]) -> XY:
+        return p[i]
+    return get
+
+
+def fixed_at(x: Fraction, y: Fraction) -> PointOf:
+    def get(p: Sequence[XY]) -> XY:
+        return (x, y)  # type: ignore[return-value]  # rationals mix with either system
+    return get
+
+
+def orient(a: PointOf, b: PointOf, c: PointOf) -> Callable[[Sequence[XY]], Scalar]:
+    """(B - A) x (C - A): > 0 iff C lies left of the line AB."""
+    def q(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by), (cx, cy) = a(p), b(p), c(p)
+        return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    return q
+
+
+def between(a: PointOf, b: PointOf, c: PointOf) -> Callable[[Sequence[XY]], Scalar]:
+    """(C - A) . (C - B): <= 0 iff C lies on the segment AB, given that it is on its line."""
+    def q(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by), (cx, cy) = a(p), b(p), c(p)
+        return (cx - ax) * (cx - bx) + (cy - ay) * (cy - by)
+    return q
+
+
+def segments_meet(arm: ExactArm, s: tuple[PointOf, PointOf], t: tuple[PointOf, PointOf],
+                   cap: int) -> bool:
+    """Closed segments AB and CD share a point (every degenerate case included)."""
+    (a, b), (c, d) = s, t
+    o1 = sign(orient(a, b, c), arm, cap)
+    o2 = sign(orient(a, b, d), arm, cap)
+    if o1 * o2 > 0:
+        return False  # C and D strictly on one side of the line AB
+    o3 = sign(orient(c, d, a), arm, cap)
+    o4 = sign(orient(c, d, b), arm, cap)
+    if o3 * o4 > 0:
+        return False
+    if o1 * o2 < 0 and o3 * o4 < 0:
+        return True  # a proper crossing
+    return ((o1 == 0 and sign(between(a, b, c), arm, cap) <= 0)
+            or (o2 == 0 and sign(between(a, b, d), arm, cap) <= 0)
+            or (o3 == 0 and sign(between(c, d, a), arm, cap) <= 0)
+            or (o4 == 0 and sign(between(c, d, b), arm, cap) <= 0))
+
+
+def disc_meets(arm: ExactArm, i: int, c: tuple[Fraction, Fraction], r2: Fraction,
+                l2: Fraction, cap: int) -> bool:
+    """Link i (P_i-1 P_i, of squared length l2 > 0) meets the closed disc |x - c|^2 <= r2.
+
+    With w = c - A and d = B - A: the nearest point is A if w.d <= 0, B if w.d >= d.d,
+    else the foot of the perpendicular, at squared distance (w x d)^2 / |d|^2.
+    """
+    cx, cy = c
+
+    def wd(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by) = p[i], p[i + 1]
+        return (cx - ax) * (bx - ax) + (cy - ay) * (by - ay)
+
+    def to(k: int) -> Callable[[Sequence[XY]], Scalar]:
+        def q(p: Sequence[XY]) -> Scalar:
+            dx, dy = cx - p[k][0], cy - p[k][1]
+            return dx * dx + dy * dy - r2
+        return q
+
+    def beyond(p: Sequence[XY]) -> Scalar:
+        return wd(p) - l2
+
+    def foot(p: Sequence[XY]) -> Scalar:
+        (ax, ay), (bx, by) = p[i], p[i + 1]
+        cr = (cx - ax) * (by - ay) - (cy - ay) * (bx - ax)
+        return cr * cr - r2 * l2
+
+    if sign(wd, arm, cap) <= 0:
+        return sign(to(i), arm, cap) <= 0
+    if sign(beyond, arm, cap) >= 0:
+        return sign(to(i + 1), arm, cap) <= 0
+    return sign(foot, arm, cap) <= 0
+
+
+def polygon_meets(arm: ExactArm, i: int, poly: list[tuple[Fraction, Fraction]],
+                   cap: int) -> bool:
+    """Link i meets the closed polygon region: it meets an edge, or an end lies inside.
+
+    Inside by the even-odd rule with exact signs: an edge straddles the horizontal
+    through P (sign of V.y - P.y) and P lies left of it directed upwards (orientation).
+    An end on no edge is never on the horizontal's crossing point, so this is exact.
+    """
+    m = len(poly)
+    a, b = joint_at(i), joint_at(i + 1)
+    for e in range(m):
+        v1, v2 = fixed_at(*poly[e]), fixed_at(*poly[(e + 1) % m])
+        if segments_meet(arm, (a, b), (v1, v2), cap):
+            return True
+    return inside(arm, i, poly, cap) or inside(arm, i + 1, poly, cap)
+
+
+def inside(arm: ExactArm, k: int, poly: list[tuple[Fraction, Fraction]], cap: int) -> bool:
+    m = len(poly)
+    odd = False
+    p = joint_at(k)
+    for e in range(m):
+        (x1, y1), (x2, y2) = poly[e], poly[(e + 1) % m]
+
+        def above(vy: Fraction) -> Callable[[Sequence[XY]], Scalar]:
+            def q(pts: Sequence[XY]) -> Scalar:
+                return vy - pts[k][1]
+            return q
+
+        up1 = sign(above(y1), arm, cap) > 0
+        up2 = sign(above(y2), arm, cap) > 0
+        if up1 == up2:
+            continue
+        o = sign(orient(fixed_at(x1, y1), fixed_at(x2, y2), p), arm, cap)
+        if o == 0:
+            return True  # on the edge (the callers have ruled it out)
+        if (o > 0) == up2:
+            odd = not odd
+    return odd

@@ -30,9 +30,14 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.spatial_numbers import accurate_floats, angle_bits, rpy_matrix, unit_axis
+from graspcert.verifier.world.common import Floats
+from graspcert.verifier.world.urdf_numbers import (
+    accurate_floats,
+    angle_bits,
+    rpy_matrix,
+    unit_axis,
+)
 
-Floats = npt.NDArray[np.float64]
 Q3 = tuple[Fraction, Fraction, Fraction]
 
 MOVING = ("revolute", "continuous", "prismatic")

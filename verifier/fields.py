@@ -1,0 +1,115 @@
+"""Typed JSON values of the trace format: the one place a field is read as a number, a
+string, a point or a list of points, each refusal naming the field (invariant 1,
+"format"; docs/trace-format.md).  Used by the record layer (:mod:`verifier.records`)
+and by the world's spec (:mod:`verifier.world.spec`)."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+from graspcert.verifier.lattice import Point
+
+
+class FormatError(ValueError):
+    """A record that is not what the trace format says; the message names the field."""
+
+
+def kind_of(v: Any) -> str:
+    return {dict: "object", list: "array", str: "string", bool: "boolean",
+            int: "number", float: "number"}.get(type(v), "null")
+
+
+
+
+def num(v: Any, key: str) -> float:
+    if type(v) not in (int, float):
+        raise FormatError(f"{key}: expected a number, got {short(v)}")
+    try:
+        f = float(v)
+    except OverflowError:
+        raise FormatError(f"{key}: number out of range") from None
+    if not math.isfinite(f):
+        raise FormatError(f"{key}: expected a finite number")
+    if type(v) is int and int(f) != v:  # e.g. 2^53 + 1: no float64 stands for it
+        raise FormatError(f"{key}: the integer {short(v)} has no exact float64 value")
+    return f
+
+
+def nums(v: Any, key: str, length: int | None = None) -> tuple[float, ...]:
+    if type(v) is not list or not v:
+        raise FormatError(f"{key}: expected a non-empty list of numbers")
+    if length is not None and len(v) != length:
+        raise FormatError(f"{key}: expected {length} numbers, got {len(v)}")
+    return tuple(num(x, f"{key}[{i}]") for i, x in enumerate(v))
+
+
+def string(v: Any, key: str) -> str:
+    if type(v) is not str:
+        raise FormatError(f"{key}: expected a string, got {short(v)}")
+    return v
+
+
+def choice(v: Any, key: str, choices: tuple[str, ...]) -> str:
+    if type(v) is not str or v not in choices:
+        raise FormatError(f"{key}: expected one of {', '.join(choices)}, got {short(v)}")
+    return v
+
+
+def obj(v: Any, key: str) -> dict[str, Any]:
+    if type(v) is not dict:
+        raise FormatError(f"{key}: expected an object, got {short(v)}")
+    return v
+
+
+def need(d: dict[str, Any], key: str, where: str) -> Any:
+    if key not in d:
+        raise FormatError(f"{where}.{key}: missing" if where else f"{key}: missing")
+    return d[key]
+
+
+def short(v: Any) -> str:
+    try:
+        s = json.dumps(v)
+    except (ValueError, TypeError, RecursionError):
+        s = kind_of(v)
+    return s if len(s) <= 40 else s[:37] + "..."
+
+
+def count(v: Any, key: str, minimum: int = 0) -> int:
+    if type(v) is not int or v < minimum:
+        raise FormatError(f"{key}: expected a whole number >= {minimum}, got {short(v)}")
+    return v
+
+
+def point(v: Any, n: int, key: str) -> Point:
+    if type(v) is not list or len(v) != n:
+        raise FormatError(f"{key}: expected a point of {n} integers, got {short(v)}")
+    for x in v:
+        if type(x) is not int:
+            raise FormatError(f"{key}: expected a point of {n} integers, got {short(v)}")
+    return tuple(v)
+
+
+def points(v: Any, n: int, key: str, *, nonempty: bool = False,
+            is_set: bool = False) -> list[Point]:
+    if type(v) is not list:
+        raise FormatError(f"{key}: expected a list of points, got {short(v)}")
+    if nonempty and not v:
+        raise FormatError(f"{key}: expected at least one point")
+    out: list[Point] = []
+    for i, p in enumerate(v):
+        if type(p) is not list or len(p) != n:
+            raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {short(p)}")
+        for x in p:
+            if type(x) is not int:
+                raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {short(p)}")
+        out.append(tuple(p))
+    if is_set:
+        for i in range(1, len(out)):
+            if not out[i - 1] < out[i]:
+                what = "repeated" if out[i - 1] == out[i] else "out of lexicographic order"
+                raise FormatError(f"{key}[{i}]: point {list(out[i])} is {what} (a set is "
+                                  "listed in lexicographic order, each point once)")
+    return out
