@@ -123,7 +123,7 @@ def rational(x: Exact) -> Fraction:
 
 
 class ExactField:
-    """What ``reference.spatial._Poses`` needs to build poses in :class:`ExpRoot`:
+    """What ``reference.spatial_poses.Poses`` needs to build poses in :class:`ExpRoot`:
     rationals stay Fractions, ``cos_sin`` of a non-zero angle and ``inv_sqrt`` of a
     squared length that is not a rational square are symbolic."""
 

@@ -114,7 +114,7 @@ class Scene:
             assert not (hits & ~kept).any()
             for r, i in zip(*np.nonzero(unsure & ~kept), strict=True):
                 k = tuple(int(v) for v in part[r])
-                assert prod._exact_any(prod._values(k), [prod._tests[i]], "") is None
+                assert prod._exact_any(prod.exact_values(k), [prod._tests[i]], "") is None
             vals = vs._values(ver.lattice, part)
             status = ver._status(vals, full=True)
             got = ver._near_pairs(*ver.arm.body_frames(vals))

@@ -27,9 +27,10 @@ from graspcert.reference.algorithm import header_fields
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.lattice import Lattice as RefLattice
 from graspcert.reference.scenario import Scenario, ScenarioError, load
-from graspcert.reference.spatial import ObstacleBox, SpatialArmWorld, _compose, _Poses
+from graspcert.reference.spatial import ObstacleBox, SpatialArmWorld
 from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.spatial_geometry import NotRational
+from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf import loads_urdf
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
@@ -97,13 +98,13 @@ def touching_chains(draw: Any) -> dict[str, Any]:
     reach = sum(x * x for x in steps) ** 0.5 if full else max(steps)
     sc["sensor"]["radius"] = round(reach * 1.01, 6)
     arm = loads_urdf(chain["urdf"], "base", "tool")
-    poses = _Poses(ExactField(), arm.steps, [Fraction(0)] * n)
+    poses = Poses(ExactField(), arm.steps, [Fraction(0)] * n)
     found = []
     for p, prim in enumerate(arm.primitives):
         if prim.shape != "sphere":
             continue
-        _, centre = _compose(poses.pose(arm.primitive_links[p]),
-                             poses.origin(arm.primitive_exact_origins[p]))
+        _, centre = compose(poses.pose(arm.primitive_links[p]),
+                            poses.origin(arm.primitive_exact_origins[p]))
         try:
             c = [rational(x) for x in centre]
         except NotRational:
