@@ -11,7 +11,7 @@ which grasp, is decided exactly for the model of docs/spatial.md ("Which sets me
    bounding-sphere prefilter; it answers a pair only where the answer is clear by a
    margin proven to bound its rounding error for the numbers given
    (:func:`reference.spatial_bounds.error_bounds`,
-   :func:`reference.spatial_geometry.margins`), never on an inf or a NaN; for a
+   :func:`reference.spatial_float.margins`), never on an inf or a NaN; for a
    world whose bounds are not finite, or whose scale is beyond 2²⁰⁰, the float pass
    is off and every test goes to step 2;
 2. the pairs it leaves open, per configuration, in python-flint ``arb`` balls: the
@@ -41,7 +41,8 @@ docs/spatial.md ("B_T without a full scan").
 The world is this module; beside it are what it judges (``spatial_bodies``: the
 obstacles, the bodies, the pair tests), its error bounds (``spatial_bounds``), the
 exact path's poses (``spatial_poses``), the grasp test and the B_T walk
-(``spatial_grasp``), and the geometry kernels (``spatial_geometry``).
+(``spatial_grasp``), and the geometry kernels (``spatial_float`` in float64,
+``spatial_geometry`` rigorously).
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ import numpy as np
 import numpy.typing as npt
 from flint import ctx
 
+from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
 from graspcert.reference.lattice import IntArray, Lattice, Point, exact
@@ -146,7 +148,7 @@ class SpatialArmWorld:
         self._group = self._rigid_groups()
         self.self_pairs = self._make_self_pairs()
         self.error_bounds = error_bounds(lattice, arm, self._bodies, self.tool)
-        self.m1, self.m2, self.m2p = sg.margins(*self.error_bounds)
+        self.m1, self.m2, self.m2p = sf.margins(*self.error_bounds)
 
         self._prepare_arrays()
         tests = self._make_tests()
@@ -430,10 +432,10 @@ class SpatialArmWorld:
                 continue
             tid = sel[cols]
             a, b = ta[tid], tb[tid]
-            meet, apart = sg.float_meet(
+            meet, apart = sf.float_meet(
                 code // 3, code % 3, centre[rows, ca[tid]], rot[rows, ca[tid]], self._half[a],
                 centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b], rsum[tid],
-                self.m1, self.m2p if code // 3 == sg.POINT else self.m2)
+                self.m1, self.m2p if code // 3 == sf.POINT else self.m2)
             meets[rows[meet]] = True
             hits[rows[meet], tid[meet]] = True
             open_ = ~meet & ~apart

@@ -15,7 +15,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from graspcert.reference import spatial_geometry as sg
+from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import exact
 from graspcert.reference.urdf import UrdfArm
 
@@ -82,12 +82,12 @@ def arm_body(arm: UrdfArm, p: int) -> Body:
     z = Fraction(0)
     q = tuple(exact(v) for v in prim.size)
     if prim.shape == "sphere":
-        return Body(sg.POINT, (0.0, 0.0, 0.0), (z, z, z), prim.size[0], q[0], prim=p)
+        return Body(sf.POINT, (0.0, 0.0, 0.0), (z, z, z), prim.size[0], q[0], prim=p)
     if prim.shape == "cylinder":
-        return Body(sg.SEGMENT, (0.0, 0.0, prim.size[1] / 2), (z, z, q[1] / 2),
+        return Body(sf.SEGMENT, (0.0, 0.0, prim.size[1] / 2), (z, z, q[1] / 2),
                      prim.size[0], q[0], prim=p)
     h = (prim.size[0] / 2, prim.size[1] / 2, prim.size[2] / 2)
-    return Body(sg.BOX, h, (q[0] / 2, q[1] / 2, q[2] / 2), 0.0, z, prim=p)
+    return Body(sf.BOX, h, (q[0] / 2, q[1] / 2, q[2] / 2), 0.0, z, prim=p)
 
 
 def obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> Body:
@@ -97,7 +97,7 @@ def obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> Body:
         c = tuple(exact(v) for v in ob.center)
         if not ob.radius >= 0:
             raise ValueError(f"obstacles[{j}]: a sphere needs a radius ≥ 0")
-        return Body(sg.POINT, (0.0, 0.0, 0.0), (z, z, z), float(ob.radius),
+        return Body(sf.POINT, (0.0, 0.0, 0.0), (z, z, z), float(ob.radius),
                      exact(ob.radius), obstacle=j, centre_q=(c[0], c[1], c[2]))
     lo = [exact(v) for v in ob.lower]
     hi = [exact(v) for v in ob.upper]
@@ -105,6 +105,6 @@ def obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> Body:
         raise ValueError(f"obstacles[{j}]: a box needs lower ≤ upper")
     hq = tuple((b - a) / 2 for a, b in zip(lo, hi, strict=True))
     cq = tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True))
-    return Body(sg.BOX, (float(hq[0]), float(hq[1]), float(hq[2])), (hq[0], hq[1], hq[2]),
+    return Body(sf.BOX, (float(hq[0]), float(hq[1]), float(hq[2])), (hq[0], hq[1], hq[2]),
                  0.0, z, obstacle=j, centre_q=(cq[0], cq[1], cq[2]))
 

@@ -1,7 +1,7 @@
 """How far the spatial world's floats may stray: the error bounds behind its margins.
 
 The float pass of ``reference/spatial.py`` answers a pair only where the answer is
-clear by a margin (:func:`reference.spatial_geometry.margins`); the margins come
+clear by a margin (:func:`reference.spatial_float.margins`); the margins come
 from the four numbers :func:`error_bounds` proves for the world's numbers
 (docs/spatial.md, "Numbers: what is judged, and why the float passes are sound").
 """
@@ -13,14 +13,14 @@ from collections.abc import Sequence
 from fractions import Fraction
 from typing import NamedTuple
 
-from graspcert.reference import spatial_geometry as sg
+from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import Lattice, nearest_float
 from graspcert.reference.spatial_bodies import TINY, Body, norm3
 from graspcert.reference.urdf import UrdfArm
 
 
 class ErrorBounds(NamedTuple):
-    """(S, V, E_R, E_T), the arguments of :func:`reference.spatial_geometry.margins`."""
+    """(S, V, E_R, E_T), the arguments of :func:`reference.spatial_float.margins`."""
 
     scale: float
     joint_size: float
@@ -32,12 +32,12 @@ def _off(x: float, q: Fraction) -> float:
     """An upper bound on |x − q|: how far a float stands from the decimal it computes."""
     if not math.isfinite(x):
         return math.inf
-    return nearest_float(abs(Fraction(x) - q)) * (1.0 + 2.0 * sg.U) + TINY
+    return nearest_float(abs(Fraction(x) - q)) * (1.0 + 2.0 * sf.U) + TINY
 
 
 def error_bounds(lattice: Lattice, arm: UrdfArm, bodies: Sequence[Body],
                  tool: tuple[float, float, float]) -> ErrorBounds:
-    """(S, V, E_R, E_T) for :func:`reference.spatial_geometry.margins`, for the arm
+    """(S, V, E_R, E_T) for :func:`reference.spatial_float.margins`, for the arm
     on the lattice with the world's ``bodies`` (its primitives first, then the
     obstacles) and its tool point: S bounds every coordinate and radius the geometry
     meets, V is the sum of |joint values| and the number of steps; E_R bounds
@@ -69,7 +69,7 @@ def error_bounds(lattice: Lattice, arm: UrdfArm, bodies: Sequence[Body],
     these sums themselves).
     """
     lat = lattice
-    u = sg.U
+    u = sf.U
     qmax = [max(abs(lo), abs(hi)) for lo, hi in zip(lat.lower, lat.upper, strict=True)]
     dq = [8.0 * u * (abs(lo) + abs(hi)) + TINY
           for lo, hi in zip(lat.lower, lat.upper, strict=True)]

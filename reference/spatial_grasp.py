@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 from flint import ctx
 
+from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
 from graspcert.reference.lattice import IntArray, Point, exact
@@ -49,7 +50,7 @@ def grasp_margins(world: SpatialArmWorld, obj: tuple[float, float, float],
     (``world.error_bounds``) with the object and the tolerance in the scale."""
     b = world.error_bounds
     scale = b.scale + norm3(obj) + abs(float(tolerance))
-    return sg.margins(scale, b.joint_size, b.rot_err, b.pos_err)
+    return sf.margins(scale, b.joint_size, b.rot_err, b.pos_err)
 
 
 def _grasp_float(world: SpatialArmWorld, tool: FloatArray, obj: tuple[float, float, float],

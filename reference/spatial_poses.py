@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.urdf import ExactOrigin, LinkStep
@@ -95,10 +96,10 @@ def rational_core(c: sg.Core) -> sg.Core:
 
     zero = Fraction(0)
     half = vec(c.half)
-    if c.kind == sg.POINT:
+    if c.kind == sf.POINT:
         ident = ((Fraction(1), zero, zero), (zero, Fraction(1), zero), (zero, zero, Fraction(1)))
         return sg.Core(c.kind, vec(c.centre), ident, half)
-    if c.kind == sg.SEGMENT:
+    if c.kind == sf.SEGMENT:
         z = sg.column(c.axes, 2)
         centre, reach = vec(c.centre), vec(sg.vscale(c.half[2], z))
         h = half[2]

@@ -17,6 +17,7 @@ from flint import ctx
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.lattice import Lattice
@@ -242,16 +243,16 @@ def _reference_d(kind_a: int, kind_b: int, ca: np.ndarray, ra: np.ndarray, ha: n
     """Distance between the cores by nested convex minimisation (point-to-core
     distances are closed forms; a segment is minimised over)."""
     def to_b(p: np.ndarray) -> float:
-        if kind_b == sg.POINT:
+        if kind_b == sf.POINT:
             return float(np.linalg.norm(p - cb))
-        if kind_b == sg.SEGMENT:
+        if kind_b == sf.SEGMENT:
             a, d = cb - rb[:, 2] * hb[2], 2 * rb[:, 2] * hb[2]
             t = min(max(float(np.dot(p - a, d) / np.dot(d, d)), 0.0), 1.0)
             return float(np.linalg.norm(p - a - t * d))
         s = rb.T @ (p - cb)
         return float(np.linalg.norm(np.maximum(np.abs(s) - hb, 0.0)))
 
-    if kind_a == sg.POINT:
+    if kind_a == sf.POINT:
         return to_b(ca)
     a, d = ca - ra[:, 2] * ha[2], 2 * ra[:, 2] * ha[2]
     return _golden(lambda t: to_b(a + t * d))
@@ -271,14 +272,14 @@ def test_kernels_against_minimisation(kinds: tuple[int, int], ca: tuple[float, .
     """With the radius sum set to the reference distance ± 1e-4, float (where sure) and
     exact (arb) must say apart / meet."""
     ka, kb = kinds
-    ha = np.array(sa) * (0 if ka == sg.POINT else 1) * ([0, 0, 1] if ka == sg.SEGMENT else 1)
-    hb = np.array(sb) * (0 if kb == sg.POINT else 1) * ([0, 0, 1] if kb == sg.SEGMENT else 1)
+    ha = np.array(sa) * (0 if ka == sf.POINT else 1) * ([0, 0, 1] if ka == sf.SEGMENT else 1)
+    hb = np.array(sb) * (0 if kb == sf.POINT else 1) * ([0, 0, 1] if kb == sf.SEGMENT else 1)
     ra, rb = _rot(aa), _rot(ab)
     d = _reference_d(ka, kb, np.array(ca), ra, ha, np.array(cb), rb, hb)
     rsum = d + nudge
     if rsum < 0:
         return
-    meet, apart = sg.float_meet(ka, kb, np.array([ca]), ra[None], ha[None], np.array([cb]),
+    meet, apart = sf.float_meet(ka, kb, np.array([ca]), ra[None], ha[None], np.array([cb]),
                                 rb[None], hb[None], np.array([rsum]), 1e-9, 1e-9)
     want = nudge > 0
     assert not (meet[0] and apart[0])
@@ -323,15 +324,15 @@ def test_box_box_against_a_linear_program(ca: tuple[float, ...], aa: tuple[float
     slack = -res.fun
     if abs(slack) < 1e-6:
         return  # too close to touching for the reference to tell
-    meet, apart = sg.float_box_box(np.array([ca]), ra[None], ha[None], np.array([cb]),
+    meet, apart = sf.float_box_box(np.array([ca]), ra[None], ha[None], np.array([cb]),
                                    rb[None], hb[None], 1e-9)
     assert not (meet[0] and apart[0])
     if meet[0] or apart[0]:
         assert bool(meet[0]) == (slack > 0)
     f = sg.Field(False)
     with ctx.workprec(128):
-        got = sg.exact_meet(f, _exact_core(f, sg.BOX, ca, ra, ha),
-                            _exact_core(f, sg.BOX, cb, rb, hb), f.zero)
+        got = sg.exact_meet(f, _exact_core(f, sf.BOX, ca, ra, ha),
+                            _exact_core(f, sf.BOX, cb, rb, hb), f.zero)
     assert got is (slack > 0)
 
 
@@ -343,8 +344,8 @@ def test_parallel_segments_are_decided() -> None:
         with ctx.workprec(128):
             one, z, half = f.one, f.zero, f.num(Fraction(1, 2))
             ident = ((one, z, z), (z, one, z), (z, z, one))
-            a = sg.Core(sg.SEGMENT, (z, z, z), ident, (z, z, one))
-            b = sg.Core(sg.SEGMENT, (half, z, one), ident, (z, z, one))
+            a = sg.Core(sf.SEGMENT, (z, z, z), ident, (z, z, one))
+            b = sg.Core(sf.SEGMENT, (half, z, one), ident, (z, z, one))
             assert sg.exact_meet(f, a, b, f.num(Fraction(1, 4))) is True
             assert sg.exact_meet(f, a, b, f.num(Fraction(1, 5))) is False
 
