@@ -37,12 +37,11 @@ from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmW
 from graspcert.reference.urdf import (
     BUILTIN_ARMS,
     BUILTIN_COVER_PAIRS,
-    ChainJoint,
-    UrdfArm,
     URDFError,
     builtin_path,
     loads_urdf,
 )
+from graspcert.reference.urdf_arm import ChainJoint, UrdfArm
 from graspcert.reference.world import (
     Ball,
     Box,

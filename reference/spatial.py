@@ -68,7 +68,7 @@ from graspcert.reference.spatial_bounds import error_bounds
 from graspcert.reference.spatial_exact import ExactField
 from graspcert.reference.spatial_grasp import grasp_targets, grasps_from
 from graspcert.reference.spatial_poses import Poses, compose, rational_core
-from graspcert.reference.urdf import UrdfArm
+from graspcert.reference.urdf_arm import UrdfArm
 
 __all__ = ["BLOCK", "BROAD_ROWS", "ObstacleBox", "ObstacleSphere", "SpatialArmWorld"]
 

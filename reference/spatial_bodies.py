@@ -17,7 +17,7 @@ import numpy as np
 
 from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import exact
-from graspcert.reference.urdf import UrdfArm
+from graspcert.reference.urdf_arm import UrdfArm
 
 TINY = 2.0 ** -1000  # an absolute floor on the error bounds: covers every underflow
 

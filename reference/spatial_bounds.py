@@ -16,7 +16,7 @@ from typing import NamedTuple
 from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import Lattice, nearest_float
 from graspcert.reference.spatial_bodies import TINY, Body, norm3
-from graspcert.reference.urdf import UrdfArm
+from graspcert.reference.urdf_arm import UrdfArm
 
 
 class ErrorBounds(NamedTuple):

@@ -33,7 +33,7 @@ from graspcert.reference.lattice import IntArray, Point, exact
 from graspcert.reference.spatial_bodies import TINY, norm3
 from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.spatial_poses import Poses
-from graspcert.reference.urdf import step_motions
+from graspcert.reference.urdf_arm import step_motions
 
 if TYPE_CHECKING:
     from graspcert.reference.spatial import SpatialArmWorld

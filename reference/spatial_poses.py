@@ -14,7 +14,7 @@ from fractions import Fraction
 from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.spatial_exact import ExactField, rational
-from graspcert.reference.urdf import ExactOrigin, LinkStep
+from graspcert.reference.urdf_arm import ExactOrigin, LinkStep
 
 
 class Poses:

@@ -1,11 +1,12 @@
-"""Spatial arms from URDF: the producer's loader and batched forward kinematics.
+"""Spatial arms from URDF: the producer's loader, a URDF file made into an arm.
 
 The URDF is read with yourdfpy (a URDF library: its parser follows the URDF
 specification for ``<origin>``, ``<axis>``, ``<limit>``, ``<mimic>`` and the
 geometry elements; meshes are never loaded here, so ``package://`` and relative mesh
 URIs do not matter).  On top of its parse this module applies the project's chain
-rules (docs/urdf.md) and computes, with NumPy, every collision primitive's pose for a
-batch of configurations.
+rules (docs/urdf.md) and builds the :class:`UrdfArm` of ``reference/urdf_arm.py``,
+which computes, with NumPy, every collision primitive's pose for a batch of
+configurations (its names are re-exported here).
 
 * The arm's joints are the actuated joints (revolute, continuous, prismatic) on the
   path from ``base`` to ``tip``, in chain order; fixed joints on the path are folded
@@ -36,19 +37,49 @@ from __future__ import annotations
 import io
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from graspcert.reference.lattice import nearest_float
+from graspcert.reference.urdf_arm import (
+    ChainJoint,
+    Exact3,
+    ExactOrigin,
+    FloatArray,
+    LinkStep,
+    Primitive,
+    Shape,
+    UrdfArm,
+    step_motions,
+)
 
-FloatArray = npt.NDArray[np.float64]
-Shape = Literal["sphere", "box", "cylinder"]
+__all__ = [
+    "ACTUATED",
+    "BUILTIN_ARMS",
+    "BUILTIN_COVER_PAIRS",
+    "CONST_BITS",
+    "KNOWN_TYPES",
+    "MIMIC_LIMIT",
+    "ChainJoint",
+    "Exact3",
+    "ExactOrigin",
+    "LinkStep",
+    "Primitive",
+    "Shape",
+    "URDFError",
+    "UrdfArm",
+    "builtin_arm",
+    "builtin_path",
+    "load_urdf",
+    "loads_urdf",
+    "rotation_matrix",
+    "step_motions",
+    "unit_axis",
+]
 
 ACTUATED = ("revolute", "continuous", "prismatic")
 KNOWN_TYPES = (*ACTUATED, "fixed", "floating", "planar")
@@ -73,36 +104,6 @@ BUILTIN_COVER_PAIRS: dict[str, tuple[tuple[str, str], ...]] = {
 
 class URDFError(ValueError):
     """A URDF (or a request on it) that the arm model cannot take; one line."""
-
-
-@dataclass(frozen=True)
-class ChainJoint:
-    """One joint of the configuration space X, in chain order."""
-
-    name: str
-    kind: str  # "revolute", "continuous" or "prismatic"
-    axis: tuple[float, float, float]  # unit vector in the joint's frame
-    limits: tuple[float, float] | None  # (lower, upper); None for continuous
-
-
-@dataclass(frozen=True)
-class Primitive:
-    """One collision primitive of the arm's body.
-
-    ``size``: sphere (radius,), box (x, y, z) full side lengths, cylinder (radius,
-    length).  ``after``: how many chain joints lie between ``base`` and its link, so
-    0 is a primitive fixed to the base and k one that moves with joints 1 … k.
-    """
-
-    link: str
-    index: int  # the place of its <collision> element within the link
-    shape: Shape
-    size: tuple[float, ...]
-    after: int
-
-
-Exact3 = tuple[Fraction, Fraction, Fraction]
-_ZERO3: Exact3 = (Fraction(0), Fraction(0), Fraction(0))
 
 
 def _dec(x: float) -> Fraction:
@@ -187,150 +188,6 @@ def unit_axis(raw: tuple[Fraction, Fraction, Fraction], what: str) -> FloatArray
         return [x * inv for x in xs]
 
     return np.array(_accurate(build, Fraction(1)))
-
-
-@dataclass(frozen=True)
-class ExactOrigin:
-    """An ``<origin>`` as the decimals written: translation ``xyz``, then ``rpy``."""
-
-    xyz: Exact3 = _ZERO3
-    rpy: Exact3 = _ZERO3
-
-
-@dataclass(frozen=True)
-class LinkStep:
-    """How one body link is placed: parent's pose · origin · motion(value).
-
-    The float fields drive the batch kinematics; ``exact`` (the origin's decimals),
-    ``axis_raw`` (the ``<axis>`` decimals, not normalised), ``scale_q`` and
-    ``offset_q`` (the value rule's decimals) let a caller rebuild the same pose in
-    rigorous or exact arithmetic (``reference/spatial.py``).
-    """
-
-    parent: int  # index of the parent link's step, -1 for the base itself
-    origin: FloatArray  # (4, 4)
-    motion: str  # "none", "rotate" or "slide"
-    axis: FloatArray  # (3,) unit
-    column: int  # the chain joint whose q drives the value, or -1 (a constant)
-    scale: float  # value = offset + scale * q[:, column]
-    offset: float
-    exact: ExactOrigin = ExactOrigin()
-    axis_raw: Exact3 = _ZERO3
-    scale_q: Fraction = Fraction(0)
-    offset_q: Fraction = Fraction(0)
-
-
-_Step = LinkStep
-
-
-@dataclass(frozen=True)
-class UrdfArm:
-    """An arm read from URDF: its joints, its body and its forward kinematics.
-
-    Configurations are arrays of shape (N, n), n = len(joints), in the joints' order
-    (a single configuration of shape (n,) is taken as N = 1).  Poses are 4×4
-    homogeneous matrices in the frame of ``base``.
-    """
-
-    robot: str
-    base: str
-    tip: str
-    joints: tuple[ChainJoint, ...]
-    links: tuple[str, ...]  # the links of the body, parents before children
-    primitives: tuple[Primitive, ...]
-    held: Mapping[str, float]  # off-chain actuated joints below base held at a constant
-    _steps: tuple[_Step, ...] = field(repr=False)
-    _prim_link: tuple[int, ...] = field(repr=False)
-    _prim_origin: FloatArray = field(repr=False)  # (P, 4, 4)
-    _prim_exact: tuple[ExactOrigin, ...] = field(default=(), repr=False)
-
-    @property
-    def n(self) -> int:
-        return len(self.joints)
-
-    @property
-    def steps(self) -> tuple[LinkStep, ...]:
-        """How each body link (in ``links`` order) is placed on its parent."""
-        return self._steps
-
-    @property
-    def parents(self) -> tuple[int, ...]:
-        """Each body link's parent link (index into ``links``), -1 for ``base``: one
-        joint joins a link to its parent, so these are the adjacent pairs."""
-        return tuple(s.parent for s in self._steps)
-
-    @property
-    def primitive_links(self) -> tuple[int, ...]:
-        """Each primitive's link, as an index into ``links``."""
-        return self._prim_link
-
-    @property
-    def primitive_origins(self) -> FloatArray:
-        """Each primitive's ``<origin>`` in its link's frame, (P, 4, 4), float64."""
-        return self._prim_origin
-
-    @property
-    def primitive_exact_origins(self) -> tuple[ExactOrigin, ...]:
-        """Each primitive's ``<origin>`` as the decimals written."""
-        return self._prim_exact
-
-    def _batch(self, q: npt.ArrayLike) -> FloatArray:
-        a = np.asarray(q, dtype=np.float64)
-        if a.ndim == 1:
-            a = a[None, :]
-        if a.ndim != 2 or a.shape[1] != self.n:
-            raise ValueError(f"expected configurations of shape (N, {self.n}), got {a.shape}")
-        return a
-
-    def link_poses(self, q: npt.ArrayLike) -> FloatArray:
-        """Every body link's pose, shape (N, len(links), 4, 4)."""
-        return np.stack(self._poses(self._batch(q)), axis=1)
-
-    def _poses(self, qb: FloatArray) -> list[FloatArray]:
-        count = qb.shape[0]
-        poses: list[FloatArray] = []
-        for s in self._steps:
-            if s.column < 0:
-                local: FloatArray = s.origin @ _motion(s, np.full(1, s.offset))[0]
-                poses.append(np.broadcast_to(local, (count, 4, 4)) if s.parent < 0
-                             else poses[s.parent] @ local)
-            else:
-                moved = _motion(s, s.offset + s.scale * qb[:, s.column])
-                poses.append((poses[s.parent] @ s.origin) @ moved if s.parent >= 0
-                             else s.origin @ moved)
-        return poses
-
-    def primitive_poses(self, q: npt.ArrayLike) -> FloatArray:
-        """Every collision primitive's pose, shape (N, len(primitives), 4, 4)."""
-        qb = self._batch(q)
-        poses = self._poses(qb)
-        out = np.empty((qb.shape[0], len(self.primitives), 4, 4))
-        for i, (link, origin) in enumerate(zip(self._prim_link, self._prim_origin,
-                                               strict=True)):
-            out[:, i] = poses[link] @ origin
-        return out
-
-    def tip_poses(self, q: npt.ArrayLike) -> FloatArray:
-        """The pose of ``tip``, shape (N, 4, 4)."""
-        return np.array(self._poses(self._batch(q))[self.links.index(self.tip)])
-
-
-def _motion(s: _Step, values: FloatArray) -> FloatArray:
-    """The joint motion for each value: (len(values), 4, 4)."""
-    m = np.zeros((values.shape[0], 4, 4))
-    m[:, 3, 3] = 1.0
-    if s.motion == "rotate":
-        x, y, z = s.axis
-        k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-        k2 = k @ k
-        c, sn = np.cos(values), np.sin(values)
-        m[:, :3, :3] = np.eye(3) + sn[:, None, None] * k + (1.0 - c)[:, None, None] * k2
-    else:
-        m[:, :3, :3] = np.eye(3)
-        if s.motion == "slide":
-            m[:, :3, 3] = values[:, None] * s.axis
-    return m
-
 
 def builtin_path(name: str) -> Path:
     """The URDF file of a built-in arm (``BUILTIN_ARMS``)."""
@@ -601,7 +458,7 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
     # the body: the tree below base, parents before children (joints in file order)
     order: list[str] = [base]
     index = {base: 0}
-    steps: list[_Step] = [_Step(-1, np.eye(4), "none", np.zeros(3), -1, 0.0, 0.0)]
+    steps: list[LinkStep] = [LinkStep(-1, np.eye(4), "none", np.zeros(3), -1, 0.0, 0.0)]
     joint_origins, coll_origins = origins
     after = {base: 0}
     held: dict[str, float] = {}
@@ -613,14 +470,14 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
             ex = joint_origins.get(j.name, ExactOrigin())
             origin = _origin_checked(j.origin, ex, f"joint {j.name!r}")
             if j.type == "fixed":
-                step = _Step(index[j.parent], origin, "none", np.zeros(3), -1, 0.0, 0.0, ex)
+                step = LinkStep(index[j.parent], origin, "none", np.zeros(3), -1, 0.0, 0.0, ex)
             elif j.type in ACTUATED:
                 col, s, o = value_of(j.name)
                 if col < 0 and j.name not in column:
                     held[j.name] = o
                 kind = "slide" if j.type == "prismatic" else "rotate"
                 sq, oq = memo_q[j.name]
-                step = _Step(index[j.parent], origin, kind, np.array(_axis(j)), col, s, o,
+                step = LinkStep(index[j.parent], origin, kind, np.array(_axis(j)), col, s, o,
                              ex, _raw_axis(j), sq, oq)
             else:
                 raise URDFError(f"joint {j.name!r} below {base!r} is {j.type}; only "
@@ -699,8 +556,3 @@ def _geometry(link: str, g: Any) -> tuple[Shape, tuple[float, ...]]:
         raise URDFError(f"link {link!r}: <{shape}> sizes must be positive")
     return shape, tuple(float(v) for v in size)
 
-
-def step_motions(step: LinkStep, values: FloatArray) -> FloatArray:
-    """The joint motion of ``step`` at each of ``values`` (its joint's value, not a
-    chain coordinate): shape (len(values), 4, 4), float64."""
-    return _motion(step, np.asarray(values, dtype=np.float64).reshape(-1))
