@@ -18,15 +18,18 @@ graspcert.cli, graspcert.api and graspcert.campaigns, on top, may import everyth
 from __future__ import annotations
 
 import ast
+import importlib.util
+import os
 import shutil
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from tests.support import ROOT, subprocess_env
+from tests.support import ROOT
 
 FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns")
 TOP = ("cli", "api", "campaigns")  # on top: graspcert/cli.py, graspcert/api.py, campaigns/
@@ -85,12 +88,22 @@ def test_one_contract_per_rule() -> None:
     assert got == {_full(k): tuple(sorted(map(_full, v))) for k, v in RULES.items()}
 
 
-def test_import_linter_contracts_hold() -> None:
+def _tree_script() -> Any:
+    spec = importlib.util.spec_from_file_location("graspcert_tree", ROOT / "scripts" / "tree.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_import_linter_contracts_hold(tmp_path: Path) -> None:
+    """On the installed layout as scripts/tree.py builds it (import-linter walks folders)."""
     exe = shutil.which("lint-imports", path=str(Path(sys.executable).parent)) or shutil.which(
         "lint-imports")
     assert exe is not None, "import-linter is not installed (pip install -e '.[test]')"
-    res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=ROOT,
-                         env=subprocess_env(),
+    tree = _tree_script().build(tmp_path / "tree")
+    res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=tree,
+                         env={**os.environ, "PYTHONPATH": str(tree)},
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
     out = " ".join(res.stdout.split())
@@ -142,9 +155,9 @@ def test_installed_under_the_project_name_only() -> None:
     assert _full("verifier.world") in found
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
-    for k in FOLDERS:  # the links that show a source checkout the installed layout
-        link = ROOT / "graspcert" / k
-        assert link.is_symlink() and link.resolve() == (ROOT / k).resolve(), link
+    for k in FOLDERS:  # the mapping is the layout: no link (a checkout without symlinks,
+        # such as Git for Windows makes, is the same checkout); scripts/tree.py gives tools one
+        assert not os.path.lexists(ROOT / "graspcert" / k), f"graspcert/{k} in the checkout"
 
 
 def test_importing_the_verifier_loads_no_producer_code() -> None:
@@ -215,3 +228,25 @@ def test_no_private_names_across_verifier_files() -> None:
     for f in sorted((ROOT / "verifier").rglob("*.py")):
         assert _private_uses(f, "graspcert.verifier") == [], f.relative_to(ROOT)
 
+
+def test_the_tree_for_tools_is_the_installed_layout_with_links_or_copies(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """scripts/tree.py: each folder of pyproject's package-dir under graspcert/, as a link
+    where the system allows one and as a copy where it does not (Windows, by default)."""
+    tree_py = _tree_script()
+    assert set(tree_py.mapped_folders()) == set(FOLDERS)
+    linked = tree_py.build(tmp_path / "links") / "graspcert"
+    assert (linked / "verifier").is_symlink()
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise OSError("symbolic links are not allowed here")
+
+    monkeypatch.setattr(os, "symlink", refuse)
+    copied = tree_py.build(tmp_path / "copies") / "graspcert"
+    for k in FOLDERS:
+        assert (copied / k).is_dir() and not (copied / k).is_symlink(), k
+    for f in (ROOT / "verifier").rglob("*.py"):
+        twin = copied / "verifier" / f.relative_to(ROOT / "verifier")
+        assert twin.read_bytes() == f.read_bytes(), twin
+    assert (copied / "cli.py").is_file() or (copied / "cli").is_dir()
+    assert not list(copied.rglob("__pycache__"))
