@@ -2,7 +2,7 @@
 
 Read this beside the paper: each function is one of its programs and each STEP is a
 labelled block.  Every action that the proof relies on is written to the trace
-(:class:`traces.io.TraceWriter`) as it happens; the verifier re-checks them.
+(:class:`graspcert.traces.io.TraceWriter`) as it happens; the verifier re-checks them.
 
 The programs, restated in this project's words as numbered lines.  The code below
 and the verifier's checks (verifier/kernel.py) cite these labels; the paper's own

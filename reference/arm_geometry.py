@@ -10,7 +10,7 @@ once against the small :class:`Geometry` interface and evaluated by
   rigorous error radius (:class:`Approx`), every boolean three-valued (:class:`Tri`:
   certainly true, certainly false, or unsure);
 * :class:`ExactGeometry`: one configuration, every quantity an exact exponential sum
-  (:class:`reference.exact_trig.ExpSum`) whose sign is decided exactly.
+  (:class:`graspcert.reference.exact_trig.ExpSum`) whose sign is decided exactly.
 
 A configuration the float evaluation is sure about gets that answer; it is the true
 one because the true value of every quantity lies within its radius.  Only the rest go
@@ -309,7 +309,7 @@ class ExactGeometry(Geometry[ExpSum, ExpSum, bool]):
     """Exact evaluation for one configuration: a point is the complex number x + iy.
 
     cross(u, v) = Im(conj(u)·v), dot(u, v) = Re(conj(u)·v); signs by
-    :func:`reference.exact_trig.sign` (exact, Lindemann–Weierstrass for zero).
+    :func:`graspcert.reference.exact_trig.sign` (exact, Lindemann–Weierstrass for zero).
     """
 
     def __init__(self) -> None:

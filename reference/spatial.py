@@ -10,8 +10,8 @@ which grasp, is decided exactly for the model of docs/spatial.md ("Which sets me
 1. a float64 pass, vectorised over configurations and primitive pairs, with a
    bounding-sphere prefilter; it answers a pair only where the answer is clear by a
    margin proven to bound its rounding error for the numbers given
-   (:func:`reference.spatial_bounds.error_bounds`,
-   :func:`reference.spatial_float.margins`), never on an inf or a NaN; for a
+   (:func:`graspcert.reference.spatial_bounds.error_bounds`,
+   :func:`graspcert.reference.spatial_float.margins`), never on an inf or a NaN; for a
    world whose bounds are not finite, or whose scale is beyond 2²⁰⁰, the float pass
    is off and every test goes to step 2;
 2. the pairs it leaves open, per configuration, in python-flint ``arb`` balls: the
@@ -19,10 +19,10 @@ which grasp, is decided exactly for the model of docs/spatial.md ("Which sets me
    cosines and sines in arb, axes normalised in arb), from 128 bits doubling up to
    16384;
 3. what is still open, exactly: the two cores are rebuilt in
-   :class:`reference.spatial_exact.ExpRoot` (cosines, sines and reciprocal roots as
+   :class:`graspcert.reference.spatial_exact.ExpRoot` (cosines, sines and reciprocal roots as
    symbols, in a form unique for the number), and when every number describing them
    is rational the test is decided in Fractions;
-4. else :class:`reference.exact_trig.UndecidedSign`, naming the configuration.
+4. else :class:`graspcert.reference.exact_trig.UndecidedSign`, naming the configuration.
 
 Every pair is judged in the frame of a *root* link: the base for a pair with an
 obstacle, the two links' lowest common ancestor for a self-collision pair (distances
@@ -514,5 +514,5 @@ class SpatialArmWorld:
 
     def grasp_targets(self, obj: tuple[float, float, float], tolerance: float) -> list[Point]:
         """Every lattice point that grasps ``obj``, in lexicographic order, by the pruned
-        walk of the joint prefixes (:func:`reference.spatial_grasp.grasp_targets`)."""
+        walk of the joint prefixes (:func:`graspcert.reference.spatial_grasp.grasp_targets`)."""
         return grasp_targets(self, obj, tolerance)

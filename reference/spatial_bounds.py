@@ -1,7 +1,7 @@
 """How far the spatial world's floats may stray: the error bounds behind its margins.
 
 The float pass of ``reference/spatial.py`` answers a pair only where the answer is
-clear by a margin (:func:`reference.spatial_float.margins`); the margins come
+clear by a margin (:func:`graspcert.reference.spatial_float.margins`); the margins come
 from the four numbers :func:`error_bounds` proves for the world's numbers
 (docs/spatial.md, "Numbers: what is judged, and why the float passes are sound").
 """
@@ -20,7 +20,7 @@ from graspcert.reference.urdf_arm import UrdfArm
 
 
 class ErrorBounds(NamedTuple):
-    """(S, V, E_R, E_T), the arguments of :func:`reference.spatial_float.margins`."""
+    """(S, V, E_R, E_T), the arguments of :func:`graspcert.reference.spatial_float.margins`."""
 
     scale: float
     joint_size: float
@@ -37,7 +37,7 @@ def _off(x: float, q: Fraction) -> float:
 
 def error_bounds(lattice: Lattice, arm: UrdfArm, bodies: Sequence[Body],
                  tool: tuple[float, float, float]) -> ErrorBounds:
-    """(S, V, E_R, E_T) for :func:`reference.spatial_float.margins`, for the arm
+    """(S, V, E_R, E_T) for :func:`graspcert.reference.spatial_float.margins`, for the arm
     on the lattice with the world's ``bodies`` (its primitives first, then the
     obstacles) and its tool point: S bounds every coordinate and radius the geometry
     meets, V is the sum of |joint values| and the number of steps; E_R bounds

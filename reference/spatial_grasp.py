@@ -5,14 +5,14 @@ closed ("Which sets meet").  It is decided as the pairs are (``reference/spatial
 float64 first, where the answer is clear by the margin m2p of the world's error
 bounds with the object and the tolerance in the scale; then arb balls from 128 bits
 doubling to 16384; then Fractions when the tool point is rational; else
-:class:`reference.exact_trig.UndecidedSign`.
+:class:`graspcert.reference.exact_trig.UndecidedSign`.
 
 B_T of an object target (:func:`grasp_targets`) is found without a full scan ("B_T
 without a full scan"): after joints 1…k are fixed the tool point lies within a
 reach R_k of joint k+1's frame origin, so a prefix farther than R_k + tolerance (by
 the margin m1) is dropped with everything below it.
 
-Each function takes the world (:class:`reference.spatial.SpatialArmWorld`), whose
+Each function takes the world (:class:`graspcert.reference.spatial.SpatialArmWorld`), whose
 counters ``exact_grasps`` and ``exact_checks`` it advances.
 """
 

@@ -2,8 +2,8 @@
 
 Steps 2 and 3 of ``reference/spatial.py`` (docs/spatial.md, "Deciding exactly")
 judge a pair on its two cores rebuilt, in the frame of the pair's root link, in arb
-balls (:class:`reference.spatial_geometry.Field`) or symbolically
-(:class:`reference.spatial_exact.ExactField`): :class:`Poses` places the links,
+balls (:class:`graspcert.reference.spatial_geometry.Field`) or symbolically
+(:class:`graspcert.reference.spatial_exact.ExactField`): :class:`Poses` places the links,
 :func:`rational_core` turns a symbolic core into Fractions where it is rational.
 """
 
@@ -18,8 +18,8 @@ from graspcert.reference.urdf_arm import ExactOrigin, LinkStep
 
 
 class Poses:
-    """Link poses of one configuration in a :class:`reference.spatial_geometry.Field`
-    (arb) or a :class:`reference.spatial_exact.ExactField`, computed on demand from
+    """Link poses of one configuration in a :class:`graspcert.reference.spatial_geometry.Field`
+    (arb) or a :class:`graspcert.reference.spatial_exact.ExactField`, computed on demand from
     the decimals; ``root`` is the link taken as the frame (``PairTest.root``).  A joint
     whose value is exactly 0 (and a fixed joint) is the identity."""
 

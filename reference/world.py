@@ -1,10 +1,10 @@
 """Ground-truth worlds: which lattice configurations are forbidden.
 
 The algorithm never calls these directly; it sees them through the sensor
-(:mod:`reference.sensor`).  Both worlds answer a batch of index rows with one
+(:mod:`graspcert.reference.sensor`).  Both worlds answer a batch of index rows with one
 vectorised NumPy evaluation.  This is the one place the algorithm's geometry is
-called from (the planar arm's predicates are :mod:`reference.arm_geometry` and
-:mod:`reference.exact_trig`): the answer is a boolean per integer point, and nothing
+called from (the planar arm's predicates are :mod:`graspcert.reference.arm_geometry` and
+:mod:`graspcert.reference.exact_trig`): the answer is a boolean per integer point, and nothing
 downstream sees a float.
 
 * :class:`CSpaceWorld`: obstacles given directly in configuration space (closed
@@ -14,7 +14,7 @@ downstream sees a float.
 * :class:`PlanarArmWorld`: an n-link planar arm among closed circles and simple
   polygons in the workspace, with optional self-collision of non-adjacent links;
   decided exactly too: float64 with rigorous error radii, and exact trigonometric
-  sums (:mod:`reference.exact_trig`) for the configurations float cannot settle.
+  sums (:mod:`graspcert.reference.exact_trig`) for the configurations float cannot settle.
 """
 
 from __future__ import annotations
@@ -341,9 +341,9 @@ class PlanarArmWorld:
     The answer is exact for the model of ``docs/model.md`` ("Worlds"): the scene's
     numbers are their decimals, joint values lower + k·step exactly, links closed
     segments, obstacles closed, touching counts as meeting.  Each configuration is
-    first judged in float64 with rigorous error radii (:mod:`reference.arm_geometry`);
+    first judged in float64 with rigorous error radii (:mod:`graspcert.reference.arm_geometry`);
     the few that float cannot settle are judged exactly
-    (:mod:`reference.exact_trig`).  Counters (cumulative over the world's life):
+    (:mod:`graspcert.reference.exact_trig`).  Counters (cumulative over the world's life):
 
     * ``exact_decided``: configurations :meth:`forbidden` sent to the exact path;
     * ``exact_grasps``: configurations :meth:`grasps` sent to the exact path;
@@ -353,7 +353,7 @@ class PlanarArmWorld:
       an exact zero).
 
     A sign that 16384 bits cannot settle raises
-    :class:`reference.exact_trig.UndecidedSign` naming the configuration (never seen:
+    :class:`graspcert.reference.exact_trig.UndecidedSign` naming the configuration (never seen:
     a run would not be trustworthy past it).
     """
 
@@ -441,7 +441,7 @@ class PlanarArmWorld:
         over the rows (the broad phase).
 
         Both boxes are widened beyond every error: a link's by the radii of its two
-        joints (:func:`reference.arm_geometry.joint_radii`, a proven bound on the float
+        joints (:func:`graspcert.reference.arm_geometry.joint_radii`, a proven bound on the float
         joint positions) and REL of its coordinates; an obstacle's (:func:`_obstacle_boxes`)
         by REL of its own.  A check dropped so is false in exact arithmetic (its link
         and its disc or edge lie in disjoint boxes), so :meth:`forbidden` gives the

@@ -3,8 +3,8 @@ Algorithm, and is its final claim proved?
 
 The producer is untrusted; the verifier reads its proof trace in one streaming pass,
 makes local checks only (one function per invariant, in the kernel
-:mod:`verifier.kernel`; ground truth in :mod:`verifier.truth`; the driver in
-:mod:`verifier.checker`), and never patches or guesses.  It imports nothing from
+:mod:`graspcert.verifier.kernel`; ground truth in :mod:`graspcert.verifier.truth`; the driver in
+:mod:`graspcert.verifier.checker`), and never patches or guesses.  It imports nothing from
 the producer (``reference``), the trace tools (``traces``), ``graspcert`` or
 ``scenarios``.
 

@@ -1,7 +1,7 @@
 """Typed JSON values of the trace format: the one place a field is read as a number, a
 string, a point or a list of points, each refusal naming the field (invariant 1,
-"format"; docs/trace-format.md).  Used by the record layer (:mod:`verifier.records`)
-and by the world's spec (:mod:`verifier.world.spec`)."""
+"format"; docs/trace-format.md).  Used by the record layer (:mod:`graspcert.verifier.records`)
+and by the world's spec (:mod:`graspcert.verifier.world.spec`)."""
 
 from __future__ import annotations
 

@@ -5,9 +5,9 @@ limit (``format``: ``header-adjacency``), q0 and B_T in X (``bounds``: ``header`
 the stencil is exactly the sensor ball (``sensor``: ``stencil``, ``stencil-moves``),
 q0 is the lattice point of ``start.q`` (``header-q0``) and B_T is the list the
 scenario's targets spec forms (``header-targets``).  Like the kernel's checks, each
-yields :class:`~verifier.kernel.Bad` values against the start state and writes
+yields :class:`~graspcert.verifier.kernel.Bad` values against the start state and writes
 nothing.  Ground truth's header part (q0 free, the object's grasps) is in
-:mod:`verifier.truth`.
+:mod:`graspcert.verifier.truth`.
 """
 
 from __future__ import annotations

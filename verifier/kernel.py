@@ -5,7 +5,7 @@ an ACCEPTED verdict then means is stated in docs/accepted.md.  The state is what
 paper's Algorithm keeps - the robot's point, the list B_T, the current q^T, the known
 forbidden set (the union of the sensed Q, per Algorithm 1 call in the ``per-call``
 memory mode), the current plan - plus what the proof reasons about: the
-path-changing points.  For every typed event the driver (:mod:`verifier.checker`)
+path-changing points.  For every typed event the driver (:mod:`graspcert.verifier.checker`)
 runs, in this order:
 
     check_format        1  A0-A2, B0-B4: the run has the Algorithm's shape (SHAPE)
@@ -23,11 +23,11 @@ The labels (A0 ... B4.2, P1, P2, T1-T4) are the numbered restatement of the pape
 programs at the top of reference/algorithm.py: the verifier shares no code with it,
 only those line labels, as the two read the same paper.
 
-then ground truth (11, :mod:`verifier.truth`, which only reads this state), and then
+then ground truth (11, :mod:`graspcert.verifier.truth`, which only reads this state), and then
 :func:`advance`, the one state transition.  A check is a function of (state, event)
 that yields the rules the event breaks, as :class:`Bad` values, against the state as
 it was *before* the event; it writes nothing.  Checks are local: no search.  The
-header's own checks are in :mod:`verifier.header`; the line-level part of invariant 1
+header's own checks are in :mod:`graspcert.verifier.header`; the line-level part of invariant 1
 (strict JSON, typed records, ``seq``, the end record) is the driver's.
 """
 

@@ -126,7 +126,7 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
     """Type the header.  Returns (header or None, problems); None if X itself is unusable.
 
     The world (robot, obstacles, an object target) is kept as written: typing it is
-    :func:`verifier.world.spec.type_world`'s job, which the driver asks next.
+    :func:`graspcert.verifier.world.spec.type_world`'s job, which the driver asks next.
     """
     problems: list[str] = []
     extra = sorted(set(rec) - HEADER_KEYS)

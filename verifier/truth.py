@@ -1,9 +1,9 @@
 """Invariant 11, ground truth: the run and its claim against the world the header states.
 
 Everything the verifier knows about the world is here, apart from the geometry itself
-(:mod:`verifier.world`).  Ground truth keeps its own state (:class:`Truth`: the world
+(:mod:`graspcert.verifier.world`).  Ground truth keeps its own state (:class:`Truth`: the world
 and what its geometry left undecided) and reads the kernel's state without
-ever writing it.  It has four parts, each yielding :class:`~verifier.kernel.Bad`
+ever writing it.  It has four parts, each yielding :class:`~graspcert.verifier.kernel.Bad`
 values (and, from the header and the end, notes as plain strings):
 
     open_world     the no-world rule: a trace whose world cannot be judged is not

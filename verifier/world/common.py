@@ -1,8 +1,8 @@
 """What every world of the verifier shares (invariant 11, ground truth): the verdicts,
 the protocol a world follows, the numbers of the float passes, and the float64 joint
-values of lattice rows.  The worlds are :mod:`verifier.world.cspace`,
-:mod:`verifier.world.planar` and :mod:`verifier.world.urdf`; :func:`verifier.world.build`
-makes the one a header describes.
+values of lattice rows.  The worlds are :mod:`graspcert.verifier.world.cspace`,
+:mod:`graspcert.verifier.world.planar` and :mod:`graspcert.verifier.world.urdf`;
+:func:`graspcert.verifier.world.build` makes the one a header describes.
 
 The float passes' common facts (docs/spatial.md, "Numbers"): float64's unit roundoff
 U; TINY, more than the absolute error of any underflow, per operation; LIBM, how far

@@ -1,6 +1,6 @@
 """Ground truth for ``cspace`` worlds: closed boxes and closed balls in joint units,
 decided **exactly** (invariant 11).  Every header number stands for its decimal
-(:func:`verifier.lattice.exact`); a box becomes an integer index interval per joint;
+(:func:`graspcert.verifier.lattice.exact`); a box becomes an integer index interval per joint;
 a ball is evaluated in float64 and re-evaluated in Fractions whenever the float result
 is within a safe margin of its surface (the margin grows with the joint limits, since
 a joint value is rounded by ulps of them however small it is, and is at least 1e-9).

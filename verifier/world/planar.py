@@ -7,7 +7,7 @@ j >= i+2 share a point; touching counts as meeting.  Decided **exactly**: a floa
 pass settles each test beyond a margin that bounds its error (a proven bound plus
 TOLERANCE = 1e-9 of the magnitudes involved, see :func:`_arm_error` and
 :func:`_segments`); the tests it leaves open are decided by
-:mod:`verifier.world.planar_exact` (interval signs, symbolic zero test).  UNSURE only
+:mod:`graspcert.verifier.world.planar_exact` (interval signs, symbolic zero test).  UNSURE only
 where a sign is undecided at CAP_BITS bits (none expected).
 
 API of :class:`PlanarArmWorld` (besides ``classify``, ``margin``, ``tip_margin``,
@@ -162,7 +162,7 @@ def _segments(a: Seg, b: Seg, margin: float | Floats, lever_a: float,
 def _arm_error(spec: WorldSpec, lattice: Lattice) -> float:
     """A proven bound E on how far the float64 joints of the arm (:meth:`joints`) lie
     from their exact positions, for the numbers actually given (docs/model.md,
-    "Numbers"; the facts are those of :mod:`verifier.world.urdf_bound`).
+    "Numbers"; the facts are those of :mod:`graspcert.verifier.world.urdf_bound`).
 
     A joint value lower + k*step is within eps_q = 5u M + 4 TINY of the exact one,
     M = |lower| + (points - 1)|step| (the decimal's rounding, the step's, the product's
@@ -211,8 +211,8 @@ class PlanarArmWorld:
     settled (surely meets, surely apart) beyond its margin, or left open.  A
     configuration no settled test makes forbidden and with an open test (or whose
     float geometry is not finite) goes to the exact path, which decides exactly its
-    open tests (:mod:`verifier.world.planar_exact`): UNSURE only if a sign is still undecided at
-    the precision cap.
+    open tests (:mod:`graspcert.verifier.world.planar_exact`): UNSURE only if a sign is still
+    undecided at the precision cap.
     """
 
     def __init__(self, spec: WorldSpec, lattice: Lattice, *, broad_phase: bool = True) -> None:

@@ -6,8 +6,8 @@ theta_i are rational and every joint position is
     P_i = base + sum_{j <= i} l_j (cos theta_j, sin theta_j)
 
 with rational base and link lengths (every header number stands for its decimal,
-:func:`verifier.lattice.exact`).  Every collision or grasp predicate of
-:mod:`verifier.world` is a boolean function of the SIGNS of polynomials in these
+:func:`graspcert.verifier.lattice.exact`).  Every collision or grasp predicate of
+:mod:`graspcert.verifier.world` is a boolean function of the SIGNS of polynomials in these
 coordinates and in rational constants (orientations, dot products, coordinate
 differences, squared distances against r^2).  This module decides such a sign
 exactly, in two ways that never guess:

@@ -1,11 +1,11 @@
 """The world a header states, typed (invariant 1 for its fields; invariant 11 uses it).
 
-The record layer (:mod:`verifier.records`) keeps ``scenario.robot``,
+The record layer (:mod:`graspcert.verifier.records`) keeps ``scenario.robot``,
 ``scenario.obstacles`` and ``scenario.targets`` as written; :func:`type_world` reads them
 as the :class:`WorldSpec` of a ``cspace``, ``planar-arm`` or ``urdf`` world
 (docs/trace-format.md, docs/model.md, docs/spatial.md), refusing a malformed one with a
 FormatError that names the field: a ``urdf`` world's chain comes from the header's own
-URDF text (:mod:`verifier.world.urdf_reader`), whose SHA-256 it checks.  Every number
+URDF text (:mod:`graspcert.verifier.world.urdf_reader`), whose SHA-256 it checks.  Every number
 is held to GEOMETRY_LIMIT, the range of a scenario's numbers.
 """
 
@@ -153,8 +153,8 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
     """A ``urdf`` world (docs/spatial.md): the chain from the header's own URDF text.
 
     The text must hash to ``urdf_sha256``; the verifier parses it itself
-    (:mod:`verifier.world.urdf_reader`), and the chain it finds must have the header's joints, in
-    order, one per axis of X, with X inside every joint's limits.
+    (:mod:`graspcert.verifier.world.urdf_reader`), and the chain it finds must have the header's
+    joints, in order, one per axis of X, with X inside every joint's limits.
     """
     where = "scenario.robot"
     extra = sorted(set(robot) - URDF_ROBOT_KEYS)

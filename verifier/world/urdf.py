@@ -2,11 +2,11 @@
 
 The verifier's own judgement of docs/spatial.md ("Which sets meet", "Deciding
 exactly"), written apart from the producer: the arm comes from
-:mod:`verifier.world.urdf_reader`; the exact numbers are
-:mod:`verifier.world.urdf_numbers`, the pair kernels (exact and float64)
-:mod:`verifier.world.urdf_pairs`, B_T of an object :mod:`verifier.world.urdf_grasps`.
-Here: the world (its primitives, pairs and float margins), the exact poses, the
-decision sequence below and the grasp tests.
+:mod:`graspcert.verifier.world.urdf_reader`; the exact numbers are
+:mod:`graspcert.verifier.world.urdf_numbers`, the pair kernels (exact and float64)
+:mod:`graspcert.verifier.world.urdf_pairs`, B_T of an object
+:mod:`graspcert.verifier.world.urdf_grasps`. Here: the world (its primitives, pairs and float
+margins), the exact poses, the decision sequence below and the grasp tests.
 
 **The sets.**  Every collision primitive is a *core* grown by a radius: a point (URDF
 sphere, obstacle sphere), a segment (a URDF cylinder, judged as its capsule: the
@@ -22,14 +22,14 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
    many obstacles"): per group of BROAD_ROWS consecutive rows, the (primitive,
    obstacle) pairs whose widened boxes are apart are dropped, being apart exactly;
 1. float64, vectorised over configurations and primitive pairs, behind a bounding
-   sphere prefilter; a pair is settled only beyond the margin (:mod:`verifier.world.urdf_bound`)
-   (which bounds the float error of every core point) plus a bound on the rounding of
-   the distance computation itself, else it stays open;
+   sphere prefilter; a pair is settled only beyond the margin
+   (:mod:`graspcert.verifier.world.urdf_bound`) (which bounds the float error of every core point)
+   plus a bound on the rounding of the distance computation itself, else it stays open;
 2. the open pairs of a configuration, in interval arithmetic (mpmath's interval
    primitives, ``mpmath.libmp.libmpi``, the arithmetic of ``mpmath.iv``) from the
    exact decimals: a joint value is ``lower + k * step`` as a Fraction, cos, sin and
    sqrt are interval enclosures; 128 bits, then
-3. the two cores rebuilt exactly, in :class:`verifier.world.urdf_trig.TrigSum` (cosines,
+3. the two cores rebuilt exactly, in :class:`graspcert.verifier.world.urdf_trig.TrigSum` (cosines,
    sines and reciprocal axis lengths kept symbolically, in an expansion unique for
    the number); if every number describing them (a point's centre, a segment's ends,
    a box's centre and axes) is rational, the same formulas in Fractions, where the
@@ -120,9 +120,9 @@ Vec3 = tuple[float, float, float]
 
 class _ExactPoses:
     """The exact poses of one configuration, built on demand (one system: intervals of
-    ``prec`` bits, or, when ``prec`` is None, exact :class:`verifier.world.urdf_trig.TrigSum`
-    numbers; then the cores handed out are in Fractions, or NotRational is raised).
-    A joint whose value is exactly 0 is the identity.
+    ``prec`` bits, or, when ``prec`` is None, exact
+    :class:`graspcert.verifier.world.urdf_trig.TrigSum` numbers; then the cores handed out are in
+    Fractions, or NotRational is raised). A joint whose value is exactly 0 is the identity.
 
     Poses are taken in the frame of a ``root`` link, an ancestor of the links
     concerned: the base for a test against an obstacle, the two links' lowest common
@@ -200,7 +200,7 @@ Sphere3 = tuple[Vec3, float]
 
 class SpatialWorld:
     """A spatial arm (docs/spatial.md) among axis-aligned boxes and spheres, decided
-    exactly (module docstring).  Counters as :class:`verifier.world.PlanarArmWorld`:
+    exactly (module docstring).  Counters as :class:`graspcert.verifier.world.PlanarArmWorld`:
     ``exact_decided`` (configurations and grasp tests the exact path settled),
     ``undecided_count`` and ``undecided`` (the first KEEP_UNDECIDED rows left UNSURE);
     they count evaluations and live on the instance."""

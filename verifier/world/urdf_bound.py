@@ -1,11 +1,11 @@
 """The float pass's error bound for the ``urdf`` world (docs/spatial.md, "Numbers").
 
-:class:`verifier.world.urdf.SpatialWorld` judges a pair of primitives in float64 only
+:class:`graspcert.verifier.world.urdf.SpatialWorld` judges a pair of primitives in float64 only
 beyond a margin that bounds how far the float cores lie from the exact ones.  This
 module computes that bound from the numbers the world is actually given, once per
 world, and says when no bound can be given (then the float pass is off and every
 test goes to the exact path).  It is the whole of the float pass's error analysis:
-the kernels' own rounding is the separate ROUNDING term of :mod:`verifier.world.urdf`.
+the kernels' own rounding is the separate ROUNDING term of :mod:`graspcert.verifier.world.urdf`.
 
 **What is bounded.**  Every float core point (a sphere's centre, a point of a
 segment, a point c + R·h' of a box), the tool point, and every point or frame the
@@ -21,7 +21,7 @@ effect of that on a distance: at most ||R~ - R|| times a length below 4 S.
    (2^-1000) per operation covers every such absolute part many times over.
 2. Constants (the rotations of the origins' rpy, the unit axes) are computed from the
    exact decimals to within CONSTANT_ERROR = 2^-52 per entry
-   (:func:`verifier.world.urdf_numbers.accurate_floats`): their Frobenius error is at
+   (:func:`graspcert.verifier.world.urdf_numbers.accurate_floats`): their Frobenius error is at
    most 3·2^-52 (a 3x3 rotation) and 2^-51 (a unit axis), however large the angles
    or however extreme the axis components.
 3. Assumption: numpy's float64 cosine and sine are within LIBM = 2^-50 (4 ulps of 1)

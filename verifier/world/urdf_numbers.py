@@ -1,15 +1,15 @@
 """The number layer of the ``urdf`` world's exact path (docs/spatial.md, "Deciding
-exactly"): what :mod:`verifier.world.urdf` and :mod:`verifier.world.urdf_pairs` compute with.
+exactly"): what :mod:`graspcert.verifier.world.urdf` and :mod:`graspcert.verifier.world.urdf_pairs`
+compute with.
 
 A number is a :class:`fractions.Fraction` or an :class:`IV`, a closed interval of
 mpmath floats built on mpmath's interval primitives (``mpmath.libmp.libmpi``, the
 arithmetic of ``mpmath.iv``), rounded outwards so that it holds the exact real; in the
-exact system of :class:`verifier.world.urdf_trig.TrigSum` a pose number may also be a TrigSum
-(cosines, sines and reciprocal roots kept symbolically), turned back into Fractions
-before any test.  Here: the interval type, exact signs (:func:`sgn`, None when the
-interval holds 0), a rational inside a number (:func:`mid`, where the solvers work),
-min and max as enclosures, square roots, cosine and sine of exact angles, and the
-3-vector and 3x3 matrix helpers over these numbers.
+exact system of :class:`graspcert.verifier.world.urdf_trig.TrigSum` a pose number may also be a
+TrigSum (cosines, sines and reciprocal roots kept symbolically), turned back into Fractions before
+any test.  Here: the interval type, exact signs (:func:`sgn`, None when the interval holds 0), a
+rational inside a number (:func:`mid`, where the solvers work), min and max as enclosures, square
+roots, cosine and sine of exact angles, and the 3-vector and 3x3 matrix helpers over these numbers.
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ class IV:
 
     The operations round outwards (``mpi_*``), so by induction every result holds the
     exact value of the expression.  Rational operands are converted with
-    :func:`verifier.world.planar_exact.mpi_of` (the tightest enclosure); a product with an exact 0
-    is an exact 0, so the zeros of a structurally exact pose stay exact.
+    :func:`graspcert.verifier.world.planar_exact.mpi_of` (the tightest enclosure); a product with an
+    exact 0 is an exact 0, so the zeros of a structurally exact pose stay exact.
     """
 
     __slots__ = ("prec", "v")
@@ -158,7 +158,8 @@ def sqrt(q: Fraction, prec: int) -> Num:
 
 
 def cos_sin(theta: Fraction, prec: int | None) -> tuple[Num, Num]:
-    """Intervals of ``prec`` bits, or (None) exact :class:`verifier.world.urdf_trig.TrigSum`;
+    """Intervals of ``prec`` bits, or (None) exact
+    :class:`graspcert.verifier.world.urdf_trig.TrigSum`;
     exactly 1 and 0 for the angle 0."""
     if theta == 0:
         return ONE, ZERO

@@ -1,11 +1,11 @@
 """The pair kernels of the ``urdf`` world (docs/spatial.md, "Which sets meet" and
 "Deciding exactly"): do two collision cores, grown by their radii, meet?
 
-A core is a point, a segment or a box (:mod:`verifier.world.urdf`, "The sets"); here are
-its distance tests twice over: exact three-valued kernels on :mod:`verifier.world.urdf_numbers`
-numbers (Fractions or intervals: 1 meet, 0 apart, None open in this system), and float64
-kernels vectorised over entries, giving bounds that :class:`verifier.world.urdf.SpatialWorld`
-settles only beyond its margins.
+A core is a point, a segment or a box (:mod:`graspcert.verifier.world.urdf`, "The sets"); here are
+its distance tests twice over: exact three-valued kernels on
+:mod:`graspcert.verifier.world.urdf_numbers` numbers (Fractions or intervals: 1 meet, 0 apart, None
+open in this system), and float64 kernels vectorised over entries, giving bounds that
+:class:`graspcert.verifier.world.urdf.SpatialWorld` settles only beyond its margins.
 
 **Distances as convex programs.**  Each core is the affine image of a box of
 parameters (a point: none; a segment: t in [0, 1]; a box: x in [-h, h]^3), so the
