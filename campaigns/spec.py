@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from graspcert import scenarios
-from graspcert.traces.io import FileProblem, file_text
+from graspcert.traces.files import FileProblem, file_text
 
 DEFAULT_TIMEOUT = 300.0  # seconds of wall time per run
 KEYS = {"name", "description", "scenarios", "generate", "grid", "compare", "timeout",

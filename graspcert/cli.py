@@ -33,14 +33,9 @@ from graspcert.reference.algorithm import Run, RunResult, header_fields
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.planner import PLANNERS
 from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS, Scenario, ScenarioError
-from graspcert.traces.io import (
-    Observer,
-    deferred_interrupts,
-    file_text,
-    header_record,
-    not_regular,
-    starts_as_trace,
-)
+from graspcert.traces.files import file_text, not_regular
+from graspcert.traces.io import Observer, header_record, starts_as_trace
+from graspcert.traces.signals import deferred_interrupts
 
 
 class UsageError(Exception):

@@ -1,4 +1,6 @@
 """Proof traces, the contract between producer and checker: the format
 (``trace.schema.json``), reading and writing (:mod:`traces.io`), and the example traces of
-the small built-in scenarios (``traces/examples/``).  Imports nothing of the project,
-only the standard library."""
+the small built-in scenarios (``traces/examples/``).  Beside the contract, two helpers
+its users share: which files may be read or written at all (:mod:`traces.files`) and the
+interrupt gate that keeps whole records (:mod:`traces.signals`).  Imports nothing of the
+project, only the standard library."""

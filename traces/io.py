@@ -5,28 +5,31 @@ then one event per line with a contiguous ``seq`` starting at 1, the last of typ
 ``end``.  The format is specified by ``traces/trace.schema.json`` and documented in
 ``docs/trace-format.md``.  Writing is streamed and flushed per record, so a run
 that stops early leaves a visibly truncated trace (no ``end``) rather than nothing;
-under :func:`deferred_interrupts` a Ctrl-C never lands in the middle of a record, so
-an interrupted gzip trace is still a well-formed gzip file.
+under :func:`.signals.deferred_interrupts` a Ctrl-C never lands in the middle of a
+record, so an interrupted gzip trace is still a well-formed gzip file.  Which files may
+be read or written at all (no folder, named pipe or device) is :mod:`.files`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import gzip
 import io
 import json
-import os
 import re
-import signal
-import stat
-import threading
 import zlib
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from types import FrameType
 from typing import IO, Any
+
+# FileProblem and file_text are named here for reference/scenario.py, which takes them
+# from this module; they are traces.files' (the producer's own split moves its import,
+# and then these two names go)
+from graspcert.traces.files import FileProblem as FileProblem
+from graspcert.traces.files import file_text as file_text
+from graspcert.traces.files import not_regular
+from graspcert.traces.signals import whole_record
 
 FORMAT = "graspcert-trace"
 VERSION = 1
@@ -60,66 +63,6 @@ def _open_write(path: Path) -> IO[str]:
     return open(path, "w", encoding="utf-8", newline="\n")
 
 
-# ------------------------------------------------------------------ interrupts
-
-
-class _Gate:
-    """The SIGINT / SIGTERM handler :func:`deferred_interrupts` installs.
-
-    It raises KeyboardInterrupt at once, except while a :class:`TraceWriter` writes a
-    record or closes its file (:meth:`hold`): then the interrupt waits until the file
-    holds whole records (and a gzip file is a valid stream).  Python runs signal
-    handlers in the main thread only, between bytecodes, so a counter is enough.
-    """
-
-    def __init__(self) -> None:
-        self.writing = 0
-        self.pending = False
-
-    def __call__(self, signum: int, frame: FrameType | None) -> None:
-        if self.writing:
-            self.pending = True
-        else:
-            raise KeyboardInterrupt
-
-    @contextlib.contextmanager
-    def hold(self) -> Iterator[None]:
-        self.writing += 1
-        try:
-            yield
-        finally:
-            self.writing -= 1
-            if self.pending and not self.writing:
-                self.pending = False
-                raise KeyboardInterrupt
-
-
-def _whole_record() -> contextlib.AbstractContextManager[None]:
-    """Hold interrupts for one record, when the handler installed is a :class:`_Gate`
-    (the process's signal table is the only place the gate is kept)."""
-    handler = signal.getsignal(signal.SIGINT)
-    return handler.hold() if isinstance(handler, _Gate) else contextlib.nullcontext()
-
-
-@contextlib.contextmanager
-def deferred_interrupts() -> Iterator[None]:
-    """Turn SIGINT and SIGTERM into KeyboardInterrupt, never inside a record being written.
-
-    Only in the main thread (where Python runs signal handlers); elsewhere it does
-    nothing.  The handlers found are restored on the way out.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    gate = _Gate()
-    old = [(sig, signal.signal(sig, gate)) for sig in (signal.SIGINT, signal.SIGTERM)]
-    try:
-        yield
-    finally:
-        for sig, handler_before in old:
-            signal.signal(sig, handler_before)
-
-
 def header_record(fields: Record) -> Record:
     """The header record (line 1 of a trace) that :meth:`TraceWriter.header` writes."""
     return {"type": "header", "format": FORMAT, "version": VERSION, **fields}
@@ -145,7 +88,7 @@ class TraceWriter:
     def _write(self, record: Record) -> None:
         if self._out is not None:
             line = encode(record) + "\n"
-            with _whole_record():
+            with whole_record():
                 self._out.write(line)
                 self._out.flush()
         for obs in self._observers:
@@ -154,7 +97,7 @@ class TraceWriter:
     def close(self) -> None:
         if self._out is not None:
             out, self._out = self._out, None
-            with _whole_record():
+            with whole_record():
                 out.close()
 
     def __enter__(self) -> TraceWriter:
@@ -256,46 +199,6 @@ def _raw_lines(f: IO[bytes], gz: bool) -> Iterator[bytes]:
             yield ln + b"\n"
     if buf:
         yield buf
-
-
-def not_regular(path: str | Path) -> str | None:
-    """Why ``path`` is no file to read or write, in words (a folder, a named pipe, a
-    device: reading one may block or never end), or None for a regular file, a symbolic
-    link to one, or a name that does not exist (opening it says why)."""
-    try:
-        mode = os.stat(path).st_mode
-    except OSError:
-        return None
-    if stat.S_ISREG(mode):
-        return None
-    if stat.S_ISDIR(mode):
-        return "is a directory"
-    kind = ("a named pipe (FIFO)" if stat.S_ISFIFO(mode) else "a character device"
-            if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode)
-            else "a socket" if stat.S_ISSOCK(mode) else "not a file")
-    return f"{kind}, not a regular file"
-
-
-class FileProblem(ValueError):
-    """A file that cannot be read as text; the message says why in words, without the path."""
-
-
-def file_text(path: str | Path) -> str:
-    """The UTF-8 text of a regular file (scenario, campaign spec, URDF).
-
-    Raises :class:`FileProblem` for a folder, a named pipe or a device (refused before
-    opening: reading one may block or never end), a file that cannot be read, or text
-    that is not UTF-8.
-    """
-    why = not_regular(path)
-    if why is not None:
-        raise FileProblem(why)
-    try:
-        return Path(path).read_bytes().decode("utf-8")  # as written: no newline translation
-    except OSError as e:
-        raise FileProblem(f"cannot read the file ({e.strerror or 'read error'})") from None
-    except UnicodeDecodeError:
-        raise FileProblem("cannot read the file (not UTF-8 text)") from None
 
 
 _HEADER_START = re.compile(rb'\s*\{[^\n]*"format"\s*:\s*"' + FORMAT.encode() + rb'"')

@@ -314,7 +314,8 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
     import signal
     from typing import Any
 
-    from graspcert.traces.io import TraceWriter, deferred_interrupts
+    from graspcert.traces.io import TraceWriter
+    from graspcert.traces.signals import deferred_interrupts
 
     out = tmp_path / "t.jsonl.gz"
     writer = TraceWriter(out)
