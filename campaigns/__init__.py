@@ -4,8 +4,10 @@
 families, a grid of scenario keys) into runs; each run is made by the reference (or
 another implementation, ``[producer]``), its trace is checked by the independent
 verifier, and one row per run goes to ``DIR/results.csv``.  docs/campaigns.md is the
-user's account.  This package sits on top with the command line: it may import the
-producer, the verifier and the trace contract; none of them imports it.
+user's account.  This package sits below the command line: it imports the producer,
+the verifier, the trace contract and the built-in scenarios themselves, never
+``graspcert.cli``, ``graspcert.api`` or the package root's lazy API (an import contract,
+pyproject.toml); none of those floors imports it.
 
 * :mod:`.spec`: the spec file, read and checked;
 * :mod:`.families`: random scenes, deterministic from (family, seed, index);

@@ -432,9 +432,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     (CPU seconds are process time, baselines only) of docs/campaigns-baselines.md."""
     import argparse
 
-    from graspcert import load_scenario, scenarios
+    from graspcert import scenarios
     from graspcert.reference.algorithm import Run
-    from graspcert.reference.scenario import ScenarioError, parse
+    from graspcert.reference.scenario import ScenarioError, load, parse
     from graspcert.traces.io import TraceWriter
 
     ap = argparse.ArgumentParser(description="CPU seconds and visited vertices of the "
@@ -443,7 +443,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--open", action="store_true",
                     help="also larger open lattices (2-6 joints, up to ~1.6e5 points)")
     a = ap.parse_args(argv)
-    scenes: list[Scenario] = [load_scenario(name) for name in scenarios.names()]
+    scenes: list[Scenario] = [load(scenarios.path(name)) for name in scenarios.names()]
     seed = 0
     while len(scenes) < len(scenarios.names()) + a.random:
         with contextlib.suppress(ScenarioError):  # a forbidden start: the next seed

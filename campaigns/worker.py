@@ -79,7 +79,8 @@ def _alarm(seconds: float) -> Iterator[None]:
 
 def _reference(task: RunSpec, sc: Any, trace: Path) -> float:
     """Run the reference in this process; returns its CPU seconds (this thread's)."""
-    from graspcert.api import run
+    from graspcert.reference.algorithm import run
+    from graspcert.traces.io import TraceWriter
 
     t0, w0 = time.thread_time(), time.monotonic()
 
@@ -87,8 +88,8 @@ def _reference(task: RunSpec, sc: Any, trace: Path) -> float:
         if time.monotonic() - w0 > task.timeout:
             raise _Timeout
 
-    with _alarm(task.timeout):
-        run(sc, trace, on_progress=check)
+    with _alarm(task.timeout), TraceWriter(trace) as writer:
+        run(sc, writer, on_progress=check)
     return time.thread_time() - t0
 
 
@@ -170,12 +171,12 @@ def count(path: Path) -> dict[str, Any]:
 def verify_trace(path: Path) -> tuple[str, str | None, str | None, float]:
     """(verdict, first violated invariant, its message, CPU s) by the independent
     verifier."""
-    from graspcert import verifier
+    from graspcert.verifier import UnusableTrace, check
 
     t0 = time.thread_time()
     try:
-        rep = verifier.check(path)
-    except verifier.UnusableTrace as e:
+        rep = check(path)
+    except UnusableTrace as e:
         return "UNUSABLE", None, " ".join(str(e).split())[:300], time.thread_time() - t0
     dt = time.thread_time() - t0
     if rep.accepted:

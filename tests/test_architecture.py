@@ -10,9 +10,10 @@ contracts live in pyproject.toml ([tool.importlinter]), one per rule:
   api, and nothing outside the standard library;
 * viewer does not import reference, scenarios, cli or api (it reads traces and may use
   the verifier as a library);
-* reference does not import verifier, viewer, cli or api (it writes traces).
+* reference does not import verifier, viewer, cli or api (it writes traces);
+* campaigns do not import cli, api or authoring (they make runs with the floors below).
 
-graspcert.cli, graspcert.api and graspcert.campaigns, on top, may import everything.
+graspcert.cli, graspcert.api and graspcert.authoring, on top, may import everything.
 """
 
 from __future__ import annotations
@@ -26,10 +27,11 @@ from pathlib import Path
 
 import pytest
 
+import graspcert
 from tests.support import ROOT, subprocess_env
 
 FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns")
-TOP = ("cli", "api", "campaigns")  # on top: graspcert/cli.py, graspcert/api.py, campaigns/
+TOP = ("cli", "api", "campaigns")  # above: graspcert/cli/, graspcert/api.py, campaigns/
 
 # package -> the project packages it may not import (what pyproject.toml's contracts say)
 RULES: dict[str, tuple[str, ...]] = {
@@ -37,7 +39,11 @@ RULES: dict[str, tuple[str, ...]] = {
     "traces": ("reference", "verifier", "viewer", "scenarios", *TOP),
     "viewer": ("reference", "scenarios", *TOP),
     "reference": ("verifier", "viewer", *TOP),
+    "campaigns": ("cli", "api", "authoring"),
 }
+
+# the package root's names, served lazily by graspcert.api and reference (graspcert/__init__.py)
+ROOT_API = tuple(graspcert.__all__)
 
 
 def _full(name: str) -> str:
@@ -95,8 +101,9 @@ def _imports(f: Path) -> list[str]:
 
 @pytest.mark.parametrize("package", sorted(RULES))
 def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
-    """A grep beside import-linter: also catches ``importlib.import_module("…")``."""
-    files = sorted((ROOT / package).glob("*.py"))
+    """A grep beside import-linter: also catches ``importlib.import_module("…")``, and
+    ``from graspcert import run`` (the package root's lazy API is graspcert.api)."""
+    files = sorted((ROOT / package).rglob("*.py"))
     assert files
     forbidden = [_full(w) for w in RULES[package]]
     for f in files:
@@ -104,6 +111,7 @@ def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
             for word in forbidden:
                 assert name != word and not name.startswith(word + "."), \
                     f"{package}/{f.name} imports {name}"
+            assert name not in map(_full, ROOT_API), f"{package}/{f.name} imports {name}"
         text = f.read_text("utf-8")
         for word in forbidden:
             assert f"import_module(\"{word}" not in text, (f.name, word)
