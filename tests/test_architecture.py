@@ -122,7 +122,7 @@ def test_installed_under_the_project_name_only() -> None:
     """No top-level ``reference``, ``verifier``, … in site-packages: one name, graspcert."""
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     packages = cfg["tool"]["setuptools"]["packages"]
-    assert packages == ["graspcert", *map(_full, ("reference", "traces", "scenarios",
+    assert packages == ["graspcert", *map(_full, ("cli", "reference", "traces", "scenarios",
                                                   "verifier", "viewer", "campaigns"))]
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}

@@ -97,9 +97,9 @@ def test_the_rerun_command_offered_works_without_an_activated_venv() -> None:
     """The demo and view print how to open a recording: a command that exists."""
     import shutil
 
-    from graspcert.cli import _rerun_command
+    from graspcert.cli.view import rerun_command
 
-    cmd = _rerun_command()
+    cmd = rerun_command()
     assert Path(cmd).is_file() if "/" in cmd else shutil.which(cmd) is not None
 
 

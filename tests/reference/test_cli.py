@@ -240,11 +240,12 @@ def test_write_error_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPa
                                     capsys: pytest.CaptureFixture[str]) -> None:
     """A disk that fills during the run (``/dev/full`` itself is refused: a device)."""
     from graspcert import cli as gc
+    from graspcert.cli import running
 
     def full(*args: object, **kwargs: object) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(gc, "run", full)
+    monkeypatch.setattr(running, "run", full)
     out = tmp_path / "t.jsonl"
     assert gc.main(["run", "two-link-reach", "-o", str(out)]) == 2
     assert capsys.readouterr().err == (f"graspcert: error: {out}: cannot write the trace "
@@ -294,11 +295,12 @@ def test_sigint_closes_the_gzip_trace_cleanly(tmp_path: Path) -> None:
 def test_keyboard_interrupt_outside_a_run_is_one_line(monkeypatch: pytest.MonkeyPatch,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     from graspcert import cli as gc
+    from graspcert.cli import runs
 
     def interrupted(a: object) -> int:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(gc, "_cmd_scenarios", interrupted)
+    monkeypatch.setattr(runs, "cmd_scenarios", interrupted)
     try:
         code = gc.main(["scenarios"])
     except KeyboardInterrupt:
@@ -341,3 +343,20 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
     with gzip.open(out, "rt") as f:
         lines = f.read().splitlines()
     assert [json.loads(ln)["q0"] for ln in lines] == [[1, 2]]
+
+
+def test_start_up_stays_light(tmp_path: Path) -> None:
+    """``graspcert --version`` and a small run import none of Rerun, the URDF reader,
+    matplotlib, Dask, the verifier, the viewer or the campaigns (graspcert/cli/ imports
+    them inside the commands that use them)."""
+    heavy = ("rerun", "yourdfpy", "trimesh", "matplotlib", "dask", "distributed",
+             "graspcert.verifier", "graspcert.viewer", "graspcert.campaigns")
+    code = ("import sys\nfrom graspcert.cli import main\n"
+            "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+            "print(' '.join(sys.modules), file=sys.stderr)")
+    for args in (["--version"], ["run", "two-link-reach", "-o", str(tmp_path / "t.jsonl")]):
+        r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                           env=subprocess_env(), timeout=120)
+        loaded = r.stderr.split()
+        assert r.returncode == 0 and "graspcert.cli.runs" in loaded, r.stderr
+        assert not [m for m in loaded if m.split(".")[0] in heavy or m.startswith(heavy)], args
