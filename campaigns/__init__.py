@@ -14,6 +14,8 @@ pyproject.toml); none of those floors imports it.
 * :mod:`.baselines`: the omniscient shortest path and the physical breadth-first
   exploration the paper argues against;
 * :mod:`.worker`: one run (produce, verify, count) in a worker process;
-* :mod:`.driver`: the run list, the pool or Dask cluster, ``--resume``, the progress bar;
-* :mod:`.report`: results.csv / results.jsonl, summary.md and plots.
+* :mod:`.driver`: the run list, the pool or Dask cluster, ``--resume``, the progress bar,
+  results.csv / results.jsonl;
+* :mod:`.report`: summary.md (:mod:`.report.summary`) and the plots
+  (:mod:`.report.plots`) from the rows (:mod:`.report.rows`).
 """

@@ -123,7 +123,8 @@ def test_installed_under_the_project_name_only() -> None:
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     packages = cfg["tool"]["setuptools"]["packages"]
     assert packages == ["graspcert", *map(_full, ("cli", "reference", "traces", "scenarios",
-                                                  "verifier", "viewer", "campaigns"))]
+                                                  "verifier", "viewer", "campaigns",
+                                                  "campaigns.report"))]
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
     for k in FOLDERS:  # the links that show a source checkout the installed layout

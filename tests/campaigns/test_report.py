@@ -1,4 +1,4 @@
-"""campaigns/report.py: summary.md and the plots from a campaign's rows (issue 9).
+"""campaigns/report/: summary.md and the plots from a campaign's rows (issue 9).
 
 The rows are made by hand here; the numbers the summary must show are worked out in
 the comments beside them.
@@ -17,7 +17,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from graspcert.campaigns.report import number, plot_stems, stats, write_report
+from graspcert.campaigns.report import write_report
+from graspcert.campaigns.report.plots import plot_stems
+from graspcert.campaigns.report.rows import number, stats
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 RADIUS = "sensor.radius"
