@@ -13,7 +13,7 @@ One module per idea:
 * :mod:`.policy`: the output policy: one-line errors and exit statuses, the ``--json``
   objects of a command that stops short, which files may be written over, plain file
   names for the default outputs;
-* :mod:`.progress`: the progress lines on stderr of a long load or run;
+* :mod:`.progress`: the progress lines of a long load or run, when stderr is a terminal;
 * :mod:`.running`: one run as the commands make it (interrupts, its summary);
 * one module per command group: :mod:`.runs` (``run``, ``new``, ``check``,
   ``scenarios``), :mod:`.view` (``view``, ``demo``, ``run --view``), :mod:`.verify`

@@ -1,4 +1,9 @@
-"""The progress lines on stderr of a load or a run longer than a second or so."""
+"""The progress lines on stderr of a load or a run longer than a second or so.
+
+They are for someone watching a terminal, so they are shown only when stderr is one
+(and not with ``--json``): a log file, a pipe or a script then reads the messages alone,
+the same lines on any machine however long the load or the run takes.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,17 @@ import threading
 import time
 
 from graspcert.reference.algorithm import Run
+
+
+def shown(as_json: bool) -> bool:
+    """Whether the progress lines are shown: stderr is a terminal and the output is not
+    ``--json``."""
+    if as_json:
+        return False
+    try:
+        return sys.stderr is not None and sys.stderr.isatty()
+    except (AttributeError, ValueError):  # a stand-in without isatty, or closed
+        return False
 
 
 class Progress:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from graspcert.api import run
 from graspcert.cli.policy import UsageError, json_status
-from graspcert.cli.progress import Progress
+from graspcert.cli.progress import Progress, shown
 from graspcert.reference.algorithm import RunResult
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.scenario import Scenario
@@ -59,7 +59,7 @@ def print_human(sc: Scenario, res: RunResult, trace: Path) -> None:
 
 def do_run(sc: Scenario, out: Path, as_json: bool, observers: Sequence[Observer] = ()) -> int:
     """Run ``sc`` writing its trace to ``out``; returns the exit status (0, 3 or 130)."""
-    progress = Progress(enabled=not as_json)
+    progress = Progress(enabled=shown(as_json))
     try:
         with deferred_interrupts():  # Ctrl-C never lands inside a record being written
             res = run(sc, out, observers=observers, on_progress=progress)

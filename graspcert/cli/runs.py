@@ -25,7 +25,7 @@ from graspcert.cli.policy import (
     safe_name,
     scenario_file,
 )
-from graspcert.cli.progress import LoadProgress
+from graspcert.cli.progress import LoadProgress, shown
 from graspcert.cli.running import do_run
 from graspcert.reference.scenario import Scenario
 
@@ -47,11 +47,12 @@ def output_path(arg: str | None, sc: Scenario, sc_file: Path | None = None,
 def cmd_run(a: argparse.Namespace) -> int:
     if a.dry_run:
         return cmd_check(argparse.Namespace(scenario=a.scenario, json=a.json))
+    progress = shown(a.json)
     t0 = time.monotonic()
-    with LoadProgress(enabled=not a.json) as stage:
+    with LoadProgress(enabled=progress) as stage:
         sc = load_scenario(a.scenario, stage)
     took = time.monotonic() - t0
-    if took >= 1.0 and not a.json:  # a URDF arm, B_T found by a walk of the joint prefixes
+    if took >= 1.0 and progress:  # a URDF arm, B_T found by a walk of the joint prefixes
         print(f"  loaded {sc.name} in {took:.1f}s: {sc.lattice.dim} joints, "
               f"{sc.lattice.size:,} lattice points, B_T {len(sc.targets)}", file=sys.stderr)
     sc_file = scenario_file(a.scenario)

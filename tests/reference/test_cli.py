@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import errno
+import io
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -314,7 +316,6 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
     broke the stream) is held until the record is written, then raised."""
     import gzip
     import signal
-    from typing import Any
 
     from graspcert.traces.io import TraceWriter
     from graspcert.traces.signals import deferred_interrupts
@@ -360,3 +361,43 @@ def test_start_up_stays_light(tmp_path: Path) -> None:
         loaded = r.stderr.split()
         assert r.returncode == 0 and "graspcert.cli.runs" in loaded, r.stderr
         assert not [m for m in loaded if m.split(".")[0] in heavy or m.startswith(heavy)], args
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize(("stderr", "args", "expected"), [
+    (_Terminal, [], True),
+    (_Terminal, ["--json"], False),  # one JSON object for a script: no progress either
+    (io.StringIO, [], False),  # a log file or a pipe: the messages alone
+])
+def test_progress_lines_only_on_a_terminal(stderr: type[io.StringIO], args: list[str],
+                                           expected: bool, tmp_path: Path,
+                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """The load's and the run's progress lines (graspcert/cli/progress.py) are for
+    someone watching: whether they come must not depend on how long the load takes, so
+    a test or a script reading stderr from a pipe sees the same lines on any machine."""
+    from graspcert import cli as gc
+    from graspcert.cli import progress
+
+    seen: list[tuple[str, bool]] = []
+    for cls in (progress.LoadProgress, progress.Progress):
+        def init(self: object, enabled: bool, _init: Any = cls.__init__) -> None:
+            seen.append((type(self).__name__, enabled))
+            _init(self, enabled)
+        monkeypatch.setattr(cls, "__init__", init)
+    monkeypatch.setattr(sys, "stderr", stderr())
+    assert gc.main(["run", "two-link-reach", "-o", str(tmp_path / "t.jsonl"), *args]) == 0
+    assert seen == [("LoadProgress", expected), ("Progress", expected)]
+
+
+def test_progress_is_off_when_stderr_cannot_say(monkeypatch: pytest.MonkeyPatch) -> None:
+    from graspcert.cli.progress import shown
+
+    closed = io.StringIO()
+    closed.close()  # isatty() raises ValueError
+    for stream in (closed, None, object()):
+        monkeypatch.setattr(sys, "stderr", stream)
+        assert not shown(as_json=False)

@@ -22,7 +22,7 @@ from graspcert.reference.scenario import Scenario, ScenarioError, load, parse
 from graspcert.reference.spatial import SpatialArmWorld
 from graspcert.reference.urdf import BUILTIN_COVER_PAIRS, builtin_path
 from graspcert.traces.io import read_all, schema
-from tests.support import ROOT, edited, message_lines, subprocess_env
+from tests.support import ROOT, edited, subprocess_env
 from tests.support.oracle import free_component
 from tests.support.traces import builtin
 
@@ -296,7 +296,8 @@ def test_cli_refuses_a_bad_urdf_scenario(line: str, needle: str, tmp_path: Path)
     (tmp_path / "s.toml").write_text(src)
     shutil.copy(XACRO, tmp_path / "xacro_arm.urdf")
     r = _cli("run", str(tmp_path / "s.toml"), "-o", str(tmp_path / "t.jsonl"))
-    lines = message_lines(r.stderr)  # the URDF's load may take long enough for progress
+    # stderr is a pipe: no progress lines, however long the URDF's load takes
+    lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1, r.stderr
     assert (needle if "tip" in line else "missing.urdf: cannot read the file") in lines[0]
     assert not (tmp_path / "t.jsonl").exists()
