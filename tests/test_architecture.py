@@ -228,3 +228,14 @@ def test_no_private_names_across_verifier_files() -> None:
     for f in sorted((ROOT / "verifier").rglob("*.py")):
         assert _private_uses(f, "graspcert.verifier") == [], f.relative_to(ROOT)
 
+
+
+@pytest.mark.parametrize("folder", ["campaigns", "graspcert/cli", "reference", "traces",
+                                    "viewer"])
+def test_no_private_names_across_the_other_packages_files(folder: str) -> None:
+    """The same rule for the rest of the project's code: a split package (campaigns/report/,
+    graspcert/cli/, reference's split modules) shares only the names without ``_``."""
+    files = sorted((ROOT / folder).rglob("*.py"))
+    assert files
+    for f in files:
+        assert _private_uses(f, "graspcert") == [], f.relative_to(ROOT)
