@@ -55,7 +55,7 @@ from graspcert.reference.scenario_targets import (
 )
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
 from graspcert.reference.spatial import SpatialArmWorld
-from graspcert.traces.io import FileProblem, file_text
+from graspcert.traces.files import FileProblem, file_text
 
 __all__ = [
     "DEFAULT_PLANNER",

@@ -52,7 +52,7 @@ from graspcert.reference.world import (
     polygon_area2,
     polygon_is_simple,
 )
-from graspcert.traces.io import FileProblem, file_text
+from graspcert.traces.files import FileProblem, file_text
 
 ROBOT_KINDS = ("cspace", "planar-arm", "urdf")
 MAX_FLAT = 2**62

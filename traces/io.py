@@ -23,11 +23,6 @@ from importlib import resources
 from pathlib import Path
 from typing import IO, Any
 
-# FileProblem and file_text are named here for reference/scenario.py, which takes them
-# from this module; they are traces.files' (the producer's own split moves its import,
-# and then these two names go)
-from graspcert.traces.files import FileProblem as FileProblem
-from graspcert.traces.files import file_text as file_text
 from graspcert.traces.files import not_regular
 from graspcert.traces.signals import whole_record
 
