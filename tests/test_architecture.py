@@ -10,9 +10,10 @@ contracts live in pyproject.toml ([tool.importlinter]), one per rule:
   api, and nothing outside the standard library;
 * viewer does not import reference, scenarios, cli or api (it reads traces and may use
   the verifier as a library);
-* reference does not import verifier, viewer, cli or api (it writes traces).
+* reference does not import verifier, viewer, cli or api (it writes traces);
+* campaigns do not import cli, api or authoring (they make runs with the floors below).
 
-graspcert.cli, graspcert.api and graspcert.campaigns, on top, may import everything.
+graspcert.cli, graspcert.api and graspcert.authoring, on top, may import everything.
 """
 
 from __future__ import annotations
@@ -29,10 +30,11 @@ from typing import Any
 
 import pytest
 
+import graspcert
 from tests.support import ROOT
 
 FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns")
-TOP = ("cli", "api", "campaigns")  # on top: graspcert/cli.py, graspcert/api.py, campaigns/
+TOP = ("cli", "api", "campaigns")  # above: graspcert/cli/, graspcert/api.py, campaigns/
 
 # package -> the project packages it may not import (what pyproject.toml's contracts say)
 RULES: dict[str, tuple[str, ...]] = {
@@ -40,7 +42,11 @@ RULES: dict[str, tuple[str, ...]] = {
     "traces": ("reference", "verifier", "viewer", "scenarios", *TOP),
     "viewer": ("reference", "scenarios", *TOP),
     "reference": ("verifier", "viewer", *TOP),
+    "campaigns": ("cli", "api", "authoring"),
 }
+
+# the package root's names, served lazily by graspcert.api and reference (graspcert/__init__.py)
+ROOT_API = tuple(graspcert.__all__)
 
 
 def _full(name: str) -> str:
@@ -128,7 +134,8 @@ def _imports(f: Path) -> list[str]:
 
 @pytest.mark.parametrize("package", sorted(RULES))
 def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
-    """A grep beside import-linter: also catches ``importlib.import_module("…")``."""
+    """A grep beside import-linter: also catches ``importlib.import_module("…")``, and
+    ``from graspcert import run`` (the package root's lazy API is graspcert.api)."""
     files = sorted((ROOT / package).rglob("*.py"))
     assert files
     forbidden = [_full(w) for w in RULES[package]]
@@ -137,6 +144,7 @@ def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
             for word in forbidden:
                 assert name != word and not name.startswith(word + "."), \
                     f"{package}/{f.name} imports {name}"
+            assert name not in map(_full, ROOT_API), f"{package}/{f.name} imports {name}"
         text = f.read_text("utf-8")
         for word in forbidden:
             assert f"import_module(\"{word}" not in text, (f.name, word)
@@ -147,12 +155,17 @@ def test_installed_under_the_project_name_only() -> None:
     """No top-level ``reference``, ``verifier``, … in site-packages: one name, graspcert."""
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     packages = cfg["tool"]["setuptools"]["packages"]
-    # every package directory of the tree is listed, so that a wheel holds all of them
-    found = sorted(_full(".".join(d.relative_to(ROOT).parts))
-                   for k in FOLDERS for d in [ROOT / k, *(ROOT / k).rglob("*")]
-                   if d.is_dir() and (d / "__init__.py").is_file())
+    # every package directory of the tree is listed, so that a wheel holds all of them:
+    # the mapped folders' and graspcert/'s own (graspcert/cli/)
+    def packages_in(top: Path, base: Path) -> list[str]:
+        return [".".join(d.relative_to(base).parts) for d in [top, *top.rglob("*")]
+                if d.is_dir() and (d / "__init__.py").is_file()]
+
+    own = [d for d in (ROOT / "graspcert").iterdir() if d.is_dir() and d.name != "__pycache__"]
+    found = sorted([*(_full(p) for k in FOLDERS for p in packages_in(ROOT / k, ROOT)),
+                    *(p for d in own for p in packages_in(d, ROOT))])
     assert packages[0] == "graspcert" and sorted(packages[1:]) == found
-    assert _full("verifier.world") in found
+    assert {_full("verifier.world"), _full("campaigns.report"), _full("cli")} <= set(found)
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
     for k in FOLDERS:  # the mapping is the layout: no link (a checkout without symlinks,
@@ -250,3 +263,14 @@ def test_the_tree_for_tools_is_the_installed_layout_with_links_or_copies(
         assert twin.read_bytes() == f.read_bytes(), twin
     assert (copied / "cli.py").is_file() or (copied / "cli").is_dir()
     assert not list(copied.rglob("__pycache__"))
+
+
+@pytest.mark.parametrize("folder", ["campaigns", "graspcert/cli", "reference", "traces",
+                                    "viewer"])
+def test_no_private_names_across_the_other_packages_files(folder: str) -> None:
+    """The same rule for the rest of the project's code: a split package (campaigns/report/,
+    graspcert/cli/, reference's split modules) shares only the names without ``_``."""
+    files = sorted((ROOT / folder).rglob("*.py"))
+    assert files
+    for f in files:
+        assert _private_uses(f, "graspcert") == [], f.relative_to(ROOT)

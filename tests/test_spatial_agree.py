@@ -40,7 +40,6 @@ from graspcert.verifier.world.spec import type_world
 from graspcert.verifier.world.urdf import SpatialWorld
 from graspcert.verifier.world.urdf_grasps import grasp_walk
 from graspcert.verifier.world.urdf_reader import parse_urdf
-from tests.support import message_lines
 from tests.support.spatial_scenes import spatial_chains, to_toml, written
 from tests.support.traces import builtin
 from tests.support.urdf_text import joint, link, robot
@@ -263,5 +262,5 @@ def test_known_limit_is_exit_status_3(tmp_path: Path, capsys: pytest.CaptureFixt
     code = cli.main(["run", str(path), "-o", str(tmp_path / "out.jsonl")])
     err = capsys.readouterr().err
     assert code == 3
-    # the load imports yourdfpy when no test before it in this process did: progress lines
-    assert len(message_lines(err)) == 1 and "cannot be decided" in err
+    # one line, however long the load takes (stderr is captured: no progress lines)
+    assert len(err.strip().splitlines()) == 1 and "cannot be decided" in err
