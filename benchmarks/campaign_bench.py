@@ -1,4 +1,4 @@
-"""Benchmark campaigns (issue 9): throughput with 1 and 2 workers and on Dask, and the
+"""Benchmark campaigns: throughput with 1 and 2 workers and on Dask, and the
 overhead per run against bare loops, side by side in one invocation.
 
     python benchmarks/campaign_bench.py                 # 2,000 runs; results file
@@ -111,7 +111,7 @@ def main() -> int:
                 _measure("campaign --dask local (2 workers)", a.runs,
                          campaign("dask", 2, "local"))]
     base = rows[1]["wall"] / rows[1]["runs"]
-    lines = ["# Campaign throughput (issue 9)", "",
+    lines = ["# Campaign throughput", "",
              f"Command: `python benchmarks/campaign_bench.py --runs {a.runs} --sample "
              f"{a.sample} --family {a.family}`  ",
              f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "

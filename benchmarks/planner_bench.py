@@ -1,11 +1,11 @@
-"""Benchmark PI's planners side by side (issue 8): the same scenes, every planner.
+"""Benchmark PI's planners side by side: the same scenes, every planner.
 
     python benchmarks/planner_bench.py                       # every scene; results file
     python benchmarks/planner_bench.py six-joint-giga        # one scene (name or file)
     python benchmarks/planner_bench.py --budget 120 --no-write
     python benchmarks/planner_bench.py --baseline a633072 six-joint-giga   # old vs new code
 
-Scenes: the two slab scenes of issue 8 (``benchmarks/scenes/``: a 16^6 lattice, two
+Scenes: the two slab scenes (``benchmarks/scenes/``: a 16^6 lattice, two
 slab walls whose openings lie at the far end of a joint from where the robot meets
 them, opposite corners, a sensor radius of 2.25 and of 1 lattice step) and every
 built-in.  Per scene and planner (``options.planner``), each run in a child process
@@ -156,7 +156,7 @@ def main() -> int:
     if not a.no_write:
         argv = " ".join(sys.argv[1:])
         text = (
-            "# PI's planners side by side (issue 8)\n\n"
+            "# PI's planners side by side\n\n"
             f"Command: `python benchmarks/planner_bench.py{' ' + argv if argv else ''}`  \n"
             f"Machine: {platform.machine()}, Python {platform.python_version()}; CPU seconds "
             f"(`time.process_time`), best of {a.repeat}; a run over {a.budget:g} CPU s is "

@@ -1,4 +1,5 @@
-"""Campaigns: many runs of the Algorithm, each verified, summarised and plotted (issue 9).
+"""Campaigns: many runs of the Algorithm, each verified, summarised and plotted
+(docs/campaigns.md).
 
 ``graspcert campaign SPEC.toml -o DIR`` expands a spec (scenarios, random scenes from
 families, a grid of scenario keys) into runs; each run is made by the reference (or

@@ -1,5 +1,5 @@
 """Two yardsticks for a run's moves: the omniscient shortest path and the physical
-breadth-first exploration the paper argues against (issue 9, ``[compare]``).
+breadth-first exploration the paper argues against (a campaign's ``[compare]``).
 
 Both count moves on the configuration lattice (one move = one step to an adjacent
 point, ``Lattice.moves``), the unit of the Algorithm's ``moves``.

@@ -1,4 +1,4 @@
-"""A campaign's report: ``summary.md`` and ``plots/*.png`` from its rows (issue 9).
+"""A campaign's report: ``summary.md`` and ``plots/*.png`` from its rows.
 
 :func:`write_report` takes the rows the driver collected (one mapping per run, the
 columns of ``results.csv``, described in docs/campaigns.md) and writes

@@ -1,2 +1,2 @@
-"""Campaigns (issue 9): the scene families, the baselines, the report, and the campaign
+"""Campaigns (docs/campaigns.md): the scene families, the baselines, the report, and the campaign
 command itself."""

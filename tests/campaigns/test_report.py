@@ -1,4 +1,5 @@
-"""campaigns/report/: summary.md and the plots from a campaign's rows (issue 9).
+"""campaigns/report/: summary.md and the plots from a campaign's rows
+(docs/campaigns-report.md).
 
 The rows are made by hand here; the numbers the summary must show are worked out in
 the comments beside them.

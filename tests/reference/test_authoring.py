@@ -1,5 +1,5 @@
 """Writing a scenario (graspcert/authoring.py): ``graspcert new``, ``check``, ``run
---dry-run``, ``scenarios --show`` and ``scenarios --json`` (issue 10, "Writing a
+--dry-run``, ``scenarios --show`` and ``scenarios --json`` (README, "Writing a
 scenario").
 
 Each template must run as it is and its trace must be ACCEPTED; the check must report

@@ -1,4 +1,4 @@
-"""Bad input that once slipped through (issue 10, "Bad input"): deep nesting, named pipes
+"""Bad input that once slipped through the command line: deep nesting, named pipes
 and devices, writing over a file that is not ours, ``--json`` on error, and the words of
 the messages.  Every case is one line on stderr and exit 2, never a hang or a traceback.
 """

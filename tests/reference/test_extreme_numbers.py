@@ -1,4 +1,5 @@
-"""Extreme but legal numbers on the producer's side (issue 18).
+"""Extreme but legal numbers on the producer's side (numbers near
+the limits of float64: docs/spatial.md, "Numbers").
 
 Every decision is exact in the model of docs/spatial.md and docs/model.md; the float
 passes may only answer where a proven margin settles it.  Each test here is a number
@@ -100,8 +101,8 @@ def _agrees(w: SpatialArmWorld) -> list[bool]:
 
 def test_an_axis_whose_squares_overflow_is_the_unit_axis(tmp_path: Path) -> None:
     """``0 1e154 1e154`` is the axis (0, 1, 1)/√2: the sphere dips into the floor for
-    j1 ∈ {1, 1.5, 2}, a wall between the start and the target (case 1 of issue 18: the
-    float axis was (0, 0, 0) and the run claimed a grasp)."""
+    j1 ∈ {1, 1.5, 2}, a wall between the start and the target (the first case that gave a
+    false ACCEPTED: the float axis was (0, 0, 0) and the run claimed a grasp)."""
     arm = _arm("0 1e154 1e154")
     assert arm.joints[0].axis == pytest.approx((0.0, math.sqrt(0.5), math.sqrt(0.5)),
                                                abs=1e-16)

@@ -104,7 +104,7 @@ def test_missing_file_and_directory(tmp_path: Path) -> None:
 
 
 def test_a_scenario_given_as_trace_gets_a_hint() -> None:
-    """A newcomer's slip (issue 10): verify a scenario file instead of its trace."""
+    """A newcomer's slip: verify a scenario file instead of its trace."""
     res = verify_cli(str(Path(graspcert.__file__).parent / "scenarios" / "two-link-detour.toml"))
     assert res.returncode == 2 and len(res.stderr.splitlines()) == 1
     assert "looks like TOML, such as a scenario file" in res.stderr

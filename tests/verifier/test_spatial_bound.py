@@ -1,5 +1,5 @@
 """The verifier's float pass for the urdf world is sound for the numbers it is given
-(issue 18; verifier/world/urdf_bound.py, docs/spatial.md "Numbers").
+(verifier/world/urdf_bound.py, docs/spatial.md "Numbers").
 
 * the facts the bound rests on: numpy's sine and cosine within LIBM at any argument,
   constants (rotations of an rpy, unit axes) within CONSTANT_ERROR of the exact ones

@@ -1,4 +1,4 @@
-"""The mutation suite for the urdf world (issue 11): a header whose world was changed
+"""The mutation suite for the urdf world: a header whose world was changed
 after the run is REJECTED, with the invariant (and the check) it breaks.
 
 The honest traces are the stored examples of the two UR5 built-ins: `ur5-enclosed`
