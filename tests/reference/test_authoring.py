@@ -1,6 +1,6 @@
 """Writing a scenario (graspcert/authoring.py): ``graspcert new``, ``check``, ``run
---dry-run``, ``scenarios --show`` and ``scenarios --json`` (README, "Writing a
-scenario").
+--dry-run``, ``scenarios --show`` and ``scenarios --json`` (docs/scenarios.md,
+the templates).
 
 Each template must run as it is and its trace must be ACCEPTED; the check must report
 what a run would use without running; the built-ins must print as their files.
