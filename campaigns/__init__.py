@@ -8,7 +8,10 @@ user's account.  This package sits on top with the command line: it may import t
 producer, the verifier and the trace contract; none of them imports it.
 
 * :mod:`.spec`: the spec file, read and checked;
-* :mod:`.families`: random scenes, deterministic from (family, seed, index);
+* :mod:`.scenes` (and :mod:`.chains`, its URDF chains): the repository's one random-scene
+  generator, behind the families, the honest sweep and the tests' random scenarios;
+* :mod:`.families`: random scenes, deterministic from (family, seed, index); their
+  parameters in :mod:`.params`;
 * :mod:`.baselines`: the omniscient shortest path and the physical breadth-first
   exploration the paper argues against;
 * :mod:`.worker`: one run (produce, verify, count) in a worker process;

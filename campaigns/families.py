@@ -11,9 +11,14 @@ docs/campaigns.md; this module's own account is docs/campaigns-families.md)::
 file of docs/scenarios.md (plain str, int, float, bool, list and dict values only), and
 every dict it returns is one that :func:`graspcert.reference.scenario.parse` accepts:
 the start is free and B_T is not empty.  A draw that fails either check (the loader is
-asked) is replaced by the next draw of the same stream, a bounded number of times.
+asked: :func:`graspcert.campaigns.scenes.refusal`) is replaced by the next draw of the
+same stream, a bounded number of times.  The draws and the loader's check are those of
+the repository's one scene generator, :mod:`graspcert.campaigns.scenes`; each family's
+parameters and its draft stay here, side by side (the parameters' type, :class:`Param`,
+and the exact arithmetic on their values: :mod:`graspcert.campaigns.params`).
 
-Determinism.  Each scene draws from its own ``random.Random`` seeded by the string
+Determinism.  Each scene draws from its own :class:`~graspcert.campaigns.scenes.Draw`:
+a ``random.Random`` seeded by the string
 ``"graspcert-families:{family}:{seed}:{index}"`` and uses only its ``random()``
 method, the one whose sequence Python promises to keep for a given seed.  Every number
 is then built in exact rationals from whole-number draws and written as a short decimal
@@ -37,147 +42,36 @@ The families:
 from __future__ import annotations
 
 import math
-import random
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from types import MappingProxyType
-from typing import Any, TypeVar
+from typing import Any
 
-from graspcert.reference.scenario import ScenarioError, parse
+from graspcert.campaigns.params import (
+    ADJACENCY,
+    FULL_SENSOR,
+    SELF_COLLISION,
+    FamilyError,
+    Param,
+    Value,
+    ceil_to,
+    dec,
+    how_many,
+    root_floor,
+    sensor_radius,
+)
+from graspcert.campaigns.scenes import Draw, refusal
 
 __all__ = ["ARM_WINDOWS", "FAMILIES", "Draw", "Family", "FamilyError", "Param", "generate"]
 
-Value = int | float | bool | str
 Data = dict[str, Any]
-T = TypeVar("T")
 
 SCENE_ATTEMPTS = 8  # whole scenes drawn before giving up
 START_ATTEMPTS = 40  # starts drawn per scene
 TARGET_ATTEMPTS = 12  # target draws per scene, once the start is free
 
-
-class FamilyError(ValueError):
-    """A family, seed, index or parameter that cannot be used: one line naming it."""
-
-
-# ------------------------------------------------------------------------------ params
-
-
-@dataclass(frozen=True)
-class Param:
-    """One documented parameter of a family.
-
-    The kind follows the default's type: a whole number (``low`` .. ``high``), a number
-    (``low`` .. ``high``; a whole number is taken as a number), ``true``/``false``, or a
-    string among ``choices``.  Ranges include both ends.
-    """
-
-    name: str
-    default: Value
-    meaning: str
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-
-    @property
-    def allowed(self) -> str:
-        """The allowed values, in words (for errors and the parameter tables)."""
-        d = self.default
-        if isinstance(d, bool):
-            return "true or false"
-        if isinstance(d, str):
-            return "one of " + ", ".join(f'"{c}"' for c in self.choices)
-        kind = "a whole number" if isinstance(d, int) else "a number"
-        return f"{kind} from {_show(self.low)} to {_show(self.high)}"
-
-    def check(self, family: str, value: object) -> Value:
-        """The value, checked (and a whole number made a float for a number)."""
-        d = self.default
-        ok: bool
-        if isinstance(d, bool):
-            ok = isinstance(value, bool)
-        elif isinstance(d, str):
-            ok = isinstance(value, str) and value in self.choices
-        elif isinstance(value, bool) or not isinstance(value, int | float):
-            ok = False
-        else:  # compared before any conversion: a huge whole number is simply too large
-            ok = (isinstance(value, int) or not isinstance(d, int)) and self._within(value)
-        if not ok:
-            raise FamilyError(f"{family}: parameter {self.name!r} must be {self.allowed}, "
-                              f"got {value!r}")
-        if isinstance(d, float) and not isinstance(d, bool):
-            return float(value)  # type: ignore[arg-type]  # a number within the range
-        return value  # type: ignore[return-value]  # checked just above
-
-    def _within(self, v: float) -> bool:
-        assert self.low is not None and self.high is not None
-        return self.low <= v <= self.high  # False for NaN
-
-
-def _show(x: float | None) -> str:
-    return "?" if x is None else (str(int(x)) if float(x).is_integer() else repr(x))
-
-
-# ---------------------------------------------------------------------------- draws
-
-
-class Draw:
-    """The random draws of one scene (see the module docstring on determinism).
-
-    Only ``random.Random.random`` is called; whole numbers come from it by scaling.
-    """
-
-    def __init__(self, key: str) -> None:
-        self._rng = random.Random(key)
-
-    def integer(self, lo: int, hi: int) -> int:
-        """A whole number from lo to hi, both included, uniformly."""
-        n = hi - lo + 1
-        if n <= 0:
-            raise ValueError(f"empty range {lo}..{hi}")
-        return lo + min(int(self._rng.random() * n), n - 1)
-
-    def unit(self) -> float:
-        """A number in [0, 1), uniformly."""
-        return self._rng.random()
-
-    def chance(self, p: float) -> bool:
-        """True with probability p."""
-        return self._rng.random() < p
-
-    def choice(self, seq: Sequence[T]) -> T:
-        return seq[self.integer(0, len(seq) - 1)]
-
-
-def dec(x: float) -> Fraction:
-    """The exact decimal a parameter's number stands for (its shortest form)."""
-    return Fraction(repr(float(x)))
-
-
-def _ceil_to(x: Fraction, places: int) -> Fraction:
-    """x rounded up to ``places`` decimals."""
-    scale = 10**places
-    return Fraction(math.ceil(x * scale), scale)
-
-
-def _sqrt_up(x: Fraction, places: int) -> Fraction:
-    """The least decimal of ``places`` decimals whose square is at least x (exact)."""
-    scale = 10**places
-    num = x * scale * scale  # want the least k with k^2 >= num
-    k = math.isqrt(math.ceil(num))
-    while k * k < num:
-        k += 1
-    return Fraction(k, scale)
-
-
-def _root_floor(total: int, n: int) -> int:
-    """The largest s with s^n <= total (whole numbers, no floating point)."""
-    s = 1
-    while (s + 1) ** n <= total:
-        s += 1
-    return s
-
+# ------------------------------------------------------------------------- summaries
 
 PLURALS = MappingProxyType({"box": "boxes", "wall with a gap": "walls with a gap"})
 
@@ -189,15 +83,6 @@ def _count(n: int, what: str) -> str:
 
 def _floats(xs: Sequence[Fraction]) -> list[float]:
     return [float(x) for x in xs]
-
-
-def _radius(step: Fraction, steps: Fraction, n: int, adjacency: str) -> Fraction:
-    """The sensor radius: ``steps`` lattice steps, raised for full moves to cover the
-    diagonal move (docs/scenarios.md: the ball must hold one move); 9 decimals."""
-    r = _ceil_to(steps * step, 9)
-    if adjacency == "full":
-        r = max(r, _sqrt_up(n * step * step, 9))
-    return r
 
 
 # ---------------------------------------------------------------------------- families
@@ -293,17 +178,15 @@ def _refusal(family: str, data: Data) -> str | None:
     """None if the loader accepts the scene, else which part it refuses: "start" (a
     forbidden start) or "targets" (B_T empty).  The families draw nothing else the
     loader could refuse; if it did, that is one line naming the family."""
-    try:
-        parse(data)
-    except ScenarioError as e:
-        msg = str(e)
-        if msg.startswith("start.q:"):
-            return "start"
-        if msg.startswith("targets:"):
-            return "targets"
-        raise FamilyError(f"{family}: the loader refuses the scene drawn for "
-                          f"{data['name']} ({msg})") from None
-    return None
+    msg = refusal(data)
+    if msg is None:
+        return None
+    if msg.startswith("start.q:"):
+        return "start"
+    if msg.startswith("targets:"):
+        return "targets"
+    raise FamilyError(f"{family}: the loader refuses the scene drawn for "
+                      f"{data['name']} ({msg})")
 
 
 def _settle(family: str, d: Draft, name: str) -> Data | None:
@@ -342,26 +225,10 @@ def _distinct_points(draw: Draw, points: Sequence[int], count: int) -> list[list
     return out
 
 
-# ----------------------------------------------------------- parameters of several
-
-
-def _how_many(noun: str, lo: int, hi: int) -> tuple[Param, Param]:
-    """``min_<noun>`` and ``max_<noun>``: the number is drawn uniformly between them."""
-    return (Param(f"min_{noun}", lo, f"fewest {noun}; the number of {noun} is drawn "
-                  f"uniformly from min_{noun} to max_{noun}", lo, hi),
-            Param(f"max_{noun}", hi, f"most {noun}", lo, hi))
-
-
-ADJACENCY = Param("adjacency", "axis", "lattice moves (docs/scenarios.md)",
-                  choices=("axis", "full"))
-SELF_COLLISION = Param("self_collision", True,
-                       "whether links of the arm may not meet each other")
-FULL_SENSOR = "(with full moves at least the diagonal move"
-
 # ---------------------------------------------------------------------- cspace-clutter
 
 CSPACE_PARAMS = (
-    *_how_many("joints", 2, 6),
+    *how_many("joints", 2, 6),
     Param("lattice", 4096, "most lattice points: every joint gets the largest number of "
           "values s with s^n <= lattice (at least 3); joint values are 0, 1, ..., s-1",
           64, 1_000_000),
@@ -385,7 +252,7 @@ def _cspace_draft(draw: Draw, p: Mapping[str, Value]) -> Draft:
     """Configuration-space clutter: joint values 0 .. s-1 (step 1), obstacles on half
     steps (box faces and ball centres) and quarter steps (ball radii)."""
     n = draw.integer(int(p["min_joints"]), int(p["max_joints"]))
-    s = max(3, _root_floor(int(p["lattice"]), n))
+    s = max(3, root_floor(int(p["lattice"]), n))
     top = s - 1
     adjacency = str(p["adjacency"])
     half_max = max(1, math.floor(2 * dec(float(p["obstacle_size"])) * top))  # half steps
@@ -420,7 +287,7 @@ def _cspace_draft(draw: Draw, p: Mapping[str, Value]) -> Draft:
                 "lower": _floats([c - h for c, h in zip(centre, half, strict=True)]),
                 "upper": _floats([c + h for c, h in zip(centre, half, strict=True)])}})
             kinds["box"] += 1
-    radius = _radius(Fraction(1), dec(float(p["sensor"])), n, adjacency)
+    radius = sensor_radius(Fraction(1), dec(float(p["sensor"])), n, adjacency)
     points = [s] * n
 
     def start() -> list[float]:
@@ -449,7 +316,7 @@ def _cspace_draft(draw: Draw, p: Mapping[str, Value]) -> Draft:
 # ---------------------------------------------------------------------- planar-clutter
 
 PLANAR_PARAMS = (
-    *_how_many("links", 2, 4),
+    *how_many("links", 2, 4),
     Param("lattice", 3000, "most lattice points: every joint gets the largest odd number "
           "of values s with s^n <= lattice (at least 3; odd, so that 0 is a value)",
           27, 1_000_000),
@@ -527,7 +394,7 @@ def _planar_draft(draw: Draw, p: Mapping[str, Value]) -> Draft:
     n = draw.integer(int(p["min_links"]), int(p["max_links"]))
     links = [draw.integer(8, 20) * Fraction(5, 100) for _ in range(n)]  # 0.4 .. 1.0
     reach = sum(links, Fraction(0))
-    s = max(3, _root_floor(int(p["lattice"]), n))
+    s = max(3, root_floor(int(p["lattice"]), n))
     s -= 1 - s % 2  # odd
     limit = dec(float(p["joint_limit"]))
     step = 2 * limit / (s - 1)
@@ -539,11 +406,11 @@ def _planar_draft(draw: Draw, p: Mapping[str, Value]) -> Draft:
         kind, ob = _planar_obstacle(draw, reach, size, float(p["polygon_share"]))
         obstacles.append(ob)
         kinds[kind] = kinds.get(kind, 0) + 1
-    radius = _radius(step, dec(float(p["sensor"])), n, adjacency)
+    radius = sensor_radius(step, dec(float(p["sensor"])), n, adjacency)
     mode = str(p["target"])
     if mode == "mixed":
         mode = draw.choice(["object", "configurations"])
-    tolerance = _ceil_to(dec(float(p["tolerance"])) * reach, 3)
+    tolerance = ceil_to(dec(float(p["tolerance"])) * reach, 3)
 
     def value(k: int) -> float:
         return _lattice_value(-limit, step, k)  # exactly 0.0 in the middle
@@ -672,7 +539,7 @@ def _spatial_draft(draw: Draw, p: Mapping[str, Value]) -> Draft:
         d, w, h = cm(4, 10), cm(4, 10), cm(5, 15)
         a, b = cm(near, far - d), cm(left, right - w)
         obstacles.append(place((a, a + d), (b, b + w), (z, z + h)))
-    radius = _radius(step, dec(float(p["sensor"])), len(points), "axis")
+    radius = sensor_radius(step, dec(float(p["sensor"])), len(points), "axis")
     tolerance = dec(float(p["tolerance"]))
 
     def start() -> list[float]:
