@@ -3,8 +3,9 @@ and the system tests at the top).
 
 The helpers themselves are plain functions in the support package (``tests.support``:
 paths and the subprocess environment; ``tests.support.traces``: producing, editing and
-checking traces; ``tests.support.oracle``: the omniscient oracle and random scenarios;
-``tests.support.scenes``: the honest-scene generator). ``python -m pytest`` from the
+checking traces; ``tests.support.oracle``: the omniscient oracle;
+``tests.support.strategies``: hypothesis strategies over the scene generator,
+``graspcert.campaigns.scenes``). ``python -m pytest`` from the
 repository collects everything under tests/ (``testpaths``); each folder is a package,
 so a test module's name may repeat from one room to another.
 """

@@ -29,7 +29,7 @@ from graspcert.campaigns.baselines import (
 )
 from graspcert.reference.lattice import Point
 from graspcert.reference.scenario import Scenario, parse
-from tests.support.oracle import cspace_scenarios
+from tests.support.strategies import cspace_scenarios
 from tests.support.traces import drawn_scenario
 
 SETTINGS = settings(max_examples=80, deadline=None,

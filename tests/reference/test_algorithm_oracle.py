@@ -16,24 +16,17 @@ from typing import Any
 import jsonschema
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 
 from graspcert.reference.algorithm import Run
-from graspcert.reference.scenario import Scenario, ScenarioError, parse
+from graspcert.reference.scenario import Scenario, parse
 from graspcert.traces.io import TraceWriter, schema
-from tests.support.oracle import arm_scenarios, cspace_scenarios, free_component
+from tests.support.oracle import free_component
+from tests.support.strategies import arm_scenarios, cspace_scenarios
 
 VALIDATOR = jsonschema.Draft202012Validator(schema())
 SETTINGS = settings(max_examples=120, deadline=None,
-                    suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
-
-
-def _scenario(data: dict[str, Any]) -> Scenario:
-    try:
-        return parse(data)
-    except ScenarioError as e:
-        assume("is forbidden" not in str(e))  # a start inside an obstacle: draw again
-        raise
+                    suppress_health_check=[HealthCheck.too_slow])
 
 
 def _run(sc: Scenario) -> tuple[Any, list[dict[str, Any]]]:
@@ -70,14 +63,13 @@ def _check_against_oracle(sc: Scenario) -> None:
 @SETTINGS
 @given(cspace_scenarios())
 def test_cspace_claim_matches_omniscient_search(data: dict[str, Any]) -> None:
-    _check_against_oracle(_scenario(data))
+    _check_against_oracle(parse(data))
 
 
-@settings(max_examples=60, deadline=None,
-          suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(arm_scenarios())
 def test_planar_arm_claim_matches_omniscient_search(data: dict[str, Any]) -> None:
-    _check_against_oracle(_scenario(data))
+    _check_against_oracle(parse(data))
 
 
 @SETTINGS
@@ -86,7 +78,7 @@ def test_path_changing_points_distinct_and_paths_avoid_known(data: dict[str, Any
     """The proof's two facts, observed on the trace: stops are distinct within an
     Algorithm 1 call (across calls too with persistent memory), and every plan
     avoids every point reported forbidden before it."""
-    sc = _scenario(data)
+    sc = parse(data)
     _, records = _run(sc)
     persistent = sc.options.memory == "persistent"
     known: set[tuple[int, ...]] = set()

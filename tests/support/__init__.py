@@ -1,6 +1,6 @@
-"""What the tests share: the repository's paths, the omniscient oracle and random
-scenario builders (``oracle``), the honest-scene generator (``scenes``), and helpers
-that produce, edit and check traces (``traces``).
+"""What the tests share: the repository's paths, the omniscient oracle (``oracle``),
+hypothesis strategies over the one scene generator, ``graspcert.campaigns.scenes``
+(``strategies``), and helpers that produce, edit and check traces (``traces``).
 
 The support modules may use the producer (the tests check the verifier against it);
 the verifier itself may not (tests/test_architecture.py).

@@ -22,7 +22,7 @@ import graspcert
 from graspcert import verifier
 from graspcert.reference.scenario import Scenario, ScenarioError, parse
 from tests.support import EXAMPLES, ROOT, subprocess_env
-from tests.support.oracle import arm_scenarios, cspace_scenarios
+from tests.support.strategies import arm_scenarios, cspace_scenarios
 
 Record = dict[str, Any]
 
@@ -149,12 +149,12 @@ def ball(records: list[Record], at: list[int]) -> list[list[int]]:
 
 
 def cspace_worlds() -> st.SearchStrategy[dict[str, Any]]:
-    """Small random configuration-space worlds (the oracle tests' generator)."""
+    """Small random configuration-space worlds of 2 or 3 joints (the oracle tests')."""
     return cspace_scenarios(dims=(2, 3))
 
 
 def arm_worlds() -> st.SearchStrategy[dict[str, Any]]:
-    """Small random planar arms (the oracle tests' generator)."""
+    """Small random planar arms of 2 or 3 links (the oracle tests')."""
     return arm_scenarios()
 
 
@@ -164,7 +164,8 @@ def scenario(spec: dict[str, Any]) -> Scenario:
 
 def drawn_scenario(spec: dict[str, Any]) -> Scenario:
     """The scenario of a spec hypothesis drew; a spec the scenario parser refuses is
-    skipped (drawn again)."""
+    drawn again (``assume``).  The generator's strategies (cspace_worlds, arm_worlds) only
+    give scenes that load; a test's own strategy may not."""
     try:
         return parse(spec)
     except ScenarioError:
