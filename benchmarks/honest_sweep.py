@@ -8,18 +8,17 @@ Every trace the reference writes is honest, so the verifier must ACCEPT every on
 REJECTED honest run is a false rejection (before the exact planar-arm geometry,
 typically ground truth that float geometry could not decide; now only a sign left
 undecided at the precision cap could cause one, and none is expected). For each seed S
-in [--seed, --seed + --count) the scene is ``tests.support.scenes.scene(S)`` (fixed per
-seed, independent of the code under test): it is loaded (a scene the loader refuses with
-ScenarioError, such as a forbidden start, is counted as skipped), run with
+in [--seed, --seed + --count) the scene is ``graspcert.campaigns.scenes.honest_scene(S)``
+(fixed per seed; a draw the loader refuses, such as a forbidden start, is drawn again from
+the seed's stream, and the seed is counted as redrawn): it is loaded, run with
 ``graspcert.run`` to a temporary trace and checked with ``verifier.check``. The tally is
 per family (cspace n joints; planar arm links x joint limits x self-collision): scenes,
-skipped, runs, claims, ACCEPTED and REJECTED, CPU seconds (``time.process_time``) of the
+redrawn, runs, claims, ACCEPTED and REJECTED, CPU seconds (``time.process_time``) of the
 runs and of the checks; and for the rejections each (invariant, check) pair with its
 count and the first seed that shows it. ``--save-failures DIR`` writes ``sweep-S.toml``
 (``graspcert run`` reads it), ``sweep-S.json`` and ``sweep-S.report.json`` (the
 verifier's verdict) for each rejected seed.
 
-Needs the test extras (``pip install -e '.[test]'``: the generator lives in ``tests/``).
 Results go to ``benchmarks/results/honest-sweep.md`` (``--out``) with the command and
 the machine. Exit status 0 when every run was ACCEPTED, 1 when any honest run was
 REJECTED (or the reference or the verifier raised).
@@ -48,8 +47,9 @@ sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
 from graspcert import verifier  # noqa: E402
-from graspcert.reference.scenario import ScenarioError, parse  # noqa: E402
-from tests.support.scenes import family, scene, to_toml  # noqa: E402
+from graspcert.campaigns.scenes import family, honest_draws  # noqa: E402
+from graspcert.campaigns.toml_out import dumps  # noqa: E402
+from graspcert.reference.scenario import parse  # noqa: E402
 
 Pair = tuple[str, str]
 
@@ -57,7 +57,7 @@ Pair = tuple[str, str]
 @dataclass
 class Tally:
     scenes: int = 0
-    skipped: int = 0
+    redrawn: int = 0  # seeds whose first draw the loader refused
     runs: int = 0
     grasped: int = 0
     cannot: int = 0
@@ -75,7 +75,7 @@ class Tally:
 @dataclass
 class Sweep:
     families: dict[str, Tally] = field(default_factory=lambda: defaultdict(Tally))
-    skip_reasons: Counter[str] = field(default_factory=Counter)
+    redraw_reasons: Counter[str] = field(default_factory=Counter)  # per refused draw
     # (family, pair) -> [count, first seed]
     pairs: dict[tuple[str, Pair], list[int]] = field(default_factory=dict)
     rejected_seeds: list[int] = field(default_factory=list)
@@ -84,7 +84,7 @@ class Sweep:
     def total(self) -> Tally:
         t = Tally()
         for f in self.families.values():
-            for k in ("scenes", "skipped", "runs", "grasped", "cannot", "accepted", "rejected",
+            for k in ("scenes", "redrawn", "runs", "grasped", "cannot", "accepted", "rejected",
                       "errors", "run_s", "verify_s", "exact_producer", "exact_verifier",
                       "undecided"):
                 setattr(t, k, getattr(t, k) + getattr(f, k))
@@ -111,7 +111,7 @@ def _pairs(report: verifier.Report) -> list[Pair]:
 def _save(dir_: Path, seed: int, spec: dict[str, Any], report: verifier.Report | None,
           error: str | None) -> None:
     dir_.mkdir(parents=True, exist_ok=True)
-    (dir_ / f"sweep-{seed}.toml").write_text(to_toml(spec), "utf-8")
+    (dir_ / f"sweep-{seed}.toml").write_text(dumps(spec), "utf-8")
     (dir_ / f"sweep-{seed}.json").write_text(json.dumps(spec, indent=1) + "\n", "utf-8")
     verdict = report.as_dict() if report is not None else {"error": error}
     (dir_ / f"sweep-{seed}.report.json").write_text(json.dumps(verdict, indent=1) + "\n",
@@ -126,19 +126,16 @@ def sweep(seeds: range, save: Path | None, progress: bool = True) -> Sweep:
             if progress and i and i % 100 == 0:
                 t = out.total()
                 print(f"  {i}/{len(seeds)} scenes, {t.rejected} rejected", file=sys.stderr)
-            spec = scene(seed)
+            spec, refused = honest_draws(seed)
             fam = family(spec)
             tally = out.families[fam]
             tally.scenes += 1
-            try:
-                sc = parse(spec)
-            except ScenarioError as e:
-                tally.skipped += 1
-                out.skip_reasons[str(e).split(":", 1)[0]] += 1
-                continue
+            tally.redrawn += bool(refused)
+            out.redraw_reasons.update(why.split(":", 1)[0] for why in refused)
             tally.runs += 1
             report: verifier.Report | None = None
             try:
+                sc = parse(spec)
                 t0 = time.process_time()
                 res = graspcert.run(sc, trace)
                 t1 = time.process_time()
@@ -209,11 +206,12 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
         lines += [note, ""]
     lines += [
         f"Seeds {seeds.start} … {seeds.stop - 1}: {tot.scenes} scenes from "
-        "`tests.support.scenes.scene(seed)` (fixed per seed), each loaded, run by the "
-        "reference to a trace and checked by the verifier with ground truth. Every run is "
-        "honest, so every trace should be ACCEPTED. Skipped = refused by the loader "
-        "(ScenarioError: a start that meets an obstacle or the arm itself, no grasp "
-        "configuration near the object). "
+        "`graspcert.campaigns.scenes.honest_scene(seed)` (fixed per seed), each loaded, run "
+        "by the reference to a trace and checked by the verifier with ground truth. Every "
+        "run is honest, so every trace should be ACCEPTED. Redrawn = seeds whose first draw "
+        "the loader refused (a start that meets an obstacle or the arm itself, no grasp "
+        "configuration near the object) and that were drawn again from the seed's stream "
+        "until it took one. "
         "CPU seconds are `time.process_time()` summed over the runs and over the checks; "
         f"the whole sweep took {wall:.1f} s wall time.",
         "",
@@ -224,7 +222,7 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
         "",
         "## By family",
         "",
-        "| family | scenes | skipped | runs | grasped | cannot grasp | ACCEPTED | REJECTED "
+        "| family | scenes | redrawn | runs | grasped | cannot grasp | ACCEPTED | REJECTED "
         "| rejected % | run CPU (s) | verify CPU (s) | exact: producer | exact: verifier "
         "| undecided |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
@@ -232,7 +230,7 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
     rows = sorted(result.families.items(), key=lambda kv: _family_order(kv[0]))
     for name, t in [*rows, ("**all**", tot)]:
         pct = f"{100 * t.rejected / t.runs:.1f}" if t.runs else "-"
-        lines.append(f"| {name} | {t.scenes} | {t.skipped} | {t.runs} | {t.grasped} | "
+        lines.append(f"| {name} | {t.scenes} | {t.redrawn} | {t.runs} | {t.grasped} | "
                      f"{t.cannot} | {t.accepted} | {t.rejected} | {pct} | {t.run_s:.2f} | "
                      f"{t.verify_s:.2f} | {t.exact_producer} | {t.exact_verifier} | "
                      f"{t.undecided} |")
@@ -263,10 +261,10 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
     if result.errors:
         lines += ["", "## Exceptions", "", "| seed | error |", "|---:|---|"]
         lines += [f"| {s} | `{e}` |" for s, e in result.errors]
-    if result.skip_reasons:
-        lines += ["", "## Skipped scenes by the key the loader names", "",
-                  "| key | scenes |", "|---|---:|"]
-        lines += [f"| {k} | {n} |" for k, n in result.skip_reasons.most_common()]
+    if result.redraw_reasons:
+        lines += ["", "## Refused draws by the key the loader names", "",
+                  "| key | draws |", "|---|---:|"]
+        lines += [f"| {k} | {n} |" for k, n in result.redraw_reasons.most_common()]
     lines += ["", "Reproduce one seed: `python benchmarks/honest_sweep.py --seed S --count 1 "
               "--no-write --save-failures DIR`, then `graspcert run DIR/sweep-S.toml -o t.jsonl && "
               "graspcert-verify t.jsonl`.", ""]
@@ -276,8 +274,7 @@ def render(result: Sweep, command: str, seeds: range, wall: float, note: str) ->
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--count", type=int, default=1300,
-                    help="scenes (default 1300: about 1,050 runs once the loader's refusals "
-                    "are skipped)")
+                    help="scenes, one run each (default 1300)")
     ap.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" /
                     "honest-sweep.md", help="results file (default %(default)s)")
@@ -294,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - start
 
     tot = result.total()
-    print(f"{tot.scenes} scenes: {tot.skipped} skipped, {tot.runs} runs "
+    print(f"{tot.scenes} scenes: {tot.redrawn} redrawn, {tot.runs} runs "
           f"({tot.grasped} grasped, {tot.cannot} cannot grasp), {tot.accepted} ACCEPTED, "
           f"{tot.rejected} REJECTED, {tot.errors} errors; CPU run {tot.run_s:.1f} s, "
           f"verify {tot.verify_s:.1f} s; wall {wall:.1f} s")

@@ -22,12 +22,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from graspcert.campaigns.scenes import honest_scene
 from graspcert.reference.algorithm import header_fields
 from graspcert.reference.scenario import Scenario, ScenarioError, parse
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.records import type_header
-from tests.support.scenes import lattice_size, scene
 
 MAX_POINTS = 5_000
 
@@ -65,21 +65,12 @@ def _same_decisions(sc: Scenario, shuffle: int | None = None) -> int:
     return int(new.sum())
 
 
-def _sweep_scene(seed: int) -> Scenario | None:
-    spec = scene(seed)
-    if spec["robot"]["kind"] == "urdf" or lattice_size(spec) > MAX_POINTS:
-        return None
-    try:
-        return parse(spec)
-    except ScenarioError:
-        return None
-
-
 @pytest.mark.parametrize("seed", range(40))
 def test_sweep_scenes(seed: int) -> None:
-    sc = _sweep_scene(seed)
-    if sc is not None:
-        _same_decisions(sc, shuffle=seed if seed % 2 else None)
+    """The honest sweep's first 40 scenes (each has at most 4,096 lattice points)."""
+    sc = parse(honest_scene(seed))
+    assert math.prod(sc.lattice.points) <= MAX_POINTS
+    _same_decisions(sc, shuffle=seed if seed % 2 else None)
 
 
 def _many_arm(rng: random.Random, count: int) -> dict[str, Any]:

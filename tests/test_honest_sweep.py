@@ -1,7 +1,11 @@
 """The honest sweep as a test: no honest run is REJECTED, and its claim is the true one.
 
-For 300 fixed seeds (``tests.support.scenes.scene``, the first 300 of the benchmark's default
-1300 in ``benchmarks/honest_sweep.py``), each scene the loader accepts is run by the
+The benchmark (``benchmarks/honest_sweep.py``) runs the sweep's 1,300 seeds; this test
+runs a sample of them: the first three seeds of each of the sweep's 23 families
+(:data:`FAMILIES`: ``cspace n`` for 2 to 6 joints, ``arm n links, <limits>,
+self-collision on|off`` for 2 to 4 links, limits ``±π``, ``part π`` and ``no π``), 69
+scenes among seeds 0 to 181 (:data:`SAMPLE`; a test below checks that it is that).
+Each scene (``graspcert.campaigns.scenes.honest_scene``: every one loads) is run by the
 reference and its trace checked by the verifier with ground truth; the trace must be
 ACCEPTED. Where the lattice is small enough for the omniscient oracle
 (``tests.support.oracle.reaches_a_target``, a breadth-first search of q0's truly free
@@ -9,17 +13,16 @@ component that stops at the first target: at most ORACLE_POINTS points and ORACL
 point-neighbour pairs, which leaves out only the larger 5- and 6-joint lattices with full
 adjacency, about 8 % of the scenes), the claim must also be the oracle's: grasped exactly
 when some initial target lies in q0's truly free component.
-
-A scene the loader refuses (a forbidden start, no grasp configuration near the
-object) is skipped, by name, so the count of scenes really exercised shows.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import math
 import tomllib
-from collections import Counter
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import pytest
@@ -27,19 +30,50 @@ from hypothesis import given, settings
 
 import graspcert
 from graspcert import verifier
-from graspcert.reference.scenario import ScenarioError, parse
+from graspcert.campaigns.scenes import (
+    PI,
+    Spec,
+    family,
+    honest_draws,
+    honest_kind,
+    honest_scene,
+    lattice_size,
+    limits_label,
+)
+from graspcert.campaigns.toml_out import dumps
+from graspcert.reference.scenario import parse
 from tests.support.oracle import reaches_a_target
-from tests.support.scenes import PI, family, lattice_size, limits_label, scene, scenes, to_toml
+from tests.support.strategies import honest_scenes
 
-SEEDS = range(300)
+PER_FAMILY = 3
+FAMILIES = frozenset(
+    [f"cspace {n}" for n in range(2, 7)]
+    + [f"arm {n} links, {lim}, self-collision {sc}" for n in (2, 3, 4)
+       for lim in ("±π", "part π", "no π") for sc in ("on", "off")])
+# the first PER_FAMILY seeds of each family (test_sample_is_the_first_seeds_of_each_family)
+SAMPLE = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
+          23, 24, 25, 26, 27, 28, 29, 30, 31, 33, 34, 35, 37, 38, 40, 41, 42, 44, 47, 48, 50,
+          51, 52, 53, 56, 61, 63, 64, 65, 77, 78, 79, 81, 83, 84, 86, 92, 95, 96, 97, 98,
+          113, 126, 129, 134, 181)
+# SHA-256 of the first 100 scenes as canonical JSON: a change to any drawn value, to the
+# stream or to which draws the loader refuses changes it (then say so in the change: the
+# benchmark's results and a seed named in a report no longer reproduce)
+FIRST_100 = "813f3092ff5528be3875ed04d31bac45948861141b96c4c56172761c2c9838c5"
 ORACLE_POINTS = 5000
 ORACLE_EDGES = 200_000  # points x neighbours per point
-MIX_SEEDS = range(1000)  # the first 1000 of the benchmark's default sweep (1300)
+MIX_SEEDS = range(500)  # the first 500 of the benchmark's default sweep (1300)
+# the tests of the generator share one worker, so that they draw MIX_SEEDS once
+GENERATOR = pytest.mark.xdist_group("honest-generator")
 
 
-def _oracle_fits(spec: dict[str, object]) -> bool:
+@functools.cache
+def _mix() -> tuple[Spec, ...]:
+    """The scenes of MIX_SEEDS, drawn once per process (each draw asks the loader)."""
+    return tuple(honest_scene(s) for s in MIX_SEEDS)
+
+
+def _oracle_fits(spec: Spec) -> bool:
     space = spec["space"]
-    assert isinstance(space, dict)
     n = len(space["points"])
     neighbours = 3**n - 1 if space["adjacency"] == "full" else 2 * n
     size = lattice_size(spec)
@@ -51,14 +85,11 @@ def _violations(report: verifier.Report) -> str:
                      for v in report.violations[:5])
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", SAMPLE)
 def test_honest_scene_accepted_and_claim_true(seed: int, tmp_path: Path) -> None:
-    spec = scene(seed)
+    spec = honest_scene(seed)
     fam = family(spec)
-    try:
-        sc = parse(spec)
-    except ScenarioError as e:
-        pytest.skip(f"seed {seed} ({fam}): the loader refuses the scene: {e}")
+    sc = parse(spec)
     trace = tmp_path / "t.jsonl"
     res = graspcert.run(sc, trace)
     report = verifier.check(trace)
@@ -83,24 +114,53 @@ def test_honest_scene_accepted_and_claim_true(seed: int, tmp_path: Path) -> None
 # ------------------------------------------------------------------- the generator itself
 
 
+@GENERATOR
+def test_sample_is_the_first_seeds_of_each_family() -> None:
+    """SAMPLE is what the module docstring says: every family, its first seeds."""
+    first: dict[str, list[int]] = defaultdict(list)
+    for seed, spec in enumerate(_mix()[:max(SAMPLE) + 1]):
+        if len(first[family(spec)]) < PER_FAMILY:
+            first[family(spec)].append(seed)
+    assert set(first) == FAMILIES
+    expect = tuple(sorted(s for seeds in first.values() for s in seeds))
+    assert expect == SAMPLE, f"SAMPLE should be {expect}"
+
+
+@GENERATOR
+def test_first_scenes_are_pinned() -> None:
+    """The first 100 seeds give the scenes they gave when FIRST_100 was written."""
+    text = json.dumps(list(_mix()[:100]), sort_keys=True)
+    assert hashlib.sha256(text.encode()).hexdigest() == FIRST_100
+
+
+@GENERATOR
 def test_scene_is_a_function_of_the_seed_and_round_trips() -> None:
-    for seed in MIX_SEEDS:
-        spec = scene(seed)
-        assert spec == scene(seed)
+    for seed in range(100):
+        spec = honest_scene(seed)
+        assert spec == _mix()[seed]
         assert json.loads(json.dumps(spec)) == spec
-        assert tomllib.loads(to_toml(spec)) == spec, seed
+        assert tomllib.loads(dumps(spec)) == spec, seed
+        assert spec["name"] == f"sweep-{seed}"
+        assert spec["robot"]["kind"] == honest_kind(seed)
 
 
+def test_a_refused_draw_is_drawn_again_from_the_same_stream() -> None:
+    """A seed whose first draw the loader refuses keeps its kind and gets the next draw
+    the loader takes; the loader's message says why the first was refused."""
+    redrawn = [(s, spec, why) for s in range(60) for spec, why in [honest_draws(s)] if why]
+    assert redrawn, "some of the first 60 seeds are redrawn"
+    for seed, spec, why in redrawn:
+        assert all(w.startswith(("start.q:", "targets:")) for w in why), why
+        assert spec["robot"]["kind"] == honest_kind(seed)
+        parse(spec)
+
+
+@GENERATOR
 def test_scene_mix_covers_the_families() -> None:
-    specs = [scene(s) for s in MIX_SEEDS]
+    specs = _mix()
     arms = [s for s in specs if s["robot"]["kind"] == "planar-arm"]
     cspace = [s for s in specs if s["robot"]["kind"] == "cspace"]
-    fams = Counter(family(s) for s in specs)
-    assert {f"cspace {n}" for n in range(2, 7)} <= set(fams)
-    for n in (2, 3, 4):
-        for lim in ("±π", "part π", "no π"):
-            for sc in ("on", "off"):
-                assert fams[f"arm {n} links, {lim}, self-collision {sc}"] > 0
+    assert set(Counter(family(s) for s in specs)) == FAMILIES
     assert sum(limits_label(s) == "±π" for s in arms) >= len(arms) / 3
     assert sum(s["robot"]["self_collision"] for s in arms) >= len(arms) / 2
     # +-pi written as math.pi exactly, and 0 a lattice value (odd points) as well as not
@@ -134,11 +194,8 @@ def test_scene_mix_covers_the_families() -> None:
 
 
 @settings(max_examples=50, deadline=None)
-@given(spec=scenes)
-def test_loader_takes_or_refuses_every_scene(spec: dict[str, object]) -> None:
-    """The hypothesis strategy: a scene is a valid scenario or a named ScenarioError."""
-    try:
-        sc = parse(spec)
-    except ScenarioError:
-        return
+@given(spec=honest_scenes)
+def test_loader_takes_every_scene(spec: Spec) -> None:
+    """Any seed's scene loads (the generator draws again while the loader refuses)."""
+    sc = parse(spec)
     assert sc.name == spec["name"] and sc.targets

@@ -20,10 +20,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspcert import api, verifier
-from graspcert.campaigns.families import FAMILIES, Draw, FamilyError, Param, generate
+from graspcert.campaigns.families import FAMILIES, FamilyError, Param, generate
+from graspcert.campaigns.scenes import Draw
+from graspcert.campaigns.toml_out import dumps
 from graspcert.reference.scenario import parse
 from tests.support import ROOT, subprocess_env
-from tests.support.scenes import to_toml
 
 CHEAP = ("cspace-clutter", "planar-clutter")  # generated in milliseconds
 SETTINGS = settings(max_examples=25, deadline=None, derandomize=True)
@@ -146,7 +147,7 @@ def test_params_change_the_scene_only_where_they_apply() -> None:
 def test_scenes_load_and_are_plain_toml_data(family: str, seed: int, index: int) -> None:
     data = generate(family, seed, index)
     assert set(plain(data)) <= {dict, list, str, int, float, bool}
-    assert tomllib.loads(to_toml(data)) == data  # what tomllib.loads would give
+    assert tomllib.loads(dumps(data)) == data  # what tomllib.loads would give
     sc = parse(data)  # the start is free and B_T is not empty, or this raises
     assert sc.name == data["name"] and sc.targets
 
