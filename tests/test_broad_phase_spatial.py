@@ -31,7 +31,7 @@ from graspcert.reference.urdf import BUILTIN_COVER_PAIRS, UrdfArm, loads_urdf
 from graspcert.verifier import spatial as vs
 from graspcert.verifier.lattice import Lattice as VerLattice
 from graspcert.verifier.urdf import parse_urdf
-from tests.support.spatial_scenes import spatial_chains
+from tests.support.strategies import spatial_chains
 
 ROOT = Path(__file__).resolve().parents[1]
 BUILTINS = {"panda": ("panda.urdf", "panda_link0", "panda_hand_tcp"),
@@ -174,7 +174,7 @@ def _obstacles(rng: random.Random, arm: UrdfArm, lower: list[float], upper: list
     on the parts fixed to it), and about one in twelve grazing a primitive at a
     random lattice point: resting on its extreme point along an axis, off by a gap
     from -1e-6 to 1e-3, never 0: a float touch there may be an exact touch of
-    irrational cores, which neither side can decide (tests/support/spatial_scenes.py).
+    irrational cores, which neither side can decide (``graspcert.campaigns.chains.spatial_chain``).
     Returns the boxes, the spheres and the lattice points grazed."""
     boxes: list[Box] = []
     spheres: list[Sphere] = []

@@ -5,7 +5,7 @@ with margins, then balls or intervals, then exact trigonometric sums with ration
 cores), so on every lattice point of a scene both answers must be identical, neither
 side may stay undecided, and the grasp sets must agree: the producer's
 ``grasp_targets`` equals the verifier's ``grasp_walk``.  The scenes are random small
-chains (``tests/support/spatial_scenes.py``, exact touches included) and random
+chains (``graspcert.campaigns.chains.spatial_chain``, exact touches included) and random
 configurations of the built-in scenes.  The last tests pin the one known limit: an
 exact touch whose cores are irrational is undecided on both sides alike.
 """
@@ -23,6 +23,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from graspcert import cli
+from graspcert.campaigns.toml_out import dumps
 from graspcert.reference.algorithm import header_fields
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.lattice import Lattice as RefLattice
@@ -38,7 +39,7 @@ from graspcert.verifier.records import type_header
 from graspcert.verifier.spatial import SpatialWorld, grasp_walk
 from graspcert.verifier.urdf import parse_urdf
 from tests.support import message_lines
-from tests.support.spatial_scenes import spatial_chains, to_toml, written
+from tests.support.strategies import spatial_chains, written
 from tests.support.traces import builtin
 from tests.support.urdf_text import joint, link, robot
 
@@ -256,7 +257,7 @@ def test_known_limit_is_exit_status_3(tmp_path: Path, capsys: pytest.CaptureFixt
             "sensor": {"radius": 0.3}, "start": {"q": [0.5]},
             "targets": {"configurations": [[0.9]]}}
     path = tmp_path / "scene.toml"
-    path.write_text(to_toml(spec), encoding="utf-8")
+    path.write_text(dumps(spec), encoding="utf-8")
     code = cli.main(["run", str(path), "-o", str(tmp_path / "out.jsonl")])
     err = capsys.readouterr().err
     assert code == 3

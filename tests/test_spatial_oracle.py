@@ -2,7 +2,7 @@
 independent verifier ACCEPTS the trace (issue 11, "done when").
 
 Each example writes a random URDF chain and a scenario using it (tests/support/
-spatial_scenes.py), runs the reference, and checks that
+strategies.py), runs the reference, and checks that
 
 * the claim is "grasped" exactly when some target of B_T lies in the truly free
   component of q0 (full-knowledge breadth-first search over the whole lattice),
@@ -24,7 +24,7 @@ from graspcert.reference.algorithm import Run
 from graspcert.reference.scenario import Scenario, ScenarioError, load
 from graspcert.traces.io import TraceWriter
 from tests.support.oracle import free_component
-from tests.support.spatial_scenes import spatial_chains, written
+from tests.support.strategies import spatial_chains, written
 from tests.support.traces import explain, lines
 
 SETTINGS = settings(max_examples=30, deadline=None, derandomize=True,
