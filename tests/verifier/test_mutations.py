@@ -1,15 +1,17 @@
 """The mutation suite: every corrupted trace is rejected, with the invariant it breaks.
 
-Each test takes valid reference traces, lets hypothesis pick the event and the
-corruption, and asserts that the verifier names the expected invariant among its
-violations (a corruption may break more than one rule; the expected one must be
-there).
+One table, :data:`MUTANTS`: each row names a mutant (a function below that corrupts a
+trace) and the invariant it breaks.  For each row the test takes valid reference
+traces, lets hypothesis pick the event and the corruption, and asserts that the
+verifier names the expected invariant among its violations (a corruption may break more
+than one rule; the expected one must be there).
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -95,12 +97,6 @@ def path_point_into_known(recs: list[Record], data: st.DataObject) -> list[Recor
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_path_point_moved_into_known_q(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, path_point_into_known, "plan")
-
-
 def path_jumps(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     idx = where(recs, lambda i, r: r["type"] == "plan" and r["result"] == "path"
                 and len(r["path"]) >= 3)
@@ -112,12 +108,6 @@ def path_jumps(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_path_that_jumps_is_rejected(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, path_jumps, "plan")
-
-
 # ------------------------------------------------------------------------ sensor
 # docs/accepted.md A1, A2, G4, C5 (readings at the robot, within Y, true)
 
@@ -127,12 +117,6 @@ def drop_sense(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     i = data.draw(st.sampled_from(idx))
     del recs[i]
     return renumber(recs)
-
-
-@MUTATION
-@given(data=st.data())
-def test_sensor_call_dropped(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, drop_sense, "sensor")
 
 
 def shrink_reading(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -155,18 +139,6 @@ def flip_reading(recs: list[Record], data: st.DataObject) -> list[Record] | None
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_sensor_reading_shrunk(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, shrink_reading, "ground-truth")
-
-
-@MUTATION
-@given(data=st.data())
-def test_sensor_reading_flipped(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, flip_reading, "ground-truth")
-
-
 def forget_known_point(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     """A later reading leaves out a point an earlier one reported forbidden."""
     states = replay(recs)
@@ -183,23 +155,10 @@ def forget_known_point(recs: list[Record], data: st.DataObject) -> list[Record] 
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_reading_that_forgets_a_forbidden_point(traces: Traces, data: st.DataObject) -> None:
-    """Without the world, the static-world invariant alone catches it."""
-    mutate_and_check(traces, data, forget_known_point, "static-world", world=False)
-
-
 def stencil_shrunk(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     st_ = recs[0]["stencil"]
     del st_[data.draw(st.integers(0, len(st_) - 1))]
     return recs
-
-
-@MUTATION
-@given(data=st.data())
-def test_header_stencil_not_the_ball(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, stencil_shrunk, "sensor")
 
 
 def sense_elsewhere(recs: list[Record], data: st.DataObject) -> list[Record] | None:
@@ -211,12 +170,6 @@ def sense_elsewhere(recs: list[Record], data: st.DataObject) -> list[Record] | N
                             if [a - b for a, b in zip(p, recs[i]["at"], strict=True)]
                             in recs[0]["stencil"]]
     return recs
-
-
-@MUTATION
-@given(data=st.data())
-def test_sensor_call_away_from_the_robot(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, sense_elsewhere, "sensor", world=False)
 
 
 # ------------------------------------------------------------------------ bounds
@@ -238,12 +191,6 @@ def point_outside_x(recs: list[Record], data: st.DataObject) -> list[Record] | N
     else:
         r["next"][0] = bad
     return recs
-
-
-@MUTATION
-@given(data=st.data())
-def test_point_outside_x(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, point_outside_x, "bounds")
 
 
 # ------------------------------------------------------------------------ follow
@@ -276,18 +223,6 @@ def leave_plan(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_move_that_skips_a_plan_point(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, skip_move, "follow")
-
-
-@MUTATION
-@given(data=st.data())
-def test_move_that_leaves_the_plan(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, leave_plan, "follow")
-
-
 def blocked_unsensed(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     """The stop is reported, but the next sensor reading does not contain the blocked point."""
     idx = where(recs, lambda i, r: r["type"] == "blocked")
@@ -297,12 +232,6 @@ def blocked_unsensed(recs: list[Record], data: st.DataObject) -> list[Record] | 
     nxt = recs[i]["next"]
     recs[i + 1]["forbidden"] = [p for p in recs[i + 1]["forbidden"] if p != nxt]
     return recs
-
-
-@MUTATION
-@given(data=st.data())
-def test_stop_whose_blocked_point_is_not_sensed(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, blocked_unsensed, "follow", world=False)
 
 
 # ------------------------------------------------------------------------ distinct
@@ -326,12 +255,6 @@ def repeat_turn(recs: list[Record], data: st.DataObject) -> list[Record] | None:
              dict(recs[i + 1]), dict(recs[i + 2]), dict(plan)]
     recs[i + 4:i + 4] = again
     return renumber(recs)
-
-
-@MUTATION
-@given(data=st.data())
-def test_path_changing_point_repeated(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, repeat_turn, "distinct")
 
 
 # ------------------------------------------------------------------------ pruning
@@ -390,30 +313,6 @@ def wrong_target_chosen(recs: list[Record], data: st.DataObject) -> list[Record]
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_target_pruned_without_cause(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, prune_without_cause, "pruning")
-
-
-@MUTATION
-@given(data=st.data())
-def test_target_kept_when_sensed_forbidden(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, keep_sensed_target, "pruning")
-
-
-@MUTATION
-@given(data=st.data())
-def test_target_dropped_without_a_failed_plan(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, drop_without_failed_plan, "pruning")
-
-
-@MUTATION
-@given(data=st.data())
-def test_target_chosen_against_the_rule(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, wrong_target_chosen, "pruning")
-
-
 # ------------------------------------------------------------------------ certificate
 # docs/accepted.md C3 (every failure of PI proved)
 
@@ -440,18 +339,6 @@ def certificate_both_ends(recs: list[Record], data: st.DataObject) -> list[Recor
     outer = recs[i]["to"] if c["contains"] == "start" else recs[i]["from"]
     c["points"] = sorted([*c["points"], outer])
     return recs
-
-
-@MUTATION
-@given(data=st.data())
-def test_certificate_with_a_leak(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, certificate_leak, "certificate")
-
-
-@MUTATION
-@given(data=st.data())
-def test_certificate_holding_both_endpoints(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, certificate_both_ends, "certificate")
 
 
 # ------------------------------------------------------------------------ claim
@@ -485,25 +372,6 @@ def totals_altered(recs: list[Record], data: st.DataObject) -> list[Record] | No
     return recs
 
 
-@MUTATION
-@given(data=st.data())
-def test_grasp_claimed_at_a_non_target_or_unreached_point(traces: Traces,
-                                                          data: st.DataObject) -> None:
-    mutate_and_check(traces, data, grasp_elsewhere, "claim")
-
-
-@MUTATION
-@given(data=st.data())
-def test_cannot_grasp_with_targets_left(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, cannot_grasp_with_targets_left, "claim")
-
-
-@MUTATION
-@given(data=st.data())
-def test_totals_altered(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, totals_altered, "claim")
-
-
 def cannot_grasp_early(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     """Stop the run after some event and claim 'cannot grasp' with the right totals."""
     if len(recs) < 5:
@@ -513,12 +381,6 @@ def cannot_grasp_early(recs: list[Record], data: st.DataObject) -> list[Record] 
     cut.append({"seq": i + 1, "type": "end", "claim": "cannot-grasp", "grasp": None,
                 "totals": recs[-1]["totals"]})
     return cut
-
-
-@MUTATION
-@given(data=st.data())
-def test_claim_before_the_algorithm_ends(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, cannot_grasp_early, "claim")
 
 
 # ------------------------------------------------------------------------ format
@@ -551,36 +413,6 @@ def truncate(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     return recs[:data.draw(st.integers(1, len(recs) - 1))]
 
 
-@MUTATION
-@given(data=st.data())
-def test_events_reordered(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, reorder, "format")
-
-
-@MUTATION
-@given(data=st.data())
-def test_event_duplicated(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, duplicate, "format")
-
-
-@MUTATION
-@given(data=st.data())
-def test_event_deleted(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, delete, "format")
-
-
-@MUTATION
-@given(data=st.data())
-def test_end_record_removed(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, drop_end, "format")
-
-
-@MUTATION
-@given(data=st.data())
-def test_truncated_anywhere(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, truncate, "format")
-
-
 def ill_typed(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     i = data.draw(st.integers(1, len(recs) - 1))
     r = recs[i]
@@ -590,16 +422,76 @@ def ill_typed(recs: list[Record], data: st.DataObject) -> list[Record] | None:
     return recs
 
 
+# ------------------------------------------------------------------------ the table
+
+
+@dataclass(frozen=True)
+class Row:
+    """One mutation: its test id, the mutant, the invariant the verifier must name among
+    its violations, and whether ground truth is on."""
+
+    id: str
+    mutant: Mutant
+    expected: str
+    world: bool = True
+
+
+MUTANTS = [
+    # plan (docs/accepted.md A2, C3: the known set the plans avoid)
+    Row("path_point_moved_into_known_q", path_point_into_known, "plan"),
+    Row("path_that_jumps_is_rejected", path_jumps, "plan"),
+    # sensor (A1, A2, G4, C5: readings at the robot, within Y, true)
+    Row("sensor_call_dropped", drop_sense, "sensor"),
+    Row("sensor_reading_shrunk", shrink_reading, "ground-truth"),
+    Row("sensor_reading_flipped", flip_reading, "ground-truth"),
+    # without the world, the static-world invariant alone catches it
+    Row("reading_that_forgets_a_forbidden_point", forget_known_point, "static-world", world=False),
+    Row("header_stencil_not_the_ball", stencil_shrunk, "sensor"),
+    Row("sensor_call_away_from_the_robot", sense_elsewhere, "sensor", world=False),
+    # bounds (A2: inequality (1))
+    Row("point_outside_x", point_outside_x, "bounds"),
+    # follow (G2, G3: the trajectory from q0)
+    Row("move_that_skips_a_plan_point", skip_move, "follow"),
+    Row("move_that_leaves_the_plan", leave_plan, "follow"),
+    Row("stop_whose_blocked_point_is_not_sensed", blocked_unsensed, "follow", world=False),
+    # distinct (A2, C1: termination)
+    Row("path_changing_point_repeated", repeat_turn, "distinct"),
+    # pruning (C2: every target dropped for a reason)
+    Row("target_pruned_without_cause", prune_without_cause, "pruning"),
+    Row("target_kept_when_sensed_forbidden", keep_sensed_target, "pruning"),
+    Row("target_dropped_without_a_failed_plan", drop_without_failed_plan, "pruning"),
+    Row("target_chosen_against_the_rule", wrong_target_chosen, "pruning"),
+    # certificate (C3: every failure of PI proved)
+    Row("certificate_with_a_leak", certificate_leak, "certificate"),
+    Row("certificate_holding_both_endpoints", certificate_both_ends, "certificate"),
+    # claim (G2, C1: the final message)
+    Row("grasp_claimed_at_a_non_target_or_unreached_point", grasp_elsewhere, "claim"),
+    Row("cannot_grasp_with_targets_left", cannot_grasp_with_targets_left, "claim"),
+    Row("totals_altered", totals_altered, "claim"),
+    Row("claim_before_the_algorithm_ends", cannot_grasp_early, "claim"),
+    # format (A1: a complete, well-formed record)
+    Row("events_reordered", reorder, "format"),
+    Row("event_duplicated", duplicate, "format"),
+    Row("event_deleted", delete, "format"),
+    Row("end_record_removed", drop_end, "format"),
+    Row("truncated_anywhere", truncate, "format"),
+    Row("ill_typed_field", ill_typed, "format"),
+]
+
+
+@pytest.mark.parametrize("row", MUTANTS, ids=lambda r: r.id)
 @MUTATION
 @given(data=st.data())
-def test_ill_typed_field(traces: Traces, data: st.DataObject) -> None:
-    mutate_and_check(traces, data, ill_typed, "format")
+def test_mutant_is_rejected_with_its_invariant(traces: Traces, row: Row,
+                                               data: st.DataObject) -> None:
+    mutate_and_check(traces, data, row.mutant, row.expected, world=row.world)
 
 
 def test_every_invariant_id_is_reachable(traces: Traces) -> None:
-    """The ids the suite above expects are exactly the documented top-level ids."""
+    """The ids the table expects are exactly the documented top-level ids."""
     from graspcert import verifier
 
+    assert {row.expected for row in MUTANTS} == set(verifier.INVARIANTS)
     assert set(verifier.INVARIANTS) == {
         "format", "bounds", "sensor", "static-world", "plan", "follow", "distinct", "pruning",
         "certificate", "claim", "ground-truth"}
