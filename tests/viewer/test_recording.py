@@ -562,15 +562,6 @@ def corrupt_plan(src: Path, dst: Path) -> tuple[int, list[int]]:
     return second["seq"], blocked["next"]
 
 
-def real_verifier() -> Any:
-    try:
-        from graspcert import verifier
-    except ImportError:
-        return None
-    return verifier if hasattr(verifier, "check") else None
-
-
-@pytest.mark.skipif(real_verifier() is None, reason="the verifier package has not landed yet")
 def test_verify_real_verifier_marks_the_plan_violation(tmp_path: Path,
                                                        capsys: pytest.CaptureFixture[str]) -> None:
     bad = tmp_path / "corrupt.jsonl"
