@@ -28,17 +28,19 @@ from graspcert.reference.algorithm import header_fields
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.lattice import Lattice as RefLattice
 from graspcert.reference.scenario import Scenario, ScenarioError, load
-from graspcert.reference.spatial import ObstacleBox, SpatialArmWorld, _compose, _Poses
+from graspcert.reference.spatial import ObstacleBox, SpatialArmWorld
 from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.spatial_geometry import NotRational
+from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf import loads_urdf
 from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Lattice as VerLattice
 from graspcert.verifier.records import type_header
-from graspcert.verifier.spatial import SpatialWorld, grasp_walk
-from graspcert.verifier.urdf import parse_urdf
-from tests.support import message_lines
+from graspcert.verifier.world.spec import type_world
+from graspcert.verifier.world.urdf import SpatialWorld
+from graspcert.verifier.world.urdf_grasps import grasp_walk
+from graspcert.verifier.world.urdf_reader import parse_urdf
 from tests.support.strategies import spatial_chains, written
 from tests.support.traces import builtin
 from tests.support.urdf_text import joint, link, robot
@@ -50,8 +52,8 @@ BUILTIN_SAMPLES = 3000  # random configurations per built-in scene
 def _verifier_world(sc: Scenario) -> tuple[SpatialWorld, VerLattice]:
     """The verifier's world, from the header the producer would write."""
     hdr, problems = type_header(header_record(header_fields(sc)))
-    assert hdr is not None and hdr.world is not None, problems
-    world = vw.build(hdr.world, hdr.lattice)
+    assert hdr is not None and type_world(hdr) is not None, problems
+    world = vw.build(type_world(hdr), hdr.lattice)
     assert isinstance(world, SpatialWorld)
     return world, hdr.lattice
 
@@ -98,13 +100,13 @@ def touching_chains(draw: Any) -> dict[str, Any]:
     reach = sum(x * x for x in steps) ** 0.5 if full else max(steps)
     sc["sensor"]["radius"] = round(reach * 1.01, 6)
     arm = loads_urdf(chain["urdf"], "base", "tool")
-    poses = _Poses(ExactField(), arm.steps, [Fraction(0)] * n)
+    poses = Poses(ExactField(), arm.steps, [Fraction(0)] * n)
     found = []
     for p, prim in enumerate(arm.primitives):
         if prim.shape != "sphere":
             continue
-        _, centre = _compose(poses.pose(arm.primitive_links[p]),
-                             poses.origin(arm.primitive_exact_origins[p]))
+        _, centre = compose(poses.pose(arm.primitive_links[p]),
+                            poses.origin(arm.primitive_exact_origins[p]))
         try:
             c = [rational(x) for x in centre]
         except NotRational:
@@ -261,5 +263,5 @@ def test_known_limit_is_exit_status_3(tmp_path: Path, capsys: pytest.CaptureFixt
     code = cli.main(["run", str(path), "-o", str(tmp_path / "out.jsonl")])
     err = capsys.readouterr().err
     assert code == 3
-    # the load imports yourdfpy when no test before it in this process did: progress lines
-    assert len(message_lines(err)) == 1 and "cannot be decided" in err
+    # one line, however long the load takes (stderr is captured: no progress lines)
+    assert len(err.strip().splitlines()) == 1 and "cannot be decided" in err

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import errno
+import io
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -240,11 +242,12 @@ def test_write_error_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPa
                                     capsys: pytest.CaptureFixture[str]) -> None:
     """A disk that fills during the run (``/dev/full`` itself is refused: a device)."""
     from graspcert import cli as gc
+    from graspcert.cli import running
 
     def full(*args: object, **kwargs: object) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(gc, "run", full)
+    monkeypatch.setattr(running, "run", full)
     out = tmp_path / "t.jsonl"
     assert gc.main(["run", "two-link-reach", "-o", str(out)]) == 2
     assert capsys.readouterr().err == (f"graspcert: error: {out}: cannot write the trace "
@@ -294,11 +297,12 @@ def test_sigint_closes_the_gzip_trace_cleanly(tmp_path: Path) -> None:
 def test_keyboard_interrupt_outside_a_run_is_one_line(monkeypatch: pytest.MonkeyPatch,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     from graspcert import cli as gc
+    from graspcert.cli import runs
 
     def interrupted(a: object) -> int:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(gc, "_cmd_scenarios", interrupted)
+    monkeypatch.setattr(runs, "cmd_scenarios", interrupted)
     try:
         code = gc.main(["scenarios"])
     except KeyboardInterrupt:
@@ -312,9 +316,9 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
     broke the stream) is held until the record is written, then raised."""
     import gzip
     import signal
-    from typing import Any
 
-    from graspcert.traces.io import TraceWriter, deferred_interrupts
+    from graspcert.traces.io import TraceWriter
+    from graspcert.traces.signals import deferred_interrupts
 
     out = tmp_path / "t.jsonl.gz"
     writer = TraceWriter(out)
@@ -340,3 +344,60 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
     with gzip.open(out, "rt") as f:
         lines = f.read().splitlines()
     assert [json.loads(ln)["q0"] for ln in lines] == [[1, 2]]
+
+
+def test_start_up_stays_light(tmp_path: Path) -> None:
+    """``graspcert --version`` and a small run import none of Rerun, the URDF reader,
+    matplotlib, Dask, the verifier, the viewer or the campaigns (graspcert/cli/ imports
+    them inside the commands that use them)."""
+    heavy = ("rerun", "yourdfpy", "trimesh", "matplotlib", "dask", "distributed",
+             "graspcert.verifier", "graspcert.viewer", "graspcert.campaigns")
+    code = ("import sys\nfrom graspcert.cli import main\n"
+            "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+            "print(' '.join(sys.modules), file=sys.stderr)")
+    for args in (["--version"], ["run", "two-link-reach", "-o", str(tmp_path / "t.jsonl")]):
+        r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                           env=subprocess_env(), timeout=120)
+        loaded = r.stderr.split()
+        assert r.returncode == 0 and "graspcert.cli.runs" in loaded, r.stderr
+        assert not [m for m in loaded if m.split(".")[0] in heavy or m.startswith(heavy)], args
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize(("stderr", "args", "expected"), [
+    (_Terminal, [], True),
+    (_Terminal, ["--json"], False),  # one JSON object for a script: no progress either
+    (io.StringIO, [], False),  # a log file or a pipe: the messages alone
+])
+def test_progress_lines_only_on_a_terminal(stderr: type[io.StringIO], args: list[str],
+                                           expected: bool, tmp_path: Path,
+                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """The load's and the run's progress lines (graspcert/cli/progress.py) are for
+    someone watching: whether they come must not depend on how long the load takes, so
+    a test or a script reading stderr from a pipe sees the same lines on any machine."""
+    from graspcert import cli as gc
+    from graspcert.cli import progress
+
+    seen: list[tuple[str, bool]] = []
+    for cls in (progress.LoadProgress, progress.Progress):
+        def init(self: object, enabled: bool, _init: Any = cls.__init__) -> None:
+            seen.append((type(self).__name__, enabled))
+            _init(self, enabled)
+        monkeypatch.setattr(cls, "__init__", init)
+    monkeypatch.setattr(sys, "stderr", stderr())
+    assert gc.main(["run", "two-link-reach", "-o", str(tmp_path / "t.jsonl"), *args]) == 0
+    assert seen == [("LoadProgress", expected), ("Progress", expected)]
+
+
+def test_progress_is_off_when_stderr_cannot_say(monkeypatch: pytest.MonkeyPatch) -> None:
+    from graspcert.cli.progress import shown
+
+    closed = io.StringIO()
+    closed.close()  # isatty() raises ValueError
+    for stream in (closed, None, object()):
+        monkeypatch.setattr(sys, "stderr", stream)
+        assert not shown(as_json=False)
