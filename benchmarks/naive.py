@@ -1,6 +1,6 @@
 """A naive pure-Python version of the Algorithm, as a yardstick for benchmarks only.
 
-Same Algorithm, Algorithm 1 and Procedures as :mod:`reference.algorithm`, but with
+Same Algorithm, Algorithm 1 and Procedures as :mod:`graspcert.reference.algorithm`, but with
 the textbook pieces: a dict-and-heap A* that expands one point at a time (forward
 only; "unreachable" when its open list runs dry), and a sensor that asks the world
 about one stencil point at a time.  It writes no trace.  The benchmark reports how

@@ -1,5 +1,5 @@
 """Random 3- and 4-joint spatial chains: the claim equals an omniscient search, and the
-independent verifier ACCEPTS the trace (issue 11, "done when").
+independent verifier ACCEPTS the trace (the bar the `urdf` robot kind was built to).
 
 Each example writes a random URDF chain and a scenario using it (tests/support/
 strategies.py), runs the reference, and checks that

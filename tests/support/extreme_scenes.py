@@ -1,4 +1,4 @@
-"""Scenes with extreme but legal numbers (issue 18), for the agreement search.
+"""Scenes with extreme but legal numbers (docs/spatial.md, "Numbers"), for the agreement search.
 
 A scene is described in the terms of :mod:`tests.support.exact_oracle` (a
 :class:`Chain` and its obstacles), so the oracle never parses what the sides parse.

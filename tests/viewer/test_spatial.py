@@ -3,8 +3,8 @@
 The traces are hand-written (tests/viewer/spatial_traces.py): a header per
 docs/spatial.md carrying the built-in Panda's or the tests' xacro arm's URDF text,
 and a run with path changes.  Every posed body is checked against the verifier's own
-kinematics (:mod:`verifier.world.urdf_reader`) evaluated here at the lattice's joint values, and the
-rotations against an independent quaternion-to-matrix formula.
+kinematics (:mod:`graspcert.verifier.world.urdf_reader`) evaluated here at the lattice's joint
+values, and the rotations against an independent quaternion-to-matrix formula.
 """
 
 from __future__ import annotations
