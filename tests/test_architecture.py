@@ -10,26 +10,31 @@ contracts live in pyproject.toml ([tool.importlinter]), one per rule:
   api, and nothing outside the standard library;
 * viewer does not import reference, scenarios, cli or api (it reads traces and may use
   the verifier as a library);
-* reference does not import verifier, viewer, cli or api (it writes traces).
+* reference does not import verifier, viewer, cli or api (it writes traces);
+* campaigns do not import cli, api or authoring (they make runs with the floors below).
 
-graspcert.cli, graspcert.api and graspcert.campaigns, on top, may import everything.
+graspcert.cli, graspcert.api and graspcert.authoring, on top, may import everything.
 """
 
 from __future__ import annotations
 
 import ast
+import importlib.util
+import os
 import shutil
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from tests.support import ROOT, subprocess_env
+import graspcert
+from tests.support import ROOT
 
 FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns")
-TOP = ("cli", "api", "campaigns")  # on top: graspcert/cli.py, graspcert/api.py, campaigns/
+TOP = ("cli", "api", "campaigns")  # above: graspcert/cli/, graspcert/api.py, campaigns/
 
 # package -> the project packages it may not import (what pyproject.toml's contracts say)
 RULES: dict[str, tuple[str, ...]] = {
@@ -37,7 +42,11 @@ RULES: dict[str, tuple[str, ...]] = {
     "traces": ("reference", "verifier", "viewer", "scenarios", *TOP),
     "viewer": ("reference", "scenarios", *TOP),
     "reference": ("verifier", "viewer", *TOP),
+    "campaigns": ("cli", "api", "authoring"),
 }
+
+# the package root's names, served lazily by graspcert.api and reference (graspcert/__init__.py)
+ROOT_API = tuple(graspcert.__all__)
 
 
 def _full(name: str) -> str:
@@ -50,11 +59,31 @@ def _contracts() -> list[dict[str, object]]:
     return contracts
 
 
+# inside the verifier (docs/trusted-base.md): container -> its layers, top first
+LAYERS: dict[str, list[str]] = {
+    "graspcert.verifier": ["__main__", "cli", "checker", "truth", "header", "world", "kernel",
+                           "records", "fields | report | text", "lattice"],
+    "graspcert.verifier.world": ["urdf_grasps", "urdf | planar | cspace",
+                                 "urdf_bound | urdf_pairs | spec | search | planar_exact",
+                                 "urdf_reader", "urdf_numbers", "urdf_trig", "common"],
+}
+
+
+def test_the_verifier_layers_are_the_contracts() -> None:
+    """One layers contract per container, exhaustive (every module of it is placed)."""
+    got = {c["containers"][0]: c["layers"] for c in _contracts()  # type: ignore[index]
+           if c["type"] == "layers"}
+    assert got == LAYERS
+    assert all(c["exhaustive"] for c in _contracts() if c["type"] == "layers")
+
+
 def test_one_contract_per_rule() -> None:
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     assert cfg["tool"]["importlinter"]["root_packages"] == ["graspcert"]
     got: dict[str, tuple[str, ...]] = {}
     for c in _contracts():
+        if c["type"] == "layers":
+            continue
         assert c["type"] == "forbidden", c["name"]
         sources = c["source_modules"]
         assert isinstance(sources, list) and len(sources) == 1, c["name"]
@@ -65,17 +94,27 @@ def test_one_contract_per_rule() -> None:
     assert got == {_full(k): tuple(sorted(map(_full, v))) for k, v in RULES.items()}
 
 
-def test_import_linter_contracts_hold() -> None:
+def _tree_script() -> Any:
+    spec = importlib.util.spec_from_file_location("graspcert_tree", ROOT / "scripts" / "tree.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_import_linter_contracts_hold(tmp_path: Path) -> None:
+    """On the installed layout as scripts/tree.py builds it (import-linter walks folders)."""
     exe = shutil.which("lint-imports", path=str(Path(sys.executable).parent)) or shutil.which(
         "lint-imports")
     assert exe is not None, "import-linter is not installed (pip install -e '.[test]')"
-    res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=ROOT,
-                         env=subprocess_env(),
+    tree = _tree_script().build(tmp_path / "tree")
+    res = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml")], cwd=tree,
+                         env={**os.environ, "PYTHONPATH": str(tree)},
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
     out = " ".join(res.stdout.split())
     names = [str(c["name"]) for c in _contracts()]
-    assert len(names) == len(RULES)
+    assert len(names) == len(RULES) + len(LAYERS)
     for name in names:
         assert f"{name} KEPT" in out, (name, res.stdout)
     assert f"{len(names)} kept, 0 broken" in out
@@ -95,8 +134,9 @@ def _imports(f: Path) -> list[str]:
 
 @pytest.mark.parametrize("package", sorted(RULES))
 def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
-    """A grep beside import-linter: also catches ``importlib.import_module("…")``."""
-    files = sorted((ROOT / package).glob("*.py"))
+    """A grep beside import-linter: also catches ``importlib.import_module("…")``, and
+    ``from graspcert import run`` (the package root's lazy API is graspcert.api)."""
+    files = sorted((ROOT / package).rglob("*.py"))
     assert files
     forbidden = [_full(w) for w in RULES[package]]
     for f in files:
@@ -104,6 +144,7 @@ def test_no_module_imports_a_floor_it_may_not(package: str) -> None:
             for word in forbidden:
                 assert name != word and not name.startswith(word + "."), \
                     f"{package}/{f.name} imports {name}"
+            assert name not in map(_full, ROOT_API), f"{package}/{f.name} imports {name}"
         text = f.read_text("utf-8")
         for word in forbidden:
             assert f"import_module(\"{word}" not in text, (f.name, word)
@@ -114,13 +155,22 @@ def test_installed_under_the_project_name_only() -> None:
     """No top-level ``reference``, ``verifier``, … in site-packages: one name, graspcert."""
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     packages = cfg["tool"]["setuptools"]["packages"]
-    assert packages == ["graspcert", *map(_full, ("reference", "traces", "scenarios",
-                                                  "verifier", "viewer", "campaigns"))]
+    # every package directory of the tree is listed, so that a wheel holds all of them:
+    # the mapped folders' and graspcert/'s own (graspcert/cli/)
+    def packages_in(top: Path, base: Path) -> list[str]:
+        return [".".join(d.relative_to(base).parts) for d in [top, *top.rglob("*")]
+                if d.is_dir() and (d / "__init__.py").is_file()]
+
+    own = [d for d in (ROOT / "graspcert").iterdir() if d.is_dir() and d.name != "__pycache__"]
+    found = sorted([*(_full(p) for k in FOLDERS for p in packages_in(ROOT / k, ROOT)),
+                    *(p for d in own for p in packages_in(d, ROOT))])
+    assert packages[0] == "graspcert" and sorted(packages[1:]) == found
+    assert {_full("verifier.world"), _full("campaigns.report"), _full("cli")} <= set(found)
     assert cfg["tool"]["setuptools"]["package-dir"] == {
         "graspcert": "graspcert", **{_full(k): k for k in FOLDERS}}
-    for k in FOLDERS:  # the links that show a source checkout the installed layout
-        link = ROOT / "graspcert" / k
-        assert link.is_symlink() and link.resolve() == (ROOT / k).resolve(), link
+    for k in FOLDERS:  # the mapping is the layout: no link (a checkout without symlinks,
+        # such as Git for Windows makes, is the same checkout); scripts/tree.py gives tools one
+        assert not os.path.lexists(ROOT / "graspcert" / k), f"graspcert/{k} in the checkout"
 
 
 def test_importing_the_verifier_loads_no_producer_code() -> None:
@@ -139,7 +189,7 @@ def test_importing_the_verifier_loads_no_producer_code() -> None:
 def test_verifier_dependencies_are_stdlib_numpy_and_mpmath() -> None:
     """And mpmath, for exact planar-arm signs; never python-flint (the producer's)."""
     allowed = set(sys.stdlib_module_names) | {"numpy", "mpmath"}
-    for f in sorted((ROOT / "verifier").glob("*.py")):
+    for f in sorted((ROOT / "verifier").rglob("*.py")):
         for m in _imports(f):
             if m.startswith("graspcert."):
                 assert m.startswith("graspcert.verifier"), f"{f.name} imports {m}"
@@ -160,3 +210,67 @@ def test_viewer_lives_in_its_own_package() -> None:
     assert not list((ROOT / "traces").glob("view*.py")), "the viewer belongs in viewer/"
     assert {f.name for f in (ROOT / "viewer").glob("*.py")} >= {
         "__init__.py", "record.py", "sinks.py", "style.py", "truth.py"}
+
+
+def _private_uses(f: Path, project: str) -> list[str]:
+    """Names starting with one underscore that ``f`` takes from another module of the
+    project: ``from x import _y``, or ``m._y`` where ``m`` names an imported module."""
+    tree = ast.parse(f.read_text("utf-8"), filename=str(f))
+    modules: set[str] = set()
+    out: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith(project):
+            for a in node.names:
+                if a.name.startswith("_") and not a.name.startswith("__"):
+                    out.append(f"from {node.module} import {a.name}")
+                modules.add(a.asname or a.name)
+        elif isinstance(node, ast.Import):
+            modules.update(a.asname or a.name for a in node.names if a.name.startswith(project))
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and node.attr.startswith("_")
+                and not node.attr.startswith("__") and isinstance(node.value, ast.Name)
+                and node.value.id in modules):
+            out.append(f"{node.value.id}.{node.attr}")
+    return out
+
+
+def test_no_private_names_across_verifier_files() -> None:
+    """Inside the verifier a file uses only the public names of another (the trusted
+    base's rule, docs/trusted-base.md: what a file offers is what it names without
+    ``_``)."""
+    for f in sorted((ROOT / "verifier").rglob("*.py")):
+        assert _private_uses(f, "graspcert.verifier") == [], f.relative_to(ROOT)
+
+
+def test_the_tree_for_tools_is_the_installed_layout_with_links_or_copies(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """scripts/tree.py: each folder of pyproject's package-dir under graspcert/, as a link
+    where the system allows one and as a copy where it does not (Windows, by default)."""
+    tree_py = _tree_script()
+    assert set(tree_py.mapped_folders()) == set(FOLDERS)
+    linked = tree_py.build(tmp_path / "links") / "graspcert"
+    assert (linked / "verifier").is_symlink()
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise OSError("symbolic links are not allowed here")
+
+    monkeypatch.setattr(os, "symlink", refuse)
+    copied = tree_py.build(tmp_path / "copies") / "graspcert"
+    for k in FOLDERS:
+        assert (copied / k).is_dir() and not (copied / k).is_symlink(), k
+    for f in (ROOT / "verifier").rglob("*.py"):
+        twin = copied / "verifier" / f.relative_to(ROOT / "verifier")
+        assert twin.read_bytes() == f.read_bytes(), twin
+    assert (copied / "cli.py").is_file() or (copied / "cli").is_dir()
+    assert not list(copied.rglob("__pycache__"))
+
+
+@pytest.mark.parametrize("folder", ["campaigns", "graspcert/cli", "reference", "traces",
+                                    "viewer"])
+def test_no_private_names_across_the_other_packages_files(folder: str) -> None:
+    """The same rule for the rest of the project's code: a split package (campaigns/report/,
+    graspcert/cli/, reference's split modules) shares only the names without ``_``."""
+    files = sorted((ROOT / folder).rglob("*.py"))
+    assert files
+    for f in files:
+        assert _private_uses(f, "graspcert") == [], f.relative_to(ROOT)

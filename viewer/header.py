@@ -3,13 +3,14 @@
 :func:`check_header` is the one test of whether a trace can be drawn at all: a header
 of the version this viewer reads, with a lattice, q0 and B_T (and, for a ``urdf`` arm,
 an arm the verifier's URDF reader parses).  It is deliberately looser than the
-verifier's :func:`verifier.records.type_header`, which also refuses a header without
-``scenario.options`` or ``scenario.sensor``, with an unknown field, or from a producer
-that is not an object: such a trace is still drawn, without its ground truth
-(:mod:`viewer.truth` types the header with the verifier, and says why there is no truth
-when that fails).  The rest reads what the picture needs from the header, falling back
-to a default where a field is unusable: the memory mode, the sensor ball's size, the
-joints' labels.
+verifier's :func:`verifier.records.type_header`, which types no header at all without
+``scenario.options`` or ``scenario.sensor``, and finds a problem (so the verifier
+rejects the trace) in one with an unknown field or a producer that is not an object.
+The viewer draws all of these: the first without its ground truth (:mod:`viewer.truth`
+types the header with the verifier, and says why there is no truth when that fails),
+the second with it.  The rest reads what the picture needs from the header, falling
+back to a default where a field is unusable: the memory mode, the sensor ball's size,
+the joints' labels.
 """
 
 from __future__ import annotations

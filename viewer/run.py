@@ -16,8 +16,8 @@ pyproject.toml let the viewer use the verifier as a library.  But the viewer mus
 traces the verifier cannot follow, and the two states hold different things:
 
 * the kernel starts from a typed header, and :func:`verifier.records.type_header` gives
-  none for a header without ``scenario.sensor`` or ``scenario.options``, or from a
-  producer that is not an object; the viewer still draws such a run whole;
+  none for a header without ``scenario.sensor`` or ``scenario.options`` (or any other
+  scenario field it needs); the viewer still draws such a run whole;
 * ``advance`` takes only typed events, and the verifier's typing refuses events the
   viewer draws (an unknown field, a ``select`` without its ``index``, a sensed set not
   in lexicographic order, no ``seq``), so a second, tolerant follower would be needed
