@@ -43,8 +43,7 @@ from hypothesis import strategies as st
 from graspcert.reference.algorithm import header_fields
 from graspcert.reference.scenario import ScenarioError, parse
 from graspcert.traces.io import header_record
-from graspcert.verifier.records import type_header
-from graspcert.verifier.world.spec import type_world
+from graspcert.verifier.world.spec import type_header_and_world
 from graspcert.verifier.world.urdf_grasps import grasp_walk
 from tests.support.exact_oracle import (
     Chain,
@@ -397,8 +396,8 @@ def test_header_numbers_out_of_range_are_refused_alike(base: dict[str, Any], key
         p_refused = True
     hdr = header_record(header_fields(parse(base)))
     _set(hdr["scenario"], key, value)
-    typed, problems = type_header(hdr)
-    v_refused = typed is None or type_world(typed) is None or bool(problems)
+    typed, world, problems = type_header_and_world(hdr)
+    v_refused = typed is None or world is None or bool(problems)
     assert (p_refused, v_refused) == (refused, refused), (
         f"{key} = {value!r}: the producer {'refused' if p_refused else 'accepted'} it, the "
         f"verifier {'refused' if v_refused else 'accepted'} it (problems {problems}); both "

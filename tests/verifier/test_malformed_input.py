@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import graspcert
-from graspcert import verifier
+from graspcert import scenarios, verifier
 from tests.support.traces import lines, produce, verify_cli
 
 
@@ -105,7 +105,7 @@ def test_missing_file_and_directory(tmp_path: Path) -> None:
 
 def test_a_scenario_given_as_trace_gets_a_hint() -> None:
     """A newcomer's slip: verify a scenario file instead of its trace."""
-    res = verify_cli(str(Path(graspcert.__file__).parent / "scenarios" / "two-link-detour.toml"))
+    res = verify_cli(str(scenarios.path("two-link-detour")))
     assert res.returncode == 2 and len(res.stderr.splitlines()) == 1
     assert "looks like TOML, such as a scenario file" in res.stderr
     assert "graspcert run" in res.stderr
