@@ -2,8 +2,8 @@
 
 A :class:`Frame` is fixed when the header arrives: the recording, the projection of
 configuration space on the drawn joints (:class:`Projection`), the axis labels, the
-ground truth (:mod:`viewer.truth`; None without one) and a spatial arm's scene
-(:mod:`viewer.spatial`; None unless the header is a ``urdf`` arm).  Its methods log
+ground truth (:mod:`graspcert.viewer.truth`; None without one) and a spatial arm's scene
+(:mod:`graspcert.viewer.spatial`; None unless the header is a ``urdf`` arm).  Its methods log
 points, lines, rings, squares, labelled axes and colour keys in 2-D or 3-D as the
 projection says, and the arm posed at lattice points.  The functions at the end turn
 the arm's collision primitives into Rerun archetypes.

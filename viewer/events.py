@@ -1,8 +1,8 @@
 """One handler per event type: read the record, apply it to the run, draw what changed.
 
-Each handler reads the fields it draws (:mod:`viewer.fields`; a field it cannot read
-raises, and :meth:`viewer.record.TraceViewer.observe` skips the event with a WARN
-line), applies the event to the run's state (:class:`viewer.run.Run`), then logs the
+Each handler reads the fields it draws (:mod:`graspcert.viewer.fields`; a field it cannot read
+raises, and :meth:`graspcert.viewer.record.TraceViewer.observe` skips the event with a WARN
+line), applies the event to the run's state (:class:`graspcert.viewer.run.Run`), then logs the
 entities the event changes (docs/viewer.md, "What the recording holds") and one line of
 the event log naming the paper's step.  The robot, the arm and the joint series of a
 whole ``moves`` event go out in one ``send_columns`` call each.

@@ -3,9 +3,9 @@
 The viewer reads a field only as far as drawing needs it: an integer is a JSON integer
 (not a bool, not a float) that fits in int64, the type numpy and Rerun take; a point
 is a list of n of them.  Anything else is refused with a one-line reason, and the event
-that holds it is skipped with a WARN line (:meth:`viewer.record.TraceViewer.observe`).
-This is not the verifier's typing, :func:`verifier.records.type_event`, which refuses
-much more and accepts a coordinate beyond int64; :mod:`viewer.run` says why the viewer
+that holds it is skipped with a WARN line (:meth:`graspcert.viewer.record.TraceViewer.observe`).
+This is not the verifier's typing, :func:`graspcert.verifier.records.type_event`, which refuses
+much more and accepts a coordinate beyond int64; :mod:`graspcert.viewer.run` says why the viewer
 keeps its own.
 """
 

@@ -3,10 +3,10 @@
 :func:`check_header` is the one test of whether a trace can be drawn at all: a header
 of the version this viewer reads, with a lattice, q0 and B_T (and, for a ``urdf`` arm,
 an arm the verifier's URDF reader parses).  It is deliberately looser than the
-verifier's :func:`verifier.records.type_header`, which types no header at all without
+verifier's :func:`graspcert.verifier.records.type_header`, which types no header at all without
 ``scenario.options`` or ``scenario.sensor``, and finds a problem (so the verifier
 rejects the trace) in one with an unknown field or a producer that is not an object.
-The viewer draws all of these: the first without its ground truth (:mod:`viewer.truth`
+The viewer draws all of these: the first without its ground truth (:mod:`graspcert.viewer.truth`
 types the header with the verifier, and says why there is no truth when that fails),
 the second with it.  The rest reads what the picture needs from the header, falling
 back to a default where a field is unusable: the memory mode, the sensor ball's size,
@@ -99,7 +99,8 @@ def parse_joints(text: str, n: int) -> tuple[int, ...]:
 
 def default_joints(n: int, shape: HeaderShape | None = None) -> tuple[int, ...]:
     """All joints up to three; of a bigger space the first three, or for a spatial arm
-    the three along which q0 and B_T spread the most (:func:`viewer.spatial.spread_joints`)."""
+    the three along which q0 and B_T spread the most
+    (:func:`graspcert.viewer.spatial.spread_joints`)."""
     if n > 3 and shape is not None and shape.scene is not None:
         return spread_joints(shape.q0, shape.targets)
     return tuple(range(min(n, 3)))

@@ -2,8 +2,8 @@
 
 :class:`TraceViewer` consumes trace records one at a time (header first) and logs them
 to a :class:`rerun.RecordingStream`.  The same object serves a trace file (feed it the
-records of :func:`traces.io.read_trace`, or call :func:`save_rrd`) and a live run (pass
-its :meth:`~TraceViewer.observe` to :class:`traces.io.TraceWriter` as an observer).
+records of :func:`graspcert.traces.io.read_trace`, or call :func:`save_rrd`) and a live run (pass
+its :meth:`~TraceViewer.observe` to :class:`graspcert.traces.io.TraceWriter` as an observer).
 What is drawn:
 
 * ``cspace/…`` the configuration space, one unit per lattice step: the faint true
@@ -24,13 +24,13 @@ What is drawn:
 Two timelines: ``event`` (the trace's ``seq``; the header is 0) and ``move`` (moves
 made so far).  docs/viewer.md describes every entity and colour.
 
-This module takes the records in and sets the picture up at the header; the parts are
-their own modules: the header and the options (:mod:`viewer.header`), the run's state
-(:mod:`viewer.run`), the frame and its primitives (:mod:`viewer.draw`), the static
-scene (:mod:`viewer.static`), the layout (:mod:`viewer.layout`), the event handlers
-(:mod:`viewer.events`), the slice (:mod:`viewer.slice_view`), a verifier report's marks
-(:mod:`viewer.marks`), where a recording goes (:mod:`viewer.sinks`).  The command line
-imports the names in ``__all__`` from here.
+This module takes the records in and sets the picture up at the header; the parts are their own
+modules: the header and the options (:mod:`graspcert.viewer.header`), the run's state
+(:mod:`graspcert.viewer.run`), the frame and its primitives (:mod:`graspcert.viewer.draw`), the
+static scene (:mod:`graspcert.viewer.static`), the layout (:mod:`graspcert.viewer.layout`), the
+event handlers (:mod:`graspcert.viewer.events`), the slice (:mod:`graspcert.viewer.slice_view`), a
+verifier report's marks (:mod:`graspcert.viewer.marks`), where a recording goes
+(:mod:`graspcert.viewer.sinks`).  The command line imports the names in ``__all__`` from here.
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ class TraceViewer:
 
     ``joints`` picks the joints drawn for a space of more than three (default 0,1,2).
     The ground truth is rebuilt from the header with the verifier's parser and world
-    model (:mod:`viewer.truth`) when its robot kind is one the verifier evaluates.
+    model (:mod:`graspcert.viewer.truth`) when its robot kind is one the verifier evaluates.
     ``header`` is the trace's header when it is known before the records arrive (a
     live run: the record the trace writer writes as line 1): it is checked, and its
     ground truth rebuilt, when the viewer is made, so a header that cannot be drawn
@@ -88,7 +88,7 @@ class TraceViewer:
     rebuilt.  With ``blueprint`` the default layout is sent when the header arrives;
     ``compact`` hides the time panel as well as the side panels (for screenshots).
     ``slice_joints`` picks the two joints of the slice through the robot's
-    configuration (:mod:`viewer.slices`; default: the first two drawn joints), drawn
+    configuration (:mod:`graspcert.viewer.slices`; default: the first two drawn joints), drawn
     for a space of three joints or more.
     """
 
@@ -137,7 +137,7 @@ class TraceViewer:
     # ------------------------------------------------------------------ intake
 
     def observe(self, record: Record) -> None:
-        """Draw one record (the :class:`traces.io.TraceWriter` observer signature).
+        """Draw one record (the :class:`graspcert.traces.io.TraceWriter` observer signature).
 
         Only a first record that is not a usable header raises (:class:`ViewError`);
         any later record that cannot be drawn is skipped with a WARN line.
@@ -167,7 +167,8 @@ class TraceViewer:
     __call__ = observe
 
     def skipped(self, bad: BadLine) -> None:
-        """A line of the trace file that is not a record (see :func:`traces.io.scan_trace`)."""
+        """A line of the trace file that is not a record (see
+        :func:`graspcert.traces.io.scan_trace`)."""
         if self.run is None:
             raise ViewError(f"line {bad.line}: {bad.reason}")
         self._at(self.seq)
@@ -198,13 +199,14 @@ class TraceViewer:
         self.rec.flush()
 
     def mark_report(self, report: Any) -> None:
-        """Mark a verifier report (:func:`viewer.marks.mark_report`), after the records."""
+        """Mark a verifier report (:func:`graspcert.viewer.marks.mark_report`), after the
+        records."""
         if self._frame is None or self.run is None:
             raise ViewError("no header drawn: nothing to mark a report on")
         mark_report(self._frame, self.run, self._slice, report)
 
     def blueprint(self) -> rrb.Blueprint:
-        """The default layout of this trace (:func:`viewer.layout.blueprint`)."""
+        """The default layout of this trace (:func:`graspcert.viewer.layout.blueprint`)."""
         if self._frame is None or self.run is None:
             raise ViewError("no header drawn: no layout yet")
         plane = self._slice.plane if self._slice is not None else None
@@ -291,10 +293,10 @@ def save_rrd(
 ) -> TraceViewer:
     """Convert a trace file into an .rrd file (reads the whole trace first).
 
-    Lines that are not records are skipped, and a corrupt tail ends the recording,
-    each with a WARN line (:func:`traces.io.scan_trace`).  Raises :class:`traces.io.TraceError`
-    or :class:`ViewError` for a trace with no usable header, and
-    :class:`RecordingError` when the file cannot be written; then nothing is written.
+    Lines that are not records are skipped, and a corrupt tail ends the recording, each with a WARN
+    line (:func:`graspcert.traces.io.scan_trace`).  Raises :class:`graspcert.traces.io.TraceError`
+    or :class:`ViewError` for a trace with no usable header, and :class:`RecordingError` when the
+    file cannot be written; then nothing is written.
     """
     items = list(scan_trace(trace))
     header = items[0]

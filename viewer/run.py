@@ -1,21 +1,21 @@
 """The run as the trace tells it: the one copy of the run's state the viewer keeps.
 
-Every event handler (:mod:`viewer.events`) reads its record (:mod:`viewer.fields`),
-applies it here, and draws from here; the slice, the marks and the layout read it too.
-It holds what the trace says happened, in order: where the robot went (q0 and every
-point moved into), the known forbidden set (the union of the Q(q^i), reset at each
-Algorithm 1 call in the ``per-call`` memory mode, Algorithm 1 STEP 3), each sensor
-call's point q^n, each stop (q^n and its forbidden next point), each target of B_T with
-what became of it (active, pruned by Procedure1, dropped by Procedure2, grasped), N_BT
-as the trace reports it, the counts, and which move each event ended at (the ``move``
-timeline).
+Every event handler (:mod:`graspcert.viewer.events`) reads its record
+(:mod:`graspcert.viewer.fields`), applies it here, and draws from here; the slice, the marks and the
+layout read it too. It holds what the trace says happened, in order: where the robot went (q0 and
+every point moved into), the known forbidden set (the union of the Q(q^i), reset at each Algorithm 1
+call in the ``per-call`` memory mode, Algorithm 1 STEP 3), each sensor call's point q^n, each stop
+(q^n and its forbidden next point), each target of B_T with what became of it (active, pruned by
+Procedure1, dropped by Procedure2, grasped), N_BT as the trace reports it, the counts, and which
+move each event ended at (the ``move`` timeline).
 
-Why not the verifier's state (:func:`verifier.kernel.start`, :func:`verifier.kernel.advance`
-over :func:`verifier.records.type_event`)?  Not the layering: the import contracts in
-pyproject.toml let the viewer use the verifier as a library.  But the viewer must draw
-traces the verifier cannot follow, and the two states hold different things:
+Why not the verifier's state (:func:`graspcert.verifier.kernel.start`,
+:func:`graspcert.verifier.kernel.advance` over :func:`graspcert.verifier.records.type_event`)?  Not
+the layering: the import contracts in pyproject.toml let the viewer use the verifier as a library.
+But the viewer must draw traces the verifier cannot follow, and the two states hold different
+things:
 
-* the kernel starts from a typed header, and :func:`verifier.records.type_header` gives
+* the kernel starts from a typed header, and :func:`graspcert.verifier.records.type_header` gives
   none for a header without ``scenario.sensor`` or ``scenario.options`` (or any other
   scenario field it needs); the viewer still draws such a run whole;
 * ``advance`` takes only typed events, and the verifier's typing refuses events the
@@ -29,8 +29,8 @@ traces the verifier cannot follow, and the two states hold different things:
   path-changing points deduplicated per call) costs work on every event.
 
 The verifier is still the viewer's library for what it judges: the ground truth
-(:mod:`viewer.truth`) and the arm's kinematics (:mod:`viewer.spatial`), and with
-``--verify`` its report, whose violations :mod:`viewer.marks` draws.
+(:mod:`graspcert.viewer.truth`) and the arm's kinematics (:mod:`graspcert.viewer.spatial`), and with
+``--verify`` its report, whose violations :mod:`graspcert.viewer.marks` draws.
 """
 
 from __future__ import annotations

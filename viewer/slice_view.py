@@ -1,11 +1,11 @@
 """The slice through the robot, drawn: every ``slice/…`` entity (docs/viewer.md, "The slice").
 
-For a space of three joints or more.  :mod:`viewer.slices` says which plane a point
+For a space of three joints or more.  :mod:`graspcert.viewer.slices` says which plane a point
 lies in and what is true there; this module draws it: the box, axes and colour key, the
 plane the robot is in (its true obstacles, its known forbidden points, the line saying
 where the held joints are), and projected on it the robot, the plan, the trajectory,
 the path-changing points, B_T, q0, q^T, the grasp and the violations.  Each method is
-called by the handler of the event that changes what it draws (:mod:`viewer.events`).
+called by the handler of the event that changes what it draws (:mod:`graspcert.viewer.events`).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ lattice through the robot's current configuration q over two chosen joints ``a``
 ``b``: every other joint held at its value in q.  In that plane everything is exact:
 
 * the true obstacles of the plane, decided by the verifier's world model
-  (:mod:`viewer.truth`), as an image with one pixel per lattice point;
+  (:mod:`graspcert.viewer.truth`), as an image with one pixel per lattice point;
 * the known forbidden points that lie in the plane (the union of the Q(q^i) reported,
   which PI must avoid, Algorithm 1 STEP 3);
 * the robot itself, which is always in its own plane.
@@ -18,7 +18,7 @@ redraws the truth and the known points of the new plane at that move.  The curre
 plan, the trajectory, q0 and q^T are drawn as their projections on (a, b), since they
 leave the plane; docs/viewer.md says which entities are exact and which projected.
 
-Nothing here judges a trace.  The coordinates follow :class:`viewer.draw.Projection`
+Nothing here judges a trace.  The coordinates follow :class:`graspcert.viewer.draw.Projection`
 in 2-D: x = k[a] + 1/2 and y = (extent_b - 1 - k[b]) + 1/2, joint ``b`` growing upwards.
 """
 

@@ -1,12 +1,12 @@
 """The 3-D workspace of a ``urdf`` world, posed with the verifier's own kinematics.
 
-A trace of a spatial arm (docs/spatial.md, "The header") carries everything needed to
-draw the arm: the URDF text, the chain's ``base`` and ``tip``, the ``tool`` point, the
-held ``fixed_joints``, the lattice (joint value ``lower + k·step``), the obstacles
-(``box`` and ``sphere``) and the object with its tolerance.  :func:`read_scene` reads
-those from a header with :func:`verifier.world.urdf_reader.parse_urdf`, and :class:`Scene` poses the
-collision primitives (:meth:`SpatialArm.body_frames`) and the tool point
-(:meth:`SpatialArm.tip_frame`) for a batch of lattice points.
+A trace of a spatial arm (docs/spatial.md, "The header") carries everything needed to draw the arm:
+the URDF text, the chain's ``base`` and ``tip``, the ``tool`` point, the held ``fixed_joints``, the
+lattice (joint value ``lower + k·step``), the obstacles (``box`` and ``sphere``) and the object with
+its tolerance.  :func:`read_scene` reads those from a header with
+:func:`graspcert.verifier.world.urdf_reader.parse_urdf`, and :class:`Scene` poses the collision
+primitives (:meth:`SpatialArm.body_frames`) and the tool point (:meth:`SpatialArm.tip_frame`) for a
+batch of lattice points.
 
 This is drawing only, in float64: nothing here judges a configuration (that is the
 verifier's job, exactly).  A URDF cylinder is drawn as the capsule it is judged as

@@ -1,13 +1,13 @@
 """Ground truth for the viewer: the true obstacles and the arm, rebuilt from a trace header.
 
-The viewer does not use the producer.  It rebuilds the lattice and the world from the
-header with the verifier, used as a library: :func:`verifier.world.spec.type_header_and_world`
-types the header (its lattice) and its world (the :class:`~verifier.world.spec.WorldSpec`
-of the obstacles, the arm and the object), and :func:`verifier.world.build` gives the world
-that classifies lattice points and poses the arm.  A trace from another producer may
-name a robot kind the verifier does not evaluate (a real robot, say), or hold a world
-the verifier refuses to type; then there is no ground truth and the viewer draws only
-what the trace itself says (the known forbidden set, the paths, ...).
+The viewer does not use the producer.  It rebuilds the lattice and the world from the header with
+the verifier, used as a library: :func:`graspcert.verifier.world.spec.type_header_and_world` types
+the header (its lattice) and its world (the :class:`~graspcert.verifier.world.spec.WorldSpec` of the
+obstacles, the arm and the object), and :func:`graspcert.verifier.world.build` gives the world that
+classifies lattice points and poses the arm.  A trace from another producer may name a robot kind
+the verifier does not evaluate (a real robot, say), or hold a world the verifier refuses to type;
+then there is no ground truth and the viewer draws only what the trace itself says (the known
+forbidden set, the paths, ...).
 
 The world answers FREE or FORBIDDEN, decided exactly (for a planar arm: float64 where
 a proven margin settles it, else the verifier's exact path); UNSURE only for a
