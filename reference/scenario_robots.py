@@ -42,6 +42,7 @@ from graspcert.reference.urdf import (
     loads_urdf,
 )
 from graspcert.reference.urdf_arm import ChainJoint, UrdfArm
+from graspcert.reference.uris import UriError, resolve, this_process
 from graspcert.reference.world import (
     Ball,
     Box,
@@ -307,7 +308,15 @@ def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
         if not isinstance(text, str):
             raise ScenarioError("robot.urdf_text: expected the URDF document as a string")
         return text, name
-    path = builtin_path(name) if name in BUILTIN_ARMS else (folder or Path()) / name
+    if name in BUILTIN_ARMS:
+        path = builtin_path(name)
+    elif "://" in name:  # package:// or file://, found as ROS tools find them
+        try:
+            path = resolve(name, folder or Path(), this_process())
+        except UriError as e:
+            raise ScenarioError(f"robot.urdf: {e}") from None
+    else:
+        path = (folder or Path()) / name
     try:
         return file_text(path), name
     except FileProblem as e:
