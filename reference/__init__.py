@@ -10,11 +10,12 @@ planar arm's exact geometry in :mod:`graspcert.reference.arm_geometry` and
 :mod:`graspcert.reference.scenario_robots`, :mod:`graspcert.reference.scenario_targets`) and
 :mod:`graspcert.reference.algorithm` (the Algorithm, Algorithm 1, Procedure1, Procedure2).
 
-The ``urdf`` robot kind, a spatial arm read from URDF among boxes and spheres
-(docs/urdf.md, docs/spatial.md): :mod:`graspcert.reference.urdf` reads the file into the arm of
+The ``urdf`` robot kind, a spatial arm read from URDF among boxes and spheres (docs/urdf.md,
+docs/spatial.md): :mod:`graspcert.reference.urdf` reads the file into the arm of
 :mod:`graspcert.reference.urdf_arm` (the files a description names by URI are found by
-:mod:`graspcert.reference.uris`); :mod:`graspcert.reference.spatial` is its world, with what it
-judges (:mod:`graspcert.reference.spatial_bodies`), its error bounds
+:mod:`graspcert.reference.uris`, mesh files read exactly by :mod:`graspcert.reference.meshes`);
+:mod:`graspcert.reference.spatial` is its world, with what it judges
+(:mod:`graspcert.reference.spatial_bodies`), its error bounds
 (:mod:`graspcert.reference.spatial_bounds`), the geometry kernels in float64
 (:mod:`graspcert.reference.spatial_float`) and rigorously
 (:mod:`graspcert.reference.spatial_geometry`), the exact path's numbers and poses
