@@ -17,7 +17,7 @@ yourdfpy), all in CPU seconds (``time.process_time``), best of ``--repeat``:
 * ``run``: the Algorithm from q0 to its claim, writing the trace;
 * ``verify``: the trace checked with ground truth, and with ``--no-world``; their
   difference is what ground truth costs, and ``truth / run`` is its ratio to the
-  producer's time (load + run), the issue's aim being at most 0.5.
+  producer's time (load + run), the aim being at most 0.5.
 
 Results go to ``benchmarks/results/spatial.md`` with the command that produced them.
 """

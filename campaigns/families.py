@@ -1,7 +1,9 @@
 """Random scene families: many small scenarios, each fixed by (family, seed, index, params).
 
 A campaign's ``[generate]`` table asks a family for ``count`` scenes
-(docs/campaigns.md; this module's own account is docs/campaigns-families.md)::
+(docs/campaigns.md; this module's own account is docs/campaigns-families.md; it is over
+600 lines on purpose: each family's documented parameters stay beside the draft that
+uses them)::
 
     from graspcert.campaigns.families import FAMILIES, generate
     data = generate("planar-clutter", seed=1, index=17, params={"max_links": 3})

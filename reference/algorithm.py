@@ -5,16 +5,17 @@ labelled block.  Every action that the proof relies on is written to the trace
 (:class:`graspcert.traces.io.TraceWriter`) as it happens; the verifier re-checks them.
 
 The programs, restated in this project's words as numbered lines.  The code below
-and the verifier's checks (verifier/kernel.py) cite these labels; the paper's own
-step names are in brackets.
+and the verifier's checks (verifier/kernel.py) cite these labels (M the Algorithm, B
+Algorithm 1, P the Procedures, T the Theorem's proof); the paper's own step names are in
+brackets.
 
   The Algorithm: grasp the object at some point of B_T, or prove that none can be.
-    A0  If B_T is empty, stop: the object cannot be grasped.  Else let q^T be the
+    M0  If B_T is empty, stop: the object cannot be grasped.  Else let q^T be the
         first point of B_T.                                   [opening]
-    A1  The robot stands at q^c.  Run Algorithm 1 from q^c towards q^T.  If it
+    M1  The robot stands at q^c.  Run Algorithm 1 from q^c towards q^T.  If it
         finds q^T not forbidden, stop: grasped at the point reached.     [STEP 1]
-    A2  If B_T is now empty, stop: the object cannot be grasped.  Else let q^T
-        be the first point of B_T and go to A1.                          [STEP 2]
+    M2  If B_T is now empty, stop: the object cannot be grasped.  Else let q^T
+        be the first point of B_T and go to M1.                          [STEP 2]
 
   Algorithm 1 (from q^c towards q^T): is q^T reachable?
     B0  n := 0, q^n := q^c.
@@ -38,7 +39,7 @@ step names are in brackets.
   Why it ends (the Theorem's proof): T1 two path-changing points of one Algorithm 1
   call are distinct, since the later one's blocked neighbour was known when the path
   through it was planned otherwise; T2 so there are finitely many, X being a finite
-  lattice here; T3 each Algorithm 1 call removes q^T from B_T or grasps, so A1 runs
+  lattice here; T3 each Algorithm 1 call removes q^T from B_T or grasps, so M1 runs
   at most N_BT times; T4 a "forbidden" answer is true of q^T as seen from q^0 too
   (Note 2: the robot reached q^c through allowed points).
 
@@ -147,21 +148,21 @@ class Run:
     def algorithm(self) -> RunResult:
         """The Algorithm: explore the targets of B_T one Algorithm 1 call at a time."""
         self.trace.header(self._header())
-        if not self.targets:  # A0: N_BT = 0, the object cannot be grasped
+        if not self.targets:  # M0: N_BT = 0, the object cannot be grasped
             return self._end("cannot-grasp", None)
         q_t = self._select_target()
         while True:
-            # A1 (STEP 1): from the current configuration q^c, ask Algorithm 1 about q^T.
+            # M1 (STEP 1): from the current configuration q^c, ask Algorithm 1 about q^T.
             forbidden, reached = self.algorithm1(self.position, q_t)
             if not forbidden:
                 return self._end("grasped", reached)
-            # A2 (STEP 2): B_T empty -> the object cannot be grasped; else next target.
+            # M2 (STEP 2): B_T empty -> the object cannot be grasped; else next target.
             if not self.targets:
                 return self._end("cannot-grasp", None)
             q_t = self._select_target()
 
     def _select_target(self) -> Point:
-        """A0, A2: q^T := the first point of B_T (or, as an option, the nearest)."""
+        """M0, M2: q^T := the first point of B_T (or, as an option, the nearest)."""
         index = 0
         if self.scenario.options.target_order == "nearest":
             dist = [self.lattice.distance(self.position, t) for t in self.targets]

@@ -34,7 +34,8 @@ import graspcert
 from tests.support import ROOT
 
 FOLDERS = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns")
-TOP = ("cli", "api", "campaigns")  # above: graspcert/cli/, graspcert/api.py, campaigns/
+# above the floors: graspcert/cli/, graspcert/api.py, graspcert/authoring.py, campaigns/
+TOP = ("cli", "api", "authoring", "campaigns")
 
 # package -> the project packages it may not import (what pyproject.toml's contracts say)
 RULES: dict[str, tuple[str, ...]] = {
@@ -261,7 +262,7 @@ def test_the_tree_for_tools_is_the_installed_layout_with_links_or_copies(
     for f in (ROOT / "verifier").rglob("*.py"):
         twin = copied / "verifier" / f.relative_to(ROOT / "verifier")
         assert twin.read_bytes() == f.read_bytes(), twin
-    assert (copied / "cli.py").is_file() or (copied / "cli").is_dir()
+    assert (copied / "cli").is_dir() and not (copied / "cli.py").exists()
     assert not list(copied.rglob("__pycache__"))
 
 
@@ -274,3 +275,19 @@ def test_no_private_names_across_the_other_packages_files(folder: str) -> None:
     assert files
     for f in files:
         assert _private_uses(f, "graspcert") == [], f.relative_to(ROOT)
+
+
+PRODUCT = ("reference", "traces", "verifier", "viewer", "scenarios", "campaigns", "graspcert")
+MAX_LINES = 600
+
+
+def test_no_product_file_is_over_600_lines_without_a_reason_at_its_top() -> None:
+    """One idea per file: a module past about 600 lines says why in its docstring."""
+    long = {}
+    for folder in PRODUCT:
+        for f in sorted((ROOT / folder).rglob("*.py")):
+            n = len(f.read_text("utf-8").splitlines())
+            doc = ast.get_docstring(ast.parse(f.read_text("utf-8"))) or ""
+            if n > MAX_LINES and "over 600 lines" not in " ".join(doc.split()):
+                long[f.relative_to(ROOT).as_posix()] = n
+    assert long == {}

@@ -1,4 +1,4 @@
-"""Issue 18: extreme but legal numbers, judged by both sides as a slow exact oracle does.
+"""Extreme but legal numbers, judged by both sides as a slow exact oracle does.
 
 The model (docs/spatial.md, docs/model.md) gives every number the decimal of its
 float's shortest repr and every pose its exact real value; each side decides exactly
@@ -74,7 +74,7 @@ SEARCH = settings(deadline=None, derandomize=True, database=None,
                                          HealthCheck.data_too_large])
 BEYOND = "beyond the numbers judged"
 
-# ---------------------------------------------------------------- the issue's five scenes
+# ------------------------------------- the five scenes that once gave a false ACCEPTED
 
 
 def _arm1(axis: tuple[str, str, str]) -> Chain:
@@ -87,7 +87,7 @@ def _arm1(axis: tuple[str, str, str]) -> Chain:
 
 FLOOR = (((-1.0, -1.0, -1.0), (1.0, 1.0, -0.3)),)
 ARM1: dict[str, Any] = {"lower": (0.0, -1.0), "upper": (3.0, 1.0), "points": (7, 3)}
-ISSUE_SCENES = {
+FALSE_ACCEPT_SCENES = {
     # 1: the unit axis is (0, 1, 1)/√2; the float length is inf, the float axis 0
     "axis-overflow": Scene3(_arm1(("0", "1e154", "1e154")), **ARM1, boxes=FLOOR),
     # 2: squares subnormal; at j1 = 1.5 the sphere is 2.5 mm inside the box's top face
@@ -109,7 +109,7 @@ ISSUE_SCENES = {
         (0.0, -1.0), (1.0, 1.0), (3, 3),
         spheres=(((0.9989616922724581, -0.10988891504124669, 0.0), 0.05),)),
 }
-# further holes the search found (beyond the issue's five)
+# further holes the search found (beyond those five)
 FURTHER_SCENES = {
     # the squares of 1e-170 underflow to 0: both sides refused "the zero vector" for
     # the legal axis (1, 1, 1)/√3
@@ -175,11 +175,11 @@ def _codes(points: tuple[int, ...], rows: list[tuple[int, ...]]) -> list[int]:
 # ---------------------------------------------------------------- A. the urdf world
 
 
-@pytest.mark.parametrize("name", list(ISSUE_SCENES) + list(FURTHER_SCENES))
+@pytest.mark.parametrize("name", list(FALSE_ACCEPT_SCENES) + list(FURTHER_SCENES))
 def test_the_pinned_scenes_agree_with_the_oracle(name: str) -> None:
-    """The issue's five reproductions (on the sides' worlds; their traces are in
+    """The five scenes that once gave a false ACCEPTED (on the sides' worlds; their traces are in
     tests/verifier/test_extreme_numbers.py) and the further holes the search found."""
-    _agree_urdf({**ISSUE_SCENES, **FURTHER_SCENES}[name], broad=name != "axis-1e200")
+    _agree_urdf({**FALSE_ACCEPT_SCENES, **FURTHER_SCENES}[name], broad=name != "axis-1e200")
 
 
 @settings(SEARCH, max_examples=70)

@@ -8,18 +8,18 @@ memory mode), the current plan - plus what the proof reasons about: the
 path-changing points.  For every typed event the driver (:mod:`graspcert.verifier.checker`)
 runs, in this order:
 
-    check_format        1  A0-A2, B0-B4: the run has the Algorithm's shape (SHAPE)
+    check_format        1  M0-M2, B0-B4: the run has the Algorithm's shape (SHAPE)
     check_bounds        2  inequality (1): every point lies in X
     check_sensor        3  B1 (Algorithm 1 STEP 1): a sense at the robot, Q(c) within Y(c)
     check_static_world  4  conditions 3-4: no point both forbidden and allowed
     check_plan          5  B3 (STEP 3 result 1): the path PI returned
     check_follow        6  B4 (STEP 4): the moves follow the plan, stops are blocked
     check_distinct      7  T1-T2, the proof: path-changing points distinct, at most |known|
-    check_pruning       8  P1, P2 and the choice of q^T in A0/A2; N_BT
+    check_pruning       8  P1, P2 and the choice of q^T in M0/M2; N_BT
     check_certificate   9  B3 (STEP 3 result 2): the closed set behind "unreachable"
-    check_claim        10  A0-A2 and B4.1: the Algorithm's final message and the totals
+    check_claim        10  M0-M2 and B4.1: the Algorithm's final message and the totals
 
-The labels (A0 ... B4.2, P1, P2, T1-T4) are the numbered restatement of the paper's
+The labels (M0 ... B4.2, P1, P2, T1-T4) are the numbered restatement of the paper's
 programs at the top of reference/algorithm.py: the verifier shares no code with it,
 only those line labels, as the two read the same paper.
 
@@ -183,7 +183,7 @@ def start(hdr: Header) -> State:
 
 def check_format(st: State, ev: Event) -> Iterator[Bad]:
     """Invariant 1 "format" (``shape``, ``call-number``): the run has the Algorithm's shape
-    (A0-A2, B0-B4.2).
+    (M0-M2, B0-B4.2).
 
     The event must be one the Algorithm performs next (the Algorithm's STEP 1-2,
     Algorithm 1's STEP 1-4).  A misplaced event is charged to the invariant whose step
@@ -392,7 +392,7 @@ def check_distinct(st: State, ev: Event) -> Iterator[Bad]:
 
 def check_pruning(st: State, ev: Event) -> Iterator[Bad]:
     """Invariant 8 "pruning": P1 (Procedure1), P2 (Procedure2) and the choice of q^T in
-    A0 and A2.
+    M0 and M2.
 
     ``procedure1`` (preliminary condition 7, Algorithm 1 STEP 2) removes exactly the
     targets in the last Q, keeping B_T's order; ``procedure2`` (condition 8, STEP 3
@@ -482,7 +482,7 @@ def check_certificate(st: State, ev: Event) -> Iterator[Bad]:
 
 
 def check_claim(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariant 10 "claim": the Algorithm's final message (A0, A1 with B4.1, A2), and
+    """Invariant 10 "claim": the Algorithm's final message (M0, M1 with B4.1, M2), and
     the totals.
 
     ``grasp-target``, ``grasp-reached``: "grasped" only at a target of the current B_T

@@ -367,7 +367,7 @@ class Chain:
         return out
 
     def beyond_mimic_range(self, bound: Fraction = Fraction(10) ** 300) -> bool:
-        """The issue's one new refusal: a mimic-composed rule whose multiplier or
+        """The one refusal the extreme-numbers work added: a mimic-composed rule whose multiplier or
         offset exceeds 1e300 in magnitude."""
         by_name = {j.name: j for j in self.joints}
         return any(by_name[n].mimic is not None and (abs(g) > bound or abs(b) > bound)

@@ -1,4 +1,4 @@
-"""Issue 18 on the verifier's side, end to end through ``graspcert-verify``.
+"""Extreme but legal numbers on the verifier's side, end to end through ``graspcert-verify``.
 
 Extreme but legal URDF numbers broke the float passes: a false "grasped" was ACCEPTED.
 Each forged trace here is made the way tests/verifier/test_ground_truth_attacks.py

@@ -30,6 +30,7 @@ BROAD_ROWS = 256  # consecutive rows that share one broad-phase query
 U = 2.0 ** -53  # float64's unit roundoff
 TINY = 2.0 ** -1000  # per operation: more than any underflow's absolute error (2^-1074)
 LIBM = 2.0 ** -50  # numpy's cos and sin: within 4 ulps of 1 of the exact ones
+TOLERANCE = 1e-9  # the float passes: the relative margin beyond which they judge
 
 IntRows = npt.NDArray[np.int64]
 Verdicts = npt.NDArray[np.int8]

@@ -10,6 +10,9 @@ TOLERANCE = 1e-9 of the magnitudes involved, see :func:`_arm_error` and
 :mod:`graspcert.verifier.world.planar_exact` (interval signs, symbolic zero test).  UNSURE only
 where a sign is undecided at CAP_BITS bits (none expected).
 
+The file is over 600 lines on purpose: the float pass and the proof of its error bound
+(the margins) are read together, line against line.
+
 API of :class:`PlanarArmWorld` (besides ``classify``, ``margin``, ``tip_margin``,
 ``tip_gaps``, :func:`grasp_scan`):
 
@@ -48,6 +51,7 @@ from graspcert.verifier.world.common import (
     KEEP_UNDECIDED,
     LIBM,
     TINY,
+    TOLERANCE,
     UNSURE,
     Floats,
     IntRows,
@@ -71,7 +75,6 @@ from graspcert.verifier.world.planar_exact import (
 from graspcert.verifier.world.search import strides_of
 from graspcert.verifier.world.spec import WorldSpec
 
-TOLERANCE = 1e-9  # planar-arm float64 path: relative margin beyond which it judges
 ROUNDING = 1e-11  # planar-arm float64 path: an orientation's rounding, relative to scale²
 PRECISION_CAP = CAP_BITS  # planar-arm exact path: interval bits before a sign is undecided
 MAX_GRASP_SCAN = 20_000_000  # lattice points scanned for the grasps of an object

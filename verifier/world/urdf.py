@@ -62,6 +62,7 @@ from graspcert.verifier.world.common import (
     FREE,
     KEEP_UNDECIDED,
     START_BITS,
+    TOLERANCE,
     UNSURE,
     Floats,
     IntRows,
@@ -104,7 +105,6 @@ from graspcert.verifier.world.urdf_pairs import (
 from graspcert.verifier.world.urdf_reader import SpatialArm
 from graspcert.verifier.world.urdf_trig import NotRational, TrigSum
 
-TOLERANCE = 1e-9  # float64 pass: relative margin beyond which it judges
 ROUNDING = 1e-11  # float64 pass: bound on the rounding of a distance, relative to scale
 PRECISION_CAP = CAP_BITS  # interval bits before a test is undecided
 CHUNK = 4096  # configurations per float batch

@@ -78,12 +78,10 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from graspcert.verifier.lattice import Lattice
+from graspcert.verifier.world.common import LIBM, TINY, U
 from graspcert.verifier.world.urdf_numbers import CONSTANT_ERROR
 from graspcert.verifier.world.urdf_reader import SpatialArm
 
-U = 2.0 ** -53
-TINY = 2.0 ** -1000
-LIBM = 2.0 ** -50
 GAMMA3 = 3 * U / (1 - 3 * U)
 G = 3 * GAMMA3 + 9 * TINY
 ROT_ERROR = 3 * CONSTANT_ERROR  # a constant rotation, Frobenius (fact 2)
