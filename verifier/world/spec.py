@@ -145,7 +145,7 @@ def _planar_or_cspace(kind: str, robot: dict[str, Any], obstacles: Any, tspec: d
 
 
 URDF_ROBOT_KEYS = {"kind", "urdf", "urdf_text", "urdf_sha256", "base", "tip", "joints", "tool",
-                   "self_collision", "allowed_pairs", "fixed_joints"}
+                   "self_collision", "allowed_pairs", "fixed_joints", "srdf", "srdf_sha256"}
 
 
 def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
@@ -161,6 +161,12 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
     if extra:
         raise FormatError(f"{where}.{extra[0]}: unknown field")
     F.string(F.need(robot, "urdf", where), f"{where}.urdf")
+    # srdf, srdf_sha256: informational (the SRDF's pairs are in allowed_pairs)
+    if ("srdf" in robot) != ("srdf_sha256" in robot):
+        raise FormatError(f"{where}.srdf: srdf and srdf_sha256 come together")
+    for key in ("srdf", "srdf_sha256"):
+        if key in robot:
+            F.string(robot[key], f"{where}.{key}")
     text = F.string(F.need(robot, "urdf_text", where), f"{where}.urdf_text")
     digest = F.string(F.need(robot, "urdf_sha256", where), f"{where}.urdf_sha256")
     if hashlib.sha256(text.encode("utf-8")).hexdigest() != digest:
