@@ -144,10 +144,21 @@ def check(sc: Scenario) -> Check:
         ("lattice", f"{' × '.join(map(str, lat.points))} = {math.prod(lat.points):,} points "
                     f"(steps {steps}; {lat.adjacency} moves, {len(lat.moves)} neighbours)"),
         ("sensor", f"radius {sc.radius:g}: {len(sc.stencil):,} lattice points in the ball"),
-        ("start", f"lattice point {list(sc.q0)}, allowed"),
+        ("start", f"lattice point {list(sc.q0)}, allowed"
+                  + (f" (state {sc.start_state!r} of the SRDF)" if sc.start_state else "")),
         ("B_T", f"{len(sc.targets):,} target{'' if len(sc.targets) == 1 else 's'}"),
         ("options", ", ".join(f"{k} = {v}" for k, v in sc.options.as_dict().items())),
     ]
+    srdf = sc.robot.srdf if sc.robot is not None else None
+    if srdf is not None and sc.robot is not None:
+        out.facts.insert(3, ("srdf", (
+            f"{srdf.path}: {len(srdf.pairs) + srdf.dropped} disabled pairs; "
+            f"{len(srdf.pairs)} kept ({sc.robot.srdf_new} added to the allowed pairs), "
+            f"{srdf.dropped} dropped (a link outside the arm's body); "
+            f"{len(srdf.states)} states ({', '.join(sorted(srdf.states)) or 'none'})")))
+        if srdf.robot != sc.robot.arm.robot:
+            out.warnings.append(f"the SRDF {srdf.path} is for robot {srdf.robot!r}, the URDF "
+                                f"is {sc.robot.arm.robot!r}: is it the right file?")
     if not sc.targets:
         out.warnings.append("B_T is empty: the run will claim cannot-grasp at once")
     edge = [t for t in sc.targets

@@ -14,6 +14,7 @@ and B_T).  Their public names are re-exported here.
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,6 +47,7 @@ from graspcert.reference.scenario_robots import (
     read_urdf_robot,
     read_world,
 )
+from graspcert.reference.scenario_srdf import state_values
 from graspcert.reference.scenario_targets import (
     MAX_ENUMERATED,
     SNAP_TOLERANCE,
@@ -113,6 +115,8 @@ class Scenario:
     q0: Point
     targets: tuple[Point, ...]
     options: Options
+    robot: UrdfRobot | None = None  # a urdf robot as read (its SRDF, for check)
+    start_state: str | None = None  # the SRDF <group_state> the start came from
 
     def with_options(self, **changes: str) -> Scenario:
         """The same scenario with run options overridden (e.g. from the command line)."""
@@ -121,8 +125,7 @@ class Scenario:
         check_choice("options.target_order", opts.target_order, TARGET_ORDERS)
         check_choice("options.planner", opts.planner, PLANNERS)
         spec = {**self.spec, "options": opts.as_dict()}
-        return Scenario(self.name, spec, self.lattice, self.world, self.radius,
-                        self.stencil, self.q0, self.targets, opts)
+        return dataclasses.replace(self, spec=spec, options=opts)
 
 
 def parse(data: dict[str, Any], *, folder: str | Path | None = None,
@@ -143,7 +146,7 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
     desc = data.get("description", "")
     if not isinstance(desc, str):
         raise ScenarioError("description: expected a string")
-    lattice, world, robot_spec, obstacles = read_world(data, folder, on_stage)
+    lattice, world, robot_spec, obstacles, robot = read_world(data, folder, on_stage)
     se = table(data, "sensor", {"radius"})
     radius = positive("sensor.radius", require(se, "radius", "sensor"))
     try:
@@ -151,13 +154,13 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
         stencil = ball_stencil(lattice, radius)
     except StencilError as e:
         raise ScenarioError(f"sensor.radius: {e}") from None
-    st = table(data, "start", {"q"})
-    q_vals = numbers("start.q", require(st, "q", "start"), lattice.dim)
-    q0 = snap(lattice, "start.q", q_vals)
+    q_vals, q0, state = _read_start(data, lattice, robot)
     on_stage("checking the start")
     if bool(world.forbidden(np.array([q0], dtype=np.int64))[0]):
         why = world.explain(q0) if isinstance(world, SpatialArmWorld) else None
-        raise ScenarioError(f"start.q: the start configuration {list(q_vals)} is forbidden"
+        what = "start.q: the start configuration" if state is None else (
+            f"start.state: the start configuration {state!r}")
+        raise ScenarioError(f"{what} {list(q_vals)} is forbidden"
                             + (f": {why}" if why else ""))
     on_stage("forming B_T")
     targets, tspec = read_targets(data, lattice, world)
@@ -184,7 +187,33 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
         "targets": tspec,
         "options": options.as_dict(),
     }
-    return Scenario(name, spec, lattice, world, radius, stencil, q0, tuple(targets), options)
+    return Scenario(name, spec, lattice, world, radius, stencil, q0, tuple(targets), options,
+                    robot, state)
+
+
+def _read_start(data: dict[str, Any], lattice: Lattice, robot: UrdfRobot | None
+                ) -> tuple[tuple[float, ...], Point, str | None]:
+    """The start's joint values, its lattice point and the SRDF state it names (None
+    for ``start.q``): ``q`` or, with ``robot.srdf``, ``state``, never both."""
+    st = table(data, "start", {"q", "state"})
+    if "state" not in st:
+        q_vals = numbers("start.q", require(st, "q", "start"), lattice.dim)
+        return q_vals, snap(lattice, "start.q", q_vals), None
+    if "q" in st:
+        raise ScenarioError("start: give q or state, not both")
+    if robot is None or robot.srdf is None:
+        raise ScenarioError("start.state: needs robot.srdf (the SRDF whose <group_state> "
+                            "it names)")
+    state = st["state"]
+    q_vals = state_values(robot.srdf, state, robot.arm)
+    try:
+        q0 = snap(lattice, "start.state", q_vals)
+    except ScenarioError as e:  # "start.state[i]: ...": name the joint and the state
+        msg = str(e)
+        i = int(msg[len("start.state["):msg.index("]")])
+        raise ScenarioError(f"{msg} (joint {robot.arm.joints[i].name!r} of state "
+                            f"{state!r} in {robot.srdf.path})") from None
+    return q_vals, q0, str(state)
 
 
 def load(path: str | Path, on_stage: Stage = quiet) -> Scenario:

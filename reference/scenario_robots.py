@@ -32,6 +32,7 @@ from graspcert.reference.scenario_fields import (
     require,
     table,
 )
+from graspcert.reference.scenario_srdf import Srdf, header_srdf, read_srdf
 from graspcert.reference.sensor import World
 from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
 from graspcert.reference.urdf import (
@@ -61,17 +62,18 @@ MIN_LINK = 1e-100  # shortest planar-arm link: keeps every square of an arm leng
 
 def read_world(data: dict[str, Any], folder: str | Path | None = None,
                on_stage: Stage = quiet
-               ) -> tuple[Lattice, World, dict[str, Any], list[dict[str, Any]]]:
+               ) -> tuple[Lattice, World, dict[str, Any], list[dict[str, Any]], UrdfRobot | None]:
     """The lattice, the world, the header's ``robot`` and its ``obstacles`` (normalised)
-    of a scenario mapping; ``folder`` and ``on_stage`` as for ``scenario.parse``."""
+    of a scenario mapping, and the URDF robot read (None for the other kinds);
+    ``folder`` and ``on_stage`` as for ``scenario.parse``."""
     world: World
     if _robot_kind(data) == "urdf":
-        lattice, world, robot_spec, obstacles = _read_urdf_world(
+        lattice, world, robot_spec, obstacles, robot = _read_urdf_world(
             data, None if folder is None else Path(folder), on_stage)
-    else:
-        lattice = _read_lattice(data)
-        world, robot_spec, obstacles = _read_robot(data, lattice, on_stage)
-    return lattice, world, robot_spec, obstacles
+        return lattice, world, robot_spec, obstacles, robot
+    lattice = _read_lattice(data)
+    world, robot_spec, obstacles = _read_robot(data, lattice, on_stage)
+    return lattice, world, robot_spec, obstacles, None
 
 
 def _robot_kind(data: dict[str, Any]) -> str:
@@ -278,9 +280,10 @@ def _read_robot(
 # the urdf robot kind (docs/spatial.md, "Scenario keys" and "The header")
 
 URDF_KEYS = {"kind", "urdf", "base", "tip", "tool", "self_collision", "allowed_pairs",
-             "fixed_joints"}
-# what a trace header adds: its scenario can be parsed again (the text replaces the file)
-URDF_HEADER_KEYS = {"urdf_text", "urdf_sha256", "joints"}
+             "fixed_joints", "srdf"}
+# what a trace header adds: its scenario can be parsed again (the text replaces the
+# URDF file; with srdf_sha256 the SRDF is not read: its pairs are in allowed_pairs)
+URDF_HEADER_KEYS = {"urdf_text", "urdf_sha256", "joints", "srdf_sha256"}
 
 
 @dataclass(frozen=True)
@@ -292,6 +295,8 @@ class UrdfRobot:
     tool: tuple[float, float, float]
     self_collision: bool
     allowed_pairs: frozenset[frozenset[str]]
+    srdf: Srdf | None = None  # the SRDF read (None without one, or from a header)
+    srdf_new: int = 0  # its kept pairs not already allowed by allowed_pairs or covers
 
 
 def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
@@ -387,14 +392,25 @@ def read_urdf_robot(rb: dict[str, Any], folder: Path | None = None) -> UrdfRobot
         cover = {(min(a, b), max(a, b)) for a, b in BUILTIN_COVER_PAIRS[where]
                  if a in body and b in body}
         pairs = sorted(set(pairs) | cover)
+    srdf: Srdf | None = None
+    srdf_keys: dict[str, str] = {}
+    new = 0
+    if "srdf_sha256" in rb:  # a header: the pairs are in allowed_pairs already
+        name, digest = header_srdf(rb)
+        srdf_keys = {"srdf": name, "srdf_sha256": digest}
+    elif "srdf" in rb:
+        srdf = read_srdf(rb["srdf"], folder, arm, text)
+        new = len(set(srdf.pairs) - set(pairs))
+        pairs = sorted(set(pairs) | set(srdf.pairs))
+        srdf_keys = {"srdf": srdf.path, "srdf_sha256": srdf.sha256}
     spec = {
         "kind": "urdf", "urdf": where, "urdf_text": text, "urdf_sha256": sha,
         "base": base, "tip": tip, "joints": joints, "tool": list(tool),
         "self_collision": sc, "allowed_pairs": [list(p) for p in pairs],
-        "fixed_joints": fixed,
+        "fixed_joints": fixed, **srdf_keys,
     }
     return UrdfRobot(arm, spec, (tool[0], tool[1], tool[2]), sc,
-                     frozenset(frozenset(p) for p in pairs))
+                     frozenset(frozenset(p) for p in pairs), srdf, new)
 
 
 def _allowed_pairs(raw: object, arm: UrdfArm) -> list[tuple[str, str]]:
@@ -421,8 +437,9 @@ def _allowed_pairs(raw: object, arm: UrdfArm) -> list[tuple[str, str]]:
 
 def _read_urdf_world(
     data: dict[str, Any], folder: Path | None, on_stage: Stage = quiet
-) -> tuple[Lattice, SpatialArmWorld, dict[str, Any], list[dict[str, Any]]]:
-    """The lattice, world, header robot and obstacles of a ``kind = "urdf"`` scenario."""
+) -> tuple[Lattice, SpatialArmWorld, dict[str, Any], list[dict[str, Any]], UrdfRobot]:
+    """The lattice, world, header robot, obstacles and robot of a ``kind = "urdf"``
+    scenario."""
     rb = table(data, "robot", URDF_KEYS | URDF_HEADER_KEYS)
     robot = read_urdf_robot(rb, folder)
     lattice = _read_lattice(data, robot.arm.joints)
@@ -433,4 +450,4 @@ def _read_urdf_world(
         boxes=tuple(s for s in shapes if isinstance(s, ObstacleBox)),
         spheres=tuple(s for s in shapes if isinstance(s, ObstacleSphere)),
         self_collision=robot.self_collision, allowed_pairs=robot.allowed_pairs)
-    return lattice, world, robot.spec, norm
+    return lattice, world, robot.spec, norm, robot
