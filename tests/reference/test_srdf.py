@@ -171,6 +171,25 @@ def test_the_verifier_takes_the_srdf_keys_together(drop: str, tmp_path: Path) ->
     assert "scenario.robot.srdf: srdf and srdf_sha256 come together" in explain(bad)
 
 
+@pytest.mark.parametrize(("change", "ok"), [
+    ({}, True),
+    ({"srdf_sha256": "A" * 64}, False),  # not lowercase hex
+    ({"srdf": None}, False),  # the hash without the path
+    ({"srdf_sha256": None}, False),  # the path without the hash
+])
+def test_the_schema_states_the_srdf_keys(change: dict[str, Any], ok: bool,
+                                         tmp_path: Path) -> None:
+    recs = produce(parse(PANDA, folder=_folder(tmp_path)), tmp_path / "t.jsonl")
+    robot = recs[0]["scenario"]["robot"]
+    for k, v in change.items():
+        if v is None:
+            del robot[k]
+        else:
+            robot[k] = v
+    errors = list(jsonschema.Draft202012Validator(schema()).iter_errors(recs[0]))
+    assert (not errors) == ok, errors[:1]
+
+
 # ------------------------------------------------------------ the command line
 
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:
