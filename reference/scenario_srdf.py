@@ -20,6 +20,7 @@ from typing import Any
 
 from graspcert.reference.scenario_fields import NUMBER_LIMIT, ScenarioError
 from graspcert.reference.urdf_arm import UrdfArm
+from graspcert.reference.uris import UriError, resolve, this_process
 from graspcert.traces.files import FileProblem, file_text
 
 
@@ -69,7 +70,13 @@ def read_srdf(name: object, folder: Path | None, arm: UrdfArm, urdf_text: str) -
     """
     if not isinstance(name, str) or not name.strip():
         raise ScenarioError(f"robot.srdf: expected an SRDF file path, got {name!r}")
-    path = (folder or Path()) / name
+    if "://" in name:  # package:// or file://, found as ROS tools find them
+        try:
+            path = resolve(name, folder or Path(), this_process())
+        except UriError as e:
+            raise ScenarioError(f"robot.srdf: {e}") from None
+    else:
+        path = (folder or Path()) / name
     try:
         text = file_text(path)
     except FileProblem as e:
