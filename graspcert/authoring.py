@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from graspcert.reference.scenario import Scenario
+from graspcert.reference.scenario import Scenario, StartForbidden
 
 TEMPLATES: dict[str, str] = {
     "cspace": '''\
@@ -162,4 +162,27 @@ def check(sc: Scenario) -> Check:
         out.warnings.append(f"an object target on a lattice of {math.prod(lat.points):,} "
                             "points: finding B_T searches it, which can take a while; "
                             "list configurations or use fewer points")
+    return out
+
+
+def toml_pairs(pairs: list[list[str]]) -> str:
+    """``allowed_pairs = [...]`` as a line of TOML for ``[robot]``."""
+    inner = ", ".join("[" + ", ".join(f'"{n}"' for n in p) + "]" for p in pairs)
+    return f"allowed_pairs = [{inner}]"
+
+
+def start_meetings(e: StartForbidden) -> list[str]:
+    """What ``check`` prints for a forbidden start of a urdf arm: every pair that meets,
+    then an ``allowed_pairs`` line that allows the link pairs among them (those with an
+    obstacle need the start or the obstacle moved)."""
+    out = [f"{e.head}: {len(e.meetings)} pair{'' if len(e.meetings) == 1 else 's'} meet"]
+    out += [f"  - {m.phrase}" for m in e.meetings]
+    links = [m for m in e.meetings if m.links is not None]
+    if links:
+        out.append(f"  link pairs among them: {len(links)}; to allow them (links that may "
+                   "touch), put this in [robot]:")
+        out.append(f"    {toml_pairs(e.suggested_pairs())}")
+    if len(links) < len(e.meetings):
+        out.append(f"  pairs with an obstacle: {len(e.meetings) - len(links)}; move the start "
+                   "or the obstacle")
     return out

@@ -54,7 +54,7 @@ from graspcert.reference.scenario_targets import (
     subsample,
 )
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
-from graspcert.reference.spatial import SpatialArmWorld
+from graspcert.reference.spatial import Meeting, SpatialArmWorld
 from graspcert.traces.files import FileProblem, file_text
 
 __all__ = [
@@ -74,6 +74,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "Stage",
+    "StartForbidden",
     "UrdfRobot",
     "load",
     "parse",
@@ -85,6 +86,41 @@ __all__ = [
 MEMORY_MODES = ("persistent", "per-call")
 TARGET_ORDERS = ("first", "nearest")
 DEFAULT_PLANNER = "adaptive"  # PI's search (reference/planner.py, docs/model.md "PI")
+
+
+NAMED_MEETINGS = 3  # pairs a refused start names in its one line
+
+
+class StartForbidden(ScenarioError):
+    """A urdf scenario's start is forbidden: the one line names the first pairs that
+    meet and how many there are; ``meetings`` holds every one (``graspcert check`` lists
+    them), ``allowed`` the scenario's own ``allowed_pairs``."""
+
+    def __init__(self, head: str, meetings: list[Meeting],
+                 allowed: list[list[str]] | None = None) -> None:
+        self.head, self.meetings, self.allowed = head, list(meetings), list(allowed or [])
+        phrases = [m.phrase for m in self.meetings]
+        line = head + (f": {phrases[0]}" if phrases else "")
+        if len(phrases) > 1:
+            more = len(phrases) - NAMED_MEETINGS
+            line += ("; also " + "; ".join(phrases[1:NAMED_MEETINGS])
+                     + (f" and {more} more" if more > 0 else "")
+                     + f" ({len(phrases)} pairs in all; graspcert check lists every one)")
+        super().__init__(line)
+
+    def where(self, prefix: str) -> StartForbidden:
+        """The same refusal with its line prefixed (the file's name)."""
+        return StartForbidden(f"{prefix}: {self.head}", self.meetings, self.allowed)
+
+    def suggested_pairs(self) -> list[list[str]]:
+        """The scenario's ``allowed_pairs`` with every link pair that meets added."""
+        out = [list(p) for p in self.allowed]
+        have = {frozenset(p) for p in out}
+        for m in self.meetings:
+            if m.links is not None and frozenset(m.links) not in have:
+                have.add(frozenset(m.links))
+                out.append(list(m.links))
+        return out
 
 
 @dataclass(frozen=True)
@@ -156,9 +192,11 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
     q0 = snap(lattice, "start.q", q_vals)
     on_stage("checking the start")
     if bool(world.forbidden(np.array([q0], dtype=np.int64))[0]):
-        why = world.explain(q0) if isinstance(world, SpatialArmWorld) else None
-        raise ScenarioError(f"start.q: the start configuration {list(q_vals)} is forbidden"
-                            + (f": {why}" if why else ""))
+        head = f"start.q: the start configuration {list(q_vals)} is forbidden"
+        if not isinstance(world, SpatialArmWorld):
+            raise ScenarioError(head)
+        own = [list(p) for p in data["robot"].get("allowed_pairs", [])]  # as written
+        raise StartForbidden(head, world.meetings(q0), own)
     on_stage("forming B_T")
     targets, tspec = read_targets(data, lattice, world)
     op = data.get("options", {})
@@ -205,5 +243,7 @@ def load(path: str | Path, on_stage: Stage = quiet) -> Scenario:
         raise ScenarioError(f"{p}: not valid TOML ({str(e).splitlines()[0][:100]})") from None
     try:
         return parse(data, folder=p.parent, on_stage=on_stage)
+    except StartForbidden as e:
+        raise e.where(str(p)) from None
     except ScenarioError as e:
         raise ScenarioError(f"{p}: {e}") from None

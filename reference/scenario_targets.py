@@ -19,6 +19,7 @@ from graspcert.reference.lattice import Lattice, Point, exact
 from graspcert.reference.scenario_fields import ScenarioError, numbers, positive, require, table
 from graspcert.reference.sensor import World
 from graspcert.reference.spatial import SpatialArmWorld
+from graspcert.reference.spatial_grasp import Nearest
 from graspcert.reference.world import PlanarArmWorld
 
 SNAP_TOLERANCE = 1e-6  # of a lattice step
@@ -112,7 +113,12 @@ def read_targets(
         obj = numbers("targets.object", tg["object"], 3)
         tol = positive("targets.tolerance", require(tg, "tolerance", "targets"))
         # docs/spatial.md "B_T without a full scan": a pruned walk of the joint prefixes
-        targets = list(world.grasp_targets((obj[0], obj[1], obj[2]), tol))
+        near = Nearest()
+        targets = list(world.grasp_targets((obj[0], obj[1], obj[2]), tol, near))
+        if not targets:
+            raise ScenarioError(f"targets: the target list B_T is empty: no lattice "
+                                f"configuration puts the tool point within {tol:g} of "
+                                f"targets.object; {near.phrase()}")
         spec["object"] = list(obj)
         spec["tolerance"] = tol
     else:

@@ -58,6 +58,7 @@ from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
 from graspcert.reference.lattice import IntArray, Lattice, Point, exact
 from graspcert.reference.spatial_bodies import (
+    Meeting,
     ObstacleBox,
     ObstacleSphere,
     PairTest,
@@ -66,11 +67,11 @@ from graspcert.reference.spatial_bodies import (
 )
 from graspcert.reference.spatial_bounds import error_bounds
 from graspcert.reference.spatial_exact import ExactField
-from graspcert.reference.spatial_grasp import grasp_targets, grasps_from
+from graspcert.reference.spatial_grasp import Nearest, grasp_targets, grasps_from
 from graspcert.reference.spatial_poses import Poses, compose, rational_core
 from graspcert.reference.urdf_arm import UrdfArm
 
-__all__ = ["BLOCK", "BROAD_ROWS", "ObstacleBox", "ObstacleSphere", "SpatialArmWorld"]
+__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstacleSphere", "SpatialArmWorld"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -155,8 +156,8 @@ class SpatialArmWorld:
         rigid = [self._rigid(t) for t in tests]
         self._tests = tuple(t for t, r in zip(tests, rigid, strict=True) if not r)
         self._moving = _Pairs(self, self._tests)
-        self._always = self._first_rigid_meeting([t for t, r in zip(tests, rigid, strict=True)
-                                                  if r])
+        self._rigid_tests = [t for t, r in zip(tests, rigid, strict=True) if r]
+        self._always = self._first_rigid_meeting(self._rigid_tests)
 
     # --- set-up -----------------------------------------------------------------------
 
@@ -319,7 +320,11 @@ class SpatialArmWorld:
         return None
 
     def _first_rigid_meeting(self, tests: list[PairTest]) -> str | None:
-        """The phrase of the first of the rigid ``tests`` that meets, or None.
+        met = self._rigid_meetings(tests, first=True)
+        return met[0].phrase if met else None
+
+    def _rigid_meetings(self, tests: list[PairTest], first: bool = False) -> list[PairTest]:
+        """The rigid ``tests`` that meet (only the first with ``first``), in test order.
 
         Their answer is the same at every configuration (exactly), so the float pass
         at one lattice point (index 0) gives it where it is sure: its margins hold at
@@ -327,7 +332,7 @@ class SpatialArmWorld:
         obstacles most base-fixed pairs are plainly apart).  Without ``broad_phase``
         every one goes to the exact path, as before."""
         if not tests:
-            return None
+            return []
         if self.broad_phase:
             pairs = _Pairs(self, tests)
             row = np.zeros((1, self.lattice.dim), dtype=np.int64)
@@ -336,11 +341,14 @@ class SpatialArmWorld:
             hits = np.zeros((1, len(tests)), dtype=bool)
             unsure = ~hits
         zero = [Fraction(0)] * self.arm.n  # unused: no chain joint moves inside a group
+        out = []
         for i, t in enumerate(tests):
             if hits[0, i] or (unsure[0, i] and self._exact_any(
                     zero, [t], "every configuration") is not None):
-                return t.phrase
-        return None
+                out.append(t)
+                if first:
+                    break
+        return out
 
     # --- float pass -------------------------------------------------------------------
 
@@ -497,6 +505,37 @@ class SpatialArmWorld:
                 return t.phrase
         return None
 
+    def meetings(self, pt: Point) -> list[Meeting]:
+        """Every pair that meets at ``pt``, one per phrase, in test order: first those
+        that meet at every configuration, then the others (empty if ``pt`` is free)."""
+        out: dict[str, Meeting] = {}
+
+        def note(t: PairTest, always: bool) -> None:
+            phrase = t.phrase + (" (at every configuration)" if always else "")
+            a, b = self._bodies[t.a], self._bodies[t.b]
+            links = None
+            if a.prim >= 0 and b.prim >= 0:
+                la, lb = self.arm.primitives[a.prim].link, self.arm.primitives[b.prim].link
+                links = (min(la, lb), max(la, lb))
+            out.setdefault(t.phrase, Meeting(phrase, links))
+
+        for t in self._rigid_meetings(self._rigid_tests):
+            note(t, True)
+        k = tuple(int(v) for v in pt)
+        row = np.array([k], dtype=np.int64)
+        poses = self._poses(row)
+        ids = self._nearby(poses)
+        _, hits, unsure = self._float_pass(row, self._moving, ids, every=True, poses=poses)
+        values = self.exact_values(k)
+        for j, i in enumerate(ids.tolist()):
+            u: PairTest = self._tests[int(i)]
+            if u.phrase in out:
+                continue
+            if hits[0, j] or (unsure[0, j] and self._exact_any(
+                    values, [u], f"configuration {list(k)}") is not None):
+                note(u, False)
+        return list(out.values())
+
     def tool_points(self, pts: IntArray) -> FloatArray:
         """The tool point in the base frame, (m, 3), float64 (for display)."""
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
@@ -512,7 +551,9 @@ class SpatialArmWorld:
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
         return grasps_from(self, pts, self.tool_points(pts), obj, tolerance)
 
-    def grasp_targets(self, obj: tuple[float, float, float], tolerance: float) -> list[Point]:
+    def grasp_targets(self, obj: tuple[float, float, float], tolerance: float,
+                      near: Nearest | None = None) -> list[Point]:
         """Every lattice point that grasps ``obj``, in lexicographic order, by the pruned
-        walk of the joint prefixes (:func:`graspcert.reference.spatial_grasp.grasp_targets`)."""
-        return grasp_targets(self, obj, tolerance)
+        walk of the joint prefixes (:func:`graspcert.reference.spatial_grasp.grasp_targets`;
+        ``near`` is told how near the tool point came)."""
+        return grasp_targets(self, obj, tolerance, near)

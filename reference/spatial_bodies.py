@@ -75,6 +75,15 @@ class PairTest:
     root: int = 0
 
 
+@dataclass(frozen=True)
+class Meeting:
+    """A pair that meets at some configuration: its phrase, and for two links of the
+    arm their names (sorted; None for a link and an obstacle)."""
+
+    phrase: str
+    links: tuple[str, str] | None = None
+
+
 def arm_body(arm: UrdfArm, p: int) -> Body:
     """The body of the arm's primitive ``p``: a sphere is a point, a cylinder its axis
     segment (judged as its capsule), a box itself."""

@@ -18,7 +18,9 @@ counters ``exact_grasps`` and ``exact_checks`` it advances.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import TYPE_CHECKING
 
@@ -157,14 +159,37 @@ def _walk_plan(world: SpatialArmWorld) -> tuple[list[int], list[FloatArray], lis
     return chain, fixed, reach
 
 
+@dataclass
+class Nearest:
+    """How near the tool point came to the object in a B_T walk (float64, for a
+    message): ``examined`` full configurations were judged, the nearest at ``distance``;
+    ``bound`` is a lower bound on the distance at the configurations pruned unseen
+    (inf when none was)."""
+
+    examined: int = 0
+    distance: float = math.inf
+    bound: float = math.inf
+
+    def phrase(self) -> str:
+        """What a refusal of an empty B_T says about how far off the object is."""
+        if self.examined:
+            return (f"the nearest the tool point comes to the object is "
+                    f"{self.distance:.4g} m, over the {self.examined:,} configurations "
+                    "the walk examined")
+        return (f"the tool point stays at least {self.bound:.4g} m from the object at every "
+                "configuration (each joint prefix was dropped as out of reach)")
+
+
 def grasp_targets(world: SpatialArmWorld, obj: tuple[float, float, float],
-                  tolerance: float) -> list[Point]:
+                  tolerance: float, near: Nearest | None = None) -> list[Point]:
     """Every lattice point that grasps ``obj``, in lexicographic order, found by
     walking joint prefixes and dropping those that cannot reach (docs/spatial.md,
     "B_T without a full scan"): after joints 1…k are fixed, the origin of joint
     k+1's frame is fixed and the tool point lies within R_k of it; a prefix is
     dropped only when it is farther than R_k + tolerance by more than the float
-    margin.  The full points left are judged by :func:`grasps_from` (exactly)."""
+    margin.  The full points left are judged by :func:`grasps_from` (exactly).  ``near``,
+    if given, is told how near the tool point came (:class:`Nearest`)."""
+    near = Nearest() if near is None else near
     chain, fixed, reach = _walk_plan(world)
     lat = world.lattice
     objv = np.array(obj, dtype=np.float64)
@@ -178,8 +203,12 @@ def grasp_targets(world: SpatialArmWorld, obj: tuple[float, float, float],
             lat.points[k], dtype=np.float64) * lat.steps_f[k])
             for k, li in enumerate(chain)]
         for rows, frames in _walk(0, prefixes, poses, chain, fixed, reach, motions, objv, tol,
-                                  m1):
+                                  m1, near):
             tool = frames[:, :3, :3] @ np.array(world.tool) + frames[:, :3, 3]
+            if len(rows):
+                gap = np.sqrt(np.einsum("ni,ni->n", tool - objv, tool - objv))
+                near.examined += len(rows)
+                near.distance = min(near.distance, float(np.nanmin(gap, initial=math.inf)))
             ok = grasps_from(world, rows, tool, obj, tolerance)
             found.extend(tuple(int(v) for v in r) for r in rows[ok])
     return found
@@ -187,7 +216,8 @@ def grasp_targets(world: SpatialArmWorld, obj: tuple[float, float, float],
 
 def _walk(k: int, prefixes: IntArray, poses: FloatArray, chain: list[int],
           fixed: list[FloatArray], reach: list[float], motions: list[FloatArray],
-          obj: FloatArray, tol: float, m1: float) -> Iterator[tuple[IntArray, FloatArray]]:
+          obj: FloatArray, tol: float, m1: float,
+          near: Nearest) -> Iterator[tuple[IntArray, FloatArray]]:
     """Yield (full index rows, tip poses) in lexicographic order."""
     n = len(chain)
     frames = poses @ fixed[k]
@@ -199,7 +229,10 @@ def _walk(k: int, prefixes: IntArray, poses: FloatArray, chain: list[int],
     # origin is within m1/16 of the exact one; NaN or inf keeps the prefix
     bound = reach[k] + tol + m1
     with np.errstate(over="ignore", invalid="ignore"):
-        keep = ~(np.einsum("ni,ni->n", w, w) > bound * bound)
+        d2 = np.einsum("ni,ni->n", w, w)
+        keep = ~(d2 > bound * bound)
+        if not keep.all():
+            near.bound = min(near.bound, float(np.min(np.sqrt(d2[~keep]))) - reach[k])
     prefixes, frames = prefixes[keep], frames[keep]
     p = len(motions[k])
     step = max(1, WALK_CHUNK // p)
@@ -209,4 +242,4 @@ def _walk(k: int, prefixes: IntArray, poses: FloatArray, chain: list[int],
         rows = np.concatenate([np.repeat(pre, p, axis=0),
                                np.tile(np.arange(p, dtype=np.int64), len(pre))[:, None]],
                               axis=1)
-        yield from _walk(k + 1, rows, moved, chain, fixed, reach, motions, obj, tol, m1)
+        yield from _walk(k + 1, rows, moved, chain, fixed, reach, motions, obj, tol, m1, near)

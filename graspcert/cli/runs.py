@@ -14,20 +14,21 @@ from pathlib import Path
 
 from graspcert import scenarios
 from graspcert.api import load_scenario
-from graspcert.authoring import check, template
+from graspcert.authoring import check, start_meetings, template
 from graspcert.cli import view
 from graspcert.cli.policy import (
     UsageError,
     check_out,
     default_path,
     given,
+    json_status,
     not_a_scenario,
     safe_name,
     scenario_file,
 )
 from graspcert.cli.progress import LoadProgress, shown
 from graspcert.cli.running import do_run
-from graspcert.reference.scenario import Scenario
+from graspcert.reference.scenario import Scenario, StartForbidden
 
 
 def output_path(arg: str | None, sc: Scenario, sc_file: Path | None = None,
@@ -117,8 +118,19 @@ def cmd_new(a: argparse.Namespace) -> int:
 
 def cmd_check(a: argparse.Namespace) -> int:
     """``graspcert check FILE`` (``run --dry-run``): load and validate a scenario, print
-    what a run would use and any warning; nothing is run or written."""
-    sc = load_scenario(a.scenario)
+    what a run would use and any warning; nothing is run or written.  A forbidden start
+    of a urdf arm lists every pair that meets (stdout) before its one line (stderr)."""
+    try:
+        sc = load_scenario(a.scenario)
+    except StartForbidden as e:
+        if a.json:
+            json_status("BAD-INPUT", 2, str(e), meetings=[
+                {"phrase": m.phrase, "links": list(m.links) if m.links else None}
+                for m in e.meetings], allowed_pairs=e.suggested_pairs())
+            print(f"graspcert: error: {e}", file=sys.stderr)
+            return 2
+        print("\n".join(start_meetings(e)))
+        raise
     rep = check(sc)
     if a.json:
         print(json.dumps({"status": "VALID", "exit": 0, "scenario": a.scenario,
