@@ -56,6 +56,7 @@ from graspcert.reference.urdf_arm import (
     UrdfArm,
     step_motions,
 )
+from graspcert.reference.urdf_check import check_structure
 
 __all__ = [
     "ACTUATED",
@@ -219,6 +220,7 @@ def loads_urdf(text: str | bytes, base: str, tip: str,
                where: str = "URDF") -> UrdfArm:
     """Build the arm from a URDF document given as text."""
     data = text.encode("utf-8") if isinstance(text, str) else text
+    check_structure(data, where)
     robot = _parse(data, where)
     return _build(robot, base, tip, dict(fixed_joints or {}), where, _exact_origins(data))
 

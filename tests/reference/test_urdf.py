@@ -328,7 +328,7 @@ VISUAL = '<visual><geometry><mesh filename="package://x/m.dae"/></geometry></vis
     (robot(link("a") + link("b", '<collision><geometry><sphere radius="0"/></geometry>'
                                  '</collision>') + joint("j", "revolute", "a", "b")),
      "a", "b", None, "positive"),
-    ("<robot><link name='a'>", "a", "a", None, "not a readable URDF"),
+    ("<robot><link name='a'>", "a", "a", None, "not readable XML"),
 ])
 def test_refusals_are_one_line(text: str, base: str, tip: str,
                                fixed: dict[str, float] | None, match: str) -> None:
