@@ -16,8 +16,8 @@ One module per idea:
 * :mod:`.progress`: the progress lines of a long load or run, when stderr is a terminal;
 * :mod:`.running`: one run as the commands make it (interrupts, its summary);
 * one module per command group: :mod:`.runs` (``run``, ``new``, ``check``,
-  ``scenarios``), :mod:`.view` (``view``, ``demo``, ``run --view``), :mod:`.verify`
-  (``verify``), :mod:`.campaign` (``campaign``).
+  ``scenarios``), :mod:`.placing` (``fk``), :mod:`.view` (``view``, ``demo``,
+  ``run --view``), :mod:`.verify` (``verify``), :mod:`.campaign` (``campaign``).
 
 Start-up stays light (``graspcert --version`` and a small run): Rerun and the viewer,
 the verifier, and the campaign machinery (multiprocessing, Dask, matplotlib) are

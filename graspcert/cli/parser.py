@@ -9,13 +9,13 @@ from __future__ import annotations
 import argparse
 from typing import NoReturn
 
-from graspcert.cli import campaign, runs, verify, view
+from graspcert.cli import campaign, placing, runs, verify, view
 from graspcert.cli.policy import UsageError
 from graspcert.reference import __version__
 from graspcert.reference.planner import PLANNERS
 from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS
 
-DESCRIPTION = ("The graspcert command: run scenarios, list, write and check them, run the "
+DESCRIPTION = ("The graspcert command: run scenarios, list, write, check and place them, run the "
                "demo, view a trace in Rerun, run campaigns of verified runs, and (graspcert "
                "verify) hand a trace to graspcert-verify.")
 
@@ -62,12 +62,24 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument("file", help="the scenario file to write (NAME.toml)")
     n.add_argument("--robot", choices=("cspace", "planar-arm", "urdf"), default="planar-arm",
                    help="the robot kind (default planar-arm)")
+    n.add_argument("--urdf", metavar="PATH", help="with --robot urdf: your arm's URDF file; "
+                   "the template names its joints, limits and tip, the object at the "
+                   "start's tool point")
+    n.add_argument("--tip", metavar="LINK", help="with --urdf: the tip link (default: the "
+                   "last link of the longest chain from the root)")
     n.add_argument("--force", action="store_true", help="write over an existing file")
     n.set_defaults(func=runs.cmd_new)
     ck = sub.add_parser("check", help="validate a scenario and print what a run would use")
     ck.add_argument("scenario", help="a scenario file, or a built-in name")
     ck.add_argument("--json", action="store_true", help="print one JSON object")
     ck.set_defaults(func=runs.cmd_check)
+    fk = sub.add_parser("fk", help="where the tool point and the links are, at the start or "
+                        "at given joint values (to place a scene)")
+    fk.add_argument("scenario", help="a scenario file, or a built-in name")
+    fk.add_argument("--q", metavar="V1,V2,...", help="the joint values, one per joint, "
+                    "inside X (default: the scenario's start.q)")
+    fk.add_argument("--json", action="store_true", help="print one JSON object")
+    fk.set_defaults(func=placing.cmd_fk)
     d = sub.add_parser("demo", help="run the default built-in scenario")
     d.add_argument("--dir", default="graspcert-demo", help="output folder (default graspcert-demo)")
     d.add_argument("--force", action="store_true", help=_FORCE_HELP)

@@ -6,7 +6,7 @@ which files it may write.
   :class:`~graspcert.reference.scenario.ScenarioError`, a file that cannot be read); a
   sign the exact geometry left undecided is 3; Ctrl-C or SIGTERM is 130
   (:func:`exit_status`).
-* **``--json``: one object, whatever happens.**  ``run``, ``check`` and ``scenarios``
+* **``--json``: one object, whatever happens.**  ``run``, ``check``, ``scenarios`` and ``fk``
   with ``--json`` print exactly one JSON object on stdout, errors too
   (:func:`json_status`: the status, the exit status and the message of stderr).
 * **Writing over files.**  An output must be a regular file (not a folder, a named pipe
@@ -33,7 +33,7 @@ from graspcert.reference.scenario import ScenarioError
 from graspcert.traces.files import not_regular
 from graspcert.traces.io import starts_as_trace
 
-JSON_COMMANDS = ("run", "check", "scenarios")  # the commands whose --json is one object
+JSON_COMMANDS = ("run", "check", "scenarios", "fk")  # the commands whose --json is one object
 
 
 class UsageError(Exception):

@@ -102,7 +102,8 @@ def cmd_scenarios(a: argparse.Namespace) -> int:
 
 
 def cmd_new(a: argparse.Namespace) -> int:
-    """``graspcert new FILE --robot KIND``: a commented scenario that runs as it is."""
+    """``graspcert new FILE --robot KIND``: a commented scenario that runs as it is
+    (``--robot urdf --urdf PATH``: for that arm, :mod:`graspcert.template_urdf`)."""
     out = Path(a.file)
     if out.suffix != ".toml":
         raise UsageError(f"{out}: a scenario file name ends in .toml")
@@ -111,7 +112,18 @@ def cmd_new(a: argparse.Namespace) -> int:
     if out.exists() and not out.is_file():
         raise UsageError(f"{out}: exists and is not a regular file")
     name = re.sub(r"[^A-Za-z0-9._-]+", "-", out.stem).strip("-") or "my-scene"
-    out.write_text(template(a.robot, name, str(out)), encoding="utf-8")
+    if a.urdf is not None and a.robot != "urdf":
+        raise UsageError("--urdf: only with --robot urdf")
+    if a.tip is not None and a.urdf is None:
+        raise UsageError("--tip: only with --urdf (the built-in arm's tip is fixed)")
+    if a.urdf is not None:
+        if not out.parent.is_dir():
+            raise UsageError(f"{out}: folder {out.parent} does not exist")
+        from graspcert.template_urdf import urdf_template
+        text = urdf_template(name, out, str(given("--urdf", a.urdf, "path")), a.tip)
+    else:
+        text = template(a.robot, name, str(out))
+    out.write_text(text, encoding="utf-8")
     print(f"wrote {out} (a {a.robot} scenario); run it with: graspcert run {out}")
     return 0
 
