@@ -131,8 +131,12 @@ def forward(sc: Scene, q: list[float]) -> dict[str, Any]:
 def lines(sc: Scene, fk: dict[str, Any], source: str) -> list[str]:
     """``graspcert fk`` 's text: one line per point, in the scenario's frame."""
 
+    def one(c: float) -> str:
+        t = f"{c:.6f}"
+        return t[1:] if t == "-0.000000" else t  # a rounding of zero prints as zero
+
     def f(v: list[float]) -> str:
-        return "[" + ", ".join(f"{c:.6f}" for c in v) + "]"
+        return "[" + ", ".join(one(c) for c in v) + "]"
 
     qs = ", ".join(f"{c:g}" for c in fk["q"])
     if fk["robot"] == "urdf":

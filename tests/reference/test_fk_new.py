@@ -124,8 +124,13 @@ def test_fk_of_a_planar_arm(tmp_path: Path) -> None:
             [np.cos(0.5) + 0.8 * np.cos(0.2), np.sin(0.5) + 0.8 * np.sin(0.2)]]
     assert links == tomllib.loads((tmp_path / "p.toml").read_text())["robot"]["links"]
     assert np.allclose(fk["joint_positions"] + [fk["tip"]], want, rtol=0, atol=1e-12)
-    r = _cli("fk", "p.toml", cwd=tmp_path)
-    assert r.returncode == 0 and "tip" in r.stdout
+    r = _cli("fk", "p.toml", "--q", "0,0", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[1:] == ["  joint 0  [0.000000, 0.000000]",
+                                         "  joint 1  [1.000000, 0.000000]",
+                                         "  tip      [1.800000, 0.000000]"]
+    r = _cli("fk", "p.toml", "--q", "1.5707964,0", cwd=tmp_path)  # x = cos(q) = -3.3e-8
+    assert r.returncode == 0 and "-0.000000" not in r.stdout, r.stdout
 
 
 def test_fk_of_a_cspace_robot_is_refused(tmp_path: Path) -> None:
