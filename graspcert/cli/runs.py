@@ -14,20 +14,21 @@ from pathlib import Path
 
 from graspcert import scenarios
 from graspcert.api import load_scenario
-from graspcert.authoring import check, template
+from graspcert.authoring import check, start_meetings, template
 from graspcert.cli import view
 from graspcert.cli.policy import (
     UsageError,
     check_out,
     default_path,
     given,
+    json_status,
     not_a_scenario,
     safe_name,
     scenario_file,
 )
 from graspcert.cli.progress import LoadProgress, shown
 from graspcert.cli.running import do_run
-from graspcert.reference.scenario import Scenario
+from graspcert.reference.scenario import Scenario, StartForbidden
 
 
 def output_path(arg: str | None, sc: Scenario, sc_file: Path | None = None,
@@ -101,7 +102,8 @@ def cmd_scenarios(a: argparse.Namespace) -> int:
 
 
 def cmd_new(a: argparse.Namespace) -> int:
-    """``graspcert new FILE --robot KIND``: a commented scenario that runs as it is."""
+    """``graspcert new FILE --robot KIND``: a commented scenario that runs as it is
+    (``--robot urdf --urdf PATH``: for that arm, :mod:`graspcert.template_urdf`)."""
     out = Path(a.file)
     if out.suffix != ".toml":
         raise UsageError(f"{out}: a scenario file name ends in .toml")
@@ -110,15 +112,37 @@ def cmd_new(a: argparse.Namespace) -> int:
     if out.exists() and not out.is_file():
         raise UsageError(f"{out}: exists and is not a regular file")
     name = re.sub(r"[^A-Za-z0-9._-]+", "-", out.stem).strip("-") or "my-scene"
-    out.write_text(template(a.robot, name, str(out)), encoding="utf-8")
+    if a.urdf is not None and a.robot != "urdf":
+        raise UsageError("--urdf: only with --robot urdf")
+    if a.tip is not None and a.urdf is None:
+        raise UsageError("--tip: only with --urdf (the built-in arm's tip is fixed)")
+    if a.urdf is not None:
+        if not out.parent.is_dir():
+            raise UsageError(f"{out}: folder {out.parent} does not exist")
+        from graspcert.template_urdf import urdf_template
+        text = urdf_template(name, out, str(given("--urdf", a.urdf, "path")), a.tip)
+    else:
+        text = template(a.robot, name, str(out))
+    out.write_text(text, encoding="utf-8")
     print(f"wrote {out} (a {a.robot} scenario); run it with: graspcert run {out}")
     return 0
 
 
 def cmd_check(a: argparse.Namespace) -> int:
     """``graspcert check FILE`` (``run --dry-run``): load and validate a scenario, print
-    what a run would use and any warning; nothing is run or written."""
-    sc = load_scenario(a.scenario)
+    what a run would use and any warning; nothing is run or written.  A forbidden start
+    of a urdf arm lists every pair that meets (stdout) before its one line (stderr)."""
+    try:
+        sc = load_scenario(a.scenario)
+    except StartForbidden as e:
+        if a.json:
+            json_status("BAD-INPUT", 2, str(e), meetings=[
+                {"phrase": m.phrase, "links": list(m.links) if m.links else None}
+                for m in e.meetings], allowed_pairs=e.suggested_pairs())
+            print(f"graspcert: error: {e}", file=sys.stderr)
+            return 2
+        print("\n".join(start_meetings(e)))
+        raise
     rep = check(sc)
     if a.json:
         print(json.dumps({"status": "VALID", "exit": 0, "scenario": a.scenario,
