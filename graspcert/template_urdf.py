@@ -75,8 +75,25 @@ def _list(vs: list[float]) -> str:
     return "[" + ", ".join(_num(v) for v in vs) + "]"
 
 
-def urdf_template(name: str, file: Path, urdf: str, tip: str | None) -> str:
-    """The template's text, parsed once to make sure it runs."""
+def _relative(path: Path, file: Path) -> str:
+    """``path`` as the scenario ``file`` names it: relative to its folder if it can be."""
+    try:
+        return os.path.relpath(path.resolve(), file.resolve().parent)
+    except ValueError:  # another drive
+        return str(path.resolve())
+
+
+def urdf_template(name: str, file: Path, urdf: str, tip: str | None,
+                  srdf: str | None = None) -> str:
+    """The template's text, parsed once to make sure it runs; ``srdf``, an SRDF whose
+    disabled pairs the arm's allowed pairs take (docs/scenarios.md, ``robot.srdf``)."""
+    srdf_line = ""
+    if srdf is not None:
+        srdf_path = Path(srdf)
+        if not srdf_path.is_file():
+            raise ScenarioError(f"--srdf: {srdf_path}: no such file")
+        srdf_line = (f"srdf = {json.dumps(_relative(srdf_path, file))}"
+                     "   # its disabled pairs are allowed pairs\n")
     path = Path(urdf)
     try:
         text = file_text(path)
@@ -99,10 +116,7 @@ def urdf_template(name: str, file: Path, urdf: str, tip: str | None) -> str:
     start = [lo + (points // 2) * ((hi - lo) / (points - 1)) for lo, hi in
              zip(lower, upper, strict=True)]
     step = max((hi - lo) / (points - 1) for lo, hi in zip(lower, upper, strict=True))
-    try:
-        rel = os.path.relpath(path.resolve(), file.resolve().parent)
-    except ValueError:  # another drive
-        rel = str(path.resolve())
+    rel = _relative(path, file)
     joints = "\n".join(textwrap.wrap(", ".join(j.name for j in arm.joints), 80,
                                       initial_indent="#   ", subsequent_indent="#   "))
 
@@ -136,7 +150,7 @@ base = {json.dumps(base)}
 tip = {json.dumps(tip)}
 tool = [0.0, 0.0, 0.0]        # the tool point in the tip link's frame
 self_collision = true
-{allowed}
+{srdf_line}{allowed}
 # [[obstacles]]               # a box: its lowest and highest corners (base frame)
 # box = {{ lower = [0.4, -0.2, 0.0], upper = [0.5, 0.2, 0.3] }}
 # [[obstacles]]

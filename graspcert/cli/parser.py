@@ -67,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "start's tool point")
     n.add_argument("--tip", metavar="LINK", help="with --urdf: the tip link (default: the "
                    "last link of the longest chain from the root)")
+    n.add_argument("--srdf", metavar="PATH", help="with --urdf: the arm's SRDF, whose "
+                   "disabled pairs become allowed pairs")
     n.add_argument("--force", action="store_true", help="write over an existing file")
     n.set_defaults(func=runs.cmd_new)
     ck = sub.add_parser("check", help="validate a scenario and print what a run would use")

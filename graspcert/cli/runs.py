@@ -116,11 +116,14 @@ def cmd_new(a: argparse.Namespace) -> int:
         raise UsageError("--urdf: only with --robot urdf")
     if a.tip is not None and a.urdf is None:
         raise UsageError("--tip: only with --urdf (the built-in arm's tip is fixed)")
+    if a.srdf is not None and a.urdf is None:
+        raise UsageError("--srdf: only with --urdf")
     if a.urdf is not None:
         if not out.parent.is_dir():
             raise UsageError(f"{out}: folder {out.parent} does not exist")
         from graspcert.template_urdf import urdf_template
-        text = urdf_template(name, out, str(given("--urdf", a.urdf, "path")), a.tip)
+        text = urdf_template(name, out, str(given("--urdf", a.urdf, "path")), a.tip,
+                             None if a.srdf is None else str(given("--srdf", a.srdf, "path")))
     else:
         text = template(a.robot, name, str(out))
     out.write_text(text, encoding="utf-8")

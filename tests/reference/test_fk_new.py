@@ -26,7 +26,7 @@ from graspcert.authoring import template
 from graspcert.placing import forward, joint_values, scene
 from graspcert.reference.urdf import BUILTIN_ARMS, builtin_path
 from graspcert.verifier.world.urdf_reader import parse_urdf
-from tests.support import subprocess_env
+from tests.support import ROOT, subprocess_env
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -192,6 +192,9 @@ def test_new_from_a_urdf_tip_is_the_longest_chain_or_named(tmp_path: Path) -> No
     (["--robot", "urdf", "--urdf", "nameless.urdf", "--tip", "x"], "no name attribute"),
     (["--robot", "cspace", "--urdf", "nameless.urdf"], "--urdf: only with --robot urdf"),
     (["--robot", "urdf", "--tip", "l"], "--tip: only with --urdf"),
+    (["--robot", "urdf", "--srdf", "a.srdf"], "--srdf: only with --urdf"),
+    (["--robot", "urdf", "--urdf", "nameless.urdf", "--srdf", "none.srdf"],
+     "--srdf: none.srdf: no such file"),
 ])
 def test_new_from_a_bad_urdf_is_one_line_and_writes_nothing(args: list[str], needle: str,
                                                             tmp_path: Path) -> None:
@@ -217,3 +220,20 @@ def test_the_default_tip_ends_the_longest_chain() -> None:
     body += joint("jd1", "revolute", "b", "d1") + joint("jd2", "revolute", "d1", "d2")
     body += joint("jd3", "revolute", "d2", "d3")
     assert longest_chain_tip(robot(body), "r.urdf") == ("b", "c3")
+
+
+def test_new_from_a_urdf_with_its_srdf(tmp_path: Path) -> None:
+    """``--srdf``: the template names the SRDF (relative to it), whose disabled pairs the
+    arm's allowed pairs take; what it writes checks."""
+    shutil.copy(builtin_path("panda"), tmp_path / "robot.urdf")
+    shutil.copy(ROOT / "tests" / "data" / "panda.srdf", tmp_path / "robot.srdf")
+    (tmp_path / "scenes").mkdir()
+    r = _cli("new", "scenes/mine.toml", "--robot", "urdf", "--urdf", "robot.urdf", "--srdf",
+             "robot.srdf", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    data: dict[str, Any] = tomllib.loads((tmp_path / "scenes" / "mine.toml").read_text())
+    assert data["robot"]["srdf"] == "../robot.srdf"
+    ck = _cli("check", "scenes/mine.toml", cwd=tmp_path)
+    assert ck.returncode == 0, ck.stderr
+    assert any(x.strip().startswith("srdf") and "disabled pairs" in x
+               for x in ck.stdout.splitlines()), ck.stdout
