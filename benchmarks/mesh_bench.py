@@ -14,8 +14,6 @@ Results go to ``benchmarks/results/meshes.md`` with the command that produced th
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -24,7 +22,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.cpu import best  # noqa: E402
+from benchmarks.cpu import best, machine, publish  # noqa: E402
 from graspcert.reference.meshes import Mesh, open_edges, parse_scale, read_mesh  # noqa: E402
 from graspcert.reference.uris import resolve, this_process  # noqa: E402
 
@@ -72,8 +70,7 @@ def main() -> int:
         "",
         f"Command: `{command}`",
         "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
-        f"{platform.python_version()}, {platform.system()} {platform.release()}.",
+        machine(),
         "",
         "example-robot-data's arms as installed (the `robots` extra): every collision mesh "
         "found by its `package://` URI and read to exact rationals; CPU seconds, the least "
@@ -87,12 +84,7 @@ def main() -> int:
         lines.append(f"| {r['arm']} | {r['meshes']} | {r['triangles']:,} | {r['vertices']:,} "
                      f"| {r['bytes']:,} | {r['open']} | {r['find']:.4f} | {r['read']:.4f} "
                      f"| {r['closed']:.4f} |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if not a.no_write:
-        out = ROOT / "benchmarks" / "results" / "meshes.md"
-        out.write_text(text, "utf-8")
-        print(f"wrote {out}")
+    publish(lines, ROOT / "benchmarks" / "results" / "meshes.md", not a.no_write)
     return 0
 
 

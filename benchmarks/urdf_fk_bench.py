@@ -15,8 +15,6 @@ Results go to ``benchmarks/results/urdf-fk.md`` with the command that produced t
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 from pathlib import Path
 from typing import Any
@@ -26,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.cpu import best  # noqa: E402
+from benchmarks.cpu import best, machine, publish  # noqa: E402
 from graspcert.reference import urdf  # noqa: E402
 from graspcert.verifier.world.urdf_reader import read_urdf  # noqa: E402
 
@@ -69,8 +67,7 @@ def main() -> int:
         "",
         f"Command: `{command}`",
         "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
-        f"{platform.python_version()}, {platform.system()} {platform.release()}.",
+        machine(),
         "",
         f"{a.count:,} random configurations within the joint limits per arm, producer "
         "(`graspcert.reference.urdf`) and verifier (`graspcert.verifier.world.urdf_reader`) "
@@ -86,12 +83,7 @@ def main() -> int:
                      f"{r['producer_all']:.4f} | {r['verifier_all']:.4f} | "
                      f"{r['producer_tip']:.4f} | {r['verifier_tip']:.4f} | "
                      f"{r['max_diff']:.1e} |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if not a.no_write:
-        out = ROOT / "benchmarks" / "results" / "urdf-fk.md"
-        out.write_text(text, "utf-8")
-        print(f"wrote {out}")
+    publish(lines, ROOT / "benchmarks" / "results" / "urdf-fk.md", not a.no_write)
     return 0
 
 

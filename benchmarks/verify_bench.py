@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -39,7 +38,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-from benchmarks.cpu import best  # noqa: E402
+from benchmarks.cpu import best, machine  # noqa: E402
 from graspcert import scenarios, verifier  # noqa: E402
 
 
@@ -160,8 +159,7 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "",
         f"Command: `{command}`",
         "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "
-        f"{platform.python_version()}, {platform.system()} {platform.release()}.",
+        machine(),
         "",
         "## Verify time against run time, per built-in scenario",
         "",
