@@ -66,8 +66,12 @@ from graspcert.reference.spatial_bodies import (
     obstacle_body,
 )
 from graspcert.reference.spatial_bounds import error_bounds
-from graspcert.reference.spatial_exact import ExactField
+from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.spatial_grasp import Nearest, grasp_targets, grasps_from
+from graspcert.reference.spatial_mesh import MESH, mesh_core, mesh_mesh
+from graspcert.reference.spatial_mesh_exact import MeshCore
+from graspcert.reference.spatial_mesh_exact import mesh_core as exact_mesh_core
+from graspcert.reference.spatial_mesh_exact import mesh_mesh as exact_mesh_mesh
 from graspcert.reference.spatial_poses import Poses, compose, rational_core
 from graspcert.reference.urdf_arm import UrdfArm
 
@@ -82,7 +86,7 @@ BROAD_ROWS = 256  # consecutive rows that share one broad-phase query (as refere
 
 class _Pairs:
     """Tests as the float pass wants them: body indices ``ta``, ``tb``, radius sums,
-    prefilter reaches, kind codes (3·kind(a) + kind(b)); for the broad phase, the
+    prefilter reaches, kind codes (4·kind(a) + kind(b)); for the broad phase, the
     arm primitive and obstacle of each test with an obstacle (those come first, as
     :meth:`SpatialArmWorld._make_tests` makes them: ``obstacle_tests`` of them)."""
 
@@ -94,7 +98,7 @@ class _Pairs:
         self.tb = np.array([t.b for t in tests], dtype=np.int64)
         self.rsum = world._radius[self.ta] + world._radius[self.tb]
         self.reach = world._bound[self.ta] + world._bound[self.tb] + world.m1
-        self.code = 3 * world._kind[self.ta] + world._kind[self.tb]
+        self.code = 4 * world._kind[self.ta] + world._kind[self.tb]
         obs = [max(bodies[t.a].obstacle, bodies[t.b].obstacle) for t in tests]
         self.obstacle_tests = sum(1 for o in obs if o >= 0)
         assert all(o >= 0 for o in obs[:self.obstacle_tests])
@@ -255,9 +259,13 @@ class SpatialArmWorld:
         return [lo + int(i) * s for lo, i, s in zip(self._lower_q, k, self.lattice.steps,
                                                       strict=True)]
 
-    def _core(self, poses: Poses, body: int) -> sg.Core:
+    def _core(self, poses: Poses, body: int) -> sg.Core | MeshCore:
         f = poses.f
         b = self._bodies[body]
+        if b.mesh is not None:
+            link = poses.pose(self.arm.primitive_links[b.prim])
+            rot, centre = compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
+            return MeshCore(b.mesh, centre, rot)
         half = (f.num(b.half_q[0]), f.num(b.half_q[1]), f.num(b.half_q[2]))
         if b.prim < 0:
             ident, _ = poses.identity()
@@ -272,17 +280,20 @@ class SpatialArmWorld:
         assert isinstance(f, sg.Field)
         self.exact_checks += 1
         r = f.num(self._bodies[t.a].radius_q) + f.num(self._bodies[t.b].radius_q)
-        return sg.exact_meet(f, self._core(poses, t.a), self._core(poses, t.b), r * r)
+        return _meet(f, self._core(poses, t.a), self._core(poses, t.b), r)
 
     def _judge_rational(self, poses: Poses, t: PairTest) -> bool:
         """Step 3: the cores rebuilt exactly; decided in Fractions when every number
         describing them is rational, else :class:`NotRational`."""
         self.exact_checks += 1
         f = sg.Field(True)
-        a = rational_core(self._core(poses, t.a))
-        b = rational_core(self._core(poses, t.b))
+        a = _rational(self._core(poses, t.a))
+        b = _rational(self._core(poses, t.b))
         r = self._bodies[t.a].radius_q + self._bodies[t.b].radius_q
-        return bool(sg.exact_meet(f, a, b, r * r))
+        got = _meet(f, a, b, r)
+        if got is None:  # a parity whose every ray meets an edge exactly
+            raise sg.NotRational("a mesh's parity")
+        return got
 
     def _exact_any(self, values: list[Fraction], tests: list[PairTest],
                    where: str) -> PairTest | None:
@@ -440,10 +451,13 @@ class SpatialArmWorld:
                 continue
             tid = sel[cols]
             a, b = ta[tid], tb[tid]
-            meet, apart = sf.float_meet(
-                code // 3, code % 3, centre[rows, ca[tid]], rot[rows, ca[tid]], self._half[a],
-                centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b], rsum[tid],
-                self.m1, self.m2p if code // 3 == sf.POINT else self.m2)
+            if code % 4 == MESH:
+                meet, apart = self._float_mesh(code // 4, rows, tid, a, b, centre, rot, ca, cb)
+            else:
+                meet, apart = sf.float_meet(
+                    code // 4, code % 4, centre[rows, ca[tid]], rot[rows, ca[tid]],
+                    self._half[a], centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b],
+                    rsum[tid], self.m1, self.m2p if code // 4 == sf.POINT else self.m2)
             meets[rows[meet]] = True
             hits[rows[meet], tid[meet]] = True
             open_ = ~meet & ~apart
@@ -451,6 +465,30 @@ class SpatialArmWorld:
         if not every:
             unsure[meets] = False
         return meets, hits, unsure
+
+    def _float_mesh(self, kind_a: int, rows: IntArray, tid: IntArray, a: IntArray,
+                    b: IntArray, centre: FloatArray, rot: FloatArray, ca: IntArray,
+                    cb: IntArray) -> tuple[BoolArray, BoolArray]:
+        """The float pass for entries whose second body is a mesh (``reference/
+        spatial_mesh.py``), one pair of bodies at a time over its rows."""
+        meet = np.zeros(len(rows), dtype=bool)
+        apart = np.zeros(len(rows), dtype=bool)
+        for t in np.unique(tid).tolist():
+            at = np.flatnonzero(tid == t)
+            ia, ib = int(a[at[0]]), int(b[at[0]])
+            r, c_a, c_b = rows[at], ca[t], cb[t]
+            mb = self._bodies[ib].mesh
+            assert mb is not None
+            if kind_a == MESH:
+                other = self._bodies[ia].mesh
+                assert other is not None
+                m, ap = mesh_mesh(other, rot[r, c_a], centre[r, c_a], mb, rot[r, c_b],
+                                  centre[r, c_b], self.m1)
+            else:
+                m, ap = mesh_core(mb, rot[r, c_b], centre[r, c_b], kind_a, centre[r, c_a],
+                                  rot[r, c_a], self._half[ia], float(self._radius[ia]), self.m1)
+            meet[at], apart[at] = m, ap
+        return meet, apart
 
     # --- the World protocol and the rest of the API ------------------------------------
 
@@ -557,3 +595,24 @@ class SpatialArmWorld:
         walk of the joint prefixes (:func:`graspcert.reference.spatial_grasp.grasp_targets`;
         ``near`` is told how near the tool point came)."""
         return grasp_targets(self, obj, tolerance, near)
+
+
+def _meet(f: sg.Field, a: sg.Core | MeshCore, b: sg.Core | MeshCore, r: sg.Num) -> sg.Tri:
+    """The pair's exact test (kinds ordered: a mesh comes second)."""
+    if isinstance(b, MeshCore):
+        if isinstance(a, MeshCore):
+            return exact_mesh_mesh(f, a, b)
+        return exact_mesh_core(f, b, a, r, r * r)
+    assert isinstance(a, sg.Core)
+    return sg.exact_meet(f, a, b, r * r)
+
+
+def _rational(c: sg.Core | MeshCore) -> sg.Core | MeshCore:
+    """A core, or a mesh's pose, in Fractions (:class:`NotRational` if it is not)."""
+    if isinstance(c, MeshCore):
+        def vec(v: sg.Vec) -> sg.Vec:
+            return (rational(v[0]), rational(v[1]), rational(v[2]))
+
+        return MeshCore(c.body, vec(c.centre), (vec(c.axes[0]), vec(c.axes[1]),
+                                                vec(c.axes[2])))
+    return rational_core(c)

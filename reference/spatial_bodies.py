@@ -17,6 +17,7 @@ import numpy as np
 
 from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import exact
+from graspcert.reference.spatial_mesh import MESH, MeshBody, mesh_body
 from graspcert.reference.urdf_arm import UrdfArm
 
 TINY = 2.0 ** -1000  # an absolute floor on the error bounds: covers every underflow
@@ -57,6 +58,7 @@ class Body:
     prim: int = -1
     obstacle: int = -1
     centre_q: tuple[Fraction, Fraction, Fraction] = (Fraction(0),) * 3  # obstacles
+    mesh: MeshBody | None = None  # a mesh primitive (kind MESH; half: its box round 0)
 
     @property
     def bound(self) -> float:
@@ -86,9 +88,14 @@ class Meeting:
 
 def arm_body(arm: UrdfArm, p: int) -> Body:
     """The body of the arm's primitive ``p``: a sphere is a point, a cylinder its axis
-    segment (judged as its capsule), a box itself."""
+    segment (judged as its capsule), a box itself, a mesh its solid (with the box
+    round the frame's origin that holds it as the core the broad phase sees)."""
     prim = arm.primitives[p]
     z = Fraction(0)
+    if prim.shape == "mesh":
+        assert prim.mesh is not None
+        mb = mesh_body(prim.uri, prim.mesh)
+        return Body(MESH, mb.half, mb.half_q, 0.0, z, prim=p, mesh=mb)
     q = tuple(exact(v) for v in prim.size)
     if prim.shape == "sphere":
         return Body(sf.POINT, (0.0, 0.0, 0.0), (z, z, z), prim.size[0], q[0], prim=p)

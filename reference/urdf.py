@@ -2,11 +2,12 @@
 
 The URDF is read with yourdfpy (a URDF library: its parser follows the URDF
 specification for ``<origin>``, ``<axis>``, ``<limit>``, ``<mimic>`` and the
-geometry elements; meshes are never loaded here, so ``package://`` and relative mesh
-URIs do not matter).  On top of its parse this module applies the project's chain
-rules (docs/urdf.md) and builds the :class:`UrdfArm` of ``reference/urdf_arm.py``,
-which computes, with NumPy, every collision primitive's pose for a batch of
-configurations (its names are re-exported here).
+geometry elements; it loads no mesh: a collision mesh's file is fetched by its URI
+through the caller's source, ``reference.uris`` from the URDF's folder by default, and
+read exactly by ``reference.meshes``; visual meshes are never read).  On top of its
+parse this module applies the project's chain rules (docs/urdf.md) and builds the
+:class:`UrdfArm` of ``reference/urdf_arm.py``, which computes, with NumPy, every
+collision primitive's pose for a batch of configurations (its names are re-exported here).
 
 * The arm's joints are the actuated joints (revolute, continuous, prismatic) on the
   path from ``base`` to ``tip``, in chain order; fixed joints on the path are folded
@@ -17,7 +18,8 @@ configurations (its names are re-exported here).
   rule (``multiplier * value(master) + offset``), else at 0.
 * A link's body is its ``<collision>`` elements, each a sphere, a box (``size`` the
   full side lengths, centred on its frame) or a cylinder (``radius``, ``length``
-  along its frame's z axis, centred); a ``<mesh>`` is refused naming the link.
+  along its frame's z axis, centred) or a closed mesh (an open one is refused, naming
+  the link and the URI; docs/spatial.md, "Meshes: which set a mesh stands for").
 * ``rpy`` is roll, pitch, yaw about the fixed x, y, z axes (R = Rz(y) Ry(p) Rx(r));
   ``<axis>`` defaults to 1 0 0 and is normalised; a joint's child frame is
   parent · origin · motion(value).
@@ -36,7 +38,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
@@ -45,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from graspcert.reference.lattice import nearest_float
+from graspcert.reference.meshes import Mesh, MeshError, open_edges, read_mesh
 from graspcert.reference.urdf_arm import (
     ChainJoint,
     Exact3,
@@ -57,6 +60,9 @@ from graspcert.reference.urdf_arm import (
     step_motions,
 )
 from graspcert.reference.urdf_check import check_structure
+from graspcert.reference.uris import UriError, resolve, this_process
+
+MeshSource = Callable[[str], bytes]  # a mesh URI's file bytes
 
 __all__ = [
     "ACTUATED",
@@ -204,25 +210,46 @@ def builtin_arm(name: str, fixed_joints: Mapping[str, float] | None = None) -> U
     return load_urdf(path, base, tip, fixed_joints)
 
 
+def files_near(folder: Path) -> MeshSource:
+    """The mesh source of a URDF in ``folder``: each URI found as ROS tools find it
+    (``reference.uris``), its bytes read."""
+    places = this_process()
+
+    def fetch(uri: str) -> bytes:
+        try:
+            path = resolve(uri, folder, places)
+        except UriError as e:
+            raise URDFError(str(e)) from None
+        try:
+            return path.read_bytes()
+        except OSError as exc:
+            raise URDFError(f"{uri}: {path}: cannot read ({exc.strerror or exc})") from None
+
+    return fetch
+
+
 def load_urdf(path: str | Path, base: str, tip: str,
               fixed_joints: Mapping[str, float] | None = None) -> UrdfArm:
-    """Read a URDF file and build the arm from ``base`` to ``tip``."""
+    """Read a URDF file and build the arm from ``base`` to ``tip``; its meshes are
+    found from the file's folder."""
     p = Path(path)
     try:
         data = p.read_bytes()
     except OSError as exc:
         raise URDFError(f"{p}: cannot read ({exc.strerror or exc})") from None
-    return loads_urdf(data, base, tip, fixed_joints, where=str(p))
+    return loads_urdf(data, base, tip, fixed_joints, where=str(p), meshes=files_near(p.parent))
 
 
 def loads_urdf(text: str | bytes, base: str, tip: str,
                fixed_joints: Mapping[str, float] | None = None, *,
-               where: str = "URDF") -> UrdfArm:
-    """Build the arm from a URDF document given as text."""
+               where: str = "URDF", meshes: MeshSource | None = None) -> UrdfArm:
+    """Build the arm from a URDF document given as text; ``meshes`` gives the bytes of
+    a collision mesh's file by its URI (None: a body link with a mesh is refused)."""
     data = text.encode("utf-8") if isinstance(text, str) else text
     check_structure(data, where)
     robot = _parse(data, where)
-    return _build(robot, base, tip, dict(fixed_joints or {}), where, _exact_origins(data))
+    return _build(robot, base, tip, dict(fixed_joints or {}), where, _exact_origins(data),
+                  meshes)
 
 
 _Origins = tuple[dict[str, ExactOrigin], dict[tuple[str, int], ExactOrigin]]
@@ -344,7 +371,7 @@ def _origin(m: Any, what: str) -> FloatArray:
 
 
 def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
-           origins: _Origins) -> UrdfArm:
+           origins: _Origins, meshes: MeshSource | None = None) -> UrdfArm:
     links = {lk.name: lk for lk in robot.links}
     if len(links) != len(robot.links):
         raise URDFError(f"{where}: two links share a name")
@@ -495,12 +522,27 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
     prim_link: list[int] = []
     prim_origin: list[FloatArray] = []
     prim_exact: list[ExactOrigin] = []
+    files: dict[str, bytes] = {}
+    read: dict[tuple[str, tuple[float, ...]], Mesh] = {}
     for lk in robot.links:  # file order
         if lk.name not in index:
             continue
         for i, c in enumerate(lk.collisions or ()):
-            shape, size = _geometry(lk.name, c.geometry)
-            prims.append(Primitive(lk.name, i, shape, size, after[lk.name]))
+            g = c.geometry
+            if g is not None and g.mesh is not None:
+                uri, scale = _mesh_element(lk.name, g)
+                if meshes is None:
+                    raise URDFError(f"link {lk.name!r}: mesh {uri!r}: no folder to find it "
+                                    "from (the URDF was given as text)")
+                if uri not in files:
+                    files[uri] = meshes(uri)
+                if (uri, scale) not in read:
+                    read[(uri, scale)] = _closed_mesh(lk.name, uri, files[uri], scale)
+                prims.append(Primitive(lk.name, i, "mesh", scale, after[lk.name], uri,
+                                       read[(uri, scale)]))
+            else:
+                shape, size = _geometry(lk.name, g)
+                prims.append(Primitive(lk.name, i, shape, size, after[lk.name]))
             prim_link.append(index[lk.name])
             ex = coll_origins.get((lk.name, i), ExactOrigin())
             prim_exact.append(ex)
@@ -510,7 +552,36 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
         primitives=tuple(prims), held=held, _steps=tuple(steps),
         _prim_link=tuple(prim_link),
         _prim_origin=np.array(prim_origin).reshape(len(prims), 4, 4),
-        _prim_exact=tuple(prim_exact))
+        _prim_exact=tuple(prim_exact), mesh_files=files)
+
+
+def _mesh_element(link: str, g: Any) -> tuple[str, tuple[float, float, float]]:
+    """A ``<mesh>`` element's filename and scale (three finite non-zero numbers)."""
+    uri = str(g.mesh.filename or "")
+    if not uri:
+        raise URDFError(f"link {link!r}: a <mesh> collision element without a filename")
+    raw = g.mesh.scale if g.mesh.scale is not None else (1.0, 1.0, 1.0)
+    vals = np.asarray(raw, dtype=np.float64).reshape(-1)
+    if vals.size == 1:
+        vals = np.repeat(vals, 3)
+    scale = _finite(vals, f"link {link!r}: mesh {uri!r}: scale", 3)
+    if np.any(scale == 0):
+        raise URDFError(f"link {link!r}: mesh {uri!r}: a scale of 0 leaves no solid")
+    return uri, (float(scale[0]), float(scale[1]), float(scale[2]))
+
+
+def _closed_mesh(link: str, uri: str, data: bytes, scale: tuple[float, float, float]) -> Mesh:
+    """The mesh of ``data`` scaled exactly (each scale number a URDF decimal), refused
+    unless closed (docs/spatial.md, "Meshes: which set a mesh stands for")."""
+    try:
+        mesh = read_mesh(data, uri, (_dec(scale[0]), _dec(scale[1]), _dec(scale[2])))
+    except MeshError as e:
+        raise URDFError(f"link {link!r}: {e}") from None
+    bad = open_edges(mesh)
+    if bad:
+        raise URDFError(f"link {link!r}: mesh {uri!r} is open: {len(bad):,} edges not in "
+                        "exactly two triangles (only closed meshes bound a solid)")
+    return mesh
 
 
 def _axis(j: Any) -> tuple[float, float, float]:
@@ -540,9 +611,6 @@ def _limits(j: Any) -> tuple[float, float] | None:
 
 
 def _geometry(link: str, g: Any) -> tuple[Shape, tuple[float, ...]]:
-    if g is not None and g.mesh is not None:
-        raise URDFError(f"link {link!r}: a <mesh> collision element is not supported; give "
-                        "its collision body as spheres, boxes and cylinders")
     found: list[tuple[Shape, tuple[float, ...]]] = []
     if g is not None and g.sphere is not None:
         found.append(("sphere", (g.sphere.radius,)))
@@ -551,7 +619,7 @@ def _geometry(link: str, g: Any) -> tuple[Shape, tuple[float, ...]]:
     if g is not None and g.cylinder is not None:
         found.append(("cylinder", (g.cylinder.radius, g.cylinder.length)))
     if len(found) != 1:
-        raise URDFError(f"link {link!r}: a <collision> needs one sphere, box or cylinder")
+        raise URDFError(f"link {link!r}: a <collision> needs one sphere, box, cylinder or mesh")
     shape, raw = found[0]
     size = _finite(raw, f"link {link!r}: <{shape}>", 3 if shape == "box" else len(raw))
     if not np.all(size > 0):

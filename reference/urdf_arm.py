@@ -19,8 +19,10 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
+from graspcert.reference.meshes import Mesh
+
 FloatArray = npt.NDArray[np.float64]
-Shape = Literal["sphere", "box", "cylinder"]
+Shape = Literal["sphere", "box", "cylinder", "mesh"]
 
 
 @dataclass(frozen=True)
@@ -38,15 +40,19 @@ class Primitive:
     """One collision primitive of the arm's body.
 
     ``size``: sphere (radius,), box (x, y, z) full side lengths, cylinder (radius,
-    length).  ``after``: how many chain joints lie between ``base`` and its link, so
+    length), mesh its ``scale``; a mesh's ``uri`` is the filename as written and
+    ``mesh`` the closed mesh read from it, scaled (docs/spatial.md, "Meshes").
+    ``after``: how many chain joints lie between ``base`` and its link, so
     0 is a primitive fixed to the base and k one that moves with joints 1 … k.
     """
 
     link: str
     index: int  # the place of its <collision> element within the link
     shape: Shape
-    size: tuple[float, ...]
+    size: tuple[float, ...]  # a mesh: its scale (sx, sy, sz)
     after: int
+    uri: str = ""  # a mesh: the filename as written
+    mesh: Mesh | None = field(default=None, repr=False, compare=False)  # read, scaled, closed
 
 
 Exact3 = tuple[Fraction, Fraction, Fraction]
@@ -105,6 +111,7 @@ class UrdfArm:
     _prim_link: tuple[int, ...] = field(repr=False)
     _prim_origin: FloatArray = field(repr=False)  # (P, 4, 4)
     _prim_exact: tuple[ExactOrigin, ...] = field(default=(), repr=False)
+    mesh_files: Mapping[str, bytes] = field(default_factory=dict, repr=False)  # uri: bytes
 
     @property
     def n(self) -> int:

@@ -1,0 +1,149 @@
+"""Collision meshes in the producer's world against an oracle: a closed mesh of a box
+is the same solid as the URDF ``<box>`` it outlines (docs/spatial.md, "Meshes: which
+set a mesh stands for"), so an arm of box links and the same arm with those boxes as
+OBJ or STL meshes must forbid exactly the same lattice points, obstacles touching
+included; and small shapes whose answer is known by hand."""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from graspcert.reference.lattice import Lattice
+from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
+from graspcert.reference.urdf import URDFError, load_urdf
+
+# a box [-hx, hx] x [-hy, hy] x [0, l]: its 8 corners and 6 quads (OBJ, from 1)
+QUADS = ((1, 4, 3, 2), (5, 6, 7, 8), (1, 2, 6, 5), (2, 3, 7, 6), (3, 4, 8, 7), (4, 1, 5, 8))
+
+
+def corners(hx: float, hy: float, length: float,
+            along: str = "z") -> list[tuple[float, float, float]]:
+    """The box's corners, standing along z from 0 to ``length`` (or lying along x)."""
+    out = [(-hx, -hy, 0.0), (hx, -hy, 0.0), (hx, hy, 0.0), (-hx, hy, 0.0),
+           (-hx, -hy, length), (hx, -hy, length), (hx, hy, length), (-hx, hy, length)]
+    if along == "x":
+        out = [(z, y, -x) for x, y, z in out]
+    return out
+
+
+def box_obj(hx: float, hy: float, length: float, along: str = "z") -> str:
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in corners(hx, hy, length, along)]
+    lines += ["f " + " ".join(str(i) for i in q) for q in QUADS]
+    return "\n".join(lines) + "\n"
+
+
+def box_stl(hx: float, hy: float, length: float, along: str = "z") -> bytes:
+    v = corners(hx, hy, length, along)
+    tris = [(q[0], q[i], q[i + 1]) for q in QUADS for i in (1, 2)]
+    out = bytearray(b"binary box".ljust(80, b" ") + struct.pack("<I", len(tris)))
+    for t in tris:
+        out += struct.pack("<3f", 0.0, 0.0, 0.0)
+        for i in t:
+            out += struct.pack("<3f", *v[i - 1])
+        out += b"\0\0"
+    return bytes(out)
+
+
+LINKS = ((0.05, 0.04, 0.3), (0.04, 0.05, 0.25), (0.03, 0.03, 0.2))  # half x, half y, length
+HALF_PI = "1.5707963267948966"
+
+
+def arm_urdf(kind: str, turned: bool = False) -> str:
+    """Three links along x, each a box (kind "box") or its mesh ("obj", "stl"): with
+    ``turned`` the mesh stands along z and the collision origin lays it down (an rpy
+    whose cosine is irrational), else its vertices lie along x already."""
+    parts = ['<robot name="boxes">', '<link name="base"/>']
+    parent, at = "base", 0.0
+    for i, (hx, hy, ln) in enumerate(LINKS):
+        name = f"l{i}"
+        parts.append(f'<joint name="j{i}" type="revolute"><parent link="{parent}"/>'
+                     f'<child link="{name}"/><origin xyz="{at!r} 0 0"/><axis xyz="0 0 1"/>'
+                     '<limit lower="-3" upper="3"/></joint>')
+        if kind == "box":
+            geom = (f'<origin xyz="{ln / 2!r} 0 0"/>'
+                    f'<geometry><box size="{ln!r} {2 * hy!r} {2 * hx!r}"/></geometry>')
+        elif not turned:
+            geom = f'<geometry><mesh filename="link{i}.{kind}"/></geometry>'
+        else:
+            # the mesh stands along its z axis; rpy (0, π/2, 0) lays it along x, so its
+            # x extent becomes -z: hx is then the half height, hy the half width
+            geom = (f'<origin xyz="0 0 0" rpy="0 {HALF_PI} 0"/><geometry>'
+                    f'<mesh filename="link{i}.{kind}"/></geometry>')
+        parts.append(f'<link name="{name}"><collision>{geom}</collision></link>')
+        parent, at = name, ln
+    parts.append(f'<joint name="jt" type="fixed"><parent link="{parent}"/><child link="tip"/>'
+                 f'<origin xyz="{at!r} 0 0"/></joint><link name="tip"/></robot>')
+    return "\n".join(parts)
+
+
+def write_arm(folder: Path, kind: str, turned: bool = False) -> Path:
+    along = "z" if turned else "x"
+    for i, (hx, hy, ln) in enumerate(LINKS):
+        if kind == "obj":
+            (folder / f"link{i}.obj").write_text(box_obj(hx, hy, ln, along))
+        elif kind == "stl":
+            (folder / f"link{i}.stl").write_bytes(box_stl(hx, hy, ln, along))
+    path = folder / f"arm_{kind}.urdf"
+    path.write_text(arm_urdf(kind, turned))
+    return path
+
+
+LAT = Lattice((-1.5, -1.5, -1.5), (1.5, 1.5, 1.5), (7, 7, 7))
+POINTS = np.array([(i, j, k) for i in range(7) for j in range(7) for k in range(7)])
+
+
+def worlds(tmp: Path, boxes: tuple[ObstacleBox, ...], spheres: tuple[ObstacleSphere, ...],
+           self_collision: bool = True, turned: bool = False) -> list[SpatialArmWorld]:
+    out = []
+    for kind in ("box", "obj", "stl"):
+        arm = load_urdf(write_arm(tmp, kind, turned), "base", "tip")
+        out.append(SpatialArmWorld(LAT, arm, boxes=boxes, spheres=spheres,
+                                   self_collision=self_collision))
+    return out
+
+
+def test_the_mesh_of_a_box_has_the_box_s_rotation_right(tmp_path: Path) -> None:
+    """The box links and the mesh links are the same solids at the zero pose: an
+    obstacle touching the first link's top face (z = hx... its half height) meets
+    all three, one 1e-9 above meets none."""
+    hx, hy, ln = LINKS[0]
+    for gap, meets in ((0.0, True), (1e-9, False)):
+        lo = (0.1, -0.01, hx + gap)
+        box = ObstacleBox(lo, (0.12, 0.01, hx + gap + 0.01))
+        ws = worlds(tmp_path, (box,), (), self_collision=False, turned=True)
+        zero = np.array([[3, 3, 3]])
+        got = [bool(w.forbidden(zero)[0]) for w in ws]
+        assert got == [meets] * 3, (gap, got)
+
+
+coord = st.integers(-40, 40).map(lambda k: k / 80)  # multiples of 1/80 m: touches happen
+size = st.integers(1, 12).map(lambda k: k / 80)
+
+
+@st.composite
+def obstacles(draw: st.DrawFn) -> tuple[tuple[ObstacleBox, ...], tuple[ObstacleSphere, ...]]:
+    boxes = []
+    for _ in range(draw(st.integers(0, 2))):
+        lo = (draw(coord), draw(coord), draw(coord))
+        boxes.append(ObstacleBox(lo, tuple(v + draw(size) for v in lo)))  # type: ignore[arg-type]
+    spheres = [ObstacleSphere((draw(coord), draw(coord), draw(coord)), draw(size))
+               for _ in range(draw(st.integers(0, 2)))]
+    return tuple(boxes), tuple(spheres)
+
+
+@settings(max_examples=12, deadline=None)
+@given(obstacles())
+def test_box_meshes_forbid_what_the_boxes_forbid(tmp_path_factory: pytest.TempPathFactory,
+                                                 obs: tuple[tuple[ObstacleBox, ...],
+                                                            tuple[ObstacleSphere, ...]]) -> None:
+    tmp = tmp_path_factory.mktemp("arm")
+    box, obj, stl = worlds(tmp, *obs)
+    want = box.forbidden(POINTS)
+    assert np.array_equal(obj.forbidden(POINTS), want)
+    assert np.array_equal(stl.forbidden(POINTS), want)
