@@ -23,7 +23,8 @@ from graspcert import placing
 from graspcert.authoring import toml_pairs
 from graspcert.reference.scenario import ScenarioError, StartForbidden, parse
 from graspcert.reference.scenario_robots import read_world
-from graspcert.reference.urdf import URDFError, loads_urdf
+from graspcert.reference.urdf import URDFError, files_near, loads_urdf
+from graspcert.reference.uris import UriError, resolve, this_process
 from graspcert.traces.files import FileProblem, file_text
 
 __all__ = ["MANY", "POINTS", "longest_chain_tip", "urdf_template"]
@@ -83,18 +84,32 @@ def _relative(path: Path, file: Path) -> str:
         return str(path.resolve())
 
 
+def _locate(given: str, file: Path, what: str) -> tuple[Path, str]:
+    """(the file, how the template names it): a ``package://`` or ``file://`` URI is
+    found as ROS tools find it (reference/uris.py) and written as given; a path is
+    written relative to the template's folder."""
+    if "://" in given:
+        try:
+            return resolve(given, Path.cwd(), this_process()), given
+        except UriError as e:
+            raise ScenarioError(f"{what}: {e}") from None
+    path = Path(given)
+    if not path.is_file():
+        raise ScenarioError(f"{what}: {path}: no such file")
+    return path, _relative(path, file)
+
+
 def urdf_template(name: str, file: Path, urdf: str, tip: str | None,
                   srdf: str | None = None) -> str:
     """The template's text, parsed once to make sure it runs; ``srdf``, an SRDF whose
-    disabled pairs the arm's allowed pairs take (docs/scenarios.md, ``robot.srdf``)."""
+    disabled pairs the arm's allowed pairs take (docs/scenarios.md, ``robot.srdf``).
+    Either may be a path or a ``package://`` URI."""
     srdf_line = ""
     if srdf is not None:
-        srdf_path = Path(srdf)
-        if not srdf_path.is_file():
-            raise ScenarioError(f"--srdf: {srdf_path}: no such file")
-        srdf_line = (f"srdf = {json.dumps(_relative(srdf_path, file))}"
+        _, srdf_name = _locate(srdf, file, "--srdf")
+        srdf_line = (f"srdf = {json.dumps(srdf_name)}"
                      "   # its disabled pairs are allowed pairs\n")
-    path = Path(urdf)
+    path, rel = _locate(urdf, file, "--urdf")
     try:
         text = file_text(path)
     except FileProblem as e:
@@ -102,7 +117,7 @@ def urdf_template(name: str, file: Path, urdf: str, tip: str | None,
     base, longest = longest_chain_tip(text, str(path))
     tip = tip or longest
     try:
-        arm = loads_urdf(text, base, tip, where=str(path))
+        arm = loads_urdf(text, base, tip, where=str(path), meshes=files_near(path.parent))
     except URDFError as e:
         raise ScenarioError(f"--urdf: {' '.join(str(e).split())}") from None
     lower = [j.limits[0] if j.limits else CONTINUOUS[0] for j in arm.joints]
@@ -116,7 +131,6 @@ def urdf_template(name: str, file: Path, urdf: str, tip: str | None,
     start = [lo + (points // 2) * ((hi - lo) / (points - 1)) for lo, hi in
              zip(lower, upper, strict=True)]
     step = max((hi - lo) / (points - 1) for lo, hi in zip(lower, upper, strict=True))
-    rel = _relative(path, file)
     joints = "\n".join(textwrap.wrap(", ".join(j.name for j in arm.joints), 80,
                                       initial_indent="#   ", subsequent_indent="#   "))
 

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from graspcert.reference.lattice import ADJACENCIES, Lattice
+from graspcert.reference.mesh_files import MeshFileError, pack, unpack
 from graspcert.reference.scenario_fields import (
     NUMBER_LIMIT,
     STAGE_EVERY,
@@ -38,8 +39,10 @@ from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmW
 from graspcert.reference.urdf import (
     BUILTIN_ARMS,
     BUILTIN_COVER_PAIRS,
+    MeshSource,
     URDFError,
     builtin_path,
+    files_near,
     loads_urdf,
 )
 from graspcert.reference.urdf_arm import ChainJoint, UrdfArm
@@ -284,7 +287,7 @@ URDF_KEYS = {"kind", "urdf", "base", "tip", "tool", "self_collision", "allowed_p
              "fixed_joints", "srdf"}
 # what a trace header adds: its scenario can be parsed again (the text replaces the
 # URDF file; with srdf_sha256 the SRDF is not read: its pairs are in allowed_pairs)
-URDF_HEADER_KEYS = {"urdf_text", "urdf_sha256", "joints", "srdf_sha256"}
+URDF_HEADER_KEYS = {"urdf_text", "urdf_sha256", "joints", "srdf_sha256", "meshes"}
 
 
 @dataclass(frozen=True)
@@ -300,9 +303,10 @@ class UrdfRobot:
     srdf_new: int = 0  # its kept pairs not already allowed by allowed_pairs or covers
 
 
-def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
-    """(the URDF text, how messages name it): the header's ``urdf_text`` if given, else
-    the built-in arm's file, else the file relative to the scenario's folder."""
+def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str, MeshSource]:
+    """(the URDF text, how messages name it, where its meshes come from): the header's
+    ``urdf_text`` and ``meshes`` if given, else the built-in arm's file, else the file
+    relative to the scenario's folder, its meshes found from the file's folder."""
     name = require(rb, "urdf", "robot")
     if not isinstance(name, str) or not name.strip():
         raise ScenarioError(
@@ -312,7 +316,17 @@ def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
         text = rb["urdf_text"]
         if not isinstance(text, str):
             raise ScenarioError("robot.urdf_text: expected the URDF document as a string")
-        return text, name
+        try:
+            files = unpack(rb.get("meshes", {}))
+        except MeshFileError as e:
+            raise ScenarioError(str(e)) from None
+
+        def from_header(uri: str) -> bytes:
+            if uri not in files:
+                raise URDFError(f"mesh {uri!r}: not in the header's robot.meshes")
+            return files[uri]
+
+        return text, name, from_header
     if name in BUILTIN_ARMS:
         path = builtin_path(name)
     elif "://" in name:  # package:// or file://, found as ROS tools find them
@@ -323,7 +337,7 @@ def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str]:
     else:
         path = (folder or Path()) / name
     try:
-        return file_text(path), name
+        return file_text(path), name, files_near(path.parent)
     except FileProblem as e:
         raise ScenarioError(f"robot.urdf: {path}: {e}") from None
 
@@ -364,7 +378,7 @@ def read_urdf_robot(rb: dict[str, Any], folder: Path | None = None) -> UrdfRobot
 
     Every URDF problem (:class:`URDFError`) becomes one :class:`ScenarioError` line.
     """
-    text, where = _urdf_source(rb, folder)
+    text, where, meshes = _urdf_source(rb, folder)
     sha = hashlib.sha256(text.encode("utf-8")).hexdigest()
     if "urdf_sha256" in rb and rb["urdf_sha256"] != sha:
         raise ScenarioError(
@@ -384,7 +398,7 @@ def read_urdf_robot(rb: dict[str, Any], folder: Path | None = None) -> UrdfRobot
         raise ScenarioError("robot.fixed_joints: expected a table { joint = value }")
     fixed = {str(k): number(f"robot.fixed_joints.{k}", v) for k, v in sorted(fj.items())}
     try:
-        arm = loads_urdf(text, base, tip, fixed, where=where)
+        arm = loads_urdf(text, base, tip, fixed, where=where, meshes=meshes)
     except URDFError as e:
         raise _urdf_error(e) from None
     joints = [j.name for j in arm.joints]
@@ -418,6 +432,8 @@ def read_urdf_robot(rb: dict[str, Any], folder: Path | None = None) -> UrdfRobot
         "self_collision": sc, "allowed_pairs": [list(p) for p in pairs],
         "fixed_joints": fixed, **srdf_keys,
     }
+    if arm.mesh_files:
+        spec["meshes"] = pack(arm.mesh_files)
     return UrdfRobot(arm, spec, (tool[0], tool[1], tool[2]), sc,
                      frozenset(frozenset(p) for p in pairs), srdf, new)
 

@@ -104,6 +104,9 @@ class MeshBody:
     shells: tuple[int, ...]  # reference vertices (least index of each shell)
     half: tuple[float, float, float]
     half_q: tuple[Fraction, Fraction, Fraction]
+    leaves: IntArray  # (L, LEAF) triangle indices of nearby triangles, -1 padding
+    leaf_mid: FloatArray  # (L, 3) a box holding each leaf's triangles: centre,
+    leaf_half: FloatArray  # (L, 3) half sizes (outward)
 
 
 def mesh_body(uri: str, mesh: Mesh) -> MeshBody:
@@ -126,9 +129,32 @@ def mesh_body(uri: str, mesh: Mesh) -> MeshBody:
     hq = tuple(max(abs(p[k]) for p in vq) for k in range(3))
     half = (_up(hq[0]), _up(hq[1]), _up(hq[2]))
     radius = float(np.nextafter(np.linalg.norm(half), np.inf))
+    groups = _split(np.arange(len(tri)), (lo + hi) / 2)
+    leaves = np.full((len(groups), LEAF), -1, dtype=np.int64)
+    llo = np.array([lo[g].min(axis=0) for g in groups])
+    lhi = np.array([hi[g].max(axis=0) for g in groups])
+    for i, g in enumerate(groups):
+        leaves[i, :len(g)] = g
+    mid = (llo + lhi) / 2
+    lhalf = (lhi - llo) / 2 * (1 + 4 * _U) + 4 * _U * np.abs(mid)
     return MeshBody(uri, mesh, v, tri, lo, hi, normal, np.array(flat, dtype=bool),
                     lo.min(axis=0), hi.max(axis=0), radius, shells(mesh), half,
-                    (hq[0], hq[1], hq[2]))
+                    (hq[0], hq[1], hq[2]), leaves, mid, lhalf)
+
+
+LEAF = 32  # triangles per leaf of the split
+
+
+def _split(ids: IntArray, centre: FloatArray) -> list[IntArray]:
+    """Triangles split at the median of their box centres along the widest axis,
+    until at most LEAF in a group."""
+    if len(ids) <= LEAF:
+        return [ids]
+    c = centre[ids]
+    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+    order = ids[np.argsort(c[:, axis], kind="stable")]
+    half = len(order) // 2
+    return _split(order[:half], centre) + _split(order[half:], centre)
 
 
 def shells(mesh: Mesh) -> tuple[int, ...]:
@@ -238,7 +264,7 @@ def parity(mb: MeshBody, p: FloatArray, e: float) -> tuple[BoolArray, BoolArray]
     if len(keep) == 0 or n == 0:
         outside[:] = np.isfinite(p).all(axis=1)
         return inside, outside
-    a, b, c = (mb.v[mb.tri[keep, k]] for k in range(3))
+    tlo, thi = mb.lo[keep] - 2 * e, mb.hi[keep] + 2 * e
     todo = np.flatnonzero(np.isfinite(p).all(axis=1))
     for d in DIRECTIONS:
         if len(todo) == 0:
@@ -247,9 +273,21 @@ def parity(mb: MeshBody, p: FloatArray, e: float) -> tuple[BoolArray, BoolArray]
         reach = 2.0 * (np.sqrt(_dot(pp, pp)) + mb.radius) + 1.0
         qq = pp + reach[:, None] * d
         m, t = len(todo), len(keep)
-        yes, no = crossing(np.repeat(pp, t, axis=0), np.repeat(qq, t, axis=0),
-                           np.tile(a, (m, 1)), np.tile(b, (m, 1)), np.tile(c, (m, 1)), e)
-        yes, no = yes.reshape(m, t), no.reshape(m, t)
+        # a segment that misses a triangle's box grown by 2e misses the triangle (slabs)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1 = (tlo[None] - pp[:, None]) / (reach[:, None, None] * d)
+            t2 = (thi[None] - pp[:, None]) / (reach[:, None, None] * d)
+        t0 = np.maximum(np.minimum(t1, t2).max(axis=2), 0.0)
+        t3 = np.minimum(np.maximum(t1, t2).min(axis=2), 1.0)
+        hits = t0 <= t3 * (1 + 1e-9) + 1e-9  # (m, t): the box may be hit
+        yes = np.zeros((m, t), dtype=bool)
+        no = ~hits
+        rr, tt = np.nonzero(hits)
+        if len(rr):
+            k = keep[tt]
+            y, nn = crossing(pp[rr], qq[rr], mb.v[mb.tri[k, 0]], mb.v[mb.tri[k, 1]],
+                             mb.v[mb.tri[k, 2]], e)
+            yes[rr, tt], no[rr, tt] = y, nn
         decided = (yes | no).all(axis=1)
         odd = yes.sum(axis=1) % 2 == 1
         inside[todo[decided & odd]] = True
@@ -350,12 +388,16 @@ def mesh_core(mb: MeshBody, rm: FloatArray, tm: FloatArray, kind: int, c: FloatA
         cl = np.einsum("nji,nj->ni", rm, c - tm)  # the core in the mesh frame
         rl = np.einsum("nji,njk->nik", rm, rot)
         finite = np.isfinite(cl).all(axis=1) & np.isfinite(rl).all(axis=(1, 2))
-        ext = np.abs(rl) @ h + r + m1
-        lo, hi = cl - ext, cl + ext
-        cand = ((mb.lo[None] <= hi[:, None]) & (mb.hi[None] >= lo[:, None])).all(axis=2)
-        cand &= finite[:, None]
-        rows, tris = np.nonzero(cand)
         open_rows = np.zeros(n, dtype=bool)
+        if kind == sf.BOX:
+            meet, open_rows = _mesh_box(mb, cl, rl, h, m1, finite)
+            rows = np.zeros(0, dtype=np.int64)
+        else:
+            ext = np.abs(rl) @ h + r + m1
+            lo, hi = cl - ext, cl + ext
+            cand = ((mb.lo[None] <= hi[:, None]) & (mb.hi[None] >= lo[:, None])).all(axis=2)
+            cand &= finite[:, None]
+            rows, tris = np.nonzero(cand)
         if len(rows):
             tv = mb.v[mb.tri[tris]]
             tm_, ta = _tri_core(kind, tv, mb.normal[tris], cl[rows], rl[rows], h, r, m1)
@@ -374,6 +416,69 @@ def mesh_core(mb: MeshBody, rm: FloatArray, tm: FloatArray, kind: int, c: FloatA
             meet[ask[yes]] = True
             apart[ask[no & ~open_rows[ask]]] = True
     return meet, apart
+
+
+def _mesh_box(mb: MeshBody, cl: FloatArray, rl: FloatArray, h: FloatArray, m1: float,
+              finite: BoolArray) -> tuple[BoolArray, BoolArray]:
+    """(surely meet, some triangle open) per row for the mesh against a box, judged in
+    the box's frame (its centre cl and axes rl given in the mesh frame): a vertex
+    inside the box shrunk by m1 meets; a triangle whose three vertices lie beyond one
+    face grown by m1 is apart; the others by the remaining ten axes, edge witnesses
+    and box edges crossing them."""
+    n = len(cl)
+    meet = np.zeros(n, dtype=bool)
+    open_rows = np.zeros(n, dtype=bool)
+    # the leaves whose boxes, seen along the box's axes, reach it
+    lc = np.einsum("nji,nlj->nli", rl, mb.leaf_mid[None] - cl[:, None])  # (N, L, 3)
+    lext = np.einsum("nji,lj->nli", np.abs(rl), mb.leaf_half)
+    reach = ((np.abs(lc) - lext) <= h + m1).all(axis=2) & finite[:, None]
+    rows_l, leaf = np.nonzero(reach)
+    if len(rows_l) == 0:
+        return meet, open_rows
+    slots = mb.leaves[leaf]  # (K1, LEAF)
+    used = slots >= 0
+    rows = np.repeat(rows_l, used.sum(axis=1))
+    tris = slots[used]
+    tv = np.einsum("kji,kvj->kvi", rl[rows], mb.v[mb.tri[tris]] - cl[rows][:, None])
+    inside = (np.abs(tv) < h - m1).all(axis=2).any(axis=1)  # a corner in the box
+    meet[rows[inside]] = True
+    beyond = ((tv > h + m1).all(axis=1) | (tv < -h - m1).all(axis=1)).any(axis=1)
+    keep = ~beyond & ~meet[rows]
+    rows, tris, tv = rows[keep], tris[keep], tv[keep]
+    if len(rows) == 0:
+        return meet, open_rows
+    a, b, c = tv[:, 0], tv[:, 1], tv[:, 2]
+    normal = np.einsum("kji,kj->ki", rl[rows], mb.normal[tris])
+    axes = [normal] + [_unit(np.cross(ed, np.eye(3)[j][None]))
+                       for ed in (b - a, c - b, a - c) for j in range(3)]
+    gap = np.full(len(rows), -np.inf)
+    for ax in axes:
+        proj = np.einsum("kvi,ki->kv", tv, ax)
+        rad = (np.abs(ax) * h).sum(axis=1)
+        g = np.maximum(proj.min(axis=1) - rad, -rad - proj.max(axis=1))
+        gap = np.maximum(gap, np.where(_dot(ax, ax) > 0, g, -np.inf))
+    near = ~(gap > m1)
+    k = np.flatnonzero(near)
+    if len(k) == 0:
+        return meet, open_rows
+    hk = np.broadcast_to(h, (len(k), 3))
+    hit = np.zeros(len(k), dtype=bool)
+    for s0, s1 in ((a, b), (b, c), (c, a)):  # an edge of the triangle deep inside
+        ok, _ = sf.clip_inside(s0[k], s1[k] - s0[k], hk, m1)
+        hit |= ok
+    meet[rows[k[hit]]] = True
+    rest = k[~hit & ~meet[rows[k]]]
+    if len(rest):
+        hit2 = np.zeros(len(rest), dtype=bool)
+        for start, step in zip(sf.EDGE_START, sf.EDGE_DIR, strict=True):  # a box edge
+            p = np.broadcast_to(start * h, (len(rest), 3))
+            q = np.broadcast_to((start + step) * h, (len(rest), 3))
+            yes, _ = crossing(p, q, a[rest], b[rest], c[rest], m1)
+            hit2 |= yes
+        meet[rows[rest[hit2]]] = True
+        open_rows[rows[rest[~hit2]]] = True
+    open_rows &= ~meet
+    return meet, open_rows
 
 
 # --------------------------------------------------------------------------------------

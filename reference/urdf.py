@@ -535,7 +535,10 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
                     raise URDFError(f"link {lk.name!r}: mesh {uri!r}: no folder to find it "
                                     "from (the URDF was given as text)")
                 if uri not in files:
-                    files[uri] = meshes(uri)
+                    try:
+                        files[uri] = meshes(uri)
+                    except URDFError as e:
+                        raise URDFError(f"link {lk.name!r}: mesh {e}") from None
                 if (uri, scale) not in read:
                     read[(uri, scale)] = _closed_mesh(lk.name, uri, files[uri], scale)
                 prims.append(Primitive(lk.name, i, "mesh", scale, after[lk.name], uri,

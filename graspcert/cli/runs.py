@@ -122,8 +122,10 @@ def cmd_new(a: argparse.Namespace) -> int:
         if not out.parent.is_dir():
             raise UsageError(f"{out}: folder {out.parent} does not exist")
         from graspcert.template_urdf import urdf_template
-        text = urdf_template(name, out, str(given("--urdf", a.urdf, "path")), a.tip,
-                             None if a.srdf is None else str(given("--srdf", a.srdf, "path")))
+        given("--urdf", a.urdf, "path")  # not empty (a path or a package:// URI, kept as is)
+        if a.srdf is not None:
+            given("--srdf", a.srdf, "path")
+        text = urdf_template(name, out, str(a.urdf), a.tip, a.srdf)
     else:
         text = template(a.robot, name, str(out))
     out.write_text(text, encoding="utf-8")

@@ -157,7 +157,7 @@ def test_3d_obstacles_only_for_urdf() -> None:
     ("<robot name='r'><link name='a'><collision><geometry><mesh filename='m.stl'/></geometry>"
      "</collision></link><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
      "<child link='b'/><limit lower='-1' upper='1'/></joint></robot>",
-     "robot.urdf: link 'a': a <mesh> collision element is not supported"),
+     "robot.urdf: link 'a': mesh m.stl: no file at "),
     ("<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='fixed'>"
      "<parent link='a'/><child link='b'/></joint></robot>",
      "robot.urdf: the chain from 'a' to 'b' has no actuated joint"),

@@ -303,7 +303,7 @@ VISUAL = '<visual><geometry><mesh filename="package://x/m.dae"/></geometry></vis
 
 @pytest.mark.parametrize(("text", "base", "tip", "fixed", "match"), [
     (robot(link("a") + link("arm", MESH) + joint("j", "revolute", "a", "arm")),
-     "a", "arm", None, "link 'arm': a <mesh> collision element is not supported"),
+     "a", "arm", None, "link 'arm': mesh 'package://x/m.stl': no folder to find it from"),
     (robot(link("a") + link("b") + link("c")
            + joint("j", "revolute", "a", "b")
            + joint("k", "revolute", "b", "c", '<mimic joint="j"/>')),
