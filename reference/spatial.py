@@ -117,7 +117,10 @@ class SpatialArmWorld:
     * ``exact_decided``: configurations :meth:`forbidden` sent to the exact path;
     * ``exact_grasps``: configurations :meth:`grasps` (or the B_T walk) sent there;
     * ``exact_checks``: single pair or grasp tests evaluated there (at each
-      precision tried).
+      precision tried);
+    * ``judged``: configurations :meth:`forbidden` was asked about;
+    * ``mesh_entries``, ``mesh_open``: (configuration, pair with a mesh) entries the
+      float pass judged, and those it left to the exact path.
     """
 
     def __init__(self, lattice: Lattice, arm: UrdfArm, *,
@@ -142,6 +145,9 @@ class SpatialArmWorld:
         self.exact_decided = 0
         self.exact_grasps = 0
         self.exact_checks = 0
+        self.judged = 0
+        self.mesh_entries = 0
+        self.mesh_open = 0
 
         self._steps = arm.steps
         self._lower_q = tuple(exact(v) for v in lattice.lower)
@@ -488,6 +494,8 @@ class SpatialArmWorld:
                 m, ap = mesh_core(mb, rot[r, c_b], centre[r, c_b], kind_a, centre[r, c_a],
                                   rot[r, c_a], self._half[ia], float(self._radius[ia]), self.m1)
             meet[at], apart[at] = m, ap
+        self.mesh_entries += len(rows)
+        self.mesh_open += int((~meet & ~apart).sum())
         return meet, apart
 
     # --- the World protocol and the rest of the API ------------------------------------
@@ -497,6 +505,7 @@ class SpatialArmWorld:
         With ``broad_phase`` each group of BROAD_ROWS consecutive rows is judged only
         on the tests :meth:`_nearby` keeps (the others are apart, exactly)."""
         pts = np.asarray(pts, dtype=np.int64).reshape(-1, self.lattice.dim)
+        self.judged += len(pts)
         if self._always is not None:
             return np.ones(len(pts), dtype=bool)
         out = np.zeros(len(pts), dtype=bool)

@@ -265,7 +265,10 @@ def parity(mb: MeshBody, p: FloatArray, e: float) -> tuple[BoolArray, BoolArray]
         outside[:] = np.isfinite(p).all(axis=1)
         return inside, outside
     tlo, thi = mb.lo[keep] - 2 * e, mb.hi[keep] + 2 * e
-    todo = np.flatnonzero(np.isfinite(p).all(axis=1))
+    finite = np.isfinite(p).all(axis=1)
+    away = finite & ((p < mb.box_lo - 2 * e) | (p > mb.box_hi + 2 * e)).any(axis=1)
+    outside[away] = True  # beyond the mesh's box: outside its solid
+    todo = np.flatnonzero(finite & ~away)
     for d in DIRECTIONS:
         if len(todo) == 0:
             break

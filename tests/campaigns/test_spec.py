@@ -45,7 +45,8 @@ def test_toml_special_floats_and_refusals() -> None:
         dumps({"x": None})
 
 
-@pytest.mark.parametrize("name", [n for n in scenarios.names() if n != "panda-shelf"])
+@pytest.mark.parametrize("name", [n for n in scenarios.names()
+                                  if n not in ("panda-shelf", "panda-vendor-shelf")])
 def test_every_builtin_scenario_as_run_round_trips(name: str) -> None:
     """What an external producer is given: the scenario as run, written as TOML."""
     spec = load_scenario(name).spec

@@ -38,11 +38,16 @@ EXPECTED = {
     "panda-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
     "ur5-enclosed": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
     "ur5-self-collision": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
+    # vendors' arms as example-robot-data installs them (the robots extra): meshes, SRDFs
+    "panda-vendor-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
+    "ur5-vendor-wall": ("grasped", lambda t: t["path_changes"] >= 1),
 }
 
-# built-ins without a stored example trace: six-joint-giga's trace is about 1 MB, and
-# panda-shelf takes seconds to load (its B_T walk) and carries the Panda's URDF
-NO_EXAMPLE = {"six-joint-giga", "panda-shelf"}
+# built-ins without a stored example trace: six-joint-giga's trace is about 1 MB,
+# panda-shelf takes seconds to load (its B_T walk) and carries the Panda's URDF, and
+# the vendors' arms' traces would carry the vendors' mesh files (which reach this
+# project only as an installed package)
+NO_EXAMPLE = {"six-joint-giga", "panda-shelf", "panda-vendor-shelf", "ur5-vendor-wall"}
 
 
 def test_every_builtin_has_an_expectation() -> None:
