@@ -49,6 +49,61 @@ def _dec(src: Source, lo: float, hi: float, places: int = 2) -> float:
     return src.integer(round(lo * scale), round(hi * scale)) / scale
 
 
+def _mesh_text(kind: str, corners: list[tuple[float, float, float]],
+               faces: list[tuple[int, ...]]) -> bytes:
+    """A mesh file of the given corners and faces (indices from 0, polygons allowed):
+    OBJ as written, STL (ASCII or binary) fan-triangulated."""
+    if kind == "obj":
+        lines = [f"v {x:g} {y:g} {z:g}" for x, y, z in corners]
+        lines += ["f " + " ".join(str(i + 1) for i in f) for f in faces]
+        return ("\n".join(lines) + "\n").encode()
+    tris = [(f[0], f[j], f[j + 1]) for f in faces for j in range(1, len(f) - 1)]
+    if kind == "stl":  # ASCII
+        out = ["solid m"]
+        for t in tris:
+            out.append("facet normal 0 0 0\nouter loop")
+            out += [f"vertex {corners[i][0]:g} {corners[i][1]:g} {corners[i][2]:g}" for i in t]
+            out.append("endloop\nendfacet")
+        return ("\n".join([*out, "endsolid m"]) + "\n").encode()
+    import struct
+
+    data = bytearray(b"graspcert random mesh".ljust(80) + struct.pack("<I", len(tris)))
+    for t in tris:
+        data += struct.pack("<3f", 0.0, 0.0, 0.0)
+        for i in t:
+            data += struct.pack("<3f", *corners[i])
+        data += b"\0\0"
+    return bytes(data)
+
+
+def _mesh_primitive(src: Source, length: float, files: dict[str, bytes]) -> str:
+    """A closed mesh (a box of quads, a tetrahedron or an octahedron) of two-decimal
+    corners, in OBJ, ASCII STL or binary STL (``.stl`` too: recognised by its length),
+    its file added to ``files``."""
+    shape = src.choice(("box", "tetra", "octa"))
+    a, b, c = (_dec(src, 0.02, 0.06) for _ in range(3))
+    z = _dec(src, 0.0, max(length, 0.01))
+    if shape == "box":
+        corners = [(x, y, w) for w in (0.0, c * 2) for x, y in ((-a, -b), (a, -b), (a, b), (-a, b))]
+        faces: list[tuple[int, ...]] = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5),
+                                        (2, 3, 7, 6), (3, 0, 4, 7)]
+    elif shape == "tetra":
+        corners = [(0.0, 0.0, 0.0), (a, 0.0, 0.0), (0.0, b, 0.0), (0.0, 0.0, c)]
+        faces = [(0, 2, 1), (0, 1, 3), (1, 2, 3), (2, 0, 3)]
+    else:
+        corners = [(a, 0.0, 0.0), (-a, 0.0, 0.0), (0.0, b, 0.0), (0.0, -b, 0.0),
+                   (0.0, 0.0, c), (0.0, 0.0, -c)]
+        faces = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5),
+                 (3, 1, 5), (0, 3, 5)]
+    fmt = src.choice(("obj", "stl", "bin"))
+    name = f"m{len(files)}.{'obj' if fmt == 'obj' else 'stl'}"
+    files[name] = _mesh_text(fmt, corners, faces)
+    rpy = src.choice(("0 0 0", "0 0 0", "0.3 0 0", "0 1.1 0.2"))
+    scale = src.choice(("", "", ' scale="1 1 1.5"', ' scale="2 2 2"'))
+    return (f'<collision><origin xyz="0 0 {z:g}" rpy="{rpy}"/><geometry>'
+            f'<mesh filename="{name}"{scale}/></geometry></collision>')
+
+
 def _primitive(src: Source, length: float) -> str:
     kind = src.choice(("sphere", "box", "cylinder", "cylinder"))
     z = _dec(src, 0.0, max(length, 0.01))
@@ -65,9 +120,12 @@ def _primitive(src: Source, length: float) -> str:
     return f"<collision>{origin}<geometry>{shape}</geometry></collision>"
 
 
-def spatial_chain(src: Source, joints: tuple[int, int] = (3, 4)) -> dict[str, Any]:
+def spatial_chain(src: Source, joints: tuple[int, int] = (3, 4),
+                  meshes: float = 0.0) -> dict[str, Any]:
     """A random serial chain and a scene round it: ``{"urdf": text, "scenario": mapping
-    with robot.urdf = "arm.urdf"}`` (:func:`write_chain` writes both files).
+    with robot.urdf = "arm.urdf", "files": {name: bytes}}`` (:func:`write_chain` writes
+    them all); with ``meshes`` > 0 each collision element is, with that chance, a
+    closed mesh (``_mesh_primitive``) whose file is in ``files``.
 
     3 or 4 actuated joints (revolute, sometimes prismatic), each link with one or two
     collision primitives (sphere, box, cylinder), joint origins and rpy with a few
@@ -86,7 +144,14 @@ def spatial_chain(src: Source, joints: tuple[int, int] = (3, 4)) -> dict[str, An
     decimals, half sizes, prismatic steps of 0.2/3, 0.2/4 or 0.2/5) by 0.0003.
     """
     n = src.integer(*joints)
-    parts = [urdf_link("base", _primitive(src, 0.05))]
+    files: dict[str, bytes] = {}
+
+    def element(length: float) -> str:
+        if meshes > 0 and src.chance(meshes):
+            return _mesh_primitive(src, length, files)
+        return _primitive(src, length)
+
+    parts = [urdf_link("base", element(0.05))]
     lengths = [_dec(src, 0.12, 0.3) for _ in range(n)]
     limits: list[tuple[float, float]] = []
     prev = "base"
@@ -99,7 +164,7 @@ def spatial_chain(src: Source, joints: tuple[int, int] = (3, 4)) -> dict[str, An
         inner = f'<origin xyz="0 0 {dz:g}" rpy="{rpy}"/><axis xyz="{src.choice(AXES)}"/>'
         name = f"l{i + 1}"
         parts.append(urdf_joint(f"j{i + 1}", kind, prev, name, inner, lim))
-        prims = "".join(_primitive(src, lengths[i]) for _ in range(src.integer(1, 2)))
+        prims = "".join(element(lengths[i]) for _ in range(src.integer(1, 2)))
         parts.append(urdf_link(name, prims))
         prev = name
     parts.append(urdf_joint("tool_joint", "fixed", prev, "tool",
@@ -137,13 +202,15 @@ def spatial_chain(src: Source, joints: tuple[int, int] = (3, 4)) -> dict[str, An
                                _dec(src, 0.1, 0.8)],
                     "tolerance": _dec(src, 0.1, 0.3)},
     }
-    return {"urdf": text, "scenario": scenario}
+    return {"urdf": text, "scenario": scenario, "files": files}
 
 
 def write_chain(chain: dict[str, Any], folder: Path) -> Path:
     """A :func:`spatial_chain`'s ``arm.urdf`` and ``scene.toml`` in ``folder``; the path
     of the scenario file (``reference.scenario.load`` reads it)."""
     (folder / "arm.urdf").write_text(chain["urdf"], encoding="utf-8")
+    for name, data in chain.get("files", {}).items():
+        (folder / name).write_bytes(data)
     path = folder / "scene.toml"
     path.write_text(dumps(chain["scenario"]), encoding="utf-8")
     return path

@@ -82,10 +82,11 @@ def arm_scenarios(draw: Any) -> dict[str, Any]:
 
 
 @st.composite
-def spatial_chains(draw: Any, joints: tuple[int, int] = (3, 4)) -> dict[str, Any]:
-    """{"urdf": text, "scenario": mapping with robot.urdf = "arm.urdf"}
-    (chains.spatial_chain)."""
-    return chains.spatial_chain(Drawn(draw), joints)
+def spatial_chains(draw: Any, joints: tuple[int, int] = (3, 4),
+                   meshes: float = 0.0) -> dict[str, Any]:
+    """{"urdf": text, "scenario": mapping with robot.urdf = "arm.urdf", "files": mesh
+    files} (chains.spatial_chain; ``meshes``: the chance of a mesh element)."""
+    return chains.spatial_chain(Drawn(draw), joints, meshes)
 
 
 @contextmanager
