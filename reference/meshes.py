@@ -12,8 +12,9 @@ two triangles; :func:`open_edges` lists the edges that do not.  Degenerate trian
 (two equal vertices) are dropped, as they bound nothing.
 
 Bad input is a :class:`MeshError`, one line: an empty file, a format not read (the
-formats read are named), a truncated binary STL, a number that is not finite, a face
-naming a missing vertex, more than :data:`MAX_TRIANGLES` triangles.
+formats read are named), a truncated binary STL, a number that is not finite or whose
+exponent is beyond :data:`MAX_EXPONENT`, a face naming a missing vertex, more than
+:data:`MAX_TRIANGLES` triangles.
 """
 
 from __future__ import annotations
@@ -51,16 +52,27 @@ class Mesh:
         return (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2])
 
 
+MAX_EXPONENT = 10_000  # a decimal's written exponent beyond this is refused
+
+
 def exact_decimal(text: str, what: str) -> Fraction:
-    """A decimal as written (``1e-3``, ``-0.25``), exactly; not a number or not finite:
-    :class:`MeshError`."""
+    """A decimal as written (``1e-3``, ``-0.25``), exactly; not a number, not finite, or
+    with an exponent beyond :data:`MAX_EXPONENT` (``1e-99999``: its Fraction would be
+    huge, though its float is 0): :class:`MeshError`."""
     try:
         f = float(text)
     except ValueError:
         raise MeshError(f"{what}: {text!r} is not a number") from None
     if not math.isfinite(f):
         raise MeshError(f"{what}: {text!r} is not finite")
-    return Fraction(text.strip())
+    word = text.strip()
+    _, sep, tail = word.lower().partition("e")
+    if sep and abs(int(tail)) > MAX_EXPONENT:
+        raise MeshError(f"{what}: {text!r} has an exponent beyond {MAX_EXPONENT:,}")
+    try:
+        return Fraction(word)
+    except ValueError:  # float() takes forms Fraction does not ("1_0", "infinity" is caught)
+        raise MeshError(f"{what}: {text!r} is not a number") from None
 
 
 def parse_scale(text: str | None) -> Vertex:
