@@ -148,13 +148,14 @@ MESH = "<collision><geometry><mesh filename='package://p/m.stl'/></geometry></co
 
 @pytest.mark.parametrize(("text", "base", "tip", "held", "match"), [
     (doc(lk("a") + lk("gripper", MESH) + jt("j", "revolute", "a", "gripper")),
-     "a", "gripper", None, "link 'gripper': a <mesh> collision element is not supported"),
+     "a", "gripper", None,
+     "link 'gripper': mesh 'package://p/m.stl' has no entry in scenario.robot.meshes"),
     (doc(lk("a") + lk("b") + lk("c") + jt("j", "revolute", "a", "b")
          + jt("k", "prismatic", "b", "c", "<mimic joint='j' multiplier='2'/>")),
      "a", "c", None, "joint 'k' on the chain .* is a mimic joint"),
     (doc(lk("a") + lk("b", "<collision><geometry><capsule radius='1' length='1'/>"
                            "</geometry></collision>") + jt("j", "revolute", "a", "b")),
-     "a", "b", None, "not a sphere, box or cylinder"),
+     "a", "b", None, "not a sphere, box, cylinder or mesh"),
     (doc(lk("a") + lk("b", "<collision><geometry><box size='1 1'/></geometry></collision>")
          + jt("j", "revolute", "a", "b")), "a", "b", None, "expected 3 numbers"),
     (doc(lk("a") + lk("b") + jt("j", "revolute", "a", "b", "<origin xyz='0 0 nan'/>")),

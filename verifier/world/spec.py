@@ -5,7 +5,8 @@ The record layer (:mod:`graspcert.verifier.records`) keeps ``scenario.robot``,
 as the :class:`WorldSpec` of a ``cspace``, ``planar-arm`` or ``urdf`` world
 (docs/trace-format.md, docs/model.md, docs/spatial.md), refusing a malformed one with a
 FormatError that names the field: a ``urdf`` world's chain comes from the header's own
-URDF text (:mod:`graspcert.verifier.world.urdf_reader`), whose SHA-256 it checks.  Every number
+URDF text (:mod:`graspcert.verifier.world.urdf_reader`), whose SHA-256 it checks, and its
+collision meshes from ``scenario.robot.meshes`` (hashes checked too).  Every number
 is held to GEOMETRY_LIMIT, the range of a scenario's numbers.
 """
 
@@ -19,6 +20,7 @@ from graspcert.verifier import fields as F
 from graspcert.verifier.fields import FormatError
 from graspcert.verifier.lattice import Lattice, exact
 from graspcert.verifier.records import Header, type_header
+from graspcert.verifier.world.urdf_mesh_read import MeshRefused, entry_bytes
 from graspcert.verifier.world.urdf_reader import SpatialArm, UrdfRefused, parse_urdf
 
 GEOMETRY_LIMIT = 1e100  # the largest magnitude of a geometry number (a scenario's range)
@@ -145,7 +147,25 @@ def _planar_or_cspace(kind: str, robot: dict[str, Any], obstacles: Any, tspec: d
 
 
 URDF_ROBOT_KEYS = {"kind", "urdf", "urdf_text", "urdf_sha256", "base", "tip", "joints", "tool",
-                   "self_collision", "allowed_pairs", "fixed_joints", "srdf", "srdf_sha256"}
+                   "self_collision", "allowed_pairs", "fixed_joints", "srdf", "srdf_sha256",
+                   "meshes"}
+
+
+def _meshes(robot: dict[str, Any], where: str) -> dict[str, bytes]:
+    """The header's collision meshes, decoded and checked against their hashes
+    (:func:`graspcert.verifier.world.urdf_mesh_read.entry_bytes`): URI -> file bytes."""
+    if "meshes" not in robot:
+        return {}
+    raw = F.obj(robot["meshes"], f"{where}.meshes")
+    if not raw:
+        raise FormatError(f"{where}.meshes: expected absent when no body link has a mesh")
+    out: dict[str, bytes] = {}
+    for uri, entry in raw.items():
+        try:
+            out[uri] = entry_bytes(entry)
+        except MeshRefused as e:
+            raise FormatError(f"{where}.meshes.{uri}: {e}") from None
+    return out
 
 
 def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
@@ -176,10 +196,16 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
     tip = F.string(F.need(robot, "tip", where), f"{where}.tip")
     held_raw = F.obj(F.need(robot, "fixed_joints", where), f"{where}.fixed_joints")
     held = {name: F.num(v, f"{where}.fixed_joints.{name}") for name, v in held_raw.items()}
+    meshes = _meshes(robot, where)
     try:
-        arm = parse_urdf(text, base, tip, held)
+        arm = parse_urdf(text, base, tip, held, meshes)
     except UrdfRefused as e:
         raise FormatError(f"{where}.urdf_text: {e}") from None
+    used = {b.mesh.uri for b in arm.bodies if b.mesh is not None}
+    extra = sorted(set(meshes) - used)
+    if extra:
+        raise FormatError(f"{where}.meshes.{extra[0]}: no collision mesh of the arm's body "
+                          "has this URI")
     names = F.need(robot, "joints", where)
     if type(names) is not list or any(type(x) is not str for x in names):
         raise FormatError(f"{where}.joints: expected a list of joint names")

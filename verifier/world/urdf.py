@@ -37,8 +37,11 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
    precision doubles up to PRECISION_CAP bits;
 4. anything still open is UNSURE (counted; the first KEEP_UNDECIDED kept).
 
-Each pair is judged in the frame of a root link (:class:`_ExactPoses`): the base
-against an obstacle, the lowest common ancestor of the two links for a self pair.
+Each pair is judged in the frame of a root link
+(:class:`graspcert.verifier.world.urdf_poses.ExactPoses`): the base against an obstacle,
+the lowest common ancestor of the two links for a self pair.  Mesh primitives are
+:mod:`graspcert.verifier.world.urdf_mesh`'s: a float plan per row and pair, then its
+open triangles and rays in the exact systems.
 
 The rational step comes after one interval pass rather than after the last: its answer
 is exact either way, and an exactly touching pair (rational cores, typically) would
@@ -49,7 +52,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Collection, Iterator, Sequence
-from fractions import Fraction
 
 import numpy as np
 import numpy.typing as npt
@@ -70,24 +72,22 @@ from graspcert.verifier.world.common import (
     joint_values,
 )
 from graspcert.verifier.world.urdf_bound import SCALE_CAP, float_bound
+from graspcert.verifier.world.urdf_mesh import (
+    MESH,
+    FloatMesh,
+    Plan,
+    exact_decide,
+    float_plan,
+    full_plan,
+    place,
+)
 from graspcert.verifier.world.urdf_numbers import (
-    M3,
-    V3,
     ZERO,
-    Num,
-    add,
     angle_bits,
-    col,
     dot,
     eye,
-    mat_mul,
-    mat_vec,
-    rpy_matrix,
-    scale,
     sgn,
     sub,
-    turn_matrix,
-    unit_axis,
 )
 from graspcert.verifier.world.urdf_pairs import (
     BOX,
@@ -102,93 +102,19 @@ from graspcert.verifier.world.urdf_pairs import (
     f_ss,
     fdot,
 )
+from graspcert.verifier.world.urdf_poses import ExactPoses
 from graspcert.verifier.world.urdf_reader import SpatialArm
-from graspcert.verifier.world.urdf_trig import NotRational, TrigSum
+from graspcert.verifier.world.urdf_trig import NotRational
 
 ROUNDING = 1e-11  # float64 pass: bound on the rounding of a distance, relative to scale
 PRECISION_CAP = CAP_BITS  # interval bits before a test is undecided
 CHUNK = 4096  # configurations per float batch
 
-SHAPES = {"sphere": POINT, "cylinder": SEGMENT, "box": BOX}
+_ExactPoses = ExactPoses  # the exact poses (verifier.world.urdf_poses), as tests name them
+SHAPES = {"sphere": POINT, "cylinder": SEGMENT, "box": BOX, "mesh": MESH}
 
 Mask = npt.NDArray[np.bool_]
 Vec3 = tuple[float, float, float]
-
-
-# =============================================================== exact poses
-
-
-class _ExactPoses:
-    """The exact poses of one configuration, built on demand (one system: intervals of
-    ``prec`` bits, or, when ``prec`` is None, exact
-    :class:`graspcert.verifier.world.urdf_trig.TrigSum` numbers; then the cores handed out are in
-    Fractions, or NotRational is raised). A joint whose value is exactly 0 is the identity.
-
-    Poses are taken in the frame of a ``root`` link, an ancestor of the links
-    concerned: the base for a test against an obstacle, the two links' lowest common
-    ancestor for a self-collision test.  Distances do not change under the rigid
-    motion from that frame to the base, so the answer is the same; only the angles
-    between the root and the two links enter, so more tests are rational, and the
-    intervals are tighter."""
-
-    def __init__(self, world: SpatialWorld, row: Sequence[int], prec: int | None) -> None:
-        self.world = world
-        self.prec = prec
-        lat = world.lattice
-        self.q = [lat.value(i, k) for i, k in enumerate(row)]
-        self._frames: dict[tuple[int, int], tuple[M3, V3]] = {}
-
-    def link(self, i: int, root: int = 0) -> tuple[M3, V3]:
-        got = self._frames.get((i, root))
-        if got is not None:
-            return got
-        ex = self.world.arm.exact_links[i]
-        if i == root:
-            got = (eye(), [ZERO, ZERO, ZERO])
-        else:
-            pr, pp = self.link(ex.parent, root)
-            own = rpy_matrix(ex.rpy, self.prec)
-            off: V3 = list(ex.xyz)
-            value = ex.bias + (ex.gain * self.q[ex.source] if ex.source >= 0 else 0)
-            if ex.moves == "turn" and value != 0:
-                own = mat_mul(own, turn_matrix(unit_axis(ex.axis, self.prec), value, self.prec))
-            elif ex.moves == "slide" and value != 0:
-                off = add(off, mat_vec(own, scale(value, unit_axis(ex.axis, self.prec))))
-            got = (mat_mul(pr, own), add(pp, mat_vec(pr, off)))
-        self._frames[(i, root)] = got
-        return got
-
-    def body(self, k: int, root: int) -> tuple[M3, V3]:
-        eb = self.world.arm.exact_bodies[k]
-        r, p = self.link(eb.at, root)
-        return mat_mul(r, rpy_matrix(eb.rpy, self.prec)), add(p, mat_vec(r, list(eb.xyz)))
-
-    def core(self, c: int, root: int) -> Core:
-        w = self.world
-        if c >= len(w.arm.bodies):
-            return w.q_obstacles[c - len(w.arm.bodies)]
-        r, p = self.body(c, root)
-        kind = w.kind[c]
-        size = w.arm.exact_bodies[c].size
-        q = self._rational
-        if kind == POINT:
-            return POINT, q(p), size[0]
-        if kind == SEGMENT:
-            hl = size[1] / 2
-            axis = col(r, 2)
-            return SEGMENT, (q(sub(p, scale(hl, axis))), q(scale(2 * hl, axis))), size[0]
-        return BOX, (q(p), [q(row) for row in r], [s / 2 for s in size]), ZERO
-
-    def _rational(self, v: Sequence[Num]) -> V3:
-        """In the exact system, the numbers as Fractions (NotRational unless every one
-        is rational): a test is decided exactly only on rational cores."""
-        if self.prec is not None:
-            return list(v)
-        return [x.value() if isinstance(x, TrigSum) else x for x in v]
-
-    def tool(self, tool: Sequence[Fraction]) -> V3:
-        r, p = self.link(self.world.tip_index)
-        return self._rational(add(p, mat_vec(r, list(tool))))
 
 
 # =============================================================== the world
@@ -255,7 +181,7 @@ class SpatialWorld:
         self.half = np.array(halves, dtype=np.float64).reshape(-1, 3)
         self.obs_centre = np.array(centres, dtype=np.float64).reshape(-1, 3)
         ext = np.where(self.kind == SEGMENT, self.half[:, 2],
-                       np.where(self.kind == BOX, np.linalg.norm(self.half, axis=1), 0.0))
+                       np.where(self.kind >= BOX, np.linalg.norm(self.half, axis=1), 0.0))
         self.rho = self.radius + ext  # bounding sphere radius about the core's centre
         # the pairs tested: every arm primitive with every obstacle, and the self pairs
         pairs: list[tuple[int, int]] = [(i, n_arm + o) for i in range(n_arm)
@@ -276,7 +202,8 @@ class SpatialWorld:
         self.prho = self.rho[self.pi] + self.rho[self.pj]
         self.root = np.array([self._common(i, j) for i, j in pairs], dtype=np.int64)
         self.psum = self.radius[self.pi] + self.radius[self.pj]
-        self.code = 3 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
+        self.code = 4 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
+        self.meshes = [b.mesh for b in arm.bodies]  # a mesh primitive's shape, else None
         # the float pass's error bound (verifier.world.urdf_bound); off when none is given
         bound = float_bound(arm, lattice, self.q_tool,
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
@@ -355,6 +282,24 @@ class SpatialWorld:
             return cen[ns, at] - z, 2.0 * z
         return cen[ns, at], rot[ns, at], self.half[i]
 
+    def _float_side(self, cen: Floats, rot: Floats, n: int, at: int,
+                    i: int) -> FloatMesh | tuple[int, tuple[Floats, ...], float]:
+        """Core i (column ``at`` of row ``n``) in float64: a placed mesh, or a core."""
+        shape = self.meshes[i] if i < self.n_arm else None
+        if shape is not None:
+            return place(shape, rot[n, at], cen[n, at])
+        kind = int(self.kind[i])
+        one = np.array([n], dtype=np.int64)
+        got = self._gather(cen, rot, one, np.array([at]), np.array([i]), kind)
+        return kind, tuple(x[0] if x.ndim > 1 else x for x in got), float(self.radius[i])
+
+    def _mesh_plan(self, cen: Floats, rot: Floats, n: int, at_i: int, at_j: int, i: int,
+                   j: int, slack: float) -> Plan:
+        """The float pass of a pair whose second core j is a mesh (urdf_mesh)."""
+        m = self._float_side(cen, rot, n, at_j, j)
+        assert isinstance(m, FloatMesh)
+        return float_plan(m, self._float_side(cen, rot, n, at_i, i), slack)
+
     def _near_pairs(self, rot: Floats, pos: Floats) -> IntRows | None:
         """The broad phase, for the float frames of some rows' arm cores (``rot``
         (N, A, 3, 3), ``pos`` (N, A, 3)): the pairs that may meet at one of them, in
@@ -426,12 +371,20 @@ class SpatialWorld:
             near = ~(dist > (self.prho[sel])[None, :] + slack1)  # NaN: near
             done = np.zeros(count, dtype=bool)  # a pair already meets
             for code in np.unique(codes).tolist():
-                ka, kb = divmod(int(code), 3)
+                ka, kb = divmod(int(code), 4)
                 qs = np.flatnonzero(codes == code)
                 ns, ks = np.nonzero(near[:, qs] & ~done[:, None])
                 if len(ns) == 0:
                     continue
                 qq = qs[ks]
+                if kb == MESH:  # one row and pair at a time (urdf_mesh)
+                    got = np.array([self._mesh_plan(cen, rot, n, int(ci[e]), int(cj[e]),
+                                                    int(pi[e]), int(pj[e]), slack1).status
+                                    for n, e in zip(ns.tolist(), qq.tolist(), strict=True)],
+                                   dtype=np.int8)
+                    status[ns, qq] = got
+                    done[ns[got == 1]] = not full
+                    continue
                 a = self._gather(cen, rot, ns, ci[qq], pi[qq], ka)
                 b = self._gather(cen, rot, ns, cj[qq], pj[qq], kb)
                 if (ka, kb) == (BOX, BOX):
@@ -491,27 +444,56 @@ class SpatialWorld:
         if len(self.undecided) < KEEP_UNDECIDED:
             self.undecided.append(tuple(row))
 
-    def _systems(self, row: Sequence[int]) -> Iterator[_ExactPoses]:
+    def _systems(self, row: Sequence[int]) -> Iterator[ExactPoses]:
         """The exact systems in the order tried: intervals of 128 bits (more when an
         angle is large: :attr:`start_bits`), Fractions, then intervals of doubling
         precision up to the cap."""
-        yield _ExactPoses(self, row, self.start_bits)
-        yield _ExactPoses(self, row, None)
+        yield ExactPoses(self, row, self.start_bits)
+        yield ExactPoses(self, row, None)
         prec = 2 * self.start_bits
         while prec <= PRECISION_CAP:
-            yield _ExactPoses(self, row, prec)
+            yield ExactPoses(self, row, prec)
             prec *= 2
+
+    def _plans(self, row: Sequence[int], tests: list[int]) -> dict[int, Plan]:
+        """The float plans of the mesh pairs among ``tests`` at this row (urdf_mesh):
+        every triangle open when the float pass is off."""
+        out: dict[int, Plan] = {}
+        mesh = [q for q in tests if self.kind[self.pj[q]] == MESH]
+        if not mesh:
+            return out
+        if not self.float_ok:
+            for q in mesh:
+                shape = self.meshes[self.pj[q]]
+                assert shape is not None
+                other = self.meshes[self.pi[q]] if self.kind[self.pi[q]] == MESH else None
+                out[q] = full_plan(shape, other)
+            return out
+        with np.errstate(all="ignore"):
+            cen, rot = self._cores(joint_values(self.lattice, np.array([row], dtype=np.int64)))
+        slack = 4 * self.margin + ROUNDING * self.scale
+        for q in mesh:
+            i, j = int(self.pi[q]), int(self.pj[q])
+            out[q] = self._mesh_plan(cen, rot, 0, i, j, i, j, slack)
+        return out
 
     def _decide(self, row: Sequence[int], tests: list[int]) -> int | None:
         """1 if one of the pair tests meets, 0 if none does, None if one is open."""
-        left = list(tests)
+        plans = self._plans(row, tests)
+        if any(p.status == 1 for p in plans.values()):
+            return 1
+        left = [q for q in tests if q not in plans or plans[q].status == -1]
         for poses in self._systems(row):
             still = []
             for q in left:
                 try:
                     root = int(self.root[q])
-                    v = exact_test(poses.core(int(self.pi[q]), root),
-                                    poses.core(int(self.pj[q]), root))
+                    a = poses.core(int(self.pi[q]), root)
+                    b = poses.core(int(self.pj[q]), root)
+                    if q in plans:
+                        v = exact_decide(plans[q], b[1], a[1] if a[0] == MESH else a)
+                    else:
+                        v = exact_test(a, b)
                 except NotRational:
                     v = None
                 if v == 1:

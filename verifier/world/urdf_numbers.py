@@ -298,3 +298,8 @@ def angle_bits(angles: Sequence[Fraction]) -> int:
     then about 2^-96 wide, whatever its size)."""
     top = max((abs(a) for a in angles), default=Fraction(0))
     return 80 + int(top).bit_length()
+
+
+def upper(x: Num) -> Fraction:
+    """A rational at least x (its upper end)."""
+    return x if isinstance(x, Fraction) else _ends(x)[1]

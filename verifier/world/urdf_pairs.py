@@ -98,14 +98,14 @@ def _qscale(k: Fraction, a: Q3) -> list[Fraction]:
     return [k * a[0], k * a[1], k * a[2]]
 
 
-def _ps_solve(p: Q3, a: Q3, d: Q3) -> Fraction:
+def ps_solve(p: Q3, a: Q3, d: Q3) -> Fraction:
     dd = _qdot(d, d)
     return _clamp01(_qdot(_qsub(p, a), d) / dd) if dd else ZERO
 
 
 def e_ps(p: V3, a: V3, d: V3) -> tuple[Num, Num]:
     """Point p to segment a + t d: squared distance bounds."""
-    t = _ps_solve([mid(x) for x in p], [mid(x) for x in a], [mid(x) for x in d])
+    t = ps_solve([mid(x) for x in p], [mid(x) for x in a], [mid(x) for x in d])
     v = sub(add(a, scale(t, d)), p)
     return _fw(dot(v, v), [2 * dot(d, v)], [t], [(ZERO, ONE)])
 
@@ -115,13 +115,13 @@ def _ss_value(a1: Q3, d1: Q3, a2: Q3, d2: Q3, s: Fraction, t: Fraction) -> Fract
     return _qdot(v, v)
 
 
-def _ss_solve(a1: Q3, d1: Q3, a2: Q3, d2: Q3) -> tuple[Fraction, Fraction]:
+def ss_solve(a1: Q3, d1: Q3, a2: Q3, d2: Q3) -> tuple[Fraction, Fraction]:
     """The exact minimiser (s, t) of |a1 + s d1 - a2 - t d2|^2 over [0, 1]^2: the least
     of the interior stationary point (when valid) and the four edge candidates (a
     minimiser on the square's boundary is a point-segment foot)."""
     cands: list[tuple[Fraction, Fraction]] = [
-        (ZERO, _ps_solve(a1, a2, d2)), (ONE, _ps_solve(_qadd(a1, d1), a2, d2)),
-        (_ps_solve(a2, a1, d1), ZERO), (_ps_solve(_qadd(a2, d2), a1, d1), ONE),
+        (ZERO, ps_solve(a1, a2, d2)), (ONE, ps_solve(_qadd(a1, d1), a2, d2)),
+        (ps_solve(a2, a1, d1), ZERO), (ps_solve(_qadd(a2, d2), a1, d1), ONE),
     ]
     r = _qsub(a1, a2)
     aa, ee, bb = _qdot(d1, d1), _qdot(d2, d2), _qdot(d1, d2)
@@ -136,7 +136,7 @@ def _ss_solve(a1: Q3, d1: Q3, a2: Q3, d2: Q3) -> tuple[Fraction, Fraction]:
 
 
 def e_ss(a1: V3, d1: V3, a2: V3, d2: V3) -> tuple[Num, Num]:
-    s, t = _ss_solve(*([mid(x) for x in v] for v in (a1, d1, a2, d2)))
+    s, t = ss_solve(*([mid(x) for x in v] for v in (a1, d1, a2, d2)))
     v = sub(add(a1, scale(s, d1)), add(a2, scale(t, d2)))
     return _fw(dot(v, v), [2 * dot(d1, v), -2 * dot(d2, v)], [s, t],
                [(ZERO, ONE), (ZERO, ONE)])

@@ -5,7 +5,8 @@ library's ``xml.etree`` parses the file, the rules of docs/urdf.md pick the chai
 the body, and NumPy places every collision primitive for a batch of configurations
 as a rotation and a translation.  Strict where the producer may be lenient: every
 number is a finite decimal, every vector has exactly three, every shape is a
-sphere, a box or a cylinder.
+sphere, a box, a cylinder or a closed mesh (its bytes given by the header, read by
+:mod:`graspcert.verifier.world.urdf_mesh_read`).
 
 Conventions (the URDF specification's):
 
@@ -15,7 +16,8 @@ Conventions (the URDF specification's):
   turns about it by its value (right hand), a prismatic joint slides along it.
 * A child link's frame is its parent's · the joint's origin · the joint's motion.
 * ``<box size>`` are full side lengths, the box centred on its frame;
-  ``<cylinder radius length>`` stands along its frame's z axis, centred.
+  ``<cylinder radius length>`` stands along its frame's z axis, centred;
+  ``<mesh filename scale>``'s vertices are in its frame (docs/spatial.md, "Meshes").
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from graspcert.verifier.world.common import Floats
+from graspcert.verifier.world.urdf_mesh_read import MeshRefused, MeshShape, float_above, read_mesh
 from graspcert.verifier.world.urdf_numbers import (
     accurate_floats,
     angle_bits,
@@ -59,14 +62,17 @@ class ArmJoint:
 
 @dataclass(frozen=True)
 class Body:
-    """One collision primitive: shape, sizes (sphere r; box x y z; cylinder r, length),
-    its link, its place in the link, and how many chain joints precede its link."""
+    """One collision primitive: shape, sizes (sphere r; box x y z; cylinder r, length;
+    mesh: the full sides of the symmetric box about its frame's origin holding it, each
+    rounded up), its link, its place in the link, how many chain joints precede its
+    link, and a mesh's :class:`MeshShape`."""
 
     link: str
     index: int
     shape: str
     size: tuple[float, ...]
     after: int
+    mesh: MeshShape | None = None
 
 
 @dataclass(frozen=True)
@@ -90,12 +96,13 @@ class ExactLink:
 @dataclass(frozen=True)
 class ExactBody:
     """One collision primitive as exact decimals: the link it rides on (index ``at``),
-    its origin in that link, and its sizes (as :attr:`Body.size`)."""
+    its origin in that link, and its sizes (as :attr:`Body.size`, a mesh's exactly)."""
 
     at: int
     xyz: Q3
     rpy: Q3
     size: tuple[Fraction, ...]
+    mesh: MeshShape | None = None
 
 
 @dataclass(frozen=True)
@@ -238,18 +245,38 @@ def _read_joint(el: ET.Element) -> _Elem:
                  raw)
 
 
-def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], Floats, Floats,
-                                                       Q3, Q3]:
+MeshCache = dict[tuple[str, Q3], MeshShape]
+
+
+def _read_mesh(link: str, g: ET.Element, meshes: Mapping[str, bytes],
+               cache: MeshCache) -> MeshShape:
+    """A ``<mesh filename scale>`` element's closed mesh, from the header's bytes."""
+    uri = g.get("filename") or ""
+    scale = _q3(_numbers(g.get("scale", "1 1 1"), 3, f"link {link!r}: <mesh> scale"))
+    if uri not in meshes:
+        raise UrdfRefused(f"link {link!r}: mesh {uri!r} has no entry in scenario.robot.meshes")
+    key = (uri, scale)
+    if key not in cache:
+        try:
+            cache[key] = read_mesh(meshes[uri], uri, scale)
+        except MeshRefused as exc:
+            raise UrdfRefused(f"link {link!r}: {exc}") from None
+    return cache[key]
+
+
+def _read_collision(link: str, el: ET.Element, meshes: Mapping[str, bytes], cache: MeshCache
+                    ) -> tuple[str, tuple[float, ...], Floats, Floats, Q3, Q3, MeshShape | None]:
     geo = el.find("geometry")
     shapes = list(geo) if geo is not None else []
     if len(shapes) != 1:
         raise UrdfRefused(f"link {link!r}: a <collision> needs one geometry element")
     g = shapes[0]
     what = f"link {link!r}: <{g.tag}>"
+    mesh: MeshShape | None = None
     if g.tag == "mesh":
-        raise UrdfRefused(f"link {link!r}: a <mesh> collision element is not supported; give "
-                          "its collision body as spheres, boxes and cylinders")
-    if g.tag == "sphere":
+        mesh = _read_mesh(link, g, meshes, cache)
+        size = tuple(2 * float_above(h) for h in mesh.half)
+    elif g.tag == "sphere":
         size = _numbers(g.get("radius"), 1, f"{what} radius")
     elif g.tag == "box":
         size = _numbers(g.get("size"), 3, f"{what} size")
@@ -257,11 +284,11 @@ def _read_collision(link: str, el: ET.Element) -> tuple[str, tuple[float, ...], 
         size = (_numbers(g.get("radius"), 1, f"{what} radius")[0],
                 _numbers(g.get("length"), 1, f"{what} length")[0])
     else:
-        raise UrdfRefused(f"{what}: not a sphere, box or cylinder")
-    if min(size) <= 0.0:
+        raise UrdfRefused(f"{what}: not a sphere, box, cylinder or mesh")
+    if mesh is None and min(size) <= 0.0:
         raise UrdfRefused(f"{what}: sizes must be positive")
     rot, pos, xyz_q, rpy_q = _placement(el.find("origin"), f"link {link!r}: <collision>")
-    return g.tag, size, rot, pos, xyz_q, rpy_q
+    return g.tag, size, rot, pos, xyz_q, rpy_q, mesh
 
 
 @dataclass(frozen=True)
@@ -376,18 +403,21 @@ class SpatialArm:
 
 
 def read_urdf(path: str | Path, base: str, tip: str,
-              held: Mapping[str, float] | None = None) -> SpatialArm:
+              held: Mapping[str, float] | None = None,
+              meshes: Mapping[str, bytes] | None = None) -> SpatialArm:
     p = Path(path)
     try:
         text = p.read_bytes()
     except OSError as exc:
         raise UrdfRefused(f"{p}: cannot read ({exc.strerror or exc})") from None
-    return parse_urdf(text, base, tip, held)
+    return parse_urdf(text, base, tip, held, meshes)
 
 
 def parse_urdf(text: str | bytes, base: str, tip: str,
-               held: Mapping[str, float] | None = None) -> SpatialArm:
-    """The arm from ``base`` to ``tip``; ``held`` gives off-chain joints' values."""
+               held: Mapping[str, float] | None = None,
+               meshes: Mapping[str, bytes] | None = None) -> SpatialArm:
+    """The arm from ``base`` to ``tip``; ``held`` gives off-chain joints' values,
+    ``meshes`` the bytes of the collision meshes by URI (the header's, decoded)."""
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
@@ -541,14 +571,17 @@ def parse_urdf(text: str | bytes, base: str, tip: str,
     at: list[int] = []
     rots: list[Floats] = []
     poss: list[Floats] = []
+    cache: MeshCache = {}
     for name, el in link_els.items():  # file order
         if name not in where:
             continue
         for k, col in enumerate(el.findall("collision")):
-            shape, size, rot, pos, xyz_q, rpy_q = _read_collision(name, col)
-            bodies.append(Body(name, k, shape, size, preceding[name]))
-            exact_bodies.append(ExactBody(where[name], xyz_q, rpy_q,
-                                          tuple(_exact(v) for v in size)))
+            shape, size, rot, pos, xyz_q, rpy_q, mesh = _read_collision(name, col,
+                                                                        meshes or {}, cache)
+            bodies.append(Body(name, k, shape, size, preceding[name], mesh))
+            exact_size = (tuple(2 * h for h in mesh.half) if mesh is not None
+                          else tuple(_exact(v) for v in size))
+            exact_bodies.append(ExactBody(where[name], xyz_q, rpy_q, exact_size, mesh))
             at.append(where[name])
             rots.append(rot)
             poss.append(pos)

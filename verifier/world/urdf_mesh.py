@@ -1,0 +1,598 @@
+"""Mesh primitives of the ``urdf`` world (docs/spatial.md, "Meshes: which set a mesh
+stands for"): does a closed mesh meet a core (a point, segment or box grown by r), or
+another mesh?
+
+**The set.**  A mesh M stands for its solid S(M): its triangles and the points off
+them from which a ray in general position crosses them an odd number of times.  M
+meets a core C iff some triangle T has dist(T, C) <= r, or C's reference point (a
+point's centre, a segment's first end, a box's centre) lies in S(M); two meshes meet
+iff two of their triangles meet, or a shell's reference vertex of one lies in the
+other's solid.  A triangle of exactly zero area (known when the mesh is read) is the
+segment between its two extreme corners: it is judged as that segment, and left out
+of every parity count (a ray in general position misses it).
+
+**Parity, certified.**  The point p is tested along fixed directions d (DIRECTIONS,
+none of them special for axis-aligned shapes): the segment from p to q = p + L d with
+L |d| - |p - o| above the mesh's reach about its frame origin o, so that the ray
+beyond q meets nothing.  A triangle is *crossed* when the segment meets its open
+interior transversally, *missed* when the segment misses the closed triangle; both
+are decided by the signs of five 3x3 determinants
+(:func:`graspcert.verifier.world.urdf_mesh_float.crossings`).  When every non-flat
+triangle is crossed or missed, the ray passes through no edge, vertex or plane of a
+triangle at a crossing, so it is in general position and the count's parity is p's
+membership (p on no non-flat triangle: every certificate needs p off its plane or
+outside it).  A triangle that is neither, in the number system at hand, makes the
+direction fail; the next is tried.  All decisions of one direction are about the same
+exact ray, whatever L each stage chose, so float, interval and exact decisions mix.
+
+**The three stages** (as for the other primitives, :mod:`graspcert.verifier.world.urdf`):
+
+1. float64 (:func:`float_plan`): per triangle (or pair of triangles, after their
+   axis-aligned boxes are compared) a verdict beyond ``slack``, and the parity of the
+   reference points where every crossing is certified; what is left is a
+   :class:`Plan`: the triangles still open, the rays not yet certified.
+2. and 3. (:func:`exact_decide`): the plan's open triangles and uncertified
+   crossings only, in the world's system (intervals, then Fractions when the mesh
+   frames' numbers are rational): three-valued kernels below.  A triangle the float
+   pass settled is settled for every system (its certificate is about the exact sets).
+
+**Why the float pass is sound.**  A mesh vertex v (exact, in its frame) is placed in
+the base frame as c~ + R~·v~, v~ the float of v: a point c + R·h' of the kind
+:mod:`graspcert.verifier.world.urdf_bound` bounds for boxes, with h' = v and |h'| at most
+the mesh's ``reach`` (there, the mesh's symmetric box's half sides summed, a length
+the bound counts as a core's half vector, and v~ within u·|v| of v as any
+float of a decimal).  So every float vertex lies within E of the exact one, and so
+does every point of a float triangle (the same convex combination of its corners),
+every float core point (a sphere's centre, a point of a segment, a box point) and
+every float box corner.  The caller's ``slack`` is 4 (E + 1e-9 S) + ROUNDING·S:
+more than twice E plus the rounding of the kernels' few operations on numbers below
+a few S.  Hence: a gap along a unit direction between the float sets, beyond r +
+slack, is a gap beyond r between the exact sets; two float points closer than r -
+slack have exact counterparts closer than r; a box depth beyond slack holds the
+exact point (the 8ρ*S of E covers the float rotation's departure from orthonormal);
+and a 3x3 determinant of vectors within slack of the exact ones and below L in
+length is within :func:`graspcert.verifier.world.urdf_mesh_float.det_error` of the
+exact determinant, so its sign beyond that is the exact sign.  For the rays, q~ is
+p~ + L d with L = 1.5 (|p~ - o~| + reach) + 8 slack, so L |d| - |p - o| exceeds the
+exact reach about the exact origin by more than the errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from graspcert.verifier.world.common import Floats, IntRows
+from graspcert.verifier.world.urdf_mesh_float import (
+    box_corners,
+    boxes_apart,
+    crossings,
+    unit,
+    vs_box,
+    vs_point,
+    vs_segment,
+    vs_triangles,
+)
+from graspcert.verifier.world.urdf_mesh_read import MeshShape, float_above
+from graspcert.verifier.world.urdf_numbers import (
+    ONE,
+    V3,
+    ZERO,
+    Num,
+    add,
+    col,
+    cross,
+    dot,
+    mat_vec,
+    mid,
+    nabs,
+    nmax,
+    nmin,
+    scale,
+    sgn,
+    sub,
+    upper,
+)
+from graspcert.verifier.world.urdf_pairs import (
+    BOX,
+    POINT,
+    SEGMENT,
+    Core,
+    e_ps,
+    e_sb,
+    e_ss,
+    ss_solve,
+)
+
+MESH = 3
+DIRECTIONS = tuple(tuple(float(x) for x in unit(np.array(v, dtype=np.float64)))
+                   for v in ((0.5773, 0.3183, 0.7519), (-0.3162, 0.8660, 0.3867),
+                             (0.7071, -0.5403, 0.4565), (-0.2718, -0.6931, 0.6673),
+                             (0.1411, 0.9093, -0.3907), (0.8415, 0.1592, -0.5163)))
+
+Verdict = int | None
+
+
+# =============================================================== float, one row
+
+
+@dataclass(frozen=True)
+class FloatMesh:
+    """A mesh placed by a float frame: its vertices and triangle corners in the base
+    frame, their boxes, and its origin and reach (an upper bound of |v|)."""
+
+    shape: MeshShape
+    origin: Floats
+    reach: float
+    a: Floats
+    b: Floats
+    c: Floats
+    lo: Floats  # (T, 3) each triangle's box
+    hi: Floats
+    world: Floats  # (V, 3)
+
+
+def place(shape: MeshShape, rot: Floats, pos: Floats) -> FloatMesh:
+    w = pos + shape.floats @ rot.T
+    t = shape.triangles
+    a, b, c = w[t[:, 0]], w[t[:, 1]], w[t[:, 2]]
+    with np.errstate(invalid="ignore"):
+        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    return FloatMesh(shape, pos, float_above(shape.reach), a, b, c, lo, hi, w)
+
+
+FloatCore = tuple[int, tuple[Floats, ...], float]  # (kind, (p,) | (a, d) | (c, R, h), r)
+
+
+def _points(core: FloatCore) -> Floats:
+    kind, data, _ = core
+    if kind == POINT:
+        return data[0][None, :]
+    if kind == SEGMENT:
+        return np.stack([data[0], data[0] + data[1]])
+    return box_corners(*data)
+
+
+@dataclass
+class Ray:
+    """A membership test not certified yet: the point (-1: the core's reference point;
+    else a vertex of the other mesh) in the solid of the pair's mesh ``into`` (0 or 1),
+    along DIRECTIONS[start], with the parity of the certified crossings and the
+    triangles ``todo`` left; ``again`` gives (parity, todo) for another direction from
+    the float pass (None: every non-flat triangle is left)."""
+
+    into: int
+    point: int
+    start: int
+    parity: int
+    todo: IntRows
+    again: Callable[[int], tuple[int, IntRows]] | None = None
+
+
+@dataclass
+class Plan:
+    """The float pass's answer for one pair at one row: ``status`` 1, 0 or -1; when
+    -1, the open triangles (mesh-core: indices; mesh-mesh: (k, 2) index pairs) and the
+    rays left."""
+
+    status: int
+    tris: IntRows = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    rays: list[Ray] = field(default_factory=list)
+
+
+def _parity(p: Floats, fm: FloatMesh, k: int, slack: float) -> tuple[int, IntRows]:
+    """Along DIRECTIONS[k]: the parity of the certified crossings, and the triangles
+    not certified (flat ones are never counted)."""
+    d = np.array(DIRECTIONS[k])
+    with np.errstate(all="ignore"):
+        length = 1.5 * (float(np.linalg.norm(p - fm.origin)) + fm.reach) + 8 * slack
+        q = p + length * d
+        near = ~fm.shape.flat & ~boxes_apart(fm.lo, fm.hi, np.minimum(p, q),
+                                             np.maximum(p, q), slack)
+    idx = np.flatnonzero(near)
+    got = crossings(p, q, fm.a[idx], fm.b[idx], fm.c[idx], slack)
+    if not np.isfinite(length):
+        return 0, np.flatnonzero(~fm.shape.flat)
+    return int((got == 1).sum() % 2), idx[got == -1]
+
+
+def _member(p: Floats, fm: FloatMesh, slack: float, into: int,
+            point: int) -> int | Ray:
+    """1: p certified in the solid, 0: certified outside, else the best Ray."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = fm.world.min(axis=0), fm.world.max(axis=0)
+    if bool(boxes_apart(lo, hi, p, p, slack)):
+        return 0
+    best: Ray | None = None
+    for k in range(len(DIRECTIONS)):
+        par, todo = _parity(p, fm, k, slack)
+        if len(todo) == 0:
+            return par
+        if best is None or len(todo) < len(best.todo):
+            best = Ray(into, point, k, par, todo)
+    assert best is not None
+    best.again = lambda j: _parity(p, fm, j, slack)
+    return best
+
+
+def _settle(tris: IntRows, status: Any, members: list[int | Ray]) -> Plan:
+    if (status == 1).any() or any(m == 1 for m in members if not isinstance(m, Ray)):
+        return Plan(1)
+    rays = [m for m in members if isinstance(m, Ray)]
+    left = tris[status == -1]
+    if len(left) == 0 and not rays:
+        return Plan(0)
+    return Plan(-1, left, rays)
+
+
+def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan:
+    """Step 1 for a mesh against a core or a mesh (module docstring)."""
+    if isinstance(other, FloatMesh):
+        return _float_meshes(m, other, slack)
+    kind, data, r = other
+    pts = _points(other)
+    with np.errstate(invalid="ignore"):
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+    near = ~boxes_apart(m.lo, m.hi, lo, hi, r + slack)
+    idx = np.flatnonzero(near)
+    status = np.full(len(idx), -1, dtype=np.int8)
+    ok = ~m.shape.flat[idx]
+    a, b, c = m.a[idx[ok]], m.b[idx[ok]], m.c[idx[ok]]
+    if len(a):
+        if kind == POINT:
+            status[ok] = vs_point(a, b, c, data[0], r, slack)
+        elif kind == SEGMENT:
+            status[ok] = vs_segment(a, b, c, data[0], data[1], r, slack)
+        else:
+            status[ok] = vs_box(a, b, c, data[0], data[1], data[2], slack)
+    if (status == 1).any():
+        return Plan(1)
+    return _settle(idx, status, [_member(data[0], m, slack, 0, -1)])
+
+
+def _float_meshes(m: FloatMesh, n: FloatMesh, slack: float) -> Plan:
+    with np.errstate(invalid="ignore"):
+        lo1, hi1 = m.world.min(axis=0), m.world.max(axis=0)
+        lo2, hi2 = n.world.min(axis=0), n.world.max(axis=0)
+    if bool(boxes_apart(lo1, hi1, lo2, hi2, slack)):
+        return Plan(0)
+    i1 = np.flatnonzero(~boxes_apart(m.lo, m.hi, lo2, hi2, slack))
+    i2 = np.flatnonzero(~boxes_apart(n.lo, n.hi, lo1, hi1, slack))
+    pairs = np.zeros((0, 2), dtype=np.int64)
+    status = np.zeros(0, dtype=np.int8)
+    if len(i1) and len(i2):
+        close = ~boxes_apart(m.lo[i1][:, None], m.hi[i1][:, None], n.lo[i2][None, :],
+                             n.hi[i2][None, :], slack)
+        u, v = np.nonzero(close)
+        pairs = np.stack([i1[u], i2[v]], axis=1)
+        status = np.full(len(pairs), -1, dtype=np.int8)
+        ok = ~m.shape.flat[pairs[:, 0]] & ~n.shape.flat[pairs[:, 1]]
+        k1, k2 = pairs[ok, 0], pairs[ok, 1]
+        if len(k1):
+            status[ok] = vs_triangles(m.a[k1], m.b[k1], m.c[k1], n.a[k2], n.b[k2], n.c[k2],
+                                      slack)
+        if (status == 1).any():
+            return Plan(1)
+    members = [_member(n.world[v], m, slack, 0, v) for v in n.shape.refs]
+    members += [_member(m.world[v], n, slack, 1, v) for v in m.shape.refs]
+    return _settle(pairs, status, members)
+
+
+def full_plan(m: MeshShape, other: MeshShape | None) -> Plan:
+    """The plan with nothing settled (the float pass off): every triangle (pair) open,
+    every reference point's ray uncertified."""
+    nt = len(m.triangles)
+    every = np.flatnonzero(~m.flat)
+    if other is None:
+        return Plan(-1, np.arange(nt, dtype=np.int64), [Ray(0, -1, 0, 0, every)])
+    ii, jj = np.meshgrid(np.arange(nt), np.arange(len(other.triangles)), indexing="ij")
+    rays = [Ray(0, v, 0, 0, every) for v in other.refs]
+    rays += [Ray(1, v, 0, 0, np.flatnonzero(~other.flat)) for v in m.refs]
+    return Plan(-1, np.stack([ii.ravel(), jj.ravel()], axis=1), rays)
+
+
+# =============================================================== exact kernels
+
+
+class ExactMesh:
+    """A mesh placed by an exact frame (intervals or Fractions): vertices on demand."""
+
+    def __init__(self, shape: MeshShape, rot: list[list[Num]], pos: V3) -> None:
+        self.shape, self.rot, self.pos = shape, rot, pos
+        self._v: dict[int, V3] = {}
+
+    def v(self, i: int) -> V3:
+        got = self._v.get(i)
+        if got is None:
+            got = add(self.pos, mat_vec(self.rot, list(self.shape.vertices[int(i)])))
+            self._v[i] = got
+        return got
+
+    def corners(self, k: int) -> tuple[V3, V3, V3]:
+        a, b, c = (int(x) for x in self.shape.triangles[k])
+        return self.v(a), self.v(b), self.v(c)
+
+    def segment(self, k: int) -> tuple[V3, V3]:
+        """A flat triangle as the segment a + t d between its extreme corners."""
+        i, j = (int(x) for x in self.shape.ends[k])
+        return self.v(i), sub(self.v(j), self.v(i))
+
+
+Q3 = Sequence[Fraction]
+
+
+def _qsub(a: Q3, b: Q3) -> list[Fraction]:
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def _qdot(a: Q3, b: Q3) -> Fraction:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def pt_tri_solve(p: Q3, a: Q3, b: Q3, c: Q3) -> tuple[Fraction, Fraction]:
+    """The exact parameters (s, t) of the point a + s(b-a) + t(c-a) of a non-flat
+    triangle nearest p (the Voronoi regions of corners, edges, interior)."""
+    ab, ac = _qsub(b, a), _qsub(c, a)
+    d1, d2 = _qdot(ab, _qsub(p, a)), _qdot(ac, _qsub(p, a))
+    if d1 <= 0 and d2 <= 0:
+        return ZERO, ZERO
+    d3, d4 = _qdot(ab, _qsub(p, b)), _qdot(ac, _qsub(p, b))
+    if d3 >= 0 and d4 <= d3:
+        return ONE, ZERO
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0 and d1 >= 0 and d3 <= 0:
+        return d1 / (d1 - d3), ZERO
+    d5, d6 = _qdot(ab, _qsub(p, c)), _qdot(ac, _qsub(p, c))
+    if d6 >= 0 and d5 <= d6:
+        return ZERO, ONE
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0 and d2 >= 0 and d6 <= 0:
+        return ZERO, d2 / (d2 - d6)
+    va = d3 * d6 - d5 * d4
+    if va <= 0 and d4 - d3 >= 0 and d5 - d6 >= 0:
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return ONE - w, w
+    den = va + vb + vc
+    return vb / den, vc / den
+
+
+def _simplex_min(gs: Num, gt: Num, s: Fraction, t: Fraction) -> Num:
+    """min over the triangle's parameter simplex of gs (s' - s) + gt (t' - t)."""
+    return nmin(nmin(-gs * s - gt * t, gs * (1 - s) - gt * t), -gs * s + gt * (1 - t))
+
+
+def e_tri_point(a: V3, b: V3, c: V3, p: V3) -> tuple[Num, Num]:
+    """Squared distance bounds, triangle to point: Frank-Wolfe at the exact minimiser
+    of the midpoints (exact in Fractions)."""
+    try:
+        s, t = pt_tri_solve(*([mid(x) for x in v] for v in (p, a, b, c)))
+    except ZeroDivisionError:  # midpoints collinear: any feasible point bounds soundly
+        s, t = ZERO, ZERO
+    e1, e2 = sub(b, a), sub(c, a)
+    v = sub(add(a, add(scale(s, e1), scale(t, e2))), p)
+    f = dot(v, v)
+    return f + _simplex_min(2 * dot(e1, v), 2 * dot(e2, v), s, t), f
+
+
+def tri_seg_solve(a: Q3, b: Q3, c: Q3, p: Q3, d: Q3) -> tuple[Fraction, Fraction, Fraction]:
+    """The exact minimiser (s, t, u) of |a + s e1 + t e2 - p - u d|^2: where the
+    segment crosses the triangle's plane, else an end against the triangle or the
+    segment against an edge (a minimiser of two disjoint sets lies on one's boundary)."""
+    e1, e2 = _qsub(b, a), _qsub(c, a)
+    cands: list[tuple[Fraction, Fraction, Fraction]] = []
+    for u in (ZERO, ONE):
+        cands.append((*pt_tri_solve([p[k] + u * d[k] for k in range(3)], a, b, c), u))
+    for start, edge, kind in ((a, e1, 0), (a, e2, 1), (b, _qsub(c, b), 2)):
+        sig, u = ss_solve(start, edge, p, d)
+        st = (sig, ZERO) if kind == 0 else (ZERO, sig) if kind == 1 else (ONE - sig, sig)
+        cands.append((st[0], st[1], u))
+    n = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+         e1[0] * e2[1] - e1[1] * e2[0]]
+    h0, h1 = _qdot(n, _qsub(p, a)), _qdot(n, _qsub([p[k] + d[k] for k in range(3)], a))
+    if h0 != h1 and h0 * h1 <= 0:
+        u = h0 / (h0 - h1)
+        cands.append((*pt_tri_solve([p[k] + u * d[k] for k in range(3)], a, b, c), u))
+
+    def value(x: tuple[Fraction, Fraction, Fraction]) -> Fraction:
+        s, t, u = x
+        w = [a[k] + s * e1[k] + t * e2[k] - p[k] - u * d[k] for k in range(3)]
+        return _qdot(w, w)
+
+    return min(cands, key=value)
+
+
+def e_tri_seg(a: V3, b: V3, c: V3, p: V3, d: V3) -> tuple[Num, Num]:
+    """Squared distance bounds, triangle to segment p + u d (Frank-Wolfe)."""
+    try:
+        s, t, u = tri_seg_solve(*([mid(x) for x in v] for v in (a, b, c, p, d)))
+    except ZeroDivisionError:  # as in e_tri_point
+        s, t, u = ZERO, ZERO, ZERO
+    e1, e2 = sub(b, a), sub(c, a)
+    v = sub(add(a, add(scale(s, e1), scale(t, e2))), add(p, scale(u, d)))
+    f = dot(v, v)
+    gu = -2 * dot(d, v)
+    return (f + _simplex_min(2 * dot(e1, v), 2 * dot(e2, v), s, t)
+            + nmin(-gu * u, gu * (1 - u)), f)
+
+
+def _is_zero(v: Sequence[Num]) -> bool:
+    return all(sgn(x) == 0 for x in v)
+
+
+def _span(axis: V3, pts: Sequence[V3]) -> tuple[Num, Num]:
+    vals = [dot(axis, p) for p in pts]
+    lo = hi = vals[0]
+    for x in vals[1:]:
+        lo, hi = nmin(lo, x), nmax(hi, x)
+    return lo, hi
+
+
+def _sat(axes: Sequence[V3], spans: Callable[[V3], tuple[Num, Num, Num, Num]]) -> Verdict:
+    """Separating axes: 0 if one strictly separates, 1 if none does (the axes are a
+    complete set for the pair), None if a sign is open."""
+    unknown = False
+    for ax in axes:
+        if _is_zero(ax):
+            continue
+        lo1, hi1, lo2, hi2 = spans(ax)
+        s = sgn(nmax(lo2 - hi1, lo1 - hi2))
+        if s == 1:
+            return 0
+        if s is None:
+            unknown = True
+    return None if unknown else 1
+
+
+def e_tri_box(a: V3, b: V3, c: V3, cen: V3, rot: list[list[Num]], h: V3) -> Verdict:
+    """Triangle against box by its 13 axes: the box's faces, the triangle's normal,
+    the box's edges crossed with the triangle's."""
+    cols = [col(rot, k) for k in range(3)]
+    edges = [sub(b, a), sub(c, a), sub(c, b)]
+
+    def spans(ax: V3) -> tuple[Num, Num, Num, Num]:
+        lo, hi = _span(ax, [a, b, c])
+        mid_ = dot(ax, cen)
+        rad: Num = ZERO
+        for k in range(3):
+            rad = rad + h[k] * nabs(dot(ax, cols[k]))
+        return lo, hi, mid_ - rad, mid_ + rad
+
+    axes = cols + [cross(edges[0], edges[1])] + [cross(u, e) for u in cols for e in edges]
+    return _sat(axes, spans)
+
+
+def e_tri_tri(t1: Sequence[V3], t2: Sequence[V3]) -> Verdict:
+    """Two non-flat triangles by 17 axes: both normals, the nine cross products of
+    their edges, and the first normal crossed with each edge (coplanar triangles)."""
+    e1 = [sub(t1[1], t1[0]), sub(t1[2], t1[0]), sub(t1[2], t1[1])]
+    e2 = [sub(t2[1], t2[0]), sub(t2[2], t2[0]), sub(t2[2], t2[1])]
+    n1, n2 = cross(e1[0], e1[1]), cross(e2[0], e2[1])
+    axes = [n1, n2] + [cross(u, v) for u in e1 for v in e2] + [cross(n1, e) for e in e1 + e2]
+
+    def spans(ax: V3) -> tuple[Num, Num, Num, Num]:
+        return (*_span(ax, t1), *_span(ax, t2))
+
+    return _sat(axes, spans)
+
+
+def _judge(lo: Num, hi: Num, r: Num) -> Verdict:
+    r2 = r * r
+    s = sgn(hi - r2)
+    if s is not None and s <= 0:
+        return 1
+    if sgn(lo - r2) == 1:
+        return 0
+    return None
+
+
+def tri_vs_core(m: ExactMesh, k: int, core: Core) -> Verdict:
+    """Triangle k of the mesh against a core grown by its radius."""
+    kind, data, r = core
+    if m.shape.flat[k]:
+        a, d = m.segment(k)
+        if kind == POINT:
+            return _judge(*e_ps(data, a, d), r)
+        if kind == SEGMENT:
+            return _judge(*e_ss(a, d, *data), r)
+        return _judge(*e_sb(a, d, *data), r)
+    a, b, c = m.corners(k)
+    if kind == POINT:
+        return _judge(*e_tri_point(a, b, c, data), r)
+    if kind == SEGMENT:
+        return _judge(*e_tri_seg(a, b, c, *data), r)
+    return e_tri_box(a, b, c, *data)
+
+
+def tri_vs_tri(m: ExactMesh, k: int, n: ExactMesh, j: int) -> Verdict:
+    fm, fn = bool(m.shape.flat[k]), bool(n.shape.flat[j])
+    if fm and fn:
+        return _judge(*e_ss(*m.segment(k), *n.segment(j)), ZERO)
+    if fm or fn:
+        tri, seg = (n.corners(j), m.segment(k)) if fm else (m.corners(k), n.segment(j))
+        return _judge(*e_tri_seg(*tri, *seg), ZERO)
+    return e_tri_tri(m.corners(k), n.corners(j))
+
+
+def _det(u: V3, v: V3, w: V3) -> Num:
+    return dot(u, cross(v, w))
+
+
+def crossing(p: V3, q: V3, a: V3, b: V3, c: V3) -> Verdict:
+    """The segment p -> q against a non-flat triangle: 1 crosses its open interior
+    transversally, 0 misses the closed triangle, None neither (an exact zero where a
+    strict sign is needed counts as neither: the direction is not general)."""
+    ap, bp, cp, dq = sub(a, p), sub(b, p), sub(c, p), sub(q, p)
+    s0, s1 = sgn(_det(ap, bp, cp)), sgn(_det(sub(a, q), sub(b, q), sub(c, q)))
+    es = [sgn(_det(dq, ap, bp)), sgn(_det(dq, bp, cp)), sgn(_det(dq, cp, ap))]
+    if s0 is not None and s1 is not None and s0 * s1 > 0:
+        return 0
+    if s1 not in (None, 0) and 1 in es and -1 in es:
+        return 0
+    if s0 is not None and s1 is not None and s0 * s1 < 0 and es[0] in (1, -1) \
+            and es[0] == es[1] == es[2]:
+        return 1
+    return None
+
+
+def _inside(p: V3, m: ExactMesh, ray: Ray) -> Verdict:
+    """Is p in the mesh's solid: along the ray's directions in turn, the float pass's
+    certified parity plus the exact crossings of the triangles it left."""
+    shape = m.shape
+    every = np.flatnonzero(~shape.flat)
+    reach = sum(upper(nabs(x)) for x in sub(p, m.pos)) + shape.reach
+    for k in range(ray.start, ray.start + len(DIRECTIONS)):
+        kk = k % len(DIRECTIONS)
+        if kk == ray.start:
+            parity, todo = ray.parity, ray.todo
+        elif ray.again is not None:
+            parity, todo = ray.again(kk)
+        else:
+            parity, todo = 0, every
+        d = [Fraction(x) for x in DIRECTIONS[kk]]
+        q = add(p, scale(2 * reach + 1, d))  # |d| > 1/2: beyond the reach, exactly
+        for t in todo.tolist():
+            v = crossing(p, q, *m.corners(t))
+            if v is None:
+                break
+            parity += v
+        else:
+            return parity % 2
+    return None
+
+
+def exact_decide(plan: Plan, m: ExactMesh, other: ExactMesh | Core) -> Verdict:
+    """Steps 2 and 3 for one pair in one system: 1 meets, 0 apart, None open."""
+    unknown = False
+    for row in plan.tris.tolist():
+        if isinstance(other, ExactMesh):
+            v = tri_vs_tri(m, row[0], other, row[1])
+        else:
+            v = tri_vs_core(m, row, other)
+        if v == 1:
+            return 1
+        unknown |= v is None
+    sides = (m, other)
+    for ray in plan.rays:
+        into = sides[ray.into]
+        assert isinstance(into, ExactMesh)
+        if ray.point < 0:
+            assert not isinstance(other, ExactMesh)
+            kind, data, _ = other
+            p = data if kind == POINT else data[0]
+        else:
+            src = sides[1 - ray.into]
+            assert isinstance(src, ExactMesh)
+            p = src.v(ray.point)
+        v = _inside(p, into, ray)
+        if v == 1:
+            return 1
+        unknown |= v is None
+    return None if unknown else 0
+
+
+__all__ = ["BOX", "MESH", "POINT", "SEGMENT", "ExactMesh", "FloatMesh", "Plan", "Ray",
+           "exact_decide", "float_plan", "full_plan", "place"]
