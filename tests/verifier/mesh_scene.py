@@ -72,7 +72,9 @@ def typed(robot_: dict[str, Any], obstacles: Sequence[dict[str, Any]] = ()) -> W
 
 def world(text: str, files: dict[str, bytes], obstacles: Sequence[dict[str, Any]] = (),
           self_collision: bool = False) -> SpatialWorld:
-    spec = typed(robot_field(text, files, self_collision), obstacles)
+    """The world of this URDF text (the files it names are its header's meshes)."""
+    used = {uri: data for uri, data in files.items() if f'"{uri}"' in text}
+    spec = typed(robot_field(text, used, self_collision), obstacles)
     w = build(spec, LATTICE)
     assert isinstance(w, SpatialWorld)
     return w

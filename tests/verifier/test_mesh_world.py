@@ -1,0 +1,300 @@
+"""Mesh primitives in the verifier's urdf world (verifier/world/urdf_mesh.py and its
+float kernels, urdf_mesh_float.py), from headers built by hand (tests/verifier/
+mesh_scene.py): known answers on a tetrahedron and a cube touching boxes, spheres,
+capsules and each other exactly and 1e-12 apart, a box or sphere wholly inside a mesh,
+two shells with a gap, a flat mesh, the float pass off, the broad phase; and the
+verdicts against oracles in exact Fractions (Fourier-Motzkin for two convex solids,
+the distance to a box for spheres) at random."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import product
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from graspcert.verifier.world import urdf as sp
+from tests.verifier.mesh_files import (
+    CUBE_F,
+    CUBE_V,
+    TETRA_F,
+    TETRA_V,
+    binary_stl,
+    obj,
+    triangles,
+)
+from tests.verifier.mesh_scene import (
+    LATTICE,
+    box,
+    geo_col,
+    mesh_col,
+    one_link,
+    robot_field,
+    sphere,
+    two_links,
+    typed,
+    verdict,
+    world,
+)
+
+Q = Fraction
+TET = "package://m/t.stl"
+CUBE = "package://m/c.obj"
+FILES = {TET: binary_stl(TETRA_V, TETRA_F), CUBE: obj(CUBE_V, CUBE_F)}
+ROWS = np.array([[0], [1], [2]], dtype=np.int64)  # q = -1, 0, 1
+FORBIDDEN, FREE, UNSURE = sp.FORBIDDEN, sp.FREE, sp.UNSURE
+
+TETRA_AT = one_link(mesh_col(TET, xyz="0.5 0 0"))  # the tetrahedron at x in [0.5, 1.5]
+CUBE_AT = one_link(mesh_col(CUBE, xyz="0.5 0 0", scale="0.5 0.5 0.5"))  # [0, 1] x [-.5, .5]^2
+
+
+# ------------------------------------------------------------ known answers at q = 0
+
+
+def test_a_tetrahedron_touching_a_box_at_a_vertex_and_a_face() -> None:
+    for obstacle, want in [(box((1.5, -1, -1), (2, 1, 1)), FORBIDDEN),  # its corner (1.5, 0, 0)
+                           (box((1.500000000001, -1, -1), (2, 1, 1)), FREE),
+                           (box((-1, -1, -1), (3, 1, 0)), FORBIDDEN),  # its face z = 0
+                           (box((-1, -1, -1), (3, 1, -1e-12)), FREE),
+                           (box((0.5, 0.5, 0.5), (2, 2, 2)), FORBIDDEN),  # on x-.5+y+z=1
+                           (box((0.500000000001, 0.5, 0.5), (2, 2, 2)), FREE),
+                           (box((0.5, 0.25, 0.25), (2, 2, 2)), FORBIDDEN)]:  # through it
+        w = world(TETRA_AT, {TET: FILES[TET]}, [obstacle])
+        assert verdict(w) == want, obstacle
+        assert w.undecided_count == 0
+
+
+def test_a_box_wholly_inside_a_closed_mesh_meets_it() -> None:
+    w = world(CUBE_AT, {CUBE: FILES[CUBE]}, [box((0.4, -0.1, -0.1), (0.6, 0.1, 0.1))])
+    assert w.classify(ROWS).tolist() == [FORBIDDEN] * 3  # turned by 1 rad, still around it
+    assert w.exact_decided == 0  # the float pass: no triangle near, the centre inside
+
+
+def test_a_sphere_inside_a_cube_touching_it_and_just_apart() -> None:
+    r = 0.1 * 3 ** 0.5  # the corner (1, .5, .5) is sqrt(0.03) from (1.1, .6, .6)
+    corner = FORBIDDEN if Q(repr(r)) ** 2 >= Q(3, 100) else FREE
+    cases = [(sphere((0.5, 0, 0), 0.1), FORBIDDEN), (sphere((1.2, 0, 0), 0.2), FORBIDDEN),
+             (sphere((1.200000000001, 0, 0), 0.2), FREE), (sphere((3, 0, 0.5), 0.2), FREE),
+             (sphere((1.1, 0.6, 0.6), r), corner),
+             (sphere((1.1, 0.6, 0.6), 0.1732), FREE), (sphere((1.1, 0.6, 0.6), 0.1733),
+                                                       FORBIDDEN)]
+    for obstacle, want in cases:
+        w = world(CUBE_AT, {CUBE: FILES[CUBE]}, [obstacle])
+        assert verdict(w) == want, obstacle
+        assert w.undecided_count == 0
+
+
+def test_inconsistent_winding_is_the_same_solid() -> None:
+    flipped = [f if i % 2 else tuple(reversed(f)) for i, f in enumerate(CUBE_F)]
+    files = {CUBE: obj(CUBE_V, flipped)}
+    for obstacle, want in [(sphere((0.5, 0, 0), 0.1), FORBIDDEN),
+                           (sphere((1.2, 0, 0), 0.2), FORBIDDEN),
+                           (sphere((1.3, 0, 0), 0.2), FREE)]:
+        assert verdict(world(CUBE_AT, files, [obstacle])) == want
+
+
+def test_two_shells_with_a_gap_between() -> None:
+    far = [(x + 3.0, y, z) for x, y, z in TETRA_V]
+    files = {TET: binary_stl(TETRA_V + far, TETRA_F + [tuple(k + 4 for k in f)
+                                                         for f in TETRA_F])}
+    text = one_link(mesh_col(TET))
+    # in the mesh's box, in neither solid: free; inside the second shell: forbidden
+    assert verdict(world(text, files, [sphere((2.0, 0.2, 0.2), 0.1)])) == FREE
+    assert verdict(world(text, files, [sphere((3.2, 0.2, 0.2), 0.05)])) == FORBIDDEN
+    assert verdict(world(text, files, [box((3.1, 0.1, 0.1), (3.2, 0.2, 0.2))])) == FORBIDDEN
+
+
+def test_a_flat_closed_mesh_is_its_segment() -> None:
+    flat = "package://m/flat.obj"
+    files = {flat: obj([(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (3.0, 0.0, 0.0)],
+                       [(0, 1, 2), (0, 2, 1)])}
+    text = one_link(mesh_col(flat))
+    assert verdict(world(text, files, [sphere((3.5, 0, 0), 0.5)])) == FORBIDDEN  # its end
+    assert verdict(world(text, files, [sphere((3.500000000001, 0, 0), 0.5)])) == FREE
+    assert verdict(world(text, files, [box((2, 0, -1), (4, 1, 1))])) == FORBIDDEN
+    assert verdict(world(text, files, [box((1, 1e-12, -1), (4, 1, 1))])) == FREE
+
+
+# ------------------------------------------------------------ self-collision
+
+
+def _self(first: str, second: str, at: str, files: dict[str, bytes] = FILES) -> list[int]:
+    w = world(two_links(first, second, at), files, self_collision=True)
+    assert w.self_pairs == 1
+    got: list[int] = w.classify(ROWS).tolist()
+    assert w.undecided_count == 0
+    return got
+
+
+HALF_CUBE = mesh_col(CUBE, scale="0.5 0.5 0.5")  # [-0.5, 0.5]^3 about its link
+
+
+def test_mesh_against_mesh_touching_apart_and_inside() -> None:
+    tet = mesh_col(TET)
+    assert _self(tet, HALF_CUBE, "1.5 0 0") == [FREE, FORBIDDEN, FREE]  # corner on face
+    assert _self(tet, HALF_CUBE, "1.500000000001 0 0") == [FREE, FREE, FREE]
+    small = mesh_col(TET, xyz="0.1 0.1 0.1", scale="0.5 0.5 0.5")
+    assert _self(small, mesh_col(CUBE, scale="3 3 3"), "0 0 0") == [FORBIDDEN] * 3
+
+
+def test_capsule_box_and_sphere_links_against_a_mesh_link() -> None:
+    cyl = '<cylinder radius="0.1" length="1"/>'
+    assert _self(geo_col(cyl, xyz="0.9 0 0"), HALF_CUBE, "1.5 0 0") == [FREE, FORBIDDEN, FREE]
+    assert _self(geo_col(cyl, xyz="0.899999999999 0 0"), HALF_CUBE, "1.5 0 0") == [FREE] * 3
+    # the capsule through the cube, its ends outside: its axis crosses two faces
+    assert _self(geo_col('<cylinder radius="0.01" length="4"/>', xyz="1.5 0 0"), HALF_CUBE,
+                 "1.5 0 0") == [FREE, FORBIDDEN, FREE]
+    cube_box = '<box size="0.2 0.2 0.2"/>'
+    assert _self(geo_col(cube_box, xyz="0.8 0 0"), HALF_CUBE, "1.4 0 0") == \
+        [FREE, FORBIDDEN, FREE]
+    assert _self(geo_col(cube_box, xyz="0.8 0 0"), HALF_CUBE, "1.400000000001 0 0") == \
+        [FREE] * 3
+    assert _self(geo_col('<sphere radius="0.1"/>', xyz="0.8 0 0"),
+                 mesh_col(CUBE, scale="2 2 2"), "0 0 0") == [FORBIDDEN] * 3
+
+
+# ------------------------------------------------------------ irrational poses, float off
+
+
+def test_irrational_poses_are_decided_by_intervals_and_an_exact_touch_is_unsure() -> None:
+    # at q = +-1 the cube turns about z: a sphere 1e-9 off the turned corner's reach
+    w = world(CUBE_AT, {CUBE: FILES[CUBE]}, [sphere((0.0, 0.0, 1.0), 0.5)])  # on the top
+    assert w.classify(ROWS).tolist() == [UNSURE, FORBIDDEN, UNSURE]
+    assert w.undecided_count == 2  # resting on the face z = 0.5 of an irrational pose
+    w = world(CUBE_AT, {CUBE: FILES[CUBE]}, [sphere((0.0, 0.0, 1.000000001), 0.5)])
+    assert w.classify(ROWS).tolist() == [FREE, FREE, FREE]
+    assert w.undecided_count == 0
+
+
+def test_without_a_float_bound_every_test_is_exact() -> None:
+    big = one_link(mesh_col(TET, scale="1e61 1e61 1e61"))
+    w = world(big, {TET: FILES[TET]}, [box((1e61, -1, -1), (2e61, 1, 1))])
+    assert not w.float_ok
+    assert verdict(w) == FORBIDDEN
+    w = world(big, {TET: FILES[TET]}, [box((1.0000000001e61, -1, -1), (2e61, 1, 1))])
+    assert verdict(w) == FREE
+
+
+def test_the_broad_phase_keeps_the_verdicts() -> None:
+    rng = np.random.default_rng(3)
+    obstacles = []
+    for _ in range(40):
+        lo = rng.uniform(-2, 2, 3)
+        obstacles.append(box(lo.tolist(), (lo + rng.uniform(0.01, 0.3, 3)).tolist()))
+    obstacles += [sphere(rng.uniform(-2, 2, 3).tolist(), 0.1) for _ in range(20)]
+    text = two_links(mesh_col(TET, xyz="0.2 0 0"), HALF_CUBE, "-1 0 0")
+    spec = typed(robot_field(text, FILES, self_collision=True), obstacles)  # both meshes
+    assert spec.arm is not None
+    rows = np.arange(21, dtype=np.int64)[:, None]
+    from graspcert.verifier.lattice import Lattice
+    lat = Lattice((-1.0,), (1.0,), (21,), "axis")
+    got = []
+    for broad in (True, False):
+        w = sp.SpatialWorld(spec.arm, lat, tool=(0.0, 0.0, 0.0),
+                            boxes=[(tuple(lo), tuple(hi)) for lo, hi in spec.boxes],
+                            spheres=[(tuple(c), r) for c, r in spec.balls],
+                            self_collision=True, allowed_pairs=[], broad_phase=broad)
+        got.append(w.classify(rows).tolist())
+    assert got[0] == got[1]
+    assert LATTICE.n == 1
+
+
+# ------------------------------------------------------------ oracles, in Fractions
+
+Ineq = tuple[tuple[Fraction, Fraction, Fraction], Fraction]  # a . x <= b
+
+
+def _feasible(ineqs: list[Ineq]) -> bool:
+    """Fourier-Motzkin: does some x satisfy every a . x <= b (closed sets)?"""
+    rows = [(list(a), b) for a, b in ineqs]
+    for k in range(3):
+        pos = [r for r in rows if r[0][k] > 0]
+        neg = [r for r in rows if r[0][k] < 0]
+        out = [r for r in rows if r[0][k] == 0]
+        for (a1, b1), (a2, b2) in product(pos, neg):
+            s, t = -a2[k], a1[k]
+            out.append(([s * x + t * y for x, y in zip(a1, a2, strict=True)], s * b1 + t * b2))
+        seen: dict[tuple[Fraction, ...], Fraction] = {}
+        for a, b in out:  # keep one row per direction, the tightest
+            m = max(abs(x) for x in a) or Fraction(1)
+            key = tuple(x / m for x in a)
+            seen[key] = min(seen.get(key, b / m), b / m)
+        rows = [(list(a), b) for a, b in seen.items()]
+    return all(b >= 0 for _, b in rows)
+
+
+def _solid(verts: list[tuple[Fraction, ...]], faces: list[tuple[int, int, int]]) -> list[Ineq]:
+    """A convex mesh's solid as half-spaces (each face's plane, facing away from the
+    centroid)."""
+    g = [sum(v[k] for v in verts) / len(verts) for k in range(3)]
+    out: list[Ineq] = []
+    for i, j, k in faces:
+        a, b, c = verts[i], verts[j], verts[k]
+        u = [b[m] - a[m] for m in range(3)]
+        v = [c[m] - a[m] for m in range(3)]
+        n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+        if sum(n[m] * (g[m] - a[m]) for m in range(3)) > 0:
+            n = [-x for x in n]
+        out.append(((n[0], n[1], n[2]), sum(n[m] * a[m] for m in range(3))))
+    return out
+
+
+def _box(lo: list[Fraction], hi: list[Fraction]) -> list[Ineq]:
+    out: list[Ineq] = []
+    for k in range(3):
+        e = [Fraction(0)] * 3
+        e[k] = Fraction(1)
+        out.append(((e[0], e[1], e[2]), hi[k]))
+        out.append(((-e[0], -e[1], -e[2]), -lo[k]))
+    return out
+
+
+def _placed(verts: list[tuple[float, float, float]], scale: tuple[str, ...],
+            at: tuple[str, ...]) -> list[tuple[Fraction, ...]]:
+    return [tuple(Q(repr(x)) * Q(s) + Q(o) for x, s, o in zip(v, scale, at, strict=True))
+            for v in verts]
+
+
+EIGHTHS = st.integers(-8, 16).map(lambda k: Fraction(k, 8))
+TETRA_SCALE, TETRA_XYZ = ("0.5", "0.75", "1.25"), ("0.25", "-0.5", "0.125")
+TETRA_TEXT = one_link(mesh_col(TET, xyz=" ".join(TETRA_XYZ), scale=" ".join(TETRA_SCALE)))
+TETRA_SOLID = _solid(_placed(TETRA_V, TETRA_SCALE, TETRA_XYZ), triangles(TETRA_F))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(EIGHTHS, EIGHTHS).map(sorted), min_size=3, max_size=3))
+def test_tetrahedron_against_boxes_as_fourier_motzkin_says(sides) -> None:  # type: ignore[no-untyped-def]
+    lo, hi = [s[0] for s in sides], [s[1] for s in sides]
+    w = world(TETRA_TEXT, {TET: FILES[TET]}, [box([float(x) for x in lo],
+                                                  [float(x) for x in hi])])
+    want = FORBIDDEN if _feasible(TETRA_SOLID + _box(lo, hi)) else FREE
+    assert verdict(w) == want
+    assert w.undecided_count == 0
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.tuples(EIGHTHS, EIGHTHS, EIGHTHS))
+def test_tetrahedron_against_a_cube_link_as_fourier_motzkin_says(at) -> None:  # type: ignore[no-untyped-def]
+    cube_scale = ("0.25", "0.375", "0.5")
+    text = two_links(mesh_col(TET, xyz=" ".join(TETRA_XYZ), scale=" ".join(TETRA_SCALE)),
+                     mesh_col(CUBE, scale=" ".join(cube_scale)),
+                     " ".join(str(float(x)) for x in at))
+    w = world(text, FILES, self_collision=True)
+    cube = _placed(CUBE_V, cube_scale, tuple(str(float(x)) for x in at))
+    lo = [min(v[k] for v in cube) for k in range(3)]
+    hi = [max(v[k] for v in cube) for k in range(3)]
+    want = FORBIDDEN if _feasible(TETRA_SOLID + _box(lo, hi)) else FREE
+    assert verdict(w) == want
+    assert w.undecided_count == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.tuples(EIGHTHS, EIGHTHS, EIGHTHS), st.integers(1, 8).map(lambda k: Fraction(k, 8)))
+def test_spheres_against_a_cube_as_the_distance_says(c, r) -> None:  # type: ignore[no-untyped-def]
+    w = world(CUBE_AT, {CUBE: FILES[CUBE]}, [sphere([float(x) for x in c], float(r))])
+    lo, hi = (Q(0), Q(-1, 2), Q(-1, 2)), (Q(1), Q(1, 2), Q(1, 2))
+    d2 = sum(max(lo[k] - c[k], Q(0), c[k] - hi[k]) ** 2 for k in range(3))
+    assert verdict(w) == (FORBIDDEN if d2 <= r * r else FREE)
+    assert w.undecided_count == 0
