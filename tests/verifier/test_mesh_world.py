@@ -298,3 +298,84 @@ def test_spheres_against_a_cube_as_the_distance_says(c, r) -> None:  # type: ign
     d2 = sum(max(lo[k] - c[k], Q(0), c[k] - hi[k]) ** 2 for k in range(3))
     assert verdict(w) == (FORBIDDEN if d2 <= r * r else FREE)
     assert w.undecided_count == 0
+
+
+# ------------------------------------------------------------ the float bound holds
+
+MAGNITUDE = st.sampled_from(["1e-30", "0.05", "1.5", "1e3", "1e30"])
+ANGLE = st.sampled_from(["0", "0.3", "-2.5", "1e5"])
+
+
+@settings(max_examples=30, deadline=None)
+@given(MAGNITUDE, MAGNITUDE, ANGLE, ANGLE, ANGLE, MAGNITUDE)
+def test_every_float_mesh_vertex_is_within_the_bound(off: str, sc: str, a1: str, a2: str,
+                                                     a3: str, joint_at: str) -> None:
+    from graspcert.verifier.lattice import Lattice
+    from graspcert.verifier.world import urdf_numbers as sn
+    from graspcert.verifier.world.common import joint_values
+    from graspcert.verifier.world.urdf_mesh import place
+    from tests.support.urdf_text import joint, link, robot
+    text = robot(link("base") + link("l1", mesh_col(CUBE, xyz=f"{off} -{off} 0.5",
+                                                    rpy=f"{a1} {a2} {a3}",
+                                                    scale=f"{sc} 0.5 {sc}"))
+                 + joint("j", "revolute", "base", "l1",
+                         f'<origin xyz="{joint_at} 0 1" rpy="{a3} 0 {a1}"/>'
+                         '<axis xyz="0 0.6 0.8"/>', limits=(-3.0, 3.0)))
+    spec = typed(robot_field(text, {CUBE: FILES[CUBE]}))
+    assert spec.arm is not None
+    lat = Lattice((-3.0,), (3.0,), (5,), "axis")
+    w = sp.SpatialWorld(spec.arm, lat, tool=(0.0, 0.0, 0.0), boxes=[], spheres=[],
+                        self_collision=False, allowed_pairs=[])
+    assert w.float_ok
+    bound = w.margin - sp.TOLERANCE * w.scale
+    rows = np.arange(5, dtype=np.int64)[:, None]
+    rot, pos = spec.arm.body_frames(joint_values(lat, rows))
+    shape = spec.arm.bodies[0].mesh
+    assert shape is not None
+    for r, row in enumerate(rows.tolist()):
+        fm = place(shape, rot[r, 0], pos[r, 0])
+        _, em, _ = sp.ExactPoses(w, row, 2048).core(0, 0)
+        for i in range(len(shape.vertices)):
+            gap = max(abs(float(sn.mid(e)) - f) for e, f in zip(em.v(i), fm.world[i],
+                                                                strict=True))
+            assert gap <= bound, (row, i, gap, bound)
+
+
+# ------------------------------------------------------------ a self pair below the base
+
+
+def _siblings(offset: str) -> str:
+    """base --(j about z)--> l1; l1 --(fixed)--> a (the cube [-.5, .5]^3) and b (a
+    sphere of 1e-14 at (offset, 0, 0)): a and b meet in l1's frame, not the base's."""
+    from tests.support.urdf_text import joint, link, robot
+    return robot(link("base") + link("l1") + link("a", HALF_CUBE)
+                 + link("b", geo_col('<sphere radius="1e-14"/>', xyz=f"{offset} 0 0"))
+                 + joint("j", "revolute", "base", "l1", '<axis xyz="0 0 1"/>')
+                 + joint("fa", "fixed", "l1", "a") + joint("fb", "fixed", "l1", "b"))
+
+
+def test_a_self_pair_judged_in_its_common_frame() -> None:
+    inside = world(_siblings("0.4999999999999"), FILES, self_collision=True)
+    assert inside.classify(ROWS).tolist() == [FORBIDDEN] * 3  # 1e-13 inside a face
+    outside = world(_siblings("0.5000000000001"), FILES, self_collision=True)
+    assert outside.classify(ROWS).tolist() == [FREE] * 3
+    assert inside.undecided_count == outside.undecided_count == 0
+    assert outside.exact_decided == 3  # the face 1e-13 from the centre: exactly, in l1
+
+
+def test_a_ray_in_another_frame_starts_afresh() -> None:
+    from graspcert.verifier.world.urdf_mesh import Plan, Ray, exact_decide
+    from graspcert.verifier.world.urdf_mesh_exact import ExactMesh
+    from graspcert.verifier.world.urdf_mesh_read import read_mesh
+    one = Q(1)
+    shape = read_mesh(FILES[CUBE], CUBE, (one, one, one))
+    eye = [[one, Q(0), Q(0)], [Q(0), one, Q(0)], [Q(0), Q(0), one]]
+    m = ExactMesh(shape, eye, [Q(0), Q(0), Q(0)])
+    far = (sp.POINT, [Q(5), Q(0), Q(0)], Q(1, 10))
+    empty = np.zeros(0, dtype=np.int64)
+    forged = Plan(-1, empty, [Ray(0, -1, 0, 1, empty)])  # "odd, nothing left": inside
+    assert exact_decide(forged, m, far) == 1  # taken as the float pass certified it
+    assert exact_decide(forged, m, far, same_frame=False) == 0  # recounted: outside
+    centre = (sp.POINT, [Q(0), Q(0), Q(0)], Q(1, 10))
+    assert exact_decide(Plan(-1, empty, [Ray(0, -1, 0, 0, empty)]), m, centre,
+                        same_frame=False) == 1

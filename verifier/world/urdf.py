@@ -491,7 +491,8 @@ class SpatialWorld:
                     a = poses.core(int(self.pi[q]), root)
                     b = poses.core(int(self.pj[q]), root)
                     if q in plans:
-                        v = exact_decide(plans[q], b[1], a[1] if a[0] == MESH else a)
+                        v = exact_decide(plans[q], b[1], a[1] if a[0] == MESH else a,
+                                         root == 0)
                     else:
                         v = exact_test(a, b)
                 except NotRational:

@@ -46,7 +46,8 @@ effect of that on a distance: at most ||R~ - R|| times a length below 4 S.
    bias + gain·q within |gain| ε_q + 4u (|gain|(M + ε_q) + |bias|) + 4 TINY (1 + M).
    Its cosine is within ε_c = min(ε_v + LIBM, 2 + LIBM) (cosine is 1-Lipschitz).
 7. A point is a sum of translation vectors t_k (the origins' xyz, the slides v·O u,
-   the collision origins, the tool, a core's half vector), each rotated by a product
+   the collision origins, the tool, a core's half vector or a mesh vertex, bounded by
+   the half sides of the mesh's symmetric box summed), each rotated by a product
    of factors: its float is off by at most sum_k [ρ* T_k + f_k (1 + ρ*) + 64 u (1 +
    ρ*) T_k] + N u (1 + ρ*) Σ + N TINY, with T_k >= |t_k|, f_k the float error of t_k
    itself, Σ = sum_k T_k: each vector meets at most a few matrix-vector products
@@ -181,7 +182,8 @@ def float_bound(arm: SpatialArm, lattice: Lattice, tool: Sequence[Fraction],
         elif body.shape == "cylinder":  # the half segment along z, then the radius
             radii += size[0]
             vectors.append((size[1] / 2, U * size[1] + 2 * TINY))
-        else:  # the half sizes of a box core
+        else:  # a box core's half sizes; a mesh's symmetric box (every vertex v, as the
+            # vector c + R·v places, has |v| <= their sum; its float within u|v|_1)
             half = sum(size) / 2
             vectors.append((half, U * half + 2 * TINY))
     translation(tool)

@@ -14,7 +14,8 @@ import numpy as np
 import numpy.typing as npt
 
 from graspcert.verifier.lattice import Lattice
-from graspcert.verifier.world.urdf_mesh import MESH, ExactMesh
+from graspcert.verifier.world.urdf_mesh import MESH
+from graspcert.verifier.world.urdf_mesh_exact import ExactMesh
 from graspcert.verifier.world.urdf_numbers import (
     M3,
     V3,
