@@ -81,7 +81,7 @@ def test_the_libraries_are_the_ones_listed() -> None:
                 used.add(node.module)
     used = {m for m in used if not m.startswith("graspcert") and m != "__future__"}
     table = PAGE.read_text().split("## Libraries", 1)[1].split("\n## ", 1)[0]
-    listed = set(re.findall(r"`([A-Za-z_.]+)`", table))
+    listed = set(re.findall(r"`([A-Za-z0-9_.]+)`", table))
     top = {m.split(".")[0] for m in used}
     assert {m for m in used if m.split(".")[0] in ("mpmath", "xml")} <= listed, used
     assert top - {"mpmath", "xml"} <= listed, sorted(top - listed)
