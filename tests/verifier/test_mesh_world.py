@@ -379,3 +379,100 @@ def test_a_ray_in_another_frame_starts_afresh() -> None:
     centre = (sp.POINT, [Q(0), Q(0), Q(0)], Q(1, 10))
     assert exact_decide(Plan(-1, empty, [Ray(0, -1, 0, 0, empty)]), m, centre,
                         same_frame=False) == 1
+
+
+# ------------------------------------------------------------ the exact kernels, at random
+
+HALVES = st.integers(0, 4).map(lambda k: Fraction(k, 2))
+POINT3 = st.tuples(HALVES, HALVES, HALVES)
+
+
+def _cross3(u: list[Fraction], v: list[Fraction]) -> list[Fraction]:
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+
+def _sub3(a: tuple[Fraction, ...], b: tuple[Fraction, ...]) -> list[Fraction]:
+    return [a[k] - b[k] for k in range(3)]
+
+
+def _dot3(a: list[Fraction], b: list[Fraction]) -> Fraction:
+    return sum((a[k] * b[k] for k in range(3)), Fraction(0))
+
+
+def _triangle(t: tuple[tuple[Fraction, ...], ...]) -> list[Ineq]:
+    """A non-flat triangle as a system: its plane (two inequalities), three edges."""
+    a, b, c = t
+    n = _cross3(_sub3(b, a), _sub3(c, a))
+    out: list[Ineq] = [((n[0], n[1], n[2]), _dot3(n, list(a))),
+                       ((-n[0], -n[1], -n[2]), -_dot3(n, list(a)))]
+    for p, q, r in ((a, b, c), (b, c, a), (c, a, b)):
+        m = _cross3(n, _sub3(q, p))
+        if _dot3(m, _sub3(r, p)) < 0:
+            m = [-x for x in m]
+        out.append(((-m[0], -m[1], -m[2]), -_dot3(m, list(p))))  # m . (x - p) >= 0
+    return out
+
+
+def _non_flat(t: tuple[tuple[Fraction, ...], ...]) -> bool:
+    return any(_cross3(_sub3(t[1], t[0]), _sub3(t[2], t[0])))
+
+
+TRIANGLE = st.tuples(POINT3, POINT3, POINT3).filter(_non_flat)
+
+
+@settings(max_examples=50, deadline=None)
+@given(TRIANGLE, TRIANGLE)
+def test_triangle_pairs_by_separating_axes_as_fourier_motzkin_says(t1, t2) -> None:  # type: ignore[no-untyped-def]
+    from graspcert.verifier.world.urdf_mesh_exact import e_tri_tri
+    want = int(_feasible(_triangle(t1) + _triangle(t2)))
+    assert e_tri_tri([list(v) for v in t1], [list(v) for v in t2]) == want
+
+
+@settings(max_examples=50, deadline=None)
+@given(TRIANGLE, POINT3, POINT3)
+def test_triangle_and_box_by_separating_axes_as_fourier_motzkin_says(t, c1, c2) -> None:  # type: ignore[no-untyped-def]
+    from graspcert.verifier.world.urdf_mesh_exact import e_tri_box
+    lo = [min(x, y) for x, y in zip(c1, c2, strict=True)]
+    hi = [max(x, y) for x, y in zip(c1, c2, strict=True)]
+    want = int(_feasible(_triangle(t) + _box(lo, hi)))
+    eye = [[Q(1), Q(0), Q(0)], [Q(0), Q(1), Q(0)], [Q(0), Q(0), Q(1)]]
+    got = e_tri_box(*[list(v) for v in t], [(x + y) / 2 for x, y in zip(lo, hi, strict=True)],
+                    eye, [(y - x) / 2 for x, y in zip(lo, hi, strict=True)])
+    assert got == want
+
+
+@settings(max_examples=50, deadline=None)
+@given(TRIANGLE, POINT3, POINT3)
+def test_triangle_distances_are_exact_at_the_minimiser(t, p, e) -> None:  # type: ignore[no-untyped-def]
+    from graspcert.verifier.world.urdf_mesh_exact import e_tri_point, e_tri_seg
+    a, b, c = ([*v] for v in t)
+    lo, hi = e_tri_point(a, b, c, list(p))
+    assert lo == hi  # Fractions: the solver's point is the minimiser
+    samples = [(Q(i, 6), Q(j, 6)) for i in range(7) for j in range(7 - i)]
+    for s, u in samples:  # no point of the triangle is nearer
+        x = [a[k] + s * (b[k] - a[k]) + u * (c[k] - a[k]) for k in range(3)]
+        assert hi <= _dot3(_sub3(tuple(x), p), _sub3(tuple(x), p))
+    d = _sub3(e, p)
+    if any(d):
+        lo, hi = e_tri_seg(a, b, c, list(p), d)
+        assert lo == hi
+        meets = _feasible(_triangle(t) + _segment(p, e))
+        assert (hi == 0) == meets
+
+
+def _segment(p: tuple[Fraction, ...], q: tuple[Fraction, ...]) -> list[Ineq]:
+    """The segment pq as a system: on its line (two planes, twice each), between."""
+    d = _sub3(q, p)
+    out: list[Ineq] = []
+    k = max(range(3), key=lambda i: abs(d[i]))
+    for j in range(3):
+        if j == k:
+            continue
+        # d_k (x_j - p_j) - d_j (x_k - p_k) = 0
+        a = [Fraction(0)] * 3
+        a[j], a[k] = d[k], -d[j]
+        b = d[k] * p[j] - d[j] * p[k]
+        out += [((a[0], a[1], a[2]), b), ((-a[0], -a[1], -a[2]), -b)]
+    out.append(((-d[0], -d[1], -d[2]), -_dot3(d, list(p))))  # d . x >= d . p
+    out.append(((d[0], d[1], d[2]), _dot3(d, list(q))))  # d . x <= d . q
+    return out

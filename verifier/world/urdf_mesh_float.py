@@ -229,7 +229,7 @@ def vs_box(a: Floats, b: Floats, c: Floats, cen: Floats, rot: Floats, h: Floats,
     n = len(a)
     corners = box_corners(cen, rot, h)
     edges = [b - a, c - a, c - b]
-    axes = [np.broadcast_to(rot[:, k], (n, 3)) for k in range(3)]
+    axes = [np.broadcast_to(unit(rot[:, k]), (n, 3)) for k in range(3)]
     axes.append(unit(np.cross(edges[0], edges[1])))
     axes += [unit(np.cross(np.broadcast_to(rot[:, k], (n, 3)), e)) for k in range(3)
              for e in edges]
