@@ -9,7 +9,7 @@ the distance to a box for spheres) at random."""
 from __future__ import annotations
 
 from fractions import Fraction
-from itertools import product
+from itertools import pairwise, product
 
 import numpy as np
 from hypothesis import given, settings
@@ -476,3 +476,51 @@ def _segment(p: tuple[Fraction, ...], q: tuple[Fraction, ...]) -> list[Ineq]:
     out.append(((-d[0], -d[1], -d[2]), -_dot3(d, list(p))))  # d . x >= d . p
     out.append(((d[0], d[1], d[2]), _dot3(d, list(q))))  # d . x <= d . q
     return out
+
+
+def _segment_box_d2(a: list[Fraction], b: list[Fraction], lo: list[Fraction],
+                    hi: list[Fraction]) -> Fraction:
+    """The squared distance from segment ab to the box [lo, hi], exactly: on each piece
+    between the parameters where a coordinate crosses a face, the squared distance is a
+    quadratic in t; its least value on the piece is at an end or at its vertex."""
+    d = [b[k] - a[k] for k in range(3)]
+    ts = {Fraction(0), Fraction(1)}
+    for k in range(3):
+        if d[k]:
+            ts |= {t for t in ((lo[k] - a[k]) / d[k], (hi[k] - a[k]) / d[k]) if 0 < t < 1}
+    order = sorted(ts)
+
+    def f(t: Fraction) -> Fraction:
+        x = [a[k] + t * d[k] for k in range(3)]
+        return sum((max(lo[k] - x[k], Fraction(0), x[k] - hi[k]) ** 2 for k in range(3)),
+                   Fraction(0))
+
+    best = min(f(t) for t in order)
+    for t0, t1 in pairwise(order):
+        tm = (t0 + t1) / 2  # the piece's quadratic: which coordinates are outside, where
+        x = [a[k] + tm * d[k] for k in range(3)]
+        aa = bb = Fraction(0)
+        for k in range(3):
+            if x[k] < lo[k]:
+                aa, bb = aa + d[k] * d[k], bb + d[k] * (a[k] - lo[k])
+            elif x[k] > hi[k]:
+                aa, bb = aa + d[k] * d[k], bb + d[k] * (a[k] - hi[k])
+        if aa and t0 < -bb / aa < t1:
+            best = min(best, f(-bb / aa))
+    return best
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.tuples(EIGHTHS, EIGHTHS, EIGHTHS), st.integers(1, 16).map(lambda k: Fraction(k, 8)),
+       st.integers(1, 4).map(lambda k: Fraction(k, 8)))
+def test_capsules_against_a_cube_link_as_the_distance_says(c, length, r) -> None:  # type: ignore[no-untyped-def]
+    cyl = f'<cylinder radius="{float(r)}" length="{float(length)}"/>'
+    text = two_links(geo_col(cyl, xyz=" ".join(str(float(x)) for x in c)),
+                     mesh_col(CUBE, scale="0.5 0.25 0.375"), "0.5 0 0")
+    w = world(text, FILES, self_collision=True)
+    a = [c[0], c[1], c[2] - length / 2]
+    b = [c[0], c[1], c[2] + length / 2]
+    lo, hi = [Q(0), Q(-1, 4), Q(-3, 8)], [Q(1), Q(1, 4), Q(3, 8)]
+    want = FORBIDDEN if _segment_box_d2(a, b, lo, hi) <= r * r else FREE
+    assert verdict(w) == want
+    assert w.undecided_count == 0
