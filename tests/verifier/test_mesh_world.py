@@ -524,3 +524,36 @@ def test_capsules_against_a_cube_link_as_the_distance_says(c, length, r) -> None
     want = FORBIDDEN if _segment_box_d2(a, b, lo, hi) <= r * r else FREE
     assert verdict(w) == want
     assert w.undecided_count == 0
+
+
+# ------------------------------------------------------------ the float pass, against none
+
+COORD = st.integers(-4, 12).map(lambda k: k / 8)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.tuples(COORD, COORD, COORD), st.tuples(COORD, COORD, COORD),
+       st.sampled_from(["box", "sphere", "capsule", "mesh"]))
+def test_the_float_pass_agrees_with_the_exact_path_alone(p1, p2, kind) -> None:  # type: ignore[no-untyped-def]
+    """Every row at q = -1, 0, 1 (turned by an irrational angle at +-1) judged with the
+    float pass and without it: the same verdict wherever the exact path alone decides."""
+    tet = mesh_col(TET, xyz="0.25 0 0", scale="0.75 0.5 1")
+    if kind == "box":
+        text, files = one_link(tet), {TET: FILES[TET]}
+        obstacles = [box([min(a, b) for a, b in zip(p1, p2, strict=True)],
+                         [max(a, b) for a, b in zip(p1, p2, strict=True)])]
+    elif kind == "sphere":
+        text, files, obstacles = one_link(tet), {TET: FILES[TET]}, [sphere(p1, 0.25)]
+    elif kind == "capsule":
+        cyl = geo_col('<cylinder radius="0.125" length="1.5"/>')
+        text, files, obstacles = two_links(tet, cyl, "{} {} {}".format(*p1)), FILES, []
+    else:
+        text = two_links(tet, HALF_CUBE, "{} {} {}".format(*p2))
+        files, obstacles = FILES, []
+    fast = world(text, files, obstacles, self_collision=True)
+    slow = world(text, files, obstacles, self_collision=True)
+    slow.float_ok = False
+    got, want = fast.classify(ROWS).tolist(), slow.classify(ROWS).tolist()
+    assert slow.exact_decided + slow.undecided_count == 3  # every row, exactly
+    for g, x in zip(got, want, strict=True):
+        assert x == UNSURE or g == x, (got, want)
