@@ -257,3 +257,20 @@ def test_binary_vertices_are_the_float32s(verts) -> None:  # type: ignore[no-unt
         assert len({q3(v) for v in verts}) < 4  # -0.0 and 0.0 are one vertex
         return
     assert set(m.vertices) == {q3(v) for v in verts}
+
+
+def test_the_trace_schema_allows_the_meshes_and_their_shape() -> None:
+    import json
+    from pathlib import Path
+
+    import jsonschema
+    root = json.loads((Path(__file__).resolve().parents[2] / "traces" /
+                       "trace.schema.json").read_text("utf-8"))
+    schema = {"$schema": root["$schema"], "$defs": root["$defs"],
+              "$ref": "#/$defs/urdf_robot"}
+    good = robot_field(TEXT, FILES)
+    jsonschema.validate(good, schema)
+    for bad in ({URI: {**good["meshes"][URI], "size": 3}},
+                {URI: {"sha256": "A" * 64, "zlib": ""}}, {URI: {"zlib": ""}}, {}):
+        with pytest.raises(jsonschema.ValidationError):
+            jsonschema.validate({**good, "meshes": bad}, schema)
