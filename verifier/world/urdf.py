@@ -469,12 +469,12 @@ class SpatialWorld:
                 other = self.meshes[self.pi[q]] if self.kind[self.pi[q]] == MESH else None
                 out[q] = full_plan(shape, other)
             return out
+        slack = 4 * self.margin + ROUNDING * self.scale
         with np.errstate(all="ignore"):
             cen, rot = self._cores(joint_values(self.lattice, np.array([row], dtype=np.int64)))
-        slack = 4 * self.margin + ROUNDING * self.scale
-        for q in mesh:
-            i, j = int(self.pi[q]), int(self.pj[q])
-            out[q] = self._mesh_plan(cen, rot, 0, i, j, i, j, slack)
+            for q in mesh:
+                i, j = int(self.pi[q]), int(self.pj[q])
+                out[q] = self._mesh_plan(cen, rot, 0, i, j, i, j, slack)
         return out
 
     def _decide(self, row: Sequence[int], tests: list[int]) -> int | None:
