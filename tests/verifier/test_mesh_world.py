@@ -557,3 +557,43 @@ def test_the_float_pass_agrees_with_the_exact_path_alone(p1, p2, kind) -> None: 
     assert slow.exact_decided + slow.undecided_count == 3  # every row, exactly
     for g, x in zip(got, want, strict=True):
         assert x == UNSURE or g == x, (got, want)
+
+
+# ------------------------------------------------------------ a concave mesh
+
+L_CAP = [(1.0, 1.0), (1.0, 2.0), (0.0, 2.0), (0.0, 0.0), (2.0, 0.0), (2.0, 1.0)]  # from the
+# reflex corner, so that its fan stays inside the L
+L_V = [(x, y, 0.0) for x, y in L_CAP] + [(x, y, 1.0) for x, y in L_CAP]
+L_F = [(0, 5, 4, 3, 2, 1), tuple(range(6, 12))] + [  # both caps fanned from the corner
+    (i, (i + 1) % 6, (i + 1) % 6 + 6, i + 6) for i in range(6)]
+L_URI = "package://m/l.obj"
+L_TEXT = one_link(mesh_col(L_URI))
+L_BOXES = [((Q(0), Q(0), Q(0)), (Q(2), Q(1), Q(1))), ((Q(0), Q(0), Q(0)), (Q(1), Q(2), Q(1)))]
+
+
+def _box_d2(c: tuple[Fraction, ...], lo: tuple[Fraction, ...], hi: tuple[Fraction, ...]
+            ) -> Fraction:
+    return sum((max(lo[k] - c[k], Q(0), c[k] - hi[k]) ** 2 for k in range(3)), Q(0))
+
+
+def test_a_concave_mesh_against_spheres_in_and_out_of_its_notch() -> None:
+    files = {L_URI: obj(L_V, L_F)}
+    assert verdict(world(L_TEXT, files, [sphere((1.5, 1.5, 0.5), 0.2)])) == FREE
+    assert verdict(world(L_TEXT, files, [sphere((1.5, 1.5, 0.5), 0.5)])) == FORBIDDEN
+    assert verdict(world(L_TEXT, files, [sphere((0.5, 0.5, 0.5), 0.1)])) == FORBIDDEN
+    assert verdict(world(L_TEXT, files, [box((1.25, 1.25, 0.25), (1.75, 1.75, 0.75))])) == FREE
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.tuples(EIGHTHS, EIGHTHS, EIGHTHS), st.integers(1, 6).map(lambda k: Fraction(k, 8)),
+       st.lists(st.tuples(EIGHTHS, EIGHTHS).map(sorted), min_size=3, max_size=3))
+def test_a_concave_mesh_as_its_two_boxes_say(c, r, sides) -> None:  # type: ignore[no-untyped-def]
+    files = {L_URI: obj(L_V, L_F)}
+    w = world(L_TEXT, files, [sphere([float(x) for x in c], float(r))])
+    near = min(_box_d2(c, lo, hi) for lo, hi in L_BOXES) <= r * r
+    assert verdict(w) == (FORBIDDEN if near else FREE)
+    lo, hi = [s[0] for s in sides], [s[1] for s in sides]
+    w = world(L_TEXT, files, [box([float(x) for x in lo], [float(x) for x in hi])])
+    meets = any(all(lo[k] <= b[1][k] and b[0][k] <= hi[k] for k in range(3)) for b in L_BOXES)
+    assert verdict(w) == (FORBIDDEN if meets else FREE)
+    assert w.undecided_count == 0
