@@ -597,3 +597,84 @@ def test_a_concave_mesh_as_its_two_boxes_say(c, r, sides) -> None:  # type: igno
     meets = any(all(lo[k] <= b[1][k] and b[0][k] <= hi[k] for k in range(3)) for b in L_BOXES)
     assert verdict(w) == (FORBIDDEN if meets else FREE)
     assert w.undecided_count == 0
+
+
+# ------------------------------------------------------------ one row, or many at once
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.tuples(COORD, COORD, COORD), st.sampled_from(["sphere", "capsule", "box"]))
+def test_the_batched_float_pass_never_contradicts_the_single_one(p, kind) -> None:  # type: ignore[no-untyped-def]
+    from graspcert.verifier.lattice import Lattice
+    from graspcert.verifier.world.common import joint_values
+    from graspcert.verifier.world.urdf_mesh import batch_status, float_plan, place
+    shapes = {"sphere": '<sphere radius="0.25"/>', "box": '<box size="0.5 0.25 0.75"/>',
+              "capsule": '<cylinder radius="0.125" length="1.5"/>'}
+    text = two_links(mesh_col(TET, scale="0.75 0.5 1"), geo_col(shapes[kind]),
+                     "{} {} {}".format(*p))
+    spec = typed(robot_field(text, {TET: FILES[TET]}, self_collision=True))
+    assert spec.arm is not None
+    lat = Lattice((-3.0,), (3.0,), (41,), "axis")
+    w = sp.SpatialWorld(spec.arm, lat, tool=(0.0, 0.0, 0.0), boxes=[], spheres=[],
+                        self_collision=True, allowed_pairs=[])
+    rows = np.arange(41, dtype=np.int64)[:, None]
+    cen, rot = w._cores(joint_values(lat, rows))
+    slack = 4 * w.margin + sp.ROUNDING * w.scale
+    ns = np.arange(41)
+    data = w._gather(cen, rot, ns, np.full(41, 1), np.full(41, 1), int(w.kind[1]))
+    shape = spec.arm.bodies[0].mesh
+    assert shape is not None
+    many = batch_status(shape, rot[:, 0], cen[:, 0], int(w.kind[1]), data,
+                        float(w.radius[1]), slack)
+    for n in range(41):
+        core = (int(w.kind[1]), tuple(x[n] for x in data), float(w.radius[1]))
+        one = float_plan(place(shape, rot[n, 0], cen[n, 0]), core, slack).status
+        assert {int(many[n]), one} != {0, 1}, (n, many[n], one)
+    assert len(set(many.tolist())) >= 1
+
+
+# ------------------------------------------------------------ a whole trace
+
+
+def _ur5_with_a_mesh(scale: str, meshes: dict[str, dict[str, str]] | None = None
+                     ) -> list[dict[str, object]]:
+    """The stored ur5-enclosed trace, its wrist's capsule joined by a tetrahedron mesh of
+    ``scale`` in the same frame, the header's text and hash and meshes to match."""
+    import hashlib
+    import re
+
+    from tests.support.traces import example
+    records = example("ur5-enclosed")
+    robot_ = records[0]["scenario"]["robot"]
+    text = robot_["urdf_text"]
+    m = re.search(r'<collision>\s*(<origin[^>]*/>)\s*<geometry><cylinder radius="0.046" '
+                  r'length="0.125"/></geometry>\s*</collision>', text)
+    assert m is not None
+    mesh = (f'<collision>{m.group(1)}<geometry><mesh filename="{TET}" scale="{scale}"/>'
+            '</geometry></collision>')
+    text = text.replace(m.group(0), m.group(0) + mesh, 1)
+    robot_["urdf_text"] = text
+    robot_["urdf_sha256"] = hashlib.sha256(text.encode()).hexdigest()
+    robot_["meshes"] = meshes if meshes is not None else {TET: entry_of(FILES[TET])}
+    return records
+
+
+def entry_of(data: bytes) -> dict[str, str]:
+    from tests.verifier.mesh_files import entry
+    return entry(data)
+
+
+def test_a_whole_trace_with_a_mesh_in_its_header() -> None:
+    from tests.support.traces import checks, explain, verify
+    inside = verify(_ur5_with_a_mesh("0.01 0.01 0.01"))  # within the wrist's capsule
+    assert inside.accepted, explain(inside)
+    assert "10 primitives" in " ".join(inside.notes)
+    bigger = verify(_ur5_with_a_mesh("0.3 0.3 0.3"))  # beyond it: more is forbidden
+    assert not bigger.accepted and {v.invariant for v in bigger.violations} == {"ground-truth"}
+    forged = bytearray(FILES[TET])
+    forged[90] ^= 4
+    bad = {TET: {"sha256": entry_of(FILES[TET])["sha256"],
+                 "zlib": entry_of(bytes(forged))["zlib"]}}
+    refused = verify(_ur5_with_a_mesh("0.01 0.01 0.01", bad))
+    assert ("format", "header") in checks(refused)
+    assert "sha256: not the SHA-256" in explain(refused)

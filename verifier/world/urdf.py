@@ -76,6 +76,7 @@ from graspcert.verifier.world.urdf_mesh import (
     MESH,
     FloatMesh,
     Plan,
+    batch_status,
     exact_decide,
     float_plan,
     full_plan,
@@ -293,6 +294,19 @@ class SpatialWorld:
         got = self._gather(cen, rot, one, np.array([at]), np.array([i]), kind)
         return kind, tuple(x[0] if x.ndim > 1 else x for x in got), float(self.radius[i])
 
+    def _mesh_status(self, cen: Floats, rot: Floats, ns: IntRows, at_i: int, at_j: int,
+                     i: int, j: int, slack: float) -> npt.NDArray[np.int8]:
+        """The float pass's verdicts at rows ``ns`` of a pair whose core j is a mesh."""
+        shape = self.meshes[j]
+        assert shape is not None
+        if self.kind[i] == MESH:
+            return np.array([self._mesh_plan(cen, rot, n, at_i, at_j, i, j, slack).status
+                             for n in ns.tolist()], dtype=np.int8)
+        data = self._gather(cen, rot, ns, np.full(len(ns), at_i), np.full(len(ns), i),
+                            int(self.kind[i]))
+        return batch_status(shape, rot[ns, at_j], cen[ns, at_j], int(self.kind[i]), data,
+                            float(self.radius[i]), slack)
+
     def _mesh_plan(self, cen: Floats, rot: Floats, n: int, at_i: int, at_j: int, i: int,
                    j: int, slack: float) -> Plan:
         """The float pass of a pair whose second core j is a mesh (urdf_mesh)."""
@@ -377,11 +391,13 @@ class SpatialWorld:
                 if len(ns) == 0:
                     continue
                 qq = qs[ks]
-                if kb == MESH:  # one row and pair at a time (urdf_mesh)
-                    got = np.array([self._mesh_plan(cen, rot, n, int(ci[e]), int(cj[e]),
-                                                    int(pi[e]), int(pj[e]), slack1).status
-                                    for n, e in zip(ns.tolist(), qq.tolist(), strict=True)],
-                                   dtype=np.int8)
+                if kb == MESH:  # urdf_mesh: per pair, its rows at once; two meshes by row
+                    got = np.zeros(len(ns), dtype=np.int8)
+                    for col in np.unique(qq).tolist():
+                        at = np.flatnonzero(qq == col)
+                        got[at] = self._mesh_status(cen, rot, ns[at], int(ci[col]),
+                                                    int(cj[col]), int(pi[col]),
+                                                    int(pj[col]), slack1)
                     status[ns, qq] = got
                     done[ns[got == 1]] = not full
                     continue

@@ -75,9 +75,11 @@ from graspcert.verifier.world.urdf_mesh_exact import (
     tri_vs_tri,
 )
 from graspcert.verifier.world.urdf_mesh_float import (
+    Status,
     box_corners,
     boxes_apart,
     crossings,
+    spheres_apart,
     unit,
     vs_box,
     vs_point,
@@ -219,6 +221,22 @@ def _settle(tris: IntRows, status: Any, members: list[int | Ray]) -> Plan:
     return Plan(-1, left, rays)
 
 
+def _nearest(kind: int, data: tuple[Floats, ...], g: Floats) -> Floats:
+    """An approximate nearest point of a core to each point g (n, 3)."""
+    with np.errstate(all="ignore"):
+        if kind == POINT:
+            return np.broadcast_to(data[0], g.shape)
+        if kind == SEGMENT:
+            a, d = data[0], data[1]
+            t = np.clip(((g - a) @ d) / max(float(d @ d), 1e-300), 0.0, 1.0)
+            out: Floats = a + t[:, None] * d
+            return out
+        cen, rot, h = data
+        local = np.clip((g - cen) @ rot, -h, h)
+        box: Floats = cen + local @ rot.T
+        return box
+
+
 def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan:
     """Step 1 for a mesh against a core or a mesh (module docstring)."""
     if isinstance(other, FloatMesh):
@@ -229,6 +247,10 @@ def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan
         lo, hi = pts.min(axis=0), pts.max(axis=0)
     near = ~boxes_apart(m.lo, m.hi, lo, hi, r + slack)
     idx = np.flatnonzero(near)
+    if len(idx):  # then the triangles' bounding balls, far from the core
+        g = (m.a[idx] + m.b[idx] + m.c[idx]) / 3.0
+        idx = idx[~spheres_apart(m.a[idx], m.b[idx], m.c[idx], pts,
+                                 _nearest(kind, data, g), r, slack)]
     status = np.full(len(idx), -1, dtype=np.int8)
     ok = ~m.shape.flat[idx]
     a, b, c = m.a[idx[ok]], m.b[idx[ok]], m.c[idx[ok]]
@@ -242,6 +264,64 @@ def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan
     if (status == 1).any():
         return Plan(1)
     return _settle(idx, status, [_member(data[0], m, slack, 0, -1)])
+
+
+BATCH = 20000  # triangle-core entries per vectorised call of batch_status
+
+
+def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
+                 data: tuple[Floats, ...], r: float, slack: float) -> Status:
+    """Step 1's verdict (1, 0, -1) for one mesh against one core at many rows at once:
+    the mesh placed by ``rot`` (E, 3, 3), ``pos`` (E, 3), the core's data per row
+    ((E, 3) arrays; a box's (E, 3, 3) rotation).  The same certificates as
+    :func:`float_plan`, vectorised over rows and triangles; the reference point's ray
+    is cast row by row, and only where it lies in the mesh's box."""
+    out = np.full(len(pos), -1, dtype=np.int8)
+    step = max(1, BATCH // max(len(shape.triangles), 1))
+    for s in range(0, len(pos), step):
+        part = slice(s, s + step)
+        out[part] = _batch(shape, rot[part], pos[part], kind, tuple(x[part] for x in data),
+                           r, slack)
+    return out
+
+
+def _batch(shape: MeshShape, rot: Floats, pos: Floats, kind: int, data: tuple[Floats, ...],
+           r: float, slack: float) -> Status:
+    with np.errstate(all="ignore"):
+        w = pos[:, None, :] + np.einsum("vj,nij->nvi", shape.floats, rot)  # (E, V, 3)
+        t = shape.triangles
+        a, b, c = w[:, t[:, 0]], w[:, t[:, 1]], w[:, t[:, 2]]  # (E, T, 3)
+        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+        if kind == POINT:
+            pts = data[0][:, None, :]
+        elif kind == SEGMENT:
+            pts = np.stack([data[0], data[0] + data[1]], axis=1)
+        else:
+            pts = box_corners(data[0], data[1], data[2])
+        near = ~boxes_apart(lo, hi, pts.min(axis=1)[:, None], pts.max(axis=1)[:, None],
+                            r + slack)  # (E, T)
+    status = np.zeros(near.shape, dtype=np.int8)
+    status[near & shape.flat[None, :]] = -1  # flat triangles: the exact path's
+    ee, tt = np.nonzero(near & ~shape.flat[None, :])
+    if len(ee):
+        tri = (a[ee, tt], b[ee, tt], c[ee, tt])
+        if kind == POINT:
+            status[ee, tt] = vs_point(*tri, data[0][ee], r, slack)
+        elif kind == SEGMENT:
+            status[ee, tt] = vs_segment(*tri, data[0][ee], data[1][ee], r, slack)
+        else:
+            status[ee, tt] = vs_box(*tri, data[0][ee], data[1][ee], data[2][ee], slack)
+    out = np.where((status == 1).any(axis=1), 1, -1).astype(np.int8)
+    with np.errstate(invalid="ignore"):
+        outside = boxes_apart(w.min(axis=1), w.max(axis=1), data[0], data[0], slack)
+    for i in np.flatnonzero(out == -1).tolist():
+        member = 0 if outside[i] else _member(data[0][i], place(shape, rot[i], pos[i]),
+                                               slack, 0, -1)
+        if member == 1:
+            out[i] = 1
+        elif member == 0 and not (status[i] == -1).any():
+            out[i] = 0
+    return out
 
 
 def _float_meshes(m: FloatMesh, n: FloatMesh, slack: float) -> Plan:
@@ -351,4 +431,4 @@ def exact_decide(plan: Plan, m: ExactMesh, other: ExactMesh | Core,
 
 
 __all__ = ["BOX", "MESH", "POINT", "SEGMENT", "ExactMesh", "FloatMesh", "Plan", "Ray",
-           "exact_decide", "float_plan", "full_plan", "place"]
+           "batch_status", "exact_decide", "float_plan", "full_plan", "place"]

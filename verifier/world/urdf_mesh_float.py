@@ -164,7 +164,7 @@ def vs_point(a: Floats, b: Floats, c: Floats, p: Floats, r: float, slack: float)
     x = closest_on_triangles(p, a, b, c)
     gap_dir = unit(p - x)
     axes = np.stack([gap_dir, unit(np.cross(b - a, c - a))], axis=1)
-    lower = gaps(axes, _tris(a, b, c), np.broadcast_to(p, (n, 1, 3)))
+    lower = gaps(axes, _tris(a, b, c), np.broadcast_to(p, (n, 3))[:, None, :])
     with np.errstate(all="ignore"):
         upper = np.linalg.norm(p - x, axis=1)
     return _verdict(lower > r + slack, upper < r - slack)
@@ -172,8 +172,10 @@ def vs_point(a: Floats, b: Floats, c: Floats, p: Floats, r: float, slack: float)
 
 def vs_segment(a: Floats, b: Floats, c: Floats, s0: Floats, d: Floats, r: float,
                slack: float) -> Status:
-    """Triangles against the segment s0 + t d grown by r."""
+    """Triangles against the segment s0 + t d grown by r (one segment, or one per
+    triangle: s0 and d (n, 3))."""
     n = len(a)
+    s0, d = np.broadcast_to(s0, (n, 3)), np.broadcast_to(d, (n, 3))
     s1 = s0 + d
     pairs = [(closest_on_triangles(s0, a, b, c), np.broadcast_to(s0, (n, 3))),
              (closest_on_triangles(s1, a, b, c), np.broadcast_to(s1, (n, 3)))]
@@ -189,17 +191,23 @@ def vs_segment(a: Floats, b: Floats, c: Floats, s0: Floats, d: Floats, r: float,
     dd = np.broadcast_to(d, (n, 3))
     axes = np.stack([unit(ys - xs), unit(np.cross(b - a, c - a)), unit(np.cross(b - a, dd)),
                      unit(np.cross(c - a, dd)), unit(np.cross(c - b, dd))], axis=1)
-    lower = gaps(axes, _tris(a, b, c), np.broadcast_to(np.stack([s0, s1]), (n, 2, 3)))
+    lower = gaps(axes, _tris(a, b, c), np.stack([s0, s1], axis=1))
     pierce = crossings(s0, s1, a, b, c, slack) == 1
     return _verdict(lower > r + slack, (dists[np.arange(n), best] < r - slack) | pierce)
 
 
+_SIGNS = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)])
+
+
 def box_corners(cen: Floats, rot: Floats, h: Floats) -> Floats:
-    """The 8 corners (8, 3) of the float box c + R·h', |h'| <= h."""
-    signs = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (-1.0, 1.0)
-                      for z in (-1.0, 1.0)])
-    out: Floats = cen + (signs * h) @ rot.T
-    return out
+    """The 8 corners (8, 3) of the float box c + R·h', |h'| <= h; of boxes (n, 8, 3)
+    for cen (n, 3), rot (n, 3, 3), h (n, 3)."""
+    if rot.ndim == 2:
+        out: Floats = cen + (_SIGNS * h) @ rot.T
+        return out
+    batch: Floats = cen[:, None, :] + np.einsum("nij,nkj->nki", rot,
+                                                _SIGNS[None, :, :] * h[:, None, :])
+    return batch
 
 
 _BOX_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8)
@@ -210,7 +218,8 @@ def _edge_depth(p0: Floats, e: Floats, cen: Floats, rot: Floats, h: Floats) -> F
     """Depth inside the box of the midpoint of the part of each segment p0 + t e
     (n, 3) its slabs clip (in the box frame R^T (x - c); a poor clip only loses depth)."""
     with np.errstate(all="ignore"):
-        al, dl = (p0 - cen) @ rot, e @ rot
+        al = np.einsum("ni,nij->nj", p0 - cen, rot)
+        dl = np.einsum("ni,nij->nj", e, rot)
         t1, t2 = (-h - al) / dl, (h - al) / dl
         flat = dl == 0.0
         inside = np.abs(al) <= h
@@ -225,20 +234,22 @@ def _edge_depth(p0: Floats, e: Floats, cen: Floats, rot: Floats, h: Floats) -> F
 
 def vs_box(a: Floats, b: Floats, c: Floats, cen: Floats, rot: Floats, h: Floats,
            slack: float) -> Status:
-    """Triangles against a box (r = 0): separating axes, then witnesses."""
+    """Triangles against a box (r = 0): separating axes, then witnesses (one box, or
+    one per triangle: cen, h (n, 3), rot (n, 3, 3))."""
     n = len(a)
+    cen, h = np.broadcast_to(cen, (n, 3)), np.broadcast_to(h, (n, 3))
+    rot = np.broadcast_to(rot, (n, 3, 3))
     corners = box_corners(cen, rot, h)
     edges = [b - a, c - a, c - b]
-    axes = [np.broadcast_to(unit(rot[:, k]), (n, 3)) for k in range(3)]
+    axes = [unit(rot[:, :, k]) for k in range(3)]
     axes.append(unit(np.cross(edges[0], edges[1])))
-    axes += [unit(np.cross(np.broadcast_to(rot[:, k], (n, 3)), e)) for k in range(3)
-             for e in edges]
-    lower = gaps(np.stack(axes, axis=1), _tris(a, b, c), np.broadcast_to(corners, (n, 8, 3)))
+    axes += [unit(np.cross(rot[:, :, k], e)) for k in range(3) for e in edges]
+    lower = gaps(np.stack(axes, axis=1), _tris(a, b, c), corners)
     deep = np.max(np.stack([_edge_depth(s, e, cen, rot, h)
                             for s, e in ((a, edges[0]), (a, edges[1]), (b, edges[2]))]),
                   axis=0) > slack
     for i, j in _BOX_EDGES:
-        deep |= crossings(corners[i], corners[j], a, b, c, slack) == 1
+        deep |= crossings(corners[:, i], corners[:, j], a, b, c, slack) == 1
     return _verdict(lower > slack, deep)
 
 
@@ -268,4 +279,21 @@ def boxes_apart(lo1: Floats, hi1: Floats, lo2: Floats, hi2: Floats,
     ``grow``; False where a bound is NaN."""
     with np.errstate(invalid="ignore"):
         out = np.asarray(((lo2 > hi1 + grow) | (lo1 > hi2 + grow)).any(axis=-1))
+    return out
+
+
+def spheres_apart(a: Floats, b: Floats, c: Floats, core: Floats, near: Floats, r: float,
+                  slack: float) -> npt.NDArray[np.bool_]:
+    """A cheap first test: triangles whose bounding ball (centroid g, radius the
+    farthest corner) is apart from a convex set (its corner points ``core`` (m, 3)) by
+    more than r + ``slack``, by the gap along the unit direction from ``near`` (an
+    approximate nearest point of the set to each g, (n, 3)) to g: every point of the
+    set lies at most max n·x along it, so dist(T, set) >= n·g - max n·x - radius."""
+    with np.errstate(all="ignore"):
+        g = (a + b + c) / 3.0
+        rad = np.maximum(np.maximum(np.linalg.norm(a - g, axis=1),
+                                    np.linalg.norm(b - g, axis=1)), np.linalg.norm(c - g, axis=1))
+        n = unit(g - near)
+        gap = fdot(n, g) - (n @ core.T).max(axis=1) - rad
+        out = np.asarray(gap > r + slack)
     return out
