@@ -30,11 +30,16 @@ exact ray, whatever L each stage chose, so float, interval and exact decisions m
 1. float64 (:func:`float_plan`): per triangle (or pair of triangles, after their
    axis-aligned boxes are compared) a verdict beyond ``slack``, and the parity of the
    reference points where every crossing is certified; what is left is a
-   :class:`Plan`: the triangles still open, the rays not yet certified.
+   :class:`Plan`: the triangles still open, the rays not yet certified.  The world's
+   float pass asks only for the verdict, of a mesh and a core at many rows at once
+   (:func:`batch_status`: the same certificates, vectorised over rows and triangles);
+   the plan itself is formed again, for one row (a cheap test of each triangle's
+   bounding ball first), when the exact path needs it;
 2. and 3. (:func:`exact_decide`): the plan's open triangles and uncertified
    crossings only, in the world's system (intervals, then Fractions when the mesh
-   frames' numbers are rational): three-valued kernels below.  A triangle the float
-   pass settled is settled for every system (its certificate is about the exact sets).
+   frames' numbers are rational), by the three-valued kernels of
+   :mod:`graspcert.verifier.world.urdf_mesh_exact`.  A triangle the float pass settled
+   is settled for every system (its certificate is about the exact sets).
 
 **Why the float pass is sound.**  A mesh vertex v (exact, in its frame) is placed in
 the base frame as c~ + R~·v~, v~ the float of v: a point c + R·h' of the kind
