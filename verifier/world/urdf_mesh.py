@@ -1,0 +1,439 @@
+"""Mesh primitives of the ``urdf`` world (docs/spatial.md, "Meshes: which set a mesh
+stands for"): does a closed mesh meet a core (a point, segment or box grown by r), or
+another mesh?
+
+**The set.**  A mesh M stands for its solid S(M): its triangles and the points off
+them from which a ray in general position crosses them an odd number of times.  M
+meets a core C iff some triangle T has dist(T, C) <= r, or C's reference point (a
+point's centre, a segment's first end, a box's centre) lies in S(M); two meshes meet
+iff two of their triangles meet, or a shell's reference vertex of one lies in the
+other's solid.  A triangle of exactly zero area (known when the mesh is read) is the
+segment between its two extreme corners: it is judged as that segment, and left out
+of every parity count (a ray in general position misses it).
+
+**Parity, certified.**  The point p is tested along fixed directions d (DIRECTIONS,
+none of them special for axis-aligned shapes): the segment from p to q = p + L d with
+L |d| - |p - o| above the mesh's reach about its frame origin o, so that the ray
+beyond q meets nothing.  A triangle is *crossed* when the segment meets its open
+interior transversally, *missed* when the segment misses the closed triangle; both
+are decided by the signs of five 3x3 determinants
+(:func:`graspcert.verifier.world.urdf_mesh_float.crossings`).  When every non-flat
+triangle is crossed or missed, the ray passes through no edge, vertex or plane of a
+triangle at a crossing, so it is in general position and the count's parity is p's
+membership (p on no non-flat triangle: every certificate needs p off its plane or
+outside it).  A triangle that is neither, in the number system at hand, makes the
+direction fail; the next is tried.  All decisions of one direction are about the same
+exact ray, whatever L each stage chose, so float, interval and exact decisions mix.
+
+**The three stages** (as for the other primitives, :mod:`graspcert.verifier.world.urdf`):
+
+1. float64 (:func:`float_plan`): per triangle (or pair of triangles, after their
+   axis-aligned boxes are compared) a verdict beyond ``slack``, and the parity of the
+   reference points where every crossing is certified; what is left is a
+   :class:`Plan`: the triangles still open, the rays not yet certified.  The world's
+   float pass asks only for the verdict, of a mesh and a core at many rows at once
+   (:func:`batch_status`: the same certificates, vectorised over rows and triangles);
+   the plan itself is formed again, for one row (a cheap test of each triangle's
+   bounding ball first), when the exact path needs it;
+2. and 3. (:func:`exact_decide`): the plan's open triangles and uncertified
+   crossings only, in the world's system (intervals, then Fractions when the mesh
+   frames' numbers are rational), by the three-valued kernels of
+   :mod:`graspcert.verifier.world.urdf_mesh_exact`.  A triangle the float pass settled
+   is settled for every system (its certificate is about the exact sets).
+
+**Why the float pass is sound.**  A mesh vertex v (exact, in its frame) is placed in
+the base frame as c~ + R~·v~, v~ the float of v: a point c + R·h' of the kind
+:mod:`graspcert.verifier.world.urdf_bound` bounds for boxes, with h' = v and |h'| at most
+the mesh's ``reach`` (there, the mesh's symmetric box's half sides summed, a length
+the bound counts as a core's half vector, and v~ within u·|v| of v as any
+float of a decimal).  So every float vertex lies within E of the exact one, and so
+does every point of a float triangle (the same convex combination of its corners),
+every float core point (a sphere's centre, a point of a segment, a box point) and
+every float box corner.  The caller's ``slack`` is 4 (E + 1e-9 S) + ROUNDING·S:
+more than twice E plus the rounding of the kernels' few operations on numbers below
+a few S.  Hence: a gap along a unit direction between the float sets, beyond r +
+slack, is a gap beyond r between the exact sets; two float points closer than r -
+slack have exact counterparts closer than r; a box depth beyond slack holds the
+exact point (the 8ρ*S of E covers the float rotation's departure from orthonormal);
+and a 3x3 determinant of vectors within slack of the exact ones and below L in
+length is within :func:`graspcert.verifier.world.urdf_mesh_float.det_error` of the
+exact determinant, so its sign beyond that is the exact sign.  For the rays, q~ is
+p~ + L d with L = 1.5 (|p~ - o~| + reach) + 8 slack, so L |d| - |p - o| exceeds the
+exact reach about the exact origin by more than the errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from graspcert.verifier.world.common import Floats, IntRows
+from graspcert.verifier.world.urdf_mesh_exact import (
+    ExactMesh,
+    Verdict,
+    crossing,
+    tri_vs_core,
+    tri_vs_tri,
+)
+from graspcert.verifier.world.urdf_mesh_float import (
+    Status,
+    box_corners,
+    boxes_apart,
+    crossings,
+    spheres_apart,
+    unit,
+    vs_box,
+    vs_point,
+    vs_segment,
+    vs_triangles,
+)
+from graspcert.verifier.world.urdf_mesh_read import MeshShape, float_above
+from graspcert.verifier.world.urdf_numbers import (
+    V3,
+    add,
+    nabs,
+    scale,
+    sub,
+    upper,
+)
+from graspcert.verifier.world.urdf_pairs import (
+    BOX,
+    POINT,
+    SEGMENT,
+    Core,
+)
+
+MESH = 3
+DIRECTIONS = tuple(tuple(float(x) for x in unit(np.array(v, dtype=np.float64)))
+                   for v in ((0.5773, 0.3183, 0.7519), (-0.3162, 0.8660, 0.3867),
+                             (0.7071, -0.5403, 0.4565), (-0.2718, -0.6931, 0.6673),
+                             (0.1411, 0.9093, -0.3907), (0.8415, 0.1592, -0.5163)))
+
+
+# =============================================================== float, one row
+
+
+@dataclass(frozen=True)
+class FloatMesh:
+    """A mesh placed by a float frame: its vertices and triangle corners in the base
+    frame, their boxes, and its origin and reach (an upper bound of |v|)."""
+
+    shape: MeshShape
+    origin: Floats
+    reach: float
+    a: Floats
+    b: Floats
+    c: Floats
+    lo: Floats  # (T, 3) each triangle's box
+    hi: Floats
+    world: Floats  # (V, 3)
+
+
+def place(shape: MeshShape, rot: Floats, pos: Floats) -> FloatMesh:
+    w = pos + shape.floats @ rot.T
+    t = shape.triangles
+    a, b, c = w[t[:, 0]], w[t[:, 1]], w[t[:, 2]]
+    with np.errstate(invalid="ignore"):
+        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    return FloatMesh(shape, pos, float_above(shape.reach), a, b, c, lo, hi, w)
+
+
+FloatCore = tuple[int, tuple[Floats, ...], float]  # (kind, (p,) | (a, d) | (c, R, h), r)
+
+
+def _points(core: FloatCore) -> Floats:
+    kind, data, _ = core
+    if kind == POINT:
+        return data[0][None, :]
+    if kind == SEGMENT:
+        return np.stack([data[0], data[0] + data[1]])
+    return box_corners(*data)
+
+
+@dataclass
+class Ray:
+    """A membership test not certified yet: the point (-1: the core's reference point;
+    else a vertex of the other mesh) in the solid of the pair's mesh ``into`` (0 or 1),
+    along DIRECTIONS[start], with the parity of the certified crossings and the
+    triangles ``todo`` left; ``again`` gives (parity, todo) for another direction from
+    the float pass (None: every non-flat triangle is left)."""
+
+    into: int
+    point: int
+    start: int
+    parity: int
+    todo: IntRows
+    again: Callable[[int], tuple[int, IntRows]] | None = None
+
+
+@dataclass
+class Plan:
+    """The float pass's answer for one pair at one row: ``status`` 1, 0 or -1; when
+    -1, the open triangles (mesh-core: indices; mesh-mesh: (k, 2) index pairs) and the
+    rays left."""
+
+    status: int
+    tris: IntRows = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    rays: list[Ray] = field(default_factory=list)
+
+
+def _parity(p: Floats, fm: FloatMesh, k: int, slack: float) -> tuple[int, IntRows]:
+    """Along DIRECTIONS[k]: the parity of the certified crossings, and the triangles
+    not certified (flat ones are never counted)."""
+    d = np.array(DIRECTIONS[k])
+    with np.errstate(all="ignore"):
+        length = 1.5 * (float(np.linalg.norm(p - fm.origin)) + fm.reach) + 8 * slack
+        q = p + length * d
+        near = ~fm.shape.flat & ~boxes_apart(fm.lo, fm.hi, np.minimum(p, q),
+                                             np.maximum(p, q), slack)
+    idx = np.flatnonzero(near)
+    got = crossings(p, q, fm.a[idx], fm.b[idx], fm.c[idx], slack)
+    if not np.isfinite(length):
+        return 0, np.flatnonzero(~fm.shape.flat)
+    return int((got == 1).sum() % 2), idx[got == -1]
+
+
+def _member(p: Floats, fm: FloatMesh, slack: float, into: int,
+            point: int) -> int | Ray:
+    """1: p certified in the solid, 0: certified outside, else the best Ray."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = fm.world.min(axis=0), fm.world.max(axis=0)
+    if bool(boxes_apart(lo, hi, p, p, slack)):
+        return 0
+    best: Ray | None = None
+    for k in range(len(DIRECTIONS)):
+        par, todo = _parity(p, fm, k, slack)
+        if len(todo) == 0:
+            return par
+        if best is None or len(todo) < len(best.todo):
+            best = Ray(into, point, k, par, todo)
+    assert best is not None
+    best.again = lambda j: _parity(p, fm, j, slack)
+    return best
+
+
+def _settle(tris: IntRows, status: Any, members: list[int | Ray]) -> Plan:
+    if (status == 1).any() or any(m == 1 for m in members if not isinstance(m, Ray)):
+        return Plan(1)
+    rays = [m for m in members if isinstance(m, Ray)]
+    left = tris[status == -1]
+    if len(left) == 0 and not rays:
+        return Plan(0)
+    return Plan(-1, left, rays)
+
+
+def _nearest(kind: int, data: tuple[Floats, ...], g: Floats) -> Floats:
+    """An approximate nearest point of a core to each point g (n, 3)."""
+    with np.errstate(all="ignore"):
+        if kind == POINT:
+            return np.broadcast_to(data[0], g.shape)
+        if kind == SEGMENT:
+            a, d = data[0], data[1]
+            t = np.clip(((g - a) @ d) / max(float(d @ d), 1e-300), 0.0, 1.0)
+            out: Floats = a + t[:, None] * d
+            return out
+        cen, rot, h = data
+        local = np.clip((g - cen) @ rot, -h, h)
+        box: Floats = cen + local @ rot.T
+        return box
+
+
+def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan:
+    """Step 1 for a mesh against a core or a mesh (module docstring)."""
+    if isinstance(other, FloatMesh):
+        return _float_meshes(m, other, slack)
+    kind, data, r = other
+    pts = _points(other)
+    with np.errstate(invalid="ignore"):
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+    near = ~boxes_apart(m.lo, m.hi, lo, hi, r + slack)
+    idx = np.flatnonzero(near)
+    if len(idx):  # then the triangles' bounding balls, far from the core
+        g = (m.a[idx] + m.b[idx] + m.c[idx]) / 3.0
+        idx = idx[~spheres_apart(m.a[idx], m.b[idx], m.c[idx], pts,
+                                 _nearest(kind, data, g), r, slack)]
+    status = np.full(len(idx), -1, dtype=np.int8)
+    ok = ~m.shape.flat[idx]
+    a, b, c = m.a[idx[ok]], m.b[idx[ok]], m.c[idx[ok]]
+    if len(a):
+        if kind == POINT:
+            status[ok] = vs_point(a, b, c, data[0], r, slack)
+        elif kind == SEGMENT:
+            status[ok] = vs_segment(a, b, c, data[0], data[1], r, slack)
+        else:
+            status[ok] = vs_box(a, b, c, data[0], data[1], data[2], slack)
+    if (status == 1).any():
+        return Plan(1)
+    return _settle(idx, status, [_member(data[0], m, slack, 0, -1)])
+
+
+BATCH = 20000  # triangle-core entries per vectorised call of batch_status
+
+
+def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
+                 data: tuple[Floats, ...], r: float, slack: float) -> Status:
+    """Step 1's verdict (1, 0, -1) for one mesh against one core at many rows at once:
+    the mesh placed by ``rot`` (E, 3, 3), ``pos`` (E, 3), the core's data per row
+    ((E, 3) arrays; a box's (E, 3, 3) rotation).  The same certificates as
+    :func:`float_plan`, vectorised over rows and triangles; the reference point's ray
+    is cast row by row, and only where it lies in the mesh's box."""
+    out = np.full(len(pos), -1, dtype=np.int8)
+    step = max(1, BATCH // max(len(shape.triangles), 1))
+    for s in range(0, len(pos), step):
+        part = slice(s, s + step)
+        out[part] = _batch(shape, rot[part], pos[part], kind, tuple(x[part] for x in data),
+                           r, slack)
+    return out
+
+
+def _batch(shape: MeshShape, rot: Floats, pos: Floats, kind: int, data: tuple[Floats, ...],
+           r: float, slack: float) -> Status:
+    with np.errstate(all="ignore"):
+        w = pos[:, None, :] + np.einsum("vj,nij->nvi", shape.floats, rot)  # (E, V, 3)
+        t = shape.triangles
+        a, b, c = w[:, t[:, 0]], w[:, t[:, 1]], w[:, t[:, 2]]  # (E, T, 3)
+        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+        if kind == POINT:
+            pts = data[0][:, None, :]
+        elif kind == SEGMENT:
+            pts = np.stack([data[0], data[0] + data[1]], axis=1)
+        else:
+            pts = box_corners(data[0], data[1], data[2])
+        near = ~boxes_apart(lo, hi, pts.min(axis=1)[:, None], pts.max(axis=1)[:, None],
+                            r + slack)  # (E, T)
+    status = np.zeros(near.shape, dtype=np.int8)
+    status[near & shape.flat[None, :]] = -1  # flat triangles: the exact path's
+    ee, tt = np.nonzero(near & ~shape.flat[None, :])
+    if len(ee):
+        tri = (a[ee, tt], b[ee, tt], c[ee, tt])
+        if kind == POINT:
+            status[ee, tt] = vs_point(*tri, data[0][ee], r, slack)
+        elif kind == SEGMENT:
+            status[ee, tt] = vs_segment(*tri, data[0][ee], data[1][ee], r, slack)
+        else:
+            status[ee, tt] = vs_box(*tri, data[0][ee], data[1][ee], data[2][ee], slack)
+    out = np.where((status == 1).any(axis=1), 1, -1).astype(np.int8)
+    with np.errstate(invalid="ignore"):
+        outside = boxes_apart(w.min(axis=1), w.max(axis=1), data[0], data[0], slack)
+    for i in np.flatnonzero(out == -1).tolist():
+        member = 0 if outside[i] else _member(data[0][i], place(shape, rot[i], pos[i]),
+                                               slack, 0, -1)
+        if member == 1:
+            out[i] = 1
+        elif member == 0 and not (status[i] == -1).any():
+            out[i] = 0
+    return out
+
+
+def _float_meshes(m: FloatMesh, n: FloatMesh, slack: float) -> Plan:
+    with np.errstate(invalid="ignore"):
+        lo1, hi1 = m.world.min(axis=0), m.world.max(axis=0)
+        lo2, hi2 = n.world.min(axis=0), n.world.max(axis=0)
+    if bool(boxes_apart(lo1, hi1, lo2, hi2, slack)):
+        return Plan(0)
+    i1 = np.flatnonzero(~boxes_apart(m.lo, m.hi, lo2, hi2, slack))
+    i2 = np.flatnonzero(~boxes_apart(n.lo, n.hi, lo1, hi1, slack))
+    pairs = np.zeros((0, 2), dtype=np.int64)
+    status = np.zeros(0, dtype=np.int8)
+    if len(i1) and len(i2):
+        close = ~boxes_apart(m.lo[i1][:, None], m.hi[i1][:, None], n.lo[i2][None, :],
+                             n.hi[i2][None, :], slack)
+        u, v = np.nonzero(close)
+        pairs = np.stack([i1[u], i2[v]], axis=1)
+        status = np.full(len(pairs), -1, dtype=np.int8)
+        ok = ~m.shape.flat[pairs[:, 0]] & ~n.shape.flat[pairs[:, 1]]
+        k1, k2 = pairs[ok, 0], pairs[ok, 1]
+        if len(k1):
+            status[ok] = vs_triangles(m.a[k1], m.b[k1], m.c[k1], n.a[k2], n.b[k2], n.c[k2],
+                                      slack)
+        if (status == 1).any():
+            return Plan(1)
+    members = [_member(n.world[v], m, slack, 0, v) for v in n.shape.refs]
+    members += [_member(m.world[v], n, slack, 1, v) for v in m.shape.refs]
+    return _settle(pairs, status, members)
+
+
+def full_plan(m: MeshShape, other: MeshShape | None) -> Plan:
+    """The plan with nothing settled (the float pass off): every triangle (pair) open,
+    every reference point's ray uncertified."""
+    nt = len(m.triangles)
+    every = np.flatnonzero(~m.flat)
+    if other is None:
+        return Plan(-1, np.arange(nt, dtype=np.int64), [Ray(0, -1, 0, 0, every)])
+    ii, jj = np.meshgrid(np.arange(nt), np.arange(len(other.triangles)), indexing="ij")
+    rays = [Ray(0, v, 0, 0, every) for v in other.refs]
+    rays += [Ray(1, v, 0, 0, np.flatnonzero(~other.flat)) for v in m.refs]
+    return Plan(-1, np.stack([ii.ravel(), jj.ravel()], axis=1), rays)
+
+
+def _inside(p: V3, m: ExactMesh, ray: Ray) -> Verdict:
+    """Is p in the mesh's solid: along the ray's directions in turn, the float pass's
+    certified parity plus the exact crossings of the triangles it left."""
+    shape = m.shape
+    every = np.flatnonzero(~shape.flat)
+    reach = sum(upper(nabs(x)) for x in sub(p, m.pos)) + shape.reach
+    for k in range(ray.start, ray.start + len(DIRECTIONS)):
+        kk = k % len(DIRECTIONS)
+        if kk == ray.start:
+            parity, todo = ray.parity, ray.todo
+        elif ray.again is not None:
+            parity, todo = ray.again(kk)
+        else:
+            parity, todo = 0, every
+        d = [Fraction(x) for x in DIRECTIONS[kk]]
+        q = add(p, scale(2 * reach + 1, d))  # |d| > 1/2: beyond the reach, exactly
+        for t in todo.tolist():
+            v = crossing(p, q, *m.corners(t))
+            if v is None:
+                break
+            parity += v
+        else:
+            return parity % 2
+    return None
+
+
+def exact_decide(plan: Plan, m: ExactMesh, other: ExactMesh | Core,
+                 same_frame: bool = True) -> Verdict:
+    """Steps 2 and 3 for one pair in one system: 1 meets, 0 apart, None open.
+
+    ``same_frame``: the exact poses are in the frame the float pass worked in (the
+    base).  When not (a self pair judged in its links' common ancestor), a direction
+    there is another ray, so the float pass's partial crossings are not reused: each
+    ray starts afresh on every triangle (its settled triangles and certified
+    memberships stay valid: distances and solids do not depend on the frame)."""
+    unknown = False
+    for row in plan.tris.tolist():
+        if isinstance(other, ExactMesh):
+            v = tri_vs_tri(m, row[0], other, row[1])
+        else:
+            v = tri_vs_core(m, row, other)
+        if v == 1:
+            return 1
+        unknown |= v is None
+    sides = (m, other)
+    for ray in plan.rays:
+        into = sides[ray.into]
+        assert isinstance(into, ExactMesh)
+        if ray.point < 0:
+            assert not isinstance(other, ExactMesh)
+            kind, data, _ = other
+            p = data if kind == POINT else data[0]
+        else:
+            src = sides[1 - ray.into]
+            assert isinstance(src, ExactMesh)
+            p = src.v(ray.point)
+        if not same_frame:
+            ray = Ray(ray.into, ray.point, 0, 0, np.flatnonzero(~into.shape.flat))
+        v = _inside(p, into, ray)
+        if v == 1:
+            return 1
+        unknown |= v is None
+    return None if unknown else 0
+
+
+__all__ = ["BOX", "MESH", "POINT", "SEGMENT", "ExactMesh", "FloatMesh", "Plan", "Ray",
+           "batch_status", "exact_decide", "float_plan", "full_plan", "place"]
