@@ -213,7 +213,7 @@ class Frame:
         if self.scene is None:
             return
         prims = self.scene.primitives(np.asarray(pts, dtype=np.int64).reshape(-1, self.n))
-        for kind, arch in wireframes(prims, color):
+        for kind, arch in wireframes(prims, color, self.scene.mesh_triangles()):
             self.rec.log(f"{path}/{kind}", arch)
         if labels is not None:
             self.rec.log(f"{path}/tool", rr.Points3D(
@@ -222,8 +222,9 @@ class Frame:
 
 
 def per_kind(sc: Scene, kind: str) -> int:
-    """How many primitives of a kind (capsules, spheres, boxes) one pose of the arm has."""
-    shape = {"capsules": "cylinder", "spheres": "sphere", "boxes": "box"}[kind]
+    """How many primitives of a kind (capsules, spheres, boxes, meshes) one pose of the arm
+    has."""
+    shape = {"capsules": "cylinder", "spheres": "sphere", "boxes": "box", "meshes": "mesh"}[kind]
     return sum(b.shape == shape for b in sc.arm.bodies)
 
 
@@ -243,11 +244,16 @@ def columns(p: Primitives) -> list[tuple[str, rr.ComponentColumnList]]:
         out.append(("boxes", rr.Boxes3D.columns(
             centers=p.box_center, half_sizes=p.box_half, quaternions=p.box_quat
         ).partition([per["boxes"]] * m)))
+    if per["meshes"]:  # the triangles are static (static.py); the vertices move
+        out.append(("meshes", rr.Mesh3D.columns(vertex_positions=p.mesh_vertices
+                                                ).partition([per["meshes"]] * m)))
     return out
 
 
-def wireframes(p: Primitives, color: S.Rgba) -> list[tuple[str, rr.AsComponents]]:
-    """Primitives of any number of poses as faint wireframes, one archetype per kind."""
+def wireframes(p: Primitives, color: S.Rgba, triangles: IntArray | None = None
+               ) -> list[tuple[str, rr.AsComponents]]:
+    """Primitives of any number of poses as faint wireframes, one archetype per kind
+    (meshes, given one pose's ``triangles``, as meshes of that colour)."""
     out: list[tuple[str, rr.AsComponents]] = []
     wire = rr.components.FillMode.MajorWireframe
     if len(p.caps_start):
@@ -262,4 +268,9 @@ def wireframes(p: Primitives, color: S.Rgba) -> list[tuple[str, rr.AsComponents]
         out.append(("boxes", rr.Boxes3D(
             centers=p.box_center, half_sizes=p.box_half, quaternions=p.box_quat, colors=color,
             radii=S.R_WIRE, fill_mode=wire)))
+    if len(p.mesh_vertices) and triangles is not None and len(triangles):
+        per = p.per["meshes"]
+        tris = np.concatenate([triangles + k * per for k in range(p.poses)])
+        out.append(("meshes", rr.Mesh3D(vertex_positions=p.mesh_vertices,
+                                        triangle_indices=tris, albedo_factor=color)))
     return out

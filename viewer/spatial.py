@@ -10,7 +10,8 @@ batch of lattice points.
 
 This is drawing only, in float64: nothing here judges a configuration (that is the
 verifier's job, exactly).  A URDF cylinder is drawn as the capsule it is judged as
-(docs/spatial.md, "Which sets meet").
+(docs/spatial.md, "Which sets meet"); a collision mesh as its triangles, read from
+the header's bytes by the verifier's reader (its floats, posed by the same frames).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from graspcert.verifier.world.urdf_mesh_read import MeshRefused, entry_bytes
 from graspcert.verifier.world.urdf_reader import SpatialArm, UrdfRefused, parse_urdf
 
 Floats = npt.NDArray[np.float64]
@@ -111,12 +113,13 @@ class Primitives:
     box_center: Floats
     box_half: Floats
     box_quat: Floats
+    mesh_vertices: Floats  # (M·V, 3): every mesh's vertices, pose by pose (V per pose)
 
     @property
     def per(self) -> dict[str, int]:
         m = max(self.poses, 1)
         return {"capsules": len(self.caps_start) // m, "spheres": len(self.sph_center) // m,
-                "boxes": len(self.box_center) // m}
+                "boxes": len(self.box_center) // m, "meshes": len(self.mesh_vertices) // m}
 
 
 @dataclass(frozen=True)
@@ -160,7 +163,11 @@ class Scene:
         def pick(shape: str) -> list[int]:
             return [i for i, s in enumerate(shapes) if s == shape]
 
-        cyl, sph, box = pick("cylinder"), pick("sphere"), pick("box")
+        cyl, sph, box, mesh = pick("cylinder"), pick("sphere"), pick("box"), pick("mesh")
+        verts = [rot[:, i] @ self.arm.bodies[i].mesh.floats.T + pos[:, i, :, None]  # type: ignore[union-attr]
+                 for i in mesh]  # (M, 3, V_i) each
+        mesh_v = (np.concatenate([v.transpose(0, 2, 1) for v in verts], axis=1).reshape(-1, 3)
+                  if verts else np.zeros((0, 3)))
         c_rot = rot[:, cyl].reshape(-1, 3, 3)
         c_len = np.tile([sizes[i][1] for i in cyl], m).astype(np.float64)
         c_start = pos[:, cyl].reshape(-1, 3) - c_rot[:, :, 2] * (c_len[:, None] / 2)
@@ -177,7 +184,18 @@ class Scene:
             box_half=np.tile(np.array([sizes[i] for i in box], dtype=np.float64).reshape(-1, 3),
                              (m, 1)) / 2,
             box_quat=quaternions(b_rot).reshape(-1, 4),
+            mesh_vertices=mesh_v,
         )
+
+    def mesh_triangles(self) -> npt.NDArray[np.int64]:
+        """The triangles of every mesh body, as indices into one pose's
+        ``mesh_vertices`` (the bodies' vertices one after another)."""
+        out, at = [], 0
+        for b in self.arm.bodies:
+            if b.mesh is not None:
+                out.append(np.asarray(b.mesh.triangles, dtype=np.int64) + at)
+                at += len(b.mesh.floats)
+        return np.concatenate(out) if out else np.zeros((0, 3), dtype=np.int64)
 
     def bounds(self, q0: Sequence[int]) -> tuple[Floats, Floats]:
         """A box round the obstacles, the object, the arm at q0 and its base (for the camera)."""
@@ -244,8 +262,15 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
         raise SceneError("scenario.robot.fixed_joints: an object expected")
     held = {str(k): _num(v, f"scenario.robot.fixed_joints.{k}") for k, v in held_raw.items()}
     tool = _vec3(robot.get("tool", [0.0, 0.0, 0.0]), "scenario.robot.tool")
+    raw = robot.get("meshes", {})
+    if not isinstance(raw, dict):
+        raise SceneError("scenario.robot.meshes: an object expected")
     try:
-        arm = parse_urdf(text, base, tip, held)
+        meshes = {str(uri): entry_bytes(entry) for uri, entry in raw.items()}
+    except MeshRefused as e:
+        raise SceneError(f"scenario.robot.meshes: {e}") from None
+    try:
+        arm = parse_urdf(text, base, tip, held, meshes)
     except (UrdfRefused, ValueError, TypeError) as e:
         raise SceneError(f"scenario.robot.urdf_text: {' '.join(str(e).split())[:160]}") from None
     names = [j.name for j in arm.joints]

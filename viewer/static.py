@@ -148,5 +148,9 @@ def _workspace_3d(f: Frame, sc: Scene) -> None:
         if per_kind(sc, kind):
             rec.log(f"workspace/arm/{kind}", style.from_fields(
                 colors=S.ARM_3D, fill_mode="Solid"), static=True)
+    if per_kind(sc, "meshes"):  # the collision meshes: triangles here, vertices per move
+        rec.log("workspace/arm/meshes", rr.Mesh3D.from_fields(
+            triangle_indices=sc.mesh_triangles(), albedo_factor=S.ARM_3D,
+            face_rendering="DoubleSided"), static=True)
     rec.log("workspace/tool", rr.Points3D.from_fields(colors=S.TOOL, radii=S.R_TOOL),
             static=True)
