@@ -19,6 +19,7 @@ from typing import Any
 
 from graspcert.reference.lattice import ADJACENCIES, Lattice
 from graspcert.reference.mesh_files import MeshFileError, pack, unpack
+from graspcert.reference.meshes import MeshError
 from graspcert.reference.scenario_fields import (
     NUMBER_LIMIT,
     STAGE_EVERY,
@@ -323,7 +324,7 @@ def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str, Mes
 
         def from_header(uri: str) -> bytes:
             if uri not in files:
-                raise URDFError(f"mesh {uri!r}: not in the header's robot.meshes")
+                raise MeshError(f"{uri!r}: not in the header's robot.meshes")
             return files[uri]
 
         return text, name, from_header

@@ -66,13 +66,11 @@ from graspcert.reference.spatial_bodies import (
     obstacle_body,
 )
 from graspcert.reference.spatial_bounds import error_bounds
-from graspcert.reference.spatial_exact import ExactField, rational
+from graspcert.reference.spatial_exact import ExactField
 from graspcert.reference.spatial_grasp import Nearest, grasp_targets, grasps_from
 from graspcert.reference.spatial_mesh import MESH, mesh_core, mesh_mesh
-from graspcert.reference.spatial_mesh_exact import MeshCore
-from graspcert.reference.spatial_mesh_exact import mesh_core as exact_mesh_core
-from graspcert.reference.spatial_mesh_exact import mesh_mesh as exact_mesh_mesh
-from graspcert.reference.spatial_poses import Poses, compose, rational_core
+from graspcert.reference.spatial_mesh_exact import MeshCore, exact_pair, rational_pose
+from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf_arm import UrdfArm
 
 __all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstacleSphere", "SpatialArmWorld"]
@@ -114,13 +112,11 @@ class SpatialArmWorld:
 
     Exact for the model of docs/spatial.md; the counters (cumulative) are
 
-    * ``exact_decided``: configurations :meth:`forbidden` sent to the exact path;
-    * ``exact_grasps``: configurations :meth:`grasps` (or the B_T walk) sent there;
-    * ``exact_checks``: single pair or grasp tests evaluated there (at each
-      precision tried);
-    * ``judged``: configurations :meth:`forbidden` was asked about;
-    * ``mesh_entries``, ``mesh_open``: (configuration, pair with a mesh) entries the
-      float pass judged, and those it left to the exact path.
+    * ``judged``, ``exact_decided``: configurations :meth:`forbidden` was asked
+      about, and sent to the exact path; ``exact_grasps``: those :meth:`grasps` (or
+      the B_T walk) sent there; ``exact_checks``: pair or grasp tests evaluated there
+      (at each precision); ``mesh_entries``, ``mesh_open``: (configuration, pair with
+      a mesh) entries the float pass judged, and left open.
     """
 
     def __init__(self, lattice: Lattice, arm: UrdfArm, *,
@@ -286,17 +282,17 @@ class SpatialArmWorld:
         assert isinstance(f, sg.Field)
         self.exact_checks += 1
         r = f.num(self._bodies[t.a].radius_q) + f.num(self._bodies[t.b].radius_q)
-        return _meet(f, self._core(poses, t.a), self._core(poses, t.b), r)
+        return exact_pair(f, self._core(poses, t.a), self._core(poses, t.b), r)
 
     def _judge_rational(self, poses: Poses, t: PairTest) -> bool:
         """Step 3: the cores rebuilt exactly; decided in Fractions when every number
         describing them is rational, else :class:`NotRational`."""
         self.exact_checks += 1
         f = sg.Field(True)
-        a = _rational(self._core(poses, t.a))
-        b = _rational(self._core(poses, t.b))
+        a = rational_pose(self._core(poses, t.a))
+        b = rational_pose(self._core(poses, t.b))
         r = self._bodies[t.a].radius_q + self._bodies[t.b].radius_q
-        got = _meet(f, a, b, r)
+        got = exact_pair(f, a, b, r)
         if got is None:  # a parity whose every ray meets an edge exactly
             raise sg.NotRational("a mesh's parity")
         return got
@@ -472,22 +468,19 @@ class SpatialArmWorld:
             unsure[meets] = False
         return meets, hits, unsure
 
-    def _float_mesh(self, kind_a: int, rows: IntArray, tid: IntArray, a: IntArray,
-                    b: IntArray, centre: FloatArray, rot: FloatArray, ca: IntArray,
-                    cb: IntArray) -> tuple[BoolArray, BoolArray]:
-        """The float pass for entries whose second body is a mesh (``reference/
-        spatial_mesh.py``), one pair of bodies at a time over its rows."""
+    def _float_mesh(self, kind_a: int, rows: IntArray, tid: IntArray, a: IntArray, b: IntArray,
+                    centre: FloatArray, rot: FloatArray, ca: IntArray, cb: IntArray
+                    ) -> tuple[BoolArray, BoolArray]:
+        """The float pass of entries whose second body is a mesh, pair by pair."""
         meet = np.zeros(len(rows), dtype=bool)
         apart = np.zeros(len(rows), dtype=bool)
         for t in np.unique(tid).tolist():
             at = np.flatnonzero(tid == t)
             ia, ib = int(a[at[0]]), int(b[at[0]])
             r, c_a, c_b = rows[at], ca[t], cb[t]
-            mb = self._bodies[ib].mesh
-            assert mb is not None
-            if kind_a == MESH:
-                other = self._bodies[ia].mesh
-                assert other is not None
+            mb, other = self._bodies[ib].mesh, self._bodies[ia].mesh
+            assert mb is not None and (other is not None or kind_a != MESH)
+            if other is not None:
                 m, ap = mesh_mesh(other, rot[r, c_a], centre[r, c_a], mb, rot[r, c_b],
                                   centre[r, c_b], self.m1)
             else:
@@ -605,23 +598,3 @@ class SpatialArmWorld:
         ``near`` is told how near the tool point came)."""
         return grasp_targets(self, obj, tolerance, near)
 
-
-def _meet(f: sg.Field, a: sg.Core | MeshCore, b: sg.Core | MeshCore, r: sg.Num) -> sg.Tri:
-    """The pair's exact test (kinds ordered: a mesh comes second)."""
-    if isinstance(b, MeshCore):
-        if isinstance(a, MeshCore):
-            return exact_mesh_mesh(f, a, b)
-        return exact_mesh_core(f, b, a, r, r * r)
-    assert isinstance(a, sg.Core)
-    return sg.exact_meet(f, a, b, r * r)
-
-
-def _rational(c: sg.Core | MeshCore) -> sg.Core | MeshCore:
-    """A core, or a mesh's pose, in Fractions (:class:`NotRational` if it is not)."""
-    if isinstance(c, MeshCore):
-        def vec(v: sg.Vec) -> sg.Vec:
-            return (rational(v[0]), rational(v[1]), rational(v[2]))
-
-        return MeshCore(c.body, vec(c.centre), (vec(c.axes[0]), vec(c.axes[1]),
-                                                vec(c.axes[2])))
-    return rational_core(c)

@@ -117,14 +117,14 @@ def tri_and(ts: Sequence[Tri]) -> Tri:
     return tri_not(tri_or([tri_not(t) for t in ts]))
 
 
-def _max(x: Num, y: Num) -> Num:
+def num_max(x: Num, y: Num) -> Num:
     """A number holding max(x, y) (for balls: a ball holding it)."""
     if isinstance(x, Fraction):
         return max(x, y)
     return x.max(y)
 
 
-def _min(x: Num, y: Num) -> Num:
+def num_min(x: Num, y: Num) -> Num:
     if isinstance(x, Fraction):
         return min(x, y)
     return x.min(y)
@@ -181,7 +181,7 @@ class Core:
 def exact_point_segment_d2(f: Field, p: Vec, a: Vec, d: Vec) -> Num:
     """A number holding the squared distance from p to a + t·d, t ∈ [0, 1]: the clamp
     of t is enclosed, so the ball encloses the distance at the true t."""
-    t = _max(f.zero, _min(f.one, vdot(vsub(p, a), d) / vdot(d, d)))
+    t = num_max(f.zero, num_min(f.one, vdot(vsub(p, a), d) / vdot(d, d)))
     w = vsub(p, vadd(a, vscale(t, d)))
     return vdot(w, w)
 
@@ -200,9 +200,9 @@ def exact_segment_segment(f: Field, a1: Vec, d1: Vec, a2: Vec, d2: Vec, r2: Num)
     boundary is reached within √2 along λ's eigenvector), which settles parallel and
     nearly parallel segments.
     """
-    bmin = _min(_min(exact_point_segment_d2(f, a1, a2, d2),
+    bmin = num_min(num_min(exact_point_segment_d2(f, a1, a2, d2),
                      exact_point_segment_d2(f, vadd(a1, d1), a2, d2)),
-                _min(exact_point_segment_d2(f, a2, a1, d1),
+                num_min(exact_point_segment_d2(f, a2, a1, d1),
                      exact_point_segment_d2(f, vadd(a2, d2), a1, d1)))
     ends = le(bmin, r2)
     if ends is True:
@@ -228,7 +228,7 @@ def exact_point_box_d2(p: Vec, box: Core, zero: Num) -> Num:
     s = _to_frame(box, p)
     total = zero
     for i in range(3):
-        ex = _max(zero, abs(s[i]) - box.half[i])
+        ex = num_max(zero, abs(s[i]) - box.half[i])
         total = total + ex * ex
     return total
 
@@ -290,7 +290,7 @@ def _edges(f: Field, box: Core) -> list[tuple[Vec, Vec]]:
     return out
 
 
-def _mid(x: Num) -> float:
+def mid_float(x: Num) -> float:
     return float(x) if isinstance(x, Fraction) else float(x.mid())
 
 
@@ -301,12 +301,12 @@ def exact_witness(f: Field, a: Core, b: Core) -> bool:
         for p in _corners(f, one):
             if _inside(f, other, p) is True:
                 return True
-        h = np.array([_mid(v) for v in other.half])
+        h = np.array([mid_float(v) for v in other.half])
         for start, d in _edges(f, one):
             ls, ld = _to_frame(other, start), tuple(vdot(column(other.axes, i), d)
                                                    for i in range(3))
-            ok, tm = clip_inside(np.array([[_mid(v) for v in ls]]),
-                                 np.array([[_mid(v) for v in ld]]), h[None, :], 0.0)
+            ok, tm = clip_inside(np.array([[mid_float(v) for v in ls]]),
+                                 np.array([[mid_float(v) for v in ld]]), h[None, :], 0.0)
             if not bool(ok[0]):
                 continue
             t = f.num(Fraction(float(tm[0])))

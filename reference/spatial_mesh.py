@@ -388,9 +388,10 @@ def mesh_core(mb: MeshBody, rm: FloatArray, tm: FloatArray, kind: int, c: FloatA
     meet = np.zeros(n, dtype=bool)
     apart = np.zeros(n, dtype=bool)
     with np.errstate(all="ignore"):
-        cl = np.einsum("nji,nj->ni", rm, c - tm)  # the core in the mesh frame
-        rl = np.einsum("nji,njk->nik", rm, rot)
-        finite = np.isfinite(cl).all(axis=1) & np.isfinite(rl).all(axis=(1, 2))
+        cl: FloatArray = ((c - tm)[:, None, :] @ rm)[:, 0]  # the core in the mesh frame
+        rl: FloatArray = np.transpose(rm, (0, 2, 1)) @ rot
+        finite = np.asarray(np.isfinite(cl).all(axis=1) & np.isfinite(rl).all(axis=(1, 2)),
+                            dtype=bool)
         open_rows = np.zeros(n, dtype=bool)
         if kind == sf.BOX:
             meet, open_rows = _mesh_box(mb, cl, rl, h, m1, finite)
@@ -432,8 +433,8 @@ def _mesh_box(mb: MeshBody, cl: FloatArray, rl: FloatArray, h: FloatArray, m1: f
     meet = np.zeros(n, dtype=bool)
     open_rows = np.zeros(n, dtype=bool)
     # the leaves whose boxes, seen along the box's axes, reach it
-    lc = np.einsum("nji,nlj->nli", rl, mb.leaf_mid[None] - cl[:, None])  # (N, L, 3)
-    lext = np.einsum("nji,lj->nli", np.abs(rl), mb.leaf_half)
+    lc: FloatArray = (mb.leaf_mid[None] - cl[:, None]) @ rl  # (N, L, 3): in the box's frame
+    lext: FloatArray = mb.leaf_half[None] @ np.abs(rl)
     reach = ((np.abs(lc) - lext) <= h + m1).all(axis=2) & finite[:, None]
     rows_l, leaf = np.nonzero(reach)
     if len(rows_l) == 0:
@@ -442,10 +443,11 @@ def _mesh_box(mb: MeshBody, cl: FloatArray, rl: FloatArray, h: FloatArray, m1: f
     used = slots >= 0
     rows = np.repeat(rows_l, used.sum(axis=1))
     tris = slots[used]
-    tv = np.einsum("kji,kvj->kvi", rl[rows], mb.v[mb.tri[tris]] - cl[rows][:, None])
-    inside = (np.abs(tv) < h - m1).all(axis=2).any(axis=1)  # a corner in the box
+    tv: FloatArray = (mb.v[mb.tri[tris]] - cl[rows][:, None]) @ rl[rows]  # in the box's frame
+    inside = np.asarray((np.abs(tv) < h - m1).all(axis=2), dtype=bool).any(axis=1)  # a corner
     meet[rows[inside]] = True
-    beyond = ((tv > h + m1).all(axis=1) | (tv < -h - m1).all(axis=1)).any(axis=1)
+    beyond = np.asarray((tv > h + m1).all(axis=1) | (tv < -h - m1).all(axis=1),
+                        dtype=bool).any(axis=1)
     keep = ~beyond & ~meet[rows]
     rows, tris, tv = rows[keep], tris[keep], tv[keep]
     if len(rows) == 0:

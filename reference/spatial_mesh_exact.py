@@ -35,7 +35,9 @@ import numpy as np
 
 from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
+from graspcert.reference.spatial_exact import rational
 from graspcert.reference.spatial_mesh import DIRECTIONS, MeshBody
+from graspcert.reference.spatial_poses import rational_core
 
 Vec = sg.Vec
 Tri = sg.Tri
@@ -92,7 +94,7 @@ def _verts(f: sg.Field, body: MeshBody, t: int) -> tuple[Vec, Vec, Vec]:
 def tri_point(f: sg.Field, p: Vec, a: Vec, b: Vec, c: Vec, r2: sg.Num, flat: bool) -> Tri:
     """dist(p, triangle abc)² ≤ r2."""
     e1, e2 = sg.vsub(b, a), sg.vsub(c, a)
-    emin = sg._min(sg._min(sg.exact_point_segment_d2(f, p, a, e1),
+    emin = sg.num_min(sg.num_min(sg.exact_point_segment_d2(f, p, a, e1),
                            sg.exact_point_segment_d2(f, p, a, e2)),
                    sg.exact_point_segment_d2(f, p, b, sg.vsub(c, b)))
     edges = sg.le(emin, r2)
@@ -146,7 +148,7 @@ def _sat(f: sg.Field, axes: Sequence[Vec], one: Sequence[Vec],
         p1 = [sg.vdot(n, x) for x in one]
         lo1, hi1 = p1[0], p1[0]
         for x in p1[1:]:
-            lo1, hi1 = sg._min(lo1, x), sg._max(hi1, x)
+            lo1, hi1 = sg.num_min(lo1, x), sg.num_max(hi1, x)
         if box is not None:
             mid = sg.vdot(n, box.centre)
             rad = f.zero
@@ -158,7 +160,7 @@ def _sat(f: sg.Field, axes: Sequence[Vec], one: Sequence[Vec],
             p2 = [sg.vdot(n, x) for x in other]
             lo2, hi2 = p2[0], p2[0]
             for x in p2[1:]:
-                lo2, hi2 = sg._min(lo2, x), sg._max(hi2, x)
+                lo2, hi2 = sg.num_min(lo2, x), sg.num_max(hi2, x)
         sep = sg.tri_or([_gt0(lo2 - hi1, f.zero), _gt0(lo1 - hi2, f.zero)])
         if sep is True:
             return True
@@ -184,12 +186,12 @@ def tri_box(f: sg.Field, a: Vec, b: Vec, c: Vec, box: sg.Core) -> Tri:
     for p in (a, b, c):  # witnesses
         if _in_box(f, box, p) is True:
             return True
-    h = np.array([sg._mid(v) for v in box.half])
+    h = np.array([sg.mid_float(v) for v in box.half])
     for u, v in ((a, b), (b, c), (c, a)):
         w = sg.vsub(u, box.centre)
         d = sg.vsub(v, u)
-        ls = np.array([[sg._mid(sg.vdot(x, w)) for x in ax]])
-        ld = np.array([[sg._mid(sg.vdot(x, d)) for x in ax]])
+        ls = np.array([[sg.mid_float(sg.vdot(x, w)) for x in ax]])
+        ld = np.array([[sg.mid_float(sg.vdot(x, d)) for x in ax]])
         ok, tm = sf.clip_inside(ls, ld, h[None, :], 0.0)
         if bool(ok[0]) and _in_box(f, box, sg.vadd(u, sg.vscale(
                 f.num(Fraction(float(tm[0]))), d))) is True:
@@ -340,3 +342,24 @@ def mesh_mesh(f: sg.Field, ma: MeshCore, mb: MeshCore) -> Tri:
             return True
         unsure = unsure or res is None
     return None if unsure else False
+
+
+def exact_pair(f: sg.Field, a: sg.Core | MeshCore, b: sg.Core | MeshCore, r: sg.Num) -> sg.Tri:
+    """The pair's exact test (kinds ordered: a mesh comes second)."""
+    if isinstance(b, MeshCore):
+        if isinstance(a, MeshCore):
+            return mesh_mesh(f, a, b)
+        return mesh_core(f, b, a, r, r * r)
+    assert isinstance(a, sg.Core)
+    return sg.exact_meet(f, a, b, r * r)
+
+
+def rational_pose(c: sg.Core | MeshCore) -> sg.Core | MeshCore:
+    """A core, or a mesh's pose, in Fractions (:class:`NotRational` if it is not)."""
+    if isinstance(c, MeshCore):
+        def vec(v: sg.Vec) -> sg.Vec:
+            return (rational(v[0]), rational(v[1]), rational(v[2]))
+
+        return MeshCore(c.body, vec(c.centre), (vec(c.axes[0]), vec(c.axes[1]),
+                                                vec(c.axes[2])))
+    return rational_core(c)

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from graspcert.reference.lattice import nearest_float
-from graspcert.reference.meshes import Mesh, MeshError, open_edges, read_mesh
+from graspcert.reference.meshes import Mesh, MeshError
 from graspcert.reference.urdf_arm import (
     ChainJoint,
     Exact3,
@@ -60,9 +60,7 @@ from graspcert.reference.urdf_arm import (
     step_motions,
 )
 from graspcert.reference.urdf_check import check_structure
-from graspcert.reference.uris import UriError, resolve, this_process
-
-MeshSource = Callable[[str], bytes]  # a mesh URI's file bytes
+from graspcert.reference.urdf_meshes import MeshSource, closed_mesh, files_near, mesh_element
 
 __all__ = [
     "ACTUATED",
@@ -75,12 +73,14 @@ __all__ = [
     "Exact3",
     "ExactOrigin",
     "LinkStep",
+    "MeshSource",
     "Primitive",
     "Shape",
     "URDFError",
     "UrdfArm",
     "builtin_arm",
     "builtin_path",
+    "files_near",
     "load_urdf",
     "loads_urdf",
     "rotation_matrix",
@@ -208,24 +208,6 @@ def builtin_arm(name: str, fixed_joints: Mapping[str, float] | None = None) -> U
     path = builtin_path(name)
     _, base, tip = BUILTIN_ARMS[name]
     return load_urdf(path, base, tip, fixed_joints)
-
-
-def files_near(folder: Path) -> MeshSource:
-    """The mesh source of a URDF in ``folder``: each URI found as ROS tools find it
-    (``reference.uris``), its bytes read."""
-    places = this_process()
-
-    def fetch(uri: str) -> bytes:
-        try:
-            path = resolve(uri, folder, places)
-        except UriError as e:
-            raise URDFError(str(e)) from None
-        try:
-            return path.read_bytes()
-        except OSError as exc:
-            raise URDFError(f"{uri}: {path}: cannot read ({exc.strerror or exc})") from None
-
-    return fetch
 
 
 def load_urdf(path: str | Path, base: str, tip: str,
@@ -530,17 +512,20 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
         for i, c in enumerate(lk.collisions or ()):
             g = c.geometry
             if g is not None and g.mesh is not None:
-                uri, scale = _mesh_element(lk.name, g)
-                if meshes is None:
-                    raise URDFError(f"link {lk.name!r}: mesh {uri!r}: no folder to find it "
-                                    "from (the URDF was given as text)")
-                if uri not in files:
-                    try:
-                        files[uri] = meshes(uri)
-                    except URDFError as e:
-                        raise URDFError(f"link {lk.name!r}: mesh {e}") from None
-                if (uri, scale) not in read:
-                    read[(uri, scale)] = _closed_mesh(lk.name, uri, files[uri], scale)
+                try:
+                    uri, scale = mesh_element(g)
+                    if meshes is None:
+                        raise MeshError(f"mesh {uri!r}: no folder to find it from (the "
+                                        "URDF was given as text)")
+                    if uri not in files:
+                        try:
+                            files[uri] = meshes(uri)
+                        except (MeshError, URDFError) as e:
+                            raise MeshError(f"mesh {e}") from None
+                    if (uri, scale) not in read:
+                        read[(uri, scale)] = closed_mesh(uri, files[uri], scale)
+                except MeshError as e:
+                    raise URDFError(f"link {lk.name!r}: {e}") from None
                 prims.append(Primitive(lk.name, i, "mesh", scale, after[lk.name], uri,
                                        read[(uri, scale)]))
             else:
@@ -556,35 +541,6 @@ def _build(robot: Any, base: str, tip: str, fixed: dict[str, float], where: str,
         _prim_link=tuple(prim_link),
         _prim_origin=np.array(prim_origin).reshape(len(prims), 4, 4),
         _prim_exact=tuple(prim_exact), mesh_files=files)
-
-
-def _mesh_element(link: str, g: Any) -> tuple[str, tuple[float, float, float]]:
-    """A ``<mesh>`` element's filename and scale (three finite non-zero numbers)."""
-    uri = str(g.mesh.filename or "")
-    if not uri:
-        raise URDFError(f"link {link!r}: a <mesh> collision element without a filename")
-    raw = g.mesh.scale if g.mesh.scale is not None else (1.0, 1.0, 1.0)
-    vals = np.asarray(raw, dtype=np.float64).reshape(-1)
-    if vals.size == 1:
-        vals = np.repeat(vals, 3)
-    scale = _finite(vals, f"link {link!r}: mesh {uri!r}: scale", 3)
-    if np.any(scale == 0):
-        raise URDFError(f"link {link!r}: mesh {uri!r}: a scale of 0 leaves no solid")
-    return uri, (float(scale[0]), float(scale[1]), float(scale[2]))
-
-
-def _closed_mesh(link: str, uri: str, data: bytes, scale: tuple[float, float, float]) -> Mesh:
-    """The mesh of ``data`` scaled exactly (each scale number a URDF decimal), refused
-    unless closed (docs/spatial.md, "Meshes: which set a mesh stands for")."""
-    try:
-        mesh = read_mesh(data, uri, (_dec(scale[0]), _dec(scale[1]), _dec(scale[2])))
-    except MeshError as e:
-        raise URDFError(f"link {link!r}: {e}") from None
-    bad = open_edges(mesh)
-    if bad:
-        raise URDFError(f"link {link!r}: mesh {uri!r} is open: {len(bad):,} edges not in "
-                        "exactly two triangles (only closed meshes bound a solid)")
-    return mesh
 
 
 def _axis(j: Any) -> tuple[float, float, float]:
