@@ -12,14 +12,16 @@ start (``SpatialArmWorld.forbidden`` on the sensor ball, the least CPU time of 3
 many (configuration, mesh pair) entries the float pass judged in that call, per CPU
 second, and the share it left to the exact path; then a whole run (``graspcert run``)
 and its verification with ground truth (``graspcert-verify``), each in a child process
-of its own, as child CPU seconds (``resource.getrusage``), and the share of the run's
-configurations that went to the exact path.
+of its own, as child CPU seconds (``resource.getrusage``), with the verifier's verdict
+and how many configurations its exact path decided (and left undecided).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import re
 import resource
 import subprocess
 import sys
@@ -66,13 +68,15 @@ def scene_row(name: str, folder: Path) -> list[str]:
     trace = folder / f"{name}.jsonl"
     run_cpu, _ = child_cpu([sys.executable, "-m", "graspcert", "run", name, "-o", str(trace),
                             "--force"])
-    ver_cpu, out = child_cpu([sys.executable, "-m", "graspcert.verifier", str(trace)])
-    verdict = out.strip().splitlines()[0] if out.strip() else "?"
+    ver_cpu, out = child_cpu([sys.executable, "-m", "graspcert.verifier", "--json", str(trace)])
+    report = json.loads(out.splitlines()[0])
+    exact = next((m.group(1) for n in report["notes"]
+                  if (m := re.search(r"exact path decided (\d+, undecided \d+)", n))), "–")
     rate = f"{entries / cpu:,.0f}" if entries and cpu > 0 else "–"
     share = f"{opened / entries:.4f}" if entries else "–"
     return [f"| {name} | {tris:,} | {len(pts):,} | {cpu * 1000:.1f} | {entries:,} | {rate} "
             f"| {share} | {run_cpu:.1f} | {ver_cpu:.1f} | {ver_cpu / run_cpu:.2f} "
-            f"| {verdict[:40]} |"]
+            f"| {report['status']}; exact path decided {exact} |"]
 
 
 def main() -> None:
@@ -83,7 +87,7 @@ def main() -> None:
              "`python benchmarks/mesh_world_bench.py --write`. " + machine(), "",
              "| scene | triangles | sensor ball | sensor call (CPU ms) | mesh entries "
              "| entries per CPU s | left to exact | run (CPU s) | verify (CPU s) "
-             "| verify / run | verdict |",
+             "| verify / run | verifier |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
         for pair in PAIRS:
