@@ -290,18 +290,28 @@ def float_box_box(ca: FloatArray, ra: FloatArray, ha: FloatArray, cb: FloatArray
     rel = np.einsum("kji,kjl->kil", ra, rb)  # B's axes in A's frame
     t = np.einsum("kji,kj->ki", ra, cb - ca)  # B's centre in A's frame
     k = ca.shape[0]
-    axes = [np.broadcast_to(np.eye(3), (k, 3, 3)), np.swapaxes(rel, 1, 2)]
-    cross = np.cross(np.eye(3)[None, :, None, :], np.swapaxes(rel, 1, 2)[:, None, :, :])
-    axes.append(cross.reshape(k, 9, 3))
-    ax = np.concatenate(axes, axis=1)  # (K, 15, 3), rows are axes
-    norm = np.sqrt(_dot(ax, ax))
-    ok = norm >= AXIS_MIN
-    with np.errstate(divide="ignore", invalid="ignore"):
-        unit = ax / np.where(ok, norm, 1.0)[..., None]
-    proj_b = np.abs(np.einsum("kai,kij->kaj", unit, rel))  # |axis · B's axes|
-    gap = (np.abs(_dot(unit, t[:, None, :])) - np.einsum("kai,ki->ka", np.abs(unit), ha)
-           - np.einsum("kaj,kj->ka", proj_b, hb))
-    apart = np.any(ok & (gap > m1), axis=1)
+
+    def gaps(ax: FloatArray, rel: FloatArray, t: FloatArray, ha: FloatArray,
+             hb: FloatArray) -> BoolArray:
+        """Some of the axes ``ax`` (K, A, 3) separates by more than m1."""
+        norm = np.sqrt(_dot(ax, ax))
+        ok = norm >= AXIS_MIN
+        with np.errstate(divide="ignore", invalid="ignore"):
+            unit = ax / np.where(ok, norm, 1.0)[..., None]
+        proj_b = np.abs(unit @ rel)  # |axis · B's axes|
+        gap = (np.abs(_dot(unit, t[:, None, :])) - (np.abs(unit) @ ha[:, :, None])[..., 0]
+               - (proj_b @ hb[:, :, None])[..., 0])
+        out: BoolArray = np.any(ok & (gap > m1), axis=1)
+        return out
+
+    # the six face normals first; the nine cross products only where they do not tell
+    apart = gaps(np.concatenate([np.broadcast_to(np.eye(3), (k, 3, 3)),
+                                 np.swapaxes(rel, 1, 2)], axis=1), rel, t, ha, hb)
+    more = np.flatnonzero(~apart)
+    if len(more):
+        cross = np.cross(np.eye(3)[None, :, None, :], np.swapaxes(rel[more], 1, 2)[:, None, :, :])
+        apart[more] = gaps(cross.reshape(len(more), 9, 3), rel[more], t[more], ha[more],
+                           hb[more])
     meet = np.zeros(k, dtype=bool)
     rest = np.flatnonzero(~apart)
     if len(rest):

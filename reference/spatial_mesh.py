@@ -142,7 +142,7 @@ def mesh_body(uri: str, mesh: Mesh) -> MeshBody:
                     (hq[0], hq[1], hq[2]), leaves, mid, lhalf)
 
 
-LEAF = 32  # triangles per leaf of the split
+LEAF = 16  # triangles per leaf of the split
 
 
 def _split(ids: IntArray, centre: FloatArray) -> list[IntArray]:
