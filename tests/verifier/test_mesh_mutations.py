@@ -5,7 +5,8 @@ reads them itself, so a changed, moved or missing mesh is REJECTED by the right 
 The honest trace is a fresh run of ``ur5-vendor-wall`` (example-robot-data's UR5 with
 its meshes and SRDF, the ``robots`` extra): its readings report forbidden points
 where the arm's meshes meet the wall.  The same trace, copied alone to another folder
-(away from any mesh file) and checked from there, is ACCEPTED.
+(away from any mesh file) and checked from there, is ACCEPTED, and so is a fresh run
+of ``panda-vendor-shelf``.
 """
 
 from __future__ import annotations
@@ -139,15 +140,22 @@ def test_a_mesh_entry_the_body_does_not_use_is_a_format_violation(
     assert not report.accepted and "format" in {v.invariant for v in report.violations}
 
 
+@pytest.mark.parametrize("scene", [SCENE, "panda-vendor-shelf"])
 def test_the_trace_moved_alone_to_another_folder_is_accepted(
-        honest: tuple[list[Record], Path], tmp_path: Path) -> None:
-    """No mesh file, no ROS_PACKAGE_PATH, another working folder: the header is enough."""
+        honest: tuple[list[Record], Path], tmp_path: Path, scene: str) -> None:
+    """No mesh file, no ROS_PACKAGE_PATH, another working folder: the header is enough,
+    for the vendor UR5 and the vendor Panda alike (verified with ground truth)."""
+    trace = honest[1]
+    if scene != SCENE:
+        trace = tmp_path / f"{scene}.jsonl"
+        produce(builtin(scene), trace)
     moved = tmp_path / "elsewhere" / "t.jsonl"
     moved.parent.mkdir()
-    shutil.copy(honest[1], moved)
+    shutil.copy(trace, moved)
     env = {k: v for k, v in subprocess_env().items()
            if k not in ("ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH")}
     r = subprocess.run([sys.executable, "-m", "graspcert.verifier", "--json", str(moved)],
                        capture_output=True, text=True, cwd=moved.parent, env=env, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert json.loads(r.stdout.splitlines()[0])["accepted"] is True
+    report = json.loads(r.stdout.splitlines()[0])
+    assert report["accepted"] is True and report["ground_truth"] is True, r.stdout

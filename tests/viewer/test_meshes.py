@@ -1,8 +1,8 @@
 """A meshed arm in the 3-D workspace (docs/viewer.md): the collision meshes are drawn as
 meshes, their triangles once (static) and their vertices at every pose, posed by the
 verifier's own kinematics and read from the header's mesh bytes by the verifier's
-reader.  The trace is a fresh run of ``ur5-vendor-wall`` (example-robot-data's UR5,
-the ``robots`` extra)."""
+reader.  The traces are fresh runs of ``ur5-vendor-wall`` and ``panda-vendor-shelf``
+(example-robot-data's UR5 and Panda, the ``robots`` extra)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 
 from graspcert.viewer.record import save_rrd
 from graspcert.viewer.spatial import read_scene
-from tests.support.traces import Record, builtin, produce
+from tests.support.traces import builtin, produce
 from tests.viewer.test_recording import count, last, read_rrd
 from tests.viewer.test_spatial import joint_values, trajectory
 
@@ -26,22 +26,17 @@ except importlib.metadata.PackageNotFoundError:  # pragma: no cover - the test e
 pytestmark = pytest.mark.usefixtures("no_display")
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[Record], Path]:
-    path = tmp_path_factory.mktemp("ur5") / "t.jsonl"
-    return produce(builtin("ur5-vendor-wall"), path), path
-
-
-def test_the_vendor_ur5_is_drawn_as_its_meshes(run: tuple[list[Record], Path],
-                                               tmp_path: Path) -> None:
-    records, trace = run
+@pytest.mark.parametrize("scene", ["ur5-vendor-wall", "panda-vendor-shelf"])
+def test_a_vendor_arm_is_drawn_as_its_meshes(scene: str, tmp_path: Path) -> None:
+    trace = tmp_path / "t.jsonl"
+    records = produce(builtin(scene), trace)
     rrd = tmp_path / "t.rrd"
     save_rrd(trace, rrd)
     rows = read_rrd(rrd)
     h = records[0]
     scene = read_scene(h, h["scenario"]["space"]["points"])
     meshes = [b for b in scene.arm.bodies if b.mesh is not None]
-    assert len(meshes) >= 6  # every link of the UR5 has a collision mesh
+    assert len(meshes) >= 6  # every link of either arm has a collision mesh
     verts = sum(len(b.mesh.floats) for b in meshes if b.mesh is not None)
     tris = scene.mesh_triangles()
     entity = "/workspace/arm/meshes"
