@@ -18,48 +18,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from graspcert.reference.algorithm import header_fields
-from graspcert.reference.scenario import Scenario, ScenarioError, load
 from graspcert.reference.spatial import SpatialArmWorld
-from graspcert.traces.io import header_record
-from graspcert.verifier import world as vw
-from graspcert.verifier.records import type_header
-from graspcert.verifier.world.spec import type_world
-from graspcert.verifier.world.urdf import SpatialWorld
-from tests.support.strategies import spatial_chains, written
+from tests.support.agree import agree, load_chain
+from tests.support.strategies import spatial_chains
 from tests.support.traces import builtin
-
-
-def _verifier_world(sc: Scenario) -> SpatialWorld:
-    hdr, problems = type_header(header_record(header_fields(sc)))
-    assert hdr is not None and type_world(hdr) is not None, problems
-    world = vw.build(type_world(hdr), hdr.lattice)
-    assert isinstance(world, SpatialWorld)
-    return world
-
-
-def _agree(sc: Scenario, rows: np.ndarray) -> None:
-    world = _verifier_world(sc)
-    producer = sc.world.forbidden(rows)  # raises UndecidedSign if it cannot decide
-    verdict = world.classify(rows)
-    unsure = np.flatnonzero(verdict == vw.UNSURE)
-    assert not len(unsure), f"the verifier left {rows[unsure[0]].tolist()} undecided"
-    differ = np.flatnonzero(producer != (verdict == vw.FORBIDDEN))
-    assert not len(differ), (f"{len(differ)} configurations judged differently, first "
-                             f"{rows[differ[0]].tolist()} (producer: {producer[differ[0]]})")
-
-
-def _load(chain: dict[str, Any]) -> Scenario:
-    with written(chain) as path:
-        try:
-            return load(path)
-        except ScenarioError as e:  # a start inside an obstacle, or no target: draw again
-            assume("is forbidden" not in str(e) and "is empty" not in str(e))
-            raise
-
 
 BASE_MESH = ("v -0.05 -0.04 0\nv 0.05 -0.04 0\nv 0.05 0.04 0\nv -0.05 0.04 0\n"
              "v -0.05 -0.04 0.06\nv 0.05 -0.04 0.06\nv 0.05 0.04 0.06\nv -0.05 0.04 0.06\n"
@@ -142,11 +107,11 @@ OCTA_STL = _stl([(0.03, 0, 0), (-0.03, 0, 0), (0, 0.03, 0), (0, -0.03, 0), (0, 0
           suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(st.one_of(spatial_chains(meshes=0.6), touching_slides()))
 def test_random_meshed_chains_agree_on_every_lattice_point(chain: dict[str, Any]) -> None:
-    sc = _load(chain)
+    sc = load_chain(chain)
     assert isinstance(sc.world, SpatialArmWorld)
     rows = np.array(list(itertools.product(*(range(p) for p in sc.lattice.points))),
                     dtype=np.int64)
-    _agree(sc, rows)
+    agree(sc, rows)
 
 
 @pytest.mark.parametrize("name", ["ur5-vendor-wall", "panda-vendor-shelf"])
@@ -156,4 +121,4 @@ def test_vendor_arms_agree_on_random_configurations(name: str) -> None:
     rows = np.stack([rng.integers(0, p, 600) for p in sc.lattice.points], axis=1)
     rows = np.concatenate([rows, np.array(sc.q0)[None] + sc.stencil])
     rows = rows[((rows >= 0) & (rows < np.array(sc.lattice.points))).all(axis=1)]
-    _agree(sc, rows)
+    agree(sc, rows)

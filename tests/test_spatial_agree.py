@@ -19,63 +19,30 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from graspcert import cli
 from graspcert.campaigns.toml_out import dumps
-from graspcert.reference.algorithm import header_fields
 from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.lattice import Lattice as RefLattice
-from graspcert.reference.scenario import Scenario, ScenarioError, load
 from graspcert.reference.spatial import ObstacleBox, SpatialArmWorld
 from graspcert.reference.spatial_exact import ExactField, rational
 from graspcert.reference.spatial_geometry import NotRational
 from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf import loads_urdf
-from graspcert.traces.io import header_record
 from graspcert.verifier import world as vw
 from graspcert.verifier.lattice import Lattice as VerLattice
-from graspcert.verifier.records import type_header
-from graspcert.verifier.world.spec import type_world
 from graspcert.verifier.world.urdf import SpatialWorld
 from graspcert.verifier.world.urdf_grasps import grasp_walk
 from graspcert.verifier.world.urdf_reader import parse_urdf
-from tests.support.strategies import spatial_chains, written
+from tests.support.agree import agree, load_chain, verifier_world
+from tests.support.strategies import spatial_chains
 from tests.support.traces import builtin
 from tests.support.urdf_text import joint, link, robot
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 BUILTIN_SAMPLES = 3000  # random configurations per built-in scene
-
-
-def _verifier_world(sc: Scenario) -> tuple[SpatialWorld, VerLattice]:
-    """The verifier's world, from the header the producer would write."""
-    hdr, problems = type_header(header_record(header_fields(sc)))
-    assert hdr is not None and type_world(hdr) is not None, problems
-    world = vw.build(type_world(hdr), hdr.lattice)
-    assert isinstance(world, SpatialWorld)
-    return world, hdr.lattice
-
-
-def _agree(sc: Scenario, rows: np.ndarray) -> None:
-    world, _ = _verifier_world(sc)
-    producer = sc.world.forbidden(rows)  # raises UndecidedSign if it cannot decide
-    verdict = world.classify(rows)
-    unsure = np.flatnonzero(verdict == vw.UNSURE)
-    assert not len(unsure), f"the verifier left {rows[unsure[0]].tolist()} undecided"
-    differ = np.flatnonzero(producer != (verdict == vw.FORBIDDEN))
-    assert not len(differ), (f"{len(differ)} configurations judged differently, first "
-                             f"{rows[differ[0]].tolist()} (producer: {producer[differ[0]]})")
-
-
-def _load(chain: dict[str, Any]) -> Scenario:
-    with written(chain) as path:
-        try:
-            return load(path)
-        except ScenarioError as e:  # a start inside an obstacle, or no target: draw again
-            assume("is forbidden" not in str(e) and "is empty" not in str(e))
-            raise
 
 
 def _decimal(q: Fraction) -> float | None:
@@ -127,11 +94,11 @@ def touching_chains(draw: Any) -> dict[str, Any]:
           suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(st.one_of(spatial_chains(), touching_chains()))
 def test_random_chains_agree_on_every_lattice_point(chain: dict[str, Any]) -> None:
-    sc = _load(chain)
+    sc = load_chain(chain)
     lat = sc.lattice
     rows = np.array(list(itertools.product(*(range(p) for p in lat.points))), dtype=np.int64)
-    _agree(sc, rows)
-    world, vlat = _verifier_world(sc)
+    agree(sc, rows)
+    world, vlat = verifier_world(sc)
     tg = sc.spec["targets"]
     obj = (float(tg["object"][0]), float(tg["object"][1]), float(tg["object"][2]))
     tol = float(tg["tolerance"])
@@ -157,13 +124,13 @@ def test_builtin_scenes_agree_on_random_configurations(name: str) -> None:
     q0 = np.array(sc.q0, dtype=np.int64)
     near = [q0 + d * e for e in np.eye(len(pts), dtype=np.int64) for d in (-1, 1)]
     rows = np.concatenate([rows, [r for r in near if ((r >= 0) & (r < pts)).all()]])
-    _agree(sc, rows)
+    agree(sc, rows)
 
 
 def test_builtin_grasp_sets_agree() -> None:
     """panda-shelf has an object: B_T by both walks."""
     sc = builtin("panda-shelf")
-    world, vlat = _verifier_world(sc)
+    world, vlat = verifier_world(sc)
     tg = sc.spec["targets"]
     obj = (float(tg["object"][0]), float(tg["object"][1]), float(tg["object"][2]))
     tol = float(tg["tolerance"])

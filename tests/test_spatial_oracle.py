@@ -17,34 +17,24 @@ import itertools
 from typing import Any
 
 import numpy as np
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 
 from graspcert import verifier
 from graspcert.reference.algorithm import Run
-from graspcert.reference.scenario import Scenario, ScenarioError, load
 from graspcert.traces.io import TraceWriter
+from tests.support.agree import load_chain
 from tests.support.oracle import free_component
-from tests.support.strategies import spatial_chains, written
+from tests.support.strategies import spatial_chains
 from tests.support.traces import explain, lines
 
 SETTINGS = settings(max_examples=30, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 
 
-def _load(chain: dict[str, Any]) -> Scenario:
-    with written(chain) as path:
-        try:
-            return load(path)
-        except ScenarioError as e:
-            # a start inside an obstacle or an object no configuration reaches: draw again
-            assume("is forbidden" not in str(e) and "is empty" not in str(e))
-            raise
-
-
 @SETTINGS
 @given(spatial_chains())
 def test_spatial_claim_matches_omniscient_search_and_is_accepted(chain: dict[str, Any]) -> None:
-    sc = _load(chain)
+    sc = load_chain(chain)
     records: list[dict[str, Any]] = []
     res = Run(sc, TraceWriter(None, observers=[records.append])).algorithm()
     reachable = free_component(sc)

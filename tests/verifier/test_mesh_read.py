@@ -115,7 +115,7 @@ def test_a_flat_closed_mesh_is_its_segment() -> None:
     (ascii_stl([("nan", 0, 0), *TETRA_V[1:]], TETRA_F), "s.stl", "not finite"),
     (ascii_stl([("1e-99999", 0, 0), *TETRA_V[1:]], TETRA_F), "s.stl", "exponent"),
     (ascii_stl([("0x1", 0, 0), *TETRA_V[1:]], TETRA_F), "s.stl", "not a number"),
-    (b"solid x\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", "s.stl", "a facet with 2"),
+    (b"solid x\nvertex 0 0 0\nvertex 1 0 0\nendloop\n", "s.stl", "facet 0 has 2 vertices"),
     (b"solid x\nvertex 0 0\n", "s.stl", "expected 'vertex x y z'"),
     (b"v 0 0 0\nf 1 2 3\n", "m.obj", "face names vertex 2, and 1 are defined"),
     (b"v 0 0 0\nv 1 0 0\nf 1 2\n", "m.obj", "at least 3 vertices"),

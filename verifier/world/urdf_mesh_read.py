@@ -33,6 +33,7 @@ from __future__ import annotations
 import base64
 import binascii
 import hashlib
+import itertools
 import math
 import re
 import struct
@@ -151,77 +152,89 @@ def _decimal(text: str, where: str) -> Fraction:
 
 
 def _binary(data: bytes, where: str) -> list[Corners]:
+    """80 header bytes, a little-endian count, then per triangle 50 bytes: a normal and
+    three corners as float32s (the normal is not read) and a 2-byte attribute."""
     if len(data) < 84:
         raise MeshRefused(f"{where}: too short for a binary STL ({len(data)} bytes)")
-    (count,) = struct.unpack_from("<I", data, 80)
+    count = int.from_bytes(data[80:84], "little")
     if count > MAX_TRIANGLES:
         raise MeshRefused(f"{where}: {count:,} triangles, more than the {MAX_TRIANGLES:,} "
                           "read")
-    if len(data) < 84 + 50 * count:
-        raise MeshRefused(f"{where}: a binary STL of {count:,} triangles needs "
-                          f"{84 + 50 * count:,} bytes, the file has {len(data):,}")
+    end = 84 + 50 * count
+    if len(data) < end:
+        raise MeshRefused(f"{where}: a binary STL of {count:,} triangles needs {end:,} "
+                          f"bytes, the file has {len(data):,}")
     out: list[Corners] = []
-    for i in range(count):
-        vals = struct.unpack_from("<9f", data, 84 + 50 * i + 12)
-        if not all(math.isfinite(v) for v in vals):
+    for i, rec in enumerate(struct.iter_unpack("<12fH", data[84:end])):
+        c = rec[3:12]
+        if not all(math.isfinite(x) for x in c):
             raise MeshRefused(f"{where}: triangle {i} has a coordinate that is not finite")
-        q = [Fraction(v) for v in vals]  # a float32 widened exactly
-        out.append(((q[0], q[1], q[2]), (q[3], q[4], q[5]), (q[6], q[7], q[8])))
+        q = tuple(Fraction(x) for x in c)  # a float32 widened to a float exactly
+        out.append((q[0:3], q[3:6], q[6:9]))  # type: ignore[arg-type]
     return out
 
 
 def _ascii_stl(text: str, where: str) -> list[Corners]:
+    """The words ``vertex x y z``, three to each facet closed by ``endloop``; the
+    other words (solid, facet normal, outer loop, endfacet, endsolid) are not read."""
+    words = text.split()
     out: list[Corners] = []
-    corners: list[Q3] = []
-    for n, line in enumerate(text.splitlines(), 1):
-        words = line.split()
-        if not words:
+    open_facet: list[Q3] = []
+    i = 0
+    while i < len(words):
+        w = words[i].lower()
+        if w == "vertex":
+            nums = words[i + 1:i + 4]
+            if len(nums) != 3 or any(x.lower() in ("vertex", "endloop") for x in nums):
+                raise MeshRefused(f"{where}: facet {len(out)}: expected 'vertex x y z'")
+            x, y, z = (_decimal(t, f"{where}: facet {len(out)}") for t in nums)
+            open_facet.append((x, y, z))
+            i += 4
             continue
-        head = words[0].lower()
-        if head == "vertex":
-            if len(words) != 4:
-                raise MeshRefused(f"{where}: line {n}: expected 'vertex x y z'")
-            x, y, z = (_decimal(w, f"{where}: line {n}") for w in words[1:])
-            corners.append((x, y, z))
-        elif head == "endloop":
-            if len(corners) != 3:
-                raise MeshRefused(f"{where}: line {n}: a facet with {len(corners)} vertices "
-                                  "(an STL facet has 3)")
-            out.append((corners[0], corners[1], corners[2]))
-            corners = []
+        if w == "endloop":
+            if len(open_facet) != 3:
+                raise MeshRefused(f"{where}: facet {len(out)} has {len(open_facet)} "
+                                  "vertices (an STL facet has 3)")
+            out.append((open_facet[0], open_facet[1], open_facet[2]))
+            open_facet = []
             if len(out) > MAX_TRIANGLES:
                 raise MeshRefused(f"{where}: more than the {MAX_TRIANGLES:,} triangles read")
+        i += 1
     return out
 
 
+def _obj_index(word: str, defined: int, where: str) -> int:
+    """A face corner ``i``, ``i/t``, ``i/t/n`` or ``i//n``: its vertex, counted from 1,
+    or from the end when negative; only vertices defined before the face count."""
+    head = word.partition("/")[0]
+    if not _INDEX.fullmatch(head):
+        raise MeshRefused(f"{where}: {word!r} is not a vertex index")
+    k = int(head)
+    at = defined + k if k < 0 else k - 1
+    if k == 0 or not 0 <= at < defined:
+        raise MeshRefused(f"{where}: face names vertex {head}, and {defined} are defined "
+                          "before it")
+    return at
+
+
 def _obj(text: str, where: str) -> list[Corners]:
+    """``v x y z [w]`` lines and ``f`` lines of three or more corners, each polygon
+    split into the fan of triangles from its first corner; the rest is not read."""
     verts: list[Q3] = []
     out: list[Corners] = []
     for n, line in enumerate(text.splitlines(), 1):
-        words = line.split("#", 1)[0].split()
-        if not words:
-            continue
-        if words[0] == "v":
-            if len(words) < 4:
-                raise MeshRefused(f"{where}: line {n}: expected 'v x y z'")
-            x, y, z = (_decimal(w, f"{where}: line {n}") for w in words[1:4])
+        tag, *args = line.partition("#")[0].split() or [""]
+        at = f"{where}: line {n}"
+        if tag == "v":
+            if len(args) < 3:
+                raise MeshRefused(f"{at}: expected 'v x y z'")
+            x, y, z = (_decimal(t, at) for t in args[:3])
             verts.append((x, y, z))
-        elif words[0] == "f":
-            idx: list[int] = []
-            for w in words[1:]:
-                head = w.split("/", 1)[0]
-                if not _INDEX.fullmatch(head):
-                    raise MeshRefused(f"{where}: line {n}: {w!r} is not a vertex index")
-                k = int(head)
-                k = k - 1 if k > 0 else len(verts) + k
-                if not 0 <= k < len(verts):
-                    raise MeshRefused(f"{where}: line {n}: face names vertex {head}, and "
-                                      f"{len(verts)} are defined before it")
-                idx.append(k)
-            if len(idx) < 3:
-                raise MeshRefused(f"{where}: line {n}: a face needs at least 3 vertices")
-            for j in range(1, len(idx) - 1):
-                out.append((verts[idx[0]], verts[idx[j]], verts[idx[j + 1]]))
+        elif tag == "f":
+            ring = [verts[_obj_index(w, len(verts), at)] for w in args]
+            if len(ring) < 3:
+                raise MeshRefused(f"{at}: a face needs at least 3 vertices")
+            out.extend((ring[0], b, c) for b, c in itertools.pairwise(ring[1:]))
             if len(out) > MAX_TRIANGLES:
                 raise MeshRefused(f"{where}: more than the {MAX_TRIANGLES:,} triangles read")
     return out
