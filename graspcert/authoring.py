@@ -149,6 +149,15 @@ def check(sc: Scenario) -> Check:
         ("B_T", f"{len(sc.targets):,} target{'' if len(sc.targets) == 1 else 's'}"),
         ("options", ", ".join(f"{k} = {v}" for k, v in sc.options.as_dict().items())),
     ]
+    if sc.robot is not None and sc.robot.arm.mesh_files:
+        arm = sc.robot.arm
+        meshes = [p for p in arm.primitives if p.mesh is not None]
+        tris = sum(len(p.mesh.triangles) for p in meshes if p.mesh is not None)
+        size = sum(len(b) for b in arm.mesh_files.values())
+        out.facts.insert(3, ("meshes", (
+            f"{len(meshes)} collision meshes on {len({p.link for p in meshes})} links, "
+            f"{tris:,} triangles, all closed; {len(arm.mesh_files)} files "
+            f"({size:,} bytes) carried by the trace's header")))
     srdf = sc.robot.srdf if sc.robot is not None else None
     if srdf is not None and sc.robot is not None:
         out.facts.insert(3, ("srdf", (

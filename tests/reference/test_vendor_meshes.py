@@ -57,3 +57,13 @@ def test_the_vendors_panda_srdf_applies_to_the_built_in_panda(tmp_path: Path) ->
     assert r.returncode == 0, r.stderr
     line = next(x for x in r.stdout.splitlines() if x.strip().startswith("srdf"))
     assert f"{PANDA_SRDF}: 35 disabled pairs; 35 kept" in line and "0 dropped" in line
+
+
+def test_check_counts_the_vendor_ur5_s_meshes() -> None:
+    """``graspcert check`` on a meshed arm says how many meshes, triangles and bytes the
+    trace will carry."""
+    r = subprocess.run([sys.executable, "-m", "graspcert", "check", "ur5-vendor-wall"],
+                       capture_output=True, text=True, env=subprocess_env(), timeout=600)
+    assert r.returncode == 0, r.stderr
+    line = next(x for x in r.stdout.splitlines() if x.strip().startswith("meshes"))
+    assert "7 collision meshes on 7 links, 5,328 triangles, all closed; 7 files" in line
