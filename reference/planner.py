@@ -32,6 +32,7 @@ This module is the face: the planners' names (:data:`PLANNERS`) and
 from __future__ import annotations
 
 from graspcert.reference.lattice import Lattice
+from graspcert.reference.options import PLANNERS
 from graspcert.reference.planner_adaptive import RATIO, AdaptivePlanner
 from graspcert.reference.planner_astar import AStarPlanner
 from graspcert.reference.planner_contract import Path, Unreachable
@@ -40,7 +41,6 @@ __all__ = ["PLANNERS", "RATIO", "AStarPlanner", "AdaptivePlanner", "Path", "Unre
            "make_planner"]
 
 
-PLANNERS = ("adaptive", "astar")
 
 
 def make_planner(name: str, lattice: Lattice) -> AStarPlanner | AdaptivePlanner:

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from graspcert.reference.lattice import Lattice, Point
+from graspcert.reference.options import MEMORY_MODES, TARGET_ORDERS
 from graspcert.reference.planner import PLANNERS
 from graspcert.reference.scenario_fields import (
     NUMBER_LIMIT,
@@ -85,8 +86,6 @@ __all__ = [
     "subsample",
 ]
 
-MEMORY_MODES = ("persistent", "per-call")
-TARGET_ORDERS = ("first", "nearest")
 DEFAULT_PLANNER = "adaptive"  # PI's search (reference/planner.py, docs/model.md "PI")
 
 

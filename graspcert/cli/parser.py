@@ -7,13 +7,25 @@ A command line that does not parse raises :class:`~graspcert.cli.policy.UsageErr
 from __future__ import annotations
 
 import argparse
+import importlib
+from collections.abc import Callable
 from typing import NoReturn
 
-from graspcert.cli import campaign, placing, runs, verify, view
 from graspcert.cli.policy import UsageError
 from graspcert.reference import __version__
-from graspcert.reference.planner import PLANNERS
-from graspcert.reference.scenario import MEMORY_MODES, TARGET_ORDERS
+from graspcert.reference.options import MEMORY_MODES, PLANNERS, TARGET_ORDERS
+
+
+def _lazy(module: str, name: str) -> Callable[[argparse.Namespace], int]:
+    """A command's handler, ``graspcert.cli.<module>.<name>``, imported when it runs:
+    the parser itself (and ``--version``, ``--help``) loads no command's machinery."""
+    def handler(a: argparse.Namespace) -> int:
+        mod = importlib.import_module(f"graspcert.cli.{module}")
+        code: int = getattr(mod, name)(a)
+        return code
+
+    handler.__name__ = name
+    return handler
 
 DESCRIPTION = ("The graspcert command: run scenarios, list, write, check and place them, run the "
                "demo, view a trace in Rerun, run campaigns of verified runs, and (graspcert "
@@ -53,11 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only check the scenario and print what the run would use "
                    "(as graspcert check)")
     r.add_argument("--force", action="store_true", help=_FORCE_HELP)
-    r.set_defaults(func=runs.cmd_run)
+    r.set_defaults(func=_lazy("runs", "cmd_run"))
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.add_argument("--show", metavar="NAME", help="print a built-in's scenario file")
     s.add_argument("--json", action="store_true", help="print one JSON object for scripts")
-    s.set_defaults(func=runs.cmd_scenarios)
+    s.set_defaults(func=_lazy("runs", "cmd_scenarios"))
     n = sub.add_parser("new", help="write a commented scenario template that runs as it is")
     n.add_argument("file", help="the scenario file to write (NAME.toml)")
     n.add_argument("--robot", choices=("cspace", "planar-arm", "urdf"), default="planar-arm",
@@ -70,22 +82,22 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument("--srdf", metavar="PATH", help="with --urdf: the arm's SRDF, whose "
                    "disabled pairs become allowed pairs")
     n.add_argument("--force", action="store_true", help="write over an existing file")
-    n.set_defaults(func=runs.cmd_new)
+    n.set_defaults(func=_lazy("runs", "cmd_new"))
     ck = sub.add_parser("check", help="validate a scenario and print what a run would use")
     ck.add_argument("scenario", help="a scenario file, or a built-in name")
     ck.add_argument("--json", action="store_true", help="print one JSON object")
-    ck.set_defaults(func=runs.cmd_check)
+    ck.set_defaults(func=_lazy("runs", "cmd_check"))
     fk = sub.add_parser("fk", help="where the tool point and the links are, at the start or "
                         "at given joint values (to place a scene)")
     fk.add_argument("scenario", help="a scenario file, or a built-in name")
     fk.add_argument("--q", metavar="V1,V2,...", help="the joint values, one per joint, "
                     "inside X (default: the scenario's start.q)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")
-    fk.set_defaults(func=placing.cmd_fk)
+    fk.set_defaults(func=_lazy("placing", "cmd_fk"))
     d = sub.add_parser("demo", help="run the default built-in scenario")
     d.add_argument("--dir", default="graspcert-demo", help="output folder (default graspcert-demo)")
     d.add_argument("--force", action="store_true", help=_FORCE_HELP)
-    d.set_defaults(func=view.cmd_demo)
+    d.set_defaults(func=_lazy("view", "cmd_demo"))
     v = sub.add_parser("view", help="show a proof trace in Rerun (docs/viewer.md)")
     v.add_argument("trace", help="a proof trace (.jsonl or .jsonl.gz) from any producer")
     v.add_argument("--save", metavar="FILE.rrd", help="write a Rerun recording (the default, "
@@ -103,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "configuration, every other joint held at its value (default: the first "
                    "two drawn joints)")
     v.add_argument("--force", action="store_true", help=_FORCE_HELP)
-    v.set_defaults(func=view.cmd_view)
+    v.set_defaults(func=_lazy("view", "cmd_view"))
     c = sub.add_parser("campaign", help="many verified runs from a spec, summarised and "
                        "plotted (docs/campaigns.md)")
     c.add_argument("spec", help="a campaign spec (TOML; docs/campaigns.md)")
@@ -115,11 +127,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "address, or 'local' for a LocalCluster here (pip install 'graspcert[dask]')")
     c.add_argument("--resume", action="store_true", help="continue the campaign in DIR: "
                    "runs whose trace and row are there and verify are not made again")
-    c.set_defaults(func=campaign.cmd_campaign)
+    c.set_defaults(func=_lazy("campaign", "cmd_campaign"))
     vf = sub.add_parser("verify", add_help=False,
                         help="check proof traces with the independent verifier "
                         "(graspcert-verify; docs/verifier.md)")
     vf.add_argument("args", nargs=argparse.REMAINDER,
                     help="TRACE... [--json] [--no-world], passed to graspcert-verify")
-    vf.set_defaults(func=verify.cmd_verify)
+    vf.set_defaults(func=_lazy("verify", "cmd_verify"))
     return p

@@ -28,8 +28,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from graspcert import scenarios
-from graspcert.reference.exact_trig import UndecidedSign
-from graspcert.reference.scenario import ScenarioError
+from graspcert.reference.scenario_fields import ScenarioError
 from graspcert.traces.files import not_regular
 from graspcert.traces.io import starts_as_trace
 
@@ -71,7 +70,10 @@ def exit_status(command: Callable[[], int], as_json: bool) -> int:
         return command()
     except (UsageError, ScenarioError) as e:
         return fail(str(e), as_json)
-    except UndecidedSign as e:  # while loading (q0, an object's grasps): not bad input
+    except ArithmeticError as e:
+        if not _undecided(e):
+            raise
+        # while loading (q0, an object's grasps): not bad input
         print(f"graspcert: error: {e}", file=sys.stderr)
         if as_json:
             json_status("UNDECIDED", 3, str(e))
@@ -84,6 +86,13 @@ def exit_status(command: Callable[[], int], as_json: bool) -> int:
         if as_json:
             json_status("INTERRUPTED", 130, "interrupted")
         return 130
+
+
+def _undecided(e: BaseException) -> bool:
+    """``e`` is the exact path's UndecidedSign; its module (and the arbitrary-precision
+    library under it) is looked up, not imported: if it is not loaded, nothing raised it."""
+    trig = sys.modules.get("graspcert.reference.exact_trig")
+    return trig is not None and isinstance(e, trig.UndecidedSign)
 
 
 # ---------------------------------------------------------------- file names

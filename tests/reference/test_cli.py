@@ -349,7 +349,8 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
 def test_start_up_stays_light(tmp_path: Path) -> None:
     """``graspcert --version`` and a small run import none of Rerun, the URDF reader,
     matplotlib, Dask, the verifier, the viewer or the campaigns (graspcert/cli/ imports
-    them inside the commands that use them)."""
+    them inside the commands that use them); ``--version`` not even a command's module,
+    numpy or flint (the parser imports each command's handler when it runs)."""
     heavy = ("rerun", "yourdfpy", "trimesh", "matplotlib", "dask", "distributed",
              "graspcert.verifier", "graspcert.viewer", "graspcert.campaigns")
     code = ("import sys\nfrom graspcert.cli import main\n"
@@ -359,8 +360,14 @@ def test_start_up_stays_light(tmp_path: Path) -> None:
         r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
                            env=subprocess_env(), timeout=120)
         loaded = r.stderr.split()
-        assert r.returncode == 0 and "graspcert.cli.runs" in loaded, r.stderr
+        assert r.returncode == 0, r.stderr
         assert not [m for m in loaded if m.split(".")[0] in heavy or m.startswith(heavy)], args
+        if args == ["--version"]:  # the parser alone: no command, no numpy, no flint
+            assert not [m for m in loaded if m.split(".")[0] in ("numpy", "flint", "networkx")
+                        or m in ("graspcert.cli.runs", "graspcert.reference.algorithm",
+                                 "graspcert.reference.scenario")], loaded
+        else:
+            assert "graspcert.cli.runs" in loaded, r.stderr
 
 
 class _Terminal(io.StringIO):
