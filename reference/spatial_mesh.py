@@ -310,41 +310,12 @@ def _unit(n: FloatArray) -> FloatArray:
 # a mesh against a core
 
 
-def _box_sat(tv: FloatArray, normal: FloatArray, c: FloatArray, rot: FloatArray,
-             h: FloatArray) -> FloatArray:
-    """The largest gap between triangles tv (K, 3, 3) and boxes along the 13 axes."""
-    axes = [rot[:, :, j] for j in range(3)] + [normal]
-    edges = [tv[:, 1] - tv[:, 0], tv[:, 2] - tv[:, 1], tv[:, 0] - tv[:, 2]]
-    axes += [_unit(np.cross(ed, rot[:, :, j])) for ed in edges for j in range(3)]
-    gap = np.full(len(tv), -np.inf)
-    for n in axes:
-        proj = np.einsum("kvi,ki->kv", tv, n)
-        rad = (np.abs(np.einsum("kij,ki->kj", rot, n)) * h).sum(axis=1)
-        mid = _dot(c, n)
-        g = np.maximum(proj.min(axis=1) - (mid + rad), (mid - rad) - proj.max(axis=1))
-        gap = np.maximum(gap, np.where(_dot(n, n) > 0, g, -np.inf))
-    return gap
-
-
 def _tri_core(kind: int, tv: FloatArray, normal: FloatArray, c: FloatArray, rot: FloatArray,
               h: FloatArray, r: float, m1: float) -> tuple[BoolArray, BoolArray]:
-    """(surely meet, surely apart) for triangles tv (K, 3, 3) against cores in the mesh
-    frame (centres (K, 3), rotations (K, 3, 3)) of one kind, grown by r."""
+    """(surely meet, surely apart) for triangles tv (K, 3, 3) against points or segments
+    in the mesh frame (centres (K, 3), rotations (K, 3, 3)), grown by r (boxes:
+    :func:`_mesh_box`)."""
     a, b, cc = tv[:, 0], tv[:, 1], tv[:, 2]
-    if kind == sf.BOX:
-        gap = _box_sat(tv, normal, c, rot, h)
-        meet = np.zeros(len(tv), dtype=bool)
-        for s0, s1 in ((a, b), (b, cc), (cc, a)):  # an edge of the triangle deep inside
-            al = np.einsum("kji,kj->ki", rot, s0 - c)
-            dl = np.einsum("kji,kj->ki", rot, s1 - s0)
-            ok, _ = sf.clip_inside(al, dl, np.broadcast_to(h, al.shape), m1)
-            meet |= ok
-        for start, step in zip(sf.EDGE_START, sf.EDGE_DIR, strict=True):  # a box edge through it
-            p = c + np.einsum("kij,j->ki", rot, start * h)
-            q = p + np.einsum("kij,j->ki", rot, step * h)
-            yes, _ = crossing(p, q, a, b, cc, m1)
-            meet |= yes
-        return meet, gap > m1
     if kind == sf.POINT:
         x = closest_on_triangle(c, a, b, cc)
         w = c - x
