@@ -16,7 +16,8 @@ forbidden and Procedure1 drops it: 9 events per target (select, algorithm1, sens
 procedure1, plan, moves, blocked, sense, procedure1), many short plans, a long walk,
 and a final "cannot grasp" that rests on those prunings (ground truth confirms every
 reading; it makes no search).  It is verified in a child process so that
-its peak resident memory (ru_maxrss, including ~30 MB of Python and NumPy) is its own;
+its peak resident memory (VmHWM on Linux, including ~30 MB of Python and NumPy; not
+ru_maxrss, which counts the benchmark's own pages the child had before exec) is its own;
 events per second are counted over the whole check.
 
 Results go to ``benchmarks/results/verify.md`` with the command that produced them.
@@ -119,15 +120,26 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
     return rows
 
 
-CHILD = """
-import json, resource, sys, time
+# a process's peak resident memory in kB: Linux's VmHWM belongs to the program's own
+# address space (ru_maxrss also counts the parent's pages the child had before exec)
+PEAK = """
+def peak_kb():
+    try:
+        with open("/proc/self/status") as f:
+            return next(int(x.split()[1]) for x in f if x.startswith("VmHWM:"))
+    except (OSError, StopIteration):
+        import resource
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+"""
+CHILD = PEAK + """
+import json, sys, time
 from graspcert import verifier
 t = time.process_time()
 report = verifier.check(sys.argv[1])
 dt = time.process_time() - t
 print(json.dumps({"accepted": report.accepted, "events": report.events, "seconds": dt,
                   "notes": report.notes, "first": [v.message for v in report.violations[:3]],
-                  "maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+                  "maxrss_kb": peak_kb()}))
 """
 
 
@@ -143,9 +155,8 @@ def synthetic(folder: Path, events: int) -> dict[str, Any]:
     out: dict[str, Any] = json.loads(res.stdout)
     out.update({"written": written, "bytes": size, "generate_s": t_gen,
                 "events_per_s": out["events"] / out["seconds"]})
-    baseline = subprocess.run([sys.executable, "-c", "import resource; from graspcert import "
-                               "verifier; print(resource.getrusage(resource.RUSAGE_SELF)"
-                               ".ru_maxrss)"],
+    baseline = subprocess.run([sys.executable, "-c", PEAK + "from graspcert import verifier\n"
+                               "print(peak_kb())"],
                               capture_output=True, text=True, env=env, check=True)
     out["baseline_kb"] = int(baseline.stdout)
     trace.unlink()
@@ -186,7 +197,7 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "A valid trace (the verifier accepts it) of a long walk past a row of forbidden "
         "targets: 9 events per target, each target a short plan, a stop and a Procedure1 "
         "removal; a final 'cannot grasp' that rests on those prunings. Verified in a child "
-        "process (CPU seconds); peak memory is that process's ru_maxrss.",
+        "process (CPU seconds); peak memory is that process's VmHWM (Linux).",
         "",
         "| events | file size | verify CPU (s) | events / CPU s | peak RSS | RSS of "
         "`from graspcert import verifier` "
