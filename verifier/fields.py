@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 from typing import Any
 
 from graspcert.verifier.lattice import Point
@@ -98,6 +99,22 @@ def points(v: Any, n: int, key: str, *, nonempty: bool = False,
         raise FormatError(f"{key}: expected a list of points, got {short(v)}")
     if nonempty and not v:
         raise FormatError(f"{key}: expected at least one point")
+    if all(type(p) is list and len(p) == n for p in v) and {
+            type(x) for p in v for x in p} <= {int}:  # the common case, checked at once
+        out = [tuple(p) for p in v]
+    else:
+        out = _each_point(v, n, key)
+    if is_set and not all(map(operator.lt, out, out[1:])):
+        for i in range(1, len(out)):
+            if not out[i - 1] < out[i]:
+                what = "repeated" if out[i - 1] == out[i] else "out of lexicographic order"
+                raise FormatError(f"{key}[{i}]: point {list(out[i])} is {what} (a set is "
+                                  "listed in lexicographic order, each point once)")
+    return out
+
+
+def _each_point(v: list[Any], n: int, key: str) -> list[Point]:
+    """The points one by one, naming the first that is not a point of n integers."""
     out: list[Point] = []
     for i, p in enumerate(v):
         if type(p) is not list or len(p) != n:
@@ -106,10 +123,4 @@ def points(v: Any, n: int, key: str, *, nonempty: bool = False,
             if type(x) is not int:
                 raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {short(p)}")
         out.append(tuple(p))
-    if is_set:
-        for i in range(1, len(out)):
-            if not out[i - 1] < out[i]:
-                what = "repeated" if out[i - 1] == out[i] else "out of lexicographic order"
-                raise FormatError(f"{key}[{i}]: point {list(out[i])} is {what} (a set is "
-                                  "listed in lexicographic order, each point once)")
     return out

@@ -66,7 +66,8 @@ def check_stencil(st: State) -> Iterator[Bad]:
     move is in Y (``stencil-moves``).
     """
     hdr, ball = st.hdr, st.ball
-    outside = [d for d in hdr.stencil if not ball.contains(d)]
+    outside = [] if ball.contains_all(hdr.stencil) else [
+        d for d in hdr.stencil if not ball.contains(d)]
     if outside:
         yield Bad("sensor", None, f"header.stencil: offset {list(outside[0])} lies outside the "
                   f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",

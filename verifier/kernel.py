@@ -39,7 +39,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
-from graspcert.verifier.lattice import Ball, Centres, Codes, Lattice, Point
+from graspcert.verifier.lattice import Ball, Centres, Codes, IntRows, Lattice, Point
 from graspcert.verifier.records import Header, event_points
 from graspcert.verifier.text import fmt, more
 
@@ -160,6 +160,7 @@ class State:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
     _moves: list[Point] | None = None
+    _move_rows: IntRows | None = None
 
     @property
     def moves(self) -> list[Point]:
@@ -167,6 +168,13 @@ class State:
         if self._moves is None:
             self._moves = self.lat.moves()
         return self._moves
+
+    @property
+    def move_rows(self) -> IntRows:
+        """The adjacency moves as integer rows (made on first use)."""
+        if self._move_rows is None:
+            self._move_rows = self.codes.rows(self.moves)
+        return self._move_rows
 
 
 def start(hdr: Header) -> State:
@@ -213,6 +221,8 @@ def check_bounds(st: State, ev: Event) -> Iterator[Bad]:
     """Invariant 2 "bounds" (``in-X``): inequality (1) - every point the event names is in X."""
     lat = st.lat
     for label, pts in event_points(ev):
+        if len(pts) > 4 and st.codes.inside_rows(pts) is not None:
+            continue  # all in X, checked as one batch
         bad = [p for p in pts if not lat.inside(p)]
         if bad:
             yield Bad("bounds", ev["seq"], f"{ev['type']}.{label}: {fmt(bad[0])} is outside X "
@@ -258,7 +268,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
     if not st.lat.inside(at):
         return
     codes = st.codes
-    inside = [p for p in q if st.lat.inside(p)]
+    inside = codes.in_x(q)
     qcodes = set(codes.codes(codes.rows(inside)).tolist())
     lost = st.learned_codes.intersection(codes.codes(codes.ball(at)).tolist()) - qcodes
     if lost:  # (a) forbidden before, in Y(at) now, but not in Q(at)
@@ -471,14 +481,17 @@ def check_certificate(st: State, ev: Event) -> Iterator[Bad]:
     if outer in sset:
         yield Bad("certificate", seq, f"the certificate holds both endpoints ({fmt(inner)} "
                   f"and {fmt(outer)})", outer, "one-endpoint")
-    lat, known = st.lat, st.known
-    for p in s:
-        for nb in lat.neighbours(p, st.moves):
-            if nb not in sset and nb not in known:
-                yield Bad("certificate", seq, f"the certificate leaks: {fmt(p)} has the "
-                          f"neighbour {fmt(nb)}, which is neither in it nor known forbidden",
-                          nb, "closed")
-                return
+    codes, inside = st.codes, s
+    rows = codes.inside_rows(s)
+    if rows is None:  # points outside X: invariant 2 reports them
+        inside = [p for p in s if st.lat.inside(p)]
+        rows = codes.rows(inside)
+    leak = codes.first_leak(rows, list(st.known), st.move_rows)
+    if leak is not None:
+        p, nb = inside[leak[0]], tuple(map(operator.add, inside[leak[0]], st.moves[leak[1]]))
+        yield Bad("certificate", seq, f"the certificate leaks: {fmt(p)} has the "
+                  f"neighbour {fmt(nb)}, which is neither in it nor known forbidden",
+                  nb, "closed")
 
 
 def check_claim(st: State, ev: Event) -> Iterator[Bad]:
@@ -546,7 +559,7 @@ def advance(st: State, ev: Event) -> None:
         st.counts["sensor_calls"] += 1
         q = ev["forbidden"]
         st.known.update(q)
-        fresh = [p for p in q if p not in st.learned and st.lat.inside(p)]
+        fresh = [p for p in st.codes.in_x(q) if p not in st.learned]
         for p in fresh:
             st.learned[p] = ev["seq"]
         st.learned_codes.update(st.codes.codes(st.codes.rows(fresh)).tolist())

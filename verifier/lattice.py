@@ -135,6 +135,22 @@ class Ball:
         r2 = self.radius * self.radius
         return sum((x * s) ** 2 for x, s in zip(d, self.scale, strict=True)) <= r2
 
+    def contains_all(self, offsets: Sequence[Point]) -> bool:
+        """Every offset lies in the ball: one exact int64 batch where no sum of squares
+        can pass 2^62 (else :meth:`contains` one by one)."""
+        n = len(self.scale)
+        if not offsets or max(self.scale) * max(self.extent, default=0) * n > 1 << 30:
+            return all(self.contains(d) for d in offsets)
+        try:
+            d = np.array(offsets, dtype=np.int64).reshape(-1, n)
+        except OverflowError:  # beyond int64: far outside the ball
+            return False
+        if bool((np.abs(d) > np.array(self.extent, dtype=np.int64)).any()):
+            return False
+        sq = (d * np.array(self.scale, dtype=np.int64)) ** 2  # each < 2^60 / n^2
+        r2 = min(self.radius * self.radius, 1 << 62)  # the sums stay below 2^60
+        return bool((sq.sum(axis=1) <= r2).all())
+
     def reach(self) -> tuple[int, ...]:
         """The largest |d_i| of an offset in the ball, per axis."""
         return tuple(min(self.radius // s, e) for s, e in zip(self.scale, self.extent,
@@ -200,6 +216,15 @@ class Ball:
         return None
 
 
+def among(codes: IntRows, keep: IntRows) -> npt.NDArray[np.bool_]:
+    """Which of ``codes`` are in ``keep`` (distinct codes, increasing): binary search."""
+    if not len(keep):
+        return np.zeros(codes.shape, dtype=bool)
+    at = np.minimum(np.searchsorted(keep, codes), len(keep) - 1)
+    out: npt.NDArray[np.bool_] = keep[at] == codes
+    return out
+
+
 class Codes:
     """Row-major integer codes of the lattice points, for batch set operations in numpy.
 
@@ -207,8 +232,11 @@ class Codes:
     2^62 points, so a code fits in int64.
     """
 
+    BLOCK = 1 << 16  # neighbour rows looked at together
+
     def __init__(self, lattice: Lattice, stencil: Sequence[Point]) -> None:
         n = lattice.n
+        self.lattice = lattice
         self.n = n
         self.dims = np.array(lattice.points, dtype=np.int64)
         strides = [1] * n
@@ -225,6 +253,44 @@ class Codes:
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
         return np.array(pts, dtype=np.int64).reshape(-1, self.n)
+
+    def inside_rows(self, pts: Sequence[Point]) -> IntRows | None:
+        """The points as rows when every one lies in X (inequality (1)), else None."""
+        try:
+            rows = self.rows(pts)
+        except OverflowError:  # beyond int64, so outside X
+            return None
+        return rows if bool(self.inside(rows).all()) else None
+
+    def in_x(self, pts: Sequence[Point]) -> Sequence[Point]:
+        """The points of ``pts`` that lie in X, in order (``pts`` itself when all do)."""
+        if len(pts) > 4 and self.inside_rows(pts) is not None:
+            return pts
+        return [p for p in pts if self.lattice.inside(p)]
+
+    def sorted_codes(self, pts: Sequence[Point]) -> IntRows:
+        """The distinct codes, increasing, of the points of ``pts`` that lie in X."""
+        try:
+            rows = self.rows(pts)
+        except OverflowError:  # a forged point beyond int64: drop the outside ones first
+            rows = self.rows([p for p in pts if self.lattice.inside(p)])
+        out: IntRows = np.unique(self.codes(rows[self.inside(rows)]))
+        return out
+
+    def first_leak(self, rows: IntRows, also: Sequence[Point],
+                   moves: IntRows) -> tuple[int, int] | None:
+        """(i, j): the first neighbour ``rows[i] + moves[j]`` (rows in order, then moves)
+        that lies in X and is neither a row nor a point of ``also``, if any."""
+        keep = np.union1d(self.codes(rows), self.sorted_codes(also))
+        step = max(1, self.BLOCK // max(1, len(moves)))
+        for lo in range(0, len(rows), step):
+            nb = rows[lo:lo + step, None, :] + moves[None, :, :]
+            ok = self.inside(nb)
+            bad = ok & ~among(np.where(ok, nb @ self.strides, 0), keep)
+            if bad.any():
+                i, j = divmod(int(np.argmax(bad)), len(moves))
+                return lo + i, j
+        return None
 
     def code(self, p: Point) -> int:
         return sum(k * s for k, s in zip(p, self.strides_py, strict=True))

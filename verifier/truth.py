@@ -27,11 +27,12 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from graspcert.verifier import world as gt
 from graspcert.verifier.header import left_out, subsample
 from graspcert.verifier.kernel import Bad, Event, State
-from graspcert.verifier.lattice import IntRows, Lattice, Point
+from graspcert.verifier.lattice import IntRows, Lattice, Point, among
 from graspcert.verifier.records import Header
 from graspcert.verifier.text import fmt, more
 from graspcert.verifier.world import planar, search
@@ -71,6 +72,29 @@ class Truth:
     unscanned: bool = False  # the object's grasps were not scanned at all (lattice too large)
     left_by_max: list[Point] = field(default_factory=list)  # targets max_targets left out
     unsure_targets: set[Point] = field(default_factory=set)  # targets whose grasp is undecided
+    judged: dict[int, int] = field(default_factory=dict)  # point code -> verdict, once each
+
+
+def judge(tr: Truth, st: State, rows: IntRows) -> Verdicts:
+    """The world's verdicts on index rows inside X, each distinct point judged once.
+
+    Obstacles are static (preliminary conditions 3-4), so a point's verdict never
+    changes; the balls of nearby sensor calls overlap (two to four times over on the
+    built-ins), and the robot moves through points already sensed.  The geometry of an
+    arm is asked only about points not judged before (configuration space's boxes are
+    cheaper to test again than to look up).
+    """
+    if isinstance(tr.world, gt.CSpaceWorld):  # a few box tests: cheaper than a lookup
+        return tr.world.classify(rows)
+    codes = st.codes.codes(rows).tolist()
+    memo = tr.judged
+    got = [memo.get(c, -1) for c in codes]
+    new = [i for i, v in enumerate(got) if v < 0]
+    if new:
+        fresh = tr.world.classify(rows[new]).tolist()
+        for i, v in zip(new, fresh, strict=True):
+            got[i] = memo[codes[i]] = v
+    return np.array(got, dtype=np.int8)
 
 
 def final_notes(tr: Truth) -> list[str]:
@@ -115,7 +139,7 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     hdr, lat = st.hdr, st.lat
     tr.left_by_max = left_out(hdr, lat)
     if lat.inside(hdr.q0):
-        v0 = search.classify_points(tr.world, [hdr.q0], lat.n)[0]
+        v0 = judge(tr, st, st.codes.rows([hdr.q0]))[0]
         if v0 == gt.FORBIDDEN:
             yield Bad("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world",
                       hdr.q0, "start")
@@ -204,10 +228,10 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     part of Y(c) (preliminary condition 6); ``trajectory``: no point the robot moves
     into is forbidden.  Points the geometry cannot judge are tallied, never flagged.
     """
-    w, lat, seq = tr.world, st.lat, ev["seq"]
+    lat, seq = st.lat, ev["seq"]
     if ev["type"] == "moves":
-        pts = [p for p in ev["points"] if lat.inside(p)]
-        verdict = search.classify_points(w, pts, lat.n)
+        pts = st.codes.in_x(ev["points"])
+        verdict = judge(tr, st, st.codes.rows(pts))
         bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
         near = np.flatnonzero(verdict == gt.UNSURE).tolist()
         if near:
@@ -220,13 +244,15 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
         return
     at = ev["at"]
     rows = st.codes.ball(at)
-    verdict = w.classify(rows).tolist()
-    reported = set(ev["forbidden"])
-    ys = [tuple(r) for r in rows.tolist()]
-    missed = [p for p, v in zip(ys, verdict, strict=True)
-              if v == gt.FORBIDDEN and p not in reported]
-    wrong = [p for p, v in zip(ys, verdict, strict=True) if v == gt.FREE and p in reported]
-    unsure = [p for p, v in zip(ys, verdict, strict=True) if v == gt.UNSURE and p in reported]
+    verdict = judge(tr, st, rows)
+    said = among(st.codes.codes(rows), st.codes.sorted_codes(ev["forbidden"]))
+
+    def listed(mask: npt.NDArray[np.bool_]) -> list[Point]:
+        return [tuple(r) for r in rows[mask].tolist()]
+
+    missed = listed((verdict == gt.FORBIDDEN) & ~said)
+    wrong = listed((verdict == gt.FREE) & said)
+    unsure = listed((verdict == gt.UNSURE) & said)
     if unsure:
         tr.unsure_q = _tally(tr.unsure_q, unsure[0], seq, len(unsure))
     if missed:
