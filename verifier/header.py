@@ -16,6 +16,8 @@ import math
 from collections.abc import Iterator
 from typing import TypeVar
 
+import numpy as np
+
 from graspcert.verifier.kernel import Bad, State
 from graspcert.verifier.lattice import Lattice, Point, exact
 from graspcert.verifier.records import SNAP, Header
@@ -66,19 +68,20 @@ def check_stencil(st: State) -> Iterator[Bad]:
     move is in Y (``stencil-moves``).
     """
     hdr, ball = st.hdr, st.ball
-    outside = [] if ball.contains_all(hdr.stencil) else [
-        d for d in hdr.stencil if not ball.contains(d)]
+    rows = np.array(hdr.stencil, dtype=np.int64).reshape(-1, st.lat.n) if all(
+        abs(k) <= e for d in hdr.stencil for k, e in zip(d, ball.extent, strict=True)) else None
+    outside = ([d for d in hdr.stencil if not ball.contains(d)] if rows is None else
+               [hdr.stencil[i] for i in np.flatnonzero(~ball.holds(rows)).tolist()])
     if outside:
         yield Bad("sensor", None, f"header.stencil: offset {list(outside[0])} lies outside the "
                   f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
                   None, "stencil")
         return
-    total = ball.count(len(hdr.stencil))
-    if total is None or total != len(hdr.stencil):
-        miss = ball.first_missing(set(hdr.stencil), len(hdr.stencil) + 1)
-        where = f": offset {list(miss)} is missing" if miss is not None else ""
+    miss = ball.gap(hdr.stencil)
+    if miss is not None:
         yield Bad("sensor", None, f"header.stencil: not the whole ball of radius "
-                  f"{hdr.radius:g} ({len(hdr.stencil)} offsets{where})", None, "stencil")
+                  f"{hdr.radius:g} ({len(hdr.stencil)} offsets: offset {list(miss)} is "
+                  "missing)", None, "stencil")
     n = st.lat.n
     if st.lat.adjacency == "axis":  # the longest moves: each axis's own
         longest = [tuple(d if j == i else 0 for j in range(n))

@@ -270,7 +270,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
     codes = st.codes
     inside = codes.in_x(q)
     qcodes = set(codes.codes(codes.rows(inside)).tolist())
-    lost = st.learned_codes.intersection(codes.codes(codes.ball(at)).tolist()) - qcodes
+    lost = st.centres.learned_among(codes.codes(codes.ball(at)), st.learned_codes) - qcodes
     if lost:  # (a) forbidden before, in Y(at) now, but not in Q(at)
         p = codes.point(min(lost))
         yield Bad("static-world", seq, f"{fmt(p)} was reported forbidden at seq "
@@ -559,12 +559,13 @@ def advance(st: State, ev: Event) -> None:
         st.counts["sensor_calls"] += 1
         q = ev["forbidden"]
         st.known.update(q)
-        fresh = [p for p in st.codes.in_x(q) if p not in st.learned]
+        inside = st.codes.in_x(q)
+        fresh = [p for p in inside if p not in st.learned]
         for p in fresh:
             st.learned[p] = ev["seq"]
         st.learned_codes.update(st.codes.codes(st.codes.rows(fresh)).tolist())
         if st.lat.inside(ev["at"]):
-            st.centres.add(ev["at"], ev["seq"])
+            st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q
         st.pending_next = None
         st.plan = None

@@ -38,6 +38,13 @@ def exact(x: float) -> Fraction:
     return Fraction(repr(float(x)))
 
 
+def _float_or_inf(x: Fraction) -> float:
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf
+
+
 @dataclass(frozen=True)
 class Lattice:
     """X = {lower <= q <= upper} sampled with ``points[i]`` values per joint (inequality (1))."""
@@ -47,6 +54,7 @@ class Lattice:
     points: tuple[int, ...]
     adjacency: str
     steps: tuple[Fraction, ...] = field(init=False, repr=False)
+    steps_float: tuple[float, ...] = field(init=False, repr=False)  # inf past float64
 
     def __post_init__(self) -> None:
         steps = tuple(
@@ -54,6 +62,7 @@ class Lattice:
             for lo, u, p in zip(self.lower, self.upper, self.points, strict=True)
         )
         object.__setattr__(self, "steps", steps)
+        object.__setattr__(self, "steps_float", tuple(map(_float_or_inf, steps)))
 
     @property
     def n(self) -> int:
@@ -135,21 +144,68 @@ class Ball:
         r2 = self.radius * self.radius
         return sum((x * s) ** 2 for x, s in zip(d, self.scale, strict=True)) <= r2
 
-    def contains_all(self, offsets: Sequence[Point]) -> bool:
-        """Every offset lies in the ball: one exact int64 batch where no sum of squares
-        can pass 2^62 (else :meth:`contains` one by one)."""
+    def holds(self, d: IntRows) -> npt.NDArray[np.bool_]:
+        """Which offset rows lie in the ball, exactly.
+
+        A float64 pass decides every offset whose sum of squares is off the sphere by
+        more than a relative 1e-9: with every |d_i| < 2^52 and the scale, the radius and
+        the sums of squares within float64's range, each term is exact to 3 ulp and the
+        sum of n positive terms to (n + 3) ulp, far inside 1e-9.  Offsets in that band,
+        or all of them when the numbers are out of range, are decided by :meth:`contains`.
+        """
         n = len(self.scale)
-        if not offsets or max(self.scale) * max(self.extent, default=0) * n > 1 << 30:
-            return all(self.contains(d) for d in offsets)
-        try:
-            d = np.array(offsets, dtype=np.int64).reshape(-1, n)
-        except OverflowError:  # beyond int64: far outside the ball
-            return False
-        if bool((np.abs(d) > np.array(self.extent, dtype=np.int64)).any()):
-            return False
-        sq = (d * np.array(self.scale, dtype=np.int64)) ** 2  # each < 2^60 / n^2
-        r2 = min(self.radius * self.radius, 1 << 62)  # the sums stay below 2^60
-        return bool((sq.sum(axis=1) <= r2).all())
+        ext = np.array(self.extent, dtype=np.int64)
+        out = np.asarray((np.abs(d) <= ext).all(axis=1), dtype=bool)
+        fast = (max(self.scale) <= 1e100 and self.radius <= 1e100 and n <= 1_000
+                and int(ext.max(initial=0)) < 1 << 52)
+        if fast:
+            s = np.array([float(x) for x in self.scale])
+            r2 = float(self.radius) ** 2
+            d2 = ((d * s) ** 2).sum(axis=1)
+            band = out & (d2 > r2 * (1 - 1e-9)) & (d2 <= r2 * (1 + 1e-9))
+            out &= d2 <= r2 * (1 - 1e-9)
+        else:
+            band, out = out, np.zeros(len(d), dtype=bool)
+        for b in np.flatnonzero(band).tolist():
+            out[b] = self.contains(d[b].tolist())
+        return out
+
+    def gap(self, offsets: Sequence[Point]) -> Point | None:
+        """An offset of the ball missing from ``offsets`` (all of which lie in the ball),
+        or None when they are the whole ball: a local check, no enumeration.
+
+        The whole ball holds 0 and, with a point d, every point nearer 0 on each axis.
+        So a subset S holding 0 is the whole ball iff every outward neighbour of a point
+        of S (one axis one step away from 0; both ways where d_i = 0) that lies in the
+        ball is in S: a ball point t is reached from 0 by outward steps through points
+        no farther out than t on any axis, hence inside the ball, hence in S.
+        Membership is by integer codes in the box of the ball's reach; where that box
+        passes 2^62 points the ball is counted instead (:meth:`count`).
+        """
+        n = len(self.scale)
+        if not offsets or (0,) * n not in set(offsets):
+            return (0,) * n
+        reach = np.array(self.reach(), dtype=np.int64)
+        if math.prod(2 * int(r) + 1 for r in reach) >= 1 << 62 or len(set(offsets)) != len(
+                offsets):
+            if self.count(len(offsets)) == len(offsets):
+                return None
+            return self.first_missing(set(offsets), len(offsets) + 1)
+        side = 2 * reach + 1
+        strides = np.array([math.prod(side[k + 1:].tolist()) for k in range(n)], dtype=np.int64)
+        d = np.array(offsets, dtype=np.int64).reshape(-1, n)
+        have = np.unique((d + reach) @ strides)
+        eye = np.eye(n, dtype=np.int64)
+        for k in range(n):
+            for sign in (-1, 1):
+                go = d[(d[:, k] * sign >= 0)] + sign * eye[k]  # outward on axis k
+                go = go[np.abs(go[:, k]) <= reach[k]]  # beyond the reach: not in the ball
+                miss = go[~among((go + reach) @ strides, have)]
+                if len(miss):
+                    inb = self.holds(miss)
+                    if inb.any():
+                        return tuple(miss[int(np.argmax(inb))].tolist())
+        return None
 
     def reach(self) -> tuple[int, ...]:
         """The largest |d_i| of an offset in the ball, per axis."""
@@ -246,9 +302,12 @@ class Codes:
         self.strides = np.array(strides, dtype=np.int64)
         # offsets with |d_i| >= points_i never land in X (and may not fit in int64);
         # the header check rejects them, Y(c) does not need them
-        near = [d for d in stencil
-                if all(-p < k < p for k, p in zip(d, lattice.points, strict=True))]
-        self.stencil = np.array(near, dtype=np.int64).reshape(-1, n)
+        try:
+            rows = np.array(stencil, dtype=np.int64).reshape(-1, n)
+            self.stencil = rows[((rows > -self.dims) & (rows < self.dims)).all(axis=1)]
+        except OverflowError:
+            self.stencil = self.rows([d for d in stencil if all(
+                -p < k < p for k, p in zip(d, lattice.points, strict=True))])
         self._last_ball: tuple[Point, IntRows] | None = None
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
@@ -323,12 +382,17 @@ class Centres:
     question invariant 4 (``stays-allowed``) asks of them: does some earlier ball Y(c)
     hold one of these new points?
 
-    Two equivalent numpy batches answer it, whichever is cheaper: compare every new
-    point with every centre (few centres), or look up the centres of the ball round
-    each new point (many centres).  Ball membership is exact either way.
+    On a lattice of at most MAX_MARKS points a byte per point (``marks``: 0 never in a
+    ball, ALLOWED in some Y(c), FORBIDDEN reported in some Q(c)) answers it at once;
+    only the message's centre is then searched for.  Otherwise two equivalent numpy
+    batches answer it, whichever is cheaper: compare every new point with every centre
+    (few centres), or look up the centres of the ball round each new point (many
+    centres).  Ball membership is exact either way.
     """
 
     BLOCK = 256
+    MAX_MARKS = 1 << 26  # bytes; the pages of points never sensed are never touched
+    ALLOWED, FORBIDDEN = 1, 2
 
     def __init__(self, lattice: Lattice, ball: Ball, codes: Codes, stencil: frozenset[Point],
                  radius: float) -> None:
@@ -337,43 +401,48 @@ class Centres:
         self.seq: dict[Point, int] = {}  # centre -> seq of the first sensor call there
         self.order: list[Point] = []
         self.code_set: set[int] = set()
+        self.marks = (np.zeros(lattice.size, dtype=np.int8)
+                      if lattice.size <= self.MAX_MARKS else None)
 
     def __len__(self) -> int:
         return len(self.order)
 
-    def add(self, c: Point, seq: int) -> None:
-        """Record a sensor call at ``c`` (a point of X)."""
+    def add(self, c: Point, seq: int, q: Sequence[Point]) -> None:
+        """Record a sensor call at ``c`` (a point of X) that reported ``q`` (points of X)."""
         if c not in self.seq:
             self.seq[c] = seq
             self.order.append(c)
             self.code_set.add(self.codes.code(c))
+        if self.marks is not None:
+            ball = self.codes.codes(self.codes.ball(c))
+            self.marks[ball] = np.maximum(self.marks[ball], self.ALLOWED)
+            self.marks[self.codes.codes(self.codes.rows(q))] = self.FORBIDDEN
+
+    def learned_among(self, codes: IntRows, learned: set[int]) -> set[int]:
+        """The codes among ``codes`` some sensor call reported forbidden."""
+        if self.marks is None:
+            return learned.intersection(codes.tolist())
+        return set(codes[self.marks[codes] == self.FORBIDDEN].tolist())
 
     def covering(self, new: Sequence[Point]) -> tuple[Point, Point] | None:
-        """(p, c): a point p of ``new`` inside Y(c) of a recorded centre c, if any."""
+        """(p, c): a point p of ``new`` (points of X never reported forbidden) inside Y(c)
+        of a recorded centre c, if any."""
         if not self.order or not new:
             return None
+        if self.marks is not None:
+            seen = np.flatnonzero(self.marks[self.codes.codes(self.codes.rows(new))])
+            if not len(seen):
+                return None
+            new = [new[int(seen[0])]]  # the first such point: which centre saw it
         codes, ball, pts = self.codes, self.ball, self.codes.rows(new)
         if len(self.order) <= 4 * len(self.stencil):
             centres = codes.rows(self.order)
             reach = np.array(ball.reach(), dtype=np.int64)
-            steps = np.array([float(x) for x in self.lattice.steps], dtype=np.float64)
-            r2 = float(exact(self.radius)) ** 2
-            # the float test only where it cannot underflow or overflow; else exact only
-            fast = bool(np.all((steps >= 1e-100) & (steps <= 1e100))) and 1e-200 <= r2 <= 1e200
             for lo in range(0, len(pts), self.BLOCK):
                 block = pts[lo:lo + self.BLOCK]
                 diff = block[:, None, :] - centres[None, :, :]
                 i, j = np.nonzero((np.abs(diff) <= reach).all(axis=2))
-                d = diff[i, j]
-                with np.errstate(all="ignore"):  # only read when ``fast``
-                    d2 = np.sum((d * steps) ** 2, axis=1)
-                if fast:
-                    sure = d2 <= r2 * (1 - 1e-9)
-                    band = np.flatnonzero(~sure & (d2 <= r2 * (1 + 1e-9))).tolist()
-                else:
-                    sure = np.zeros(len(d), dtype=bool)
-                    band = list(range(len(d)))
-                sure[band] = [ball.contains(d[b].tolist()) for b in band]
+                sure = ball.holds(diff[i, j])
                 hits = np.flatnonzero(sure)
                 if len(hits):
                     h = int(hits[0])

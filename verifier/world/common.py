@@ -58,7 +58,7 @@ def joint_values(lattice: Lattice, rows: IntRows) -> Floats:
     |lower| + k |step| of the exact value (inf or NaN where a step is beyond float64,
     which no float test accepts)."""
     lo = np.array(lattice.lower, dtype=np.float64)
-    st = np.array([to_float(s) for s in lattice.steps], dtype=np.float64)
+    st = np.array(lattice.steps_float, dtype=np.float64)
     with np.errstate(all="ignore"):
         out: Floats = lo[None, :] + rows.astype(np.float64) * st[None, :]
     return out
