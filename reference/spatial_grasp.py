@@ -123,10 +123,50 @@ def grasps_from(world: SpatialArmWorld, pts: IntArray, tool: FloatArray,
 # B_T by the pruned prefix walk (docs/spatial.md)
 
 
-def _walk_plan(world: SpatialArmWorld) -> tuple[list[int], list[FloatArray], list[float]]:
-    """The chain joints' links, the fixed transforms G_0 … G_n between them (G_k
-    from joint k−1's moved frame to joint k's frame; G_n on to the tip), and the
-    reach R_k from joint k's frame origin to the tool point."""
+@dataclass
+class WalkPlan:
+    """The constants of the B_T walk (docs/spatial.md, "B_T without a full scan").
+
+    ``chain``: the chain joints' links; ``fixed``: the fixed transforms G_0 … G_n
+    between them (G_k from joint k−1's moved frame to joint k's frame; G_n on to the
+    tip); ``motions``: per chain joint k its motions M_k(v) at the lattice values
+    (p_k, 4, 4); ``ahead``: per chain joint k < n−1 the points M_k(v)·G_{k+1}·c_{k+1}
+    (p_k, 3), i.e. the centre c_{k+1} of the next joint's ball seen from joint k's
+    frame; ``centre``, ``radius``: the ball (c_k, ρ_k) of joint k, in joint k's frame
+    before its motion, holding the tool point for every value of joints k … n−1."""
+
+    chain: list[int]
+    fixed: list[FloatArray]
+    motions: list[FloatArray]
+    ahead: list[FloatArray]
+    centre: list[FloatArray]
+    radius: list[float]
+
+
+def walk_plan(world: SpatialArmWorld, m1: float) -> WalkPlan:
+    """The walk's constants, the balls computed from the tip back with the length
+    margin ``m1`` (docs/spatial.md, "B_T without a full scan").
+
+    From the tip back: x_n = G_n·t (the tool point t in the last joint's moved
+    frame); for joint k the points Y_k(v) = M_k(v)·x_{k+1} over the joint's lattice
+    values, c_k their mean (so |c_k| ≤ max |Y_k(v)| ≤ S: a point of the arm), and
+
+        ρ_k = (max_v |Y_k(v) − c_k| + ρ_{k+1})·(1 + 2⁻³⁰) + m1 + TINY   (ρ_n = 0),
+
+    then x_k = G_k·c_k.  Why the tool point lies within ρ_k of F_k·c_k, F_k joint k's
+    exact frame and c_k the float vector taken as exact: the tool point is
+    F_k·M_k(v)·G_{k+1}·τ with τ within ρ_{k+1} of c_{k+1} (induction; M and G are
+    exact rigid motions, so distances are kept), hence within ρ_{k+1} of
+    F_k·Y_k(v)_exact, and |Y_k(v)_exact − c_k| ≤ |Y_k(v) − c_k| + |Y_k(v) − Y_k(v)_exact|.
+    The last term is the error of a float point of the arm evaluated through the
+    float motions and fixed transforms from joint k to joint k+1: its rotations'
+    and origins' shares of E_R and E_T (``spatial_bounds.error_bounds``; over all the
+    joints these shares add up to at most E_R·S + E_T ≤ L), and the rounding of two
+    products on numbers ≤ 2s (≤ 48u·s).  Each ρ_k gets a whole m1 ≥ 16·L + 2¹⁶·u·s
+    (``spatial_float.margins``), which covers its joint's share many times over.
+    The rounding of the distances and sums (a few u relative) is inside the factor
+    1 + 2⁻³⁰, underflow inside TINY.  A value that is inf or NaN makes ρ_k NaN, and a
+    NaN bound drops nothing."""
     steps = world.arm.steps
     path: list[int] = []
     at = world.arm.links.index(world.arm.tip)
@@ -136,27 +176,31 @@ def _walk_plan(world: SpatialArmWorld) -> tuple[list[int], list[FloatArray], lis
     path.reverse()
     chain = [li for li in path if steps[li].column >= 0 and steps[li].motion != "none"]
     fixed: list[FloatArray] = []
-    lengths: list[float] = []  # translation lengths inside each G_k
     g = np.eye(4)
-    length = 0.0
     for li in path:
         g = g @ steps[li].origin
-        length += norm3(steps[li].origin[:3, 3])
         if li in chain:
             fixed.append(g)
-            lengths.append(length)
-            g, length = np.eye(4), 0.0
+            g = np.eye(4)
     fixed.append(g)
-    lengths.append(length)
     lat = world.lattice
-    slide = [max(abs(lo), abs(hi)) if steps[li].motion == "slide" else 0.0
-             for li, lo, hi in zip(chain, lat.lower, lat.upper, strict=True)]
-    tool = norm3(world.tool)
-    # an upper bound on the exact reach: the float lengths are within an ulp or two
-    # of the decimals' (and the sums round by (steps + 2)·u at most)
-    reach = [(sum(slide[k:]) + sum(lengths[k + 1:]) + tool) * (1.0 + 2.0 ** -30) + TINY
-             for k in range(len(chain))]
-    return chain, fixed, reach
+    n = len(chain)
+    with np.errstate(over="ignore", invalid="ignore"):  # inf, NaN: a NaN ball, kept
+        motions = [step_motions(steps[li], lat.lower[k] + np.arange(
+            lat.points[k], dtype=np.float64) * lat.steps_f[k]) for k, li in enumerate(chain)]
+        ahead: list[FloatArray] = [np.zeros((0, 3))] * n
+        centre: list[FloatArray] = [np.zeros(3)] * n
+        radius = [0.0] * (n + 1)
+        x = fixed[n][:3, :3] @ np.array(world.tool, dtype=np.float64) + fixed[n][:3, 3]
+        for k in range(n - 1, -1, -1):
+            m = motions[k]
+            y = m[:, :3, :3] @ x + m[:, :3, 3]
+            c = np.mean(y, axis=0)
+            far = float(np.max(np.sqrt(np.einsum("ni,ni->n", y - c, y - c))))
+            radius[k] = (far + radius[k + 1]) * (1.0 + 2.0 ** -30) + m1 + TINY
+            ahead[k], centre[k] = y, c
+            x = fixed[k][:3, :3] @ c + fixed[k][:3, 3]
+    return WalkPlan(chain, fixed, motions, ahead, centre, radius)
 
 
 @dataclass
@@ -164,11 +208,13 @@ class Nearest:
     """How near the tool point came to the object in a B_T walk (float64, for a
     message): ``examined`` full configurations were judged, the nearest at ``distance``;
     ``bound`` is a lower bound on the distance at the configurations pruned unseen
-    (inf when none was)."""
+    (inf when none was); ``tested``: the (prefix, value) candidates the walk measured
+    against the object before the last joint (a count for benchmarks)."""
 
     examined: int = 0
     distance: float = math.inf
     bound: float = math.inf
+    tested: int = 0
 
     def phrase(self) -> str:
         """What a refusal of an empty B_T says about how far off the object is."""
@@ -184,62 +230,70 @@ def grasp_targets(world: SpatialArmWorld, obj: tuple[float, float, float],
                   tolerance: float, near: Nearest | None = None) -> list[Point]:
     """Every lattice point that grasps ``obj``, in lexicographic order, found by
     walking joint prefixes and dropping those that cannot reach (docs/spatial.md,
-    "B_T without a full scan"): after joints 1…k are fixed, the origin of joint
-    k+1's frame is fixed and the tool point lies within R_k of it; a prefix is
-    dropped only when it is farther than R_k + tolerance by more than the float
-    margin.  The full points left are judged by :func:`grasps_from` (exactly).  ``near``,
-    if given, is told how near the tool point came (:class:`Nearest`)."""
+    "B_T without a full scan"): after joints 1…k are fixed, joint k+1's frame F is
+    fixed and the tool point lies in the ball (F·c, ρ) of :func:`walk_plan`; a prefix
+    is dropped only when |F·c − obj| > ρ + tolerance + m1.  The float point F·c is
+    F's float rotation and origin applied to c, a point of the arm (|c| ≤ S): within
+    L + a few u·s of the exact one (``spatial_float.margins``), and the distance's
+    rounding is a few u·s more (the object is in the scale), all under m1.  The full
+    points left are judged by :func:`grasps_from` (exactly), from tip poses formed as
+    before the balls (the same float products).  ``near``, if given, is told how
+    near the tool point came (:class:`Nearest`)."""
     near = Nearest() if near is None else near
-    chain, fixed, reach = _walk_plan(world)
-    lat = world.lattice
-    objv = np.array(obj, dtype=np.float64)
     m1 = grasp_margins(world, obj, tolerance)[0]
+    plan = walk_plan(world, m1)
+    objv = np.array(obj, dtype=np.float64)
     tol = float(tolerance)
     found: list[Point] = []
-    prefixes = np.zeros((1, 0), dtype=np.int64)
-    poses = np.eye(4)[None]
+    if not plan.chain:
+        return found
     with np.errstate(over="ignore", invalid="ignore"):  # inf, NaN: kept, judged exactly
-        motions = [step_motions(world.arm.steps[li], lat.lower[k] + np.arange(
-            lat.points[k], dtype=np.float64) * lat.steps_f[k])
-            for k, li in enumerate(chain)]
-        for rows, frames in _walk(0, prefixes, poses, chain, fixed, reach, motions, objv, tol,
-                                  m1, near):
+        root = plan.fixed[0][:3, :3] @ plan.centre[0] + plan.fixed[0][:3, 3]
+        gap0 = float(np.sqrt(np.sum((root - objv) ** 2)))
+        if gap0 > plan.radius[0] + tol + m1:
+            near.bound = min(near.bound, gap0 - plan.radius[0])
+            return found
+        for rows, frames in _walk(0, np.zeros((1, 0), dtype=np.int64), plan.fixed[0][None],
+                                  plan, objv, tol, m1, near):
             tool = frames[:, :3, :3] @ np.array(world.tool) + frames[:, :3, 3]
             if len(rows):
                 gap = np.sqrt(np.einsum("ni,ni->n", tool - objv, tool - objv))
                 near.examined += len(rows)
                 near.distance = min(near.distance, float(np.nanmin(gap, initial=math.inf)))
             ok = grasps_from(world, rows, tool, obj, tolerance)
-            found.extend(tuple(int(v) for v in r) for r in rows[ok])
+            found.extend(map(tuple, rows[ok].tolist()))
     return found
 
 
-def _walk(k: int, prefixes: IntArray, poses: FloatArray, chain: list[int],
-          fixed: list[FloatArray], reach: list[float], motions: list[FloatArray],
-          obj: FloatArray, tol: float, m1: float,
-          near: Nearest) -> Iterator[tuple[IntArray, FloatArray]]:
-    """Yield (full index rows, tip poses) in lexicographic order."""
-    n = len(chain)
-    frames = poses @ fixed[k]
-    if k == n:
-        yield prefixes, frames
-        return
-    w = frames[:, :3, 3] - obj
-    # dropped only when farther than R_k + tol by the length margin m1: the frame
-    # origin is within m1/16 of the exact one; NaN or inf keeps the prefix
-    bound = reach[k] + tol + m1
-    with np.errstate(over="ignore", invalid="ignore"):
-        d2 = np.einsum("ni,ni->n", w, w)
-        keep = ~(d2 > bound * bound)
-        if not keep.all():
-            near.bound = min(near.bound, float(np.min(np.sqrt(d2[~keep]))) - reach[k])
-    prefixes, frames = prefixes[keep], frames[keep]
-    p = len(motions[k])
+def _walk(k: int, prefixes: IntArray, frames: FloatArray, plan: WalkPlan, obj: FloatArray,
+          tol: float, m1: float, near: Nearest) -> Iterator[tuple[IntArray, FloatArray]]:
+    """Yield (full index rows, tip poses) in lexicographic order; ``frames`` are joint
+    k's frames (before its motion) at the kept ``prefixes`` of joints 0 … k−1.  Each
+    value v of joint k is kept when |F·Y_k(v) − obj| ≤ ρ_{k+1} + tol + m1 (NaN kept),
+    and only the kept children's frames are formed."""
+    n = len(plan.chain)
+    mk = plan.motions[k]
+    p = len(mk)
     step = max(1, WALK_CHUNK // p)
+    values = np.arange(p, dtype=np.int64)
     for start in range(0, len(prefixes), step):
         pre, fr = prefixes[start:start + step], frames[start:start + step]
-        moved = (fr[:, None] @ motions[k][None]).reshape(-1, 4, 4)
-        rows = np.concatenate([np.repeat(pre, p, axis=0),
-                               np.tile(np.arange(p, dtype=np.int64), len(pre))[:, None]],
-                              axis=1)
-        yield from _walk(k + 1, rows, moved, chain, fixed, reach, motions, obj, tol, m1, near)
+        if k == n - 1:
+            rows = np.concatenate([np.repeat(pre, p, axis=0),
+                                   np.tile(values, len(pre))[:, None]], axis=1)
+            poses = (fr[:, None] @ mk[None]).reshape(-1, 4, 4)
+            yield rows, poses @ plan.fixed[n]
+            continue
+        w = plan.ahead[k][None] @ fr[:, :3, :3].transpose(0, 2, 1) + (fr[:, None, :3, 3] - obj)
+        d2 = np.sum(w * w, axis=2)
+        bound = plan.radius[k + 1] + tol + m1
+        keep = ~(d2 > bound * bound)
+        near.tested += d2.size
+        if not keep.all():
+            near.bound = min(near.bound, float(np.min(np.sqrt(d2[~keep]))) - plan.radius[k + 1])
+        i, v = np.nonzero(keep)  # row-major: lexicographic order
+        if len(i) == 0:
+            continue
+        rows = np.concatenate([pre[i], v[:, None]], axis=1)
+        yield from _walk(k + 1, rows, (fr[i] @ mk[v]) @ plan.fixed[k + 1], plan, obj, tol,
+                         m1, near)
