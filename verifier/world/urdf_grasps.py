@@ -5,38 +5,59 @@ prefixes, the verifier's own (the producer walks with its own code).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from graspcert.verifier.lattice import Lattice
-from graspcert.verifier.world.common import Floats, IntRows, to_float
+from graspcert.verifier.world.common import TINY, Floats, IntRows, to_float
 from graspcert.verifier.world.urdf import SpatialWorld, Vec3
 from graspcert.verifier.world.urdf_reader import turns
 
 WALK_CHUNK = 1 << 15  # candidate points per block of the grasp walk
 
 
+def _balls(chain: list[tuple[Floats, Floats, str, Floats, Floats, Floats, Floats]],
+           values: list[Floats], m: float) -> tuple[list[Floats], list[float]]:
+    """The balls of the walk, from the tip back (docs/spatial.md, "B_T without a full
+    scan"): per chain joint j, ``ahead[j]``, the point the walk looks at from joint j's
+    child frame (the centre of joint j+1's ball; the tool point for the last joint;
+    ``ahead[n]``: c_0 in joint 0's parent frame),
+    and ``radius[j]`` = ρ_j (``radius[n]`` = 0): for every value of joints j … n−1 the
+    tool point lies within ρ_j of the centre c_j of joint j's ball, in joint j's frame
+    (before its motion).
 
+    With x the point ahead of joint j and Y(v) its place in joint j's frame after the
+    motion by each lattice value v (a turn about the unit axis, or a slide along it),
+    c_j is the mean of the Y(v) and
 
-def _reaches(world: SpatialWorld) -> list[float]:
-    """R_k per chain joint k (0-based: joints 0..k-1 fixed): the lengths of every
-    translation from joint k's frame to the tool point, plus the largest |value| of
-    every prismatic joint from k on (docs/spatial.md), rounded up."""
-    arm, lat = world.arm, world.lattice
-    out = [0.0] * lat.n
-    acc = float(np.linalg.norm(world.tool))
-    slides = 0.0
-    path = arm.path
-    for pos in range(len(path) - 1, 0, -1):
-        ex = arm.exact_links[path[pos]]
-        if ex.source >= 0:
-            j = ex.source
-            if ex.moves == "slide":
-                slides += max(abs(lat.lower[j]), abs(lat.upper[j]))
-            out[j] = (acc + slides) * (1 + 1e-12)
-        acc += math.hypot(*(float(x) for x in ex.xyz))
-    return out
+        ρ_j = (max_v |Y(v) − c_j| + ρ_{j+1})·(1 + 2⁻³⁰) + m + TINY.
+
+    Why: the tool point is M_j(v)·G_j·τ with τ within ρ_{j+1} of c_{j+1} (induction;
+    the exact motions are rigid), so within ρ_{j+1} of the exact Y(v), and the float
+    Y(v) is within the float error of a point of the arm formed through these
+    factors (verifier.world.urdf_bound, facts 4 and 7: below the world's bound E,
+    summed over all j too; |c_j| ≤ max |Y(v)|, a mean) of the exact one; ``m`` (the
+    grasp margin, at least 4 E) covers it at every joint, the factor 1 + 2⁻³⁰ the
+    rounding of the norms and sums, TINY underflow.  A value that is inf or NaN
+    makes ρ_j NaN, which drops nothing."""
+    n = len(chain)
+    ahead: list[Floats] = [np.zeros(3)] * n
+    radius = [0.0] * (n + 1)
+    x = chain[n - 1][6]
+    with np.errstate(all="ignore"):
+        for j in range(n - 1, -1, -1):
+            o_rot, o_pos, moves, u, _, _, _ = chain[j]
+            ahead[j] = x
+            if moves == "turn":
+                y = turns(u, values[j]) @ x
+            else:
+                y = x[None, :] + values[j][:, None] * u[None, :]
+            c = np.mean(y, axis=0)
+            far = float(np.max(np.linalg.norm(y - c, axis=1)))
+            radius[j] = (far + radius[j + 1]) * (1.0 + 2.0 ** -30) + m + TINY
+            x = o_rot @ c + o_pos  # c_j in joint j's parent frame
+            if j > 0:
+                x = chain[j - 1][4] @ x + chain[j - 1][5]
+    return [*ahead, x], radius
 
 
 def _compose(a: tuple[Floats, Floats], rot: Floats, pos: Floats) -> tuple[Floats, Floats]:
@@ -87,24 +108,28 @@ def _child(rot: Floats, pos: Floats, moves: str, u: Floats,
     return rot, pos + v[:, None] * (rot @ u)
 
 
-def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
-               tol: float) -> tuple[IntRows, IntRows]:
+def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
+               tally: dict[str, int] | None = None) -> tuple[IntRows, IntRows]:
     """B_T by the pruned prefix walk (docs/spatial.md, "B_T without a full scan").
 
     Returns the flat row-major codes, increasing, of the configurations whose tool
     point is within ``tol`` of ``obj`` exactly, and of those possibly within it (the
-    same plus any undecided).  With joints 0..j-1 fixed, the origin P of joint j's
-    frame is fixed; a prefix is dropped when |P - obj| > R_j + tol + the grasp margin
-    (the float error of P and of the distance).  The walk computes P for every value
+    same plus any undecided).  With joints 0..j-1 fixed, joint j's frame F is fixed,
+    and the tool point lies within ρ_j of F·c_j for every value of the joints from j
+    on (:func:`_balls`); the prefix is dropped when |P - obj| > ρ_j + tol + the grasp
+    margin, P the float F·c_j (the margin: P's float error, below E as for any point
+    the walk forms, verifier.world.urdf_bound fact 7, |c_j| being at most the reach
+    from joint j, and the distance's rounding).  The walk computes P for every value
     of the previous joint at once, as A + B cos v + C sin v (Rodrigues' formula on the
-    constant vector to P; a slide: A + v B), and builds full frames only for the
-    prefixes that survive; the last joint yields the tool points, judged as
+    constant vector to P, ``ahead``; a slide: A + v B), and builds full frames only for
+    the prefixes that survive; the last joint yields the tool points, judged as
     :meth:`SpatialWorld.grasp_verdicts` judges them.  Blocks of at most WALK_CHUNK
     candidates are walked depth first (each joint gathers the prefixes offered to it
     into such blocks before expanding them), so memory stays bounded and the codes
-    come out in lexicographic order.
+    come out in lexicographic order.  ``tally``, if given, counts the (prefix,
+    value) candidates measured before the last joint (``candidates``) and the full
+    configurations judged (``full``), for benchmarks.
     """
-    reach = _reaches(world)
     m = world.grasp_margin(obj, tol)
     target = np.array(obj, dtype=np.float64)
     n = lattice.n
@@ -117,10 +142,13 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
                   * to_float(lattice.steps[j]) for j in range(n)]
         trig = [(np.cos(v), np.sin(v)) for v in values]
     head, chain = _chain(world)
+    ahead, radius = _balls(chain, values, m)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
 
     def finish(points: Floats, codes: IntRows) -> None:
+        if tally is not None:
+            tally["full"] = tally.get("full", 0) + len(codes)
         gaps = np.linalg.norm(points - target, axis=1)
         yes = gaps <= tol - m
         near = ~yes & ~(gaps > tol + m)  # NaN: near
@@ -156,7 +184,8 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
 
     def walk(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
         """Rows: the frames of joint j's parent; P_j was kept by the caller."""
-        o_rot, o_pos, moves, u, g_rot, g_pos, nxt = chain[j]
+        o_rot, o_pos, moves, u, g_rot, g_pos, _ = chain[j]
+        nxt = ahead[j]
         jr = rot @ o_rot  # joint j's frame
         jp = pos + rot @ o_pos
         if moves == "turn":
@@ -177,15 +206,19 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3,
             finish(pts.reshape(-1, 3), sub.ravel())
             return
         with np.errstate(invalid="ignore"):
-            keep = ~(np.linalg.norm(pts - target, axis=2) > reach[j + 1] + tol + m)
+            keep = ~(np.linalg.norm(pts - target, axis=2) > radius[j + 1] + tol + m)
+        if tally is not None:
+            tally["candidates"] = tally.get("candidates", 0) + keep.size
         r, k = np.nonzero(keep)
         if len(r) == 0:
             return
         nr, npos = _child(jr[r], jp[r], moves, u, values[j][k])
         offer(j + 1, nr @ g_rot, npos + nr @ g_pos, sub[r, k])
 
-    p0 = head[1] + head[0] @ chain[0][1]
-    if np.linalg.norm(p0 - target) > reach[0] + tol + m and np.isfinite(p0).all():
+    with np.errstate(all="ignore"):  # inf or NaN: kept
+        p0 = head[1] + head[0] @ ahead[n]
+        out_of_reach = bool(np.linalg.norm(p0 - target) > radius[0] + tol + m)
+    if out_of_reach and np.isfinite(p0).all():
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty
     offer(0, head[0][None, :, :], head[1][None, :], np.zeros(1, dtype=np.int64))
