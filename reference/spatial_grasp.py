@@ -8,9 +8,10 @@ doubling to 16384; then Fractions when the tool point is rational; else
 :class:`graspcert.reference.exact_trig.UndecidedSign`.
 
 B_T of an object target (:func:`grasp_targets`) is found without a full scan ("B_T
-without a full scan"): after joints 1…k are fixed the tool point lies within a
-reach R_k of joint k+1's frame origin, so a prefix farther than R_k + tolerance (by
-the margin m1) is dropped with everything below it.
+without a full scan"): after joints 1…k are fixed the tool point lies in a ball
+(F·c, ρ) fixed to joint k+1's frame F (:func:`walk_plan`, computed once from the tip
+back), so a prefix whose ball is farther than tolerance from the object (by the
+margin m1) is dropped with everything below it.
 
 Each function takes the world (:class:`graspcert.reference.spatial.SpatialArmWorld`), whose
 counters ``exact_grasps`` and ``exact_checks`` it advances.
