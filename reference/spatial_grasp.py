@@ -234,9 +234,12 @@ def grasp_targets(world: SpatialArmWorld, obj: tuple[float, float, float],
     "B_T without a full scan"): after joints 1…k are fixed, joint k+1's frame F is
     fixed and the tool point lies in the ball (F·c, ρ) of :func:`walk_plan`; a prefix
     is dropped only when |F·c − obj| > ρ + tolerance + m1.  The float point F·c is
-    F's float rotation and origin applied to c, a point of the arm (|c| ≤ S): within
-    L + a few u·s of the exact one (``spatial_float.margins``), and the distance's
-    rounding is a few u·s more (the object is in the scale), all under m1.  The full
+    formed as the parent joint's float frame applied to the float M(v)·G·c (the table
+    ``ahead``): a point of the arm (|c| ≤ S) carried through float rotations and
+    origins whose errors add up to at most those of a walk frame (E_R, E_T), so
+    within L + a few u·s of the exact one (``spatial_float.margins``), and the
+    distance's rounding is a few u·s more (the object is in the scale), all under
+    m1.  The full
     points left are judged by :func:`grasps_from` (exactly), from tip poses formed as
     before the balls (the same float products).  ``near``, if given, is told how
     near the tool point came (:class:`Nearest`)."""
@@ -246,16 +249,18 @@ def grasp_targets(world: SpatialArmWorld, obj: tuple[float, float, float],
     objv = np.array(obj, dtype=np.float64)
     tol = float(tolerance)
     found: list[Point] = []
-    if not plan.chain:
-        return found
     with np.errstate(over="ignore", invalid="ignore"):  # inf, NaN: kept, judged exactly
-        root = plan.fixed[0][:3, :3] @ plan.centre[0] + plan.fixed[0][:3, 3]
-        gap0 = float(np.sqrt(np.sum((root - objv) ** 2)))
-        if gap0 > plan.radius[0] + tol + m1:
-            near.bound = min(near.bound, gap0 - plan.radius[0])
-            return found
-        for rows, frames in _walk(0, np.zeros((1, 0), dtype=np.int64), plan.fixed[0][None],
-                                  plan, objv, tol, m1, near):
+        empty = np.zeros((1, 0), dtype=np.int64)
+        if plan.chain:
+            root = plan.fixed[0][:3, :3] @ plan.centre[0] + plan.fixed[0][:3, 3]
+            gap0 = float(np.sqrt(np.sum((root - objv) ** 2)))
+            if gap0 > plan.radius[0] + tol + m1:
+                near.bound = min(near.bound, gap0 - plan.radius[0])
+                return found
+            walked = _walk(0, empty, plan.fixed[0][None], plan, objv, tol, m1, near)
+        else:  # no chain joint: the one configuration
+            walked = iter([(empty, plan.fixed[0][None])])
+        for rows, frames in walked:
             tool = frames[:, :3, :3] @ np.array(world.tool) + frames[:, :3, 3]
             if len(rows):
                 gap = np.sqrt(np.einsum("ni,ni->n", tool - objv, tool - objv))
