@@ -39,7 +39,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
-from graspcert.verifier.lattice import Ball, Centres, Codes, IntRows, Lattice, Point
+from graspcert.verifier.lattice import Ball, Centres, Codes, Lattice, Point
 from graspcert.verifier.records import Header, event_points
 from graspcert.verifier.text import fmt, more
 
@@ -160,7 +160,6 @@ class State:
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
     _moves: list[Point] | None = None
-    _move_rows: IntRows | None = None
 
     @property
     def moves(self) -> list[Point]:
@@ -168,13 +167,6 @@ class State:
         if self._moves is None:
             self._moves = self.lat.moves()
         return self._moves
-
-    @property
-    def move_rows(self) -> IntRows:
-        """The adjacency moves as integer rows (made on first use)."""
-        if self._move_rows is None:
-            self._move_rows = self.codes.rows(self.moves)
-        return self._move_rows
 
 
 def start(hdr: Header) -> State:
@@ -238,7 +230,9 @@ def check_sensor(st: State, ev: Event) -> Iterator[Bad]:
     if at != st.position:
         yield Bad("sensor", seq, f"sensor call at {fmt(at)} but the robot is at "
                   f"{fmt(st.position)}", at, "at-robot")
-    out = [q for q in ev["forbidden"] if tuple(map(operator.sub, q, at)) not in st.stencil]
+    out = st.codes.beyond_ball(at, ev["forbidden"]) if st.lat.inside(at) else None
+    if out is None:
+        out = [q for q in ev["forbidden"] if tuple(map(operator.sub, q, at)) not in st.stencil]
     if out:
         yield Bad("sensor", seq, f"Q({fmt(at)}) holds {fmt(out[0])}, outside Y({fmt(at)}) "
                   f"(the sensor ball){more(len(out))}", out[0], "q-in-y")
@@ -481,14 +475,9 @@ def check_certificate(st: State, ev: Event) -> Iterator[Bad]:
     if outer in sset:
         yield Bad("certificate", seq, f"the certificate holds both endpoints ({fmt(inner)} "
                   f"and {fmt(outer)})", outer, "one-endpoint")
-    codes, inside = st.codes, s
-    rows = codes.inside_rows(s)
-    if rows is None:  # points outside X: invariant 2 reports them
-        inside = [p for p in s if st.lat.inside(p)]
-        rows = codes.rows(inside)
-    leak = codes.first_leak(rows, list(st.known), st.move_rows)
-    if leak is not None:
-        p, nb = inside[leak[0]], tuple(map(operator.add, inside[leak[0]], st.moves[leak[1]]))
+    leak = st.codes.first_leak(st.codes.in_x(s), list(st.known), st.codes.move_rows())
+    if leak is not None:  # (points outside X are invariant 2's)
+        p, nb = leak
         yield Bad("certificate", seq, f"the certificate leaks: {fmt(p)} has the "
                   f"neighbour {fmt(nb)}, which is neither in it nor known forbidden",
                   nb, "closed")

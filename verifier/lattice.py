@@ -309,6 +309,13 @@ class Codes:
             self.stencil = self.rows([d for d in stencil if all(
                 -p < k < p for k, p in zip(d, lattice.points, strict=True))])
         self._last_ball: tuple[Point, IntRows] | None = None
+        self._moves: IntRows | None = None
+
+    def move_rows(self) -> IntRows:
+        """The adjacency moves as rows (made on first use: 3^n - 1 of them for full)."""
+        if self._moves is None:
+            self._moves = self.rows(self.lattice.moves())
+        return self._moves
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
         return np.array(pts, dtype=np.int64).reshape(-1, self.n)
@@ -320,6 +327,16 @@ class Codes:
         except OverflowError:  # beyond int64, so outside X
             return None
         return rows if bool(self.inside(rows).all()) else None
+
+    def beyond_ball(self, c: Point, pts: Sequence[Point]) -> list[Point] | None:
+        """The points of ``pts`` outside Y(c) for c in X, in order; None (undecided here)
+        unless every point lies in X.  Y(c)'s codes increase (the stencil is listed in
+        lexicographic order, and so are the points of X by code)."""
+        rows = self.inside_rows(pts) if len(pts) > 4 else None
+        if rows is None:
+            return None
+        ok = among(self.codes(rows), self.codes(self.ball(c)))
+        return [pts[i] for i in np.flatnonzero(~ok).tolist()]
 
     def in_x(self, pts: Sequence[Point]) -> Sequence[Point]:
         """The points of ``pts`` that lie in X, in order (``pts`` itself when all do)."""
@@ -336,10 +353,11 @@ class Codes:
         out: IntRows = np.unique(self.codes(rows[self.inside(rows)]))
         return out
 
-    def first_leak(self, rows: IntRows, also: Sequence[Point],
-                   moves: IntRows) -> tuple[int, int] | None:
-        """(i, j): the first neighbour ``rows[i] + moves[j]`` (rows in order, then moves)
-        that lies in X and is neither a row nor a point of ``also``, if any."""
+    def first_leak(self, pts: Sequence[Point], also: Sequence[Point],
+                   moves: IntRows) -> tuple[Point, Point] | None:
+        """(p, p + m): the first neighbour (points in order, then moves) of a point of
+        ``pts`` (points of X) that lies in X and is neither in ``pts`` nor in ``also``."""
+        rows = self.rows(pts)
         keep = np.union1d(self.codes(rows), self.sorted_codes(also))
         step = max(1, self.BLOCK // max(1, len(moves)))
         for lo in range(0, len(rows), step):
@@ -348,7 +366,7 @@ class Codes:
             bad = ok & ~among(np.where(ok, nb @ self.strides, 0), keep)
             if bad.any():
                 i, j = divmod(int(np.argmax(bad)), len(moves))
-                return lo + i, j
+                return pts[lo + i], tuple((rows[lo + i] + moves[j]).tolist())
         return None
 
     def code(self, p: Point) -> int:
