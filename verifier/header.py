@@ -68,8 +68,7 @@ def check_stencil(st: State) -> Iterator[Bad]:
     move is in Y (``stencil-moves``).
     """
     hdr, ball = st.hdr, st.ball
-    rows = np.array(hdr.stencil, dtype=np.int64).reshape(-1, st.lat.n) if all(
-        abs(k) <= e for d in hdr.stencil for k, e in zip(d, ball.extent, strict=True)) else None
+    rows = ball.within_extent(hdr.stencil)
     outside = ([d for d in hdr.stencil if not ball.contains(d)] if rows is None else
                [hdr.stencil[i] for i in np.flatnonzero(~ball.holds(rows)).tolist()])
     if outside:

@@ -144,6 +144,15 @@ class Ball:
         r2 = self.radius * self.radius
         return sum((x * s) ** 2 for x, s in zip(d, self.scale, strict=True)) <= r2
 
+    def within_extent(self, offsets: Sequence[Point]) -> IntRows | None:
+        """The offsets as rows when every |d_i| <= extent_i, else None."""
+        try:
+            d = np.array(offsets, dtype=np.int64).reshape(-1, len(self.scale))
+        except OverflowError:  # beyond int64: beyond the extent
+            return None
+        ext = np.array(self.extent, dtype=np.int64)
+        return d if bool(((d >= -ext) & (d <= ext)).all()) else None
+
     def holds(self, d: IntRows) -> npt.NDArray[np.bool_]:
         """Which offset rows lie in the ball, exactly.
 
@@ -379,6 +388,11 @@ class Codes:
     def inside(self, rows: IntRows) -> npt.NDArray[np.bool_]:
         out: npt.NDArray[np.bool_] = np.all((rows >= 0) & (rows < self.dims), axis=-1)
         return out
+
+    def points(self, codes: IntRows) -> list[Point]:
+        """The points of codes of X, in order."""
+        rows = (codes[:, None] // self.strides[None, :]) % self.dims[None, :]
+        return [tuple(r) for r in rows.tolist()]
 
     def point(self, code: int) -> Point:
         return tuple(int(x) for x in (code // self.strides) % self.dims)

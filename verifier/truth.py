@@ -182,7 +182,7 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
     have = st.codes.codes(st.codes.rows(inside))
 
     def not_in_bt(codes: IntRows) -> list[Point]:
-        return [st.codes.point(int(c)) for c in codes[~np.isin(codes, have)]]
+        return st.codes.points(codes[~np.isin(codes, have)])
 
     m = hdr.max_targets
     if m is None or len(maybe) <= m:
