@@ -3,10 +3,11 @@
     python benchmarks/verify_bench.py                  # table on stdout, results file
     python benchmarks/verify_bench.py --events 200000  # a smaller synthetic trace
 
-Part 1, per built-in scenario (in this process): the reference's time from scenario
-to trace (loading the scenario, which forms B_T, and the run writing its trace), the
-verify time of that trace with and without ground truth, and their ratios (the aim
-is <= 0.3); best of ``--repeat`` runs each.
+Part 1, per built-in scenario and slab scene of ``benchmarks/scenes/`` (in this
+process): the reference's time from scenario to trace (loading the scenario, which
+forms B_T, and the run writing its trace), the verify time of that trace with and
+without ground truth, and their ratios (the aim is <= 0.5); best of ``--repeat``
+runs each (one for slab-giga).
 
 Part 2: a synthetic trace of ``--events`` events (default 10^6) that the verifier
 must ACCEPT: a cspace lattice of two rows, y = 0 free and y = 1 a box obstacle
@@ -98,19 +99,25 @@ def synthetic_trace(path: Path, events: int) -> int:
     return seq
 
 
+SLABS = ("slab-one-step", "slab-wide-sensor", "slab-giga")  # benchmarks/scenes/
+
+
 def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
     rows = []
-    for name in scenarios.names():
+    scenes = [(name, name) for name in scenarios.names()] + [
+        (name, str(ROOT / "benchmarks" / "scenes" / f"{name}.toml")) for name in SLABS]
+    for name, source in scenes:
         trace = folder / f"{name}.jsonl"
-        reps = 1 if name == "six-joint-giga" else repeat
+        reps = 1 if name == "slab-giga" else repeat
         # the producer's whole job, scenario to trace: loading forms B_T (for an object,
-        # by a scan of X), which the verifier's ground truth re-derives from the header
-        t_run = best(lambda name=name, trace=trace:
-                     graspcert.run(graspcert.load_scenario(name), trace), reps)
+        # by a pruned walk of X), which the verifier's ground truth re-derives
+        graspcert.run(graspcert.load_scenario(source), trace)  # imports paid before timing
+        t_run = best(lambda source=source, trace=trace:
+                     graspcert.run(graspcert.load_scenario(source), trace), reps)
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
-        t_ver = best(lambda trace=trace: verifier.check(trace), repeat)
-        t_loc = best(lambda trace=trace: verifier.check(trace, world=False), repeat)
+        t_ver = best(lambda trace=trace: verifier.check(trace), reps)
+        t_loc = best(lambda trace=trace: verifier.check(trace, world=False), reps)
         rows.append({"scenario": name, "events": report.events, "run_s": t_run,
                      "verify_s": t_ver, "ratio": t_ver / t_run,
                      "local_s": t_loc, "local_ratio": t_loc / t_run})
@@ -178,8 +185,10 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "B_T, for an object by scanning X) and the run writing its trace; verify = "
         "`verifier.check` of that trace "
         "with ground truth (CPU seconds, `time.process_time`, the least of several runs, "
-        "producer and verifier side by side in one process; the aim is a ratio <= 0.3); "
-        "local = the same with `world=False` (`--no-world`): invariants 1-10 only, without "
+        "producer and verifier side by side in one process, imports paid before; the "
+        "aim, issue 21, is a ratio <= 0.5 everywhere); the slab scenes are "
+        "benchmarks/scenes/; local = the same with `world=False` (`--no-world`): "
+        "invariants 1-10 only, without "
         "re-evaluating the world at every sensed point.",
         "",
         "| scenario | events | run CPU (s) | verify CPU (s) | verify / run | local CPU (s) "

@@ -12,7 +12,8 @@ from tests.support import ROOT
 from tests.support.trusted import closure, lines
 
 PAGE = ROOT / "docs" / "trusted-base.md"
-KERNEL_LIMIT = 1500  # lines: the kernel's closure stays about this small
+KERNEL_LIMIT = 1600  # lines: the kernel's closure stays about this small (1445 before the
+# batch checks of issue 21: the closed certificate, the ball by outward neighbours, marks)
 RINGS = {"kernel": "The kernel", "driver": "The driver and the header checks",
          "ground truth": "Ground truth"}
 

@@ -174,7 +174,7 @@ def start(hdr: Header) -> State:
     lat = hdr.lattice
     ball, stencil, codes = Ball.of(lat, hdr.radius), frozenset(hdr.stencil), Codes(lat,
                                                                                      hdr.stencil)
-    return State(hdr, lat, ball, stencil, codes, Centres(lat, ball, codes, stencil, hdr.radius),
+    return State(hdr, lat, ball, stencil, codes, Centres(lat, ball, codes, stencil),
                  position=hdr.q0, visited={hdr.q0}, targets=Targets(hdr.targets))
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import itertools
 import math
 import operator
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -105,13 +105,6 @@ class Lattice:
             return out
         return [m for m in itertools.product((-1, 0, 1), repeat=self.n) if any(m)]
 
-    def neighbours(self, p: Point, moves: Sequence[Point]) -> Iterator[Point]:
-        """The lattice neighbours of p that lie in X."""
-        for m in moves:
-            q = tuple(a + b for a, b in zip(p, m, strict=True))
-            if self.inside(q):
-                yield q
-
     def value(self, axis: int, k: int) -> Fraction:
         """The exact joint value of index k on one axis."""
         return exact(self.lower[axis]) + k * self.steps[axis]
@@ -180,105 +173,42 @@ class Ball:
         return out
 
     def gap(self, offsets: Sequence[Point]) -> Point | None:
-        """An offset of the ball missing from ``offsets`` (all of which lie in the ball),
-        or None when they are the whole ball: a local check, no enumeration.
+        """An offset of the ball missing from ``offsets`` (all in the ball), or None when
+        they are the whole ball: a local check, no enumeration.
 
-        The whole ball holds 0 and, with a point d, every point nearer 0 on each axis.
-        So a subset S holding 0 is the whole ball iff every outward neighbour of a point
-        of S (one axis one step away from 0; both ways where d_i = 0) that lies in the
-        ball is in S: a ball point t is reached from 0 by outward steps through points
-        no farther out than t on any axis, hence inside the ball, hence in S.
-        Membership is by integer codes in the box of the ball's reach; where that box
-        passes 2^62 points the ball is counted instead (:meth:`count`).
+        The ball holds 0 and, with d, every point nearer 0 on an axis; so a set S with 0
+        is the whole ball iff every outward neighbour (one axis one step away from 0,
+        both ways where d_i = 0) of a point of S that lies in the ball is in S: a ball
+        point t is reached from 0 by outward steps through points no farther out than
+        t on any axis, all in the ball.  Membership: codes in the box of the reach, or
+        tuples where that box passes 2^62 points.
         """
-        n = len(self.scale)
-        if not offsets or (0,) * n not in set(offsets):
+        n, have = len(self.scale), set(offsets)
+        if (0,) * n not in have:
             return (0,) * n
         reach = np.array(self.reach(), dtype=np.int64)
-        if math.prod(2 * int(r) + 1 for r in reach) >= 1 << 62 or len(set(offsets)) != len(
-                offsets):
-            if self.count(len(offsets)) == len(offsets):
-                return None
-            return self.first_missing(set(offsets), len(offsets) + 1)
-        side = 2 * reach + 1
-        strides = np.array([math.prod(side[k + 1:].tolist()) for k in range(n)], dtype=np.int64)
         d = np.array(offsets, dtype=np.int64).reshape(-1, n)
-        have = np.unique((d + reach) @ strides)
-        eye = np.eye(n, dtype=np.int64)
+        side = (2 * reach + 1).tolist()
+        small = math.prod(side) < 1 << 62
+        strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,
+                           dtype=np.int64)
+        keep = np.unique((d + reach) @ strides)
         for k in range(n):
             for sign in (-1, 1):
-                go = d[(d[:, k] * sign >= 0)] + sign * eye[k]  # outward on axis k
-                go = go[np.abs(go[:, k]) <= reach[k]]  # beyond the reach: not in the ball
-                miss = go[~among((go + reach) @ strides, have)]
-                if len(miss):
-                    inb = self.holds(miss)
-                    if inb.any():
-                        return tuple(miss[int(np.argmax(inb))].tolist())
+                go = d[d[:, k] * sign >= 0]
+                go[:, k] += sign  # outward on axis k; beyond the reach is beyond the ball
+                go = go[np.abs(go[:, k]) <= reach[k]]
+                miss = go[~among((go + reach) @ strides, keep) if small else np.array(
+                    [tuple(g) not in have for g in go.tolist()], dtype=bool)]
+                inb = self.holds(miss)
+                if inb.any():
+                    return tuple(miss[int(np.argmax(inb))].tolist())
         return None
 
     def reach(self) -> tuple[int, ...]:
         """The largest |d_i| of an offset in the ball, per axis."""
         return tuple(min(self.radius // s, e) for s, e in zip(self.scale, self.extent,
                                                               strict=True))
-
-    def _top(self, room: int, axis: int) -> int:
-        """The largest x >= 0 with (x * scale)^2 <= room on this axis (within the extent)."""
-        s = self.scale[axis]
-        return min(math.isqrt(room // (s * s)), self.extent[axis])
-
-    def _prefixes(self) -> Iterator[tuple[int, Point]]:
-        """(partial sum, offset) over the first n-1 axes, lazily, in lexicographic order.
-
-        Every prefix extends to at least one offset (last coordinate 0), so a caller that
-        stops after ``limit`` offsets has looked at no more than ``limit`` prefixes: the
-        limit is checked inside the loops, never after a whole axis was enumerated.
-        """
-        r2 = self.radius * self.radius
-        last = len(self.scale) - 1
-
-        def grow(axis: int, acc: int, pre: Point) -> Iterator[tuple[int, Point]]:
-            if axis == last:
-                yield acc, pre
-                return
-            s = self.scale[axis]
-            top = self._top(r2 - acc, axis)
-            for x in range(-top, top + 1):
-                yield from grow(axis + 1, acc + (x * s) ** 2, (*pre, x))
-
-        return grow(0, 0, ())
-
-    def count(self, limit: int) -> int | None:
-        """Number of offsets in the ball, or None if it exceeds ``limit``.
-
-        Time O(min(count, limit) * n): an axis whose own line through 0 (2 reach + 1
-        offsets, all in the ball) already exceeds the limit answers at once.
-        """
-        if any(2 * r + 1 > limit for r in self.reach()):
-            return None
-        r2 = self.radius * self.radius
-        last = len(self.scale) - 1
-        total = 0
-        for acc, _ in self._prefixes():
-            total += 2 * self._top(r2 - acc, last) + 1
-            if total > limit:
-                return None
-        return total
-
-    def first_missing(self, have: set[Point], limit: int) -> Point | None:
-        """An offset of the ball that is not in ``have`` (looking at most ``limit`` offsets)."""
-        r2 = self.radius * self.radius
-        last = len(self.scale) - 1
-        seen = 0
-        for acc, pre in self._prefixes():
-            top = self._top(r2 - acc, last)
-            for x in range(-top, top + 1):
-                d = (*pre, x)
-                if d not in have:
-                    return d
-                seen += 1
-                if seen >= limit:
-                    return None
-        return None
 
 
 def among(codes: IntRows, keep: IntRows) -> npt.NDArray[np.bool_]:
@@ -355,11 +285,7 @@ class Codes:
 
     def sorted_codes(self, pts: Sequence[Point]) -> IntRows:
         """The distinct codes, increasing, of the points of ``pts`` that lie in X."""
-        try:
-            rows = self.rows(pts)
-        except OverflowError:  # a forged point beyond int64: drop the outside ones first
-            rows = self.rows([p for p in pts if self.lattice.inside(p)])
-        out: IntRows = np.unique(self.codes(rows[self.inside(rows)]))
+        out: IntRows = np.unique(self.codes(self.rows(self.in_x(pts))))
         return out
 
     def first_leak(self, pts: Sequence[Point], also: Sequence[Point],
@@ -426,10 +352,9 @@ class Centres:
     MAX_MARKS = 1 << 26  # bytes; the pages of points never sensed are never touched
     ALLOWED, FORBIDDEN = 1, 2
 
-    def __init__(self, lattice: Lattice, ball: Ball, codes: Codes, stencil: frozenset[Point],
-                 radius: float) -> None:
+    def __init__(self, lattice: Lattice, ball: Ball, codes: Codes,
+                 stencil: frozenset[Point]) -> None:
         self.lattice, self.ball, self.codes, self.stencil = lattice, ball, codes, stencil
-        self.radius = radius
         self.seq: dict[Point, int] = {}  # centre -> seq of the first sensor call there
         self.order: list[Point] = []
         self.code_set: set[int] = set()

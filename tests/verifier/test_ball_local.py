@@ -35,11 +35,11 @@ def whole(ball: Ball) -> list[tuple[int, ...]]:
 
 @settings(max_examples=150, deadline=None)
 @given(balls(), st.data())
-def test_gap_finds_every_missing_offset(b: tuple[Lattice, Ball, float], data: st.DataObject) -> None:
+def test_gap_finds_every_missing_offset(b: tuple[Lattice, Ball, float],
+                                        data: st.DataObject) -> None:
     _, ball, _ = b
     full = whole(ball)
     assert ball.gap(full) is None
-    assert ball.count(len(full)) == len(full)
     drop = data.draw(st.sampled_from(full))
     rest = [d for d in full if d != drop]
     miss = ball.gap(rest)

@@ -38,8 +38,8 @@ def test_huge_sensor_ball_answers_quickly(tmp_path: Path) -> None:
     # and the ball itself answers within its limit
     lat = Lattice((0.0, 0.0), (float(big - 1),) * 2, (big, big), "axis")
     ball = Ball.of(lat, 1e12)
-    assert ball.count(5) is None
-    assert ball.first_missing({(0, 0)}, 6) is not None
+    assert ball.gap([(0, 0)]) is not None
+    assert ball.gap(hdr["stencil"] and [tuple(d) for d in hdr["stencil"]]) is not None
 
 
 def test_huge_stencil_offset_is_rejected_not_a_crash() -> None:
