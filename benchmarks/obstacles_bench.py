@@ -176,7 +176,7 @@ def broad_phase(on: bool) -> Iterator[None]:
     if on:
         yield
         return
-    from graspcert.reference import scenario_robots as rs
+    from graspcert.reference import scenario_urdf as rs
     from graspcert.reference.spatial import SpatialArmWorld
     from graspcert.verifier.world import urdf as vs
 

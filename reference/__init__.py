@@ -11,7 +11,8 @@ planar arm's exact geometry in :mod:`graspcert.reference.arm_geometry` and
 :mod:`graspcert.reference.algorithm` (the Algorithm, Algorithm 1, Procedure1, Procedure2).
 
 The ``urdf`` robot kind, a spatial arm read from URDF among boxes and spheres (docs/urdf.md,
-docs/spatial.md): :mod:`graspcert.reference.urdf` reads the file into the arm of
+docs/spatial.md), loaded only when a scenario has such a robot: its scenario keys are read
+by :mod:`graspcert.reference.scenario_urdf`; :mod:`graspcert.reference.urdf` reads the file into the arm of
 :mod:`graspcert.reference.urdf_arm` (the files a description names by URI are found by
 :mod:`graspcert.reference.uris`, mesh files read exactly by :mod:`graspcert.reference.meshes`);
 :mod:`graspcert.reference.spatial` is its world, with what it judges

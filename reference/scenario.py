@@ -18,7 +18,7 @@ import dataclasses
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -42,13 +42,9 @@ from graspcert.reference.scenario_robots import (
     MAX_FLAT,
     MIN_LINK,
     ROBOT_KINDS,
-    URDF_HEADER_KEYS,
-    URDF_KEYS,
-    UrdfRobot,
-    read_urdf_robot,
+    as_spatial,
     read_world,
 )
-from graspcert.reference.scenario_srdf import state_values
 from graspcert.reference.scenario_targets import (
     MAX_ENUMERATED,
     SNAP_TOLERANCE,
@@ -57,8 +53,11 @@ from graspcert.reference.scenario_targets import (
     subsample,
 )
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
-from graspcert.reference.spatial import Meeting, SpatialArmWorld
 from graspcert.traces.files import FileProblem, file_text
+
+if TYPE_CHECKING:  # a URDF arm's modules are imported only for a urdf scenario
+    from graspcert.reference.scenario_urdf import UrdfRobot
+    from graspcert.reference.spatial import Meeting
 
 __all__ = [
     "DEFAULT_PLANNER",
@@ -71,17 +70,13 @@ __all__ = [
     "SNAP_TOLERANCE",
     "STAGE_EVERY",
     "TARGET_ORDERS",
-    "URDF_HEADER_KEYS",
-    "URDF_KEYS",
     "Options",
     "Scenario",
     "ScenarioError",
     "Stage",
     "StartForbidden",
-    "UrdfRobot",
     "load",
     "parse",
-    "read_urdf_robot",
     "snap",
     "subsample",
 ]
@@ -195,10 +190,11 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
         what = "start.q: the start configuration" if state is None else (
             f"start.state: the start configuration {state!r}")
         head = f"{what} {list(q_vals)} is forbidden"
-        if not isinstance(world, SpatialArmWorld):
+        arm = as_spatial(world)
+        if arm is None:
             raise ScenarioError(head)
         own = [list(p) for p in data["robot"].get("allowed_pairs", [])]  # as written
-        raise StartForbidden(head, world.meetings(q0), own)
+        raise StartForbidden(head, arm.meetings(q0), own)
     on_stage("forming B_T")
     targets, tspec = read_targets(data, lattice, world)
     op = data.get("options", {})
@@ -241,6 +237,8 @@ def _read_start(data: dict[str, Any], lattice: Lattice, robot: UrdfRobot | None
     if robot is None or robot.srdf is None:
         raise ScenarioError("start.state: needs robot.srdf (the SRDF whose <group_state> "
                             "it names)")
+    from graspcert.reference.scenario_srdf import state_values  # a urdf robot's SRDF
+
     state = st["state"]
     q_vals = state_values(robot.srdf, state, robot.arm)
     try:

@@ -17,9 +17,8 @@ import numpy as np
 
 from graspcert.reference.lattice import Lattice, Point, exact
 from graspcert.reference.scenario_fields import ScenarioError, numbers, positive, require, table
+from graspcert.reference.scenario_robots import as_spatial
 from graspcert.reference.sensor import World
-from graspcert.reference.spatial import SpatialArmWorld
-from graspcert.reference.spatial_grasp import Nearest
 from graspcert.reference.world import PlanarArmWorld
 
 SNAP_TOLERANCE = 1e-6  # of a lattice step
@@ -109,12 +108,14 @@ def read_targets(
             seen.add(p)
             targets.append(p)
         spec["configurations"] = [list(numbers("", c)) for c in raw]
-    elif isinstance(world, SpatialArmWorld):
+    elif (arm := as_spatial(world)) is not None:
+        from graspcert.reference.spatial_grasp import Nearest  # a URDF arm's, loaded
+
         obj = numbers("targets.object", tg["object"], 3)
         tol = positive("targets.tolerance", require(tg, "tolerance", "targets"))
         # docs/spatial.md "B_T without a full scan": a pruned walk of the joint prefixes
         near = Nearest()
-        targets = list(world.grasp_targets((obj[0], obj[1], obj[2]), tol, near))
+        targets = list(arm.grasp_targets((obj[0], obj[1], obj[2]), tol, near))
         if not targets:
             raise ScenarioError(f"targets: the target list B_T is empty: no lattice "
                                 f"configuration puts the tool point within {tol:g} of "

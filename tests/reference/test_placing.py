@@ -177,6 +177,8 @@ def test_empty_b_t_says_how_near_the_tool_gets(obj: list[float], tol: float) -> 
         assert float(m.group(1)) >= true_min * (1 - 1e-3)
         assert int(m.group(2).replace(",", "")) >= 1
     else:  # every prefix dropped: a lower bound on every distance, above the tolerance
+        # (printed to 4 digits: the walk's balls drop a prefix as soon as it is out of
+        # reach, so the bound can round to the tolerance itself)
         b = re.search(r"stays at least ([0-9.e+-]+) m from the object", msg)
         assert b, msg
-        assert tol < float(b.group(1)) <= true_min * (1 + 1e-3)
+        assert tol <= float(b.group(1)) <= true_min * (1 + 1e-3)
