@@ -195,7 +195,8 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
         tr.grasp_extra = not_in_bt(maybe)
     elif len(sure) == len(maybe):
         want = subsample(sure.tolist(), m)
-        tr.left_by_max = not_in_bt(sure)
+        # the grasps left out matter only to the full-knowledge search (check_claim)
+        tr.left_by_max = not_in_bt(sure) if lat.size <= search.MAX_SEARCH else []
         if want != have.tolist():
             yield Bad("ground-truth", None, f"header.targets: not the subsample at ranks "
                       f"floor(i*N/m) of the object's {len(sure):,} grasps, m = max_targets = "

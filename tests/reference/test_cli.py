@@ -350,7 +350,8 @@ def test_start_up_stays_light(tmp_path: Path) -> None:
     """``graspcert --version`` and a small run import none of Rerun, the URDF reader,
     matplotlib, Dask, the verifier, the viewer or the campaigns (graspcert/cli/ imports
     them inside the commands that use them); ``--version`` not even a command's module,
-    numpy or flint (the parser imports each command's handler when it runs)."""
+    numpy or flint (the parser imports each command's handler when it runs); a planar
+    arm's run not the urdf kind's scenario keys, world or meshes."""
     heavy = ("rerun", "yourdfpy", "trimesh", "matplotlib", "dask", "distributed",
              "graspcert.verifier", "graspcert.viewer", "graspcert.campaigns")
     code = ("import sys\nfrom graspcert.cli import main\n"
@@ -366,8 +367,13 @@ def test_start_up_stays_light(tmp_path: Path) -> None:
             assert not [m for m in loaded if m.split(".")[0] in ("numpy", "flint", "networkx")
                         or m in ("graspcert.cli.runs", "graspcert.reference.algorithm",
                                  "graspcert.reference.scenario")], loaded
-        else:
+        else:  # a planar arm's run: none of the urdf kind's machinery either
             assert "graspcert.cli.runs" in loaded, r.stderr
+            urdf_kind = [m for m in loaded if m in (
+                "graspcert.reference.spatial", "graspcert.reference.urdf",
+                "graspcert.reference.scenario_urdf", "graspcert.reference.scenario_srdf",
+                "graspcert.reference.meshes", "graspcert.reference.spatial_bodies")]
+            assert not urdf_kind, urdf_kind
 
 
 class _Terminal(io.StringIO):
