@@ -41,6 +41,7 @@ from graspcert.verifier.world.spec import KINDS, WorldSpec
 from graspcert.verifier.world.urdf import SpatialWorld
 from graspcert.verifier.world.urdf_grasps import grasp_walk
 
+MAX_VERDICTS = 1 << 26  # lattice points: up to this, a byte per point holds its verdict
 Tally = tuple[Point, int | None, int]  # the first unsettled point, its seq (None: q0), count
 
 
@@ -73,6 +74,7 @@ class Truth:
     left_by_max: list[Point] = field(default_factory=list)  # targets max_targets left out
     unsure_targets: set[Point] = field(default_factory=set)  # targets whose grasp is undecided
     judged: dict[int, int] = field(default_factory=dict)  # point code -> verdict, once each
+    verdict_map: Verdicts | None = None  # verdict + 1 per point of a small X (0: not judged)
 
 
 def judge(tr: Truth, st: State, rows: IntRows) -> Verdicts:
@@ -80,21 +82,33 @@ def judge(tr: Truth, st: State, rows: IntRows) -> Verdicts:
 
     Obstacles are static (preliminary conditions 3-4), so a point's verdict never
     changes; the balls of nearby sensor calls overlap (two to four times over on the
-    built-ins), and the robot moves through points already sensed.  The geometry of an
-    arm is asked only about points not judged before (configuration space's boxes are
-    cheaper to test again than to look up).
+    built-ins), and the robot moves through points already sensed.  On a lattice of at
+    most MAX_VERDICTS points the verdicts are a byte per point (verdict + 1, 0 for not
+    yet judged; allocated zeroed, so only the pages of sensed points are touched); on a
+    larger one an arm's are kept by code (configuration space's boxes are cheaper to
+    test again than to look up one by one).  The geometry is asked only about points
+    not judged before.
     """
-    if isinstance(tr.world, gt.CSpaceWorld):  # a few box tests: cheaper than a lookup
+    codes = st.codes.codes(rows)
+    if st.lat.size <= MAX_VERDICTS:
+        if tr.verdict_map is None:
+            tr.verdict_map = np.zeros(st.lat.size, dtype=np.int8)
+        got = tr.verdict_map[codes]
+        new = np.flatnonzero(got == 0)
+        if len(new):
+            got[new] = tr.world.classify(rows[new]) + 1
+            tr.verdict_map[codes[new]] = got[new]
+        out: Verdicts = got - 1
+        return out
+    if isinstance(tr.world, gt.CSpaceWorld):
         return tr.world.classify(rows)
-    codes = st.codes.codes(rows).tolist()
-    memo = tr.judged
-    got = [memo.get(c, -1) for c in codes]
-    new = [i for i, v in enumerate(got) if v < 0]
-    if new:
-        fresh = tr.world.classify(rows[new]).tolist()
-        for i, v in zip(new, fresh, strict=True):
-            got[i] = memo[codes[i]] = v
-    return np.array(got, dtype=np.int8)
+    memo, keys = tr.judged, codes.tolist()
+    seen = [memo.get(c, -1) for c in keys]
+    todo = [i for i, v in enumerate(seen) if v < 0]
+    if todo:
+        for i, v in zip(todo, tr.world.classify(rows[todo]).tolist(), strict=True):
+            seen[i] = memo[keys[i]] = v
+    return np.array(seen, dtype=np.int8)
 
 
 def final_notes(tr: Truth) -> list[str]:
