@@ -625,7 +625,7 @@ def test_the_batched_float_pass_never_contradicts_the_single_one(p, kind) -> Non
     shape = spec.arm.bodies[0].mesh
     assert shape is not None
     many = batch_status(shape, rot[:, 0], cen[:, 0], int(w.kind[1]), data,
-                        float(w.radius[1]), slack)
+                        float(w.radius[1]), slack, w.scale)
     for n in range(41):
         core = (int(w.kind[1]), tuple(x[n] for x in data), float(w.radius[1]))
         one = float_plan(place(shape, rot[n, 0], cen[n, 0]), core, slack).status

@@ -82,6 +82,7 @@ from graspcert.verifier.world.urdf_mesh import (
     full_plan,
     place,
 )
+from graspcert.verifier.world.urdf_mesh_local import MeshIndex, meshes_apart
 from graspcert.verifier.world.urdf_numbers import (
     ZERO,
     angle_bits,
@@ -205,6 +206,7 @@ class SpatialWorld:
         self.psum = self.radius[self.pi] + self.radius[self.pj]
         self.code = 4 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
         self.meshes = [b.mesh for b in arm.bodies]  # a mesh primitive's shape, else None
+        self.index = [None if m is None else MeshIndex.of(m) for m in self.meshes]
         # the float pass's error bound (verifier.world.urdf_bound); off when none is given
         bound = float_bound(arm, lattice, self.q_tool,
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
@@ -299,13 +301,20 @@ class SpatialWorld:
         """The float pass's verdicts at rows ``ns`` of a pair whose core j is a mesh."""
         shape = self.meshes[j]
         assert shape is not None
-        if self.kind[i] == MESH:
-            return np.array([self._mesh_plan(cen, rot, n, at_i, at_j, i, j, slack).status
-                             for n in ns.tolist()], dtype=np.int8)
+        one, two = self.index[j], self.index[i] if i < self.n_arm else None
+        assert one is not None
+        if self.kind[i] == MESH:  # apart by the meshes' boxes (urdf_mesh_local), else by row
+            assert two is not None
+            out = np.zeros(len(ns), dtype=np.int8)
+            apart = meshes_apart(one, rot[ns, at_j], cen[ns, at_j], two, rot[ns, at_i],
+                                 cen[ns, at_i], self.scale, 2 * slack)
+            for k in np.flatnonzero(~apart).tolist():
+                out[k] = self._mesh_plan(cen, rot, int(ns[k]), at_i, at_j, i, j, slack).status
+            return out
         data = self._gather(cen, rot, ns, np.full(len(ns), at_i), np.full(len(ns), i),
                             int(self.kind[i]))
         return batch_status(shape, rot[ns, at_j], cen[ns, at_j], int(self.kind[i]), data,
-                            float(self.radius[i]), slack)
+                            float(self.radius[i]), slack, self.scale, one)
 
     def _mesh_plan(self, cen: Floats, rot: Floats, n: int, at_i: int, at_j: int, i: int,
                    j: int, slack: float) -> Plan:

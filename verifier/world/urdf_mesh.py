@@ -84,12 +84,19 @@ from graspcert.verifier.world.urdf_mesh_float import (
     box_corners,
     boxes_apart,
     crossings,
+    fdot,
     spheres_apart,
     unit,
     vs_box,
     vs_point,
     vs_segment,
     vs_triangles,
+)
+from graspcert.verifier.world.urdf_mesh_local import (
+    MeshIndex,
+    core_local,
+    near_triangles,
+    outside,
 )
 from graspcert.verifier.world.urdf_mesh_read import MeshShape, float_above
 from graspcert.verifier.world.urdf_numbers import (
@@ -271,62 +278,99 @@ def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan
     return _settle(idx, status, [_member(data[0], m, slack, 0, -1)])
 
 
-BATCH = 20000  # triangle-core entries per vectorised call of batch_status
+BATCH = 20000  # row-triangle entries per vectorised call of the kernels
 
 
 def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
-                 data: tuple[Floats, ...], r: float, slack: float) -> Status:
+                 data: tuple[Floats, ...], r: float, slack: float, scale: float,
+                 index: MeshIndex | None = None) -> Status:
     """Step 1's verdict (1, 0, -1) for one mesh against one core at many rows at once:
     the mesh placed by ``rot`` (E, 3, 3), ``pos`` (E, 3), the core's data per row
-    ((E, 3) arrays; a box's (E, 3, 3) rotation).  The same certificates as
-    :func:`float_plan`, vectorised over rows and triangles; the reference point's ray
-    is cast row by row, and only where it lies in the mesh's box."""
+    ((E, 3) arrays; a box's (E, 3, 3) rotation), ``scale`` the world's S.  The core is
+    moved into the mesh's frame, where the triangles and the reference point apart
+    from it are dropped (:mod:`graspcert.verifier.world.urdf_mesh_local`); the rest get
+    the certificates of :func:`float_plan`, in the base frame, vectorised over rows
+    and triangles; the reference point's ray is cast row by row, and only where the
+    mesh's box does not rule it out."""
+    ix = MeshIndex.of(shape) if index is None else index
+    rows, ee, tt = near_triangles(ix, core_local(kind, data, rot, pos, scale), r + 2 * slack)
+    flat = shape.flat[tt]
+    status = np.zeros(len(ee), dtype=np.int8)
+    status[flat] = -1  # flat triangles: the exact path's
+    live = np.flatnonzero(~flat)
+    tri = shape.triangles
     out = np.full(len(pos), -1, dtype=np.int8)
-    step = max(1, BATCH // max(len(shape.triangles), 1))
-    for s in range(0, len(pos), step):
-        part = slice(s, s + step)
-        out[part] = _batch(shape, rot[part], pos[part], kind, tuple(x[part] for x in data),
-                           r, slack)
-    return out
-
-
-def _batch(shape: MeshShape, rot: Floats, pos: Floats, kind: int, data: tuple[Floats, ...],
-           r: float, slack: float) -> Status:
-    with np.errstate(all="ignore"):
-        w = pos[:, None, :] + np.einsum("vj,nij->nvi", shape.floats, rot)  # (E, V, 3)
-        t = shape.triangles
-        a, b, c = w[:, t[:, 0]], w[:, t[:, 1]], w[:, t[:, 2]]  # (E, T, 3)
-        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    e, t = ee[live], tt[live]
+    with np.errstate(all="ignore"):  # the triangles in the base frame, as place()
+        w = pos[e][:, None, :] + np.einsum("nij,nkj->nki", rot[e], shape.floats[tri[t]])
+        lo, hi = w.min(axis=1), w.max(axis=1)
+        mine = tuple(x[e] for x in data)
         if kind == POINT:
-            pts = data[0][:, None, :]
+            pts = mine[0][:, None, :]
         elif kind == SEGMENT:
-            pts = np.stack([data[0], data[0] + data[1]], axis=1)
+            pts = np.stack([mine[0], mine[0] + mine[1]], axis=1)
         else:
-            pts = box_corners(data[0], data[1], data[2])
-        near = ~boxes_apart(lo, hi, pts.min(axis=1)[:, None], pts.max(axis=1)[:, None],
-                            r + slack)  # (E, T)
-    status = np.zeros(near.shape, dtype=np.int8)
-    status[near & shape.flat[None, :]] = -1  # flat triangles: the exact path's
-    ee, tt = np.nonzero(near & ~shape.flat[None, :])
-    if len(ee):
-        tri = (a[ee, tt], b[ee, tt], c[ee, tt])
+            pts = box_corners(mine[0], mine[1], mine[2])
+    near = ~boxes_apart(lo, hi, pts.min(axis=1), pts.max(axis=1), r + slack)  # as float_plan's
+    at, e, w = live[near], e[near], w[near]
+    mine = tuple(x[near] for x in mine)
+    depth = np.max([_corner_depth(kind, mine, w[:, k], r) for k in range(3)], axis=0)
+    got = depth > slack  # a corner inside the core (a point of both): meets
+    status[at[got]] = 1
+    out[e[got]] = 1
+    order = np.lexsort((-depth, e))  # row by row, the deepest triangles first
+    at, e, w = at[order], e[order], w[order]
+    a, b, c = w[:, 0], w[:, 1], w[:, 2]
+    first = np.searchsorted(e, e)  # entries are in row order: each one's rank in its row
+    rank = np.arange(len(e)) - first
+    done, width = 0, 16
+    while True:  # doubling windows of ranks, so that a row that meets stops early
+        k = np.flatnonzero((rank >= done) & (out[e] != 1))
+        k = k[rank[k] < done + width]
+        if len(k) == 0:
+            break
+        done, width = done + width, 2 * width
+        tri3, ek = (a[k], b[k], c[k]), e[k]
         if kind == POINT:
-            status[ee, tt] = vs_point(*tri, data[0][ee], r, slack)
+            got8 = vs_point(*tri3, data[0][ek], r, slack)
         elif kind == SEGMENT:
-            status[ee, tt] = vs_segment(*tri, data[0][ee], data[1][ee], r, slack)
+            got8 = vs_segment(*tri3, data[0][ek], data[1][ek], r, slack)
         else:
-            status[ee, tt] = vs_box(*tri, data[0][ee], data[1][ee], data[2][ee], slack)
-    out = np.where((status == 1).any(axis=1), 1, -1).astype(np.int8)
-    with np.errstate(invalid="ignore"):
-        outside = boxes_apart(w.min(axis=1), w.max(axis=1), data[0], data[0], slack)
-    for i in np.flatnonzero(out == -1).tolist():
-        member = 0 if outside[i] else _member(data[0][i], place(shape, rot[i], pos[i]),
-                                               slack, 0, -1)
+            got8 = vs_box(*tri3, data[0][ek], data[1][ek], data[2][ek], slack)
+        status[at[k]] = got8
+        out[ek[got8 == 1]] = 1
+    still = np.zeros(len(pos), dtype=bool)
+    still[ee[status == -1]] = True
+    apart = np.ones(len(pos), dtype=bool)  # the core apart from the mesh's box: so is
+    rows = rows[out[rows] == -1]  # its reference point
+    apart[rows] = outside(ix, data[0][rows], rot[rows], pos[rows], scale, 2 * slack)
+    out[(out == -1) & apart & ~still] = 0
+    for i in np.flatnonzero((out == -1) & ~apart).tolist():
+        member = _member(data[0][i], place(shape, rot[i], pos[i]), slack, 0, -1)
         if member == 1:
             out[i] = 1
-        elif member == 0 and not (status[i] == -1).any():
+        elif member == 0 and not still[i]:
             out[i] = 0
     return out
+
+
+def _corner_depth(kind: int, data: tuple[Floats, ...], v: Floats, r: float) -> Floats:
+    """How deep float points v (n, 3) of the mesh lie in the cores (one per point): a
+    box's depth min_k (h_k - |R^T (v - c)|_k), else r minus the distance to the core's
+    point nearest v (up to rounding a point of the float core).  Beyond ``slack``, v
+    certifies that the exact sets meet (module docstring)."""
+    with np.errstate(all="ignore"):
+        if kind == BOX:
+            u = np.einsum("ni,nij->nj", v - data[0], data[1])
+            out: Floats = (data[2] - np.abs(u)).min(axis=1)
+            return np.where(np.isfinite(out), out, -np.inf)
+        x = data[0]
+        if kind == SEGMENT:
+            d = data[1]
+            t = np.clip(fdot(v - x, d) / np.maximum(fdot(d, d), 1e-300), 0.0, 1.0)
+            x = x + t[:, None] * d
+        out = r - np.linalg.norm(v - x, axis=1)
+        return np.where(np.isfinite(out), out, -np.inf)
 
 
 def _float_meshes(m: FloatMesh, n: FloatMesh, slack: float) -> Plan:

@@ -47,8 +47,22 @@ def unit(v: Floats) -> Floats:
     return out
 
 
+def cross(v: Floats, w: Floats) -> Floats:
+    """v x w over the last axis, as ``np.cross`` forms it (the same products and
+    differences, so the same floats), without its axis handling."""
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
+    out: Floats = np.stack([v1 * w2 - v2 * w1, v2 * w0 - v0 * w2, v0 * w1 - v1 * w0], axis=-1)
+    return out
+
+
 def det3(u: Floats, v: Floats, w: Floats) -> Floats:
-    return fdot(u, np.cross(v, w))
+    """det(u, v, w) = u · (v x w), per row."""
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
+    out: Floats = (u[..., 0] * (v1 * w2 - v2 * w1) + u[..., 1] * (v2 * w0 - v0 * w2)
+                   + u[..., 2] * (v0 * w1 - v1 * w0))
+    return out
 
 
 def det_error(length: Floats, slack: float) -> Floats:
@@ -163,7 +177,7 @@ def vs_point(a: Floats, b: Floats, c: Floats, p: Floats, r: float, slack: float)
     n = len(a)
     x = closest_on_triangles(p, a, b, c)
     gap_dir = unit(p - x)
-    axes = np.stack([gap_dir, unit(np.cross(b - a, c - a))], axis=1)
+    axes = np.stack([gap_dir, unit(cross(b - a, c - a))], axis=1)
     lower = gaps(axes, _tris(a, b, c), np.broadcast_to(p, (n, 3))[:, None, :])
     with np.errstate(all="ignore"):
         upper = np.linalg.norm(p - x, axis=1)
@@ -189,8 +203,8 @@ def vs_segment(a: Floats, b: Floats, c: Floats, s0: Floats, d: Floats, r: float,
     xs = np.stack([x for x, _ in pairs], axis=1)[np.arange(n), best]
     ys = np.stack([np.broadcast_to(y, (n, 3)) for _, y in pairs], axis=1)[np.arange(n), best]
     dd = np.broadcast_to(d, (n, 3))
-    axes = np.stack([unit(ys - xs), unit(np.cross(b - a, c - a)), unit(np.cross(b - a, dd)),
-                     unit(np.cross(c - a, dd)), unit(np.cross(c - b, dd))], axis=1)
+    axes = np.stack([unit(ys - xs), unit(cross(b - a, c - a)), unit(cross(b - a, dd)),
+                     unit(cross(c - a, dd)), unit(cross(c - b, dd))], axis=1)
     lower = gaps(axes, _tris(a, b, c), np.stack([s0, s1], axis=1))
     pierce = crossings(s0, s1, a, b, c, slack) == 1
     return _verdict(lower > r + slack, (dists[np.arange(n), best] < r - slack) | pierce)
@@ -242,14 +256,17 @@ def vs_box(a: Floats, b: Floats, c: Floats, cen: Floats, rot: Floats, h: Floats,
     corners = box_corners(cen, rot, h)
     edges = [b - a, c - a, c - b]
     axes = [unit(rot[:, :, k]) for k in range(3)]
-    axes.append(unit(np.cross(edges[0], edges[1])))
-    axes += [unit(np.cross(rot[:, :, k], e)) for k in range(3) for e in edges]
+    axes.append(unit(cross(edges[0], edges[1])))
+    axes += [unit(cross(rot[:, :, k], e)) for k in range(3) for e in edges]
     lower = gaps(np.stack(axes, axis=1), _tris(a, b, c), corners)
-    deep = np.max(np.stack([_edge_depth(s, e, cen, rot, h)
-                            for s, e in ((a, edges[0]), (a, edges[1]), (b, edges[2]))]),
-                  axis=0) > slack
+    deep = np.zeros(n, dtype=bool)  # the witnesses, where no axis separates (both sound)
+    k = np.flatnonzero(~(lower > slack))
+    deep[k] = np.max(np.stack([_edge_depth(s[k], e[k], cen[k], rot[k], h[k])
+                               for s, e in ((a, edges[0]), (a, edges[1]), (b, edges[2]))]),
+                     axis=0) > slack
+    k = k[~deep[k]]
     for i, j in _BOX_EDGES:
-        deep |= crossings(corners[:, i], corners[:, j], a, b, c, slack) == 1
+        deep[k] |= crossings(corners[k, i], corners[k, j], a[k], b[k], c[k], slack) == 1
     return _verdict(lower > slack, deep)
 
 
@@ -257,9 +274,9 @@ def vs_triangles(a1: Floats, b1: Floats, c1: Floats, a2: Floats, b2: Floats, c2:
                  slack: float) -> Status:
     """Triangle pairs (r = 0): separating axes (both normals, the nine edge cross
     products) for apart, an edge of one properly crossing the other for meets."""
-    n1, n2 = np.cross(b1 - a1, c1 - a1), np.cross(b2 - a2, c2 - a2)
+    n1, n2 = cross(b1 - a1, c1 - a1), cross(b2 - a2, c2 - a2)
     e1, e2 = [b1 - a1, c1 - a1, c1 - b1], [b2 - a2, c2 - a2, c2 - b2]
-    axes = [unit(n1), unit(n2)] + [unit(np.cross(u, v)) for u in e1 for v in e2]
+    axes = [unit(n1), unit(n2)] + [unit(cross(u, v)) for u in e1 for v in e2]
     lower = gaps(np.stack(axes, axis=1), _tris(a1, b1, c1), _tris(a2, b2, c2))
     meet = np.zeros(len(a1), dtype=bool)
     for (p, q), (a, b, c) in [(e, (a2, b2, c2)) for e in ((a1, b1), (a1, c1), (b1, c1))] + \
