@@ -296,25 +296,24 @@ class SpatialWorld:
         got = self._gather(cen, rot, one, np.array([at]), np.array([i]), kind)
         return kind, tuple(x[0] if x.ndim > 1 else x for x in got), float(self.radius[i])
 
-    def _mesh_status(self, cen: Floats, rot: Floats, ns: IntRows, at_i: int, at_j: int,
-                     i: int, j: int, slack: float) -> npt.NDArray[np.int8]:
-        """The float pass's verdicts at rows ``ns`` of a pair whose core j is a mesh."""
-        shape = self.meshes[j]
-        assert shape is not None
-        one, two = self.index[j], self.index[i] if i < self.n_arm else None
-        assert one is not None
-        if self.kind[i] == MESH:  # apart by the meshes' boxes (urdf_mesh_local), else by row
+    def _mesh_status(self, cen: Floats, rot: Floats, ns: IntRows, at_i: IntRows, at_j: int,
+                     i: IntRows, j: int, slack: float) -> npt.NDArray[np.int8]:
+        """The float pass's verdicts at entries (rows ``ns``, columns ``at_i`` of cores
+        ``i``, of one kind and radius, or one mesh) against the mesh core j."""
+        shape, one, ki = self.meshes[j], self.index[j], int(self.kind[i[0]])
+        assert shape is not None and one is not None
+        if ki == MESH:  # apart by the meshes' boxes (urdf_mesh_local), else by row
+            two, a, b = self.index[i[0]], int(at_i[0]), int(i[0])
             assert two is not None
             out = np.zeros(len(ns), dtype=np.int8)
-            apart = meshes_apart(one, rot[ns, at_j], cen[ns, at_j], two, rot[ns, at_i],
-                                 cen[ns, at_i], self.scale, 2 * slack)
+            apart = meshes_apart(one, rot[ns, at_j], cen[ns, at_j], two, rot[ns, a],
+                                 cen[ns, a], self.scale, 2 * slack)
             for k in np.flatnonzero(~apart).tolist():
-                out[k] = self._mesh_plan(cen, rot, int(ns[k]), at_i, at_j, i, j, slack).status
+                out[k] = self._mesh_plan(cen, rot, int(ns[k]), a, at_j, b, j, slack).status
             return out
-        data = self._gather(cen, rot, ns, np.full(len(ns), at_i), np.full(len(ns), i),
-                            int(self.kind[i]))
-        return batch_status(shape, rot[ns, at_j], cen[ns, at_j], int(self.kind[i]), data,
-                            float(self.radius[i]), slack, self.scale, one)
+        data = self._gather(cen, rot, ns, at_i, i, ki)
+        return batch_status(shape, rot[ns, at_j], cen[ns, at_j], ki, data,
+                            float(self.radius[i[0]]), slack, self.scale, one)
 
     def _mesh_plan(self, cen: Floats, rot: Floats, n: int, at_i: int, at_j: int, i: int,
                    j: int, slack: float) -> Plan:
@@ -400,13 +399,15 @@ class SpatialWorld:
                 if len(ns) == 0:
                     continue
                 qq = qs[ks]
-                if kb == MESH:  # urdf_mesh: per pair, its rows at once; two meshes by row
+                if kb == MESH:  # urdf_mesh: per mesh and radius, rows and cores at once
                     got = np.zeros(len(ns), dtype=np.int8)
-                    for col in np.unique(qq).tolist():
-                        at = np.flatnonzero(qq == col)
-                        got[at] = self._mesh_status(cen, rot, ns[at], int(ci[col]),
-                                                    int(cj[col]), int(pi[col]),
-                                                    int(pj[col]), slack1)
+                    key = np.stack([pj[qq], self.radius[pi[qq]],
+                                    np.where(ka == MESH, qq, -1)], axis=1)
+                    for g in np.unique(key, axis=0):
+                        at = np.flatnonzero((key == g).all(axis=1))
+                        got[at] = self._mesh_status(cen, rot, ns[at], ci[qq[at]],
+                                                    int(cj[qq[at[0]]]), pi[qq[at]],
+                                                    int(pj[qq[at[0]]]), slack1)
                     status[ns, qq] = got
                     done[ns[got == 1]] = not full
                     continue

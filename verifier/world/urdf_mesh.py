@@ -32,9 +32,13 @@ exact ray, whatever L each stage chose, so float, interval and exact decisions m
    reference points where every crossing is certified; what is left is a
    :class:`Plan`: the triangles still open, the rays not yet certified.  The world's
    float pass asks only for the verdict, of a mesh and a core at many rows at once
-   (:func:`batch_status`: the same certificates, vectorised over rows and triangles);
-   the plan itself is formed again, for one row (a cheap test of each triangle's
-   bounding ball first), when the exact path needs it;
+   (:func:`batch_status`: the core moved into the mesh's frame once per row, where
+   the triangles apart from it are dropped by the boxes of
+   :mod:`graspcert.verifier.world.urdf_mesh_local`, whose docstring proves that
+   step; the triangles left placed in the base frame and given the same
+   certificates, vectorised over rows and triangles, a corner inside the core
+   first); the plan itself is formed again, for one row (a cheap test of each
+   triangle's bounding ball first), when the exact path needs it;
 2. and 3. (:func:`exact_decide`): the plan's open triangles and uncertified
    crossings only, in the world's system (intervals, then Fractions when the mesh
    frames' numbers are rational), by the three-valued kernels of
@@ -49,7 +53,19 @@ the bound counts as a core's half vector, and v~ within u·|v| of v as any
 float of a decimal).  So every float vertex lies within E of the exact one, and so
 does every point of a float triangle (the same convex combination of its corners),
 every float core point (a sphere's centre, a point of a segment, a box point) and
-every float box corner.  The caller's ``slack`` is 4 (E + 1e-9 S) + ROUNDING·S:
+every float box corner; :func:`batch_status` forms the kept triangles' corners the
+same way (c~ + R~·v~, a 3-term dot product per coordinate), so this holds for them.
+A corner of a float triangle deeper than ``slack`` in the float box, or closer than
+r - ``slack`` to the float core's point nearest it (clamped: a float core point up to
+a few ulps of S), is a point of both exact sets up to E: they meet.  A reference point
+certified outside the mesh's box in the mesh's frame
+(:func:`graspcert.verifier.world.urdf_mesh_local.outside`, with 2·``slack``) is
+outside the solid, which lies in the hull of the vertices.  Extreme magnitudes: the
+float pass runs only where the world's bound is usable (S <= 2^200, E <= 2^-20 S:
+:mod:`graspcert.verifier.world.urdf_bound`); a row whose numbers are not finite, or
+whose core lies farther than 3 S from the mesh's origin, is not pruned (NaN compares
+as "not apart") and gets the certificates on every triangle, which decide nothing
+there but what their margins allow.  The caller's ``slack`` is 4 (E + 1e-9 S) + ROUNDING·S:
 more than twice E plus the rounding of the kernels' few operations on numbers below
 a few S.  Hence: a gap along a unit direction between the float sets, beyond r +
 slack, is a gap beyond r between the exact sets; two float points closer than r -
@@ -94,6 +110,7 @@ from graspcert.verifier.world.urdf_mesh_float import (
 )
 from graspcert.verifier.world.urdf_mesh_local import (
     MeshIndex,
+    balls_apart,
     core_local,
     near_triangles,
     outside,
@@ -293,7 +310,11 @@ def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
     and triangles; the reference point's ray is cast row by row, and only where the
     mesh's box does not rule it out."""
     ix = MeshIndex.of(shape) if index is None else index
-    rows, ee, tt = near_triangles(ix, core_local(kind, data, rot, pos, scale), r + 2 * slack)
+    grow = r + 2 * slack
+    sub = np.flatnonzero(~balls_apart(ix, kind, data, rot, pos, grow))
+    rows, ee, tt = near_triangles(ix, core_local(kind, tuple(x[sub] for x in data), rot[sub],
+                                                 pos[sub], scale), grow)
+    rows, ee = sub[rows], sub[ee]
     flat = shape.flat[tt]
     status = np.zeros(len(ee), dtype=np.int8)
     status[flat] = -1  # flat triangles: the exact path's
@@ -301,17 +322,19 @@ def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
     tri = shape.triangles
     out = np.full(len(pos), -1, dtype=np.int8)
     e, t = ee[live], tt[live]
+    plo, phi = np.zeros((len(pos), 3)), np.zeros((len(pos), 3))
     with np.errstate(all="ignore"):  # the triangles in the base frame, as place()
-        w = pos[e][:, None, :] + np.einsum("nij,nkj->nki", rot[e], shape.floats[tri[t]])
+        w = pos[e][:, None, :] + np.matmul(shape.floats[tri[t]], rot[e].transpose(0, 2, 1))
         lo, hi = w.min(axis=1), w.max(axis=1)
-        mine = tuple(x[e] for x in data)
         if kind == POINT:
-            pts = mine[0][:, None, :]
+            pts = data[0][rows][:, None, :]
         elif kind == SEGMENT:
-            pts = np.stack([mine[0], mine[0] + mine[1]], axis=1)
+            pts = np.stack([data[0][rows], data[0][rows] + data[1][rows]], axis=1)
         else:
-            pts = box_corners(mine[0], mine[1], mine[2])
-    near = ~boxes_apart(lo, hi, pts.min(axis=1), pts.max(axis=1), r + slack)  # as float_plan's
+            pts = box_corners(data[0][rows], data[1][rows], data[2][rows])
+        plo[rows], phi[rows] = pts.min(axis=1), pts.max(axis=1)
+        mine = tuple(x[e] for x in data)
+    near = ~boxes_apart(lo, hi, plo[e], phi[e], r + slack)  # as float_plan's
     at, e, w = live[near], e[near], w[near]
     mine = tuple(x[near] for x in mine)
     depth = np.max([_corner_depth(kind, mine, w[:, k], r) for k in range(3)], axis=0)

@@ -1,37 +1,47 @@
 """The mesh's own frame: a conservative prefilter of the float pass of mesh primitives
-(docs/spatial.md, "Meshes: the verifier's certificate"), used by
-:func:`graspcert.verifier.world.urdf_mesh.batch_status` and the world's mesh pairs.
+(docs/spatial.md, "Meshes: which set a mesh stands for", the verifier's certificates),
+used by :func:`graspcert.verifier.world.urdf_mesh.batch_status` and the world's mesh
+pairs.  It only drops what is apart beyond doubt; the certificates come after it.
 
 Per mesh, once (:class:`MeshIndex`): the axis-aligned box of every triangle in the
-mesh's frame, leaves of LEAF triangles (a median split of the centroids along the
-widest axis) with the box of their triangles, and the box of the whole mesh.  Per row,
-the *other* body is moved into the mesh's frame (:func:`to_local`: its few corner
-points, R~^T (x~ - c~)) instead of every vertex into the base frame; a leaf, then a
-triangle, whose box is apart from the other body's box there by more than ``grow``
-is dropped.  What is left goes to the kernels in the base frame, as before.
+mesh's frame, leaves of LEAF triangles (median splits of the centroids along the
+widest axis) with the box of their triangles, the box of the whole mesh and its tight
+box as a box core (centre, half sides).  Per row, the *other* body is moved into the
+mesh's frame (:func:`to_local`: its centre and half vectors, R~^T (x~ - c~) and
+R~^T H) instead of every vertex into the base frame; the whole mesh's box, then a
+leaf's, then a triangle's, apart from the body along one of the frame's axes or one
+of the body's own (separating axes, the body's reach along an axis u being
+sum_k |u·H_k|: exact for the parallelepiped the float half vectors span) by more
+than ``grow`` is dropped.  Before that, :func:`balls_apart` drops rows by balls in
+the base frame.  What is left goes to the kernels in the base frame.
 
 **Why a dropped triangle is apart, exactly** (the float pass's facts,
 :mod:`graspcert.verifier.world.urdf_bound` and :mod:`graspcert.verifier.world.urdf_mesh`).
 Let E be the world's error bound: every float core point (and the mesh's frame origin
-c~, its vertex-free point) lies within E of the exact one, and ||R~ - R|| <= ρ* with
+c~, its point h' = 0) lies within E of the exact one, and ||R~ - R|| <= ρ* with
 8 ρ* S <= E.  The exact point x of the other body, in the mesh's exact frame, is
 R^T (x - c); its float image is fl(R~^T (x~ - c~)).  Their difference is at most
 ||R~ - R|| |x~ - c~| + |x~ - x| + |c~ - c| plus the rounding of a subtraction and a
-3x3 product (below 8 u |x~ - c~|): with |x~ - c~| <= 3 S (checked per row: a row
-past it, or not finite, drops nothing), at most 3 ρ* S + 2 E + 24 u S < 2.5 E +
-ROUNDING·S.  A box, a segment or a point is the convex hull of its float corners up to
-E, and the map is affine, so the exact body in the mesh's frame lies in the box of its
-float image's corners grown by that.  A triangle's exact corners are the mesh's
-exact vertices v, within u |v| <= u·reach of their floats: the stored boxes are grown
-by 2^-50·reach (and rounded outward by it).  The caller's ``grow`` is r + 2·slack with
-slack = 4 (E + 1e-9 S) + ROUNDING·S, more than r plus both errors plus the rounding of
-the comparisons (a few ulps of 3 S): boxes apart by more than ``grow`` hold exact
-sets apart by more than r.  The same argument for the reference point against the
-whole mesh's box (the solid lies in the hull of the vertices) certifies it outside.
+3x3 product (below 8 u |x~ - c~|): with |x~ - c~| <= 3 S (checked per row, the body's
+centre plus its half vectors: a row past it, or not finite, gets a NaN centre and
+drops nothing), at most 3 ρ* S + 2 E + 24 u S < 2.5 E + ROUNDING·S.  A box, a segment
+or a point is the image of its float parallelepiped c~ + R~ H h (|h| <= 1) up to E, and
+the map is affine, so the exact body in the mesh's frame lies within that of the
+float image's parallelepiped (rounded as it is formed: a few ulps of 3 S).  A
+triangle's exact corners are the mesh's exact vertices v, within u |v| <= u·reach of
+their floats: the stored boxes are grown by 2^-50·reach.  The caller's ``grow`` is
+r + 2·slack with slack = 4 (E + 1e-9 S) + ROUNDING·S, more than r plus both errors
+plus the rounding of the projections (a few ulps of 3 S): a separating gap beyond
+``grow`` between the float sets is a gap beyond r between the exact sets.  The same
+argument for the reference point against the whole mesh's box (the solid lies in the
+hull of the vertices) certifies it outside (:func:`outside`).
 
-For two meshes (:func:`meshes_apart`), the second is its own tight box (the box of its
-float vertices: a box core c + R·(m + h') whose points m + h' lie in the mesh's
-symmetric box, as E's vectors do), placed in the first one's frame as above.
+For the balls, a float rotation stretches a length by at most 1 + ρ* (ρ* S <= E/8),
+and a float point's distance to a float box measured in the box's frame errs by at
+most ρ* times a length below 3 S: within the same room.  For two meshes
+(:func:`meshes_apart`), the second is its own tight box (a box core c + R·(m + h')
+whose points m + h' lie, to a few ulps, in the mesh's symmetric box, as E's vectors
+do), placed in the first one's frame as above.
 """
 
 from __future__ import annotations
@@ -40,15 +50,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from graspcert.verifier.world.common import Floats, IntRows
 from graspcert.verifier.world.urdf_mesh_read import MeshShape, float_above
+from graspcert.verifier.world.urdf_pairs import POINT, SEGMENT
 
 LEAF = 16  # triangles per leaf
 SPAN = 3.0  # |x~ - c~| / S beyond which a row is not pruned
 GROWTH = 2.0 ** -50  # the stored boxes' widening, relative to the reach
 
-Mask = np.ndarray
+Mask = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,9 +143,9 @@ def core_local(kind: int, data: tuple[Floats, ...], rot: Floats, pos: Floats,
     """A core's data (as :func:`graspcert.verifier.world.urdf_mesh.batch_status` takes
     it: (p,), (a, d) or (c, R, h)) in the mesh's frame."""
     n = len(pos)
-    if kind == 0:
+    if kind == POINT:
         return to_local(data[0], np.zeros((n, 3, 3)), rot, pos, scale)
-    if kind == 1:
+    if kind == SEGMENT:
         half = np.zeros((n, 3, 3))
         half[:, :, 2] = data[1] / 2
         return to_local(data[0] + data[1] / 2, half, rot, pos, scale)
@@ -147,7 +159,7 @@ def _apart(mid: Floats, size: Floats, body: Local, grow: float, own: bool = True
     c, ext, u, rad, ok = body
     with np.errstate(invalid="ignore"):
         d = c - mid
-        out: Mask = (np.abs(d) > ext + size + grow).any(axis=-1)
+        out: Mask = np.asarray((np.abs(d) > ext + size + grow).any(axis=-1))
         for k in range(3 if own and ok.any() else 0):
             n = u[..., :, k]
             gap = np.abs((n * d).sum(axis=-1)) - rad[..., k] - (np.abs(n) * size).sum(axis=-1)
@@ -160,6 +172,29 @@ def _sub(body: Local, rows: IntRows, extra: bool = False) -> Local:
     if extra:  # a broadcasting axis after the row's
         got = tuple(x[:, None] for x in got)
     return got  # type: ignore[return-value]
+
+
+def balls_apart(ix: MeshIndex, kind: int, data: tuple[Floats, ...], rot: Floats,
+                pos: Floats, grow: float) -> Mask:
+    """Per row, before any move into the mesh's frame: the mesh's ball (about its
+    tight box's placed centre) and the core's (about its centre: the segment's middle,
+    a box: the ball against the box itself, in the box's frame) apart by more than
+    ``grow``, in the base frame (module docstring: the exact mesh lies in the exact
+    ball about the exact centre, which its float is within E of; a float box's
+    distance measured in its frame errs by ρ* times a length below 3 S)."""
+    with np.errstate(all="ignore"):
+        mid = pos + np.einsum("nij,j->ni", rot, ix.centre)
+        if kind == POINT:
+            far = np.sqrt(((data[0] - mid) ** 2).sum(axis=1))
+        elif kind == SEGMENT:
+            d = data[1]
+            far = (np.sqrt(((data[0] + d / 2 - mid) ** 2).sum(axis=1))
+                   - np.sqrt((d * d).sum(axis=1)) / 2)
+        else:  # the ball's centre in the box's frame: its distance to the box
+            u = np.einsum("ni,nij->nj", mid - data[0], data[1])
+            far = np.sqrt((np.maximum(np.abs(u) - data[2], 0.0) ** 2).sum(axis=1))
+        out: Mask = np.asarray(far - float(np.sqrt(ix.half @ ix.half)) > grow)
+    return out
 
 
 def near_triangles(ix: MeshIndex, body: Local, grow: float
