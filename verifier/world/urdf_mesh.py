@@ -352,7 +352,7 @@ def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
         k = k[rank[k] < done + width]
         if len(k) == 0:
             break
-        done, width = done + width, 2 * width
+        done, width = done + width, len(e)  # then all the rest
         tri3, ek = (a[k], b[k], c[k]), e[k]
         if kind == POINT:
             got8 = vs_point(*tri3, data[0][ek], r, slack)

@@ -265,8 +265,12 @@ def vs_box(a: Floats, b: Floats, c: Floats, cen: Floats, rot: Floats, h: Floats,
                                for s, e in ((a, edges[0]), (a, edges[1]), (b, edges[2]))]),
                      axis=0) > slack
     k = k[~deep[k]]
-    for i, j in _BOX_EDGES:
-        deep[k] |= crossings(corners[k, i], corners[k, j], a[k], b[k], c[k], slack) == 1
+    if len(k):  # the twelve box edges against each triangle, in one batch
+        i, j = zip(*_BOX_EDGES, strict=True)
+        p, q = corners[k][:, list(i)], corners[k][:, list(j)]  # (m, 12, 3)
+        tri = [np.broadcast_to(x[k][:, None, :], p.shape).reshape(-1, 3) for x in (a, b, c)]
+        hit = crossings(p.reshape(-1, 3), q.reshape(-1, 3), *tri, slack) == 1
+        deep[k] |= hit.reshape(len(k), -1).any(axis=1)
     return _verdict(lower > slack, deep)
 
 
