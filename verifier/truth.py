@@ -157,8 +157,9 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
     sure, maybe = scan
     have = st.codes.codes(st.codes.rows(inside))
 
-    def not_in_bt(codes: IntRows) -> list[Point]:
-        return [st.codes.point(int(c)) for c in codes[~np.isin(codes, have)]]
+    def not_in_bt(codes: IntRows) -> list[Point]:  # Codes.point, row by row at once
+        left = codes[~np.isin(codes, have)]
+        return [tuple(p) for p in ((left[:, None] // st.codes.strides) % st.codes.dims).tolist()]
 
     m = hdr.max_targets
     if m is None or len(maybe) <= m:
