@@ -303,12 +303,15 @@ def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
                  index: MeshIndex | None = None) -> Status:
     """Step 1's verdict (1, 0, -1) for one mesh against one core at many rows at once:
     the mesh placed by ``rot`` (E, 3, 3), ``pos`` (E, 3), the core's data per row
-    ((E, 3) arrays; a box's (E, 3, 3) rotation), ``scale`` the world's S.  The core is
-    moved into the mesh's frame, where the triangles and the reference point apart
-    from it are dropped (:mod:`graspcert.verifier.world.urdf_mesh_local`); the rest get
-    the certificates of :func:`float_plan`, in the base frame, vectorised over rows
-    and triangles; the reference point's ray is cast row by row, and only where the
-    mesh's box does not rule it out."""
+    ((E, 3) arrays; a box's (E, 3, 3) rotation), ``scale`` the world's S, ``index``
+    the mesh's boxes (built when not given).  Rows whose balls are apart go first;
+    then the core is moved into the mesh's frame, where the triangles and the
+    reference point apart from it are dropped
+    (:mod:`graspcert.verifier.world.urdf_mesh_local`); the rest are placed in the base
+    frame and get, after the boxes of :func:`float_plan`, a corner inside the core as
+    a witness, then the certificates of :func:`float_plan` (deepest first, a row that
+    meets left), vectorised over rows and triangles; the reference point's ray is cast
+    row by row, and only where the mesh's box in its frame does not rule it out."""
     ix = MeshIndex.of(shape) if index is None else index
     grow = r + 2 * slack
     sub = np.flatnonzero(~balls_apart(ix, kind, data, rot, pos, grow))
