@@ -268,8 +268,9 @@ def vs_box(a: Floats, b: Floats, c: Floats, cen: Floats, rot: Floats, h: Floats,
     if len(k):  # the twelve box edges against each triangle, in one batch
         i, j = zip(*_BOX_EDGES, strict=True)
         p, q = corners[k][:, list(i)], corners[k][:, list(j)]  # (m, 12, 3)
-        tri = [np.broadcast_to(x[k][:, None, :], p.shape).reshape(-1, 3) for x in (a, b, c)]
-        hit = crossings(p.reshape(-1, 3), q.reshape(-1, 3), *tri, slack) == 1
+        ta, tb, tc = (np.broadcast_to(x[k][:, None, :], p.shape).reshape(-1, 3)
+                      for x in (a, b, c))
+        hit = crossings(p.reshape(-1, 3), q.reshape(-1, 3), ta, tb, tc, slack) == 1
         deep[k] |= hit.reshape(len(k), -1).any(axis=1)
     return _verdict(lower > slack, deep)
 
