@@ -32,9 +32,13 @@ exact ray, whatever L each stage chose, so float, interval and exact decisions m
    reference points where every crossing is certified; what is left is a
    :class:`Plan`: the triangles still open, the rays not yet certified.  The world's
    float pass asks only for the verdict, of a mesh and a core at many rows at once
-   (:func:`batch_status`: the same certificates, vectorised over rows and triangles);
-   the plan itself is formed again, for one row (a cheap test of each triangle's
-   bounding ball first), when the exact path needs it;
+   (:func:`batch_status`: the core moved into the mesh's frame once per row, where
+   the triangles apart from it are dropped by the boxes of
+   :mod:`graspcert.verifier.world.urdf_mesh_local`, whose docstring proves that
+   step; the triangles left placed in the base frame and given the same
+   certificates, vectorised over rows and triangles, a corner inside the core
+   first); the plan itself is formed again, for one row (a cheap test of each
+   triangle's bounding ball first), when the exact path needs it;
 2. and 3. (:func:`exact_decide`): the plan's open triangles and uncertified
    crossings only, in the world's system (intervals, then Fractions when the mesh
    frames' numbers are rational), by the three-valued kernels of
@@ -49,7 +53,19 @@ the bound counts as a core's half vector, and v~ within u·|v| of v as any
 float of a decimal).  So every float vertex lies within E of the exact one, and so
 does every point of a float triangle (the same convex combination of its corners),
 every float core point (a sphere's centre, a point of a segment, a box point) and
-every float box corner.  The caller's ``slack`` is 4 (E + 1e-9 S) + ROUNDING·S:
+every float box corner; :func:`batch_status` forms the kept triangles' corners the
+same way (c~ + R~·v~, a 3-term dot product per coordinate), so this holds for them.
+A corner of a float triangle deeper than ``slack`` in the float box, or closer than
+r - ``slack`` to the float core's point nearest it (clamped: a float core point up to
+a few ulps of S), is a point of both exact sets up to E: they meet.  A reference point
+certified outside the mesh's box in the mesh's frame
+(:func:`graspcert.verifier.world.urdf_mesh_local.outside`, with 2·``slack``) is
+outside the solid, which lies in the hull of the vertices.  Extreme magnitudes: the
+float pass runs only where the world's bound is usable (S <= 2^200, E <= 2^-20 S:
+:mod:`graspcert.verifier.world.urdf_bound`); a row whose numbers are not finite, or
+whose core lies farther than 3 S from the mesh's origin, is not pruned (NaN compares
+as "not apart") and gets the certificates on every triangle, which decide nothing
+there but what their margins allow.  The caller's ``slack`` is 4 (E + 1e-9 S) + ROUNDING·S:
 more than twice E plus the rounding of the kernels' few operations on numbers below
 a few S.  Hence: a gap along a unit direction between the float sets, beyond r +
 slack, is a gap beyond r between the exact sets; two float points closer than r -
@@ -84,12 +100,20 @@ from graspcert.verifier.world.urdf_mesh_float import (
     box_corners,
     boxes_apart,
     crossings,
+    fdot,
     spheres_apart,
     unit,
     vs_box,
     vs_point,
     vs_segment,
     vs_triangles,
+)
+from graspcert.verifier.world.urdf_mesh_local import (
+    MeshIndex,
+    balls_apart,
+    core_local,
+    near_triangles,
+    outside,
 )
 from graspcert.verifier.world.urdf_mesh_read import MeshShape, float_above
 from graspcert.verifier.world.urdf_numbers import (
@@ -271,62 +295,108 @@ def float_plan(m: FloatMesh, other: FloatMesh | FloatCore, slack: float) -> Plan
     return _settle(idx, status, [_member(data[0], m, slack, 0, -1)])
 
 
-BATCH = 20000  # triangle-core entries per vectorised call of batch_status
+BATCH = 20000  # row-triangle entries per vectorised call of the kernels
 
 
 def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
-                 data: tuple[Floats, ...], r: float, slack: float) -> Status:
+                 data: tuple[Floats, ...], r: float, slack: float, scale: float,
+                 index: MeshIndex | None = None) -> Status:
     """Step 1's verdict (1, 0, -1) for one mesh against one core at many rows at once:
     the mesh placed by ``rot`` (E, 3, 3), ``pos`` (E, 3), the core's data per row
-    ((E, 3) arrays; a box's (E, 3, 3) rotation).  The same certificates as
-    :func:`float_plan`, vectorised over rows and triangles; the reference point's ray
-    is cast row by row, and only where it lies in the mesh's box."""
+    ((E, 3) arrays; a box's (E, 3, 3) rotation), ``scale`` the world's S, ``index``
+    the mesh's boxes (built when not given).  Rows whose balls are apart go first;
+    then the core is moved into the mesh's frame, where the triangles and the
+    reference point apart from it are dropped
+    (:mod:`graspcert.verifier.world.urdf_mesh_local`); the rest are placed in the base
+    frame and get, after the boxes of :func:`float_plan`, a corner inside the core as
+    a witness, then the certificates of :func:`float_plan` (deepest first, a row that
+    meets left), vectorised over rows and triangles; the reference point's ray is cast
+    row by row, and only where the mesh's box in its frame does not rule it out."""
+    ix = MeshIndex.of(shape) if index is None else index
+    grow = r + 2 * slack
+    sub = np.flatnonzero(~balls_apart(ix, kind, data, rot, pos, grow))
+    rows, ee, tt = near_triangles(ix, core_local(kind, tuple(x[sub] for x in data), rot[sub],
+                                                 pos[sub], scale), grow)
+    rows, ee = sub[rows], sub[ee]
+    flat = shape.flat[tt]
+    status = np.zeros(len(ee), dtype=np.int8)
+    status[flat] = -1  # flat triangles: the exact path's
+    live = np.flatnonzero(~flat)
+    tri = shape.triangles
     out = np.full(len(pos), -1, dtype=np.int8)
-    step = max(1, BATCH // max(len(shape.triangles), 1))
-    for s in range(0, len(pos), step):
-        part = slice(s, s + step)
-        out[part] = _batch(shape, rot[part], pos[part], kind, tuple(x[part] for x in data),
-                           r, slack)
-    return out
-
-
-def _batch(shape: MeshShape, rot: Floats, pos: Floats, kind: int, data: tuple[Floats, ...],
-           r: float, slack: float) -> Status:
-    with np.errstate(all="ignore"):
-        w = pos[:, None, :] + np.einsum("vj,nij->nvi", shape.floats, rot)  # (E, V, 3)
-        t = shape.triangles
-        a, b, c = w[:, t[:, 0]], w[:, t[:, 1]], w[:, t[:, 2]]  # (E, T, 3)
-        lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    e, t = ee[live], tt[live]
+    plo, phi = np.zeros((len(pos), 3)), np.zeros((len(pos), 3))
+    with np.errstate(all="ignore"):  # the triangles in the base frame, as place()
+        w = pos[e][:, None, :] + np.matmul(shape.floats[tri[t]], rot[e].transpose(0, 2, 1))
+        lo, hi = w.min(axis=1), w.max(axis=1)
         if kind == POINT:
-            pts = data[0][:, None, :]
+            pts = data[0][rows][:, None, :]
         elif kind == SEGMENT:
-            pts = np.stack([data[0], data[0] + data[1]], axis=1)
+            pts = np.stack([data[0][rows], data[0][rows] + data[1][rows]], axis=1)
         else:
-            pts = box_corners(data[0], data[1], data[2])
-        near = ~boxes_apart(lo, hi, pts.min(axis=1)[:, None], pts.max(axis=1)[:, None],
-                            r + slack)  # (E, T)
-    status = np.zeros(near.shape, dtype=np.int8)
-    status[near & shape.flat[None, :]] = -1  # flat triangles: the exact path's
-    ee, tt = np.nonzero(near & ~shape.flat[None, :])
-    if len(ee):
-        tri = (a[ee, tt], b[ee, tt], c[ee, tt])
+            pts = box_corners(data[0][rows], data[1][rows], data[2][rows])
+        plo[rows], phi[rows] = pts.min(axis=1), pts.max(axis=1)
+        mine = tuple(x[e] for x in data)
+    near = ~boxes_apart(lo, hi, plo[e], phi[e], r + slack)  # as float_plan's
+    at, e, w = live[near], e[near], w[near]
+    mine = tuple(x[near] for x in mine)
+    depth = np.max([_corner_depth(kind, mine, w[:, k], r) for k in range(3)], axis=0)
+    got = depth > slack  # a corner inside the core (a point of both): meets
+    status[at[got]] = 1
+    out[e[got]] = 1
+    order = np.lexsort((-depth, e))  # row by row, the deepest triangles first
+    at, e, w = at[order], e[order], w[order]
+    a, b, c = w[:, 0], w[:, 1], w[:, 2]
+    first = np.searchsorted(e, e)  # entries are in row order: each one's rank in its row
+    rank = np.arange(len(e)) - first
+    done, width = 0, 16
+    while True:  # doubling windows of ranks, so that a row that meets stops early
+        k = np.flatnonzero((rank >= done) & (out[e] != 1))
+        k = k[rank[k] < done + width]
+        if len(k) == 0:
+            break
+        done, width = done + width, len(e)  # then all the rest
+        tri3, ek = (a[k], b[k], c[k]), e[k]
         if kind == POINT:
-            status[ee, tt] = vs_point(*tri, data[0][ee], r, slack)
+            got8 = vs_point(*tri3, data[0][ek], r, slack)
         elif kind == SEGMENT:
-            status[ee, tt] = vs_segment(*tri, data[0][ee], data[1][ee], r, slack)
+            got8 = vs_segment(*tri3, data[0][ek], data[1][ek], r, slack)
         else:
-            status[ee, tt] = vs_box(*tri, data[0][ee], data[1][ee], data[2][ee], slack)
-    out = np.where((status == 1).any(axis=1), 1, -1).astype(np.int8)
-    with np.errstate(invalid="ignore"):
-        outside = boxes_apart(w.min(axis=1), w.max(axis=1), data[0], data[0], slack)
-    for i in np.flatnonzero(out == -1).tolist():
-        member = 0 if outside[i] else _member(data[0][i], place(shape, rot[i], pos[i]),
-                                               slack, 0, -1)
+            got8 = vs_box(*tri3, data[0][ek], data[1][ek], data[2][ek], slack)
+        status[at[k]] = got8
+        out[ek[got8 == 1]] = 1
+    still = np.zeros(len(pos), dtype=bool)
+    still[ee[status == -1]] = True
+    apart = np.ones(len(pos), dtype=bool)  # the core apart from the mesh's box: so is
+    rows = rows[out[rows] == -1]  # its reference point
+    apart[rows] = outside(ix, data[0][rows], rot[rows], pos[rows], scale, 2 * slack)
+    out[(out == -1) & apart & ~still] = 0
+    for i in np.flatnonzero((out == -1) & ~apart).tolist():
+        member = _member(data[0][i], place(shape, rot[i], pos[i]), slack, 0, -1)
         if member == 1:
             out[i] = 1
-        elif member == 0 and not (status[i] == -1).any():
+        elif member == 0 and not still[i]:
             out[i] = 0
     return out
+
+
+def _corner_depth(kind: int, data: tuple[Floats, ...], v: Floats, r: float) -> Floats:
+    """How deep float points v (n, 3) of the mesh lie in the cores (one per point): a
+    box's depth min_k (h_k - |R^T (v - c)|_k), else r minus the distance to the core's
+    point nearest v (up to rounding a point of the float core).  Beyond ``slack``, v
+    certifies that the exact sets meet (module docstring)."""
+    with np.errstate(all="ignore"):
+        if kind == BOX:
+            u = np.einsum("ni,nij->nj", v - data[0], data[1])
+            out: Floats = (data[2] - np.abs(u)).min(axis=1)
+            return np.where(np.isfinite(out), out, -np.inf)
+        x = data[0]
+        if kind == SEGMENT:
+            d = data[1]
+            t = np.clip(fdot(v - x, d) / np.maximum(fdot(d, d), 1e-300), 0.0, 1.0)
+            x = x + t[:, None] * d
+        out = r - np.linalg.norm(v - x, axis=1)
+        return np.where(np.isfinite(out), out, -np.inf)
 
 
 def _float_meshes(m: FloatMesh, n: FloatMesh, slack: float) -> Plan:
