@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given, reject, settings
 from hypothesis import strategies as st
 
+from graspcert.reference.exact_trig import UndecidedSign
 from graspcert.reference.lattice import Lattice
 from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
 from graspcert.reference.urdf import URDFError, load_urdf, loads_urdf
@@ -145,7 +146,10 @@ def test_box_meshes_forbid_what_the_boxes_forbid(tmp_path_factory: pytest.TempPa
                                                             tuple[ObstacleSphere, ...]]) -> None:
     tmp = tmp_path_factory.mktemp("arm")
     box, obj, stl = worlds(tmp, *obs)
-    want = box.forbidden(POINTS)
+    try:
+        want = box.forbidden(POINTS)
+    except UndecidedSign:  # an exact touch at an irrational pose: the boxes' own world
+        reject()  # leaves it undecided (docs/spatial.md), so there is nothing to compare
     assert np.array_equal(obj.forbidden(POINTS), want)
     assert np.array_equal(stl.forbidden(POINTS), want)
 
@@ -277,4 +281,8 @@ def test_the_float_pass_agrees_with_the_exact_path(tmp_path_factory: pytest.Temp
     arm = load_urdf(write_arm(tmp, "obj"), "base", "tip")
     w = SpatialArmWorld(LAT, arm, boxes=obs[0], spheres=obs[1])
     some = POINTS[::11]
-    assert np.array_equal(w.forbidden(some), w.forbidden_exact(some))
+    try:
+        exact = w.forbidden_exact(some)
+    except UndecidedSign:  # an exact touch at an irrational pose (docs/spatial.md)
+        reject()
+    assert np.array_equal(w.forbidden(some), exact)
