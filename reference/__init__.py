@@ -5,7 +5,8 @@ Modules, in the order a reader meets them: :mod:`graspcert.reference.lattice` (t
 planar arm's exact geometry in :mod:`graspcert.reference.arm_geometry` and
 :mod:`graspcert.reference.exact_trig`), :mod:`graspcert.reference.sensor` (SS),
 :mod:`graspcert.reference.planner` (PI: :mod:`graspcert.reference.planner_contract`,
-:mod:`graspcert.reference.planner_astar`, :mod:`graspcert.reference.planner_adaptive`),
+:mod:`graspcert.reference.planner_astar`, :mod:`graspcert.reference.planner_adaptive`,
+:mod:`graspcert.reference.planner_bits`),
 :mod:`graspcert.reference.scenario` (input files: :mod:`graspcert.reference.scenario_fields`,
 :mod:`graspcert.reference.scenario_robots`, :mod:`graspcert.reference.scenario_targets`) and
 :mod:`graspcert.reference.algorithm` (the Algorithm, Algorithm 1, Procedure1, Procedure2).

@@ -23,7 +23,9 @@ would need it materialised).  docs/model.md "PI" explains both planners:
   sides stopping where they meet; a table of lower bounds of d(., q^T) learned from
   every plan for the same target (Adaptive A*, Koenig & Likhachev 2005), valid while
   the known set only grows; and the path fixed by the tie order, each step decided
-  exactly.
+  exactly.  On a lattice of at most ``BITS_LIMIT`` points it plans by breadth-first
+  layers instead, a set of points as the bits of one integer
+  (``reference/planner_bits.py``): the same paths and certificates.
 
 This module is the face: the planners' names (:data:`PLANNERS`) and
 :func:`make_planner`, with the names above re-exported.

@@ -11,7 +11,10 @@ docs/model.md ("PI", ``adaptive``) explains it in three parts:
    decided exactly;
 3. learning (Adaptive A*, Koenig & Likhachev 2005): a table of lower bounds of
    d(., q^T) from every plan for the same target, valid while the known set only
-   grows.
+   grows;
+4. small lattices (:meth:`AdaptivePlanner._by_layers`): exact breadth-first layers
+   from q^T, a set of points as the bits of one integer (``reference/planner_bits.py``),
+   stand in for 1 and 3, with the same paths and certificates.
 
 Keys are (f, h), h the larger of the obstacle-free distance (L1 for axis moves,
 L-infinity for full moves) and the learned bound.  State is dictionaries keyed by
@@ -30,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graspcert.reference.lattice import Lattice, Point
+from graspcert.reference.planner_bits import BITS_LIMIT, BitLattice, bits_of, members
 from graspcert.reference.planner_contract import Path, Unreachable
 
 RATIO = 8  # adaptive: forward points expanded per backward point
@@ -424,8 +428,24 @@ class _Oracle:
         return True
 
 
+@dataclass
+class _Layers:
+    """:func:`_tie_walk`'s oracle on a small lattice: ``reach[b]``, the set of points
+    within b moves of q^T (``planner_bits.BitLattice.layers``), answers "d(n, q^T) <=
+    b ?" exactly, as :class:`_Oracle` would."""
+
+    reach: list[int]
+    known: set[int]
+    steps: _Steps
+    frame: _Frame
+    exact: dict[int, int] = field(default_factory=dict)  # none: every answer is a bit
+
+    def within(self, n: int, b: int, order: list[int]) -> bool:
+        return bool(self.reach[b] >> n & 1)
+
+
 def _tie_walk(lat: Lattice, start: int, length: int, order: list[int],
-              oracle: _Oracle) -> list[int]:
+              oracle: _Oracle | _Layers) -> list[int]:
     """PI's tie order: the shortest path that takes, at every step, the first move of
     ``order`` (the robot's moves, most recently made first) that stays on a
     shortest path; the move taken becomes the most recent.
@@ -482,10 +502,16 @@ class AdaptivePlanner:
        side closed gets L - g(s) (a lower bound since L <= g(s) + d(s, q^T)); each
        exact distance the walk met is kept as a bound, and so is what its failed
        questions taught.
+
+    On a lattice of at most ``layers_limit`` points (:data:`BITS_LIMIT`) 1 and 2 are
+    breadth-first layers from q^T instead, a whole layer at a time
+    (:meth:`_by_layers`, ``reference/planner_bits.py``): the same paths and
+    certificates, and nothing to learn.
     """
 
     lattice: Lattice
     ratio: int = RATIO
+    layers_limit: int = BITS_LIMIT  # lattices of at most this many points: by layers
     bounds: dict[int, int] = field(default_factory=dict)
     orders: dict[tuple[int, ...], dict[int, _Steps]] = field(default_factory=dict)
     ties: _TieOrder = field(default_factory=_TieOrder)
@@ -493,6 +519,7 @@ class AdaptivePlanner:
     _known: set[int] | None = None
     _known_size: int = 0
     _steps: _Steps | None = None
+    _bits: BitLattice | None = None
 
     def plan(self, start: Point, target: Point, known: set[int]) -> Path | Unreachable:
         """Algorithm 1 STEP 3: L(q^n, q^T) avoiding ``known`` (flat indices), or a certificate."""
@@ -507,6 +534,10 @@ class AdaptivePlanner:
         if self._steps is None:
             self._steps = _Steps.of(lat, list(range(len(lat.moves))))
         steps = self._steps
+        if lat.size <= self.layers_limit:
+            res = self._by_layers(lat.flat(start), lat.flat(target), known, order, steps)
+            if res is not None:
+                return self.ties.after(res)
         flats, fwd, bwd = _meeting(lat, steps, lat.flat(start), lat.flat(target), known,
                                    bounds, self.ratio)
         if isinstance(flats, Unreachable):
@@ -524,3 +555,43 @@ class AdaptivePlanner:
                                     fwd.expanded + bwd.expanded + oracle.expanded))
 
 
+
+    def _by_layers(self, s: int, t: int, known: set[int], order: list[int],
+                   steps: _Steps) -> Path | Unreachable | None:
+        """A plan on a small lattice (docs/model.md "PI", small lattices): layers from
+        q^T (``reference/planner_bits.py``) give L and answer every question of the
+        tie walk, so the path is the search's (the walk's rule alone decides it).
+        No path: the smaller component, as :func:`_meeting` gives it.  Its forward
+        side closes at least |C_robot| points (exactly, without learned bounds: then
+        both heuristics are consistent), the backward one exactly |C_T|; it gives
+        C_T iff the backward side runs out first, or before it has as many points as
+        the forward one when that runs out.  None, the search decides: an endpoint
+        known forbidden, C_robot smaller with learned bounds, components of one size
+        (the backward side's queue decides), or too many layers (``LAYER_BITS``).
+        """
+        if s in known or t in known:
+            return None
+        lat = self.lattice
+        if self._bits is None:
+            self._bits = BitLattice(lat)
+        bl = self._bits
+        free = bl.all & ~bits_of(known, lat.size)
+        reach = bl.layers(t, free, s)
+        if reach is None:
+            return None
+        seen = reach[-1].bit_count()
+        if not reach[-1] >> s & 1:
+            mine = bl.layers(s, free)
+            own = -1 if mine is None else mine[-1].bit_count()
+            if seen < own:  # C_T, whatever was learned: |C_T| < |C_robot| <= forward's
+                side, which = reach, "target"
+            elif mine is not None and seen > own and not self.bounds:
+                side, which = mine, "start"
+            else:
+                return None
+            pts = lat.unflat_many(members(side[-1], lat.size))
+            return Unreachable(which, [tuple(row) for row in pts.tolist()], seen + own)
+        walked = _tie_walk(lat, s, len(reach) - 1, order,
+                           _Layers(reach, known, steps, _Frame(lat, t)))
+        pts = lat.unflat_many(np.array(walked, dtype=np.int64))
+        return Path([tuple(row) for row in pts.tolist()], seen)

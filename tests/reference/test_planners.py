@@ -23,6 +23,7 @@ from graspcert.reference.planner import (
     Unreachable,
     make_planner,
 )
+from graspcert.reference.planner_bits import BitLattice, bits_of, members
 from tests.reference.test_parts import _bfs as bfs  # the breadth-first oracle
 
 SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
@@ -96,16 +97,17 @@ def _tie_path(lat: Lattice, s: Point, t: Point, known: set[int], order: list[int
 
 
 @SETTINGS
-@given(lattices(), st.sampled_from([1, 4]), st.booleans(), st.data())
+@given(lattices(), st.sampled_from([1, 4]), st.booleans(), st.sampled_from([0, 10**6]),
+       st.data())
 def test_adaptive_stays_shortest_through_a_run(lat: Lattice, ratio: int, fresh_sets: bool,
-                                               data: st.DataObject) -> None:
+                                               layers: int, data: st.DataObject) -> None:
     """A run's sequence of calls: the known set grows, the robot moves along its path,
     and now and then the target changes (or, ``fresh_sets``, the known set is a new,
     possibly smaller one, as with per-call memory); every answer is checked, and every
     path is the one the tie order picks (brute force, :func:`_tie_path`), whatever the
-    planner learned before."""
+    planner learned before; by the search (``layers_limit`` 0) and by layers."""
     cells = _cells(lat)
-    planner = AdaptivePlanner(lat, ratio=ratio)
+    planner = AdaptivePlanner(lat, ratio=ratio, layers_limit=layers)
     known: set[int] = set()
     s = data.draw(st.sampled_from(cells))
     t = data.draw(st.sampled_from(cells))
@@ -131,7 +133,7 @@ def test_adaptive_learns_and_forgets() -> None:
     set that is not the grown old one clears it."""
     lat = Lattice((0.0, 0.0), (1.0, 1.0), (12, 12))
     wall = {lat.flat((6, j)) for j in range(10)}
-    planner = AdaptivePlanner(lat)
+    planner = AdaptivePlanner(lat, layers_limit=0)  # the search (layers learn nothing)
     first = planner.plan((0, 0), (11, 0), wall)
     assert isinstance(first, Path) and len(first.points) - 1 == 11 + 2 * 10
     assert planner.bounds, "nothing was learned"
@@ -145,7 +147,7 @@ def test_adaptive_learns_and_forgets() -> None:
     big = {lat.flat(p) for p in [(0, 1), (1, 0), (2, 0), (2, 1), (3, 2), (4, 0), (5, 2),
                                  (7, 2), (7, 3)]}
     small = {lat.flat(p) for p in [(0, 1), (1, 0), (3, 2), (4, 0)]}
-    planner = AdaptivePlanner(lat, ratio=1)
+    planner = AdaptivePlanner(lat, ratio=1, layers_limit=0)
     planner.plan((8, 0), (2, 2), big)
     fresh = planner.plan((8, 0), (2, 2), small)
     assert isinstance(fresh, Path) and len(fresh.points) - 1 == 8
@@ -175,8 +177,8 @@ def test_tie_order_keeps_going_the_way_the_robot_went() -> None:
     the path runs straight and turns once; after the robot has gone along it, the next
     plan keeps its latest direction first."""
     lat = Lattice((0.0, 0.0), (1.0, 1.0), (7, 7))
-    for ratio in (1, 4):
-        planner = AdaptivePlanner(lat, ratio=ratio)
+    for ratio, layers in itertools.product((1, 4), (0, 10**6)):
+        planner = AdaptivePlanner(lat, ratio=ratio, layers_limit=layers)
         first = planner.plan((0, 0), (2, 2), set())
         assert isinstance(first, Path)
         # fresh: the lattice's move order, (0, 1) before (1, 0); then straight on
@@ -185,3 +187,59 @@ def test_tie_order_keeps_going_the_way_the_robot_went() -> None:
         again = planner.plan((1, 2), (4, 4), set())
         assert isinstance(again, Path)
         assert again.points == [(1, 2), (2, 2), (3, 2), (4, 2), (4, 3), (4, 4)]
+
+
+@SETTINGS
+@given(lattices(), st.data())
+def test_bit_layers_are_breadth_first_distances(lat: Lattice, data: st.DataObject) -> None:
+    """``planner_bits``: a set as bits and back, one layer as the neighbours of a set
+    (plain: every move of ``Lattice.moves`` that stays in X), and the layers from a
+    root as breadth-first distances avoiding the known points."""
+    cells = _cells(lat)
+    bl = BitLattice(lat)
+    some = data.draw(st.sets(st.sampled_from(cells)))
+    flats = sorted(lat.flat(p) for p in some)
+    assert members(bits_of(flats, lat.size), lat.size).tolist() == flats
+    near = set()
+    for p in some:
+        for m in lat.moves.tolist():
+            q = tuple(a + b for a, b in zip(p, m, strict=True))
+            if lat.contains(q):
+                near.add(lat.flat(q))
+    spread = set(members(bl.spread(bits_of(flats, lat.size)), lat.size).tolist())
+    assert spread - set(flats) == near - set(flats)
+    known = {lat.flat(p) for p in data.draw(st.sets(st.sampled_from(cells)))}
+    root = data.draw(st.sampled_from(cells))
+    if lat.flat(root) in known:
+        return
+    layers = bl.layers(lat.flat(root), bl.all & ~bits_of(known, lat.size))
+    assert layers is not None
+    dist = bfs(lat, root, known)
+    for b, layer in enumerate(layers):
+        assert set(members(layer, lat.size).tolist()) == {
+            lat.flat(p) for p, d in dist.items() if d <= b}
+    assert len(layers) - 1 == max(dist.values())
+
+
+@SETTINGS
+@given(lattices(), st.sampled_from([1, 8]), st.data())
+def test_layers_answer_as_the_search_does(lat: Lattice, ratio: int,
+                                          data: st.DataObject) -> None:
+    """A run's calls answered by the search and by layers: the same paths, and the
+    same certificates (``contains`` and points), whatever the search learned."""
+    cells = _cells(lat)
+    by_search = AdaptivePlanner(lat, ratio=ratio, layers_limit=0)
+    by_layers = AdaptivePlanner(lat, ratio=ratio)
+    known: set[int] = set()
+    s, t = data.draw(st.sampled_from(cells)), data.draw(st.sampled_from(cells))
+    for _ in range(data.draw(st.integers(1, 8))):
+        grow = data.draw(st.sets(st.sampled_from(cells), max_size=max(1, len(cells) // 4)))
+        known.update(lat.flat(p) for p in grow if p not in (s, t))
+        if data.draw(st.integers(0, 4)) == 0:
+            t = data.draw(st.sampled_from([c for c in cells if lat.flat(c) not in known]))
+        a, b = by_search.plan(s, t, known), by_layers.plan(s, t, known)
+        assert type(a) is type(b) and a.points == b.points
+        if isinstance(a, Unreachable):
+            assert isinstance(b, Unreachable) and a.contains == b.contains
+        else:
+            s = a.points[data.draw(st.integers(0, len(a.points) - 1))]
