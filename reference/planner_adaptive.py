@@ -57,8 +57,8 @@ class _Steps:
 
     @staticmethod
     def of(lattice: Lattice, order: list[int]) -> _Steps:
-        moves = [lattice.moves[m].tolist() for m in order]
-        deltas = [int(lattice.moves[m] @ lattice.strides) for m in order]
+        moves = lattice.moves[order].tolist()
+        deltas = (lattice.moves[order] @ lattice.strides).tolist()
         sizes = list(lattice.points)
         table = []
         if lattice.adjacency == "axis":

@@ -50,15 +50,19 @@ class BitLattice:
     """
 
     def __init__(self, lattice: Lattice) -> None:
-        self.size = lattice.size
+        self.size = n = lattice.size
         self.full = lattice.adjacency != "axis"
         self.strides = lattice.strides.tolist()
-        coords = lattice.unflat_many(np.arange(self.size, dtype=np.int64))
-        self.up = [bits_of(np.flatnonzero(coords[:, j] < p - 1), self.size)
-                   for j, p in enumerate(lattice.points)]
-        self.down = [bits_of(np.flatnonzero(coords[:, j] > 0), self.size)
-                     for j in range(lattice.dim)]
-        self.all = (1 << self.size) - 1
+        self.up, self.down = [], []
+        for s, p in zip(self.strides, lattice.points, strict=True):
+            # row-major: joint j's value is (flat // s) % p, so the points form blocks
+            # of s * p bits, repeated n // (s * p) times: in each, value v is bits
+            # [v s, (v + 1) s)
+            block = s * p
+            every = ((1 << n) - 1) // ((1 << block) - 1)  # bit 0 of every block
+            self.up.append(every * ((1 << (block - s)) - 1))  # values 0 .. p - 2
+            self.down.append(every * (((1 << block) - 1) ^ ((1 << s) - 1)))  # 1 .. p - 1
+        self.all = (1 << n) - 1
 
     def spread(self, front: int) -> int:
         """Every point one move from ``front`` (and, for full moves, ``front`` itself)."""
