@@ -4,6 +4,7 @@
     python benchmarks/planner_bench.py six-joint-giga        # one scene (name or file)
     python benchmarks/planner_bench.py --budget 120 --no-write
     python benchmarks/planner_bench.py --baseline a633072 six-joint-giga   # old vs new code
+    python benchmarks/planner_bench.py --families --count 15   # campaign family scenes
 
 Scenes: the two slab scenes (``benchmarks/scenes/``: a 16^6 lattice, two
 slab walls whose openings lie at the far end of a joint from where the robot meets
@@ -22,6 +23,12 @@ of its own (so that its peak resident memory, ru_maxrss, is its own):
 * ``peak MB``: the child's peak resident memory (Python and NumPy included).
 
 Results go to ``benchmarks/results/planner.md`` with the command.
+
+``--families``: scenes of the campaign families instead (``campaigns/families.py``,
+:data:`FAMILY_SETS`), every planner on every scene in this one process, the planners
+alternating run by run, best of ``--repeat`` (more for runs under 20 ms); PI's own CPU
+(inside ``plan``) beside the whole run's, moves beside the omniscient shortest path.
+Results go to ``benchmarks/results/planner-families.md`` (:mod:`benchmarks.planner_families`).
 """
 
 from __future__ import annotations
@@ -135,6 +142,10 @@ def main() -> int:
                     help="also run every scene and planner with the code of git revision "
                          "REV (a temporary checkout), alternating with this tree's, in this "
                          "one run; rows are marked with the revision")
+    ap.add_argument("--families", action="store_true",
+                    help="campaign family scenes, every planner in this one process "
+                         "(benchmarks/results/planner-families.md)")
+    ap.add_argument("--count", type=int, default=15, help="--families: scenes per family")
     ap.add_argument("--one", nargs=2, metavar=("SCENE", "PLANNER"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.one:
@@ -142,6 +153,10 @@ def main() -> int:
         return 0
     if a.baseline:
         return _against(a)
+    if a.families:
+        from benchmarks.planner_families import run_families
+
+        return run_families(a.count, a.repeat, not a.no_write, sys.argv[1:])
     names = a.scenes or scene_names()
     head = ("| scene | planner | CPU s | expanded | plans | path changes | moves | "
             "omniscient moves | moves / omniscient | peak MB |\n"
@@ -150,7 +165,12 @@ def main() -> int:
     print(head, flush=True)
     for name in names:
         for planner in PLANNERS:
-            line = _fmt(_child(name, planner, a.repeat, a.budget), a.budget)
+            try:
+                line = _fmt(_child(name, planner, a.repeat, a.budget), a.budget)
+            except subprocess.CalledProcessError as e:  # e.g. a vendor's arm not installed
+                last = (e.stderr.strip().splitlines() or ["failed"])[-1]
+                why = last.split(":")[0].rsplit(".", 1)[-1]  # the exception's name
+                line = f"| {name} | {planner} | (not run: {why}) |||||||||"
             lines.append(line)
             print(line, flush=True)
     if not a.no_write:

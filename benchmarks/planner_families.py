@@ -2,7 +2,8 @@
 
 For every set of :data:`FAMILY_SETS` (each family of ``campaigns/families.py`` with its
 default parameters, and a few parameter sets that campaigns use), scenes
-``generate(family, seed, i, params)`` for i in [0, count) are parsed once and run
+``generate(family, seed, i, params)`` for i in [0, count) are parsed once (and then the
+built-in scenarios, as a set ``built-ins``) and run
 (``Run.algorithm``, trace to a temporary file) with every planner of
 ``options.planner`` (and ``search``, below), in this one process, the planners
 alternating run by run so that all see the same conditions.  Per scene and planner:
@@ -24,6 +25,7 @@ longer trajectory (whose sensing costs more whatever the planner's speed).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import platform
 import statistics
@@ -33,11 +35,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import graspcert
 from benchmarks.run_bench import omniscient_shortest
+from graspcert import scenarios
 from graspcert.campaigns.families import generate
 from graspcert.reference.algorithm import Run
 from graspcert.reference.planner import AdaptivePlanner, make_planner
 from graspcert.reference.scenario import Scenario, parse
+from graspcert.reference.scenario_fields import ScenarioError
 from graspcert.traces.io import TraceWriter
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -75,10 +80,14 @@ class Figures:
 class SceneRow:
     name: str
     omniscient: int | None
+    label: str = ""  # the set of FAMILY_SETS
     by: dict[str, Figures] = field(default_factory=dict)
 
     def ratio(self) -> float:
         return self.by["adaptive"].cpu / max(self.by["astar"].cpu, 1e-6)
+
+    def pi_ratio(self) -> float:
+        return self.by["adaptive"].pi / max(self.by["astar"].pi, 1e-6)
 
 
 def _once(sc: Scenario, limit: int | None, trace: Path) -> tuple[float, float, Run, str]:
@@ -105,9 +114,10 @@ def _once(sc: Scenario, limit: int | None, trace: Path) -> tuple[float, float, R
     return time.process_time() - t0, spent[0], run, claim
 
 
-def scene(data: dict[str, Any], repeat: int, folder: Path) -> SceneRow:
-    sc = parse(data)
-    row = SceneRow(data["name"], None)
+def scene(sc: Scenario, repeat: int, folder: Path, omniscient: bool = True) -> SceneRow:
+    """Every planner of :data:`VARIANTS` on ``sc``; the omniscient shortest path if
+    ``omniscient`` (or, for a built-in, where the run grasps without a URDF arm)."""
+    row = SceneRow(sc.name, None)
     by = {v: (sc.with_options(planner=p), lim) for v, (p, lim) in VARIANTS.items()}
     for v in VARIANTS:
         row.by[v] = Figures()
@@ -124,7 +134,9 @@ def scene(data: dict[str, Any], repeat: int, folder: Path) -> SceneRow:
             f.claim = claim
             if r == 0:
                 want[p] = _runs(cpu, repeat)
-    row.omniscient = omniscient_shortest(sc)
+    if omniscient or (row.by["adaptive"].claim == "grasped"
+                      and sc.spec["robot"]["kind"] != "urdf"):
+        row.omniscient = omniscient_shortest(sc)
     return row
 
 
@@ -146,9 +158,11 @@ def _summary(label: str, rows: list[SceneRow]) -> tuple[str, str]:
 
     worst = max(rows, key=SceneRow.ratio)
     slower = sum(1 for r in rows if r.ratio() > SLOWER)
+    pi = max(rows, key=SceneRow.pi_ratio)
     cpu = (f"| {label} | {len(rows)} | {total('adaptive', 'cpu')} | {total('astar', 'cpu')} | "
            f"{total('search', 'cpu')} | {worst.ratio():.2f} ({worst.name}) | {slower} | "
-           f"{total('adaptive', 'pi')} | {total('astar', 'pi')} | {total('search', 'pi')} |")
+           f"{total('adaptive', 'pi')} | {total('astar', 'pi')} | {total('search', 'pi')} | "
+           f"{pi.pi_ratio():.2f} ({pi.name}) |")
     reach = [r for r in rows if r.omniscient is not None]  # a target is reachable
     om = [r.omniscient for r in reach if r.omniscient is not None]
     ma = [r.by["adaptive"].moves for r in reach]
@@ -169,17 +183,29 @@ def _median(xs: list[int]) -> str:
 def _slow(r: SceneRow) -> str:
     a, b = r.by["adaptive"], r.by["astar"]
     om = "" if r.omniscient is None else str(r.omniscient)
-    return (f"| {r.name} | {a.cpu:.4f} | {b.cpu:.4f} | {r.ratio():.2f} | {a.pi:.4f} | "
+    return (f"| {r.label} | {r.name} | {a.cpu:.4f} | {b.cpu:.4f} | {r.ratio():.2f} | {a.pi:.4f} | "
             f"{b.pi:.4f} | {a.cpu - a.pi:.4f} | {b.cpu - b.pi:.4f} | {a.plans} / {b.plans} | "
             f"{a.moves} / {b.moves} / {om} |")
+
+
+def _builtins() -> list[Scenario]:
+    """The built-in scenarios that load here (a vendor's arm may not be installed)."""
+    out = []
+    for name in scenarios.names():
+        try:
+            out.append(graspcert.load_scenario(name))
+        except ScenarioError:
+            print(f"{name}: not loaded (a vendor's package missing?)", flush=True)
+    return out
 
 
 def run_families(count: int, repeat: int, write: bool, argv: list[str]) -> int:
     """Every set of :data:`FAMILY_SETS`, ``count`` scenes each; the results file."""
     head = ("| scenes | n | CPU s adaptive (sum) | CPU s astar (sum) | CPU s search "
             "(sum) | worst CPU ratio adaptive / astar (scene) | scenes over 1.1 | "
-            "PI CPU s adaptive | PI CPU s astar | PI CPU s search |\n"
-            "|---|--:|--:|--:|--:|---|--:|--:|--:|--:|")
+            "PI CPU s adaptive | PI CPU s astar | PI CPU s search | worst PI CPU ratio "
+            "adaptive / astar (scene) |\n"
+            "|---|--:|--:|--:|--:|---|--:|--:|--:|--:|---|")
     mhead = ("| scenes | n | reachable | moves adaptive / astar / omniscient (sums) | "
              "moves (medians) | most moves / omniscient: scene, adaptive / astar / "
              "omniscient |\n|---|--:|--:|--:|--:|---|")
@@ -188,7 +214,7 @@ def run_families(count: int, repeat: int, write: bool, argv: list[str]) -> int:
     with tempfile.TemporaryDirectory() as d:
         for label, family, seed, params in FAMILY_SETS:
             parse(generate(family, seed, count, params))  # imports (yourdfpy), not timed
-            rows = [scene(generate(family, seed, i, params), repeat, Path(d))
+            rows = [scene(parse(generate(family, seed, i, params)), repeat, Path(d))
                     for i in range(count)]
             for r in rows:
                 if r.by["search"].moves != r.by["adaptive"].moves:
@@ -197,14 +223,21 @@ def run_families(count: int, repeat: int, write: bool, argv: list[str]) -> int:
             lines.append(cpu)
             mlines.append(moves)
             print(cpu, flush=True)
-            slow += [r for r in rows if r.ratio() > SLOWER]
+            slow += [dataclasses.replace(r, label=label) for r in rows if r.ratio() > SLOWER]
+        rows = [scene(sc, repeat, Path(d), omniscient=False) for sc in _builtins()]
+        cpu, moves = _summary("built-ins", rows)
+        lines.append(cpu)
+        mlines.append(moves)
+        print(cpu, flush=True)
+        slow += [dataclasses.replace(r, label="built-ins") for r in rows if r.ratio() > SLOWER]
     lines += ["", *mlines]
     print("\n".join(["", *mlines]), flush=True)
     tail = ["", f"Scenes where `adaptive`'s whole run takes over {SLOWER} times `astar`'s "
             "(CPU s; PI: inside `plan`; rest: sensing, probing, trace):", "",
-            "| scene | adaptive | astar | ratio | PI adaptive | PI astar | rest adaptive | "
-            "rest astar | plans adaptive / astar | moves adaptive / astar / omniscient |",
-            "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"] + [_slow(r) for r in slow]
+            "| scenes | scene | adaptive | astar | ratio | PI adaptive | PI astar | "
+            "rest adaptive | rest astar | plans adaptive / astar | moves adaptive / astar / "
+            "omniscient |",
+            "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"] + [_slow(r) for r in slow]
     print("\n".join(tail), flush=True)
     if write:
         sets = ", ".join(f"`{lab}` ({fam}, seed {seed}{', ' + str(p) if p else ''})"
