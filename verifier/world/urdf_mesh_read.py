@@ -42,6 +42,7 @@ from collections import Counter
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import PurePath
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -58,7 +59,9 @@ _EXPONENT = re.compile(r"[eE]([+-]?[0-9_]+)")
 MAX_EXPONENT = 10_000  # a decimal's exponent: beyond, refused (its Fraction would be huge)
 
 Q3 = tuple[Fraction, Fraction, Fraction]
-Corners = tuple[Q3, Q3, Q3]
+Num = Fraction | float  # a file's number exactly: a decimal, or a float32 widened
+N3 = tuple[Num, Num, Num]
+Corners = tuple[N3, N3, N3]
 Ints = npt.NDArray[np.int64]
 
 
@@ -169,8 +172,7 @@ def _binary(data: bytes, where: str) -> list[Corners]:
         c = rec[3:12]
         if not all(math.isfinite(x) for x in c):
             raise MeshRefused(f"{where}: triangle {i} has a coordinate that is not finite")
-        q = tuple(Fraction(x) for x in c)  # a float32 widened to a float exactly
-        out.append((q[0:3], q[3:6], q[6:9]))  # type: ignore[arg-type]
+        out.append((c[0:3], c[3:6], c[6:9]))  # float32s widened to floats: exact
     return out
 
 
@@ -179,7 +181,7 @@ def _ascii_stl(text: str, where: str) -> list[Corners]:
     other words (solid, facet normal, outer loop, endfacet, endsolid) are not read."""
     words = text.split()
     out: list[Corners] = []
-    open_facet: list[Q3] = []
+    open_facet: list[N3] = []
     i = 0
     while i < len(words):
         w = words[i].lower()
@@ -220,7 +222,7 @@ def _obj_index(word: str, defined: int, where: str) -> int:
 def _obj(text: str, where: str) -> list[Corners]:
     """``v x y z [w]`` lines and ``f`` lines of three or more corners, each polygon
     split into the fan of triangles from its first corner; the rest is not read."""
-    verts: list[Q3] = []
+    verts: list[N3] = []
     out: list[Corners] = []
     for n, line in enumerate(text.splitlines(), 1):
         tag, *args = line.partition("#")[0].split() or [""]
@@ -274,6 +276,27 @@ def _flat(a: Q3, b: Q3, c: Q3) -> bool:
             and u[0] * v[1] == u[1] * v[0])
 
 
+def _surely_not_flat(raw: npt.NDArray[np.float64], tri: Ints) -> npt.NDArray[np.bool_]:
+    """Triangles whose corners are surely not collinear, by float64 on the corners as
+    read (collinearity does not change under a scale with no zero; the rest are decided
+    exactly).  Each number is within an ulp of its float; where every coordinate is 0 or
+    of magnitude in [1e-100, 1e100], nothing under- or overflows, and a cross product
+    component is within 16 ulp of M = the sum of its two products' magnitude bounds, so
+    one beyond 1e-12 M is not zero."""
+    a, b, c = raw[tri[:, 0]], raw[tri[:, 1]], raw[tri[:, 2]]
+    mag = np.abs(np.stack([a, b, c], axis=1))
+    fine = ((mag == 0) | ((mag >= 1e-100) & (mag <= 1e100))).all(axis=(1, 2))
+    u, v = b - a, c - a
+    su, sv = np.abs(a) + np.abs(b), np.abs(a) + np.abs(c)  # bounds on |u|, |v|
+    out = np.zeros(len(tri), dtype=bool)
+    for i, j in ((1, 2), (2, 0), (0, 1)):
+        cross = u[:, i] * v[:, j] - u[:, j] * v[:, i]
+        m = su[:, i] * sv[:, j] + su[:, j] * sv[:, i]
+        out |= np.abs(cross) > 1e-12 * m
+    sure: npt.NDArray[np.bool_] = out & fine
+    return sure
+
+
 def _shell_refs(count: int, tris: list[tuple[int, int, int]]) -> tuple[int, ...]:
     """The least vertex index of each class of triangles joined by shared vertices."""
     parent = list(range(count))
@@ -293,13 +316,23 @@ def _shell_refs(count: int, tris: list[tuple[int, int, int]]) -> tuple[int, ...]
 
 
 def read_mesh(data: bytes, uri: str, scale: Q3) -> MeshShape:
-    """The closed mesh of a file's bytes, each vertex times ``scale``."""
+    """The closed mesh of a file's bytes, each vertex times ``scale``.
+
+    With no zero in ``scale``, scaling is one to one: corners are merged as read (a
+    float32 and its Fraction are equal and hash alike) and only the distinct ones are
+    scaled, in the order first met, as merging the scaled corners would give."""
     where = f"mesh {uri!r}"
-    index: dict[Q3, int] = {}
+    one_to_one = all(x != 0 for x in scale)
+    index: dict[N3, int] = {}
     tris: list[tuple[int, int, int]] = []
+
+    def scaled(v: N3) -> Q3:
+        return (Fraction(v[0]) * scale[0], Fraction(v[1]) * scale[1],
+                Fraction(v[2]) * scale[2])
+
     for corners in corners_of(data, uri):
-        ids = [index.setdefault((v[0] * scale[0], v[1] * scale[1], v[2] * scale[2]),
-                                len(index)) for v in corners]
+        ids = [index.setdefault(v if one_to_one else scaled(v), len(index))
+               for v in corners]
         if len(set(ids)) == 3:
             tris.append((ids[0], ids[1], ids[2]))
     if not tris:
@@ -311,8 +344,12 @@ def read_mesh(data: bytes, uri: str, scale: Q3) -> MeshShape:
     bad = sum(1 for n in edges.values() if n != 2)
     if bad:
         raise MeshRefused(f"{where} is open: {bad} edges not in exactly two triangles")
-    verts = tuple(index)
-    flat = [_flat(verts[a], verts[b], verts[c]) for a, b, c in tris]
+    verts: tuple[Q3, ...] = tuple(scaled(v) if one_to_one else cast(Q3, v) for v in index)
+    tri = np.array(tris, dtype=np.int64).reshape(-1, 3)
+    sure = _surely_not_flat(np.array(list(index), dtype=np.float64), tri) if one_to_one \
+        else np.zeros(len(tris), dtype=bool)
+    flat = [not s and _flat(verts[a], verts[b], verts[c])
+            for (a, b, c), s in zip(tris, sure.tolist(), strict=True)]
     ends: list[tuple[int, int]] = []
     for (a, b, c), f in zip(tris, flat, strict=True):
         if not f:
@@ -325,7 +362,7 @@ def read_mesh(data: bytes, uri: str, scale: Q3) -> MeshShape:
     return MeshShape(
         uri=uri, vertices=verts,
         floats=np.array([[to_float(x) for x in v] for v in verts], dtype=np.float64),
-        triangles=np.array(tris, dtype=np.int64).reshape(-1, 3),
+        triangles=tri,
         flat=np.array(flat, dtype=bool), ends=np.array(ends, dtype=np.int64).reshape(-1, 2),
         refs=_shell_refs(len(verts), tris), half=(half[0], half[1], half[2]),
         reach=max(abs(v[0]) + abs(v[1]) + abs(v[2]) for v in verts))
