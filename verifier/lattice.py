@@ -233,6 +233,7 @@ class Codes:
         n = lattice.n
         self.lattice = lattice
         self.n = n
+        self._rows_of: tuple[object, IntRows] = (None, np.zeros((0, n), dtype=np.int64))
         self.dims = np.array(lattice.points, dtype=np.int64)
         strides = [1] * n
         for i in range(n - 2, -1, -1):
@@ -257,7 +258,16 @@ class Codes:
         return self._moves
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
-        return np.array(pts, dtype=np.int64).reshape(-1, self.n)
+        """The points as rows (read-only).  An event's list of points is asked for by
+        several checks: the last long list is kept, with the list itself, so the same
+        list object is converted once."""
+        if pts is self._rows_of[0]:
+            return self._rows_of[1]
+        out = np.array(pts, dtype=np.int64).reshape(-1, self.n)
+        out.flags.writeable = False
+        if type(pts) is list and len(pts) > 8:
+            self._rows_of = (pts, out)
+        return out
 
     def inside_rows(self, pts: Sequence[Point]) -> IntRows | None:
         """The points as rows when every one lies in X (inequality (1)), else None."""
