@@ -86,17 +86,19 @@ def test_q0_reported_forbidden_later() -> None:
     assert hits and hits[0].point == q0
 
 
-def test_sensor_ball_membership_is_exact_for_tiny_steps() -> None:
+@pytest.mark.parametrize("tall", [6, 1 << 24])
+def test_sensor_ball_membership_is_exact_for_tiny_steps(tall: int) -> None:
     """Steps of 1e-170: squares underflow in float64, so ball membership must be exact.
 
     (2,1) is outside Y((0,0)) (5 > 4 steps squared); a float test that underflows to 0
-    would call it inside and report a false 'stays-allowed'.
+    would call it inside and report a false 'stays-allowed'.  On a lattice of 6 x 2^24
+    points (over Centres.MAX_MARKS) the marks are kept per code sensed, not per point.
     """
     recs = example("sealed-start")
     hdr = recs[0]
     sc = hdr["scenario"]
-    sc["space"] = {"lower": [0.0, 0.0], "upper": [5e-170, 5e-170], "points": [6, 6],
-                   "adjacency": "axis"}
+    sc["space"] = {"lower": [0.0, 0.0], "upper": [5e-170, float(f"{tall - 1}e-170")],
+                   "points": [6, tall], "adjacency": "axis"}
     sc["sensor"]["radius"] = 2e-170
     sc["obstacles"] = []
     sc["start"]["q"] = [0.0, 0.0]
