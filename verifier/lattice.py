@@ -350,13 +350,12 @@ class Centres:
     question invariant 4 (``stays-allowed``) asks of them: does some earlier ball Y(c)
     hold one of these new points?
 
-    Marks answer it at once (0 never in a ball, ALLOWED in some Y(c), FORBIDDEN
-    reported in some Q(c)): a byte per point on a lattice of at most MAX_MARKS points
-    (``marks``), else a mark per code of the points sensed so far (``mark_of``, given up
-    past MAX_MARKS of them); only the message's centre is then searched for.  Without
-    marks two equivalent numpy batches answer it, whichever is cheaper: compare every
-    new point with every centre (few centres), or look up the centres of the ball round
-    each new point (many centres).  Ball membership is exact either way.
+    On a lattice of at most MAX_MARKS points a byte per point (``marks``: 0 never in a
+    ball, ALLOWED in some Y(c), FORBIDDEN reported in some Q(c)) answers it at once;
+    only the message's centre is then searched for.  Otherwise two equivalent numpy
+    batches answer it, whichever is cheaper: compare every new point with every centre
+    (few centres), or look up the centres of the ball round each new point (many
+    centres).  Ball membership is exact either way.
     """
 
     BLOCK = 256
@@ -369,9 +368,8 @@ class Centres:
         self.seq: dict[Point, int] = {}  # centre -> seq of the first sensor call there
         self.order: list[Point] = []
         self.code_set: set[int] = set()
-        small = lattice.size <= self.MAX_MARKS
-        self.marks = np.zeros(lattice.size, dtype=np.int8) if small else None
-        self.mark_of: dict[int, int] | None = None if small else {}
+        self.marks = (np.zeros(lattice.size, dtype=np.int8)
+                      if lattice.size <= self.MAX_MARKS else None)
 
     def __len__(self) -> int:
         return len(self.order)
@@ -382,18 +380,10 @@ class Centres:
             self.seq[c] = seq
             self.order.append(c)
             self.code_set.add(self.codes.code(c))
-        ball = self.codes.codes(self.codes.ball(c))
         if self.marks is not None:
+            ball = self.codes.codes(self.codes.ball(c))
             self.marks[ball] = np.maximum(self.marks[ball], self.ALLOWED)
             self.marks[self.codes.codes(self.codes.rows(q))] = self.FORBIDDEN
-        elif self.mark_of is not None:
-            mark = self.mark_of
-            for k in ball.tolist():
-                mark.setdefault(k, self.ALLOWED)
-            mark.update(dict.fromkeys(self.codes.codes(self.codes.rows(q)).tolist(),
-                                      self.FORBIDDEN))
-            if len(mark) > self.MAX_MARKS:
-                self.mark_of = None  # too many: the centres answer from here on
 
     def learned_among(self, codes: IntRows, learned: set[int]) -> set[int]:
         """The codes among ``codes`` some sensor call reported forbidden."""
@@ -406,14 +396,11 @@ class Centres:
         of a recorded centre c, if any."""
         if not self.order or not new:
             return None
-        marks, mark_of = self.marks, self.mark_of
-        if marks is not None or mark_of is not None:
-            keys = self.codes.codes(self.codes.rows(new))
-            seen = (np.flatnonzero(marks[keys]).tolist() if marks is not None else
-                    [i for i, k in enumerate(keys.tolist()) if mark_of and k in mark_of])
-            if not seen:
+        if self.marks is not None:
+            seen = np.flatnonzero(self.marks[self.codes.codes(self.codes.rows(new))])
+            if not len(seen):
                 return None
-            new = [new[seen[0]]]  # the first such point: which centre saw it
+            new = [new[int(seen[0])]]  # the first such point: which centre saw it
         codes, ball, pts = self.codes, self.ball, self.codes.rows(new)
         if len(self.order) <= 4 * len(self.stencil):
             centres = codes.rows(self.order)

@@ -92,7 +92,7 @@ def test_sensor_ball_membership_is_exact_for_tiny_steps(tall: int) -> None:
 
     (2,1) is outside Y((0,0)) (5 > 4 steps squared); a float test that underflows to 0
     would call it inside and report a false 'stays-allowed'.  On a lattice of 6 x 2^24
-    points (over Centres.MAX_MARKS) the marks are kept per code sensed, not per point.
+    points (over Centres.MAX_MARKS) the centres answer, not a byte per point.
     """
     recs = example("sealed-start")
     hdr = recs[0]
