@@ -182,7 +182,7 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "## Verify time against run time, per built-in scenario",
         "",
         "Run = the reference's whole job, scenario to trace: `load_scenario` (which forms "
-        "B_T, for an object by scanning X) and the run writing its trace; verify = "
+        "B_T, for an object by a pruned walk of X) and the run writing its trace; verify = "
         "`verifier.check` of that trace "
         "with ground truth (CPU seconds, `time.process_time`, the least of several runs, "
         "producer and verifier side by side in one process, imports paid before; the "
