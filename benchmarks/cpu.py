@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
+import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -34,3 +37,23 @@ def publish(lines: list[str], out: Path, write: bool) -> None:
     if write:
         out.write_text(text, "utf-8")
         print(f"wrote {out}")
+
+
+def tree(root: Path) -> Path:
+    """The installed layout of the checkout at ``root`` (its own scripts/tree.py)."""
+    subprocess.run([sys.executable, str(root / "scripts" / "tree.py")], check=True,
+                   capture_output=True)
+    return root / "build" / "tree"
+
+
+@contextmanager
+def old_checkout(repo: Path, rev: str, folder: Path) -> Iterator[Path]:
+    """The repository at ``rev`` as a temporary git worktree in ``folder``, removed after."""
+    root = folder / "old"
+    subprocess.run(["git", "-C", str(repo), "worktree", "add", "-q", "--detach", str(root),
+                    rev], check=True)
+    try:
+        yield root
+    finally:
+        subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force", str(root)],
+                       check=False)

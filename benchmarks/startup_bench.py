@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.cpu import machine, publish  # noqa: E402
+from benchmarks.cpu import machine, old_checkout, publish, tree  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "startup.md"
 COUNT = ("import sys, runpy\nsys.argv = ['graspcert', *sys.argv[1:]]\n"
@@ -33,12 +33,6 @@ COUNT = ("import sys, runpy\nsys.argv = ['graspcert', *sys.argv[1:]]\n"
          "except SystemExit:\n    pass\n"
          "print(len(sys.modules), file=sys.stderr)")
 
-
-def tree(root: Path) -> Path:
-    """The installed layout of the checkout at ``root`` (its own scripts/tree.py)."""
-    subprocess.run([sys.executable, str(root / "scripts" / "tree.py")], check=True,
-                   capture_output=True)
-    return root / "build" / "tree"
 
 
 def cpu(args: list[str], where: Path, repeat: int) -> tuple[float, int]:
@@ -69,26 +63,19 @@ def main() -> None:
     ap.add_argument("--write", action="store_true", help=f"write {OUT.relative_to(ROOT)}")
     a = ap.parse_args()
     commands = [["--version"], ["scenarios"], ["run", "two-link-reach", "-o", "t.jsonl", "--force"]]
-    with tempfile.TemporaryDirectory() as tmp:
-        old_root = Path(tmp) / "old"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach",
-                        str(old_root), a.old], check=True)
-        try:
-            trees = {"old": tree(old_root), "new": tree(ROOT)}
-            lines = ["# Start-up", "",
-                     f"`python benchmarks/startup_bench.py --old {a.old} --write`: child CPU "
-                     f"seconds, the least of {a.repeat} runs, the tree at {a.old} against "
-                     "this one. " + machine(), "",
-                     "| command | old (CPU s) | new (CPU s) | new / old | modules old | "
-                     "modules new |", "|---|---|---|---|---|---|"]
-            for args in commands:
-                (t_old, m_old), (t_new, m_new) = (cpu(args, trees[k], a.repeat)
-                                                  for k in ("old", "new"))
-                lines.append(f"| `graspcert {' '.join(args)}` | {t_old:.3f} | {t_new:.3f} | "
-                             f"{t_new / t_old:.2f} | {m_old} | {m_new} |")
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
-                            str(old_root)], check=False)
+    with tempfile.TemporaryDirectory() as tmp, old_checkout(ROOT, a.old, Path(tmp)) as old_root:
+        trees = {"old": tree(old_root), "new": tree(ROOT)}
+        lines = ["# Start-up", "",
+                 f"`python benchmarks/startup_bench.py --old {a.old} --write`: child CPU "
+                 f"seconds, the least of {a.repeat} runs, the tree at {a.old} against "
+                 "this one. " + machine(), "",
+                 "| command | old (CPU s) | new (CPU s) | new / old | modules old | "
+                 "modules new |", "|---|---|---|---|---|---|"]
+        for args in commands:
+            (t_old, m_old), (t_new, m_new) = (cpu(args, trees[k], a.repeat)
+                                              for k in ("old", "new"))
+            lines.append(f"| `graspcert {' '.join(args)}` | {t_old:.3f} | {t_new:.3f} | "
+                         f"{t_new / t_old:.2f} | {m_old} | {m_new} |")
     publish(lines, OUT, a.write)
 
 

@@ -33,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.cpu import machine, publish  # noqa: E402
+from benchmarks.cpu import machine, old_checkout, publish, tree  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "verify-mesh.md"
 SCENARIOS = {"panda-vendor-shelf": 1, "ur5-vendor-wall": 5}  # runs per --repeat: the UR5's
@@ -67,12 +67,6 @@ print(json.dumps({"full": full, "bare": bare, "walk": walked, "accepted": rep.ac
 """
 
 
-def tree(root: Path) -> Path:
-    """The installed layout of the checkout at ``root`` (its own scripts/tree.py)."""
-    subprocess.run([sys.executable, str(root / "scripts" / "tree.py")], check=True,
-                   capture_output=True)
-    return root / "build" / "tree"
-
 
 def measure(where: Path, trace: Path, repeat: int) -> dict[str, object]:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(where),
@@ -104,10 +98,7 @@ def main() -> None:
         for name in SCENARIOS:
             traces[name] = Path(tmp) / f"{name}.jsonl"
             graspcert.run(graspcert.load_scenario(name), str(traces[name]))
-        old_root = Path(tmp) / "old"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach",
-                        str(old_root), a.old], check=True)
-        try:
+        with old_checkout(ROOT, a.old, Path(tmp)) as old_root:
             trees = {"old": tree(old_root), "new": tree(ROOT)}
             lines = ["# Verifying collision meshes", "",
                      f"`python benchmarks/verify_mesh_bench.py --old {a.old} --write`: CPU "
@@ -141,9 +132,6 @@ def main() -> None:
                     lines.append(f"| {name} | {k} | {full:.3f} | {bare:.3f} | "
                                  f"{full - bare:.3f} | {walk:.3f} | {rest[k]:.3f} | "
                                  f"{ratio} | {g['accepted']} |")
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
-                            str(old_root)], check=False)
     publish(lines, OUT, a.write)
 
 
