@@ -46,9 +46,21 @@ def tree(root: Path) -> Path:
     return root / "build" / "tree"
 
 
+def known_revision(repo: Path, rev: str, flag: str = "--old") -> str:
+    """``rev`` if it names a commit of ``repo``; else one line on stderr and exit 2."""
+    r = subprocess.run(["git", "-C", str(repo), "rev-parse", "--verify", "--quiet",
+                        f"{rev}^{{commit}}"], capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        print(f"{Path(sys.argv[0]).name}: {flag} {rev!r}: not a commit of this "
+              "repository", file=sys.stderr)
+        raise SystemExit(2)
+    return rev
+
+
 @contextmanager
 def old_checkout(repo: Path, rev: str, folder: Path) -> Iterator[Path]:
     """The repository at ``rev`` as a temporary git worktree in ``folder``, removed after."""
+    known_revision(repo, rev)
     root = folder / "old"
     subprocess.run(["git", "-C", str(repo), "worktree", "add", "-q", "--detach", str(root),
                     rev], check=True)

@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 import graspcert  # noqa: E402
-from benchmarks.cpu import best, machine, publish  # noqa: E402
+from benchmarks.cpu import best, known_revision, machine, publish  # noqa: E402
 from graspcert import scenarios  # noqa: E402
 from graspcert.reference import spatial_grasp  # noqa: E402
 from graspcert.reference.algorithm import header_fields  # noqa: E402
@@ -188,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--write", action="store_true", help=f"write {OUT.relative_to(ROOT)}")
     a = ap.parse_args(argv)
+    known_revision(ROOT, a.old)
     names = a.names or object_builtins()
     with tempfile.TemporaryDirectory() as tmp:
         where = Path(tmp)

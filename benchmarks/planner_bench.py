@@ -48,7 +48,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-from benchmarks.cpu import best  # noqa: E402
+from benchmarks.cpu import best, known_revision  # noqa: E402
 from graspcert import scenarios  # noqa: E402
 from graspcert.reference.algorithm import Run  # noqa: E402
 from graspcert.reference.planner import PLANNERS  # noqa: E402
@@ -151,7 +151,14 @@ def main() -> int:
     if a.one:
         print(json.dumps(measure(a.one[0], a.one[1], a.repeat, a.budget)))
         return 0
+    unknown = [n for n in a.scenes if n not in scene_names()
+               and not (n.endswith(".toml") and Path(n).is_file())]
+    if unknown:
+        print(f"planner_bench.py: {unknown[0]!r}: not a built-in, a benchmarks/scenes/ file "
+              "or a scenario file", file=sys.stderr)
+        return 2
     if a.baseline:
+        known_revision(ROOT, a.baseline, "--baseline")
         return _against(a)
     if a.families:
         from benchmarks.planner_families import run_families
