@@ -12,14 +12,15 @@ nothing.  Ground truth's header part (q0 free, the object's grasps) is in
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import TypeVar
 
 import numpy as np
 
 from graspcert.verifier.kernel import Bad, State
-from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.lattice import Ball, IntRows, Lattice, Point, among, exact
 from graspcert.verifier.records import SNAP, Header
 from graspcert.verifier.text import fmt
 
@@ -68,7 +69,7 @@ def check_stencil(st: State) -> Iterator[Bad]:
     move is in Y (``stencil-moves``).
     """
     hdr, ball = st.hdr, st.ball
-    rows = ball.within_extent(hdr.stencil)
+    rows = within_extent(ball, hdr.stencil)
     outside = ([d for d in hdr.stencil if not ball.contains(d)] if rows is None else
                [hdr.stencil[i] for i in np.flatnonzero(~ball.holds(rows)).tolist()])
     if outside:
@@ -76,7 +77,7 @@ def check_stencil(st: State) -> Iterator[Bad]:
                   f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
                   None, "stencil")
         return
-    miss = ball.gap(hdr.stencil)
+    miss = ball_gap(ball, hdr.stencil)
     if miss is not None:
         yield Bad("sensor", None, f"header.stencil: not the whole ball of radius "
                   f"{hdr.radius:g} ({len(hdr.stencil)} offsets: offset {list(miss)} is "
@@ -93,6 +94,56 @@ def check_stencil(st: State) -> Iterator[Bad]:
         yield Bad("sensor", None, f"header.stencil: the adjacency move {list(far[0])} is not in "
                   "the sensor ball (the blocked next point must be sensed)", None,
                   "stencil-moves")
+
+
+def within_extent(ball: Ball, offsets: Sequence[Point]) -> IntRows | None:
+    """The offsets as rows when every |d_i| <= extent_i, else None."""
+    try:
+        d = np.array(offsets, dtype=np.int64).reshape(-1, len(ball.scale))
+    except OverflowError:  # beyond int64: beyond the extent
+        return None
+    ext = np.array(ball.extent, dtype=np.int64)
+    return d if bool(((d >= -ext) & (d <= ext)).all()) else None
+
+
+def ball_gap(ball: Ball, offsets: Sequence[Point]) -> Point | None:
+    """An offset of the ball missing from ``offsets`` (all in the ball), or None when
+    they are the whole ball: a local check, no enumeration.
+
+    The ball holds 0 and, with d, every point nearer 0 on an axis; so a set S with 0
+    is the whole ball iff every outward neighbour (one axis one step away from 0,
+    both ways where d_i = 0) of a point of S that lies in the ball is in S: a ball
+    point t is reached from 0 by outward steps through points no farther out than
+    t on any axis, all in the ball.  Membership: codes in the box of the reach, or
+    tuples where that box passes 2^62 points.
+    """
+    n = len(ball.scale)
+    if (0,) * n not in offsets:
+        return (0,) * n
+    reach = np.array(ball.reach(), dtype=np.int64)
+    d = np.fromiter(itertools.chain.from_iterable(offsets), dtype=np.int64,
+                    count=len(offsets) * n).reshape(-1, n)
+    side = (2 * reach + 1).tolist()
+    small = math.prod(side) < 1 << 62
+    strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,
+                       dtype=np.int64)
+    keep = np.unique((d + reach) @ strides)
+    outward = []  # every outward neighbour, by axis, then sign, then offset
+    for k in range(n):
+        for sign in (-1, 1):
+            go = d[d[:, k] * sign >= 0]
+            go[:, k] += sign  # outward on axis k; beyond the reach is beyond the ball
+            outward.append(go[np.abs(go[:, k]) <= reach[k]])
+    go = np.concatenate(outward)
+    if small:
+        miss = go[~among((go + reach) @ strides, keep)]
+    else:
+        have = set(offsets)
+        miss = go[np.array([tuple(g) not in have for g in go.tolist()], dtype=bool)]
+    inb = ball.holds(miss)
+    if inb.any():
+        return tuple(miss[int(np.argmax(inb))].tolist())
+    return None
 
 
 def check_header_targets(st: State) -> Iterator[Bad]:

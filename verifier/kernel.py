@@ -149,7 +149,6 @@ class State:
     targets: Targets = field(default_factory=lambda: Targets(()))
     known: set[Point] = field(default_factory=set)  # planning knowledge, Algorithm 1 STEP 3
     learned: dict[Point, int] = field(default_factory=dict)  # every Q point -> seq first seen
-    learned_codes: set[int] = field(default_factory=set)
     visited: set[Point] = field(default_factory=set)  # every point the robot stood on
     turns: dict[Point, int] = field(default_factory=dict)  # path-changing points in scope
     stops: int = 0  # blocked stops in scope
@@ -159,14 +158,6 @@ class State:
     pending_next: Point | None = None  # the blocked point the next sense must report
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
-    _moves: list[Point] | None = None
-
-    @property
-    def moves(self) -> list[Point]:
-        """The adjacency moves (made on first use: 3^n - 1 of them for full adjacency)."""
-        if self._moves is None:
-            self._moves = self.lat.moves()
-        return self._moves
 
 
 def start(hdr: Header) -> State:
@@ -213,7 +204,7 @@ def check_bounds(st: State, ev: Event) -> Iterator[Bad]:
     """Invariant 2 "bounds" (``in-X``): inequality (1) - every point the event names is in X."""
     lat = st.lat
     for label, pts in event_points(ev):
-        if len(pts) > 4 and st.codes.inside_rows(pts) is not None:
+        if st.codes.all_in_x(pts):
             continue  # all in X, checked as one batch
         bad = [p for p in pts if not lat.inside(p)]
         if bad:
@@ -251,7 +242,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
     if ev["type"] != "sense":
         return
     at, seq, q = ev["at"], ev["seq"], ev["forbidden"]
-    own = at == st.position and at in set(q)
+    own = at == st.position and at in q
     if own:
         yield Bad("static-world", seq, f"Q({fmt(at)}) reports the robot's own point forbidden",
                   at, "occupied")
@@ -263,14 +254,13 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
         return
     codes = st.codes
     inside = codes.in_x(q)
-    qcodes = set(codes.codes(codes.rows(inside)).tolist())
-    lost = st.centres.learned_among(codes.codes(codes.ball(at)), st.learned_codes) - qcodes
-    if lost:  # (a) forbidden before, in Y(at) now, but not in Q(at)
-        p = codes.point(min(lost))
+    lost = st.centres.lost(codes.ball_codes(at), codes.sorted_codes(inside))
+    if len(lost):  # (a) forbidden before, in Y(at) now, but not in Q(at)
+        p = codes.point(int(lost[0]))
         yield Bad("static-world", seq, f"{fmt(p)} was reported forbidden at seq "
                   f"{st.learned[p]} but Q({fmt(at)}) reports it allowed{more(len(lost))}", p,
                   "stays-forbidden")
-    hit = st.centres.covering([p for p in inside if p not in st.learned])
+    hit = st.centres.covering(inside, st.learned)
     if hit is not None:  # (b) new in Q(at) but inside Y of an earlier sensor call
         p, c = hit
         yield Bad("static-world", seq, f"Q({fmt(at)}) reports {fmt(p)} forbidden but the "
@@ -303,12 +293,10 @@ def check_plan(st: State, ev: Event) -> Iterator[Bad]:
         end = path[0] if path[0] != fr else path[-1]
         yield Bad("plan", seq, f"the path runs from {fmt(path[0])} to {fmt(path[-1])}, not "
                   f"from {fmt(fr)} to {fmt(to)}", end, "ends")
-    lat = st.lat
-    for i in range(1, len(path)):
-        if not lat.adjacent(path[i - 1], path[i]):
-            yield Bad("plan", seq, f"path step {i}: {fmt(path[i - 1])} -> {fmt(path[i])} is "
-                      f"not one {lat.adjacency} move", path[i], "adjacent")
-            break
+    i = st.codes.first_jump(path)
+    if i is not None:
+        yield Bad("plan", seq, f"path step {i}: {fmt(path[i - 1])} -> {fmt(path[i])} is "
+                  f"not one {st.lat.adjacency} move", path[i], "adjacent")
     if not st.known.isdisjoint(path):
         hits = [(i, p) for i, p in enumerate(path) if p in st.known]
         i, p = hits[0]
@@ -366,8 +354,8 @@ def check_follow(st: State, ev: Event) -> Iterator[Bad]:
             due = fmt(plan[step + 1]) if step + 1 < len(plan) else "nothing (path ended)"
             yield Bad("follow", seq, f"blocked next point {fmt(nxt)} is not the plan's next "
                       f"point {due}", nxt, "blocked-next")
-    elif t == "sense" and st.pending_next is not None and st.pending_next not in set(
-            ev["forbidden"]):
+    elif t == "sense" and st.pending_next is not None and st.pending_next not in ev[
+            "forbidden"]:
         yield Bad("follow", seq, f"the robot stopped at {fmt(ev['at'])} before "
                   f"{fmt(st.pending_next)}, but Q({fmt(ev['at'])}) does not report that point "
                   "forbidden: the path change learns nothing", st.pending_next, "stop-learns")
@@ -388,7 +376,7 @@ def check_distinct(st: State, ev: Event) -> Iterator[Bad]:
                   f"{st.turns[ev['at']]} (the proof shows they are all different)", ev["at"],
                   "different")
     elif t == "sense" and st.pending_next is not None:
-        known = len(st.known) + sum(1 for p in set(ev["forbidden"]) if p not in st.known)
+        known = len(st.known) + len(set(ev["forbidden"]).difference(st.known))
         if st.stops > known:
             yield Bad("distinct", seq, f"{st.stops} stops but only {known} known forbidden "
                       "points (each path change must learn a new one)", ev["at"], "finite")
@@ -519,9 +507,22 @@ CHECKS: tuple[Callable[[State, Event], Iterator[Bad]], ...] = (
     check_distinct, check_pruning, check_certificate, check_claim)
 
 
+# the checks an event type can fail (each check also returns at once on other types)
+_ON: dict[str, tuple[Callable[[State, Event], Iterator[Bad]], ...]] = {
+    "select": (check_pruning,), "algorithm1": (check_follow, check_pruning),
+    "sense": (check_sensor, check_static_world, check_follow, check_distinct),
+    "procedure1": (check_pruning,), "plan": (check_plan, check_certificate),
+    "procedure2": (check_pruning,), "moves": (check_follow,),
+    "blocked": (check_follow, check_distinct), "end": (check_claim,)}
+FOR_TYPE = {t: tuple(c for c in CHECKS if c in (check_format, check_bounds, *on))
+            for t, on in _ON.items()}
+
+
 def check(st: State, ev: Event) -> Iterator[Bad]:
-    """Invariants 1-10 on one event, in the order of docs/invariants.md."""
-    for c in CHECKS:
+    """Invariants 1-10 on one event, in the order of docs/invariants.md (those its type
+    can fail: ``FOR_TYPE``)."""
+    st.codes.next_event()
+    for c in FOR_TYPE[ev["type"]]:
         yield from c(st, ev)
 
 
@@ -552,7 +553,6 @@ def advance(st: State, ev: Event) -> None:
         fresh = [p for p in inside if p not in st.learned]
         for p in fresh:
             st.learned[p] = ev["seq"]
-        st.learned_codes.update(st.codes.codes(st.codes.rows(fresh)).tolist())
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q

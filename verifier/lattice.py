@@ -16,14 +16,16 @@ from __future__ import annotations
 import itertools
 import math
 import operator
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 Point = tuple[int, ...]
+_T = TypeVar("_T")
 IntRows = npt.NDArray[np.int64]
 
 ADJACENCIES = ("axis", "full")
@@ -137,15 +139,6 @@ class Ball:
         r2 = self.radius * self.radius
         return sum((x * s) ** 2 for x, s in zip(d, self.scale, strict=True)) <= r2
 
-    def within_extent(self, offsets: Sequence[Point]) -> IntRows | None:
-        """The offsets as rows when every |d_i| <= extent_i, else None."""
-        try:
-            d = np.array(offsets, dtype=np.int64).reshape(-1, len(self.scale))
-        except OverflowError:  # beyond int64: beyond the extent
-            return None
-        ext = np.array(self.extent, dtype=np.int64)
-        return d if bool(((d >= -ext) & (d <= ext)).all()) else None
-
     def holds(self, d: IntRows) -> npt.NDArray[np.bool_]:
         """Which offset rows lie in the ball, exactly.
 
@@ -172,39 +165,6 @@ class Ball:
             out[b] = self.contains(d[b].tolist())
         return out
 
-    def gap(self, offsets: Sequence[Point]) -> Point | None:
-        """An offset of the ball missing from ``offsets`` (all in the ball), or None when
-        they are the whole ball: a local check, no enumeration.
-
-        The ball holds 0 and, with d, every point nearer 0 on an axis; so a set S with 0
-        is the whole ball iff every outward neighbour (one axis one step away from 0,
-        both ways where d_i = 0) of a point of S that lies in the ball is in S: a ball
-        point t is reached from 0 by outward steps through points no farther out than
-        t on any axis, all in the ball.  Membership: codes in the box of the reach, or
-        tuples where that box passes 2^62 points.
-        """
-        n, have = len(self.scale), set(offsets)
-        if (0,) * n not in have:
-            return (0,) * n
-        reach = np.array(self.reach(), dtype=np.int64)
-        d = np.array(offsets, dtype=np.int64).reshape(-1, n)
-        side = (2 * reach + 1).tolist()
-        small = math.prod(side) < 1 << 62
-        strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,
-                           dtype=np.int64)
-        keep = np.unique((d + reach) @ strides)
-        for k in range(n):
-            for sign in (-1, 1):
-                go = d[d[:, k] * sign >= 0]
-                go[:, k] += sign  # outward on axis k; beyond the reach is beyond the ball
-                go = go[np.abs(go[:, k]) <= reach[k]]
-                miss = go[~among((go + reach) @ strides, keep) if small else np.array(
-                    [tuple(g) not in have for g in go.tolist()], dtype=bool)]
-                inb = self.holds(miss)
-                if inb.any():
-                    return tuple(miss[int(np.argmax(inb))].tolist())
-        return None
-
     def reach(self) -> tuple[int, ...]:
         """The largest |d_i| of an offset in the ball, per axis."""
         return tuple(min(self.radius // s, e) for s, e in zip(self.scale, self.extent,
@@ -228,13 +188,17 @@ class Codes:
     """
 
     BLOCK = 1 << 16  # neighbour rows looked at together
+    SHORT = 12  # lists of at most this many points are handled point by point
 
     def __init__(self, lattice: Lattice, stencil: Sequence[Point]) -> None:
         n = lattice.n
         self.lattice = lattice
         self.n = n
-        self._rows_of: tuple[object, IntRows] = (None, np.zeros((0, n), dtype=np.int64))
+        # what one event's lists became (rows, codes, ...), by list identity: an event
+        # asks several checks about the same list; forgotten at the next event
+        self._memo: list[tuple[object, dict[str, object]]] = []
         self.dims = np.array(lattice.points, dtype=np.int64)
+        self.dims_u = self.dims.astype(np.uint64)
         strides = [1] * n
         for i in range(n - 2, -1, -1):
             strides[i] = strides[i + 1] * lattice.points[i + 1]
@@ -248,8 +212,24 @@ class Codes:
         except OverflowError:
             self.stencil = self.rows([d for d in stencil if all(
                 -p < k < p for k, p in zip(d, lattice.points, strict=True))])
-        self._last_ball: tuple[Point, IntRows] | None = None
+        self._last_ball: tuple[Point, IntRows, IntRows] | None = None
         self._moves: IntRows | None = None
+
+    def next_event(self) -> None:
+        """Forget the last event's lists (called before each event is checked)."""
+        self._memo = []
+
+    def _once(self, pts: Sequence[Point], key: str, make: Callable[[], _T]) -> _T:
+        """``make()``, made once per list of this event (by identity; other sequences
+        are not kept)."""
+        memo = next((m for k, m in self._memo if k is pts), None)
+        if memo is None:
+            memo = {}
+            if type(pts) is list:
+                self._memo.append((pts, memo))
+        if key not in memo:
+            memo[key] = make()
+        return memo[key]  # type: ignore[return-value]
 
     def move_rows(self) -> IntRows:
         """The adjacency moves as rows (made on first use: 3^n - 1 of them for full)."""
@@ -258,45 +238,64 @@ class Codes:
         return self._moves
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
-        """The points as rows (read-only).  An event's list of points is asked for by
-        several checks: the last long list is kept, with the list itself, so the same
-        list object is converted once."""
-        if pts is self._rows_of[0]:
-            return self._rows_of[1]
-        out = np.array(pts, dtype=np.int64).reshape(-1, self.n)
-        out.flags.writeable = False
-        if type(pts) is list and len(pts) > 8:
-            self._rows_of = (pts, out)
-        return out
+        """The points as rows (read-only)."""
+        def make() -> IntRows:
+            out = np.fromiter(itertools.chain.from_iterable(pts), dtype=np.int64,
+                              count=len(pts) * self.n).reshape(-1, self.n)
+            out.flags.writeable = False
+            return out
+        return self._once(pts, "rows", make)
 
-    def inside_rows(self, pts: Sequence[Point]) -> IntRows | None:
-        """The points as rows when every one lies in X (inequality (1)), else None."""
-        try:
-            rows = self.rows(pts)
-        except OverflowError:  # beyond int64, so outside X
-            return None
-        return rows if bool(self.inside(rows).all()) else None
+    def all_in_x(self, pts: Sequence[Point]) -> bool:
+        """Does every point lie in X (inequality (1))?  In numpy for a long list."""
+        def make() -> bool:
+            if len(pts) <= self.SHORT:
+                return all(map(self.lattice.inside, pts))
+            try:
+                return bool(self.inside(self.rows(pts)).all())
+            except OverflowError:  # beyond int64, so outside X
+                return False
+        return self._once(pts, "inside", make)
+
+    def codes_of(self, pts: Sequence[Point]) -> IntRows:
+        """The codes of points of X, in order."""
+        def make() -> IntRows:
+            if len(pts) <= self.SHORT:
+                return np.fromiter(map(self.code, pts), dtype=np.int64, count=len(pts))
+            return self.codes(self.rows(pts))
+        return self._once(pts, "codes", make)
+
+    def first_jump(self, pts: Sequence[Point]) -> int | None:
+        """The first i >= 1 where pts[i-1] -> pts[i] is not one lattice move, or None."""
+        if len(pts) <= self.SHORT or not self.all_in_x(pts):
+            adjacent = self.lattice.adjacent
+            return next((i for i in range(1, len(pts)) if not adjacent(pts[i - 1], pts[i])),
+                        None)
+        step = np.abs(np.diff(self.rows(pts), axis=0))
+        size = step.sum(axis=1) if self.lattice.adjacency == "axis" else step.max(axis=1)
+        bad = np.flatnonzero(size != 1)
+        return int(bad[0]) + 1 if len(bad) else None
 
     def beyond_ball(self, c: Point, pts: Sequence[Point]) -> list[Point] | None:
         """The points of ``pts`` outside Y(c) for c in X, in order; None (undecided here)
         unless every point lies in X.  Y(c)'s codes increase (the stencil is listed in
         lexicographic order, and so are the points of X by code)."""
-        rows = self.inside_rows(pts) if len(pts) > 4 else None
-        if rows is None:
+        if not pts:
+            return []
+        if not self.all_in_x(pts):
             return None
-        ok = among(self.codes(rows), self.codes(self.ball(c)))
+        ok = among(self.codes_of(pts), self.ball_codes(c))
         return [pts[i] for i in np.flatnonzero(~ok).tolist()]
 
     def in_x(self, pts: Sequence[Point]) -> Sequence[Point]:
         """The points of ``pts`` that lie in X, in order (``pts`` itself when all do)."""
-        if len(pts) > 4 and self.inside_rows(pts) is not None:
+        if not pts or self.all_in_x(pts):
             return pts
         return [p for p in pts if self.lattice.inside(p)]
 
     def sorted_codes(self, pts: Sequence[Point]) -> IntRows:
         """The distinct codes, increasing, of the points of ``pts`` that lie in X."""
-        out: IntRows = np.unique(self.codes(self.rows(self.in_x(pts))))
-        return out
+        return self._once(pts, "sorted", lambda: np.unique(self.codes_of(self.in_x(pts))))
 
     def first_leak(self, pts: Sequence[Point], also: Sequence[Point],
                    moves: IntRows) -> tuple[Point, Point] | None:
@@ -322,7 +321,9 @@ class Codes:
         return out
 
     def inside(self, rows: IntRows) -> npt.NDArray[np.bool_]:
-        out: npt.NDArray[np.bool_] = np.all((rows >= 0) & (rows < self.dims), axis=-1)
+        """Inequality (1) per row: 0 <= k_i < points_i, as one unsigned comparison (a
+        negative int64 read as uint64 is at least 2^63, beyond every points_i)."""
+        out: npt.NDArray[np.bool_] = np.all(rows.view(np.uint64) < self.dims_u, axis=-1)
         return out
 
     def points(self, codes: IntRows) -> list[Point]:
@@ -336,13 +337,19 @@ class Codes:
     def ball(self, c: Point) -> IntRows:
         """Y(c): the rows c + stencil that lie in X (read-only; the last one is kept, since
         a sense event asks for its ball more than once)."""
-        if self._last_ball is not None and self._last_ball[0] == c:
-            return self._last_ball[1]
-        rows = np.array(c, dtype=np.int64)[None, :] + self.stencil
-        out: IntRows = rows[self.inside(rows)]
-        out.flags.writeable = False
-        self._last_ball = (c, out)
-        return out
+        return self.ball_and_codes(c)[0]
+
+    def ball_codes(self, c: Point) -> IntRows:
+        """The codes of Y(c), increasing (read-only)."""
+        return self.ball_and_codes(c)[1]
+
+    def ball_and_codes(self, c: Point) -> tuple[IntRows, IntRows]:
+        if self._last_ball is None or self._last_ball[0] != c:
+            rows = np.array(c, dtype=np.int64)[None, :] + self.stencil
+            out: IntRows = rows[self.inside(rows)]
+            out.flags.writeable = False
+            self._last_ball = (c, out, self.codes(out))
+        return self._last_ball[1], self._last_ball[2]
 
 
 class Centres:
@@ -370,6 +377,7 @@ class Centres:
         self.code_set: set[int] = set()
         self.marks = (np.zeros(lattice.size, dtype=np.int8)
                       if lattice.size <= self.MAX_MARKS else None)
+        self.learned: set[int] = set()  # without marks: the codes ever reported forbidden
 
     def __len__(self) -> int:
         return len(self.order)
@@ -381,29 +389,42 @@ class Centres:
             self.order.append(c)
             self.code_set.add(self.codes.code(c))
         if self.marks is not None:
-            ball = self.codes.codes(self.codes.ball(c))
+            ball = self.codes.ball_codes(c)
             self.marks[ball] = np.maximum(self.marks[ball], self.ALLOWED)
-            self.marks[self.codes.codes(self.codes.rows(q))] = self.FORBIDDEN
+            if q:
+                self.marks[self.codes.codes_of(q)] = self.FORBIDDEN
+        elif q:
+            self.learned.update(self.codes.codes_of(q).tolist())
 
-    def learned_among(self, codes: IntRows, learned: set[int]) -> set[int]:
-        """The codes among ``codes`` some sensor call reported forbidden."""
+    def lost(self, ball: IntRows, q: IntRows) -> IntRows:
+        """The codes of ``ball`` some sensor call reported forbidden that are not in ``q``
+        (distinct codes, increasing)."""
         if self.marks is not None:
-            return set(codes[self.marks[codes] == self.FORBIDDEN].tolist())
-        return learned.intersection(codes.tolist())
+            was = ball[self.marks[ball] == self.FORBIDDEN]
+        else:
+            was = ball[np.fromiter(map(self.learned.__contains__, ball.tolist()), dtype=bool,
+                                   count=len(ball))]
+        out: IntRows = was[~among(was, q)]
+        return out
 
-    def covering(self, new: Sequence[Point]) -> tuple[Point, Point] | None:
-        """(p, c): a point p of ``new`` (points of X never reported forbidden) inside Y(c)
-        of a recorded centre c, if any."""
-        if not self.order or not new:
+    def covering(self, inside: Sequence[Point],
+                 learned: dict[Point, int]) -> tuple[Point, Point] | None:
+        """(p, c): a point p of ``inside`` (points of X) never reported forbidden (not in
+        ``learned``) inside Y(c) of a recorded centre c, if any."""
+        if not self.order or not inside:
             return None
-        if self.marks is not None:
-            seen = np.flatnonzero(self.marks[self.codes.codes(self.codes.rows(new))])
+        if self.marks is not None:  # a point of X is FORBIDDEN iff it is learned
+            seen = np.flatnonzero(self.marks[self.codes.codes_of(inside)] == self.ALLOWED)
             if not len(seen):
                 return None
-            new = [new[int(seen[0])]]  # the first such point: which centre saw it
+            new = [inside[int(seen[0])]]  # the first such point: which centre saw it
+        else:
+            new = [p for p in inside if p not in learned]
+            if not new:
+                return None
         codes, ball, pts = self.codes, self.ball, self.codes.rows(new)
         if len(self.order) <= 4 * len(self.stencil):
-            centres = codes.rows(self.order)
+            centres = np.array(self.order, dtype=np.int64)  # order grows: never memoised
             reach = np.array(ball.reach(), dtype=np.int64)
             for lo in range(0, len(pts), self.BLOCK):
                 block = pts[lo:lo + self.BLOCK]

@@ -58,10 +58,14 @@ def _constant(name: str) -> Any:
     raise FormatError(f"{name} is not a JSON number")
 
 
+# strict JSON: no repeated keys, no NaN or Infinity (a constant: the decoder keeps no state)
+_DECODER = json.JSONDecoder(object_pairs_hook=_object, parse_constant=_constant)
+
+
 def parse_line(text: str) -> Any:
     """One line as JSON, strictly; FormatError (one line) for anything else."""
     try:
-        return json.loads(text, object_pairs_hook=_object, parse_constant=_constant)
+        return _DECODER.decode(text)
     except FormatError:
         raise
     except RecursionError:

@@ -77,7 +77,7 @@ class Truth:
     verdict_map: Verdicts | None = None  # verdict + 1 per point of a small X (0: not judged)
 
 
-def judge(tr: Truth, st: State, rows: IntRows) -> Verdicts:
+def judge(tr: Truth, st: State, rows: IntRows, codes: IntRows | None = None) -> Verdicts:
     """The world's verdicts on index rows inside X, each distinct point judged once.
 
     Obstacles are static (preliminary conditions 3-4), so a point's verdict never
@@ -89,7 +89,8 @@ def judge(tr: Truth, st: State, rows: IntRows) -> Verdicts:
     test again than to look up one by one).  The geometry is asked only about points
     not judged before.
     """
-    codes = st.codes.codes(rows)
+    if codes is None:
+        codes = st.codes.codes(rows)
     if st.lat.size <= MAX_VERDICTS:
         if tr.verdict_map is None:
             tr.verdict_map = np.zeros(st.lat.size, dtype=np.int8)
@@ -246,7 +247,7 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     lat, seq = st.lat, ev["seq"]
     if ev["type"] == "moves":
         pts = st.codes.in_x(ev["points"])
-        verdict = judge(tr, st, st.codes.rows(pts))
+        verdict = judge(tr, st, st.codes.rows(pts), st.codes.codes_of(pts))
         bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
         near = np.flatnonzero(verdict == gt.UNSURE).tolist()
         if near:
@@ -259,12 +260,14 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
         return
     at = ev["at"]
     rows = st.codes.ball(at)
-    verdict = judge(tr, st, rows)
-    said = among(st.codes.codes(rows), st.codes.sorted_codes(ev["forbidden"]))
+    verdict = judge(tr, st, rows, st.codes.ball_codes(at))
+    said = among(st.codes.ball_codes(at), st.codes.sorted_codes(ev["forbidden"]))
 
     def listed(mask: npt.NDArray[np.bool_]) -> list[Point]:
         return [tuple(r) for r in rows[mask].tolist()]
 
+    if bool(((verdict == gt.FORBIDDEN) == said).all()):
+        return  # Q(c) is the forbidden part of Y(c), every point decided
     missed = listed((verdict == gt.FORBIDDEN) & ~said)
     wrong = listed((verdict == gt.FREE) & said)
     unsure = listed((verdict == gt.UNSURE) & said)

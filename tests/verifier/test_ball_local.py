@@ -10,6 +10,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from graspcert.verifier.header import ball_gap
 from graspcert.verifier.lattice import Ball, Lattice
 
 DECIMALS = st.sampled_from([0.1, 0.25, 0.3, 1.0, 0.7853981633974483, 2.0, 1e-5, 3.0])
@@ -39,10 +40,10 @@ def test_gap_finds_every_missing_offset(b: tuple[Lattice, Ball, float],
                                         data: st.DataObject) -> None:
     _, ball, _ = b
     full = whole(ball)
-    assert ball.gap(full) is None
+    assert ball_gap(ball, full) is None
     drop = data.draw(st.sampled_from(full))
     rest = [d for d in full if d != drop]
-    miss = ball.gap(rest)
+    miss = ball_gap(ball, rest)
     assert miss is not None and miss not in rest and ball.contains(miss)
 
 
@@ -67,5 +68,5 @@ def test_holds_at_extreme_scales() -> None:
             got = ball.holds(np.array(offs, dtype=np.int64)).tolist()
             assert got == [ball.contains(d) for d in offs]
             full = whole(ball)
-            assert ball.gap(full) is None
-            assert ball.gap(full[1:]) == full[0]
+            assert ball_gap(ball, full) is None
+            assert ball_gap(ball, full[1:]) == full[0]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from graspcert.verifier.header import ball_gap
 from graspcert.verifier.lattice import Ball, Lattice
 from tests.support.traces import checks, example, verify, verify_cli
 
@@ -38,8 +39,8 @@ def test_huge_sensor_ball_answers_quickly(tmp_path: Path) -> None:
     # and the ball itself answers within its limit
     lat = Lattice((0.0, 0.0), (float(big - 1),) * 2, (big, big), "axis")
     ball = Ball.of(lat, 1e12)
-    assert ball.gap([(0, 0)]) is not None
-    assert ball.gap(hdr["stencil"] and [tuple(d) for d in hdr["stencil"]]) is not None
+    assert ball_gap(ball, [(0, 0)]) is not None
+    assert ball_gap(ball, hdr["stencil"] and [tuple(d) for d in hdr["stencil"]]) is not None
 
 
 def test_huge_stencil_offset_is_rejected_not_a_crash() -> None:

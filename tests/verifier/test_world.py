@@ -22,6 +22,7 @@ import graspcert
 from graspcert.reference.scenario import Scenario
 from graspcert.reference.sensor import ball_stencil
 from graspcert.verifier import world as vw
+from graspcert.verifier.header import ball_gap
 from graspcert.verifier.lattice import Ball, Lattice, exact
 from graspcert.verifier.records import Header, type_header
 from graspcert.verifier.world.planar import grasp_scan
@@ -78,10 +79,10 @@ def test_ball_count_matches_brute_force(n: int, data: st.DataObject) -> None:
              if sum((x * s) ** 2 for x, s in zip(d, lat.steps, strict=True)) <= r2}
     assume(len(brute) < 5000)
     assert all(ball.contains(d) for d in brute)  # clipped to |d_i| <= points_i - 1
-    assert ball.gap(sorted(brute)) is None
+    assert ball_gap(ball, sorted(brute)) is None
     if len(brute) > 1:
         some = sorted(brute)[len(brute) // 2]
-        miss = ball.gap(sorted(brute - {some}))
+        miss = ball_gap(ball, sorted(brute - {some}))
         assert miss is not None and miss in brute
 
 
@@ -91,7 +92,7 @@ def test_stencil_reads_header_numbers_as_decimals() -> None:
     assert lat.steps[0] == Fraction(3, 20)
     ball = Ball.of(lat, 0.3)
     assert ball.contains((2,)) and not ball.contains((3,))
-    assert ball.gap([(-2,), (-1,), (0,), (1,), (2,)]) is None
+    assert ball_gap(ball, [(-2,), (-1,), (0,), (1,), (2,)]) is None
 
 
 @pytest.mark.parametrize("name", sorted(set(PLANAR) | {"four-joint-maze", "sealed-start",
@@ -102,7 +103,7 @@ def test_stencil_agrees_with_reference(name: str) -> None:
     ball = Ball.of(hdr.lattice, hdr.radius)
     ref = {tuple(int(x) for x in r) for r in ball_stencil(sc.lattice, sc.radius).tolist()}
     assert all(ball.contains(d) for d in ref)
-    assert ball.gap(sorted(ref)) is None
+    assert ball_gap(ball, sorted(ref)) is None
 
 
 # ------------------------------------------------------------------------ cspace

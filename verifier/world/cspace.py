@@ -19,6 +19,7 @@ from graspcert.verifier.world.common import BROAD_ROWS, Floats, IntRows, Verdict
 from graspcert.verifier.world.spec import WorldSpec
 
 ExactBall = tuple[tuple[Fraction, ...], Fraction, Floats, float]  # centre, r², as floats
+BOX_CELLS = 1 << 16  # row x box x joint comparisons made in one numpy batch
 
 
 
@@ -71,18 +72,26 @@ class CSpaceWorld:
 
     def _classify_part(self, rows: IntRows) -> npt.NDArray[np.bool_]:
         hit = np.zeros(len(rows), dtype=bool)
-        boxes = np.arange(len(self.box_lo))
+        if not len(rows):
+            return hit
+        box_lo, box_hi = self.box_lo, self.box_hi
         balls = list(range(len(self.balls)))
-        if self.broad_phase and len(rows):
+        if self.broad_phase:
             lo, hi = rows.min(axis=0), rows.max(axis=0)
-            boxes = np.flatnonzero(((self.box_lo <= hi) & (self.box_hi >= lo)).all(axis=1))
-            vals = joint_values(self.lattice, rows)
-            vlo, vhi = vals.min(axis=0), vals.max(axis=0)
-            balls = np.flatnonzero(((self.ball_lo <= vhi) & (self.ball_hi >= vlo))
-                                   .all(axis=1)).tolist()
-        for b in boxes.tolist():
-            hit |= ((rows >= self.box_lo[b]) & (rows <= self.box_hi[b])).all(axis=1)
-        if balls and len(rows):
+            meet = ((box_lo <= hi) & (box_hi >= lo)).all(axis=1)
+            box_lo, box_hi = box_lo[meet], box_hi[meet]
+            if balls:
+                vals = joint_values(self.lattice, rows)
+                vlo, vhi = vals.min(axis=0), vals.max(axis=0)
+                balls = np.flatnonzero(((self.ball_lo <= vhi) & (self.ball_hi >= vlo))
+                                       .all(axis=1)).tolist()
+        # every row against every box left, in BOX_CELLS-sized blocks of boxes (integers)
+        per = max(1, BOX_CELLS // max(1, len(rows) * self.lattice.n))
+        for b in range(0, len(box_lo), per):
+            lo_b, hi_b = box_lo[None, b:b + per, :], box_hi[None, b:b + per, :]
+            r = rows[:, None, :]
+            hit |= np.any(np.all((r >= lo_b) & (r <= hi_b), axis=2), axis=1)
+        if balls:
             with np.errstate(all="ignore"):
                 hit = self._balls(rows, hit, [self.balls[b] for b in balls])
         return hit
