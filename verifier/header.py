@@ -20,7 +20,7 @@ from typing import TypeVar
 import numpy as np
 
 from graspcert.verifier.kernel import Bad, State
-from graspcert.verifier.lattice import Ball, IntRows, Lattice, Point, among, exact
+from graspcert.verifier.lattice import Ball, IntRows, Lattice, Point, among, distinct, exact
 from graspcert.verifier.records import SNAP, Header
 from graspcert.verifier.text import fmt
 
@@ -127,7 +127,7 @@ def ball_gap(ball: Ball, offsets: Sequence[Point]) -> Point | None:
     small = math.prod(side) < 1 << 62
     strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,
                        dtype=np.int64)
-    keep = np.unique((d + reach) @ strides)
+    keep = distinct((d + reach) @ strides)
     outward = []  # every outward neighbour, by axis, then sign, then offset
     for k in range(n):
         for sign in (-1, 1):

@@ -171,6 +171,13 @@ class Ball:
                                                               strict=True))
 
 
+def distinct(codes: IntRows) -> IntRows:
+    """The distinct values of a 1-D integer array, increasing (by sorting: NumPy 2's
+    hashing ``np.unique`` costs some 20 times more on the short arrays of a trace)."""
+    out: IntRows = np.sort(codes, kind="stable")
+    return out[np.concatenate(([True], out[1:] != out[:-1]))] if len(out) else out
+
+
 def among(codes: IntRows, keep: IntRows) -> npt.NDArray[np.bool_]:
     """Which of ``codes`` are in ``keep`` (distinct codes, increasing): binary search."""
     if not len(keep):
@@ -278,11 +285,9 @@ class Codes:
 
     def beyond_ball(self, c: Point, pts: Sequence[Point]) -> list[Point] | None:
         """The points of ``pts`` outside Y(c) for c in X, in order; None (undecided here)
-        unless every point lies in X.  Y(c)'s codes increase (the stencil is listed in
-        lexicographic order, and so are the points of X by code)."""
-        if not pts:
-            return []
-        if not self.all_in_x(pts):
+        for a short list or unless every point lies in X.  Y(c)'s codes increase (the
+        stencil is listed in lexicographic order, and so are the points of X by code)."""
+        if len(pts) <= self.SHORT or not self.all_in_x(pts):
             return None
         ok = among(self.codes_of(pts), self.ball_codes(c))
         return [pts[i] for i in np.flatnonzero(~ok).tolist()]
@@ -295,14 +300,14 @@ class Codes:
 
     def sorted_codes(self, pts: Sequence[Point]) -> IntRows:
         """The distinct codes, increasing, of the points of ``pts`` that lie in X."""
-        return self._once(pts, "sorted", lambda: np.unique(self.codes_of(self.in_x(pts))))
+        return self._once(pts, "sorted", lambda: distinct(self.codes_of(self.in_x(pts))))
 
     def first_leak(self, pts: Sequence[Point], also: Sequence[Point],
                    moves: IntRows) -> tuple[Point, Point] | None:
         """(p, p + m): the first neighbour (points in order, then moves) of a point of
         ``pts`` (points of X) that lies in X and is neither in ``pts`` nor in ``also``."""
         rows = self.rows(pts)
-        keep = np.union1d(self.codes(rows), self.sorted_codes(also))
+        keep = distinct(np.concatenate([self.codes(rows), self.sorted_codes(also)]))
         step = max(1, self.BLOCK // max(1, len(moves)))
         for lo in range(0, len(rows), step):
             nb = rows[lo:lo + step, None, :] + moves[None, :, :]

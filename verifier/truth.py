@@ -32,7 +32,7 @@ import numpy.typing as npt
 from graspcert.verifier import world as gt
 from graspcert.verifier.header import left_out, subsample
 from graspcert.verifier.kernel import Bad, Event, State
-from graspcert.verifier.lattice import IntRows, Lattice, Point, among
+from graspcert.verifier.lattice import IntRows, Lattice, Point, among, distinct
 from graspcert.verifier.records import Header
 from graspcert.verifier.text import fmt, more
 from graspcert.verifier.world import planar, search
@@ -130,7 +130,9 @@ def open_world(hdr: Header, spec: WorldSpec | None, lat: Lattice,
     if not use_world:
         return None, ["ground truth skipped: --no-world"]
     if spec is not None:
-        return Truth(gt.build(spec, lat), spec), []
+        w = gt.build(spec, lat)
+        return Truth(w, spec, verdict_map=w.painted() if isinstance(w, gt.CSpaceWorld)
+                     else None), []
     if hdr.kind in KINDS:
         note = "ground truth skipped: the header's world is malformed"
         why = f"the header's {hdr.kind} world is malformed (see the format violations)"
@@ -153,8 +155,13 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
     """
     hdr, lat = st.hdr, st.lat
     tr.left_by_max = left_out(hdr, lat)
-    if lat.inside(hdr.q0):
-        v0 = judge(tr, st, st.codes.rows([hdr.q0]))[0]
+    if lat.inside(hdr.q0):  # judged with Y(q0), which the first sensor call reads
+        ball, codes = st.codes.ball_and_codes(hdr.q0)
+        at = int(np.searchsorted(codes, st.codes.code(hdr.q0)))
+        if at == len(codes) or codes[at] != st.codes.code(hdr.q0):  # a stencil without 0
+            ball, at = st.codes.rows([hdr.q0]), 0
+            codes = st.codes.codes(ball)
+        v0 = judge(tr, st, ball, codes)[at]
         if v0 == gt.FORBIDDEN:
             yield Bad("ground-truth", None, f"q0 {fmt(hdr.q0)} is forbidden in the world",
                       hdr.q0, "start")
@@ -197,7 +204,7 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
     have = st.codes.codes(st.codes.rows(inside))
 
     def not_in_bt(codes: IntRows) -> list[Point]:
-        return st.codes.points(codes[~np.isin(codes, have)])
+        return st.codes.points(codes[~among(codes, distinct(have))])
 
     m = hdr.max_targets
     if m is None or len(maybe) <= m:

@@ -200,6 +200,12 @@ def test_forbidden_q0_is_refused() -> None:
     ]
     report = verify(_trace(hdr, events))
     assert ("ground-truth", "start") in _checks(report)
+    # q0 is judged with its ball Y(q0); a stencil without the offset 0 changes nothing
+    for stencil in ([[-1], [1]], [[1]]):
+        hdr["stencil"] = stencil
+        report = verify(_trace(hdr, events))
+        assert ("ground-truth", "start") in _checks(report), stencil
+        assert ("sensor", "stencil") in _checks(report), stencil
 
 
 def test_full_adjacency_certificate_leaking_through_a_diagonal_is_refused() -> None:

@@ -120,6 +120,11 @@ def test_cspace_world_agrees_exactly(spec: dict[str, Any]) -> None:
     assert not np.any(got == vw.UNSURE)
     bad = np.flatnonzero((got == vw.FORBIDDEN) != ref)
     assert len(bad) == 0, f"disagree at {rows[bad[:5]].tolist()}"
+    # a box-only world is painted at once, with the same verdicts (truth.judge's map)
+    painted = mine.painted()
+    assert (painted is None) == bool(type_world(hdr).balls)
+    if painted is not None:
+        assert np.array_equal(painted, got + 1)
 
 
 def _bfs(sc: Scenario) -> set[tuple[int, ...]]:

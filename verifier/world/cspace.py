@@ -15,11 +15,20 @@ import numpy as np
 import numpy.typing as npt
 
 from graspcert.verifier.lattice import Lattice, exact
-from graspcert.verifier.world.common import BROAD_ROWS, Floats, IntRows, Verdicts, joint_values
+from graspcert.verifier.world.common import (
+    BROAD_ROWS,
+    FORBIDDEN,
+    FREE,
+    Floats,
+    IntRows,
+    Verdicts,
+    joint_values,
+)
 from graspcert.verifier.world.spec import WorldSpec
 
 ExactBall = tuple[tuple[Fraction, ...], Fraction, Floats, float]  # centre, r², as floats
 BOX_CELLS = 1 << 16  # row x box x joint comparisons made in one numpy batch
+PAINT_MAX = 1 << 20  # lattice points: up to this, a box-only world is painted at once
 
 
 
@@ -56,6 +65,21 @@ class CSpaceWorld:
                                                              strict=True)], dtype=np.float64)
         wide = rad + 1e-6 * (np.abs(cen) + rad + span[None, :]) + 1e-300
         self.ball_lo, self.ball_hi = cen - wide, cen + wide
+
+    def painted(self) -> Verdicts | None:
+        """Every point's verdict + 1, for truth.judge, when X has at most PAINT_MAX
+        points and every obstacle is a box: FREE, then each box's index intervals
+        (exact integers) painted FORBIDDEN.  None otherwise (then points are classified
+        as they are sensed)."""
+        lat = self.lattice
+        if self.balls or lat.size > PAINT_MAX:
+            return None
+        out = np.full(lat.points, FREE + 1, dtype=np.int8)
+        for lo, hi in zip(self.box_lo.tolist(), self.box_hi.tolist(), strict=True):
+            out[tuple(slice(max(a, 0), b + 1) for a, b in zip(lo, hi, strict=True))] = \
+                FORBIDDEN + 1
+        flat: Verdicts = out.reshape(-1)
+        return flat
 
     def classify(self, rows: IntRows) -> Verdicts:
         """FREE or FORBIDDEN, exactly.  With the broad phase, each BROAD_ROWS

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graspcert.verifier.lattice import Lattice, Point
+from graspcert.verifier.lattice import Lattice, Point, distinct
 from graspcert.verifier.world.common import FREE, UNSURE, IntRows, Verdicts, World
 
 MAX_SEARCH = 2_000_000  # lattice points: the full-knowledge search runs up to this size
@@ -73,7 +73,7 @@ def reachable_targets(world: World, lattice: Lattice, q0: Point,
             nb = rows[:, None, :] + moves[None, :, :]
             ok = np.all((nb >= 0) & (nb < dims), axis=2)
             flat = (part[:, None] + steps[None, :])[ok]
-            flat = np.unique(flat[free[flat] & ~seen[flat]])
+            flat = distinct(flat[free[flat] & ~seen[flat]])
             seen[flat] = True
             found.append(flat)
         frontier = np.concatenate(found) if found else np.zeros(0, dtype=np.int64)

@@ -56,7 +56,7 @@ from collections.abc import Collection, Iterator, Sequence
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.lattice import Lattice, Point, exact
+from graspcert.verifier.lattice import Lattice, Point, distinct, exact
 from graspcert.verifier.world.common import (
     BROAD_ROWS,
     CAP_BITS,
@@ -378,7 +378,7 @@ class SpatialWorld:
             cen, rot = self._cores(vals, arm=arm)
             ci, cj = pi, pj
         else:  # the cores of the obstacles these pairs use, after the arm's
-            used = np.unique(np.concatenate([pi, pj]))
+            used = distinct(np.concatenate([pi, pj]))
             used = used[used >= self.n_arm] - self.n_arm
             cen, rot = self._cores(vals, used, arm)
             col = np.arange(self.n_arm + self.n_obstacles, dtype=np.int64)
@@ -392,7 +392,7 @@ class SpatialWorld:
             dist = np.linalg.norm(cen[:, ci] - cen[:, cj], axis=2)
             near = ~(dist > (self.prho[sel])[None, :] + slack1)  # NaN: near
             done = np.zeros(count, dtype=bool)  # a pair already meets
-            for code in np.unique(codes).tolist():
+            for code in distinct(codes).tolist():
                 ka, kb = divmod(int(code), 4)
                 qs = np.flatnonzero(codes == code)
                 ns, ks = np.nonzero(near[:, qs] & ~done[:, None])
