@@ -20,12 +20,13 @@ from typing import TypeVar
 import numpy as np
 
 from graspcert.verifier.kernel import Bad, State
-from graspcert.verifier.lattice import Ball, IntRows, Lattice, Point, among, distinct, exact
+from graspcert.verifier.lattice import Ball, IntRows, Lattice, Point, exact
 from graspcert.verifier.records import SNAP, Header
 from graspcert.verifier.text import fmt
 
 _T = TypeVar("_T")
 
+MAX_TABLE = 1 << 24  # ball_gap: the most points of the reach's box it keeps a byte for
 MAX_FULL_MOVES = 200_000  # full adjacency: the most moves (3^n - 1) the verifier builds
 
 # header faults after which every event check would be measured against the wrong thing
@@ -99,7 +100,8 @@ def check_stencil(st: State) -> Iterator[Bad]:
 def within_extent(ball: Ball, offsets: Sequence[Point]) -> IntRows | None:
     """The offsets as rows when every |d_i| <= extent_i, else None."""
     try:
-        d = np.array(offsets, dtype=np.int64).reshape(-1, len(ball.scale))
+        d = np.fromiter(itertools.chain.from_iterable(offsets), dtype=np.int64,
+                        count=len(offsets) * len(ball.scale)).reshape(-1, len(ball.scale))
     except OverflowError:  # beyond int64: beyond the extent
         return None
     ext = np.array(ball.extent, dtype=np.int64)
@@ -124,22 +126,24 @@ def ball_gap(ball: Ball, offsets: Sequence[Point]) -> Point | None:
     d = np.fromiter(itertools.chain.from_iterable(offsets), dtype=np.int64,
                     count=len(offsets) * n).reshape(-1, n)
     side = (2 * reach + 1).tolist()
-    small = math.prod(side) < 1 << 62
+    small = math.prod(side) <= MAX_TABLE  # then a byte per point of the reach's box
     strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,
                        dtype=np.int64)
-    keep = distinct((d + reach) @ strides)
-    outward = []  # every outward neighbour, by axis, then sign, then offset
+    base = (d + reach) @ strides
+    table = np.zeros(math.prod(side) if small else 0, dtype=bool)
+    if small:
+        table[base] = True
+    have = set() if small else set(offsets)
+    outward = []  # every outward neighbour not in S, by axis, then sign, then offset
     for k in range(n):
         for sign in (-1, 1):
-            go = d[d[:, k] * sign >= 0]
-            go[:, k] += sign  # outward on axis k; beyond the reach is beyond the ball
-            outward.append(go[np.abs(go[:, k]) <= reach[k]])
-    go = np.concatenate(outward)
-    if small:
-        miss = go[~among((go + reach) @ strides, keep)]
-    else:
-        have = set(offsets)
-        miss = go[np.array([tuple(g) not in have for g in go.tolist()], dtype=bool)]
+            # outward on axis k; beyond the reach is beyond the ball
+            at = np.flatnonzero((d[:, k] * sign >= 0) & (np.abs(d[:, k] + sign) <= reach[k]))
+            go = d[at]
+            go[:, k] += sign
+            outward.append(go[~table[base[at] + sign * strides[k]]] if small else go[
+                np.array([tuple(g) not in have for g in go.tolist()], dtype=bool)])
+    miss = np.concatenate(outward)
     inb = ball.holds(miss)
     if inb.any():
         return tuple(miss[int(np.argmax(inb))].tolist())

@@ -214,7 +214,8 @@ class Codes:
         # offsets with |d_i| >= points_i never land in X (and may not fit in int64);
         # the header check rejects them, Y(c) does not need them
         try:
-            rows = np.array(stencil, dtype=np.int64).reshape(-1, n)
+            rows = np.fromiter(itertools.chain.from_iterable(stencil), dtype=np.int64,
+                               count=len(stencil) * n).reshape(-1, n)
             self.stencil = rows[((rows > -self.dims) & (rows < self.dims)).all(axis=1)]
         except OverflowError:
             self.stencil = self.rows([d for d in stencil if all(
