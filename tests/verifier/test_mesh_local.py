@@ -71,7 +71,7 @@ def test_the_mesh_frame_pass_agrees_with_the_exact_path_alone(  # type: ignore[n
     mesh = mesh_col(GRID, xyz="{} {} {}".format(*xyz), rpy=" ".join(rpy),
                     scale="0.5 0.375 0.25")
     lo = [min(a, b) + nudge for a, b in zip(p1, p2, strict=True)]
-    hi = [max(a, b) for a, b in zip(p1, p2, strict=True)]
+    hi = [max(a, b) + abs(nudge) for a, b in zip(p1, p2, strict=True)]  # never below lo
     if kind == "box":
         text, obstacles = one_link(mesh), [box(lo, hi)]
     elif kind == "sphere":
