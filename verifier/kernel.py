@@ -550,9 +550,8 @@ def advance(st: State, ev: Event) -> None:
         q = ev["forbidden"]
         st.known.update(q)
         inside = st.codes.in_x(q)
-        fresh = [p for p in inside if p not in st.learned]
-        for p in fresh:
-            st.learned[p] = ev["seq"]
+        for p in inside:  # the seq a point was first reported at
+            st.learned.setdefault(p, ev["seq"])
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q

@@ -85,24 +85,25 @@ def judge(tr: Truth, st: State, rows: IntRows, codes: IntRows | None = None) -> 
     built-ins), and the robot moves through points already sensed.  On a lattice of at
     most MAX_VERDICTS points the verdicts are a byte per point (verdict + 1, 0 for not
     yet judged; allocated zeroed, so only the pages of sensed points are touched); on a
-    larger one an arm's are kept by code (configuration space's boxes are cheaper to
-    test again than to look up one by one).  The geometry is asked only about points
-    not judged before.
+    larger one an arm's are kept by code.  Configuration space is judged afresh each
+    time unless painted whole at the start (:meth:`CSpaceWorld.painted`): its boxes and
+    balls are cheaper to test again than to look up, the lookups scattered over pages
+    of a large X.  The geometry is asked only about points not judged before.
     """
+    if tr.verdict_map is None and isinstance(tr.world, gt.CSpaceWorld):
+        return tr.world.classify(rows)
     if codes is None:
         codes = st.codes.codes(rows)
     if st.lat.size <= MAX_VERDICTS:
         if tr.verdict_map is None:
             tr.verdict_map = np.zeros(st.lat.size, dtype=np.int8)
         got = tr.verdict_map[codes]
-        new = np.flatnonzero(got == 0)
-        if len(new):
+        if not got.all():
+            new = (got == 0).nonzero()[0]
             got[new] = tr.world.classify(rows[new]) + 1
             tr.verdict_map[codes[new]] = got[new]
         out: Verdicts = got - 1
         return out
-    if isinstance(tr.world, gt.CSpaceWorld):
-        return tr.world.classify(rows)
     memo, keys = tr.judged, codes.tolist()
     seen = [memo.get(c, -1) for c in keys]
     todo = [i for i, v in enumerate(seen) if v < 0]
@@ -255,6 +256,8 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     if ev["type"] == "moves":
         pts = st.codes.in_x(ev["points"])
         verdict = judge(tr, st, st.codes.rows(pts), st.codes.codes_of(pts))
+        if not verdict.any():  # every point FREE
+            return
         bad = np.flatnonzero(verdict == gt.FORBIDDEN).tolist()
         near = np.flatnonzero(verdict == gt.UNSURE).tolist()
         if near:
