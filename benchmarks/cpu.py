@@ -24,6 +24,19 @@ def best(fn: Callable[[], Any], repeat: int) -> float:
     return min(times)
 
 
+def best_of_each(fns: dict[str, Callable[[], Any]], repeat: int) -> dict[str, float]:
+    """The least CPU time of each function over ``repeat`` rounds, the functions called in
+    turn within a round: on a shared machine whose load drifts, each side meets the same
+    conditions (a side timed in one block and the other in the next may not)."""
+    times: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t = time.process_time()
+            fn()
+            times[k].append(time.process_time() - t)
+    return {k: min(v) for k, v in times.items()}
+
+
 def machine() -> str:
     """The results files' line naming the machine, the CPUs and Python."""
     return (f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python "

@@ -40,8 +40,20 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
-from benchmarks.cpu import best, machine  # noqa: E402
+from benchmarks.cpu import best_of_each, machine  # noqa: E402
 from graspcert import scenarios, verifier  # noqa: E402
+from graspcert.verifier.records import parse_line, type_event  # noqa: E402
+from graspcert.verifier.world.spec import type_header_and_world  # noqa: E402
+
+
+def read_only(trace: Path) -> None:
+    """What every checker of the trace must do before any check: each line decoded as
+    strict JSON and typed (the header with its world, every event), nothing checked."""
+    with open(trace, encoding="utf-8") as f:
+        hdr, _, _ = type_header_and_world(parse_line(next(f)))
+        n = hdr.lattice.n if hdr is not None else 0
+        for line in f:
+            type_event(parse_line(line), n)
 
 
 def synthetic_trace(path: Path, events: int) -> int:
@@ -112,18 +124,22 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
         # the producer's whole job, scenario to trace: loading forms B_T (for an object,
         # by a pruned walk of X), which the verifier's ground truth re-derives
         graspcert.run(graspcert.load_scenario(source), trace)  # imports paid before timing
-        t_run = best(lambda source=source, trace=trace:
-                     graspcert.run(graspcert.load_scenario(source), trace), reps)
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
-        t_ver = best(lambda trace=trace: verifier.check(trace), reps)
-        t_loc = best(lambda trace=trace: verifier.check(trace, world=False), reps)
+        got = best_of_each({
+            "run": lambda source=source, trace=trace: graspcert.run(
+                graspcert.load_scenario(source), trace),
+            "verify": lambda trace=trace: verifier.check(trace),
+            "local": lambda trace=trace: verifier.check(trace, world=False),
+            "read": lambda trace=trace: read_only(trace)}, reps)
+        t_run, t_ver, t_loc, t_read = got["run"], got["verify"], got["local"], got["read"]
         rows.append({"scenario": name, "events": report.events, "run_s": t_run,
                      "verify_s": t_ver, "ratio": t_ver / t_run,
-                     "local_s": t_loc, "local_ratio": t_loc / t_run})
+                     "local_s": t_loc, "local_ratio": t_loc / t_run,
+                     "read_ratio": t_read / t_run})
         print(f"  {name:22s} {report.events:6d} events  run {t_run:8.4f} s  verify "
               f"{t_ver:8.4f} s  ratio {t_ver / t_run:5.2f}  --no-world ratio "
-              f"{t_loc / t_run:5.2f}", flush=True)
+              f"{t_loc / t_run:5.2f}  read ratio {t_read / t_run:5.2f}", flush=True)
     return rows
 
 
@@ -189,16 +205,21 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "aim, issue 21, is a ratio <= 0.5 everywhere); the slab scenes are "
         "benchmarks/scenes/; local = the same with `world=False` (`--no-world`): "
         "invariants 1-10 only, without "
-        "re-evaluating the world at every sensed point.",
+        "re-evaluating the world at every sensed point; read = only reading the trace "
+        "(each line decoded as strict JSON and typed, nothing checked: the floor of any "
+        "checker of this format). The four are timed in turn within each round, the "
+        "least of the rounds kept.",
         "",
         "| scenario | events | run CPU (s) | verify CPU (s) | verify / run | local CPU (s) "
-        "| local / run |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| local / run | read / run |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(f"| {r['scenario']} | {r['events']} | {r['run_s']:.4f} | "
                      f"{r['verify_s']:.4f} | {r['ratio']:.2f} | {r['local_s']:.4f} | "
-                     f"{r['local_ratio']:.2f} |")
+                     f"{r['local_ratio']:.2f} | {r['read_ratio']:.2f} |")
+    over = [r["scenario"] for r in rows if r["ratio"] > 0.5]
+    lines += ["", (f"Above 0.5: {', '.join(over)}." if over else "Every ratio is at most 0.5.")]
     lines += [
         "",
         "## A synthetic trace of many events",

@@ -70,7 +70,8 @@ def check_stencil(st: State) -> Iterator[Bad]:
     move is in Y (``stencil-moves``).
     """
     hdr, ball = st.hdr, st.ball
-    rows = within_extent(ball, hdr.stencil)
+    # the kernel's stencil rows keep the offsets with every |d_i| < points_i: all of them?
+    rows = st.codes.stencil if len(st.codes.stencil) == len(hdr.stencil) else None
     outside = ([d for d in hdr.stencil if not ball.contains(d)] if rows is None else
                [hdr.stencil[i] for i in np.flatnonzero(~ball.holds(rows)).tolist()])
     if outside:
@@ -78,7 +79,7 @@ def check_stencil(st: State) -> Iterator[Bad]:
                   f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
                   None, "stencil")
         return
-    miss = ball_gap(ball, hdr.stencil)
+    miss = ball_gap(ball, hdr.stencil, rows)
     if miss is not None:
         yield Bad("sensor", None, f"header.stencil: not the whole ball of radius "
                   f"{hdr.radius:g} ({len(hdr.stencil)} offsets: offset {list(miss)} is "
@@ -97,18 +98,7 @@ def check_stencil(st: State) -> Iterator[Bad]:
                   "stencil-moves")
 
 
-def within_extent(ball: Ball, offsets: Sequence[Point]) -> IntRows | None:
-    """The offsets as rows when every |d_i| <= extent_i, else None."""
-    try:
-        d = np.fromiter(itertools.chain.from_iterable(offsets), dtype=np.int64,
-                        count=len(offsets) * len(ball.scale)).reshape(-1, len(ball.scale))
-    except OverflowError:  # beyond int64: beyond the extent
-        return None
-    ext = np.array(ball.extent, dtype=np.int64)
-    return d if bool(((d >= -ext) & (d <= ext)).all()) else None
-
-
-def ball_gap(ball: Ball, offsets: Sequence[Point]) -> Point | None:
+def ball_gap(ball: Ball, offsets: Sequence[Point], rows: IntRows | None = None) -> Point | None:
     """An offset of the ball missing from ``offsets`` (all in the ball), or None when
     they are the whole ball: a local check, no enumeration.
 
@@ -123,8 +113,9 @@ def ball_gap(ball: Ball, offsets: Sequence[Point]) -> Point | None:
     if (0,) * n not in offsets:
         return (0,) * n
     reach = np.array(ball.reach(), dtype=np.int64)
-    d = np.fromiter(itertools.chain.from_iterable(offsets), dtype=np.int64,
-                    count=len(offsets) * n).reshape(-1, n)
+    d = rows if rows is not None else np.fromiter(
+        itertools.chain.from_iterable(offsets), dtype=np.int64,
+        count=len(offsets) * n).reshape(-1, n)  # ``offsets`` as rows
     side = (2 * reach + 1).tolist()
     small = math.prod(side) <= MAX_TABLE  # then a byte per point of the reach's box
     strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,

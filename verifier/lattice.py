@@ -203,7 +203,7 @@ class Codes:
         self.n = n
         # what one event's lists became (rows, codes, ...), by list identity: an event
         # asks several checks about the same list; forgotten at the next event
-        self._memo: list[tuple[object, dict[str, object]]] = []
+        self._memo: dict[int, tuple[object, dict[str, object]]] = {}
         self.dims = np.array(lattice.points, dtype=np.int64)
         self.dims_u = self.dims.astype(np.uint64)
         strides = [1] * n
@@ -220,21 +220,25 @@ class Codes:
         except OverflowError:
             self.stencil = self.rows([d for d in stencil if all(
                 -p < k < p for k, p in zip(d, lattice.points, strict=True))])
+        self.reach = np.abs(self.stencil).max(axis=0, initial=0).tolist()
+        self.stencil_codes = self.codes(self.stencil)
         self._last_ball: tuple[Point, IntRows, IntRows] | None = None
         self._moves: IntRows | None = None
 
     def next_event(self) -> None:
         """Forget the last event's lists (called before each event is checked)."""
-        self._memo = []
+        self._memo = {}
 
     def _once(self, pts: Sequence[Point], key: str, make: Callable[[], _T]) -> _T:
         """``make()``, made once per list of this event (by identity; other sequences
         are not kept)."""
-        memo = next((m for k, m in self._memo if k is pts), None)
-        if memo is None:
+        kept = self._memo.get(id(pts))
+        if kept is not None and kept[0] is pts:
+            memo = kept[1]
+        else:
             memo = {}
-            if type(pts) is list:
-                self._memo.append((pts, memo))
+            if type(pts) is list:  # kept with the list: its id stays its own
+                self._memo[id(pts)] = (pts, memo)
         if key not in memo:
             memo[key] = make()
         return memo[key]  # type: ignore[return-value]
@@ -350,11 +354,18 @@ class Codes:
         return self.ball_and_codes(c)[1]
 
     def ball_and_codes(self, c: Point) -> tuple[IntRows, IntRows]:
+        """Y(c) as rows and codes; a c at least the stencil's reach from every side of X
+        has the whole stencil, at code(c) + the stencil's codes."""
         if self._last_ball is None or self._last_ball[0] != c:
-            rows = np.array(c, dtype=np.int64)[None, :] + self.stencil
-            out: IntRows = rows[self.inside(rows)]
+            out: IntRows = np.array(c, dtype=np.int64)[None, :] + self.stencil
+            if all(r <= k < p - r for k, r, p in zip(c, self.reach, self.lattice.points,
+                                                      strict=True)):
+                codes = self.code(c) + self.stencil_codes
+            else:
+                out = out[self.inside(out)]
+                codes = self.codes(out)
             out.flags.writeable = False
-            self._last_ball = (c, out, self.codes(out))
+            self._last_ball = (c, out, codes)
         return self._last_ball[1], self._last_ball[2]
 
 

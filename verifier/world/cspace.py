@@ -28,6 +28,7 @@ from graspcert.verifier.world.spec import WorldSpec
 
 ExactBall = tuple[tuple[Fraction, ...], Fraction, Floats, float]  # centre, r², as floats
 BOX_CELLS = 1 << 16  # row x box x joint comparisons made in one numpy batch
+FEW = 4  # obstacles: with at most this many, rows are not split into broad-phase blocks
 PAINT_MAX = 1 << 20  # lattice points: up to this, a box-only world is painted at once
 
 
@@ -88,7 +89,8 @@ class CSpaceWorld:
         magnitudes involved, meets their float joint values (an exact value is within
         ulps of its float, so a ball dropped holds none of the rows)."""
         hit = np.zeros(len(rows), dtype=bool)
-        step = BROAD_ROWS if self.broad_phase else max(len(rows), 1)
+        few = len(self.box_lo) + len(self.balls) <= FEW  # then blocks would gain nothing
+        step = BROAD_ROWS if self.broad_phase and not few else max(len(rows), 1)
         for start in range(0, len(rows), step):
             part = rows[start:start + step]
             hit[start:start + len(part)] = self._classify_part(part)
