@@ -336,11 +336,6 @@ class Codes:
         out: npt.NDArray[np.bool_] = np.all(rows.view(np.uint64) < self.dims_u, axis=-1)
         return out
 
-    def points(self, codes: IntRows) -> list[Point]:
-        """The points of codes of X, in order."""
-        rows = (codes[:, None] // self.strides[None, :]) % self.dims[None, :]
-        return [tuple(r) for r in rows.tolist()]
-
     def point(self, code: int) -> Point:
         return tuple(int(x) for x in (code // self.strides) % self.dims)
 

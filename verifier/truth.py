@@ -205,7 +205,9 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
     have = st.codes.codes(st.codes.rows(inside))
 
     def not_in_bt(codes: IntRows) -> list[Point]:
-        return st.codes.points(codes[~among(codes, distinct(have))])
+        out = codes[~among(codes, distinct(have))]
+        rows = (out[:, None] // st.codes.strides[None, :]) % st.codes.dims[None, :]
+        return [tuple(r) for r in rows.tolist()]
 
     m = hdr.max_targets
     if m is None or len(maybe) <= m:
