@@ -260,7 +260,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
         yield Bad("static-world", seq, f"{fmt(p)} was reported forbidden at seq "
                   f"{st.learned[p]} but Q({fmt(at)}) reports it allowed{more(len(lost))}", p,
                   "stays-forbidden")
-    hit = st.centres.covering(inside, st.learned)
+    hit = st.centres.covering(inside)
     if hit is not None:  # (b) new in Q(at) but inside Y of an earlier sensor call
         p, c = hit
         yield Bad("static-world", seq, f"Q({fmt(at)}) reports {fmt(p)} forbidden but the "

@@ -222,6 +222,7 @@ class Codes:
                 -p < k < p for k, p in zip(d, lattice.points, strict=True))])
         self.reach = np.abs(self.stencil).max(axis=0, initial=0).tolist()
         self.stencil_codes = self.codes(self.stencil)
+        self.columns = [np.ascontiguousarray(self.stencil[:, i]) for i in range(n)]
         self._last_ball: tuple[Point, IntRows, IntRows] | None = None
         self._moves: IntRows | None = None
 
@@ -353,12 +354,15 @@ class Codes:
         has the whole stencil, at code(c) + the stencil's codes."""
         if self._last_ball is None or self._last_ball[0] != c:
             out: IntRows = np.array(c, dtype=np.int64)[None, :] + self.stencil
-            if all(r <= k < p - r for k, r, p in zip(c, self.reach, self.lattice.points,
-                                                      strict=True)):
-                codes = self.code(c) + self.stencil_codes
-            else:
-                out = out[self.inside(out)]
-                codes = self.codes(out)
+            codes = self.code(c) + self.stencil_codes
+            # only the axes on which c is nearer a side than the reach can leave X
+            near = [(i, k, p) for i, (k, r, p) in enumerate(zip(
+                c, self.reach, self.lattice.points, strict=True)) if not r <= k < p - r]
+            if near:
+                keep = np.ones(len(out), dtype=bool)
+                for i, k, p in near:
+                    keep &= (self.columns[i] >= -k) & (self.columns[i] < p - k)
+                out, codes = out[keep], codes[keep]
             out.flags.writeable = False
             self._last_ball = (c, out, codes)
         return self._last_ball[1], self._last_ball[2]
@@ -389,7 +393,7 @@ class Centres:
         self.code_set: set[int] = set()
         self.marks = (np.zeros(lattice.size, dtype=np.int8)
                       if lattice.size <= self.MAX_MARKS else None)
-        self.learned: set[int] = set()  # without marks: the codes ever reported forbidden
+        self.learned = np.zeros(0, dtype=np.int64)  # without marks: codes reported forbidden
 
     def __len__(self) -> int:
         return len(self.order)
@@ -405,36 +409,40 @@ class Centres:
             self.marks[ball] = np.maximum(self.marks[ball], self.ALLOWED)
             if q:
                 self.marks[self.codes.codes_of(q)] = self.FORBIDDEN
-        elif q:
-            self.learned.update(self.codes.codes_of(q).tolist())
+        elif q:  # merged into the increasing codes ever reported forbidden
+            new = distinct(self.codes.codes_of(q))
+            new = new[~among(new, self.learned)]
+            self.learned = np.insert(self.learned, np.searchsorted(self.learned, new), new)
 
     def lost(self, ball: IntRows, q: IntRows) -> IntRows:
         """The codes of ``ball`` some sensor call reported forbidden that are not in ``q``
         (distinct codes, increasing)."""
         if self.marks is not None:
             was = ball[self.marks[ball] == self.FORBIDDEN]
-        else:
-            was = ball[np.fromiter(map(self.learned.__contains__, ball.tolist()), dtype=bool,
-                                   count=len(ball))]
+        else:  # the codes learned in the span of the ball's codes, then those in the ball
+            lo, hi = np.searchsorted(self.learned, [ball[0], ball[-1]], side="left").tolist() \
+                if len(ball) else (0, 0)
+            span = self.learned[lo:hi + 1]
+            was = span[among(span, ball)]
         out: IntRows = was[~among(was, q)]
         return out
 
-    def covering(self, inside: Sequence[Point],
-                 learned: dict[Point, int]) -> tuple[Point, Point] | None:
-        """(p, c): a point p of ``inside`` (points of X) never reported forbidden (not in
-        ``learned``) inside Y(c) of a recorded centre c, if any."""
+    def covering(self, inside: Sequence[Point]) -> tuple[Point, Point] | None:
+        """(p, c): a point p of ``inside`` (points of X) never reported forbidden inside
+        Y(c) of a recorded centre c, if any."""
         if not self.order or not inside:
             return None
         if self.marks is not None:  # a point of X is FORBIDDEN iff it is learned
             seen = np.flatnonzero(self.marks[self.codes.codes_of(inside)] == self.ALLOWED)
             if not len(seen):
                 return None
-            new = [inside[int(seen[0])]]  # the first such point: which centre saw it
+            pts = self.codes.rows([inside[int(seen[0])]])  # the first: which centre saw it
         else:
-            new = [p for p in inside if p not in learned]
-            if not new:
+            fresh = ~among(self.codes.codes_of(inside), self.learned)
+            if not fresh.any():
                 return None
-        codes, ball, pts = self.codes, self.ball, self.codes.rows(new)
+            pts = self.codes.rows(inside)[fresh]
+        codes, ball = self.codes, self.ball
         if len(self.order) <= 4 * len(self.stencil):
             centres = np.array(self.order, dtype=np.int64)  # order grows: never memoised
             reach = np.array(ball.reach(), dtype=np.int64)

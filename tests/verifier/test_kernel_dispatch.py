@@ -88,8 +88,31 @@ def test_covering_sees_the_newest_centre() -> None:
     for y in range(12):
         codes.next_event()
         # a point no ball holds yet: asked, and answered "none" with the centres so far
-        assert centres.covering([(5, 100 + y)], {}) is None
+        assert centres.covering([(5, 100 + y)]) is None
         codes.next_event()
         centres.add((0, 3 * y), y + 1, [])
         codes.next_event()
-        assert centres.covering([(1, 3 * y)], {}) == ((1, 3 * y), (0, 3 * y))
+        assert centres.covering([(1, 3 * y)]) == ((1, 3 * y), (0, 3 * y))
+
+
+@pytest.mark.parametrize("tall", [6, 1 << 24])
+def test_lost_finds_every_earlier_forbidden_point_of_the_ball(tall: int) -> None:
+    """Invariant 4 (a), ``stays-forbidden``: the points some earlier call reported
+    forbidden that lie in Y(c) and are missing from Q(c), with a byte per point (6 x 6)
+    and without (6 x 2^24: the learned codes kept sorted)."""
+    lat = Lattice((0.0, 0.0), (5.0, float(tall - 1)), (6, tall), "axis")
+    ball = Ball.of(lat, 1.0)
+    stencil = [(-1, 0), (0, -1), (0, 0), (0, 1), (1, 0)]
+    codes = Codes(lat, stencil)
+    centres = Centres(lat, ball, codes, frozenset(stencil))
+    assert (centres.marks is None) == (tall > 6)
+    for c, q in (((1, 1), [(1, 2), (2, 1)]), ((4, 4), [(4, 5)]), ((2, 3), [(1, 3)])):
+        codes.next_event()
+        centres.add(c, 1, q)
+    code = codes.code
+    for at, q, want in (((2, 2), [], [(1, 2), (2, 1)]), ((2, 2), [(1, 2)], [(2, 1)]),
+                        ((2, 2), [(1, 2), (2, 1)], []), ((4, 5), [], [(4, 5)]),
+                        ((0, 0), [], [])):
+        codes.next_event()
+        got = centres.lost(codes.ball_codes(at), codes.sorted_codes(q))
+        assert got.tolist() == sorted(map(code, want)), (at, q)
