@@ -100,12 +100,29 @@ def _chain(world: SpatialWorld) -> tuple[tuple[Floats, Floats], list[tuple[Float
     return head, out
 
 
-def _child(rot: Floats, pos: Floats, moves: str, u: Floats,
-           v: Floats) -> tuple[Floats, Floats]:
-    """The child frames of joint frames (rot, pos) moved by values v."""
-    if moves == "turn":
-        return rot @ turns(u, v), pos
-    return rot, pos + v[:, None] * (rot @ u)
+def _steps(chain: list[tuple[Floats, Floats, str, Floats, Floats, Floats, Floats]],
+           values: list[Floats]) -> list[tuple[Floats, Floats]]:
+    """Per chain joint j < n-1 and lattice value v: joint j+1's frame in joint j's frame
+    (before its motion), the motion by v, then G_j, then joint j+1's origin: rotations
+    (points, 3, 3) and translations (points, 3), built once for all prefixes.  A
+    prefix's frame F then steps to F·step(v): a product of the chain's factors in
+    another order, which fact 4 of verifier.world.urdf_bound allows (its bound holds
+    for any order); a translation meets at most three matrix-vector products on the way
+    (G_j, the motion, F), each a product of fact 4 too (a float matrix-vector product
+    is the exact product by a matrix within γ3 of it, relative, entrywise: less than
+    fact 4's G), within the products that bound counts per point."""
+    out = []
+    for j in range(len(chain) - 1):
+        _, _, moves, u, g_rot, g_pos, _ = chain[j]
+        o_rot, o_pos = chain[j + 1][0], chain[j + 1][1]
+        k_rot, k_pos = g_rot @ o_rot, g_rot @ o_pos + g_pos  # joint j+1 in j's child
+        if moves == "turn":
+            t = turns(u, values[j])
+            out.append((t @ k_rot, t @ k_pos))
+        else:
+            out.append((np.broadcast_to(k_rot, (len(values[j]), 3, 3)),
+                        k_pos[None, :] + values[j][:, None] * u[None, :]))
+    return out
 
 
 def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
@@ -143,13 +160,14 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
         trig = [(np.cos(v), np.sin(v)) for v in values]
     head, chain = _chain(world)
     ahead, radius = _balls(chain, values, m)
+    with np.errstate(all="ignore"):
+        steps = _steps(chain, values)
     sure: list[IntRows] = []
     maybe: list[IntRows] = []
 
-    def finish(points: Floats, codes: IntRows) -> None:
+    def finish(gaps: Floats, codes: IntRows) -> None:
         if tally is not None:
             tally["full"] = tally.get("full", 0) + len(codes)
-        gaps = np.linalg.norm(points - target, axis=1)
         yes = gaps <= tol - m
         near = ~yes & ~(gaps > tol + m)  # NaN: near
         verdict = yes.astype(np.int8)
@@ -175,45 +193,51 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
         if not waiting[j]:
             return
         parts, waiting[j], held[j] = waiting[j], [], 0
-        rot = np.concatenate([p[0] for p in parts])
-        pos = np.concatenate([p[1] for p in parts])
-        codes = np.concatenate([p[2] for p in parts])
+        if len(parts) == 1:
+            rot, pos, codes = parts[0]
+        else:
+            rot = np.concatenate([p[0] for p in parts])
+            pos = np.concatenate([p[1] for p in parts])
+            codes = np.concatenate([p[2] for p in parts])
         block = max(1, WALK_CHUNK // lattice.points[j])
         for lo in range(0, len(codes), block):
             walk(j, rot[lo:lo + block], pos[lo:lo + block], codes[lo:lo + block])
 
-    def walk(j: int, rot: Floats, pos: Floats, codes: IntRows) -> None:
-        """Rows: the frames of joint j's parent; P_j was kept by the caller."""
-        o_rot, o_pos, moves, u, g_rot, g_pos, _ = chain[j]
-        nxt = ahead[j]
-        jr = rot @ o_rot  # joint j's frame
-        jp = pos + rot @ o_pos
-        if moves == "turn":
+    def walk(j: int, jr: Floats, jp: Floats, codes: IntRows) -> None:
+        """Rows: joint j's frames (before its motion); P_j was kept by the caller.
+        The gaps |P - obj| are formed per coordinate, P - obj as (A - obj) + B cos v +
+        C sin v: the same float operations as before the subtraction, in another
+        order, so the same few-ulp rounding of numbers below 4 S (plus |obj|), far
+        inside the margin's ROUNDING term; the norm is sqrt(x² + y² + z²) as
+        np.linalg.norm forms it."""
+        u, nxt = chain[j][3], ahead[j]
+        if chain[j][2] == "turn":
             along = u * float(u @ nxt)
-            a = jp + jr @ along
+            a = jp + jr @ along - target
             b = jr @ (nxt - along)
             c = jr @ np.cross(u, nxt)
             cos, sin = trig[j]
-            pts = a[:, None, :] + cos[None, :, None] * b[:, None, :] \
-                + sin[None, :, None] * c[:, None, :]
+            d = [a[:, i, None] + cos[None, :] * b[:, i, None] + sin[None, :] * c[:, i, None]
+                 for i in range(3)]
         else:
-            a = jp + jr @ nxt
+            a = jp + jr @ nxt - target
             b = jr @ u
-            pts = a[:, None, :] + values[j][None, :, None] * b[:, None, :]
+            d = [a[:, i, None] + values[j][None, :] * b[:, i, None] for i in range(3)]
+        gaps = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])  # (rows, points)
         count = lattice.points[j]
-        sub = (codes[:, None] * count + np.arange(count, dtype=np.int64)[None, :])
         if j == n - 1:
-            finish(pts.reshape(-1, 3), sub.ravel())
+            sub = codes[:, None] * count + np.arange(count, dtype=np.int64)[None, :]
+            finish(gaps.ravel(), sub.ravel())
             return
-        with np.errstate(invalid="ignore"):
-            keep = ~(np.linalg.norm(pts - target, axis=2) > radius[j + 1] + tol + m)
         if tally is not None:
-            tally["candidates"] = tally.get("candidates", 0) + keep.size
-        r, k = np.nonzero(keep)
+            tally["candidates"] = tally.get("candidates", 0) + gaps.size
+        r, k = np.nonzero(~(gaps > radius[j + 1] + tol + m))  # NaN: kept
         if len(r) == 0:
             return
-        nr, npos = _child(jr[r], jp[r], moves, u, values[j][k])
-        offer(j + 1, nr @ g_rot, npos + nr @ g_pos, sub[r, k])
+        s_rot, s_pos = steps[j]
+        f = jr[r]
+        offer(j + 1, f @ s_rot[k], jp[r] + (f @ s_pos[k][:, :, None])[:, :, 0],
+              codes[r] * count + k)
 
     with np.errstate(all="ignore"):  # inf or NaN: kept
         p0 = head[1] + head[0] @ ahead[n]
@@ -221,8 +245,11 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
     if out_of_reach and np.isfinite(p0).all():
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty
-    offer(0, head[0][None, :, :], head[1][None, :], np.zeros(1, dtype=np.int64))
-    for j in range(n):  # shallow first: a flush feeds the joints below it
-        flush(j)
+    o_rot, o_pos = chain[0][0], chain[0][1]
+    offer(0, (head[0] @ o_rot)[None, :, :], (head[1] + head[0] @ o_pos)[None, :],
+          np.zeros(1, dtype=np.int64))
+    with np.errstate(all="ignore"):  # a step beyond float64: inf, which settles nothing
+        for j in range(n):  # shallow first: a flush feeds the joints below it
+            flush(j)
     empty = np.zeros(0, dtype=np.int64)
     return (np.concatenate(sure) if sure else empty, np.concatenate(maybe) if maybe else empty)
