@@ -204,6 +204,9 @@ class SpatialWorld:
         self.prho = self.rho[self.pi] + self.rho[self.pj]
         self.root = np.array([self._common(i, j) for i, j in pairs], dtype=np.int64)
         self.psum = self.radius[self.pi] + self.radius[self.pj]
+        ids: dict[float, int] = {}  # a number per radius (a NaN one each), to group cores
+        self.rid = np.array([ids.setdefault(r, len(ids)) for r in self.radius.tolist()],
+                            dtype=np.int64)
         self.code = 4 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
         self.meshes = [b.mesh for b in arm.bodies]  # a mesh primitive's shape, else None
         self.index = [None if m is None else MeshIndex.of(m) for m in self.meshes]
@@ -401,10 +404,10 @@ class SpatialWorld:
                 qq = qs[ks]
                 if kb == MESH:  # urdf_mesh: per mesh and radius, rows and cores at once
                     got = np.zeros(len(ns), dtype=np.int8)
-                    key = np.stack([pj[qq], self.radius[pi[qq]],
-                                    np.where(ka == MESH, qq, -1)], axis=1)
-                    for g in np.unique(key, axis=0):
-                        at = np.flatnonzero((key == g).all(axis=1))
+                    key = qq if ka == MESH else pj[qq] * len(self.radius) + self.rid[pi[qq]]
+                    order = np.argsort(key, kind="stable")  # each group's entries in order
+                    cuts = np.flatnonzero(np.diff(key[order])) + 1
+                    for at in np.split(order, cuts):
                         got[at] = self._mesh_status(cen, rot, ns[at], ci[qq[at]],
                                                     int(cj[qq[at[0]]]), pi[qq[at]],
                                                     int(pj[qq[at[0]]]), slack1)
