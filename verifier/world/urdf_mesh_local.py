@@ -155,14 +155,20 @@ def core_local(kind: int, data: tuple[Floats, ...], rot: Floats, pos: Floats,
 def _apart(mid: Floats, size: Floats, body: Local, grow: float, own: bool = True) -> Mask:
     """Boxes (centre ``mid``, half sides ``size``, broadcasting (..., 3)) against the
     bodies apart by more than ``grow`` along one of the frame's axes or one of the
-    body's own (``own``; separating axes: projections' gap; any axis is sound)."""
+    body's own (``own``; separating axes: projections' gap; any axis is sound).  Formed
+    coordinate by coordinate (three-term sums written out: the same roundings as a
+    sum over the last axis, in its order)."""
     c, ext, u, rad, ok = body
     with np.errstate(invalid="ignore"):
-        d = c - mid
-        out: Mask = np.asarray((np.abs(d) > ext + size + grow).any(axis=-1))
+        d = [c[..., i] - mid[..., i] for i in range(3)]
+        s = [size[..., i] for i in range(3)]
+        out: Mask = np.asarray((np.abs(d[0]) > ext[..., 0] + s[0] + grow)
+                               | (np.abs(d[1]) > ext[..., 1] + s[1] + grow)
+                               | (np.abs(d[2]) > ext[..., 2] + s[2] + grow))
         for k in range(3 if own and ok.any() else 0):
-            n = u[..., :, k]
-            gap = np.abs((n * d).sum(axis=-1)) - rad[..., k] - (np.abs(n) * size).sum(axis=-1)
+            n = [u[..., i, k] for i in range(3)]
+            gap = (np.abs(n[0] * d[0] + n[1] * d[1] + n[2] * d[2]) - rad[..., k]
+                   - (np.abs(n[0]) * s[0] + np.abs(n[1]) * s[1] + np.abs(n[2]) * s[2]))
             out |= ok[..., k] & (gap > grow)
     return out
 
@@ -207,12 +213,11 @@ def near_triangles(ix: MeshIndex, body: Local, grow: float
         return rows, rows, rows
     near = ~_apart(ix.leaf_mid[None], ix.leaf_size[None], _sub(body, rows, True), grow)
     er, lf = np.nonzero(near)
-    ee = np.repeat(rows[er], LEAF)
-    tt = ix.leaves[lf].ravel()
-    keep = tt >= 0
-    ee, tt = ee[keep], tt[keep]
-    keep = ~_apart(ix.mid[tt], ix.size[tt], _sub(body, ee), grow)
-    return rows, ee[keep], tt[keep]
+    tt = ix.leaves[lf]  # (pairs, LEAF): each near leaf's triangles, the body once a leaf
+    safe = np.where(tt >= 0, tt, 0)
+    keep = (tt >= 0) & ~_apart(ix.mid[safe], ix.size[safe], _sub(body, rows[er], True), grow)
+    at, k = np.nonzero(keep)
+    return rows, rows[er[at]], tt[at, k]
 
 
 def outside(ix: MeshIndex, p: Floats, rot: Floats, pos: Floats, scale: float,
