@@ -41,9 +41,10 @@ def fdot(a: Floats, b: Floats) -> Floats:
 
 
 def unit(v: Floats) -> Floats:
-    """v / |v| (NaN where v is 0)."""
+    """v / |v| (NaN where v is 0), |v| = sqrt(x² + y² + z²) as np.linalg.norm forms it."""
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
     with np.errstate(all="ignore"):
-        out: Floats = v / np.linalg.norm(v, axis=-1, keepdims=True)
+        out: Floats = v / np.sqrt(v0 * v0 + v1 * v1 + v2 * v2)[..., None]
     return out
 
 
@@ -158,11 +159,13 @@ def closest_on_segments(p1: Floats, d1: Floats, p2: Floats, d2: Floats
 
 def gaps(axes: Floats, one: Floats, two: Floats) -> Floats:
     """The largest gap between two point sets' projections over unit ``axes``
-    (n, k, 3): sets ``one`` (n, m1, 3) and ``two`` (n, m2, 3); -inf where not finite."""
+    (n, k, 3): sets ``one`` (n, m1, 3) and ``two`` (n, m2, 3); -inf where not finite.
+    The projections (n, m, k) are 3-term dot products (``@``: IEEE products, a NaN
+    or an infinity propagating as in any order of the sum)."""
     with np.errstate(all="ignore"):
-        p1 = np.einsum("nki,nmi->nkm", axes, one)
-        p2 = np.einsum("nki,nmi->nkm", axes, two)
-        g = np.maximum(p2.min(axis=2) - p1.max(axis=2), p1.min(axis=2) - p2.max(axis=2))
+        t = axes.transpose(0, 2, 1)
+        p1, p2 = one @ t, two @ t
+        g = np.maximum(p2.min(axis=1) - p1.max(axis=1), p1.min(axis=1) - p2.max(axis=1))
         g = np.where(np.isfinite(g), g, -np.inf)
     out: Floats = g.max(axis=1)
     return out

@@ -388,24 +388,43 @@ def _depth(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> Floats:
     return out
 
 
+def _axis_gaps(axes: Floats, dc: Floats, r1: Floats, h1: Floats, r2: Floats,
+               h2: Floats) -> Floats:
+    """The gaps (E, K) between boxes (rotations r (E, 3, 3), half sides h (E, 3), centres
+    dc (E, 3) apart) along ``axes`` (E, K, 3), normalised: |n·dc| - sum_j |n·r1_j| h1_j
+    - the same for box 2, coordinate by coordinate (the 3-term sums written out, in
+    order); -inf where not finite."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n0, n1, n2 = axes[..., 0], axes[..., 1], axes[..., 2]
+        size = np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        n0, n1, n2 = n0 / size, n1 / size, n2 / size
+        gap = np.abs(n0 * dc[:, 0:1] + n1 * dc[:, 1:2] + n2 * dc[:, 2:3])
+        for r, h in ((r1, h1), (r2, h2)):
+            rad = np.zeros_like(gap)
+            for j in range(3):
+                rad = rad + np.abs(n0 * r[:, 0, j:j + 1] + n1 * r[:, 1, j:j + 1]
+                                   + n2 * r[:, 2, j:j + 1]) * h[:, j:j + 1]
+            gap = gap - rad
+        out: Floats = np.where(np.isfinite(gap), gap, -np.inf)
+    return out
+
+
 def f_bb(c1: Floats, r1: Floats, h1: Floats, c2: Floats, r2: Floats, h2: Floats,
           slack: float) -> npt.NDArray[np.int8]:
     """Box-box: apart when some axis (normalised) separates the float boxes by more
     than ``slack``, meeting when a point of an edge of one lies deeper than ``slack``
-    inside the other; else open (-1)."""
+    inside the other; else open (-1).  The boxes' face normals are tried first, the
+    nine edge cross products only where those do not separate (any axis is sound)."""
     e1 = np.transpose(r1, (0, 2, 1))  # rows: edge directions
     e2 = np.transpose(r2, (0, 2, 1))
-    cr = np.cross(e1[:, :, None, :], e2[:, None, :, :]).reshape(-1, 9, 3)
-    axes = np.concatenate([e1, e2, cr], axis=1)  # (E, 15, 3)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        axes = axes / np.linalg.norm(axes, axis=2, keepdims=True)
-        dc = c2 - c1
-        proj = np.abs((axes @ dc[:, :, None])[:, :, 0])
-        rad1 = (np.abs(axes @ r1) * h1[:, None, :]).sum(axis=2)
-        rad2 = (np.abs(axes @ r2) * h2[:, None, :]).sum(axis=2)
-        gap = proj - rad1 - rad2
-        gap = np.where(np.isfinite(gap), gap, -np.inf)
+    dc = c2 - c1
+    gap = _axis_gaps(np.concatenate([e1, e2], axis=1), dc, r1, h1, r2, h2)
     out = np.where(gap.max(axis=1) > slack, 0, -1).astype(np.int8)
+    todo = np.flatnonzero(out == -1)
+    if len(todo):
+        cr = np.cross(e1[todo][:, :, None, :], e2[todo][:, None, :, :]).reshape(-1, 9, 3)
+        gap = _axis_gaps(cr, dc[todo], r1[todo], h1[todo], r2[todo], h2[todo])
+        out[todo[gap.max(axis=1) > slack]] = 0
     todo = np.flatnonzero(out == -1)
     if len(todo):
         a1, b1, a2, b2 = c1[todo], r1[todo], c2[todo], r2[todo]
