@@ -211,19 +211,24 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
         inside the margin's ROUNDING term; the norm is sqrt(x² + y² + z²) as
         np.linalg.norm forms it."""
         u, nxt = chain[j][3], ahead[j]
-        if chain[j][2] == "turn":
+        turn = chain[j][2] == "turn"
+        if turn:
             along = u * float(u @ nxt)
             a = jp + jr @ along - target
             b = jr @ (nxt - along)
             c = jr @ np.cross(u, nxt)
-            cos, sin = trig[j]
-            d = [a[:, i, None] + cos[None, :] * b[:, i, None] + sin[None, :] * c[:, i, None]
-                 for i in range(3)]
         else:
             a = jp + jr @ nxt - target
             b = jr @ u
-            d = [a[:, i, None] + values[j][None, :] * b[:, i, None] for i in range(3)]
-        gaps = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])  # (rows, points)
+        gaps = np.zeros((len(codes), lattice.points[j]))  # (rows, points)
+        for i in range(3):  # in place: (b_i cos v + a_i) + c_i sin v, squared, summed
+            x = np.multiply.outer(b[:, i], trig[j][0] if turn else values[j])
+            x += a[:, i, None]
+            if turn:
+                x += np.multiply.outer(c[:, i], trig[j][1])
+            x *= x
+            gaps += x
+        np.sqrt(gaps, out=gaps)
         count = lattice.points[j]
         if j == n - 1:
             sub = codes[:, None] * count + np.arange(count, dtype=np.int64)[None, :]
