@@ -392,7 +392,8 @@ class SpatialWorld:
         slack1 = big + ROUNDING * self.scale
         slack2 = ROUNDING * self.scale ** 2
         with np.errstate(all="ignore"):
-            dist = np.linalg.norm(cen[:, ci] - cen[:, cj], axis=2)
+            v = cen[:, ci] - cen[:, cj]
+            dist = np.sqrt(fdot(v, v))  # as np.linalg.norm forms it
             near = ~(dist > (self.prho[sel])[None, :] + slack1)  # NaN: near
             done = np.zeros(count, dtype=bool)  # a pair already meets
             for code in distinct(codes).tolist():

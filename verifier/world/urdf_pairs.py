@@ -254,7 +254,8 @@ def exact_test(a: Core, b: Core) -> int | None:
 
 
 def fdot(a: Floats, b: Floats) -> Floats:
-    out: Floats = (a * b).sum(axis=-1)
+    """a·b over the last axis (of 3), summed left to right as numpy sums it."""
+    out: Floats = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
     return out
 
 
