@@ -328,7 +328,8 @@ def batch_status(shape: MeshShape, rot: Floats, pos: Floats, kind: int,
     plo, phi = np.zeros((len(pos), 3)), np.zeros((len(pos), 3))
     with np.errstate(all="ignore"):  # the triangles in the base frame, as place()
         w = pos[e][:, None, :] + np.matmul(shape.floats[tri[t]], rot[e].transpose(0, 2, 1))
-        lo, hi = w.min(axis=1), w.max(axis=1)
+        lo = np.minimum(np.minimum(w[:, 0], w[:, 1]), w[:, 2])  # the corners' box
+        hi = np.maximum(np.maximum(w[:, 0], w[:, 1]), w[:, 2])
         if kind == POINT:
             pts = data[0][rows][:, None, :]
         elif kind == SEGMENT:
@@ -388,7 +389,8 @@ def _corner_depth(kind: int, data: tuple[Floats, ...], v: Floats, r: float) -> F
     with np.errstate(all="ignore"):
         if kind == BOX:
             u = np.einsum("ni,nij->nj", v - data[0], data[1])
-            out: Floats = (data[2] - np.abs(u)).min(axis=1)
+            g = data[2] - np.abs(u)
+            out: Floats = np.minimum(np.minimum(g[:, 0], g[:, 1]), g[:, 2])
             return np.where(np.isfinite(out), out, -np.inf)
         x = data[0]
         if kind == SEGMENT:

@@ -380,12 +380,12 @@ def _depth(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> Floats:
     inside = np.abs(al) <= hh
     lo = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
     hi = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
-    tlo = np.maximum(lo.max(axis=2), 0.0)
-    thi = np.minimum(hi.min(axis=2), 1.0)
+    tlo = np.maximum(np.maximum(np.maximum(lo[..., 0], lo[..., 1]), lo[..., 2]), 0.0)
+    thi = np.minimum(np.minimum(np.minimum(hi[..., 0], hi[..., 1]), hi[..., 2]), 1.0)
     with np.errstate(invalid="ignore"):
         t = np.where(tlo <= thi, 0.5 * (tlo + thi), 0.5)
-    u = al + t[..., None] * dl
-    out: Floats = (hh - np.abs(u)).min(axis=2)
+    g = hh - np.abs(al + t[..., None] * dl)
+    out: Floats = np.minimum(np.minimum(g[..., 0], g[..., 1]), g[..., 2])  # as .min(axis=2)
     return out
 
 
