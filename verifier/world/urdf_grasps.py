@@ -251,9 +251,9 @@ def grasp_walk(world: SpatialWorld, lattice: Lattice, obj: Vec3, tol: float,
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty
     o_rot, o_pos = chain[0][0], chain[0][1]
-    offer(0, (head[0] @ o_rot)[None, :, :], (head[1] + head[0] @ o_pos)[None, :],
-          np.zeros(1, dtype=np.int64))
     with np.errstate(all="ignore"):  # a step beyond float64: inf, which settles nothing
+        offer(0, (head[0] @ o_rot)[None, :, :], (head[1] + head[0] @ o_pos)[None, :],
+              np.zeros(1, dtype=np.int64))
         for j in range(n):  # shallow first: a flush feeds the joints below it
             flush(j)
     empty = np.zeros(0, dtype=np.int64)
