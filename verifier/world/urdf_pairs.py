@@ -254,7 +254,8 @@ def exact_test(a: Core, b: Core) -> int | None:
 
 
 def fdot(a: Floats, b: Floats) -> Floats:
-    out: Floats = (a * b).sum(axis=-1)
+    """a·b over the last axis (of 3), summed left to right as numpy sums it."""
+    out: Floats = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
     return out
 
 
@@ -379,12 +380,33 @@ def _depth(a: Floats, d: Floats, c: Floats, r: Floats, h: Floats) -> Floats:
     inside = np.abs(al) <= hh
     lo = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
     hi = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
-    tlo = np.maximum(lo.max(axis=2), 0.0)
-    thi = np.minimum(hi.min(axis=2), 1.0)
+    tlo = np.maximum(np.maximum(np.maximum(lo[..., 0], lo[..., 1]), lo[..., 2]), 0.0)
+    thi = np.minimum(np.minimum(np.minimum(hi[..., 0], hi[..., 1]), hi[..., 2]), 1.0)
     with np.errstate(invalid="ignore"):
         t = np.where(tlo <= thi, 0.5 * (tlo + thi), 0.5)
-    u = al + t[..., None] * dl
-    out: Floats = (hh - np.abs(u)).min(axis=2)
+    g = hh - np.abs(al + t[..., None] * dl)
+    out: Floats = np.minimum(np.minimum(g[..., 0], g[..., 1]), g[..., 2])  # as .min(axis=2)
+    return out
+
+
+def _axis_gaps(axes: Floats, dc: Floats, r1: Floats, h1: Floats, r2: Floats,
+               h2: Floats) -> Floats:
+    """The gaps (E, K) between boxes (rotations r (E, 3, 3), half sides h (E, 3), centres
+    dc (E, 3) apart) along ``axes`` (E, K, 3), normalised: |n·dc| - sum_j |n·r1_j| h1_j
+    - the same for box 2, coordinate by coordinate (the 3-term sums written out, in
+    order); -inf where not finite."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n0, n1, n2 = axes[..., 0], axes[..., 1], axes[..., 2]
+        size = np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        n0, n1, n2 = n0 / size, n1 / size, n2 / size
+        gap = np.abs(n0 * dc[:, 0:1] + n1 * dc[:, 1:2] + n2 * dc[:, 2:3])
+        for r, h in ((r1, h1), (r2, h2)):
+            rad = np.zeros_like(gap)
+            for j in range(3):
+                rad = rad + np.abs(n0 * r[:, 0, j:j + 1] + n1 * r[:, 1, j:j + 1]
+                                   + n2 * r[:, 2, j:j + 1]) * h[:, j:j + 1]
+            gap = gap - rad
+        out: Floats = np.where(np.isfinite(gap), gap, -np.inf)
     return out
 
 
@@ -392,20 +414,18 @@ def f_bb(c1: Floats, r1: Floats, h1: Floats, c2: Floats, r2: Floats, h2: Floats,
           slack: float) -> npt.NDArray[np.int8]:
     """Box-box: apart when some axis (normalised) separates the float boxes by more
     than ``slack``, meeting when a point of an edge of one lies deeper than ``slack``
-    inside the other; else open (-1)."""
+    inside the other; else open (-1).  The boxes' face normals are tried first, the
+    nine edge cross products only where those do not separate (any axis is sound)."""
     e1 = np.transpose(r1, (0, 2, 1))  # rows: edge directions
     e2 = np.transpose(r2, (0, 2, 1))
-    cr = np.cross(e1[:, :, None, :], e2[:, None, :, :]).reshape(-1, 9, 3)
-    axes = np.concatenate([e1, e2, cr], axis=1)  # (E, 15, 3)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        axes = axes / np.linalg.norm(axes, axis=2, keepdims=True)
-        dc = c2 - c1
-        proj = np.abs((axes @ dc[:, :, None])[:, :, 0])
-        rad1 = (np.abs(axes @ r1) * h1[:, None, :]).sum(axis=2)
-        rad2 = (np.abs(axes @ r2) * h2[:, None, :]).sum(axis=2)
-        gap = proj - rad1 - rad2
-        gap = np.where(np.isfinite(gap), gap, -np.inf)
+    dc = c2 - c1
+    gap = _axis_gaps(np.concatenate([e1, e2], axis=1), dc, r1, h1, r2, h2)
     out = np.where(gap.max(axis=1) > slack, 0, -1).astype(np.int8)
+    todo = np.flatnonzero(out == -1)
+    if len(todo):
+        cr = np.cross(e1[todo][:, :, None, :], e2[todo][:, None, :, :]).reshape(-1, 9, 3)
+        gap = _axis_gaps(cr, dc[todo], r1[todo], h1[todo], r2[todo], h2[todo])
+        out[todo[gap.max(axis=1) > slack]] = 0
     todo = np.flatnonzero(out == -1)
     if len(todo):
         a1, b1, a2, b2 = c1[todo], r1[todo], c2[todo], r2[todo]
