@@ -206,11 +206,8 @@ class Codes:
         self._memo: dict[int, tuple[object, dict[str, object]]] = {}
         self.dims = np.array(lattice.points, dtype=np.int64)
         self.dims_u = self.dims.astype(np.uint64)
-        strides = [1] * n
-        for i in range(n - 2, -1, -1):
-            strides[i] = strides[i + 1] * lattice.points[i + 1]
-        self.strides_py = strides
-        self.strides = np.array(strides, dtype=np.int64)
+        self.strides_py = [math.prod(lattice.points[i + 1:]) for i in range(n)]
+        self.strides = np.array(self.strides_py, dtype=np.int64)
         # offsets with |d_i| >= points_i never land in X (and may not fit in int64);
         # the header check rejects them, Y(c) does not need them
         try:
@@ -394,9 +391,6 @@ class Centres:
         self.marks = (np.zeros(lattice.size, dtype=np.int8)
                       if lattice.size <= self.MAX_MARKS else None)
         self.learned = np.zeros(0, dtype=np.int64)  # without marks: codes reported forbidden
-
-    def __len__(self) -> int:
-        return len(self.order)
 
     def add(self, c: Point, seq: int, q: Sequence[Point]) -> None:
         """Record a sensor call at ``c`` (a point of X) that reported ``q`` (points of X)."""
