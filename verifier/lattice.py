@@ -262,7 +262,7 @@ class Codes:
             if len(pts) <= self.SHORT:
                 return all(map(self.lattice.inside, pts))
             try:
-                return bool(self.inside(self.rows(pts)).all())
+                return bool((self.rows(pts).view(np.uint64) < self.dims_u).all())
             except OverflowError:  # beyond int64, so outside X
                 return False
         return self._once(pts, "inside", make)
@@ -331,7 +331,8 @@ class Codes:
     def inside(self, rows: IntRows) -> npt.NDArray[np.bool_]:
         """Inequality (1) per row: 0 <= k_i < points_i, as one unsigned comparison (a
         negative int64 read as uint64 is at least 2^63, beyond every points_i)."""
-        out: npt.NDArray[np.bool_] = np.all(rows.view(np.uint64) < self.dims_u, axis=-1)
+        out: npt.NDArray[np.bool_] = np.logical_and.reduce(rows.view(np.uint64) < self.dims_u,
+                                                           axis=-1)
         return out
 
     def point(self, code: int) -> Point:

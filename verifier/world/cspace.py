@@ -28,7 +28,7 @@ from graspcert.verifier.world.spec import WorldSpec
 
 ExactBall = tuple[tuple[Fraction, ...], Fraction, Floats, float]  # centre, r², as floats
 BOX_CELLS = 1 << 16  # row x box x joint comparisons made in one numpy batch
-FEW = 4  # obstacles: with at most this many, rows are not split into broad-phase blocks
+FEW = 4  # obstacles: with at most this many, no broad phase (it would gain nothing)
 PAINT_MAX = 1 << 20  # lattice points: up to this, a box-only world is painted at once
 
 
@@ -102,7 +102,7 @@ class CSpaceWorld:
             return hit
         box_lo, box_hi = self.box_lo, self.box_hi
         balls = list(range(len(self.balls)))
-        if self.broad_phase:
+        if self.broad_phase and len(box_lo) + len(balls) > FEW:
             lo, hi = rows.min(axis=0), rows.max(axis=0)
             meet = ((box_lo <= hi) & (box_hi >= lo)).all(axis=1)
             box_lo, box_hi = box_lo[meet], box_hi[meet]
@@ -116,7 +116,7 @@ class CSpaceWorld:
         for b in range(0, len(box_lo), per):
             lo_b, hi_b = box_lo[None, b:b + per, :], box_hi[None, b:b + per, :]
             r = rows[:, None, :]
-            hit |= np.any(np.all((r >= lo_b) & (r <= hi_b), axis=2), axis=1)
+            hit |= ((r >= lo_b) & (r <= hi_b)).all(axis=2).any(axis=1)  # type: ignore[call-overload]
         if balls:
             with np.errstate(all="ignore"):
                 hit = self._balls(rows, hit, [self.balls[b] for b in balls])
