@@ -108,7 +108,7 @@ def main() -> None:
                      f"the tree at {a.old} against this one, on a trace of each vendor "
                      "scenario made by this checkout. World = verify minus verify "
                      "--no-world; mesh = world minus the B_T walk (urdf_grasps.py, "
-                     "unchanged). " + machine(), "",
+                     "timed on its own). " + machine(), "",
                      "| scenario | tree | verify | --no-world | world | B_T walk | "
                      "world - walk | old / new (world - walk) | accepted |",
                      "|---|---|---|---|---|---|---|---|---|"]
