@@ -6,8 +6,9 @@
 Part 1, per built-in scenario and slab scene of ``benchmarks/scenes/`` (in this
 process): the reference's time from scenario to trace (loading the scenario, which
 forms B_T, and the run writing its trace), the verify time of that trace with and
-without ground truth, and their ratios (the aim is <= 0.5); best of ``--repeat``
-runs each (one for slab-giga).
+without ground truth, reading the trace alone, and their ratios (the aim is <= 0.5);
+the four timed in turn, best of ``--repeat`` rounds (4x as many for runs under 50 ms,
+one for a run over 5 s).
 
 Part 2: a synthetic trace of ``--events`` events (default 10^6) that the verifier
 must ACCEPT: a cspace lattice of two rows, y = 0 free and y = 1 a box obstacle
@@ -120,10 +121,14 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
         (name, str(ROOT / "benchmarks" / "scenes" / f"{name}.toml")) for name in SLABS]
     for name, source in scenes:
         trace = folder / f"{name}.jsonl"
-        reps = 1 if name == "slab-giga" else repeat
         # the producer's whole job, scenario to trace: loading forms B_T (for an object,
         # by a pruned walk of X), which the verifier's ground truth re-derives
+        t = time.process_time()
         graspcert.run(graspcert.load_scenario(source), trace)  # imports paid before timing
+        first = time.process_time() - t
+        # rounds: fewer for the longest runs, more for the shortest (their least time is
+        # the one most disturbed by the machine's other work)
+        reps = 1 if first > 5 else repeat * (4 if first < 0.05 else 1)
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
         got = best_of_each({
@@ -208,7 +213,8 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "re-evaluating the world at every sensed point; read = only reading the trace "
         "(each line decoded as strict JSON and typed, nothing checked: the floor of any "
         "checker of this format). The four are timed in turn within each round, the "
-        "least of the rounds kept.",
+        "least of the rounds kept (4 times as many rounds for a run under 50 ms, one for "
+        "a run over 5 s).",
         "",
         "| scenario | events | run CPU (s) | verify CPU (s) | verify / run | local CPU (s) "
         "| local / run | read / run |",

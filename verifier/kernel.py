@@ -254,7 +254,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
         return
     codes = st.codes
     inside = codes.in_x(q)
-    lost = st.centres.lost(codes.ball_codes(at), codes.sorted_codes(inside))
+    lost = st.centres.lost(codes.ball_codes(at), codes.said(at, q))
     if len(lost):  # (a) forbidden before, in Y(at) now, but not in Q(at)
         p = codes.point(int(lost[0]))
         yield Bad("static-world", seq, f"{fmt(p)} was reported forbidden at seq "

@@ -295,6 +295,11 @@ class Codes:
         ok = among(self.codes_of(pts), self.ball_codes(c))
         return [pts[i] for i in np.flatnonzero(~ok).tolist()]
 
+    def said(self, c: Point, pts: Sequence[Point]) -> npt.NDArray[np.bool_]:
+        """Which points of Y(c) (:meth:`ball`) are among ``pts``."""
+        return self._once(pts, f"said {c}", lambda: among(self.ball_codes(c),
+                                                          self.sorted_codes(pts)))
+
     def in_x(self, pts: Sequence[Point]) -> Sequence[Point]:
         """The points of ``pts`` that lie in X, in order (``pts`` itself when all do)."""
         if not pts or self.all_in_x(pts):
@@ -409,17 +414,12 @@ class Centres:
             new = new[~among(new, self.learned)]
             self.learned = np.insert(self.learned, np.searchsorted(self.learned, new), new)
 
-    def lost(self, ball: IntRows, q: IntRows) -> IntRows:
-        """The codes of ``ball`` some sensor call reported forbidden that are not in ``q``
-        (distinct codes, increasing)."""
-        if self.marks is not None:
-            was = ball[self.marks[ball] == self.FORBIDDEN]
-        else:  # the codes learned in the span of the ball's codes, then those in the ball
-            lo, hi = np.searchsorted(self.learned, [ball[0], ball[-1]], side="left").tolist() \
-                if len(ball) else (0, 0)
-            span = self.learned[lo:hi + 1]
-            was = span[among(span, ball)]
-        out: IntRows = was[~among(was, q)]
+    def lost(self, ball: IntRows, said: npt.NDArray[np.bool_]) -> IntRows:
+        """The codes of ``ball`` some sensor call reported forbidden that are not ``said``
+        now (increasing)."""
+        was = (self.marks[ball] == self.FORBIDDEN if self.marks is not None
+               else among(ball, self.learned))
+        out: IntRows = ball[was & ~said]
         return out
 
     def covering(self, inside: Sequence[Point]) -> tuple[Point, Point] | None:

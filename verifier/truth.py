@@ -273,7 +273,7 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     at = ev["at"]
     rows = st.codes.ball(at)
     verdict = judge(tr, st, rows, st.codes.ball_codes(at))
-    said = among(st.codes.ball_codes(at), st.codes.sorted_codes(ev["forbidden"]))
+    said = st.codes.said(at, ev["forbidden"])
 
     def listed(mask: npt.NDArray[np.bool_]) -> list[Point]:
         return [tuple(r) for r in rows[mask].tolist()]

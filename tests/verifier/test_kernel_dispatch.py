@@ -114,5 +114,5 @@ def test_lost_finds_every_earlier_forbidden_point_of_the_ball(tall: int) -> None
                         ((2, 2), [(1, 2), (2, 1)], []), ((4, 5), [], [(4, 5)]),
                         ((0, 0), [], [])):
         codes.next_event()
-        got = centres.lost(codes.ball_codes(at), codes.sorted_codes(q))
+        got = centres.lost(codes.ball_codes(at), codes.said(at, q))
         assert got.tolist() == sorted(map(code, want)), (at, q)
