@@ -3,6 +3,7 @@ machine line of a results file, and printing and writing a results file."""
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import subprocess
@@ -57,6 +58,16 @@ def tree(root: Path) -> Path:
     subprocess.run([sys.executable, str(root / "scripts" / "tree.py")], check=True,
                    capture_output=True)
     return root / "build" / "tree"
+
+
+def old_new_args(doc: str | None, out: Path, root: Path) -> argparse.Namespace:
+    """The command line of a benchmark that compares a git revision with this tree:
+    ``--old REV`` (required), ``--repeat N`` (default 5), ``--write`` (write ``out``)."""
+    ap = argparse.ArgumentParser(description=(doc or "").split("\n", 1)[0])
+    ap.add_argument("--old", required=True, help="the git revision to compare with")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--write", action="store_true", help=f"write {out.relative_to(root)}")
+    return ap.parse_args()
 
 
 def known_revision(repo: Path, rev: str, flag: str = "--old") -> str:

@@ -13,7 +13,6 @@ which tree is imported); the imports a command makes are counted too.
 
 from __future__ import annotations
 
-import argparse
 import os
 import resource
 import subprocess
@@ -25,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.cpu import machine, old_checkout, publish, tree  # noqa: E402
+from benchmarks.cpu import machine, old_checkout, old_new_args, publish, tree  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "startup.md"
 COUNT = ("import sys, runpy\nsys.argv = ['graspcert', *sys.argv[1:]]\n"
@@ -57,11 +56,7 @@ def cpu(args: list[str], where: Path, repeat: int) -> tuple[float, int]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    ap.add_argument("--old", required=True, help="the git revision to compare with")
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--write", action="store_true", help=f"write {OUT.relative_to(ROOT)}")
-    a = ap.parse_args()
+    a = old_new_args(__doc__, OUT, ROOT)
     commands = [["--version"], ["scenarios"], ["run", "two-link-reach", "-o", "t.jsonl", "--force"]]
     with tempfile.TemporaryDirectory() as tmp, old_checkout(ROOT, a.old, Path(tmp)) as old_root:
         trees = {"old": tree(old_root), "new": tree(ROOT)}

@@ -20,7 +20,6 @@ notes but for the exact path's counts.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import re
@@ -33,7 +32,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.cpu import machine, old_checkout, publish, tree  # noqa: E402
+from benchmarks.cpu import machine, old_checkout, old_new_args, publish, tree  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "verify-mesh.md"
 SCENARIOS = {"panda-vendor-shelf": 1, "ur5-vendor-wall": 5}  # runs per --repeat: the UR5's
@@ -87,11 +86,7 @@ def _notes(notes: object) -> list[str]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    ap.add_argument("--old", required=True, help="the git revision to compare with")
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--write", action="store_true", help=f"write {OUT.relative_to(ROOT)}")
-    a = ap.parse_args()
+    a = old_new_args(__doc__, OUT, ROOT)
     import graspcert
     with tempfile.TemporaryDirectory() as tmp:
         traces = {}
