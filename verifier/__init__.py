@@ -19,11 +19,13 @@ See docs/verifier.md (use) and docs/invariants.md (what is checked, and why).
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import gzip
 import os
 import stat
 import zlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 
 from graspcert.verifier.checker import Checker
 from graspcert.verifier.kernel import INVARIANTS
@@ -38,8 +40,9 @@ GZIP_MAGIC = b"\x1f\x8b"
 def check_lines(lines: Iterable[str], *, world: bool = True) -> Report:
     """Check a trace given as its lines (header first).  Raises UnusableTrace."""
     checker = Checker(world=world)
-    for line in lines:
-        checker.feed(line)
+    with cycles_paused():
+        for line in lines:
+            checker.feed(line)
     return checker.finish()
 
 
@@ -67,8 +70,24 @@ def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
         if magic == GZIP_MAGIC:
             stream = gzip.GzipFile(fileobj=f, mode="rb")
         checker = Checker(world=world)
-        _feed(checker, stream)
+        with cycles_paused():
+            _feed(checker, stream)
     return checker.finish()
+
+
+@contextlib.contextmanager
+def cycles_paused() -> Iterator[None]:
+    """Python's cycle collector paused for the pass, as it was after.  The pass makes no
+    reference cycles (reference counting frees each event's objects), but the collector
+    would run every few hundred allocations and now and then walk every live object:
+    a fifth of the CPU on a trace of long lists (docs/verifier.md)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def _not_regular(p: str) -> str | None:

@@ -22,8 +22,6 @@ def kind_of(v: Any) -> str:
             int: "number", float: "number"}.get(type(v), "null")
 
 
-
-
 def num(v: Any, key: str) -> float:
     if type(v) not in (int, float):
         raise FormatError(f"{key}: expected a number, got {short(v)}")

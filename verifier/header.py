@@ -124,17 +124,21 @@ def ball_gap(ball: Ball, offsets: Sequence[Point], rows: IntRows | None = None) 
     table = np.zeros(math.prod(side) if small else 0, dtype=bool)
     if small:
         table[base] = True
+    seen = np.zeros_like(table)  # the outward neighbours of S (with the table)
     have = set() if small else set(offsets)
-    outward = []  # every outward neighbour not in S, by axis, then sign, then offset
+    outward = []  # or: every outward neighbour not in S, by axis, then sign, then offset
     for k in range(n):
         for sign in (-1, 1):
             # outward on axis k; beyond the reach is beyond the ball
             at = np.flatnonzero((d[:, k] * sign >= 0) & (np.abs(d[:, k] + sign) <= reach[k]))
+            if small:
+                seen[base[at] + sign * strides[k]] = True
+                continue
             go = d[at]
             go[:, k] += sign
-            outward.append(go[~table[base[at] + sign * strides[k]]] if small else go[
-                np.array([tuple(g) not in have for g in go.tolist()], dtype=bool)])
-    miss = np.concatenate(outward)
+            outward.append(go[np.array([tuple(g) not in have for g in go.tolist()], dtype=bool)])
+    miss = ((np.flatnonzero(seen & ~table)[:, None] // strides) % side - reach if small
+            else np.concatenate(outward))  # each once, in increasing order, with the table
     inb = ball.holds(miss)
     if inb.any():
         return tuple(miss[int(np.argmax(inb))].tolist())

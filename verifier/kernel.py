@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import enum
 import operator
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -148,7 +148,8 @@ class State:
     q_t: Point | None = None
     targets: Targets = field(default_factory=lambda: Targets(()))
     known: set[Point] = field(default_factory=set)  # planning knowledge, Algorithm 1 STEP 3
-    learned: dict[Point, int] = field(default_factory=dict)  # every Q point -> seq first seen
+    learned: set[Point] = field(default_factory=set)  # every Q point in X (seen: first_seen)
+    reports: list[tuple[int, Sequence[Point]]] = field(default_factory=list)  # (seq, Q in X)
     visited: set[Point] = field(default_factory=set)  # every point the robot stood on
     turns: dict[Point, int] = field(default_factory=dict)  # path-changing points in scope
     stops: int = 0  # blocked stops in scope
@@ -158,6 +159,11 @@ class State:
     pending_next: Point | None = None  # the blocked point the next sense must report
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
+
+
+def first_seen(st: State, p: Point) -> int | None:
+    """The seq of the first sensor call that reported ``p`` forbidden (for messages)."""
+    return next((seq for seq, q in st.reports if p in q), None)
 
 
 def start(hdr: Header) -> State:
@@ -204,8 +210,8 @@ def check_bounds(st: State, ev: Event) -> Iterator[Bad]:
     """Invariant 2 "bounds" (``in-X``): inequality (1) - every point the event names is in X."""
     lat = st.lat
     for label, pts in event_points(ev):
-        if st.codes.all_in_x(pts):
-            continue  # all in X, checked as one batch
+        if all(map(lat.inside, pts)) if len(pts) <= st.codes.SHORT else st.codes.all_in_x(pts):
+            continue  # all in X (a long list as one batch)
         bad = [p for p in pts if not lat.inside(p)]
         if bad:
             yield Bad("bounds", ev["seq"], f"{ev['type']}.{label}: {fmt(bad[0])} is outside X "
@@ -221,9 +227,10 @@ def check_sensor(st: State, ev: Event) -> Iterator[Bad]:
     if at != st.position:
         yield Bad("sensor", seq, f"sensor call at {fmt(at)} but the robot is at "
                   f"{fmt(st.position)}", at, "at-robot")
-    out = st.codes.beyond_ball(at, ev["forbidden"]) if st.lat.inside(at) else None
-    if out is None:
-        out = [q for q in ev["forbidden"] if tuple(map(operator.sub, q, at)) not in st.stencil]
+    q = ev["forbidden"]
+    if st.lat.inside(at) and st.codes.all_in_x(q) and int(st.codes.said(at, q).sum()) == len(q):
+        return  # every point of Q (a set) is found in Y(at)
+    out = [p for p in q if tuple(map(operator.sub, p, at)) not in st.stencil]
     if out:
         yield Bad("sensor", seq, f"Q({fmt(at)}) holds {fmt(out[0])}, outside Y({fmt(at)}) "
                   f"(the sensor ball){more(len(out))}", out[0], "q-in-y")
@@ -246,7 +253,8 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
     if own:
         yield Bad("static-world", seq, f"Q({fmt(at)}) reports the robot's own point forbidden",
                   at, "occupied")
-    stood = [p for p in q if p in st.visited and not (own and p == at)]
+    stood = [] if st.visited.isdisjoint(q) else [
+        p for p in q if p in st.visited and not (own and p == at)]
     if stood:
         yield Bad("static-world", seq, f"Q({fmt(at)}) reports {fmt(stood[0])} forbidden, but "
                   f"the robot stood on it earlier{more(len(stood))}", stood[0], "visited")
@@ -258,7 +266,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
     if len(lost):  # (a) forbidden before, in Y(at) now, but not in Q(at)
         p = codes.point(int(lost[0]))
         yield Bad("static-world", seq, f"{fmt(p)} was reported forbidden at seq "
-                  f"{st.learned[p]} but Q({fmt(at)}) reports it allowed{more(len(lost))}", p,
+                  f"{first_seen(st, p)} but Q({fmt(at)}) reports it allowed{more(len(lost))}", p,
                   "stays-forbidden")
     hit = st.centres.covering(inside)
     if hit is not None:  # (b) new in Q(at) but inside Y of an earlier sensor call
@@ -301,7 +309,7 @@ def check_plan(st: State, ev: Event) -> Iterator[Bad]:
         hits = [(i, p) for i, p in enumerate(path) if p in st.known]
         i, p = hits[0]
         yield Bad("plan", seq, f"path point {i} {fmt(p)} is known forbidden (reported at seq "
-                  f"{st.learned.get(p)}){more(len(hits))}", p, "avoids-known")
+                  f"{first_seen(st, p)}){more(len(hits))}", p, "avoids-known")
 
 
 def check_follow(st: State, ev: Event) -> Iterator[Bad]:
@@ -338,7 +346,7 @@ def check_follow(st: State, ev: Event) -> Iterator[Bad]:
         entered = [p for p in pts if p in st.learned]
         if entered:
             yield Bad("follow", seq, f"the robot enters {fmt(entered[0])}, known forbidden "
-                      f"since seq {st.learned[entered[0]]}", entered[0], "enters-known")
+                      f"since seq {first_seen(st, entered[0])}", entered[0], "enters-known")
         passed = [p for p in pts[:-1] if p in st.targets]
         if passed:
             yield Bad("follow", seq, f"the robot passes the target {fmt(passed[0])} of B_T "
@@ -375,7 +383,7 @@ def check_distinct(st: State, ev: Event) -> Iterator[Bad]:
         yield Bad("distinct", seq, f"path-changing point {fmt(ev['at'])} repeats the one of seq "
                   f"{st.turns[ev['at']]} (the proof shows they are all different)", ev["at"],
                   "different")
-    elif t == "sense" and st.pending_next is not None:
+    elif t == "sense" and st.pending_next is not None and st.stops > len(st.known):
         known = len(st.known) + len(set(ev["forbidden"]).difference(st.known))
         if st.stops > known:
             yield Bad("distinct", seq, f"{st.stops} stops but only {known} known forbidden "
@@ -454,13 +462,12 @@ def check_certificate(st: State, ev: Event) -> Iterator[Bad]:
         return
     seq, cert = ev["seq"], ev["certificate"]
     s = cert["points"]
-    sset = set(s)
     inner, outer = ((ev["from"], ev["to"]) if cert["contains"] == "start"
                     else (ev["to"], ev["from"]))
-    if inner not in sset:
+    if inner not in s:
         yield Bad("certificate", seq, f"the certificate says it contains the "
                   f"{cert['contains']} {fmt(inner)} but does not", inner, "holds-endpoint")
-    if outer in sset:
+    if outer in s:
         yield Bad("certificate", seq, f"the certificate holds both endpoints ({fmt(inner)} "
                   f"and {fmt(outer)})", outer, "one-endpoint")
     leak = st.codes.first_leak(st.codes.in_x(s), list(st.known), st.codes.move_rows())
@@ -550,8 +557,8 @@ def advance(st: State, ev: Event) -> None:
         q = ev["forbidden"]
         st.known.update(q)
         inside = st.codes.in_x(q)
-        for p in inside:  # the seq a point was first reported at
-            st.learned.setdefault(p, ev["seq"])
+        st.learned.update(inside)
+        st.reports.append((ev["seq"], inside))
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q

@@ -18,6 +18,7 @@ import math
 import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from decimal import Decimal
 from fractions import Fraction
 from typing import TypeVar
 
@@ -37,7 +38,7 @@ def exact(x: float) -> Fraction:
     The trace contract (docs/trace-format.md, ``stencil``) reads ``0.1`` as 1/10, not
     as the binary float next to it.
     """
-    return Fraction(repr(float(x)))
+    return Fraction(*Decimal(repr(float(x))).as_integer_ratio())  # as Fraction(repr), faster
 
 
 def _float_or_inf(x: Fraction) -> float:
@@ -286,19 +287,11 @@ class Codes:
         bad = np.flatnonzero(size != 1)
         return int(bad[0]) + 1 if len(bad) else None
 
-    def beyond_ball(self, c: Point, pts: Sequence[Point]) -> list[Point] | None:
-        """The points of ``pts`` outside Y(c) for c in X, in order; None (undecided here)
-        for a short list or unless every point lies in X.  Y(c)'s codes increase (the
-        stencil is listed in lexicographic order, and so are the points of X by code)."""
-        if len(pts) <= self.SHORT or not self.all_in_x(pts):
-            return None
-        ok = among(self.codes_of(pts), self.ball_codes(c))
-        return [pts[i] for i in np.flatnonzero(~ok).tolist()]
-
     def said(self, c: Point, pts: Sequence[Point]) -> npt.NDArray[np.bool_]:
-        """Which points of Y(c) (:meth:`ball`) are among ``pts``."""
+        """Which points of Y(c) (:meth:`ball`) are among ``pts``: a set in lexicographic
+        order (as Q is typed), so their codes in X increase."""
         return self._once(pts, f"said {c}", lambda: among(self.ball_codes(c),
-                                                          self.sorted_codes(pts)))
+                                                          self.codes_of(self.in_x(pts))))
 
     def in_x(self, pts: Sequence[Point]) -> Sequence[Point]:
         """The points of ``pts`` that lie in X, in order (``pts`` itself when all do)."""
@@ -306,16 +299,12 @@ class Codes:
             return pts
         return [p for p in pts if self.lattice.inside(p)]
 
-    def sorted_codes(self, pts: Sequence[Point]) -> IntRows:
-        """The distinct codes, increasing, of the points of ``pts`` that lie in X."""
-        return self._once(pts, "sorted", lambda: distinct(self.codes_of(self.in_x(pts))))
-
     def first_leak(self, pts: Sequence[Point], also: Sequence[Point],
                    moves: IntRows) -> tuple[Point, Point] | None:
         """(p, p + m): the first neighbour (points in order, then moves) of a point of
         ``pts`` (points of X) that lies in X and is neither in ``pts`` nor in ``also``."""
         rows = self.rows(pts)
-        keep = distinct(np.concatenate([self.codes(rows), self.sorted_codes(also)]))
+        keep = distinct(np.concatenate([self.codes(rows), self.codes_of(self.in_x(also))]))
         step = max(1, self.BLOCK // max(1, len(moves)))
         for lo in range(0, len(rows), step):
             nb = rows[lo:lo + step, None, :] + moves[None, :, :]
@@ -343,18 +332,15 @@ class Codes:
     def point(self, code: int) -> Point:
         return tuple(int(x) for x in (code // self.strides) % self.dims)
 
-    def ball(self, c: Point) -> IntRows:
-        """Y(c): the rows c + stencil that lie in X (read-only; the last one is kept, since
-        a sense event asks for its ball more than once)."""
-        return self.ball_and_codes(c)[0]
-
     def ball_codes(self, c: Point) -> IntRows:
         """The codes of Y(c), increasing (read-only)."""
         return self.ball_and_codes(c)[1]
 
     def ball_and_codes(self, c: Point) -> tuple[IntRows, IntRows]:
-        """Y(c) as rows and codes; a c at least the stencil's reach from every side of X
-        has the whole stencil, at code(c) + the stencil's codes."""
+        """Y(c) as rows c + stencil that lie in X, and their codes (read-only; the last
+        ball is kept, as a sense event asks for it more than once); a c at least the
+        stencil's reach from every side of X has the whole stencil, at code(c) + the
+        stencil's codes."""
         if self._last_ball is None or self._last_ball[0] != c:
             out: IntRows = np.array(c, dtype=np.int64)[None, :] + self.stencil
             codes = self.code(c) + self.stencil_codes
@@ -440,7 +426,10 @@ class Centres:
         codes, ball = self.codes, self.ball
         if len(self.order) <= 4 * len(self.stencil):
             centres = np.array(self.order, dtype=np.int64)  # order grows: never memoised
-            reach = np.array(ball.reach(), dtype=np.int64)
+            reach = np.array(ball.reach(), dtype=np.int64)  # centres whose balls miss pts' box:
+            keep = np.flatnonzero(((centres >= pts.min(axis=0) - reach)  # left out
+                                   & (centres <= pts.max(axis=0) + reach)).all(axis=1))
+            centres, order = centres[keep], [self.order[j] for j in keep.tolist()]
             for lo in range(0, len(pts), self.BLOCK):
                 block = pts[lo:lo + self.BLOCK]
                 diff = block[:, None, :] - centres[None, :, :]
@@ -449,7 +438,7 @@ class Centres:
                 hits = np.flatnonzero(sure)
                 if len(hits):
                     h = int(hits[0])
-                    return tuple(block[i[h]].tolist()), self.order[int(j[h])]
+                    return tuple(block[i[h]].tolist()), order[int(j[h])]
             return None
         for lo in range(0, len(pts), self.BLOCK):
             block = pts[lo:lo + self.BLOCK]

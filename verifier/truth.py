@@ -173,7 +173,13 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
         return
     inside = [t for t in hdr.targets if lat.inside(t)]
     rows = np.array(inside, dtype=np.int64).reshape(-1, lat.n)
-    verdict = w.grasp_verdicts(rows, spec.grasp_object, spec.grasp_tolerance)
+    scan = _grasps(w, lat, spec.grasp_object, spec.grasp_tolerance)
+    if scan is None:
+        verdict = w.grasp_verdicts(rows, spec.grasp_object, spec.grasp_tolerance)
+    else:  # the scan decided every point of X: 1 a grasp, 2 undecided, 0 not a grasp
+        have = st.codes.codes(rows)
+        verdict = among(have, scan[0]).astype(np.int8) + 2 * (
+            among(have, scan[1]) & ~among(have, scan[0]))
     bad = np.flatnonzero(verdict == 0).tolist()
     if bad:
         t = inside[bad[0]]
@@ -182,11 +188,11 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
                   f"is {gap:.6g} from it (tolerance {spec.grasp_tolerance:g}){more(len(bad))}",
                   t, "grasp-target")
     tr.unsure_targets = {inside[i] for i in np.flatnonzero(verdict == 2).tolist()}
-    yield from _check_grasp_set(tr, st, w, inside, spec.grasp_object, spec.grasp_tolerance)
+    yield from _check_grasp_set(tr, st, inside, scan)
 
 
-def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
-                     obj: tuple[float, ...], tol: float) -> Iterator[Bad | str]:
+def _check_grasp_set(tr: Truth, st: State, inside: list[Point],
+                     scan: tuple[IntRows, IntRows] | None) -> Iterator[Bad | str]:
     """B_T holds every grasp of the object: one linear scan of X (planar arm) or the
     verifier's own pruned walk of the joint prefixes (URDF arm), no search.
 
@@ -194,7 +200,6 @@ def _check_grasp_set(tr: Truth, st: State, w: GraspWorld, inside: list[Point],
     of the object; with ``max_targets = m`` B_T must be the subsample of that scan.
     """
     lat, hdr = st.lat, st.hdr
-    scan = _grasps(w, lat, obj, tol)
     if scan is None:
         size = f"the lattice has {lat.size:,} points (limit {planar.MAX_GRASP_SCAN:,})"
         tr.grasps_open = f"the object's grasps were not scanned: {size}"
@@ -271,8 +276,8 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     if ev["type"] != "sense" or not lat.inside(ev["at"]):
         return
     at = ev["at"]
-    rows = st.codes.ball(at)
-    verdict = judge(tr, st, rows, st.codes.ball_codes(at))
+    rows, codes = st.codes.ball_and_codes(at)
+    verdict = judge(tr, st, rows, codes)
     said = st.codes.said(at, ev["forbidden"])
 
     def listed(mask: npt.NDArray[np.bool_]) -> list[Point]:
