@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import enum
 import operator
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -148,8 +148,7 @@ class State:
     q_t: Point | None = None
     targets: Targets = field(default_factory=lambda: Targets(()))
     known: set[Point] = field(default_factory=set)  # planning knowledge, Algorithm 1 STEP 3
-    learned: set[Point] = field(default_factory=set)  # every Q point in X (seen: first_seen)
-    reports: list[tuple[int, Sequence[Point]]] = field(default_factory=list)  # (seq, Q in X)
+    learned: dict[Point, int] = field(default_factory=dict)  # every Q point -> seq first seen
     visited: set[Point] = field(default_factory=set)  # every point the robot stood on
     turns: dict[Point, int] = field(default_factory=dict)  # path-changing points in scope
     stops: int = 0  # blocked stops in scope
@@ -159,11 +158,6 @@ class State:
     pending_next: Point | None = None  # the blocked point the next sense must report
     counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ("moves", "path_changes", "sensor_calls", "plans", "algorithm1_calls"), 0))
-
-
-def first_seen(st: State, p: Point) -> int | None:
-    """The seq of the first sensor call that reported ``p`` forbidden (for messages)."""
-    return next((seq for seq, q in st.reports if p in q), None)
 
 
 def start(hdr: Header) -> State:
@@ -266,7 +260,7 @@ def check_static_world(st: State, ev: Event) -> Iterator[Bad]:
     if len(lost):  # (a) forbidden before, in Y(at) now, but not in Q(at)
         p = codes.point(int(lost[0]))
         yield Bad("static-world", seq, f"{fmt(p)} was reported forbidden at seq "
-                  f"{first_seen(st, p)} but Q({fmt(at)}) reports it allowed{more(len(lost))}", p,
+                  f"{st.learned[p]} but Q({fmt(at)}) reports it allowed{more(len(lost))}", p,
                   "stays-forbidden")
     hit = st.centres.covering(inside)
     if hit is not None:  # (b) new in Q(at) but inside Y of an earlier sensor call
@@ -309,7 +303,7 @@ def check_plan(st: State, ev: Event) -> Iterator[Bad]:
         hits = [(i, p) for i, p in enumerate(path) if p in st.known]
         i, p = hits[0]
         yield Bad("plan", seq, f"path point {i} {fmt(p)} is known forbidden (reported at seq "
-                  f"{first_seen(st, p)}){more(len(hits))}", p, "avoids-known")
+                  f"{st.learned.get(p)}){more(len(hits))}", p, "avoids-known")
 
 
 def check_follow(st: State, ev: Event) -> Iterator[Bad]:
@@ -346,7 +340,7 @@ def check_follow(st: State, ev: Event) -> Iterator[Bad]:
         entered = [p for p in pts if p in st.learned]
         if entered:
             yield Bad("follow", seq, f"the robot enters {fmt(entered[0])}, known forbidden "
-                      f"since seq {first_seen(st, entered[0])}", entered[0], "enters-known")
+                      f"since seq {st.learned[entered[0]]}", entered[0], "enters-known")
         passed = [p for p in pts[:-1] if p in st.targets]
         if passed:
             yield Bad("follow", seq, f"the robot passes the target {fmt(passed[0])} of B_T "
@@ -557,8 +551,8 @@ def advance(st: State, ev: Event) -> None:
         q = ev["forbidden"]
         st.known.update(q)
         inside = st.codes.in_x(q)
-        st.learned.update(inside)
-        st.reports.append((ev["seq"], inside))
+        for p in inside:  # the seq a point was first reported at
+            st.learned.setdefault(p, ev["seq"])
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q
