@@ -206,7 +206,7 @@ class Obstacles:
     edge_margin: Floats  # (1, edges)
 
 
-FEW_CIRCLES = 8  # without polygons, up to this many circles skip the broad phase
+FEW_TESTS = 8  # up to this many circles and polygon edges in all skip the broad phase
 
 class PlanarArmWorld:
     """A planar serial arm among circles and simple polygons, decided exactly.
@@ -373,8 +373,8 @@ class PlanarArmWorld:
             every = self._all_tests()
             return np.array([self._exact_verdict(r, every) for r in rows.tolist()],
                             dtype=np.int8)
-        # the broad phase pays only with polygons or many circles (a circle is one test)
-        if not self.broad_phase or (not len(self.polygon_box) and len(self.cx) <= FEW_CIRCLES):
+        # the broad phase pays only with many obstacles (a circle is one test, an edge one)
+        if not self.broad_phase or len(self.cx) + self.edges[0].shape[1] <= FEW_TESTS:
             xs, ys = self.joints(rows)
             return self._classify_among(rows, xs, ys, self.all_obstacles)
         out = np.zeros(len(rows), dtype=np.int8)
