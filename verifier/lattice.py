@@ -288,7 +288,7 @@ class Codes:
         return int(bad[0]) + 1 if len(bad) else None
 
     def said(self, c: Point, pts: Sequence[Point]) -> npt.NDArray[np.bool_]:
-        """Which points of Y(c) (:meth:`ball`) are among ``pts``: a set in lexicographic
+        """Which points of Y(c) (:meth:`ball_and_codes`) are among ``pts``: a set in lexicographic
         order (as Q is typed), so their codes in X increase."""
         return self._once(pts, f"said {c}", lambda: among(self.ball_codes(c),
                                                           self.codes_of(self.in_x(pts))))

@@ -178,8 +178,7 @@ def check_header(tr: Truth, st: State) -> Iterator[Bad | str]:
         verdict = w.grasp_verdicts(rows, spec.grasp_object, spec.grasp_tolerance)
     else:  # the scan decided every point of X: 1 a grasp, 2 undecided, 0 not a grasp
         have = st.codes.codes(rows)
-        verdict = among(have, scan[0]).astype(np.int8) + 2 * (
-            among(have, scan[1]) & ~among(have, scan[0]))
+        verdict = np.where(among(have, scan[0]), 1, 2 * among(have, scan[1])).astype(np.int8)
     bad = np.flatnonzero(verdict == 0).tolist()
     if bad:
         t = inside[bad[0]]
