@@ -106,8 +106,9 @@ def ball_gap(ball: Ball, offsets: Sequence[Point], rows: IntRows | None = None) 
     is the whole ball iff every outward neighbour (one axis one step away from 0,
     both ways where d_i = 0) of a point of S that lies in the ball is in S: a ball
     point t is reached from 0 by outward steps through points no farther out than
-    t on any axis, all in the ball.  Membership: codes in the box of the reach, or
-    tuples where that box passes 2^62 points.
+    t on any axis, all in the ball.  Membership: a byte per point of the reach's box
+    (the outward neighbours as that table shifted one step along each axis), or tuples
+    where the box passes MAX_TABLE points.
     """
     n = len(ball.scale)
     if (0,) * n not in offsets:
@@ -117,28 +118,28 @@ def ball_gap(ball: Ball, offsets: Sequence[Point], rows: IntRows | None = None) 
         itertools.chain.from_iterable(offsets), dtype=np.int64,
         count=len(offsets) * n).reshape(-1, n)  # ``offsets`` as rows
     side = (2 * reach + 1).tolist()
-    small = math.prod(side) <= MAX_TABLE  # then a byte per point of the reach's box
-    strides = np.array([math.prod(side[k + 1:]) for k in range(n)] if small else [0] * n,
-                       dtype=np.int64)
-    base = (d + reach) @ strides
-    table = np.zeros(math.prod(side) if small else 0, dtype=bool)
-    if small:
-        table[base] = True
-    seen = np.zeros_like(table)  # the outward neighbours of S (with the table)
-    have = set() if small else set(offsets)
-    outward = []  # or: every outward neighbour not in S, by axis, then sign, then offset
-    for k in range(n):
-        for sign in (-1, 1):
-            # outward on axis k; beyond the reach is beyond the ball
-            at = np.flatnonzero((d[:, k] * sign >= 0) & (np.abs(d[:, k] + sign) <= reach[k]))
-            if small:
-                seen[base[at] + sign * strides[k]] = True
-                continue
-            go = d[at]
-            go[:, k] += sign
-            outward.append(go[np.array([tuple(g) not in have for g in go.tolist()], dtype=bool)])
-    miss = ((np.flatnonzero(seen & ~table)[:, None] // strides) % side - reach if small
-            else np.concatenate(outward))  # each once, in increasing order, with the table
+    if math.prod(side) <= MAX_TABLE:  # a byte per point of the reach's box: shifted slices
+        strides = np.array([math.prod(side[k + 1:]) for k in range(n)], dtype=np.int64)
+        flat = np.zeros(math.prod(side), dtype=bool)
+        flat[(d + reach) @ strides] = True
+        table, seen = flat.reshape(side), np.zeros(side, dtype=bool)
+        for k, r in enumerate(reach.tolist()):  # index r + t_k on axis k
+            at = (slice(None),) * k
+            seen[(*at, slice(r + 1, 2 * r + 1))] |= table[(*at, slice(r, 2 * r))]  # t_k >= 0
+            seen[(*at, slice(0, r))] |= table[(*at, slice(1, r + 1))]  # t_k <= 0, outward
+        gap = np.flatnonzero(seen & ~table)  # each once, in increasing order
+        miss = (gap[:, None] // strides) % side - reach
+    else:
+        have = set(offsets)
+        outward = []  # every outward neighbour not in S, by axis, then sign, then offset
+        for k in range(n):
+            for sign in (-1, 1):
+                # outward on axis k; beyond the reach is beyond the ball
+                go = d[(d[:, k] * sign >= 0) & (np.abs(d[:, k] + sign) <= reach[k])]
+                go[:, k] += sign
+                outward.append(go[np.array([tuple(g) not in have for g in go.tolist()],
+                                           dtype=bool)])
+        miss = np.concatenate(outward)
     inb = ball.holds(miss)
     if inb.any():
         return tuple(miss[int(np.argmax(inb))].tolist())
