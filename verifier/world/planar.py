@@ -556,8 +556,10 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
     within it: the same plus any left undecided at the precision cap (none expected).
     None when X has more than MAX_GRASP_SCAN points.  The float64 scan runs over the
     prefixes (all joints but the last), each joined with every value of the last joint
-    in one broadcast; configurations within the tip margin of the tolerance are
-    decided exactly.
+    in one broadcast, after dropping the prefixes whose end is surely not within tol
+    of the circle the last link's tip sweeps round it (|end - obj| - l_n beyond tol
+    plus three margins: by the triangle inequality no tip of theirs is a grasp);
+    configurations within the tip margin of the tolerance are decided exactly.
     """
     size = lattice.size
     if size > MAX_GRASP_SCAN:
@@ -586,6 +588,13 @@ def grasp_scan(world: PlanarArmWorld, lattice: Lattice, obj: tuple[float, ...],
                 px = np.cumsum(links * np.cos(theta), axis=1)[:, -1]
                 py = np.cumsum(links * np.sin(theta), axis=1)[:, -1]
                 a = theta[:, -1]
+                # the tip lies l_n from the prefix's end e: a grasp needs | |e - obj| -
+                # l_n | <= tol, so a prefix beyond that by three margins (e's error,
+                # l_n's and the float steps') has none; NaN is kept
+                far = np.abs(np.hypot((px + world.base[0]) - obj[0], (py + world.base[1])
+                                      - obj[1]) - world.links[-1]) > tol + 3 * margin
+                pflat, px, py, a = pflat[~far], px[~far], py[~far], a[~far]
+                k = len(pflat)
             else:
                 px = py = a = np.zeros(k)
             for lo in range(0, last, CHUNK):  # the last joint in blocks: bounded memory
