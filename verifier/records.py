@@ -60,10 +60,19 @@ def _constant(name: str) -> Any:
 
 # strict JSON: no repeated keys, no NaN or Infinity (a constant: the decoder keeps no state)
 _DECODER = json.JSONDecoder(object_pairs_hook=_object, parse_constant=_constant)
+_SCAN = _DECODER.scan_once  # type: ignore[attr-defined]  # its scanner (set by __init__)
 
 
 def parse_line(text: str) -> Any:
-    """One line as JSON, strictly; FormatError (one line) for anything else."""
+    """One line as JSON, strictly; FormatError (one line) for anything else.  A value from
+    the first character to the end or newline is scanned without the decoder's wrapper;
+    any other line, or one that fails, is decoded in full (the same value or error)."""
+    try:
+        rec, end = _SCAN(text, 0)
+        if end == len(text) or text[end:] == "\n":
+            return rec
+    except Exception:  # decoded again below, for its error
+        pass
     try:
         return _DECODER.decode(text)
     except FormatError:
