@@ -233,3 +233,30 @@ def test_arbitrary_corruption_never_crashes(good: list[dict[str, object]],
         return
     assert all("\n" not in v.message for v in report.violations)
     json.dumps(report.as_dict())
+
+
+@pytest.mark.parametrize("text", [
+    '{"a": 1}', '{"a": 1}\n', '{"a": 1}\r\n', ' {"a": 1}', '\t{"a": 1}\n', '{"a": 1} ',
+    '{"a": 1}\n\n', '{"a": 1}\x0c', '{"a": 1} x', '{"a": 1}{"b": 2}', '[1, 2]', '7',
+    '{"a": 1, "a": 2}', '{"a": NaN}', '{"a": -Infinity}', '[1,', '', '\n', '"x"',
+    '{"a": 1e999999}', '{"a": ' + '9' * 5000 + '}', '[' * 100_000 + ']' * 100_000])
+def test_a_line_reads_as_the_strict_decoder_reads_it(text: str,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """parse_line's scan without json's wrapper changes nothing: every line gives the
+    value, or the FormatError message, that decoding it in full gives (leading and
+    trailing whitespace, a second value, repeated keys, NaN, huge numbers, nesting)."""
+    from graspcert.verifier import records
+
+    def read() -> tuple[str, object]:
+        try:
+            return ("value", records.parse_line(text))
+        except records.FormatError as e:
+            return ("error", str(e))
+
+    fast = read()
+
+    def fails(t: str, i: int) -> tuple[object, int]:
+        raise ValueError("the scan is off")
+
+    monkeypatch.setattr(records, "_SCAN", fails)  # every line decoded in full
+    assert fast == read()
