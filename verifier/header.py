@@ -12,6 +12,7 @@ nothing.  Ground truth's header part (q0 free, the object's grasps) is in
 
 from __future__ import annotations
 
+import bisect
 import itertools
 import math
 from collections.abc import Iterator, Sequence
@@ -27,6 +28,7 @@ from graspcert.verifier.text import fmt
 _T = TypeVar("_T")
 
 MAX_TABLE = 1 << 24  # ball_gap: the most points of the reach's box it keeps a byte for
+MAX_HALF = 1 << 20  # ball_size: the most points of each half of the reach's box it lists
 MAX_FULL_MOVES = 200_000  # full adjacency: the most moves (3^n - 1) the verifier builds
 
 # header faults after which every event check would be measured against the wrong thing
@@ -79,7 +81,9 @@ def check_stencil(st: State) -> Iterator[Bad]:
                   f"ball of radius {hdr.radius:g} within the lattice ({len(outside)} such)",
                   None, "stencil")
         return
-    miss = ball_gap(ball, hdr.stencil, rows)
+    # distinct (a set), all in the ball: the whole ball iff as many as the ball holds
+    size = ball_size(ball)
+    miss = None if size == len(hdr.stencil) else ball_gap(ball, hdr.stencil, rows)
     if miss is not None:
         yield Bad("sensor", None, f"header.stencil: not the whole ball of radius "
                   f"{hdr.radius:g} ({len(hdr.stencil)} offsets: offset {list(miss)} is "
@@ -96,6 +100,31 @@ def check_stencil(st: State) -> Iterator[Bad]:
         yield Bad("sensor", None, f"header.stencil: the adjacency move {list(far[0])} is not in "
                   "the sensor ball (the blocked next point must be sensed)", None,
                   "stencil-moves")
+
+
+def ball_size(ball: Ball) -> int | None:
+    """The number of offsets in the ball, exactly, by meeting in the middle: the axes
+    split in two, the sums of (d_i * scale_i)^2 over each half's box listed, and for
+    each sum of the first half the second half's sums within r^2 of it counted (a
+    binary search in them, sorted); Python integers throughout.  None when a half's
+    box passes MAX_HALF points (then :func:`ball_gap` decides)."""
+    reach = ball.reach()
+    sides = [2 * r + 1 for r in reach]
+    cut = min(range(len(sides) + 1), key=lambda k: max(math.prod(sides[:k]),
+                                                       math.prod(sides[k:])))
+    if max(math.prod(sides[:cut]), math.prod(sides[cut:])) > MAX_HALF:
+        return None
+    squares = [[(d * s) ** 2 for d in range(-r, r + 1)]
+               for r, s in zip(reach, ball.scale, strict=True)]
+
+    def sums(axes: list[list[int]]) -> list[int]:
+        out = [0]
+        for q in axes:
+            out = [x + y for x in out for y in q]
+        return out
+
+    r2, right = ball.radius ** 2, sorted(sums(squares[cut:]))
+    return sum(bisect.bisect_right(right, r2 - x) for x in sums(squares[:cut]))
 
 
 def ball_gap(ball: Ball, offsets: Sequence[Point], rows: IntRows | None = None) -> Point | None:

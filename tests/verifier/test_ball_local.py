@@ -1,16 +1,18 @@
-"""The sensor ball's batch tests (verifier/lattice.py ``Ball.holds``, ``Ball.gap``)
-against the plain exact ones: membership one offset at a time, and the whole ball by
-enumeration."""
+"""The sensor ball's batch tests (verifier/lattice.py ``Ball.holds``; verifier/header.py
+``ball_gap``, ``ball_size``) against the plain exact ones: membership one offset at a
+time, and the whole ball and its size by enumeration."""
 
 from __future__ import annotations
 
 import itertools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspcert.verifier.header import ball_gap
+from graspcert.verifier import header
+from graspcert.verifier.header import ball_gap, ball_size
 from graspcert.verifier.lattice import Ball, Lattice
 
 DECIMALS = st.sampled_from([0.1, 0.25, 0.3, 1.0, 0.7853981633974483, 2.0, 1e-5, 3.0])
@@ -49,6 +51,23 @@ def test_gap_finds_every_missing_offset(b: tuple[Lattice, Ball, float],
 
 @settings(max_examples=150, deadline=None)
 @given(balls())
+def test_size_is_the_count_of_the_ball(b: tuple[Lattice, Ball, float]) -> None:
+    """Meeting in the middle counts exactly the offsets enumeration finds; with a half
+    too large to list it declines (None) and leaves the question to ball_gap."""
+    _, ball, _ = b
+    assert ball_size(ball) == len(whole(ball))
+
+
+def test_size_declines_past_its_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    lat = Lattice((0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (11, 11, 11), "axis")
+    ball = Ball.of(lat, 0.25)  # reach 2 on each axis: halves of 5 and 25 points
+    assert ball_size(ball) == len(whole(ball))
+    monkeypatch.setattr(header, "MAX_HALF", 24)
+    assert ball_size(ball) is None
+
+
+@settings(max_examples=150, deadline=None)
+@given(balls())
 def test_holds_is_contains(b: tuple[Lattice, Ball, float]) -> None:
     _, ball, _ = b
     box = [range(-e - 1, e + 2) for e in ball.extent]
@@ -70,3 +89,4 @@ def test_holds_at_extreme_scales() -> None:
             full = whole(ball)
             assert ball_gap(ball, full) is None
             assert ball_gap(ball, full[1:]) == full[0]
+            assert ball_size(ball) == len(full)
