@@ -258,3 +258,30 @@ def test_ball_band_grows_with_the_joint_limits() -> None:
     mine = vw.build(type_world(hdr), hdr.lattice)
     got = mine.classify(np.array([[k], [k + 1], [k - 1], [k + 6]], dtype=np.int64)).tolist()
     assert got == [vw.FORBIDDEN, vw.FREE, vw.FREE, vw.FREE]
+
+
+@settings(max_examples=200, deadline=None)
+@given(n=st.integers(1, 3), data=st.data())
+def test_box_index_intervals_are_the_exact_ones(n: int, data: st.DataObject) -> None:
+    """A c-space box's index interval per joint, found in integers, is ceil and floor of
+    (bound - lower) / step in exact rationals, for decimals on and off the lattice,
+    negative, tiny and huge, clamped to -1 .. points."""
+    from graspcert.verifier.world.cspace import CSpaceWorld
+    from graspcert.verifier.world.spec import WorldSpec
+    nums = st.sampled_from([0.0, -1.0, 0.3, -2.5, 1e-7, 1e12, -3e15, 0.1, 2.0000001, 7.25])
+    lower = [data.draw(nums) for _ in range(n)]
+    upper = [lo + data.draw(st.sampled_from([1.0, 0.7, 3.0, 1e-5, 1e13])) for lo in lower]
+    assume(all(u > lo for lo, u in zip(lower, upper, strict=True)))  # as typing requires
+    points = [data.draw(st.integers(2, 50)) for _ in range(n)]
+    lat = Lattice(tuple(lower), tuple(upper), tuple(points), "axis")
+    boxes = []
+    for _ in range(data.draw(st.integers(1, 3))):
+        a = [data.draw(nums) for _ in range(n)]
+        boxes.append((tuple(a), tuple(x + data.draw(st.sampled_from([0.0, 0.5, 1e3])) for x in a)))
+    w = CSpaceWorld(WorldSpec("cspace", boxes=tuple(boxes), balls=()), lat)
+    for j, (lo, hi) in enumerate(boxes):
+        for i in range(n):
+            base, step, top = exact(lower[i]), lat.steps[i], points[i]
+            want_lo = min(max(-((base - exact(lo[i])) // step), -1), top)
+            want_hi = min(max((exact(hi[i]) - base) // step, -1), top)
+            assert (int(w.box_lo[j, i]), int(w.box_hi[j, i])) == (want_lo, want_hi)

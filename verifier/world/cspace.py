@@ -8,7 +8,6 @@ a joint value is rounded by ulps of them however small it is, and is at least 1e
 
 from __future__ import annotations
 
-import math
 from fractions import Fraction
 
 import numpy as np
@@ -39,14 +38,19 @@ class CSpaceWorld:
     def __init__(self, spec: WorldSpec, lattice: Lattice, *, broad_phase: bool = True) -> None:
         self.lattice = lattice
         lows, highs = [], []
+        # (x - lower) / step = (x_n l_d - l_n x_d) s_d / (x_d l_d s_n) for x = x_n / x_d,
+        # lower = l_n / l_d, step = s_n / s_d: exact, in integers
+        axes = [(b.numerator, b.denominator, s.numerator, s.denominator)
+                for b, s in zip(map(exact, lattice.lower), lattice.steps, strict=True)]
         for lo, hi in spec.boxes:
             a, b = [], []
-            for i in range(lattice.n):
+            for i, (ln, ld, sn, sd) in enumerate(axes):
                 # indices k with lo <= lower + k*step <= hi, exactly
-                base = exact(lattice.lower[i])
-                s = lattice.steps[i]
-                kmin = math.ceil((exact(lo[i]) - base) / s)
-                kmax = math.floor((exact(hi[i]) - base) / s)
+                x, y = exact(lo[i]), exact(hi[i])
+                kmin = -((ln * x.denominator - x.numerator * ld) * sd
+                         // (x.denominator * ld * sn))  # the ceiling
+                kmax = ((y.numerator * ld - ln * y.denominator) * sd
+                        // (y.denominator * ld * sn))
                 top = lattice.points[i]
                 a.append(min(max(kmin, -1), top))
                 b.append(min(max(kmax, -1), top))
