@@ -316,7 +316,7 @@ class Codes:
         return None
 
     def code(self, p: Point) -> int:
-        return sum(k * s for k, s in zip(p, self.strides_py, strict=True))
+        return sum(map(operator.mul, p, self.strides_py))  # p has n coordinates
 
     def codes(self, rows: IntRows) -> IntRows:
         out: IntRows = rows @ self.strides
