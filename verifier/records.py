@@ -80,7 +80,8 @@ def parse_line(text: str) -> Any:
     except RecursionError:
         raise FormatError("not valid JSON (nested too deeply)") from None
     except json.JSONDecodeError as e:
-        raise FormatError(f"not valid JSON ({e.msg} at column {e.colno})") from None
+        what = e.msg.removesuffix(" at")  # "Unterminated string starting at"
+        raise FormatError(f"not valid JSON ({what} at column {e.colno})") from None
     except ValueError as e:
         if "integer string conversion" in str(e):
             raise FormatError("a number with more than 4300 digits") from None

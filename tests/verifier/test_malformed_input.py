@@ -260,3 +260,11 @@ def test_a_line_reads_as_the_strict_decoder_reads_it(text: str,
 
     monkeypatch.setattr(records, "_SCAN", fails)  # every line decoded in full
     assert fast == read()
+
+
+def test_a_cut_string_is_named_once() -> None:
+    """json says "Unterminated string starting at"; the message adds the column once."""
+    from graspcert.verifier.records import FormatError, parse_line
+    with pytest.raises(FormatError) as e:
+        parse_line('{"seq": 1, "type": "sen')
+    assert str(e.value) == "not valid JSON (Unterminated string starting at column 20)"
