@@ -127,7 +127,7 @@ class Targets:
 
     def in_order(self, pts: Iterable[Point]) -> list[Point]:
         """The points of B_T among ``pts``, in B_T order."""
-        return sorted((p for p in set(pts) if p in self.alive), key=self.rank.__getitem__)
+        return sorted(self.alive.intersection(pts), key=self.rank.__getitem__)
 
     def remove(self, p: Point) -> None:
         self.alive.discard(p)
@@ -551,8 +551,8 @@ def advance(st: State, ev: Event) -> None:
         q = ev["forbidden"]
         st.known.update(q)
         inside = st.codes.in_x(q)
-        for p in inside:  # the seq a point was first reported at
-            st.learned.setdefault(p, ev["seq"])
+        # the seq a point was first reported at, given to the points new to ``learned``
+        st.learned.update(dict.fromkeys(set(inside).difference(st.learned), ev["seq"]))
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q
