@@ -250,8 +250,7 @@ def _snap(lat: Lattice, q: tuple[float, ...]) -> list[int]:
     """
     out = []
     for i, v in enumerate(q):
-        step = lat.steps[i]
-        step_f = float(step) if step < 2 ** 1000 else math.inf
+        step_f = lat.steps_float[i] if lat.steps_float[i] < 2.0 ** 1000 else math.inf
         # the float estimate only where its rounding is far below 10^-6 of a step (and
         # never with a step that underflows or is beyond float64): else decide exactly
         if 0 < step_f < math.inf and max(abs(v), abs(lat.lower[i])) < 1e6 * step_f:
