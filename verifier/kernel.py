@@ -552,7 +552,8 @@ def advance(st: State, ev: Event) -> None:
         st.known.update(q)
         inside = st.codes.in_x(q)
         # the seq a point was first reported at, given to the points new to ``learned``
-        st.learned.update(dict.fromkeys(set(inside).difference(st.learned), ev["seq"]))
+        seq: int = ev["seq"]
+        st.learned.update(dict.fromkeys(set(inside).difference(st.learned), seq))
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q
