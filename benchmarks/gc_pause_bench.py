@@ -1,6 +1,8 @@
 """What pausing the cycle collector saves the verifier: ``verifier.check`` (the collector
-paused for the pass, docs/verifier.md) against the same pass with the collector left
-running, CPU seconds, the two timed in turn within each round, the least kept.
+paused for the pass, the pass's state freed before it resumes; docs/verifier.md) against
+the same pass with the collector left running, and against the pass paused but finished
+after the collector resumed, its state alive; CPU seconds, the three timed in turn
+within each round, the least kept.
 
     python benchmarks/gc_pause_bench.py             # table on stdout
     python benchmarks/gc_pause_bench.py --write     # and benchmarks/results/gc-pause.md
@@ -38,6 +40,17 @@ def collector_running(trace: Path) -> Report:
     return checker.finish()
 
 
+def state_alive(trace: Path) -> Report:
+    """The pass paused, but finished after the collector resumes, its state still alive
+    (as ``verifier.check`` did before it freed the state inside the pause)."""
+    with open(trace, encoding="utf-8") as f:
+        checker = Checker(world=True)
+        with verifier.cycles_paused():
+            for line in f:
+                checker.feed(line)
+    return checker.finish()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n", 1)[0])
     ap.add_argument("--repeat", type=int, default=7)
@@ -48,21 +61,26 @@ def main() -> int:
     lines = ["# The cycle collector paused during a check", "",
              f"Command: `python benchmarks/gc_pause_bench.py{' --write' if a.write else ''}"
              f"{f' --repeat {a.repeat}' if a.repeat != 7 else ''}`", "", machine(), "",
-             "CPU seconds of `verifier.check` (collector paused) and of the same pass with "
-             "the collector running, timed in turn, the least of the rounds; both verdicts "
-             "must agree.", "",
-             "| scenario | paused (s) | running (s) | paused / running |",
-             "|---|---:|---:|---:|"]
+             "CPU seconds of `verifier.check` (collector paused, state freed before it "
+             "resumes), of the same pass with the collector running, and of the pass "
+             "paused but finished after the collector resumes with its state alive; timed "
+             "in turn, the least of the rounds; the verdicts must agree.", "",
+             "| scenario | paused (s) | running (s) | paused / running | state alive (s) "
+             "| paused / state alive |",
+             "|---|---:|---:|---:|---:|---:|"]
     with tempfile.TemporaryDirectory() as tmp:
         for name, source in scenes:
             trace = Path(tmp) / f"{name}.jsonl"
             graspcert.run(graspcert.load_scenario(source), trace)
-            a_ok, b_ok = verifier.check(trace).accepted, collector_running(trace).accepted
-            assert a_ok and b_ok, name
+            ok = (verifier.check(trace).accepted, collector_running(trace).accepted,
+                  state_alive(trace).accepted)
+            assert all(ok), name
             got = best_of_each({"paused": lambda t=trace: verifier.check(t),
-                                "running": lambda t=trace: collector_running(t)}, a.repeat)
+                                "running": lambda t=trace: collector_running(t),
+                                "alive": lambda t=trace: state_alive(t)}, a.repeat)
             lines.append(f"| {name} | {got['paused']:.4f} | {got['running']:.4f} | "
-                         f"{got['paused'] / got['running']:.2f} |")
+                         f"{got['paused'] / got['running']:.2f} | {got['alive']:.4f} | "
+                         f"{got['paused'] / got['alive']:.2f} |")
             print(lines[-1], flush=True)
     publish(lines, OUT, a.write)
     return 0

@@ -12,8 +12,9 @@ from tests.support import ROOT
 from tests.support.trusted import closure, lines
 
 PAGE = ROOT / "docs" / "trusted-base.md"
-KERNEL_LIMIT = 1600  # lines: the kernel's closure stays about this small (1445 before the
-# batch checks of issue 21: the closed certificate, the ball by outward neighbours, marks)
+KERNEL_LIMIT = 1640  # lines: the kernel's closure stays about this small (1445 before the
+# batch checks of issue 21: the closed certificate, the ball by outward neighbours, marks;
+# 1599 before long point lists were packed into rows while typed, fields.Points)
 RINGS = {"kernel": "The kernel", "driver": "The driver and the header checks",
          "ground truth": "Ground truth"}
 

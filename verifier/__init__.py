@@ -39,11 +39,13 @@ GZIP_MAGIC = b"\x1f\x8b"
 
 def check_lines(lines: Iterable[str], *, world: bool = True) -> Report:
     """Check a trace given as its lines (header first).  Raises UnusableTrace."""
-    checker = Checker(world=world)
     with cycles_paused():
+        checker = Checker(world=world)
         for line in lines:
             checker.feed(line)
-    return checker.finish()
+        report = checker.finish()
+        del checker  # freed before the collector resumes (cycles_paused)
+    return report
 
 
 def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
@@ -69,10 +71,12 @@ def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
         stream: Iterable[bytes] = f
         if magic == GZIP_MAGIC:
             stream = gzip.GzipFile(fileobj=f, mode="rb")
-        checker = Checker(world=world)
         with cycles_paused():
+            checker = Checker(world=world)
             _feed(checker, stream)
-    return checker.finish()
+            report = checker.finish()
+            del checker  # freed before the collector resumes (cycles_paused)
+    return report
 
 
 @contextlib.contextmanager
@@ -80,7 +84,9 @@ def cycles_paused() -> Iterator[None]:
     """Python's cycle collector paused for the pass, as it was after.  The pass makes no
     reference cycles (reference counting frees each event's objects), but the collector
     would run every few hundred allocations and now and then walk every live object:
-    a fifth of the CPU on a trace of long lists (docs/verifier.md)."""
+    a fifth of the CPU on a trace of long lists (docs/verifier.md).  The callers finish
+    and free the pass's state inside the block: every object still alive when the
+    collector resumes is one its next collection walks (benchmarks/gc_pause_bench.py)."""
     was = gc.isenabled()
     gc.disable()
     try:

@@ -122,7 +122,7 @@ class Checker:
         except FormatError as e:
             self._unreadable(f"line {self.line_no}: {e}")
             return
-        self.event(rec)
+        self.event(rec, bools="true" in line or "false" in line)
 
     def undecodable(self, why: str) -> None:
         """The next line cannot be decoded (not UTF-8)."""
@@ -163,7 +163,8 @@ class Checker:
                     else "")
             raise UnusableTrace(f"line 1: {e}{hint}") from None
         self.header = open_header(rec)
-        hdr, spec, problems = type_header_and_world(rec)
+        hdr, spec, problems = type_header_and_world(
+            rec, bools="true" in line or "false" in line)
         for p in problems:
             self.add(Bad("format", None, f"header: {p}", None, "header"))
         if hdr is None:
@@ -183,8 +184,9 @@ class Checker:
 
     # ------------------------------------------------------------------ events
 
-    def event(self, rec: Any) -> None:
-        """Check one parsed event record, then apply it."""
+    def event(self, rec: Any, *, bools: bool = True) -> None:
+        """Check one parsed event record, then apply it (``bools``: see
+        :func:`graspcert.verifier.fields.points`)."""
         st = self.st
         if self.ended:
             seq = rec.get("seq") if isinstance(rec, dict) else None
@@ -195,7 +197,7 @@ class Checker:
             self._format_only(rec)
             return
         try:
-            ev = type_event(rec, st.lat.n)
+            ev = type_event(rec, st.lat.n, bools=bools)
         except FormatError as e:
             self._unreadable(f"line {self.line_no}: {e}", rec)
             return

@@ -8,9 +8,35 @@ from __future__ import annotations
 import json
 import math
 import operator
+import struct
+from itertools import chain
 from typing import Any
 
-from graspcert.verifier.lattice import Point
+import numpy as np
+
+from graspcert.verifier.lattice import IntRows, Point
+
+_LIST, _INT = frozenset({list}), frozenset({int})  # not bool: type(True) is bool
+PACK_FROM = 13  # lists of at least this many points are packed into rows while typed
+
+
+class Points(list[Point]):
+    """A typed list of points; ``rows``: its int64 rows (len, n), read-only, if typing
+    packed them (at least PACK_FROM points, all within int64), else None."""
+
+    __slots__ = ("rows",)
+    rows: IntRows | None
+
+
+def _packed(v: list[list[Any]], n: int) -> IntRows | None:
+    """The lists as int64 rows; None if an item is no int (or bool: struct takes it as
+    0 or 1) within int64: a float, string, null or list fails the packing."""
+    try:
+        packed = struct.pack(f"{len(v) * n}q", *chain.from_iterable(v))
+    except struct.error:
+        return None
+    out: IntRows = np.frombuffer(packed, dtype=np.int64).reshape(len(v), n)
+    return out
 
 
 class FormatError(ValueError):
@@ -91,17 +117,23 @@ def point(v: Any, n: int, key: str) -> Point:
     return tuple(v)
 
 
-def points(v: Any, n: int, key: str, *, nonempty: bool = False,
-            is_set: bool = False) -> list[Point]:
+def points(v: Any, n: int, key: str, *, nonempty: bool = False, is_set: bool = False,
+           bools: bool = True) -> Points:
+    """Points of n integers each (``is_set``: in lexicographic order, each once).
+    ``bools=False``: the record holds no JSON true or false (its line has neither word),
+    so a list that packs into int64 rows is all ints, with no test of each item."""
     if type(v) is not list:
         raise FormatError(f"{key}: expected a list of points, got {short(v)}")
     if nonempty and not v:
         raise FormatError(f"{key}: expected at least one point")
-    if all(type(p) is list and len(p) == n for p in v) and {
-            type(x) for p in v for x in p} <= {int}:  # the common case, checked at once
-        out = [tuple(p) for p in v]
-    else:
-        out = _each_point(v, n, key)
+    # checked at once by C loops: lists of n items, all ints
+    if not (set(map(type, v)) <= _LIST and set(map(len, v)) <= {n}):
+        raise _refusal(v, n, key)
+    rows = _packed(v, n) if len(v) >= PACK_FROM else None
+    if (rows is None or bools) and not set(map(type, chain.from_iterable(v))) <= _INT:
+        raise _refusal(v, n, key)
+    out = Points(map(tuple, v))
+    out.rows = rows
     if is_set and not all(map(operator.lt, out, out[1:])):
         for i in range(1, len(out)):
             if not out[i - 1] < out[i]:
@@ -111,14 +143,8 @@ def points(v: Any, n: int, key: str, *, nonempty: bool = False,
     return out
 
 
-def _each_point(v: list[Any], n: int, key: str) -> list[Point]:
-    """The points one by one, naming the first that is not a point of n integers."""
-    out: list[Point] = []
-    for i, p in enumerate(v):
-        if type(p) is not list or len(p) != n:
-            raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {short(p)}")
-        for x in p:
-            if type(x) is not int:
-                raise FormatError(f"{key}[{i}]: expected a point of {n} integers, got {short(p)}")
-        out.append(tuple(p))
-    return out
+def _refusal(v: list[Any], n: int, key: str) -> FormatError:
+    """The error naming the first item of ``v`` that is not a point of n integers."""
+    i, p = next(((i, p) for i, p in enumerate(v) if type(p) is not list or len(p) != n
+                 or not all(type(x) is int for x in p)), (0, v))
+    return FormatError(f"{key}[{i}]: expected a point of {n} integers, got {short(p)}")

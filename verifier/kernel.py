@@ -163,8 +163,8 @@ class State:
 def start(hdr: Header) -> State:
     """The state before the first event: the robot at q0 (which it has stood on), B_T whole."""
     lat = hdr.lattice
-    ball, stencil, codes = Ball.of(lat, hdr.radius), frozenset(hdr.stencil), Codes(lat,
-                                                                                     hdr.stencil)
+    ball, stencil = Ball.of(lat, hdr.radius), frozenset(hdr.stencil)
+    codes = Codes(lat, hdr.stencil, hdr.stencil_rows)
     return State(hdr, lat, ball, stencil, codes, Centres(lat, ball, codes, stencil),
                  position=hdr.q0, visited={hdr.q0}, targets=Targets(hdr.targets))
 
@@ -549,11 +549,11 @@ def advance(st: State, ev: Event) -> None:
     elif t == "sense":  # Algorithm 1 STEP 1: the sensor supplies Y, Z, Q
         st.counts["sensor_calls"] += 1
         q = ev["forbidden"]
-        st.known.update(q)
         inside = st.codes.in_x(q)
-        # the seq a point was first reported at, given to the points new to ``learned``
-        seq: int = ev["seq"]
-        st.learned.update(dict.fromkeys(set(inside).difference(st.learned), seq))
+        new = set(inside)  # each point hashed once: the set ops below reuse its hashes
+        st.known.update(new if inside is q else q)
+        seq: int = ev["seq"]  # the seq a point was first reported at, for those new to it
+        st.learned.update(dict.fromkeys(new.difference(st.learned), seq))
         if st.lat.inside(ev["at"]):
             st.centres.add(ev["at"], ev["seq"], inside)
         st.last_q = q

@@ -198,7 +198,8 @@ class Codes:
     BLOCK = 1 << 16  # neighbour rows looked at together
     SHORT = 12  # lists of at most this many points are handled point by point
 
-    def __init__(self, lattice: Lattice, stencil: Sequence[Point]) -> None:
+    def __init__(self, lattice: Lattice, stencil: Sequence[Point],
+                 stencil_rows: IntRows | None = None) -> None:
         n = lattice.n
         self.lattice = lattice
         self.n = n
@@ -212,8 +213,9 @@ class Codes:
         # offsets with |d_i| >= points_i never land in X (and may not fit in int64);
         # the header check rejects them, Y(c) does not need them
         try:
-            rows = np.fromiter(itertools.chain.from_iterable(stencil), dtype=np.int64,
-                               count=len(stencil) * n).reshape(-1, n)
+            rows = stencil_rows if stencil_rows is not None else np.fromiter(
+                itertools.chain.from_iterable(stencil), dtype=np.int64,
+                count=len(stencil) * n).reshape(-1, n)
             self.stencil = rows[((rows > -self.dims) & (rows < self.dims)).all(axis=1)]
         except OverflowError:
             self.stencil = self.rows([d for d in stencil if all(
@@ -236,7 +238,7 @@ class Codes:
             memo = kept[1]
         else:
             memo = {}
-            if type(pts) is list:  # kept with the list: its id stays its own
+            if isinstance(pts, list):  # kept with the list: its id stays its own
                 self._memo[id(pts)] = (pts, memo)
         if key not in memo:
             memo[key] = make()
@@ -249,7 +251,11 @@ class Codes:
         return self._moves
 
     def rows(self, pts: Sequence[Point]) -> IntRows:
-        """The points as rows (read-only)."""
+        """The points as rows (read-only): as typing packed them (``fields.Points``)."""
+        packed: IntRows | None = getattr(pts, "rows", None)
+        if packed is not None:
+            return packed
+
         def make() -> IntRows:
             out = np.fromiter(itertools.chain.from_iterable(pts), dtype=np.int64,
                               count=len(pts) * self.n).reshape(-1, self.n)

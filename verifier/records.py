@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
 from graspcert.verifier import fields as F
 from graspcert.verifier.fields import FormatError
-from graspcert.verifier.lattice import ADJACENCIES, Lattice, Point
+from graspcert.verifier.lattice import ADJACENCIES, IntRows, Lattice, Point
 
 FORMAT = "graspcert-trace"
 VERSION = 1
@@ -127,6 +127,8 @@ class Header:
     max_targets: int | None = None  # targets.max_targets, if given (and well-typed)
     from_object: bool = False  # B_T was formed from targets.object
     targets_problem: str | None = None  # what is wrong with scenario.targets, if anything
+    # the stencil as rows, if typing packed them (fields.Points)
+    stencil_rows: IntRows | None = field(default=None, compare=False, repr=False)
 
 
 HEADER_KEYS = {"type", "format", "version", "producer", "scenario", "stencil", "q0", "targets"}
@@ -136,8 +138,9 @@ SCENARIO_KEYS = {"name", "description", "space", "robot", "obstacles", "sensor",
 TARGET_KEYS = {"configurations", "object", "tolerance", "max_targets"}
 
 
-def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
+def type_header(rec: dict[str, Any], *, bools: bool = True) -> tuple[Header | None, list[str]]:
     """Type the header.  Returns (header or None, problems); None if X itself is unusable.
+    ``bools=False``: the header's line holds neither ``true`` nor ``false``.
 
     The world (robot, obstacles, an object target) is kept as written: typing it is
     :func:`graspcert.verifier.world.spec.type_world`'s job, which the driver asks next.
@@ -189,7 +192,8 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
         stencil_raw = F.need(rec, "stencil", "header")
         if type(stencil_raw) is not list or not stencil_raw:
             raise FormatError("header.stencil: expected a non-empty list of offsets")
-        stencil = tuple(F.points(stencil_raw, n, "header.stencil", is_set=True))
+        stencil_pts = F.points(stencil_raw, n, "header.stencil", is_set=True, bools=bools)
+        stencil = tuple(stencil_pts)
         q0 = F.point(F.need(rec, "q0", "header"), n, "header.q0")
         targets = F.points(F.need(rec, "targets", "header"), n, "header.targets", nonempty=True)
         if len(set(targets)) != len(targets):
@@ -204,7 +208,7 @@ def type_header(rec: dict[str, Any]) -> tuple[Header | None, list[str]]:
         return None, problems
     hdr = Header(lattice, radius, stencil, q0, tuple(targets), memory, order, kind, robot,
                  sc["obstacles"], tspec, start_q, configurations, max_targets, "object" in tspec,
-                 targets_problem)
+                 targets_problem, stencil_pts.rows)
     return hdr, problems
 
 
@@ -272,8 +276,9 @@ def _type_targets(tspec: dict[str, Any], n: int) -> tuple[
 # ------------------------------------------------------------------------ events
 
 
-def type_event(rec: Any, n: int) -> dict[str, Any]:
-    """Type one event record (dict with tuples for points) or raise FormatError."""
+def type_event(rec: Any, n: int, *, bools: bool = True) -> dict[str, Any]:
+    """Type one event record (dict with tuples for points) or raise FormatError.
+    ``bools=False``: its line holds neither ``true`` nor ``false`` (:func:`fields.points`)."""
     if type(rec) is not dict:
         raise FormatError(f"not a JSON object (a JSON {F.kind_of(rec)})")
     seq = rec.get("seq")
@@ -292,7 +297,7 @@ def type_event(rec: Any, n: int) -> dict[str, Any]:
             if required:
                 raise FormatError(f"{t}.{key}: missing")
             continue
-        ev[key] = reader(rec[key], n, f"{t}.{key}")
+        ev[key] = reader(rec[key], n, f"{t}.{key}", bools)
     if t == "plan":
         want, other = ("path", "certificate") if ev["result"] == "path" else ("certificate", "path")
         if want not in ev:
@@ -304,53 +309,54 @@ def type_event(rec: Any, n: int) -> dict[str, Any]:
     return ev
 
 
-def _r_point(v: Any, n: int, key: str) -> Point:
+def _r_point(v: Any, n: int, key: str, bools: bool) -> Point:
     return F.point(v, n, key)
 
 
-def _r_points(v: Any, n: int, key: str) -> list[Point]:
-    return F.points(v, n, key)
+def _r_points(v: Any, n: int, key: str, bools: bool) -> list[Point]:
+    return F.points(v, n, key, bools=bools)
 
 
-def _r_set(v: Any, n: int, key: str) -> list[Point]:
-    return F.points(v, n, key, is_set=True)
+def _r_set(v: Any, n: int, key: str, bools: bool) -> list[Point]:
+    return F.points(v, n, key, is_set=True, bools=bools)
 
 
-def _r_run(v: Any, n: int, key: str) -> list[Point]:
-    return F.points(v, n, key, nonempty=True)
+def _r_run(v: Any, n: int, key: str, bools: bool) -> list[Point]:
+    return F.points(v, n, key, nonempty=True, bools=bools)
 
 
-def _r_count(v: Any, n: int, key: str) -> int:
+def _r_count(v: Any, n: int, key: str, bools: bool) -> int:
     return F.count(v, key)
 
 
-def _r_call(v: Any, n: int, key: str) -> int:
+def _r_call(v: Any, n: int, key: str, bools: bool) -> int:
     return F.count(v, key, 1)
 
 
-def _r_result(v: Any, n: int, key: str) -> str:
+def _r_result(v: Any, n: int, key: str, bools: bool) -> str:
     return F.choice(v, key, ("path", "unreachable"))
 
 
-def _r_claim(v: Any, n: int, key: str) -> str:
+def _r_claim(v: Any, n: int, key: str, bools: bool) -> str:
     return F.choice(v, key, ("grasped", "cannot-grasp"))
 
 
-def _r_grasp(v: Any, n: int, key: str) -> Point | None:
+def _r_grasp(v: Any, n: int, key: str, bools: bool) -> Point | None:
     return None if v is None else F.point(v, n, key)
 
 
-def _r_certificate(v: Any, n: int, key: str) -> dict[str, Any]:
+def _r_certificate(v: Any, n: int, key: str, bools: bool) -> dict[str, Any]:
     c = F.obj(v, key)
     extra = sorted(set(c) - {"contains", "points"})
     if extra:
         raise FormatError(f"{key}.{extra[0]}: unknown field")
     contains = F.choice(F.need(c, "contains", key), f"{key}.contains", ("start", "target"))
-    pts = F.points(F.need(c, "points", key), n, f"{key}.points", nonempty=True, is_set=True)
+    pts = F.points(F.need(c, "points", key), n, f"{key}.points", nonempty=True, is_set=True,
+                   bools=bools)
     return {"contains": contains, "points": pts}
 
 
-def _r_totals(v: Any, n: int, key: str) -> dict[str, int]:
+def _r_totals(v: Any, n: int, key: str, bools: bool) -> dict[str, int]:
     t = F.obj(v, key)
     extra = sorted(set(t) - set(TOTALS))
     if extra:
@@ -358,7 +364,7 @@ def _r_totals(v: Any, n: int, key: str) -> dict[str, int]:
     return {k: F.count(F.need(t, k, key), f"{key}.{k}") for k in TOTALS}
 
 
-_Reader = Any  # Callable[[Any, int, str], Any], kept loose for the table below
+_Reader = Any  # Callable[[Any, int, str, bool], Any], kept loose for the table below
 
 _FIELDS: dict[str, dict[str, tuple[_Reader, bool]]] = {
     "select": {"target": (_r_point, True), "index": (_r_count, True), "n_bt": (_r_count, True)},

@@ -57,11 +57,13 @@ def type_world(hdr: Header) -> WorldSpec | None:
     return _planar_or_cspace(hdr.kind, hdr.robot, hdr.obstacles, hdr.targets_spec, hdr.lattice)
 
 
-def type_header_and_world(rec: Any) -> tuple[Header | None, WorldSpec | None, list[str]]:
+def type_header_and_world(rec: Any, *, bools: bool = True
+                          ) -> tuple[Header | None, WorldSpec | None, list[str]]:
     """A header record typed, then its world: the typed header (None when X cannot be
     read), the world (None when its kind is not judged or it is malformed) and every
-    problem found, one line each, in the order the checks met them (invariant 1)."""
-    hdr, problems = type_header(rec)
+    problem found, one line each, in the order the checks met them (invariant 1).
+    ``bools=False``: the header's line holds neither ``true`` nor ``false``."""
+    hdr, problems = type_header(rec, bools=bools)
     spec: WorldSpec | None = None
     if hdr is not None:
         try:
