@@ -25,16 +25,22 @@ def best(fn: Callable[[], Any], repeat: int) -> float:
     return min(times)
 
 
-def best_of_each(fns: dict[str, Callable[[], Any]], repeat: int) -> dict[str, float]:
-    """The least CPU time of each function over ``repeat`` rounds, the functions called in
-    turn within a round: on a shared machine whose load drifts, each side meets the same
-    conditions (a side timed in one block and the other in the next may not)."""
+def best_of_each(fns: dict[str, Callable[[], Any]], repeat: int,
+                 block: int = 1) -> dict[str, float]:
+    """The least CPU time of one call of each function over ``repeat`` rounds, the
+    functions called in turn within a round: on a shared machine whose load drifts, each
+    side meets the same conditions (a side timed in one block and the other in the next
+    may not).  ``block`` > 1 calls each function that many times in a row within its
+    turn (each call timed): a call of a few milliseconds that follows the other side's
+    call starts with the caches that side filled, and pays for it more, in proportion,
+    the shorter it is."""
     times: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(repeat):
         for k, fn in fns.items():
-            t = time.process_time()
-            fn()
-            times[k].append(time.process_time() - t)
+            for _ in range(block):
+                t = time.process_time()
+                fn()
+                times[k].append(time.process_time() - t)
     return {k: min(v) for k, v in times.items()}
 
 

@@ -7,8 +7,9 @@ Part 1, per built-in scenario and slab scene of ``benchmarks/scenes/`` (in this
 process): the reference's time from scenario to trace (loading the scenario, which
 forms B_T, and the run writing its trace), the verify time of that trace with and
 without ground truth, reading the trace alone, and their ratios (the aim is <= 0.5);
-the four timed in turn, best of ``--repeat`` rounds (4x as many for runs under 50 ms,
-one for a run over 5 s).
+the four timed in turn, best of ``--repeat`` rounds (one for a run over 5 s; for a run
+under 50 ms each side called SHORT_BLOCK times in a row within its turn, and the run
+and verify also timed strictly alternating, shown beside).
 
 Part 2: a synthetic trace of ``--events`` events (default 10^6) that the verifier
 must ACCEPT: a cspace lattice of two rows, y = 0 free and y = 1 a box obstacle
@@ -51,10 +52,12 @@ def read_only(trace: Path) -> None:
     """What every checker of the trace must do before any check: each line decoded as
     strict JSON and typed (the header with its world, every event), nothing checked."""
     with open(trace, encoding="utf-8") as f:
-        hdr, _, _ = type_header_and_world(parse_line(next(f)))
+        first = next(f)
+        hdr, _, _ = type_header_and_world(parse_line(first),
+                                          bools="true" in first or "false" in first)
         n = hdr.lattice.n if hdr is not None else 0
-        for line in f:
-            type_event(parse_line(line), n)
+        for line in f:  # as the verifier's driver reads (verifier/fields.py, points)
+            type_event(parse_line(line), n, bools="true" in line or "false" in line)
 
 
 def synthetic_trace(path: Path, events: int) -> int:
@@ -113,6 +116,7 @@ def synthetic_trace(path: Path, events: int) -> int:
 
 
 SLABS = ("slab-one-step", "slab-wide-sensor", "slab-giga")  # benchmarks/scenes/
+SHORT_BLOCK = 4  # calls in a row per turn for a run under 50 ms
 
 
 def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
@@ -126,25 +130,37 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
         t = time.process_time()
         graspcert.run(graspcert.load_scenario(source), trace)  # imports paid before timing
         first = time.process_time() - t
-        # rounds: fewer for the longest runs, more for the shortest (their least time is
-        # the one most disturbed by the machine's other work)
-        reps = 1 if first > 5 else repeat * (4 if first < 0.05 else 1)
+        # rounds: one for the longest runs; for a run under 50 ms, each side called 4
+        # times in a row within its turn (SHORT_BLOCK), the calls of a run over it
+        # alternate (their least time is the one most disturbed by the machine's other work)
+        short = first < 0.05
+        reps, block = (1, 1) if first > 5 else (repeat, SHORT_BLOCK if short else 1)
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
+
+        def run(source: str = source, trace: Path = trace) -> None:
+            graspcert.run(graspcert.load_scenario(source), trace)
+
+        def verify(trace: Path = trace) -> None:
+            verifier.check(trace)
+
         got = best_of_each({
-            "run": lambda source=source, trace=trace: graspcert.run(
-                graspcert.load_scenario(source), trace),
-            "verify": lambda trace=trace: verifier.check(trace),
+            "run": run, "verify": verify,
             "local": lambda trace=trace: verifier.check(trace, world=False),
-            "read": lambda trace=trace: read_only(trace)}, reps)
+            "read": lambda trace=trace: read_only(trace)}, reps, block)
         t_run, t_ver, t_loc, t_read = got["run"], got["verify"], got["local"], got["read"]
+        # the two calls alternating one by one, as many calls: shown beside it
+        alt = (best_of_each({"run": run, "verify": verify}, reps * block) if short
+               else {"run": t_run, "verify": t_ver})
         rows.append({"scenario": name, "events": report.events, "run_s": t_run,
                      "verify_s": t_ver, "ratio": t_ver / t_run,
                      "local_s": t_loc, "local_ratio": t_loc / t_run,
-                     "read_ratio": t_read / t_run})
+                     "read_ratio": t_read / t_run, "block": block,
+                     "alt_ratio": alt["verify"] / alt["run"]})
         print(f"  {name:22s} {report.events:6d} events  run {t_run:8.4f} s  verify "
               f"{t_ver:8.4f} s  ratio {t_ver / t_run:5.2f}  --no-world ratio "
-              f"{t_loc / t_run:5.2f}  read ratio {t_read / t_run:5.2f}", flush=True)
+              f"{t_loc / t_run:5.2f}  read ratio {t_read / t_run:5.2f}  alternating "
+              f"{alt['verify'] / alt['run']:5.2f}", flush=True)
     return rows
 
 
@@ -213,19 +229,33 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "re-evaluating the world at every sensed point; read = only reading the trace "
         "(each line decoded as strict JSON and typed, nothing checked: the floor of any "
         "checker of this format). The four are timed in turn within each round, the "
-        "least of the rounds kept (4 times as many rounds for a run under 50 ms, one for "
-        "a run over 5 s).",
+        "least of the rounds kept (one round for a run over 5 s).",
+        "",
+        f"A run under 50 ms (marked *) is timed in blocks: within its turn each side is "
+        f"called {SHORT_BLOCK} times in a row, each call timed, as many calls as the "
+        "rounds of 4 single calls this table used before. A call of a few milliseconds "
+        "that follows a call of the other side starts with the caches that side filled, "
+        "and the shorter call pays more for it in proportion; in a block each call after "
+        "the first starts with its own. The last column times the same run and verify "
+        "as many times again, strictly alternating one call each (the earlier protocol), "
+        "beside it.",
         "",
         "| scenario | events | run CPU (s) | verify CPU (s) | verify / run | local CPU (s) "
-        "| local / run | read / run |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| local / run | read / run | verify / run, alternating |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
-        lines.append(f"| {r['scenario']} | {r['events']} | {r['run_s']:.4f} | "
+        mark = "*" if r["block"] > 1 else ""
+        lines.append(f"| {r['scenario']}{mark} | {r['events']} | {r['run_s']:.4f} | "
                      f"{r['verify_s']:.4f} | {r['ratio']:.2f} | {r['local_s']:.4f} | "
-                     f"{r['local_ratio']:.2f} | {r['read_ratio']:.2f} |")
+                     f"{r['local_ratio']:.2f} | {r['read_ratio']:.2f} | "
+                     f"{r['alt_ratio']:.2f} |")
     over = [r["scenario"] for r in rows if r["ratio"] > 0.5]
-    lines += ["", (f"Above 0.5: {', '.join(over)}." if over else "Every ratio is at most 0.5.")]
+    over_alt = [r["scenario"] for r in rows if r["alt_ratio"] > 0.5]
+    lines += ["", (f"Verify / run above 0.5: {', '.join(over)}." if over
+                   else "Every verify / run is at most 0.5."),
+              "", (f"Alternating, above 0.5: {', '.join(over_alt)}." if over_alt
+                   else "Alternating, every ratio is at most 0.5.")]
     lines += [
         "",
         "## A synthetic trace of many events",

@@ -52,10 +52,10 @@ class Parts(Checker):
         super().__init__(world=True)
         self.kernel_checks, self.truth_checks = kernel_checks, truth_checks
 
-    def event(self, rec: Any) -> None:
+    def event(self, rec: Any, *, bools: bool = True) -> None:
         st = self.st
         assert st is not None
-        ev = type_event(rec, st.lat.n)
+        ev = type_event(rec, st.lat.n, bools=bools)
         if self.kernel_checks:
             for _ in kernel.check(st, ev):
                 pass
