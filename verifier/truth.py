@@ -261,6 +261,10 @@ def check_event(tr: Truth, st: State, ev: Event) -> Iterator[Bad]:
     lat, seq = st.lat, ev["seq"]
     if ev["type"] == "moves":
         pts = st.codes.in_x(ev["points"])
+        vm, code = tr.verdict_map, st.codes.code
+        if vm is not None and len(pts) <= st.codes.SHORT and all(
+                vm[code(p)] == gt.FREE + 1 for p in pts):
+            return  # a short list, every point judged FREE before: looked up one by one
         verdict = judge(tr, st, st.codes.rows(pts), st.codes.codes_of(pts))
         if not verdict.any():  # every point FREE
             return
