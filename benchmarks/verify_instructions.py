@@ -33,6 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 import graspcert  # noqa: E402
 from benchmarks.cpu import machine, publish  # noqa: E402
+from graspcert import scenarios  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "verify-instructions.md"
 SCENES = ("two-link-reach", "sealed-start", "six-joint-giga", "two-link-detour",
@@ -70,6 +71,11 @@ def main() -> int:
     ap.add_argument("--scenes", nargs="+", default=list(SCENES), help="built-in scenarios")
     ap.add_argument("--write", action="store_true", help=f"write {OUT.relative_to(ROOT)}")
     a = ap.parse_args()
+    unknown = sorted(set(a.scenes) - set(scenarios.names()))
+    if unknown:
+        print(f"verify_instructions: error: no built-in scenario {unknown[0]!r} (built-ins: "
+              f"{', '.join(scenarios.names())})", file=sys.stderr)
+        return 2
     if shutil.which("valgrind") is None:
         print("verify_instructions: error: no valgrind command (apt-get install valgrind)",
               file=sys.stderr)
