@@ -264,10 +264,12 @@ class Codes:
         return self._once(pts, "rows", make)
 
     def all_in_x(self, pts: Sequence[Point]) -> bool:
-        """Does every point lie in X (inequality (1))?  In numpy for a long list."""
+        """Does every point lie in X (inequality (1))?  In numpy for a long list (kept
+        for the event), point by point for a short one (not kept: cheaper to redo)."""
+        if len(pts) <= self.SHORT:
+            return all(map(self.lattice.inside, pts))
+
         def make() -> bool:
-            if len(pts) <= self.SHORT:
-                return all(map(self.lattice.inside, pts))
             try:
                 return bool((self.rows(pts).view(np.uint64) < self.dims_u).all())
             except OverflowError:  # beyond int64, so outside X
