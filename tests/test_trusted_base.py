@@ -12,9 +12,10 @@ from tests.support import ROOT
 from tests.support.trusted import closure, lines
 
 PAGE = ROOT / "docs" / "trusted-base.md"
-KERNEL_LIMIT = 1640  # lines: the kernel's closure stays about this small (1445 before the
+KERNEL_LIMIT = 1650  # lines: the kernel's closure stays about this small (1445 before the
 # batch checks of issue 21: the closed certificate, the ball by outward neighbours, marks;
-# 1599 before long point lists were packed into rows while typed, fields.Points)
+# 1599 before long point lists were packed into rows while typed, fields.Points; 1639
+# before the ball's edge masks were kept and header numbers read as integer ratios)
 RINGS = {"kernel": "The kernel", "driver": "The driver and the header checks",
          "ground truth": "Ground truth"}
 

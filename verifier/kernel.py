@@ -204,7 +204,7 @@ def check_bounds(st: State, ev: Event) -> Iterator[Bad]:
     """Invariant 2 "bounds" (``in-X``): inequality (1) - every point the event names is in X."""
     lat = st.lat
     for label, pts in event_points(ev):
-        if st.codes.all_in_x(pts):
+        if lat.inside(pts[0]) if len(pts) == 1 else st.codes.all_in_x(pts):
             continue  # all in X (a long list as one batch)
         bad = [p for p in pts if not lat.inside(p)]
         if bad:

@@ -38,7 +38,12 @@ def exact(x: float) -> Fraction:
     The trace contract (docs/trace-format.md, ``stencil``) reads ``0.1`` as 1/10, not
     as the binary float next to it.
     """
-    return Fraction(*Decimal(repr(float(x))).as_integer_ratio())  # as Fraction(repr), faster
+    return Fraction(*ratio(x))  # as Fraction(repr), faster
+
+
+def ratio(x: float) -> tuple[int, int]:
+    """:func:`exact` as (numerator, denominator) in lowest terms, denominator > 0."""
+    return Decimal(repr(float(x))).as_integer_ratio()
 
 
 def _float_or_inf(x: Fraction) -> float:
@@ -101,11 +106,8 @@ class Lattice:
     def moves(self) -> list[Point]:
         """The neighbour offsets: 2n (axis) or 3^n - 1 (full)."""
         if self.adjacency == "axis":
-            out: list[Point] = []
-            for i in range(self.n):
-                for d in (-1, 1):
-                    out.append(tuple(d if j == i else 0 for j in range(self.n)))
-            return out
+            return [tuple(d if j == i else 0 for j in range(self.n)) for i in range(self.n)
+                    for d in (-1, 1)]
         return [m for m in itertools.product((-1, 0, 1), repeat=self.n) if any(m)]
 
     def value(self, axis: int, k: int) -> Fraction:
@@ -205,7 +207,7 @@ class Codes:
         self.n = n
         # what one event's lists became (rows, codes, ...), by list identity: an event
         # asks several checks about the same list; forgotten at the next event
-        self._memo: dict[int, tuple[object, dict[str, object]]] = {}
+        self._memo: dict[int, tuple[object, dict[object, object]]] = {}
         self.dims = np.array(lattice.points, dtype=np.int64)
         self.dims_u = self.dims.astype(np.uint64)
         self.strides_py = [math.prod(lattice.points[i + 1:]) for i in range(n)]
@@ -223,6 +225,7 @@ class Codes:
         self.reach = np.abs(self.stencil).max(axis=0, initial=0).tolist()
         self.stencil_codes = self.codes(self.stencil)
         self.columns = [np.ascontiguousarray(self.stencil[:, i]) for i in range(n)]
+        self._edge: dict[tuple[int, int], npt.NDArray[np.bool_]] = {}  # (axis, c_i) -> rows kept
         self._last_ball: tuple[Point, IntRows, IntRows] | None = None
         self._moves: IntRows | None = None
 
@@ -230,7 +233,7 @@ class Codes:
         """Forget the last event's lists (called before each event is checked)."""
         self._memo = {}
 
-    def _once(self, pts: Sequence[Point], key: str, make: Callable[[], _T]) -> _T:
+    def _once(self, pts: Sequence[Point], key: object, make: Callable[[], _T]) -> _T:
         """``make()``, made once per list of this event (by identity; other sequences
         are not kept)."""
         kept = self._memo.get(id(pts))
@@ -290,15 +293,16 @@ class Codes:
             adjacent = self.lattice.adjacent
             return next((i for i in range(1, len(pts)) if not adjacent(pts[i - 1], pts[i])),
                         None)
-        step = np.abs(np.diff(self.rows(pts), axis=0))
+        rows = self.rows(pts)
+        step = np.abs(rows[1:] - rows[:-1])
         size = step.sum(axis=1) if self.lattice.adjacency == "axis" else step.max(axis=1)
-        bad = np.flatnonzero(size != 1)
-        return int(bad[0]) + 1 if len(bad) else None
+        ok = size == 1
+        return None if ok.all() else int(np.argmin(ok)) + 1
 
     def said(self, c: Point, pts: Sequence[Point]) -> npt.NDArray[np.bool_]:
         """Which points of Y(c) (:meth:`ball_and_codes`) are among ``pts``: a set in lexicographic
         order (as Q is typed), so their codes in X increase."""
-        return self._once(pts, f"said {c}", lambda: among(self.ball_codes(c),
+        return self._once(pts, ("said", c), lambda: among(self.ball_codes(c),
                                                           self.codes_of(self.in_x(pts))))
 
     def in_x(self, pts: Sequence[Point]) -> Sequence[Point]:
@@ -355,10 +359,17 @@ class Codes:
             # only the axes on which c is nearer a side than the reach can leave X
             near = [(i, k, p) for i, (k, r, p) in enumerate(zip(
                 c, self.reach, self.lattice.points, strict=True)) if not r <= k < p - r]
-            if near:
-                keep = np.ones(len(out), dtype=bool)
+            if near:  # the stencil rows that stay in X on axis i at c_i = k (kept, to 4 MB)
+                masks = []
                 for i, k, p in near:
-                    keep &= (self.columns[i] >= -k) & (self.columns[i] < p - k)
+                    mask = self._edge.get((i, k))
+                    if mask is None:
+                        col = self.columns[i]
+                        mask = (col >= -k) & (col < p - k)
+                        if len(self._edge) * len(col) < 1 << 22:
+                            self._edge[(i, k)] = mask
+                    masks.append(mask)
+                keep = masks[0] if len(masks) == 1 else np.logical_and.reduce(masks)
                 out, codes = out[keep], codes[keep]
             out.flags.writeable = False
             self._last_ball = (c, out, codes)

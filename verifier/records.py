@@ -288,16 +288,14 @@ def type_event(rec: Any, n: int, *, bools: bool = True) -> dict[str, Any]:
     if t not in EVENT_TYPES:
         raise FormatError(f"type: not an event type: {F.short(t)}")
     ev: dict[str, Any] = {"seq": seq, "type": t}
-    fields = _FIELDS[t]
-    for key in rec:
-        if key not in fields and key not in ("seq", "type"):
-            raise FormatError(f"{t}.{key}: unknown field")
-    for key, (reader, required) in fields.items():
+    if not rec.keys() <= _ALLOWED[t]:
+        raise FormatError(f"{t}.{next(k for k in rec if k not in _ALLOWED[t])}: unknown field")
+    for key, reader, required, label in _TYPED[t]:
         if key not in rec:
             if required:
-                raise FormatError(f"{t}.{key}: missing")
+                raise FormatError(f"{label}: missing")
             continue
-        ev[key] = reader(rec[key], n, f"{t}.{key}", bools)
+        ev[key] = reader(rec[key], n, label, bools)
     if t == "plan":
         want, other = ("path", "certificate") if ev["result"] == "path" else ("certificate", "path")
         if want not in ev:
@@ -380,6 +378,8 @@ _FIELDS: dict[str, dict[str, tuple[_Reader, bool]]] = {
     "blocked": {"at": (_r_point, True), "next": (_r_point, True)},
     "end": {"claim": (_r_claim, True), "grasp": (_r_grasp, True), "totals": (_r_totals, True)},
 }
+_ALLOWED = {t: frozenset({*f, "seq", "type"}) for t, f in _FIELDS.items()}
+_TYPED = {t: [(k, r, req, f"{t}.{k}") for k, (r, req) in f.items()] for t, f in _FIELDS.items()}
 
 
 def event_points(ev: dict[str, Any]) -> list[tuple[str, list[Point]]]:

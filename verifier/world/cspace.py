@@ -13,7 +13,7 @@ from fractions import Fraction
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.lattice import Lattice, exact
+from graspcert.verifier.lattice import Lattice, exact, ratio
 from graspcert.verifier.world.common import (
     BROAD_ROWS,
     FORBIDDEN,
@@ -46,11 +46,9 @@ class CSpaceWorld:
             a, b = [], []
             for i, (ln, ld, sn, sd) in enumerate(axes):
                 # indices k with lo <= lower + k*step <= hi, exactly
-                x, y = exact(lo[i]), exact(hi[i])
-                kmin = -((ln * x.denominator - x.numerator * ld) * sd
-                         // (x.denominator * ld * sn))  # the ceiling
-                kmax = ((y.numerator * ld - ln * y.denominator) * sd
-                        // (y.denominator * ld * sn))
+                (xn, xd), (yn, yd) = ratio(lo[i]), ratio(hi[i])
+                kmin = -((ln * xd - xn * ld) * sd // (xd * ld * sn))  # the ceiling
+                kmax = (yn * ld - ln * yd) * sd // (yd * ld * sn)
                 top = lattice.points[i]
                 a.append(min(max(kmin, -1), top))
                 b.append(min(max(kmax, -1), top))
