@@ -14,6 +14,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+# CPU seconds (time.process_time) count every thread of the process, and OpenBLAS's idle
+# workers spin for a while after each call (a 300 x 300 product followed by 50 ms of
+# waiting costs some 100 ms of CPU on this 2-core machine, 50 ms with one thread),
+# charged to whatever is timed next.  One BLAS thread, unless the caller's environment
+# says otherwise: it must be set before NumPy loads, so a script imports this module
+# before anything that imports NumPy (graspcert does).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 
 def best(fn: Callable[[], Any], repeat: int) -> float:
     """The least CPU time (``time.process_time``) of ``repeat`` calls of ``fn``."""
@@ -25,15 +33,15 @@ def best(fn: Callable[[], Any], repeat: int) -> float:
     return min(times)
 
 
-def best_of_each(fns: dict[str, Callable[[], Any]], repeat: int,
-                 block: int = 1) -> dict[str, float]:
-    """The least CPU time of one call of each function over ``repeat`` rounds, the
-    functions called in turn within a round: on a shared machine whose load drifts, each
-    side meets the same conditions (a side timed in one block and the other in the next
-    may not).  ``block`` > 1 calls each function that many times in a row within its
-    turn (each call timed): a call of a few milliseconds that follows the other side's
-    call starts with the caches that side filled, and pays for it more, in proportion,
-    the shorter it is."""
+def times_of_each(fns: dict[str, Callable[[], Any]], repeat: int,
+                  block: int = 1) -> dict[str, list[float]]:
+    """The CPU time of every call of each function over ``repeat`` rounds, the functions
+    called in turn within a round: on a shared machine whose load drifts, each side
+    meets the same conditions (a side timed in one block and the other in the next may
+    not).  ``block`` > 1 calls each function that many times in a row within its turn
+    (each call timed): a call of a few milliseconds that follows the other side's call
+    starts with the caches that side filled, and pays for it more, in proportion, the
+    shorter it is."""
     times: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(repeat):
         for k, fn in fns.items():
@@ -41,7 +49,13 @@ def best_of_each(fns: dict[str, Callable[[], Any]], repeat: int,
                 t = time.process_time()
                 fn()
                 times[k].append(time.process_time() - t)
-    return {k: min(v) for k, v in times.items()}
+    return times
+
+
+def best_of_each(fns: dict[str, Callable[[], Any]], repeat: int,
+                 block: int = 1) -> dict[str, float]:
+    """The least CPU time of one call of each function (:func:`times_of_each`)."""
+    return {k: min(v) for k, v in times_of_each(fns, repeat, block).items()}
 
 
 def machine() -> str:

@@ -8,8 +8,9 @@ process): the reference's time from scenario to trace (loading the scenario, whi
 forms B_T, and the run writing its trace), the verify time of that trace with and
 without ground truth, reading the trace alone, and their ratios (the aim is <= 0.5);
 the four timed in turn, best of ``--repeat`` rounds (one for a run over 5 s; for a run
-under 50 ms each side called SHORT_BLOCK times in a row within its turn, and the run
-and verify also timed strictly alternating, shown beside).
+under 50 ms each side called SHORT_CALLS times, SHORT_BLOCK in a row within its turn,
+and the run and verify also timed strictly alternating, shown beside; the median ratio
+too).
 
 Part 2: a synthetic trace of ``--events`` events (default 10^6) that the verifier
 must ACCEPT: a cspace lattice of two rows, y = 0 free and y = 1 a box obstacle
@@ -31,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -41,8 +43,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import benchmarks.cpu  # noqa: E402, F401 - first: one BLAS thread (see there)
 import graspcert  # noqa: E402
-from benchmarks.cpu import best_of_each, machine  # noqa: E402
+from benchmarks.cpu import best, best_of_each, machine, times_of_each  # noqa: E402
 from graspcert import scenarios, verifier  # noqa: E402
 from graspcert.verifier.records import parse_line, type_event  # noqa: E402
 from graspcert.verifier.world.spec import type_header_and_world  # noqa: E402
@@ -117,9 +120,10 @@ def synthetic_trace(path: Path, events: int) -> int:
 
 SLABS = ("slab-one-step", "slab-wide-sensor", "slab-giga")  # benchmarks/scenes/
 SHORT_BLOCK = 4  # calls in a row per turn for a run under 50 ms
+SHORT_CALLS = 200  # calls of each side for a run under 50 ms (rounds of SHORT_BLOCK)
 
 
-def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
+def builtins(folder: Path, repeat: int, short_calls: int = SHORT_CALLS) -> list[dict[str, Any]]:
     rows = []
     scenes = [(name, name) for name in scenarios.names()] + [
         (name, str(ROOT / "benchmarks" / "scenes" / f"{name}.toml")) for name in SLABS]
@@ -127,14 +131,15 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
         trace = folder / f"{name}.jsonl"
         # the producer's whole job, scenario to trace: loading forms B_T (for an object,
         # by a pruned walk of X), which the verifier's ground truth re-derives
-        t = time.process_time()
-        graspcert.run(graspcert.load_scenario(source), trace)  # imports paid before timing
-        first = time.process_time() - t
-        # rounds: one for the longest runs; for a run under 50 ms, each side called 4
-        # times in a row within its turn (SHORT_BLOCK), the calls of a run over it
-        # alternate (their least time is the one most disturbed by the machine's other work)
+        first = best(lambda source=source, trace=trace: graspcert.run(  # a run's cost, its
+            graspcert.load_scenario(source), trace), 2)  # first call's imports paid before
+        # rounds: one for the longest runs; for a run under 50 ms, SHORT_CALLS calls of
+        # each side, SHORT_BLOCK in a row within its turn: the least of a few calls of a
+        # few ms is the machine's noise more than the code's cost; the calls of a run
+        # over it alternate (their least time is the one most disturbed by other work)
         short = first < 0.05
-        reps, block = (1, 1) if first > 5 else (repeat, SHORT_BLOCK if short else 1)
+        reps, block = ((1, 1) if first > 5 else (max(1, short_calls // SHORT_BLOCK),
+                                                  SHORT_BLOCK) if short else (repeat, 1))
         report = verifier.check(trace)
         assert report.accepted, (name, report.violations[:3])
 
@@ -144,23 +149,24 @@ def builtins(folder: Path, repeat: int) -> list[dict[str, Any]]:
         def verify(trace: Path = trace) -> None:
             verifier.check(trace)
 
-        got = best_of_each({
+        got = times_of_each({
             "run": run, "verify": verify,
             "local": lambda trace=trace: verifier.check(trace, world=False),
             "read": lambda trace=trace: read_only(trace)}, reps, block)
-        t_run, t_ver, t_loc, t_read = got["run"], got["verify"], got["local"], got["read"]
+        t_run, t_ver, t_loc, t_read = (min(got[k]) for k in ("run", "verify", "local", "read"))
+        median = statistics.median(got["verify"]) / statistics.median(got["run"])
         # the two calls alternating one by one, as many calls: shown beside it
         alt = (best_of_each({"run": run, "verify": verify}, reps * block) if short
                else {"run": t_run, "verify": t_ver})
         rows.append({"scenario": name, "events": report.events, "run_s": t_run,
                      "verify_s": t_ver, "ratio": t_ver / t_run,
                      "local_s": t_loc, "local_ratio": t_loc / t_run,
-                     "read_ratio": t_read / t_run, "block": block,
-                     "alt_ratio": alt["verify"] / alt["run"]})
+                     "read_ratio": t_read / t_run, "block": block, "calls": reps * block,
+                     "median_ratio": median, "alt_ratio": alt["verify"] / alt["run"]})
         print(f"  {name:22s} {report.events:6d} events  run {t_run:8.4f} s  verify "
               f"{t_ver:8.4f} s  ratio {t_ver / t_run:5.2f}  --no-world ratio "
-              f"{t_loc / t_run:5.2f}  read ratio {t_read / t_run:5.2f}  alternating "
-              f"{alt['verify'] / alt['run']:5.2f}", flush=True)
+              f"{t_loc / t_run:5.2f}  read ratio {t_read / t_run:5.2f}  median ratio "
+              f"{median:5.2f}  alternating {alt['verify'] / alt['run']:5.2f}", flush=True)
     return rows
 
 
@@ -208,7 +214,7 @@ def synthetic(folder: Path, events: int) -> dict[str, Any]:
 
 
 def write_results(path: Path, command: str, rows: list[dict[str, Any]],
-                  syn: dict[str, Any]) -> None:
+                  syn: dict[str, Any], short_calls: int = SHORT_CALLS) -> None:
     lines = [
         "# Verifier benchmark",
         "",
@@ -231,29 +237,38 @@ def write_results(path: Path, command: str, rows: list[dict[str, Any]],
         "checker of this format). The four are timed in turn within each round, the "
         "least of the rounds kept (one round for a run over 5 s).",
         "",
-        f"A run under 50 ms (marked *) is timed in blocks: within its turn each side is "
-        f"called {SHORT_BLOCK} times in a row, each call timed, as many calls as the "
-        "rounds of 4 single calls this table used before. A call of a few milliseconds "
-        "that follows a call of the other side starts with the caches that side filled, "
-        "and the shorter call pays more for it in proportion; in a block each call after "
-        "the first starts with its own. The last column times the same run and verify "
-        "as many times again, strictly alternating one call each (the earlier protocol), "
-        "beside it.",
+        f"A run under 50 ms (marked *) is timed in blocks: each side is called "
+        f"{max(1, short_calls // SHORT_BLOCK) * SHORT_BLOCK} times (`--short-calls`), "
+        f"{SHORT_BLOCK} in a row within its turn, each call timed. The least of a few "
+        "calls of a few milliseconds on a shared machine is more the machine's noise than "
+        "the code's cost (this table's earlier protocol was 28 calls: `--short-calls 28`); "
+        "and a call that follows a call of the other side starts with the caches that "
+        "side filled, the shorter call paying more for it in proportion, while in a block "
+        "each call after the first starts with its own. The median column is the median "
+        "verify call over the median run call, of the same calls. The last column times "
+        "the same run and verify as many times again, strictly alternating one call each, "
+        "beside it. NumPy's BLAS runs one thread (benchmarks/cpu.py): CPU seconds count "
+        "every thread, and idle BLAS workers spin after a call, charged to whatever is "
+        "timed next.",
         "",
-        "| scenario | events | run CPU (s) | verify CPU (s) | verify / run | local CPU (s) "
-        "| local / run | read / run | verify / run, alternating |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| scenario | events | calls | run CPU (s) | verify CPU (s) | verify / run | local "
+        "CPU (s) | local / run | read / run | verify / run, median | verify / run, "
+        "alternating |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         mark = "*" if r["block"] > 1 else ""
-        lines.append(f"| {r['scenario']}{mark} | {r['events']} | {r['run_s']:.4f} | "
-                     f"{r['verify_s']:.4f} | {r['ratio']:.2f} | {r['local_s']:.4f} | "
-                     f"{r['local_ratio']:.2f} | {r['read_ratio']:.2f} | "
-                     f"{r['alt_ratio']:.2f} |")
+        lines.append(f"| {r['scenario']}{mark} | {r['events']} | {r['calls']} | "
+                     f"{r['run_s']:.4f} | {r['verify_s']:.4f} | {r['ratio']:.2f} | "
+                     f"{r['local_s']:.4f} | {r['local_ratio']:.2f} | {r['read_ratio']:.2f} | "
+                     f"{r['median_ratio']:.2f} | {r['alt_ratio']:.2f} |")
     over = [r["scenario"] for r in rows if r["ratio"] > 0.5]
     over_alt = [r["scenario"] for r in rows if r["alt_ratio"] > 0.5]
+    over_med = [r["scenario"] for r in rows if r["median_ratio"] > 0.5]
     lines += ["", (f"Verify / run above 0.5: {', '.join(over)}." if over
                    else "Every verify / run is at most 0.5."),
+              "", (f"Median, above 0.5: {', '.join(over_med)}." if over_med
+                   else "Median, every ratio is at most 0.5."),
               "", (f"Alternating, above 0.5: {', '.join(over_alt)}." if over_alt
                    else "Alternating, every ratio is at most 0.5.")]
     lines += [
@@ -288,6 +303,8 @@ def main() -> int:
     ap.add_argument("--events", type=int, default=1_000_000,
                     help="events in the synthetic trace (default 10^6)")
     ap.add_argument("--repeat", type=int, default=3, help="best of N timings (default 3)")
+    ap.add_argument("--short-calls", type=int, default=SHORT_CALLS,
+                    help=f"calls of each side for a run under 50 ms (default {SHORT_CALLS})")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "verify.md"))
     a = ap.parse_args()
     command = "python benchmarks/verify_bench.py" + "".join(
@@ -295,14 +312,14 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         print("built-in scenarios:")
-        rows = builtins(folder, a.repeat)
+        rows = builtins(folder, a.repeat, a.short_calls)
         print(f"synthetic trace of {a.events:,} events:")
         syn = synthetic(folder, a.events)
     print(f"  {syn['events']:,} events, {syn['bytes'] / 1e6:.1f} MB, verified in "
           f"{syn['seconds']:.1f} s: {syn['events_per_s']:,.0f} events/s, peak RSS "
           f"{syn['maxrss_kb'] / 1024:.0f} MB (import alone {syn['baseline_kb'] / 1024:.0f} MB), "
           f"accepted {syn['accepted']} {syn['first'] or ''}")
-    write_results(Path(a.out), command, rows, syn)
+    write_results(Path(a.out), command, rows, syn, a.short_calls)
     print(f"results written to {a.out}")
     return 0 if syn["accepted"] else 1
 

@@ -30,6 +30,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import benchmarks.cpu  # noqa: E402, F401 - first: one BLAS thread (see there)
 import graspcert  # noqa: E402
 from benchmarks.cpu import best_of_each, machine, publish  # noqa: E402
 from benchmarks.verify_bench import SLABS, read_only  # noqa: E402
