@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from graspcert import scenarios
+from graspcert.reference.scenario_fields import ARM_KEYS, SCENARIO_KEYS, TABLE_KEYS, URDF_KEYS
 from graspcert.traces.files import FileProblem, file_text
 
 DEFAULT_TIMEOUT = 300.0  # seconds of wall time per run
@@ -123,6 +124,24 @@ def _generate(key: str, t: object) -> Generate:
     return Generate(fam, count, seed, dict(params))
 
 
+def _not_a_scenario_key(parts: list[str]) -> str | None:
+    """Why a dotted grid key names no key a scenario may hold, or None: its table and the
+    key in it are checked against the loader's own lists (deeper parts are the
+    loader's to check, run by run)."""
+    top, key = parts[0], parts[1]
+    if top not in SCENARIO_KEYS:
+        return (f"not a scenario key: there is no [{top}] (scenario keys: "
+                f"{', '.join(sorted(SCENARIO_KEYS))})")
+    if top == "obstacles":
+        return "not a scenario key: obstacles is a list of tables, which a grid cannot index"
+    if top not in TABLE_KEYS and top != "robot":
+        return f"not a scenario key: {top} is a string, not a table"
+    known = ARM_KEYS | URDF_KEYS if top == "robot" else TABLE_KEYS[top]
+    if key not in known:
+        return f"not a scenario key: [{top}] has no {key!r} (its keys: {', '.join(sorted(known))})"
+    return None
+
+
 def _grid(t: object) -> tuple[tuple[str, tuple[Any, ...]], ...]:
     if not isinstance(t, dict):
         raise _err("grid", "expected a table of dotted scenario keys, each a list of values")
@@ -133,6 +152,9 @@ def _grid(t: object) -> tuple[tuple[str, tuple[Any, ...]], ...]:
         parts = k.split(".")
         if len(parts) < 2 or not all(parts):
             raise _err(f"grid.{k}", "expected a dotted scenario key such as \"sensor.radius\"")
+        why = _not_a_scenario_key(parts)
+        if why is not None:
+            raise _err(f"grid.{k}", why)
         if not isinstance(vals, list) or not vals:
             raise _err(f"grid.{k}", "expected a non-empty list of values")
         out.append((k, tuple(vals)))

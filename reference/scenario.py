@@ -27,7 +27,9 @@ from graspcert.reference.options import MEMORY_MODES, TARGET_ORDERS
 from graspcert.reference.planner import PLANNERS
 from graspcert.reference.scenario_fields import (
     NUMBER_LIMIT,
+    SCENARIO_KEYS,
     STAGE_EVERY,
+    TABLE_KEYS,
     ScenarioError,
     Stage,
     check_choice,
@@ -166,8 +168,7 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
     scenario file's folder; the current folder when None).  ``on_stage`` is told, in
     words, what the load is doing (for a progress line: many obstacles take seconds).
     """
-    no_unknown(data, {"name", "description", "space", "robot", "obstacles", "sensor",
-                       "start", "targets", "options"}, "")
+    no_unknown(data, SCENARIO_KEYS, "")
     name = data.get("name")
     if not isinstance(name, str):
         raise ScenarioError("name: missing or not a string")
@@ -177,7 +178,7 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
     if not isinstance(desc, str):
         raise ScenarioError("description: expected a string")
     lattice, world, robot_spec, obstacles, robot = read_world(data, folder, on_stage)
-    se = table(data, "sensor", {"radius"})
+    se = table(data, "sensor", TABLE_KEYS["sensor"])
     radius = positive("sensor.radius", require(se, "radius", "sensor"))
     try:
         check_radius_covers_moves(lattice, radius)
@@ -200,7 +201,7 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
     op = data.get("options", {})
     if not isinstance(op, dict):
         raise ScenarioError("[options]: expected a table")
-    no_unknown(op, {"memory", "target_order", "planner"}, "options")
+    no_unknown(op, TABLE_KEYS["options"], "options")
     options = Options(
         memory=check_choice("options.memory", op.get("memory", "persistent"), MEMORY_MODES),
         target_order=check_choice(
@@ -228,7 +229,7 @@ def _read_start(data: dict[str, Any], lattice: Lattice, robot: UrdfRobot | None
                 ) -> tuple[tuple[float, ...], Point, str | None]:
     """The start's joint values, its lattice point and the SRDF state it names (None
     for ``start.q``): ``q`` or, with ``robot.srdf``, ``state``, never both."""
-    st = table(data, "start", {"q", "state"})
+    st = table(data, "start", TABLE_KEYS["start"])
     if "state" not in st:
         q_vals = numbers("start.q", require(st, "q", "start"), lattice.dim)
         return q_vals, snap(lattice, "start.q", q_vals), None

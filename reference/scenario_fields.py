@@ -15,6 +15,25 @@ from typing import Any
 NUMBER_LIMIT = 1e100  # |x| <= this for every number: the verifier's GEOMETRY_LIMIT
 
 
+# the keys a scenario and each of its tables may hold: the loader refuses any other, and
+# a campaign's grid keys are checked against them before anything runs (campaigns/spec.py)
+SCENARIO_KEYS = frozenset({"name", "description", "space", "robot", "obstacles", "sensor",
+                           "start", "targets", "options"})
+TABLE_KEYS: dict[str, frozenset[str]] = {
+    "space": frozenset({"lower", "upper", "points", "adjacency"}),
+    "sensor": frozenset({"radius"}),
+    "start": frozenset({"q", "state"}),
+    "targets": frozenset({"configurations", "object", "tolerance", "max_targets"}),
+    "options": frozenset({"memory", "target_order", "planner"}),
+}
+ARM_KEYS = frozenset({"kind", "links", "base", "self_collision"})  # [robot], cspace/planar
+# [robot] of kind urdf, and what a trace header adds so that its scenario can be parsed
+# again (the text replaces the URDF file; with srdf_sha256 the SRDF is not read: its
+# pairs are in allowed_pairs)
+URDF_KEYS = frozenset({"kind", "urdf", "base", "tip", "tool", "self_collision",
+                       "allowed_pairs", "fixed_joints", "srdf",
+                       "urdf_text", "urdf_sha256", "joints", "srdf_sha256", "meshes"})
+
 Stage = Callable[[str], None]  # told what a long load is doing (a progress line)
 STAGE_EVERY = 1000  # obstacles read between two reports
 
@@ -34,7 +53,8 @@ def check_choice(key: str, value: object, choices: tuple[str, ...]) -> str:
     return value
 
 
-def table(data: dict[str, Any], key: str, allowed: set[str], where: str = "") -> dict[str, Any]:
+def table(data: dict[str, Any], key: str, allowed: set[str] | frozenset[str],
+          where: str = "") -> dict[str, Any]:
     """The table ``data[key]``, present, with no key outside ``allowed`` (``where``: the
     name of the table holding it, for the messages)."""
     full = f"{where}{key}"
@@ -47,7 +67,7 @@ def table(data: dict[str, Any], key: str, allowed: set[str], where: str = "") ->
     return t
 
 
-def no_unknown(t: dict[str, Any], allowed: set[str], where: str) -> None:
+def no_unknown(t: dict[str, Any], allowed: set[str] | frozenset[str], where: str) -> None:
     """Every key of ``t`` is in ``allowed``."""
     extra = sorted(set(t) - allowed)
     if extra:

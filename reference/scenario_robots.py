@@ -17,8 +17,10 @@ from typing import TYPE_CHECKING, Any, cast
 
 from graspcert.reference.lattice import ADJACENCIES, Lattice
 from graspcert.reference.scenario_fields import (
+    ARM_KEYS,
     NUMBER_LIMIT,
     STAGE_EVERY,
+    TABLE_KEYS,
     ScenarioError,
     Stage,
     check_choice,
@@ -89,7 +91,7 @@ def _robot_kind(data: dict[str, Any]) -> str:
 def read_lattice(data: dict[str, Any], joints: tuple[ChainJoint, ...] | None = None) -> Lattice:
     """The box X and its lattice; for a URDF arm (``joints`` given) one entry per chain
     joint, the bounds defaulting to the joints' limits (docs/spatial.md)."""
-    sp = table(data, "space", {"lower", "upper", "points", "adjacency"})
+    sp = table(data, "space", TABLE_KEYS["space"])
     if joints is None:
         lower = numbers("space.lower", require(sp, "lower", "space"))
         n = len(lower)
@@ -238,7 +240,7 @@ def read_obstacles(
 def _read_robot(
     data: dict[str, Any], lattice: Lattice, on_stage: Stage = quiet
 ) -> tuple[World, dict[str, Any], list[dict[str, Any]]]:
-    rb = table(data, "robot", {"kind", "links", "base", "self_collision"})
+    rb = table(data, "robot", ARM_KEYS)
     kind = check_choice("robot.kind", require(rb, "kind", "robot"), ROBOT_KINDS)
     shapes, norm = read_obstacles(data, kind, lattice.dim, on_stage)
     on_stage(f"building the world: {len(shapes):,} obstacles")

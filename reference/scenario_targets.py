@@ -16,7 +16,14 @@ from typing import Any
 import numpy as np
 
 from graspcert.reference.lattice import Lattice, Point, exact
-from graspcert.reference.scenario_fields import ScenarioError, numbers, positive, require, table
+from graspcert.reference.scenario_fields import (
+    TABLE_KEYS,
+    ScenarioError,
+    numbers,
+    positive,
+    require,
+    table,
+)
 from graspcert.reference.scenario_robots import as_spatial
 from graspcert.reference.sensor import World
 from graspcert.reference.world import PlanarArmWorld
@@ -88,7 +95,7 @@ def read_targets(
     data: dict[str, Any], lattice: Lattice, world: World
 ) -> tuple[list[Point], dict[str, Any]]:
     """B_T and the header's ``targets`` (normalised) from ``[targets]``."""
-    tg = table(data, "targets", {"configurations", "object", "tolerance", "max_targets"})
+    tg = table(data, "targets", TABLE_KEYS["targets"])
     spec: dict[str, Any] = {}
     if ("configurations" in tg) == ("object" in tg):
         raise ScenarioError("targets: give exactly one of configurations or object")

@@ -18,6 +18,7 @@ from graspcert.reference.lattice import Lattice
 from graspcert.reference.mesh_files import MeshFileError, pack, unpack
 from graspcert.reference.meshes import MeshError
 from graspcert.reference.scenario_fields import (
+    URDF_KEYS,
     ScenarioError,
     Stage,
     number,
@@ -41,12 +42,6 @@ from graspcert.reference.urdf import (
 from graspcert.reference.urdf_arm import UrdfArm
 from graspcert.reference.uris import UriError, resolve, this_process
 from graspcert.traces.files import FileProblem, file_text
-
-URDF_KEYS = {"kind", "urdf", "base", "tip", "tool", "self_collision", "allowed_pairs",
-             "fixed_joints", "srdf"}
-# what a trace header adds: its scenario can be parsed again (the text replaces the
-# URDF file; with srdf_sha256 the SRDF is not read: its pairs are in allowed_pairs)
-URDF_HEADER_KEYS = {"urdf_text", "urdf_sha256", "joints", "srdf_sha256", "meshes"}
 
 
 @dataclass(frozen=True)
@@ -224,7 +219,7 @@ def read_urdf_world(
 ) -> tuple[Lattice, SpatialArmWorld, dict[str, Any], list[dict[str, Any]], UrdfRobot]:
     """The lattice, world, header robot, obstacles and robot of a ``kind = "urdf"``
     scenario."""
-    rb = table(data, "robot", URDF_KEYS | URDF_HEADER_KEYS)
+    rb = table(data, "robot", URDF_KEYS)
     robot = read_urdf_robot(rb, folder)
     lattice = read_lattice(data, robot.arm.joints)
     shapes, norm = read_obstacles(data, "urdf", 3, on_stage)

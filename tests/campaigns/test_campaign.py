@@ -208,6 +208,16 @@ def test_bad_command_lines_get_one_line(tmp_path: Path, args: list[str], message
     assert res.stderr.count("\n") == 1 and message in res.stderr, res.stderr
 
 
+def test_a_grid_key_typo_is_refused_before_any_run(tmp_path: Path) -> None:
+    text = 'name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensor.raduis" = [0.2, 0.3]\n'
+    out = tmp_path / "out"
+    res = _cli("campaign", str(_spec(tmp_path, text)), "-o", str(out), cwd=tmp_path)
+    assert res.returncode == 2
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert "grid.sensor.raduis: not a scenario key" in res.stderr and "radius" in res.stderr
+    assert not out.exists()  # nothing ran, nothing was written
+
+
 def test_an_invalid_grid_value_is_a_row_not_a_stop(tmp_path: Path) -> None:
     text = 'name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensor.radius" = [0.25, -1]\n'
     out = tmp_path / "out"

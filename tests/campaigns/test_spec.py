@@ -69,6 +69,19 @@ BAD: list[tuple[str, str]] = [
      "grid.radius: expected a dotted"),
     ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensor.radius" = []',
      "non-empty list"),
+    # a grid key is checked against the loader's tables before anything runs (issue 22)
+    ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensor.raduis" = [0.2]',
+     "grid.sensor.raduis: not a scenario key: [sensor] has no 'raduis' (its keys: radius)"),
+    ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensr.radius" = [0.2]',
+     "grid.sensr.radius: not a scenario key: there is no [sensr] (scenario keys: description,"),
+    ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"options.planer" = ["astar"]',
+     "(its keys: memory, planner, target_order)"),
+    ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"robot.linkz" = [1]',
+     "[robot] has no 'linkz'"),
+    ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"obstacles.box" = [1]',
+     "obstacles is a list of tables"),
+    ('name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"name.x" = [1]',
+     "name is a string, not a table"),
     ('name = "x"\nscenarios = ["two-link-reach"]\n[compare]\nomniscient = 1',
      "compare.omniscient: expected true or false"),
     ('name = "x"\nscenarios = ["two-link-reach"]\n[compare]\nbest = true',
@@ -100,6 +113,16 @@ def test_a_bad_spec_names_its_key(tmp_path: Path, text: str, message: str) -> No
         expand(parse(text, tmp_path))
     assert message in str(e.value)
     assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("key", ["sensor.radius", "options.planner", "options.target_order",
+                                 "targets.max_targets", "start.q", "space.points",
+                                 "robot.links", "robot.self_collision", "robot.urdf",
+                                 "robot.tool"])
+def test_every_kind_of_scenario_key_is_a_grid_key(tmp_path: Path, key: str) -> None:
+    spec = parse(f'name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"{key}" = [1]',
+                 tmp_path)
+    assert spec.grid_keys == [key]
 
 
 def test_load_refuses_what_is_not_a_file(tmp_path: Path) -> None:
