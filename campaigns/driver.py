@@ -24,6 +24,7 @@ import itertools
 import json
 import multiprocessing
 import os
+import signal
 import sys
 import time
 from collections import Counter
@@ -69,6 +70,7 @@ class Progress:
     _t0: float = field(default_factory=time.monotonic)
     _shown: float = 0.0
     _tenth: int = 0
+    _closed: bool = False
 
     @property
     def tty(self) -> bool:
@@ -104,9 +106,10 @@ class Progress:
         return " · ".join(parts)
 
     def close(self) -> None:
-        if self.tty and (self.done or self.skipped):
+        if self.tty and (self.done or self.skipped) and not self._closed:
             self.stream.write("\n")
             self.stream.flush()
+        self._closed = True
 
 
 def _duration(s: float) -> str:
@@ -186,8 +189,38 @@ Submit = Callable[[RunSpec], Any]
 
 
 def _local(jobs: int) -> cf.ProcessPoolExecutor:
-    return cf.ProcessPoolExecutor(max_workers=jobs,
+    return cf.ProcessPoolExecutor(max_workers=jobs, initializer=_worker_start,
                                   mp_context=multiprocessing.get_context("spawn"))
+
+
+def _worker_start() -> None:
+    """A worker leaves Ctrl-C to the driver (a terminal sends it to the whole process
+    group): the driver ends the workers when it stops, with no traceback from each; an
+    external producer a worker started dies with it (``worker.die_with_parent``)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _say_stopping(prog: Progress) -> bool:
+    """Say at once that an interrupted campaign is stopping, and what it keeps."""
+    prog.close()
+    print(f"graspcert: stopping (interrupted): the {prog.done} runs finished are kept, the "
+          "runs in flight are stopped", file=prog.stream, flush=True)
+    return True
+
+
+def _stop_now(pool: cf.ProcessPoolExecutor) -> None:
+    """Cancel the runs not started and end the ones in flight at once: a run may take
+    minutes, and an interrupted campaign keeps only finished runs.  (The executor has
+    no public way to end its workers before Python 3.14, hence ``_processes``.)"""
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # shutdown drops it
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.terminate()
+    for proc in procs:
+        proc.join(timeout=1)
+        if proc.exitcode is None:
+            proc.kill()
+            proc.join(timeout=1)
 
 
 def _completions_local(pool: cf.ProcessPoolExecutor, todo: Sequence[RunSpec],
@@ -327,15 +360,17 @@ def run(spec: Spec, out: Path, *, jobs: int | None = None, dask: str | None = No
                 for task, res in _completions_dask(client, todo, 2 * jobs):
                     record(task, res)
             elif todo:
-                with _local(jobs) as pool:
-                    try:
-                        for task, res in _completions_local(pool, todo, 2 * jobs):
-                            record(task, res)
-                    except KeyboardInterrupt:
-                        pool.shutdown(wait=False, cancel_futures=True)
-                        raise
+                pool = _local(jobs)
+                try:
+                    for task, res in _completions_local(pool, todo, 2 * jobs):
+                        record(task, res)
+                except KeyboardInterrupt:
+                    interrupted = _say_stopping(prog)
+                    _stop_now(pool)
+                    raise
+                pool.shutdown(wait=True)
         except KeyboardInterrupt:
-            interrupted = True
+            interrupted = interrupted or _say_stopping(prog)
         finally:
             if client is not None:
                 client.close()
@@ -344,7 +379,7 @@ def run(spec: Spec, out: Path, *, jobs: int | None = None, dask: str | None = No
             prog.close()
     rows = _final_rows(out, runs)
     write_results(out, rows, spec.grid_keys)
-    plots = _report(out, rows, spec)
+    plots = _report(out, rows, spec, len(runs) if interrupted else None)
     outcomes = Counter(str(r.get("outcome")) for r in rows)
     if len(rows) < len(runs):
         outcomes["not run"] = len(runs) - len(rows)
@@ -386,13 +421,16 @@ def _cell(v: object) -> str:
     return str(v)
 
 
-def _report(out: Path, rows: Sequence[dict[str, Any]], spec: Spec) -> bool:
+def _report(out: Path, rows: Sequence[dict[str, Any]], spec: Spec,
+            interrupted_of: int | None = None) -> bool:
     """summary.md and plots/; False when matplotlib is missing (the summary then says
-    so and has no plots)."""
+    so and has no plots) or the campaign was interrupted (``interrupted_of``: its number
+    of runs; the summary then says it is partial, and the plots wait for --resume)."""
     import importlib.util
 
     from graspcert.campaigns import report
 
-    plots = importlib.util.find_spec("matplotlib") is not None
-    report.write_report(rows, spec.grid_keys, out, spec.name, plots=plots)
+    plots = interrupted_of is None and importlib.util.find_spec("matplotlib") is not None
+    report.write_report(rows, spec.grid_keys, out, spec.name, plots=plots,
+                        partial_of=interrupted_of)
     return plots

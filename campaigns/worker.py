@@ -24,6 +24,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -93,6 +94,17 @@ def _reference(task: RunSpec, sc: Any, trace: Path) -> float:
     return time.thread_time() - t0
 
 
+def die_with_parent() -> None:
+    """In an external producer, before it starts (Linux): the kernel kills it when the
+    worker that started it dies, as when an interrupted campaign ends its workers.
+    Elsewhere a producer may outlive a worker ended mid-run."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
 def _external(task: RunSpec, sc: Any, folder: Path, trace: Path) -> tuple[float, str | None]:
     """Run the spec's ``[producer]`` command on the scenario as run (a TOML file);
     returns (the child's CPU seconds, an error line or None)."""
@@ -102,7 +114,8 @@ def _external(task: RunSpec, sc: Any, folder: Path, trace: Path) -> tuple[float,
     words = [w.format(scenario=str(scen), trace=str(trace)) for w in task.producer]
     try:
         proc = subprocess.Popen(words, cwd=folder, stdin=subprocess.DEVNULL,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                preexec_fn=die_with_parent)
     except OSError as e:
         return 0.0, f"cannot start {words[0]!r}: {e.strerror or e.__class__.__name__}"
     deadline = time.monotonic() + task.timeout

@@ -44,7 +44,8 @@ __all__ = ["write_report"]
 
 
 def write_report(rows: Sequence[Mapping[str, object]], grid_keys: Sequence[str],
-                 out: Path, title: str, *, plots: bool = True) -> None:
+                 out: Path, title: str, *, plots: bool = True,
+                 partial_of: int | None = None) -> None:
     """Write ``out/summary.md`` and ``out/plots/*.png`` for a campaign's rows.
 
     ``rows`` are the campaign's rows (docs/campaigns.md, "results.csv"): ``run``,
@@ -54,10 +55,12 @@ def write_report(rows: Sequence[Mapping[str, object]], grid_keys: Sequence[str],
     key or None is a blank; a number may also come as its decimal text (a row read back
     from results.csv).  ``grid_keys`` name the grid's keys in the spec's order (none: one
     cell, "all").  ``title`` heads the summary and the plots.  With ``plots`` False
-    (matplotlib is not installed) only the summary is written.
+    (matplotlib is not installed) only the summary is written.  ``partial_of``: the
+    campaign was interrupted after these rows of that many runs; the summary says so.
     """
     keys = list(dict.fromkeys(grid_keys))
     runs = [read_row(i, row, keys) for i, row in enumerate(rows)]
     out.mkdir(parents=True, exist_ok=True)
     drawn = write_plots(runs, keys, out / "plots", title) if plots else []
-    (out / "summary.md").write_text(summary_text(runs, keys, title, drawn), encoding="utf-8")
+    (out / "summary.md").write_text(summary_text(runs, keys, title, drawn, partial_of),
+                                    encoding="utf-8")

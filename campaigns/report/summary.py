@@ -28,10 +28,17 @@ def _code(s: str) -> str:
 
 
 def summary_text(runs: Sequence[Run], keys: Sequence[str], title: str,
-                 plots: Sequence[Plot]) -> str:
-    """The text of summary.md (Markdown, one screen for a campaign of modest grid)."""
+                 plots: Sequence[Plot], partial_of: int | None = None) -> str:
+    """The text of summary.md (Markdown, one screen for a campaign of modest grid);
+    ``partial_of``: the campaign was interrupted with that many runs in its spec."""
     ok = [r for r in runs if r.ok]
     lines = [f"# {title}", ""]
+    if partial_of is not None:
+        lines += [f"**Partial: the campaign was interrupted.** {len(runs)} of "
+                  f"{plural(partial_of, 'run')} were made, {partial_of - len(runs)} not; "
+                  "the tables below are over the runs made, and the plots are not drawn. "
+                  "`graspcert campaign SPEC -o DIR --resume` makes the rest (the runs "
+                  "kept are not made again) and the whole report.", ""]
     cells = sorted({r.cell for r in runs}, key=lambda c: [order(v) for v in c])
     grid = (f"{plural(len(cells), 'grid cell')} ({' × '.join(keys)})" if keys
             else "no grid")
@@ -55,6 +62,8 @@ def summary_text(runs: Sequence[Run], keys: Sequence[str], title: str,
     lines += ["", "## Plots", ""]
     if plots:
         lines += _plot_lines(plots, keys)
+    elif partial_of is not None:
+        lines.append("Not drawn: the campaign was interrupted (`--resume` draws them).")
     elif not ok:
         lines.append("No run ended ok (trace ACCEPTED), so there is nothing to plot.")
     else:

@@ -27,7 +27,8 @@ def cmd_campaign(a: argparse.Namespace) -> int:
         return fail(str(e))
     parts = [f"{n} {k}" for k, n in sorted(summary.outcomes.items())]
     kept = f"; {summary.skipped} kept from before" if summary.skipped else ""
-    note = "" if summary.plots else " (no plots: pip install 'graspcert[campaign]')"
+    note = (" (partial: no plots until --resume finishes it)" if summary.interrupted
+            else "" if summary.plots else " (no plots: pip install 'graspcert[campaign]')")
     print(f"campaign {spec.name}: {summary.total} runs: {', '.join(parts) or 'none'}{kept}; "
           f"{summary.out / 'results.csv'}, {summary.out / 'summary.md'}{note}")
     if summary.interrupted:

@@ -269,6 +269,61 @@ def test_ctrl_c_keeps_the_rows_so_far_and_exits_130(tmp_path: Path) -> None:
     assert len(_rows(tmp_path / "out")) == done and f"{72 - done} not run" in out
 
 
+def _running(marker: str) -> list[int]:
+    """The processes whose command line holds ``marker`` (Linux's /proc)."""
+    found = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if marker.encode() in (d / "cmdline").read_bytes():
+                    found.append(int(d.name))
+            except OSError:
+                pass
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs Linux's /proc")
+def test_an_interrupt_stops_the_runs_in_flight_at_once(tmp_path: Path) -> None:
+    """SIGINT to the driver alone (not the terminal's whole group): the run in flight
+    waits at a shut gate for up to ten minutes, yet the campaign says it is stopping,
+    ends its worker and that worker's producer, keeps the three finished rows and writes
+    a summary that says it is partial, well within the bound (issue 22: it took 17-23 s,
+    silently)."""
+    gate, counter = tmp_path / "gate", tmp_path / "calls"
+    text = ('name = "stop"\nscenarios = ["two-link-detour", "walled-target", '
+            '"sealed-start"]\n[grid]\n"sensor.radius" = [0.25, 0.3, 0.35, 0.4]\n'
+            f'[producer]\ncommand = "{sys.executable} {GATED} {gate} {counter} '
+            '{scenario} {trace}"\n')
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "graspcert", "campaign",
+                             str(_spec(tmp_path, text)), "-o", str(out), "--jobs", "1"],
+                            cwd=tmp_path, env=subprocess_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    journal = out / "journal.jsonl"
+    _wait_for_rows(journal, 3, proc)
+    deadline = time.monotonic() + 60
+    while not _running(str(gate)) and time.monotonic() < deadline:
+        time.sleep(0.05)  # the fourth run's producer is at the gate
+    assert _running(str(gate))
+    start = time.monotonic()
+    os.kill(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    took = time.monotonic() - start
+    assert proc.returncode == 130, stderr
+    assert took < 30, took  # generous: the gate would hold the run for ten minutes
+    assert "stopping (interrupted): the 3 runs finished are kept" in stderr
+    assert "Traceback" not in stderr
+    assert journal.read_text().count("\n") == 3 and len(_rows(out)) == 3
+    summary = (out / "summary.md").read_text()
+    assert "**Partial: the campaign was interrupted.** 3 of 12 runs were made, 9 not" in summary
+    assert "partial: no plots until --resume" in stdout and not (out / "plots").exists()
+    deadline = time.monotonic() + 10
+    while _running(str(gate)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _running(str(gate))  # the producer at the gate died with its worker
+
+
 def test_a_campaign_on_a_separate_dask_scheduler_and_worker(tmp_path: Path) -> None:
     """``--dask ADDRESS``: a scheduler and a worker of their own, the worker in a folder
     of its own; rows and traces come back to the client, which alone writes DIR."""
