@@ -161,7 +161,7 @@ def _grid(t: object) -> tuple[tuple[str, tuple[Any, ...]], ...]:
     return tuple(out)
 
 
-def _producer(t: object) -> tuple[str, ...]:
+def _producer(t: object, folder: Path) -> tuple[str, ...]:
     if not isinstance(t, dict):
         raise _err("producer", "expected a table with command")
     unknown = sorted(set(t) - {"command"})
@@ -188,7 +188,22 @@ def _producer(t: object) -> tuple[str, ...]:
                    "{scenario}, {trace}; write {{ and }} for braces)")
     if "trace" not in names:
         raise _err("producer.command", "must name {trace}, where the trace is written")
-    return words
+    return tuple(_from_spec_folder(w, folder) for w in words)
+
+
+def _from_spec_folder(word: str, folder: Path) -> str:
+    """A command word as the run must see it: the command runs in a fresh temporary
+    folder, so a relative path (a word that starts with ``./`` or ``../``, such as
+    ``./my-planner``, or one that names a file or folder beside the spec, such as
+    ``planner.py`` or ``bin/planner``) becomes the absolute path against the spec's
+    folder.  Placeholders, options and other words (a program on PATH) are left as
+    written."""
+    if "{" in word or word.startswith("-") or Path(word).is_absolute():
+        return word
+    there = folder / word
+    if word.startswith(("./", "../")) or there.exists():
+        return str(there.resolve())
+    return word
 
 
 def _toml(text: str, where: str) -> dict[str, Any]:
@@ -243,7 +258,7 @@ def parse(text: str, folder: Path, where: str = "") -> Spec:
     timeout = data.get("timeout", DEFAULT_TIMEOUT)
     if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not timeout > 0:
         raise _err("timeout", f"expected a positive number of seconds, got {timeout!r}")
-    producer = _producer(data["producer"]) if "producer" in data else None
+    producer = _producer(data["producer"], folder) if "producer" in data else None
     return Spec(name.strip(), desc, folder, tuple(scen), gens, grid, flags["omniscient"],
                 flags["breadth_first"], float(timeout), producer, text)
 

@@ -218,6 +218,26 @@ def test_a_grid_key_typo_is_refused_before_any_run(tmp_path: Path) -> None:
     assert not out.exists()  # nothing ran, nothing was written
 
 
+def test_a_producer_beside_the_spec_runs_from_anywhere(tmp_path: Path) -> None:
+    """docs/campaigns.md's own example, ``command = "./my-planner ..."``: a program
+    beside the spec, the campaign started from another folder."""
+    here = tmp_path / "spec"
+    here.mkdir()
+    planner = here / "my-planner"
+    planner.write_text(f"#!{sys.executable}\nimport subprocess, sys\n"
+                       "subprocess.run([sys.executable, '-m', 'graspcert', 'run', sys.argv[2], "
+                       "'-o', sys.argv[4]], check=True, stdout=subprocess.DEVNULL)\n",
+                       encoding="utf-8")
+    planner.chmod(0o755)
+    text = ('name = "mine"\nscenarios = ["two-link-reach"]\n[producer]\n'
+            'command = "./my-planner --scenario {scenario} --trace {trace}"\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    res = _cli("campaign", str(_spec(here, text)), "-o", str(tmp_path / "out"), cwd=elsewhere)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert [r["outcome"] for r in _rows(tmp_path / "out")] == ["ok"]
+
+
 def test_an_invalid_grid_value_is_a_row_not_a_stop(tmp_path: Path) -> None:
     text = 'name = "x"\nscenarios = ["two-link-reach"]\n[grid]\n"sensor.radius" = [0.25, -1]\n'
     out = tmp_path / "out"

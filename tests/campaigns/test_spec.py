@@ -125,6 +125,21 @@ def test_every_kind_of_scenario_key_is_a_grid_key(tmp_path: Path, key: str) -> N
     assert spec.grid_keys == [key]
 
 
+def test_producer_paths_resolve_against_the_spec_folder(tmp_path: Path) -> None:
+    """The command runs in a fresh temporary folder: a relative path in it means the
+    spec's folder (issue 22: the docs' own ``./my-planner`` could not work)."""
+    (tmp_path / "planner.py").write_text("", encoding="utf-8")
+    (tmp_path / "conf").mkdir()
+    cmd = ("./my-planner python3 planner.py conf ../x http://host/p -o {trace} "
+           "--scenario {scenario} graspcert")
+    spec = parse(f'name = "x"\nscenarios = ["two-link-reach"]\n[producer]\ncommand = "{cmd}"',
+                 tmp_path)
+    here = tmp_path.resolve()
+    assert spec.producer == (str(here / "my-planner"), "python3", str(here / "planner.py"),
+                             str(here / "conf"), str(here.parent / "x"), "http://host/p",
+                             "-o", "{trace}", "--scenario", "{scenario}", "graspcert")
+
+
 def test_load_refuses_what_is_not_a_file(tmp_path: Path) -> None:
     with pytest.raises(SpecError, match="no such file"):
         load(tmp_path / "missing.toml")
