@@ -17,7 +17,8 @@ pyproject.toml); none of those floors imports it.
   parameters in :mod:`.params`;
 * :mod:`.baselines`: the omniscient shortest path and the physical breadth-first
   exploration the paper argues against;
-* :mod:`.worker`: one run (produce, verify, count) in a worker process;
+* :mod:`.worker`: one run (produce, verify, count) in a worker process; :mod:`.text`
+  cuts its failure reasons at a word;
 * :mod:`.driver`: the run list, the pool or Dask cluster, ``--resume``, the progress bar,
   results.csv / results.jsonl;
 * :mod:`.report`: summary.md (:mod:`.report.summary`) and the plots

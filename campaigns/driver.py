@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from graspcert.campaigns.spec import RunSpec, Spec, expand
+from graspcert.campaigns.text import clip
 from graspcert.campaigns.worker import COUNT_FIELDS, RunOutput, execute
 
 FAILED = ("crashed", "timeout", "invalid")
@@ -287,7 +288,7 @@ def _dask_client(address: str, jobs: int) -> tuple[Any, Any]:
         return Client(address, timeout=30), None  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError) as e:
         raise CampaignError(f"--dask {address}: cannot reach the scheduler "
-                            f"({' '.join(str(e).split())[:200]})") from None
+                            f"({clip(str(e), 200)})") from None
 
 
 # ---------------------------------------------------------------------- the campaign
@@ -341,7 +342,7 @@ def run(spec: Spec, out: Path, *, jobs: int | None = None, dask: str | None = No
 
                 row = blank_row(task)
                 row.update(outcome="crashed", error="the worker died: "
-                           + " ".join(str(res).split())[:200])
+                           + clip(str(res), 200))
                 res = RunOutput(row, None)
             row = dict(res.row)
             if res.trace is not None:

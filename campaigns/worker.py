@@ -35,6 +35,7 @@ from types import FrameType
 from typing import Any
 
 from graspcert.campaigns.spec import RunSpec
+from graspcert.campaigns.text import clip
 from graspcert.campaigns.toml_out import dumps
 
 COUNT_FIELDS = ("moves", "path_changes", "sensor_calls", "plans", "known_forbidden", "targets")
@@ -53,7 +54,7 @@ class _Timeout(Exception):
 
 
 def _one_line(e: BaseException) -> str:
-    text = " ".join(str(e).split())[:300]
+    text = clip(str(e), 300)
     return f"{e.__class__.__name__}: {text}" if text else e.__class__.__name__
 
 
@@ -135,7 +136,8 @@ def _external(task: RunSpec, sc: Any, folder: Path, trace: Path) -> tuple[float,
     cpu = usage.ru_utime + usage.ru_stime
     if proc.returncode != 0:
         last = err.strip().splitlines()[-1:] or [""]
-        return cpu, f"exit status {proc.returncode}" + (f": {last[0][:200]}" if last[0] else "")
+        return cpu, f"exit status {proc.returncode}" + (f": {clip(last[0], 200)}" if last[0]
+                                                         else "")
     if not trace.is_file():
         return cpu, "the producer wrote no trace"
     return cpu, None
@@ -190,13 +192,13 @@ def verify_trace(path: Path) -> tuple[str, str | None, str | None, float]:
     try:
         rep = check(path)
     except UnusableTrace as e:
-        return "UNUSABLE", None, " ".join(str(e).split())[:300], time.thread_time() - t0
+        return "UNUSABLE", None, clip(str(e), 300), time.thread_time() - t0
     dt = time.thread_time() - t0
     if rep.accepted:
         return "ACCEPTED", None, None, dt
     v = rep.violations[0]
     where = "header" if v.seq is None else f"seq {v.seq}"
-    return "REJECTED", v.invariant, f"{v.invariant} at {where}: {v.message}"[:300], dt
+    return "REJECTED", v.invariant, clip(f"{v.invariant} at {where}: {v.message}", 300), dt
 
 
 def blank_row(task: RunSpec) -> dict[str, Any]:
@@ -216,7 +218,7 @@ def execute(task: RunSpec) -> RunOutput:
     try:
         sc = parse(task.data, folder=task.folder)
     except ScenarioError as e:
-        row.update(outcome="invalid", error=" ".join(str(e).split())[:300])
+        row.update(outcome="invalid", error=clip(str(e), 300))
         return RunOutput(row, None)
     except Exception as e:  # a bug while reading the scenario: the campaign goes on
         row.update(outcome="crashed", error=_one_line(e))

@@ -86,6 +86,17 @@ def _sqrt_estimate(x: Fraction) -> float:
     return float(root)  # inf when even the root is beyond float64
 
 
+def _short_enough(need: float, worst: Fraction) -> float:
+    """The radius to suggest: ``need`` (the least float that is enough) in the fewest
+    significant digits that are still enough, no more than a relative 1e-9 above it."""
+    for digits in range(1, 18):
+        for rounding in (decimal.ROUND_FLOOR, decimal.ROUND_CEILING):
+            cand = float(decimal.Context(prec=digits, rounding=rounding).create_decimal(need))
+            if cand <= need * (1 + 1e-9) and exact(cand) ** 2 >= worst:
+                return cand
+    return need
+
+
 def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
     """The theorem needs the blocked next point inside Y(q*): every move within r.
 
@@ -101,7 +112,7 @@ def check_radius_covers_moves(lattice: Lattice, radius: float) -> None:
         need = _sqrt_estimate(worst)
         while need < math.inf and exact(need) ** 2 < worst:
             need = math.nextafter(need, math.inf)
-        least = (f"use at least {need!r}" if need < math.inf
+        least = (f"use at least {_short_enough(need, worst)!r}" if need < math.inf
                  else "no float64 radius is that large")
         raise StencilError(
             f"{radius!r} is less than one lattice move (the ball must hold the blocked "

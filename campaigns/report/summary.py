@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable, Sequence
 
 from graspcert.campaigns.report.plots import Plot
 from graspcert.campaigns.report.rows import CLAIMS, Run, Value, number, order, plural, show, stats
+from graspcert.campaigns.text import clip
 
 OUTCOMES = ("ok", "rejected", "crashed", "timeout")
 LIST_AT_MOST = 10  # lines of a list in summary.md before "and N more"
@@ -197,7 +198,7 @@ def _failures(failed: Sequence[Run]) -> list[str]:
     groups: dict[tuple[str, str], list[Run]] = {}
     for r in failed:
         why = (f"invariant {_code(r.invariant)}" if r.invariant
-               else (r.error[:100] if r.error else "no reason given"))
+               else (clip(r.error, 160) if r.error else "no reason given"))
         groups.setdefault((r.outcome, why), []).append(r)
     lines = []
     for (outcome, why), mine in list(groups.items())[:LIST_AT_MOST]:

@@ -83,6 +83,20 @@ def test_radius_must_cover_a_move() -> None:
         check_radius_covers_moves(lat, 0.14)
 
 
+def test_the_least_radius_is_named_in_its_short_form() -> None:
+    """The radius the message names is enough, within 1e-9 of the least one, and in the
+    fewest digits (issue 22): 0.1414213563, not 0.14142135623730953."""
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (11, 11), "full")
+    with pytest.raises(StencilError, match=r"use at least 0\.1414213563$"):
+        check_radius_covers_moves(lat, 0.14)
+    check_radius_covers_moves(lat, 0.1414213563)
+    with pytest.raises(StencilError):
+        check_radius_covers_moves(lat, 0.1414213562)
+    axis = Lattice((0.0,), (3.0,), (11,))  # a step of exactly 0.3: the message says 0.3
+    with pytest.raises(StencilError, match=r"use at least 0\.3$"):
+        check_radius_covers_moves(axis, 0.25)
+
+
 def test_least_radius_for_a_tiny_step_is_found_at_once() -> None:
     """A step whose square underflows float64: the least radius is still named (this
     used to walk up from 0 one subnormal at a time, for ever)."""
