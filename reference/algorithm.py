@@ -296,10 +296,12 @@ class Run:
 
 
 def header_fields(sc: Scenario) -> dict[str, Any]:
-    """What a run of ``sc`` writes into its trace header (:meth:`TraceWriter.header`)."""
+    """What a run of ``sc`` writes into its trace header (:meth:`TraceWriter.header`):
+    the run options are those the run uses (``sc.options``, which a caller may have
+    replaced without touching ``sc.spec``)."""
     return {
         "producer": {"name": PRODUCER, "version": __version__},
-        "scenario": sc.spec,
+        "scenario": {**sc.spec, "options": sc.options.as_dict()},
         "stencil": sc.stencil.tolist(),
         "q0": _pt(sc.q0),
         "targets": _pts(list(sc.targets)),
