@@ -40,7 +40,7 @@ ball = {{ center = [8.0, 2.0], radius = 1.0 }}
 radius = 1.0                  # the sensor ball, in joint units (at least one step)
 
 [start]
-q = [1.0, 5.0]                # joint values, snapped to the nearest lattice point
+q = [1.0, 5.0]                # joint values, each a lattice value (lower + k * step)
 
 [targets]                     # B_T: the configurations that grasp the object
 configurations = [[9.0, 5.0], [9.0, 6.0]]

@@ -108,3 +108,19 @@ def test_check_json_on_bad_input_is_one_object(tmp_path: Path,
     assert main(["check", str(tmp_path / "missing.toml"), "--json"]) == 2
     obj = json.loads(capsys.readouterr().out)
     assert obj["status"] == "BAD-INPUT" and obj["exit"] == 2 and "missing.toml" in obj["error"]
+
+
+def test_the_cspace_template_says_truly_what_a_start_must_be(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Its comment said values were "snapped to the nearest lattice point", which the
+    loader refuses to do (issue 22): a start must be a lattice value."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["new", "c.toml", "--robot", "cspace"]) == 0
+    text = Path("c.toml").read_text(encoding="utf-8")
+    assert "snapped" not in text and "each a lattice value (lower + k * step)" in text
+    Path("off.toml").write_text(text.replace("q = [1.0, 5.0]", "q = [1.05, 5.0]"), "utf-8")
+    capsys.readouterr()
+    assert main(["check", "off.toml"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "start.q" in err
