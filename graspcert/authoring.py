@@ -110,7 +110,7 @@ tolerance = 0.08
 ''',
 }
 
-HUGE_OBJECT_LATTICE = 10**7  # an object target searches the lattice for its grasps
+HUGE_OBJECT_LATTICE = 10**7  # a planar arm's object target scans the lattice for grasps
 
 
 def template(kind: str, name: str, file: str) -> str:
@@ -131,8 +131,9 @@ class Check:
 
 def check(sc: Scenario) -> Check:
     """The lattice, the stencil, B_T, the start; warnings for a target on the boundary
-    of X (the arm may not get round an obstacle there) and for an object target on a
-    huge lattice (finding B_T searches it)."""
+    of X (the arm may not get round an obstacle there) and for a planar arm's object
+    target on a huge lattice (finding B_T scans every point of it; a urdf arm's B_T
+    comes from a pruned walk of the joint prefixes instead, docs/scenarios.md)."""
     lat = sc.lattice
     out = Check()
     steps = ", ".join(f"{(hi - lo) / (n - 1):g}" for lo, hi, n in
@@ -178,10 +179,11 @@ def check(sc: Scenario) -> Check:
                             "limits if the arm must get round an obstacle there")
     if sc.q0 in sc.targets:
         out.warnings.append("the start is itself a target: the run grasps at once")
-    if "object" in sc.spec["targets"] and math.prod(lat.points) > HUGE_OBJECT_LATTICE:
+    if ("object" in sc.spec["targets"] and sc.spec["robot"]["kind"] == "planar-arm"
+            and math.prod(lat.points) > HUGE_OBJECT_LATTICE):
         out.warnings.append(f"an object target on a lattice of {math.prod(lat.points):,} "
-                            "points: finding B_T searches it, which can take a while; "
-                            "list configurations or use fewer points")
+                            "points: finding B_T scans every point of it, which can take a "
+                            "while; list configurations or use fewer points")
     return out
 
 

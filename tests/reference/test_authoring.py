@@ -124,3 +124,19 @@ def test_the_cspace_template_says_truly_what_a_start_must_be(
     assert main(["check", "off.toml"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "start.q" in err
+
+
+def test_the_huge_lattice_warning_is_true_of_the_robot_kind(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A planar arm's object target scans the lattice for grasps, and check warns of it
+    on a huge lattice; a urdf arm's B_T is a pruned walk, and check says nothing of a
+    search (issue 22: panda-shelf was warned of searching 268 million points)."""
+    from graspcert import authoring, load_scenario
+
+    monkeypatch.setattr(authoring, "HUGE_OBJECT_LATTICE", 100)  # both lattices are huge
+    planar = load_scenario("two-link-reach")
+    assert "object" in planar.spec["targets"]
+    assert any("scans every point" in w for w in authoring.check(planar).warnings)
+    urdf = load_scenario("panda-shelf")
+    assert "object" in urdf.spec["targets"]
+    assert not any("scan" in w or "search" in w for w in authoring.check(urdf).warnings)
