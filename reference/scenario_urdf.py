@@ -8,6 +8,7 @@ mesh and spatial machinery.  :func:`read_urdf_world` is the entry.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -93,7 +94,12 @@ def _urdf_source(rb: dict[str, Any], folder: Path | None) -> tuple[str, str, Mes
     try:
         return file_text(path), name, files_near(path.parent)
     except FileProblem as e:
-        raise ScenarioError(f"robot.urdf: {path}: {e}") from None
+        hint = ""
+        if not path.exists() and "/" not in name and not name.endswith(".urdf"):
+            near = difflib.get_close_matches(name, list(BUILTIN_ARMS), n=1)
+            hint = (f"; not a built-in arm either (built-ins: {', '.join(BUILTIN_ARMS)}"
+                    + (f"; did you mean {near[0]!r}?)" if near else ")"))
+        raise ScenarioError(f"robot.urdf: {path}: {e}{hint}") from None
 
 
 def _urdf_root(text: str, where: str) -> str:

@@ -90,3 +90,24 @@ configurations = [[1.0]]
     assert r.stderr == ("graspcert: error: s.toml: robot.urdf: arm.urdf: the <robot> element "
                         "has no name attribute\n")
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize(("name", "hint"), [
+    ("ur-5", "not a built-in arm either (built-ins: ur5, panda; did you mean 'ur5'?)"),
+    ("pandas", "did you mean 'panda'?"),
+    ("kuka", "not a built-in arm either (built-ins: ur5, panda)"),
+    ("arm.urdf", None),  # a file name: no built-in to suggest
+])
+def test_a_missing_urdf_that_looks_like_a_built_in_names_them(
+        tmp_path: Path, name: str, hint: str | None) -> None:
+    """``urdf = "ur-5"`` (issue 22): the message names the built-in arms."""
+    from graspcert.reference.scenario import ScenarioError, parse
+
+    data = {"name": "u", "space": {"points": [3] * 6}, "robot": {"kind": "urdf", "urdf": name},
+            "sensor": {"radius": 0.3}, "start": {"q": [0.0] * 6},
+            "targets": {"configurations": [[0.0] * 6]}}
+    with pytest.raises(ScenarioError) as e:
+        parse(data, folder=tmp_path)
+    msg = str(e.value)
+    assert msg.startswith("robot.urdf: ") and "cannot read the file" in msg
+    assert (hint in msg) if hint is not None else ("built-in" not in msg)
