@@ -55,6 +55,7 @@ from graspcert.reference.scenario_targets import (
     subsample,
 )
 from graspcert.reference.sensor import StencilError, World, ball_stencil, check_radius_covers_moves
+from graspcert.reference.world import Ball, Box, Circle, CSpaceWorld, PlanarArmWorld, Polygon
 from graspcert.traces.files import FileProblem, file_text
 
 if TYPE_CHECKING:  # a URDF arm's modules are imported only for a urdf scenario
@@ -193,7 +194,7 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
         head = f"{what} {list(q_vals)} is forbidden"
         arm = as_spatial(world)
         if arm is None:
-            raise ScenarioError(head)
+            raise ScenarioError(head + _held_by(world, q0))
         own = [list(p) for p in data["robot"].get("allowed_pairs", [])]  # as written
         raise StartForbidden(head, arm.meetings(q0), own)
     on_stage("forming B_T")
@@ -223,6 +224,43 @@ def parse(data: dict[str, Any], *, folder: str | Path | None = None,
     }
     return Scenario(name, spec, lattice, world, radius, stencil, q0, tuple(targets), options,
                     robot, state)
+
+
+def _held_by(world: World, q0: Point, most: int = 200) -> str:
+    """What makes a forbidden start of a cspace or planar-arm world forbidden, for its
+    message: the first obstacle that holds it (each tested alone, up to ``most`` of
+    them), or the arm meeting itself."""
+    alone: list[World]
+    if isinstance(world, CSpaceWorld):
+        shapes: list[Any] = [*world.boxes, *world.balls]
+        alone = [dataclasses.replace(world, boxes=(s,) if isinstance(s, Box) else (),
+                                     balls=(s,) if isinstance(s, Ball) else ())
+                 for s in shapes[:most]]
+    elif isinstance(world, PlanarArmWorld):
+        shapes = [*world.circles, *world.polygons]
+        alone = [dataclasses.replace(
+            world, circles=(s,) if isinstance(s, Circle) else (),
+            polygons=(s,) if isinstance(s, Polygon) else (), self_collision=False)
+            for s in shapes[:most]]
+    else:
+        return ""
+    pt = np.array([q0], dtype=np.int64)
+    for shape, one in zip(shapes, alone, strict=False):
+        if bool(one.forbidden(pt)[0]):
+            return f": inside the obstacle {_shape_words(shape)}"
+    if isinstance(world, PlanarArmWorld) and world.self_collision:
+        return ": the arm meets itself there (robot.self_collision)"
+    return f" (by one of its {len(shapes):,} obstacles)" if len(shapes) > most else ""
+
+
+def _shape_words(s: Any) -> str:
+    if isinstance(s, Box):
+        return f"box = {{ lower = {list(s.lower)}, upper = {list(s.upper)} }}"
+    if isinstance(s, Ball):
+        return f"ball = {{ center = {list(s.center)}, radius = {s.radius!r} }}"
+    if isinstance(s, Circle):
+        return f"circle = {{ center = {list(s.center)}, radius = {s.radius!r} }}"
+    return f"polygon = {[list(v) for v in s.vertices]}"
 
 
 def _read_start(data: dict[str, Any], lattice: Lattice, robot: UrdfRobot | None

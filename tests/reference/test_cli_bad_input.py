@@ -204,3 +204,31 @@ def test_an_empty_name_is_called_empty(tmp_path: Path) -> None:
     (tmp_path / "s.toml").write_text('name = ""\n' + "\n".join(lines) + "\n")
     line = one_line_2(cli("run", str(tmp_path / "s.toml")), "name: is empty")
     assert "missing" not in line
+
+
+@pytest.mark.parametrize(("robot", "obstacle", "q", "named"), [
+    ({"kind": "cspace"}, {"ball": {"center": [0.5, 0.5], "radius": 0.2}}, [0.5, 0.5],
+     "inside the obstacle ball = { center = [0.5, 0.5], radius = 0.2 }"),
+    ({"kind": "cspace"}, {"box": {"lower": [0.4, 0.0], "upper": [0.5, 0.8]}}, [0.4, 0.0],
+     "inside the obstacle box = { lower = [0.4, 0.0], upper = [0.5, 0.8] }"),
+    ({"kind": "planar-arm", "links": [1.0, 1.0]},
+     {"circle": {"center": [1.5, 0.0], "radius": 0.2}}, [0.0, 0.0],
+     "inside the obstacle circle = { center = [1.5, 0.0], radius = 0.2 }"),
+])
+def test_a_forbidden_start_names_its_obstacle(robot: dict[str, object],
+                                              obstacle: dict[str, object], q: list[float],
+                                              named: str) -> None:
+    """For every robot kind the refusal says what holds the start (issue 22; a urdf arm
+    names the link pairs that meet, tests/reference/test_spatial_scenarios.py)."""
+    from graspcert.reference.scenario import ScenarioError, parse
+
+    far = ({"ball": {"center": [0.9, 0.9], "radius": 0.05}} if robot["kind"] == "cspace"
+           else {"circle": {"center": [-1.5, 0.0], "radius": 0.1}})
+    data = {"name": "t", "space": {"lower": [0.0, 0.0] if robot["kind"] == "cspace"
+                                   else [-1.0, -1.0], "upper": [1.0, 1.0],
+                                   "points": [11, 11] if robot["kind"] == "cspace" else [21, 21]},
+            "robot": robot, "obstacles": [far, obstacle], "sensor": {"radius": 0.15},
+            "start": {"q": q}, "targets": {"configurations": [[1.0, 1.0]]}}
+    with pytest.raises(ScenarioError) as e:
+        parse(data)
+    assert str(e.value) == f"start.q: the start configuration {q} is forbidden: {named}"
