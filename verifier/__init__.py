@@ -26,6 +26,7 @@ import os
 import stat
 import zlib
 from collections.abc import Iterable, Iterator
+from typing import IO
 
 from graspcert.verifier.checker import Checker
 from graspcert.verifier.kernel import INVARIANTS
@@ -70,6 +71,10 @@ def check(path: str | os.PathLike[str], *, world: bool = True) -> Report:
             raise UnusableTrace(f"{p}: cannot read the file ({e.strerror or 'error'})") from None
         stream: Iterable[bytes] = f
         if magic == GZIP_MAGIC:
+            why = _gzip_damage(f)
+            if why is not None:
+                raise UnusableTrace(f"{p}: {why}")
+            f.seek(0)
             stream = gzip.GzipFile(fileobj=f, mode="rb")
         with cycles_paused():
             checker = Checker(world=world)
@@ -94,6 +99,26 @@ def cycles_paused() -> Iterator[None]:
     finally:
         if was:
             gc.enable()
+
+
+def _gzip_damage(f: IO[bytes]) -> str | None:
+    """Why a gzip file cannot be read as a trace, or None.  A damaged byte garbles
+    every line after it, which the checks would list one by one, but gzip itself tells
+    only at its end (the CRC) or when the deflate stream breaks: so the whole stream is
+    decompressed first.  A file cut short is None here: it is read as far as it goes,
+    and the trace then lacks its end record."""
+    try:
+        with gzip.GzipFile(fileobj=f, mode="rb") as z:
+            while z.read(1 << 20):
+                pass
+    except EOFError:
+        return None
+    except (gzip.BadGzipFile, zlib.error) as e:
+        return (f"corrupt gzip data ({e}): a damaged byte garbles every line after it, so "
+                "no part of the trace can be trusted")
+    except OSError as e:
+        return f"cannot read the file ({e.strerror or 'error'})"
+    return None
 
 
 def _not_regular(p: str) -> str | None:

@@ -167,6 +167,22 @@ def test_gzip_cut_short_is_rejected(good: list[dict[str, object]], tmp_path: Pat
         assert len(res.stderr.splitlines()) == 1
 
 
+@pytest.mark.parametrize("where", [0.3, 0.5, 0.7, 0.9])
+def test_a_damaged_byte_in_gzip_is_one_line(tmp_path: Path, where: float) -> None:
+    """A flipped byte inside the deflate data garbles every later line; gzip tells only
+    at its CRC, so the verifier decompresses first and says it once (issue 22: it was
+    one violation per garbled line, 30 on this trace)."""
+    text = (Path(__file__).resolve().parents[2] / "traces" / "examples" /
+            "four-joint-maze.jsonl").read_bytes()
+    data = bytearray(gzip.compress(text, mtime=0))
+    data[int(len(data) * where)] ^= 0x40
+    p = _write(tmp_path, "t.jsonl.gz", bytes(data))
+    res = verify_cli(str(p))
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert len(res.stderr.splitlines()) == 1 and "corrupt gzip data" in res.stderr
+    assert "Traceback" not in res.stderr
+
+
 def test_header_only_is_truncated(good: list[dict[str, object]], tmp_path: Path) -> None:
     p = _write(tmp_path, "h.jsonl", lines(good)[0] + "\n")
     res = verify_cli(str(p))
