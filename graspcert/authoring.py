@@ -179,12 +179,75 @@ def check(sc: Scenario) -> Check:
                             "limits if the arm must get round an obstacle there")
     if sc.q0 in sc.targets:
         out.warnings.append("the start is itself a target: the run grasps at once")
+    out.warnings += unit_warnings(sc)
     if ("object" in sc.spec["targets"] and sc.spec["robot"]["kind"] == "planar-arm"
             and math.prod(lat.points) > HUGE_OBJECT_LATTICE):
         out.warnings.append(f"an object target on a lattice of {math.prod(lat.points):,} "
                             "points: finding B_T scans every point of it, which can take a "
                             "while; list configurations or use fewer points")
     return out
+
+
+def unit_warnings(sc: Scenario) -> list[str]:
+    """Warnings where a unit is probably wrong (none is a refusal): planar-arm joint
+    limits beyond ±2π (degrees for radians?); a sensor ball of more offsets than X has
+    points; an obstacle the planar arm can never reach, or a box that misses X."""
+    lat, spec, out = sc.lattice, sc.spec, []
+    kind = spec["robot"]["kind"]
+    if kind == "planar-arm":
+        wide = [(i, lo, hi) for i, (lo, hi) in enumerate(zip(lat.lower, lat.upper, strict=True))
+                if lo < -2 * math.pi - 1e-9 or hi > 2 * math.pi + 1e-9]
+        if wide:
+            i, lo, hi = wide[0]
+            out.append(f"joint {i} spans [{lo:g}, {hi:g}], beyond ±2π: planar-arm joint "
+                       "limits are radians (were these degrees?)")
+    if len(sc.stencil) > math.prod(lat.points):
+        out.append(f"the sensor ball holds {len(sc.stencil):,} offsets, more than the "
+                   f"{math.prod(lat.points):,} points of X: every reading covers all of X "
+                   "(is sensor.radius in joint units?)")
+    far = _out_of_reach(spec, lat)
+    if far is not None:
+        out.append(far)
+    return out
+
+
+def _out_of_reach(spec: dict[str, Any], lat: Any) -> str | None:
+    """The first obstacle no configuration can meet, in words, or None."""
+    obstacles = spec.get("obstacles", [])
+    if spec["robot"]["kind"] == "cspace":
+        for i, ob in enumerate(obstacles):
+            box = ob.get("box")
+            if box is not None and any(u < lo or v > hi for u, v, lo, hi in zip(
+                    box["upper"], box["lower"], lat.lower, lat.upper, strict=True)):
+                return (f"obstacle {i} (a box) lies outside X: no configuration meets it "
+                        "(are its numbers in joint units?)")
+        return None
+    if spec["robot"]["kind"] != "planar-arm":
+        return None
+    reach = sum(spec["robot"]["links"])
+    bx, by = spec["robot"].get("base", [0.0, 0.0])
+    for i, ob in enumerate(obstacles):
+        if "circle" in ob:
+            (cx, cy), r = ob["circle"]["center"], ob["circle"]["radius"]
+            gap = math.hypot(cx - bx, cy - by) - r
+        else:
+            pts = [(x - bx, y - by) for x, y in ob["polygon"]]
+            gap = min(_to_segment(a, b) for a, b in zip(pts, pts[1:] + pts[:1], strict=True))
+        if gap > reach * (1 + 1e-9):
+            return (f"obstacle {i} lies {gap:g} from the base, beyond the arm's reach of "
+                    f"{reach:g}: no configuration meets it (a unit mix-up, such as "
+                    "millimetres in a metres world?)")
+    return None
+
+
+def _to_segment(a: tuple[float, float], b: tuple[float, float]) -> float:
+    """The distance from the origin to the segment ab, in floats: for a warning only.
+    (A polygon holding the base, its edges all out of reach, would hold every
+    configuration, and the start would have been refused.)"""
+    (ax, ay), (bx, by) = a, b
+    dx, dy = bx - ax, by - ay
+    t = 0.0 if dx == dy == 0 else max(0.0, min(1.0, -(ax * dx + ay * dy) / (dx * dx + dy * dy)))
+    return math.hypot(ax + t * dx, ay + t * dy)
 
 
 def toml_pairs(pairs: list[list[str]]) -> str:

@@ -140,3 +140,53 @@ def test_the_huge_lattice_warning_is_true_of_the_robot_kind(
     urdf = load_scenario("panda-shelf")
     assert "object" in urdf.spec["targets"]
     assert not any("scan" in w or "search" in w for w in authoring.check(urdf).warnings)
+
+
+def _planar(**over: object) -> dict[str, object]:
+    data: dict[str, object] = {
+        "name": "w", "space": {"lower": [-3.0, -3.0], "upper": [3.0, 3.0], "points": [61, 61]},
+        "robot": {"kind": "planar-arm", "links": [1.0, 1.0]},
+        "obstacles": [{"circle": {"center": [1.5, 1.5], "radius": 0.2}}],
+        "sensor": {"radius": 0.15}, "start": {"q": [0.0, 0.0]},
+        "targets": {"configurations": [[1.0, 1.0]]}}
+    data.update(over)
+    return data
+
+
+@pytest.mark.parametrize(("data", "warned"), [
+    (_planar(space={"lower": [-180.0, -180.0], "upper": [180.0, 180.0], "points": [7, 7]},
+             sensor={"radius": 61.0}, targets={"configurations": [[60.0, 60.0]]}),
+     "joint 0 spans [-180, 180], beyond ±2π"),
+    (_planar(obstacles=[{"circle": {"center": [1000.0, 0.0], "radius": 1.0}}]),
+     "obstacle 0 lies 999 from the base, beyond the arm's reach of 2"),
+    (_planar(obstacles=[{"polygon": [[500.0, 0.0], [510.0, 0.0], [505.0, 8.0]]}]),
+     "obstacle 0 lies 500 from the base, beyond the arm's reach of 2"),
+    ({"name": "c", "space": {"lower": [0.0, 0.0], "upper": [2.0, 2.0], "points": [3, 3]},
+      "robot": {"kind": "cspace"}, "sensor": {"radius": 10.0}, "start": {"q": [0.0, 0.0]},
+      "obstacles": [{"box": {"lower": [5.0, 5.0], "upper": [6.0, 6.0]}}],
+      "targets": {"configurations": [[2.0, 2.0]]}},
+     "the sensor ball holds 25 offsets, more than the 9 points of X"),
+    ({"name": "c", "space": {"lower": [0.0, 0.0], "upper": [2.0, 2.0], "points": [3, 3]},
+      "robot": {"kind": "cspace"}, "sensor": {"radius": 1.0}, "start": {"q": [0.0, 0.0]},
+      "obstacles": [{"box": {"lower": [5.0, 5.0], "upper": [6.0, 6.0]}}],
+      "targets": {"configurations": [[2.0, 2.0]]}},
+     "obstacle 0 (a box) lies outside X"),
+])
+def test_check_warns_where_a_unit_is_probably_wrong(data: dict[str, object],
+                                                    warned: str) -> None:
+    """Issue 22: degrees for radians, a ball larger than X, an obstacle out of reach."""
+    from graspcert.authoring import check
+    from graspcert.reference.scenario import parse
+
+    warnings = check(parse(data)).warnings
+    assert any(warned in w for w in warnings), warnings
+
+
+@pytest.mark.parametrize("name", [n for n in scenarios.names()
+                                  if n not in ("panda-shelf", "panda-vendor-shelf",
+                                               "ur5-vendor-wall")])
+def test_no_built_in_is_warned_of_a_unit(name: str) -> None:
+    from graspcert import load_scenario
+    from graspcert.authoring import unit_warnings
+
+    assert unit_warnings(load_scenario(name)) == []
