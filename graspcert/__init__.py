@@ -14,8 +14,9 @@ the command line ``graspcert.cli``.  The small Python API::
     from graspcert import verifier
     report = verifier.check("detour.jsonl")
 
-The API is loaded on first use, so that importing ``graspcert.verifier`` (the
-trusted checker) loads no producer code.
+``__all__`` lists the public names; docs/api.md documents them, with examples that
+``tests/test_api_doc.py`` runs.  The API is loaded on first use, so that importing
+``graspcert.verifier`` (the trusted checker) loads no producer code.
 """
 
 from __future__ import annotations
@@ -24,23 +25,31 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from graspcert.api import (
+        Counts,
+        Options,
         RunResult,
         Scenario,
         ScenarioError,
+        edit_scenario,
         load_scenario,
         read_trace,
         run,
+        scenario_from_dict,
     )
     from graspcert.reference import __version__
 
 __all__ = [
+    "Counts",
+    "Options",
     "RunResult",
     "Scenario",
     "ScenarioError",
     "__version__",
+    "edit_scenario",
     "load_scenario",
     "read_trace",
     "run",
+    "scenario_from_dict",
 ]
 
 

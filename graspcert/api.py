@@ -1,32 +1,66 @@
-"""The small Python API of graspcert (re-exported by the package, lazily)::
+"""The small Python API of graspcert (re-exported by the package, lazily); docs/api.md
+documents it with examples that a test runs::
 
     import graspcert
     sc = graspcert.load_scenario("two-link-detour")   # a built-in name or a path
+    sc = sc.with_options(planner="astar")             # the run options
+    sc = graspcert.edit_scenario(sc, {"sensor.radius": 0.3})
     result = graspcert.run(sc, "detour.jsonl")        # writes the proof trace
+    result.trajectory                                  # lattice points, q0 first
     for record in graspcert.read_trace("detour.jsonl"):
         print(record["type"])
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import copy
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from graspcert import scenarios
-from graspcert.reference.algorithm import Run, RunResult
+from graspcert.reference.algorithm import Counts, Run, RunResult
 from graspcert.reference.algorithm import run as _run
-from graspcert.reference.scenario import Scenario, ScenarioError
+from graspcert.reference.scenario import Options, Scenario, ScenarioError
 from graspcert.reference.scenario import load as _load
+from graspcert.reference.scenario import parse as _parse
 from graspcert.traces.io import Observer, TraceWriter, read_trace
 
 __all__ = [
+    "Counts",
+    "Options",
     "RunResult",
     "Scenario",
     "ScenarioError",
+    "edit_scenario",
     "load_scenario",
     "read_trace",
     "run",
+    "scenario_from_dict",
 ]
+
+
+def scenario_from_dict(data: Mapping[str, Any], folder: str | Path | None = None) -> Scenario:
+    """A scenario from a mapping with the keys of a scenario file (docs/scenarios.md),
+    checked as a file is; ``folder`` is where a relative URDF path is looked for."""
+    return _parse(copy.deepcopy(dict(data)), folder=folder)
+
+
+def edit_scenario(scenario: Scenario, changes: Mapping[str, Any]) -> Scenario:
+    """The scenario with dotted keys set (``{"sensor.radius": 0.3, "options.planner":
+    "astar"}``, as a campaign's grid sets them), checked again from the start: the
+    result is what a file with those values would load as."""
+    data = copy.deepcopy(scenario.spec)
+    for key, value in changes.items():
+        *tables, last = key.split(".")
+        t = data
+        for i, part in enumerate(tables):
+            nxt = t.setdefault(part, {})
+            if not isinstance(nxt, dict):
+                raise ScenarioError(f"{key}: {'.'.join(tables[:i + 1])} is not a table")
+            t = nxt
+        t[last] = copy.deepcopy(value)
+    return _parse(data)
 
 
 def load_scenario(name_or_path: str | Path,

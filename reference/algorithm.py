@@ -70,7 +70,7 @@ from typing import Any
 import numpy as np
 
 from graspcert.reference import __version__
-from graspcert.reference.lattice import IntArray, Point
+from graspcert.reference.lattice import IntArray, Lattice, Point, exact, nearest_float
 from graspcert.reference.planner import (
     AdaptivePlanner,
     AStarPlanner,
@@ -112,12 +112,27 @@ class Counts:
 
 @dataclass(frozen=True)
 class RunResult:
+    """What a run did: its claim, its counts, and the robot's trajectory."""
+
     claim: str  # "grasped" or "cannot-grasp"
     grasp: Point | None
     counts: Counts
     known_forbidden: int
     targets_left: int
     events: int
+    trajectory: tuple[Point, ...] = ()  # q0, then every lattice point moved into, in order
+    lattice: Lattice | None = field(default=None, repr=False, compare=False)
+
+    def joint_values(self) -> list[tuple[float, ...]]:
+        """The trajectory as joint values: each ``lower + k * step`` exactly, then the
+        nearest float64 (the lattice's decimals, docs/model.md)."""
+        if self.lattice is None:
+            return []
+        lows = [exact(x) for x in self.lattice.lower]
+        steps = self.lattice.steps
+        return [tuple(nearest_float(lo + k * st) for lo, k, st in zip(lows, p, steps,
+                                                                        strict=True))
+                for p in self.trajectory]
 
 
 @dataclass
@@ -133,6 +148,7 @@ class Run:
     known: set[int] = field(default_factory=set)  # flat indices of known forbidden points
     learned: set[int] = field(default_factory=set)  # everything ever sensed forbidden
     counts: Counts = field(default_factory=Counts)
+    trajectory: list[Point] = field(default_factory=list)  # q0, then every move
 
     def __post_init__(self) -> None:
         sc = self.scenario
@@ -141,6 +157,7 @@ class Run:
         if self.planner is None:
             self.planner = make_planner(sc.options.planner, sc.lattice)
         self.position = sc.q0
+        self.trajectory = [sc.q0]
         self.targets = list(sc.targets)
 
     # ------------------------------------------------------------------ the Algorithm
@@ -261,6 +278,7 @@ class Run:
     def _moved(self, moved: list[Point]) -> None:
         if moved:
             self.position = moved[-1]
+            self.trajectory.extend(moved)
             self.counts.moves += len(moved)
             self.trace.emit("moves", points=_pts(moved))
 
@@ -292,7 +310,7 @@ class Run:
         self.trace.emit("end", claim=claim, grasp=None if grasp is None else _pt(grasp),
                         totals=totals)
         return RunResult(claim, grasp, self.counts, len(self.learned), len(self.targets),
-                         self.trace.seq)
+                         self.trace.seq, tuple(self.trajectory), self.lattice)
 
 
 def header_fields(sc: Scenario) -> dict[str, Any]:
