@@ -26,7 +26,13 @@ from pathlib import Path
 from typing import Any
 
 from graspcert import scenarios
-from graspcert.reference.scenario_fields import ARM_KEYS, SCENARIO_KEYS, TABLE_KEYS, URDF_KEYS
+from graspcert.reference.scenario_fields import (
+    ARM_KEYS,
+    SCENARIO_KEYS,
+    TABLE_KEYS,
+    URDF_KEYS,
+    set_dotted,
+)
 from graspcert.traces.files import FileProblem, file_text
 
 DEFAULT_TIMEOUT = 300.0  # seconds of wall time per run
@@ -319,15 +325,10 @@ def apply_grid(data: Mapping[str, Any], values: Mapping[str, Any]) -> dict[str, 
     """A copy of a scenario mapping with each dotted key set to its value."""
     out = copy.deepcopy(dict(data))
     for key, v in values.items():
-        *tables, last = key.split(".")
-        t = out
-        for i, part in enumerate(tables):
-            nxt = t.setdefault(part, {})
-            if not isinstance(nxt, dict):
-                raise _err(f"grid.{key}", f"{'.'.join(tables[:i + 1])} is not a table in "
-                           f"scenario {out.get('name', '?')!r}")
-            t = nxt
-        t[last] = copy.deepcopy(v)
+        bad = set_dotted(out, key, v)
+        if bad is not None:
+            raise _err(f"grid.{key}", f"{bad} is not a table in scenario "
+                       f"{out.get('name', '?')!r}")
     return out
 
 

@@ -24,6 +24,7 @@ from graspcert.reference.algorithm import run as _run
 from graspcert.reference.scenario import Options, Scenario, ScenarioError
 from graspcert.reference.scenario import load as _load
 from graspcert.reference.scenario import parse as _parse
+from graspcert.reference.scenario_fields import set_dotted
 from graspcert.traces.io import Observer, TraceWriter, read_trace
 
 __all__ = [
@@ -52,14 +53,9 @@ def edit_scenario(scenario: Scenario, changes: Mapping[str, Any]) -> Scenario:
     result is what a file with those values would load as."""
     data = copy.deepcopy(scenario.spec)
     for key, value in changes.items():
-        *tables, last = key.split(".")
-        t = data
-        for i, part in enumerate(tables):
-            nxt = t.setdefault(part, {})
-            if not isinstance(nxt, dict):
-                raise ScenarioError(f"{key}: {'.'.join(tables[:i + 1])} is not a table")
-            t = nxt
-        t[last] = copy.deepcopy(value)
+        bad = set_dotted(data, key, value)
+        if bad is not None:
+            raise ScenarioError(f"{key}: {bad} is not a table")
     return _parse(data)
 
 

@@ -8,6 +8,7 @@ knowing"; docs/model.md, "Numbers are bounded").
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from typing import Any
@@ -44,6 +45,21 @@ def quiet(stage: str) -> None:
 
 class ScenarioError(ValueError):
     """A scenario that cannot be run; the message names the key."""
+
+
+def set_dotted(data: dict[str, Any], key: str, value: Any) -> str | None:
+    """Set the dotted ``key`` (``"sensor.radius"``) of a scenario mapping to a copy of
+    ``value``, making the tables on the way; returns None, or the dotted name of a key
+    on the way that holds something other than a table (then nothing is set)."""
+    *tables, last = key.split(".")
+    t = data
+    for i, part in enumerate(tables):
+        nxt = t.setdefault(part, {})
+        if not isinstance(nxt, dict):
+            return ".".join(tables[:i + 1])
+        t = nxt
+    t[last] = copy.deepcopy(value)
+    return None
 
 
 def check_choice(key: str, value: object, choices: tuple[str, ...]) -> str:

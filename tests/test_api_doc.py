@@ -45,3 +45,11 @@ def test_the_trajectory_is_q0_and_the_traces_moves(tmp_path: Path, name: str) ->
     for p, v in zip(result.trajectory[::17], values[::17], strict=True):
         assert v == tuple(float(exact(a) + k * s)
                           for a, k, s in zip(lo, p, steps, strict=True))
+
+
+def test_edit_scenario_refuses_a_key_through_a_value() -> None:
+    sc = graspcert.load_scenario("sealed-start")
+    with pytest.raises(graspcert.ScenarioError, match=r"^name\.x: name is not a table$"):
+        graspcert.edit_scenario(sc, {"name.x": 1})
+    assert graspcert.edit_scenario(sc, {"options.memory": "per-call"}).options.memory == \
+        "per-call"
