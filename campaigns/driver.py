@@ -201,12 +201,11 @@ def _worker_start() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _say_stopping(prog: Progress) -> bool:
+def _say_stopping(prog: Progress) -> None:
     """Say at once that an interrupted campaign is stopping, and what it keeps."""
     prog.close()
     print(f"graspcert: stopping (interrupted): the {prog.done} runs finished are kept, the "
           "runs in flight are stopped", file=prog.stream, flush=True)
-    return True
 
 
 def _stop_now(pool: cf.ProcessPoolExecutor) -> None:
@@ -366,12 +365,15 @@ def run(spec: Spec, out: Path, *, jobs: int | None = None, dask: str | None = No
                     for task, res in _completions_local(pool, todo, 2 * jobs):
                         record(task, res)
                 except KeyboardInterrupt:
-                    interrupted = _say_stopping(prog)
+                    _say_stopping(prog)
+                    interrupted = True
                     _stop_now(pool)
                     raise
                 pool.shutdown(wait=True)
         except KeyboardInterrupt:
-            interrupted = interrupted or _say_stopping(prog)
+            if not interrupted:  # the Dask path, or before the pool
+                _say_stopping(prog)
+            interrupted = True
         finally:
             if client is not None:
                 client.close()

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from graspcert.reference.lattice import Lattice
 from graspcert.reference.scenario import Scenario, StartForbidden
 
 TEMPLATES: dict[str, str] = {
@@ -211,14 +212,14 @@ def unit_warnings(sc: Scenario) -> list[str]:
     return out
 
 
-def _out_of_reach(spec: dict[str, Any], lat: Any) -> str | None:
+def _out_of_reach(spec: dict[str, Any], lat: Lattice) -> str | None:
     """The first obstacle no configuration can meet, in words, or None."""
     obstacles = spec.get("obstacles", [])
     if spec["robot"]["kind"] == "cspace":
         for i, ob in enumerate(obstacles):
             box = ob.get("box")
-            if box is not None and any(u < lo or v > hi for u, v, lo, hi in zip(
-                    box["upper"], box["lower"], lat.lower, lat.upper, strict=True)):
+            if box is not None and any(top < lo or bottom > hi for bottom, top, lo, hi in zip(
+                    box["lower"], box["upper"], lat.lower, lat.upper, strict=True)):
                 return (f"obstacle {i} (a box) lies outside X: no configuration meets it "
                         "(are its numbers in joint units?)")
         return None
