@@ -11,8 +11,9 @@ the arm's collision primitives into Rerun archetypes.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -92,6 +93,33 @@ def target_classes() -> rr.AnnotationContext:
                                  for i, label, color in S.TARGET_CLASSES])
 
 
+RECENT_LINES = 14  # the event panel shows this many log lines, the cursor's first
+
+
+class Recent:
+    """The last lines of the event log up to the time cursor (``events_recent``).
+
+    Rerun's text log view lists every line, those after the cursor too; this text
+    document, logged anew after each record, holds only the lines up to that record,
+    newest first (the panel's top line is the cursor's event), so the panel never shows
+    the future.  Event numbers are printed in full.
+    """
+
+    def __init__(self, keep: int = RECENT_LINES) -> None:
+        self.lines: deque[str] = deque(maxlen=keep)
+        self.pending: list[tuple[str, str]] = []  # (level, text) of the record being drawn
+
+    def flush(self, rec: rr.RecordingStream, seq: int) -> None:
+        """Tag the record's lines with its event number and log the panel's text."""
+        if not self.pending:
+            return
+        for level, text in self.pending:
+            self.lines.append(f"#{seq:<4} {'WARN ' if level == 'WARN' else '     '}{text}")
+        self.pending.clear()
+        rec.log("events_recent", rr.TextDocument("\n".join(reversed(self.lines)),
+                                                  media_type=rr.MediaType.TEXT))
+
+
 @dataclass(frozen=True)
 class Frame:
     """What a trace's picture is drawn with, fixed at its header (see the module doc)."""
@@ -101,6 +129,7 @@ class Frame:
     labels: Sequence[str]  # one axis label per joint
     truth: GroundTruth | None
     scene: Scene | None
+    recent: Recent = field(default_factory=Recent)
 
     @property
     def n(self) -> int:
@@ -113,10 +142,15 @@ class Frame:
         self.rec.set_time(MOVE, sequence=move)
 
     def text(self, text: str, level: str = "INFO") -> None:
+        """A line of the event log (``events``), and of the panel up to the cursor."""
         self.rec.log("events", rr.TextLog(text, level=level))
+        self.recent.pending.append((level, text))
 
-    def scalar(self, key: str, value: float) -> None:
-        self.rec.log(f"stats/{key}", rr.Scalars(value))
+    def counts(self, values: dict[str, int]) -> None:
+        """Every count at the current event, changed or not: each curve reaches the time
+        cursor, so a plot ending there shows the value at the cursor."""
+        for key, value in values.items():
+            self.rec.log(f"stats/{key}", rr.Scalars(value))
 
     # ------------------------------------------------------------------ configuration space
 

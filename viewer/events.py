@@ -90,7 +90,6 @@ class Events:
             f.rec.log("workspace/target_arm", rr.LineStrips2D(
                 [ws(poses[0])], colors=S.ARM_TARGET, radii=0.025, draw_order=15.0))
         f.poses("workspace/target_arm", [q_t], S.TARGET_ARM_3D)
-        f.scalar("n_bt", self.run.n_bt)
         f.text(f"select: q^T := B_T[{short(r.get('index'))}] = {fmt(q_t)}, "
                f"N_BT = {self.run.n_bt} "
                "(the Algorithm, STEP 1)")
@@ -134,7 +133,6 @@ class Events:
                  radius=S.R_PATH_CHANGE_3D / S.SCALE_3D if f.proj.is3d
                  else S.R_PATH_CHANGE,
                  labels=[f"q^n at {fmt(c)}" for c in run.centres])
-        f.scalar("known_q", len(run.known))
         f.text(f"sense at q^n = {fmt(at)}: |Q(q^n)| = {len(new)}, |known Q| = "
                f"{len(run.known)} (Algorithm 1 STEP 1)")
 
@@ -165,7 +163,6 @@ class Events:
         self.run.prune(removed, n_bt)
         if removed:
             self.log_targets()
-        self.f.scalar("n_bt", self.run.n_bt)
         what = ", ".join(fmt(t) for t in removed[:6]) + (" …" if len(removed) > 6 else "")
         self.f.text(f"Procedure1: {len(removed)} targets pruned"
                     f"{': ' + what if removed else ''}; "
@@ -212,14 +209,12 @@ class Events:
             f.text(f"PI: plan {k}, q^T = {b} unreachable from {a}: a closed set of "
                    f"{len(pts)} points holding the {short(cert.get('contains'))} "
                    "(Algorithm 1 STEP 3, result 2)", level="WARN")
-        f.scalar("plans", self.run.plans)
 
     def procedure2(self, r: Record) -> None:
         """Algorithm 1 STEP 3 result 2: Procedure2 drops q^T, proved unreachable."""
         t, n_bt = self._pt(r["removed"], "removed"), self._n_bt(r)
         self.run.drop(t, n_bt)
         self.log_targets()
-        self.f.scalar("n_bt", self.run.n_bt)
         self.f.text(f"Procedure2: q^T = {fmt(t)} dropped; N_BT = {self.run.n_bt}")
 
     def moves(self, r: Record) -> None:
@@ -247,7 +242,6 @@ class Events:
         if f.scene is not None:
             f.rec.log("workspace/tool_trail", rr.LineStrips3D(
                 [np.concatenate(self.tool_trail)], colors=S.TIP_TRAIL, radii=S.R_TOOL_TRAIL))
-        f.scalar("moves", run.moves)
         f.text(f"moves: {len(pts)} along the path to {fmt(pts[-1])} "
                f"(Algorithm 1 STEP 4; {run.moves} moves in all)")
 
@@ -325,7 +319,6 @@ class Events:
             f.rec.log("cspace/blocked", rr.Arrows2D(origins=origins, vectors=vectors,
                                                     colors=S.BLOCKED, radii=0.12,
                                                     draw_order=S.D_BLOCKED))
-        f.scalar("path_changes", run.path_changes)
         # each ghost its own entity, logged once: the rows grow with the stops, not their square
         f.poses(f"workspace/ghosts/{run.path_changes:04d}", [at], S.GHOST_3D,
                 labels=[f"q^n at {fmt(at)}"])

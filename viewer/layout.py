@@ -10,6 +10,7 @@ at the time cursor.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Literal
 
 import numpy as np
@@ -17,18 +18,27 @@ import rerun.blueprint as rrb
 import rerun.blueprint.encodings as rrbe
 
 from graspcert.viewer import style as S
-from graspcert.viewer.draw import EVENT, MOVE, Frame, margins
+from graspcert.viewer.draw import EVENT, MOVE, RECENT_LINES, Frame, margins
 from graspcert.viewer.fields import Point
 from graspcert.viewer.slices import Plane
 from graspcert.viewer.spatial import Scene
 
+Corner = Literal["LeftTop", "RightTop", "LeftBottom"]
+COUNT_PLOTS: tuple[tuple[str, tuple[str, ...], Corner], ...] = (  # name, stats/ keys, key corner
+    ("|Q|, moves", ("known_q", "moves"), "LeftTop"),
+    ("Plans", ("plans", "path_changes"), "LeftTop"),
+    ("N_BT", ("n_bt",), "LeftBottom"),  # N_BT falls from its start: the corner stays free
+)
 JOINT_WINDOW = 100  # the joints plot shows this many moves (or events) up to the time cursor
 
-Corner = Literal["LeftTop", "RightTop"]
+def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool,
+              peak: Mapping[str, int] | None = None, last: int = 0) -> rrb.Blueprint:
+    """The layout for the frame; ``compact`` hides the time panel too (for screenshots).
 
-
-def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool) -> rrb.Blueprint:
-    """The layout for the frame; ``compact`` hides the time panel too (for screenshots)."""
+    ``peak`` (each count's largest value in the run) and ``last`` (the run's last event)
+    size the count plots when the run is known whole; without them (a live run's start)
+    the plots fit their axes to the data.
+    """
     proj = f.proj
     title = "Configuration space (lattice steps)"
     if not proj.full:
@@ -40,18 +50,19 @@ def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool) -> rrb
             contents=["+ $origin/**", "- /cspace/plans/**", "- /cspace/sensor/balls"])
     else:
         cspace = _view_2d("cspace", title, proj.extent(0), proj.extent(1))
-    counts = rrb.Horizontal(
-        _plot("|Q|, moves", ["/stats/known_q", "/stats/moves"], "LeftTop"),
-        _plot("Plans", ["/stats/plans", "/stats/path_changes"], "LeftTop"),
-        _plot("N_BT", ["/stats/n_bt"], "RightTop"),
-    )
-    log = rrb.TextLogView(
-        origin="/", name="Events", contents=["/events", "/verify/**"],
+    counts = rrb.Horizontal(*(
+        _plot(name, keys, corner, peak, last) for name, keys, corner in COUNT_PLOTS))
+    recent = rrb.TextDocumentView(
+        origin="events_recent",
+        name=f"Events up to the cursor, newest first ({RECENT_LINES} lines)")
+    full = rrb.TextLogView(
+        origin="/", name="All events", contents=["/events", "/verify/**"],
         columns=rrb.TextLogColumns(
             timeline_columns=[rrbe.TimelineColumn(EVENT),
                               rrbe.TimelineColumn(MOVE, visible=False)],
             text_log_columns=[rrbe.TextLogColumn("LogLevel"), rrbe.TextLogColumn("Body"),
                               rrbe.TextLogColumn("EntityPath", visible=False)]))
+    log = rrb.Tabs(recent, full, active_tab=0)  # the whole log, the verifier's lines, behind
     views: list[rrb.View] = []  # the smaller views, top right
     t = f.truth
     if t is not None and t.arm is not None:
@@ -110,7 +121,7 @@ def _workspace_view(sc: Scene, q0: Point) -> rrb.Spatial3DView:
     lo, hi = sc.bounds(q0)
     centre = (lo + hi) / 2
     size = max(float(np.linalg.norm(hi - lo)), 0.3)
-    eye = centre + size * np.array([0.7, -1.6, 0.75])
+    eye = centre + size * np.array([0.5, -1.1, 0.5])  # near: the scene fills the view
     return rrb.Spatial3DView(
         origin="workspace", name="Workspace (3-D, metres)", background=S.BACKGROUND[:3],
         eye_controls=rrb.EyeControls3D(position=eye.tolist(), look_target=centre.tolist(),
@@ -127,12 +138,41 @@ def _view_2d(origin: str, name: str, width: int, height: int) -> rrb.Spatial2DVi
             y_range=[-gap - 2.6 * u, height + gap + 2.2 * u]))
 
 
-def _plot(name: str, contents: list[str], corner: Corner) -> rrb.TimeSeriesView:
-    """A time series that ends at the time cursor (no future), its key in a corner."""
+def _plot(name: str, keys: Sequence[str], corner: Corner, peak: Mapping[str, int] | None,
+          last: int) -> rrb.TimeSeriesView:
+    """A plot of counts that ends at the time cursor (no future), its key in a corner.
+
+    Its x axis runs from event 0 to a little past the cursor, so a count that changes at
+    the cursor's event shows its step inside the plot, not on its edge.  Its y axis runs
+    from 0 to above the largest value the run reaches (``peak``), so it holds the value at
+    every cursor position; the ticks come from the viewer.
+    """
+    x_axis = rrb.TimeAxis(view_range=rrb.TimeRange(
+        start=rrb.TimeRangeBoundary.absolute(seq=-x_margin(last)),
+        end=rrb.TimeRangeBoundary.cursor_relative(seq=x_margin(last))), zoom_lock=False)
+    y_axis = (rrb.ScalarAxis(range=(y_floor(top := max(peak[k] for k in keys)), y_top(top)),
+                             zoom_lock=False)
+              if peak is not None else None)
     return rrb.TimeSeriesView(
-        origin="stats", name=name, contents=contents,
+        origin="stats", name=name, contents=[f"/stats/{k}" for k in keys],
         plot_legend=rrb.PlotLegend(corner=corner, visible=True),
+        axis_x=x_axis, axis_y=y_axis,
         time_ranges=_until_cursor(rrb.TimeRangeBoundary.infinite()))
+
+
+def x_margin(last: int) -> int:
+    """Events shown past the time cursor (empty: nothing after the cursor is drawn)."""
+    return max(2, -(-last // 15))
+
+
+def y_floor(top: int) -> float:
+    """The bottom of a count plot: a little under 0, so a count of 0 is not on the edge."""
+    return -max(0.5, 0.06 * top)
+
+
+def y_top(top: int) -> float:
+    """The top of a count plot whose largest value is ``top``: room for the key above it."""
+    return max(top * 1.35, top + 1.0)
 
 
 def _until_cursor(start: rrb.TimeRangeBoundary) -> list[rrb.VisibleTimeRange]:

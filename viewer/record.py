@@ -85,7 +85,9 @@ class TraceViewer:
     ground truth rebuilt, when the viewer is made, so a header that cannot be drawn
     raises :class:`ViewError` before the run starts.  The header record is still the
     first record to :meth:`observe`; if it differs from ``header``, its own truth is
-    rebuilt.  With ``blueprint`` the default layout is sent when the header arrives;
+    rebuilt.  With ``blueprint`` the default layout is sent when the header arrives and
+    again at :meth:`finish`, its count plots then sized to the run (without it, call
+    :meth:`send_layout` after :meth:`finish`);
     ``compact`` hides the time panel as well as the side panels (for screenshots).
     ``slice_joints`` picks the two joints of the slice through the robot's
     configuration (:mod:`graspcert.viewer.slices`; default: the first two drawn joints), drawn
@@ -143,7 +145,7 @@ class TraceViewer:
         any later record that cannot be drawn is skipped with a WARN line.
         """
         kind = record.get("type")
-        if self.run is None or self._events is None:
+        if self.run is None or self._events is None or self._frame is None:
             if kind != "header":
                 raise ViewError("the first record is not a header")
             self._header(record)
@@ -162,7 +164,10 @@ class TraceViewer:
                 why = (f"no {short(e.args[0])} field" if isinstance(e, KeyError) and e.args
                        else " ".join(str(e).split())[:100] or e.__class__.__name__)
                 self._problem(f"{kind} event not drawn (seq {seq}): malformed ({why})")
-        self.run.event_done()
+        now = self.run.event_done()
+        self.rec.set_time(MOVE, sequence=self.run.moves)  # the counts after the event
+        self._frame.counts(now)
+        self._frame.recent.flush(self.rec, seq)
 
     __call__ = observe
 
@@ -178,6 +183,8 @@ class TraceViewer:
                           f"nothing after event {self.seq} is drawn")
         else:
             self._problem(f"line {bad.line}: {bad.reason}: skipped")
+        if self._frame is not None:
+            self._frame.recent.flush(self.rec, self.seq)
 
     def feed(self, records: Iterable[Record | BadLine]) -> TraceViewer:
         for r in records:
@@ -188,12 +195,20 @@ class TraceViewer:
         return self
 
     def finish(self) -> None:
-        """After the last record: say so in the log when the trace has no ``end``."""
+        """After the last record: say so in the log when the trace has no ``end``; send
+        the layout again, its count plots now sized to the whole run."""
         if self._frame is not None and not self.ended and not self.truncated:
             self._at(self.seq)
             self._frame.text(f"the trace stops after event {self.seq} without an end record: "
                              "the run did not finish (a truncated trace proves nothing)",
                              level="WARN")
+            self._frame.recent.flush(self.rec, self.seq)
+        if self._send_blueprint and self.run is not None:
+            self.send_layout()
+
+    def send_layout(self) -> None:
+        """Send the default layout (:meth:`blueprint`) as the active one."""
+        self.rec.send_blueprint(self.blueprint(), make_active=True, make_default=True)
 
     def flush(self) -> None:
         self.rec.flush()
@@ -210,7 +225,8 @@ class TraceViewer:
         if self._frame is None or self.run is None:
             raise ViewError("no header drawn: no layout yet")
         plane = self._slice.plane if self._slice is not None else None
-        return blueprint(self._frame, plane, self.run.trajectory[0], compact=self._compact)
+        return blueprint(self._frame, plane, self.run.trajectory[0], compact=self._compact,
+                         peak=self.run.peak if self.seq > 0 else None, last=self.seq)
 
     # ------------------------------------------------------------------ helpers
 
@@ -223,7 +239,10 @@ class TraceViewer:
         self.problems += 1
         if len(self.warnings) < 1000:
             self.warnings.append(text)
-        self.rec.log("events", rr.TextLog(text, level="WARN"))
+        if self._frame is not None:
+            self._frame.text(text, level="WARN")
+        else:
+            self.rec.log("events", rr.TextLog(text, level="WARN"))
 
     # ------------------------------------------------------------------ header
 
@@ -250,17 +269,16 @@ class TraceViewer:
                                 if pair is not None else None)
         self._events = Events(f, run, sliced, self.half_sizes)
         if self._send_blueprint:
-            self.rec.send_blueprint(self.blueprint(), make_active=True, make_default=True)
+            self.send_layout()
         self._at(0)
         draw_static(f)
         self._events.start(shape.q0)
         if sliced is not None:
             sliced.static(shape.q0, self.truth_note)
-        f.scalar("n_bt", run.n_bt)
-        for key in ("known_q", "moves", "plans", "path_changes"):
-            f.scalar(key, 0)
+        f.counts(run.counts())
         f.text(header_line(h, shape))
         self._notes(shape, joints)
+        f.recent.flush(self.rec, 0)
 
     def _notes(self, shape: HeaderShape, joints: Sequence[int]) -> None:
         """The event log's lines on what is and is not drawn (truth, projection, arm)."""
@@ -305,9 +323,10 @@ def save_rrd(
     rec = new_recording(app_id(header.get("scenario"), joints, slice_joints))
     save_to(rec, Path(rrd))
     try:
-        viewer = TraceViewer(rec, joints=joints, compact=compact,
+        viewer = TraceViewer(rec, joints=joints, compact=compact, blueprint=False,
                              slice_joints=slice_joints).feed(items)
         viewer.finish()
+        viewer.send_layout()  # once, sized to the whole run
         if report is not None:
             viewer.mark_report(report)
         rec.flush()

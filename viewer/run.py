@@ -57,6 +57,7 @@ class Run:
         self.moves = 0
         self.seq = 0  # the event being drawn (the header is 0)
         self.move_at_seq: dict[int, int] = {0: 0}  # the moves made by the end of each event
+        self.peak: dict[str, int] = self.counts()  # each count's largest value so far
         self.ended = False
 
     @property
@@ -77,8 +78,18 @@ class Run:
             self.seq = min(self.seq + 1, I64 - 1)
         return self.seq
 
-    def event_done(self) -> None:
+    def counts(self) -> dict[str, int]:
+        """The plotted counts (``stats/…``, :data:`graspcert.viewer.style.SERIES`) now."""
+        return {"known_q": len(self.known), "moves": self.moves, "n_bt": self.n_bt,
+                "plans": self.plans, "path_changes": self.path_changes}
+
+    def event_done(self) -> dict[str, int]:
+        """The event is drawn: note its moves and the counts' peaks; the counts now."""
         self.move_at_seq[self.seq] = self.moves
+        now = self.counts()
+        for key, value in now.items():
+            self.peak[key] = max(self.peak[key], value)
+        return now
 
     # ------------------------------------------------------------------ the events
 

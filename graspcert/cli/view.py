@@ -151,8 +151,10 @@ def cmd_view(a: argparse.Namespace) -> int:
                       a.force)
     session = open_session(tv.app_id(header.get("scenario"), joints, plane), save, spawn, serve)
     try:
-        viewer = tv.TraceViewer(session.rec, joints=joints, slice_joints=plane).feed(items)
+        viewer = tv.TraceViewer(session.rec, joints=joints, slice_joints=plane,
+                                blueprint=False).feed(items)
         viewer.finish()
+        viewer.send_layout()  # once, sized to the whole trace
         if report is not None:
             viewer.mark_report(report)
     except tv.ViewError as e:

@@ -134,14 +134,14 @@ def check_recording(rows: Rows, x: Expect, *, world: bool, arm: bool) -> None:
     for entity in ("/cspace/known", "/cspace/sensed", "/cspace/sensor/current",
                    "/cspace/path_changes"):
         assert len(rows[entity]) == x.senses, entity
-    assert count(rows, "/stats/known_q") == x.senses + 1  # + the 0 at the header
+    # every count at every record, the header included (tests/viewer/test_plots.py)
+    for key in ("known_q", "n_bt", "moves", "plans", "path_changes"):
+        assert count(rows, f"/stats/{key}") == len(x.records), key
     # every planned path is its own entity; every certificate too
     plans = [e for e in rows if e.startswith("/cspace/plans/")]
     certs = [e for e in rows if e.startswith("/cspace/certificates/")]
     assert (len(plans), len(certs)) == (x.path_plans, x.unreachable)
     assert all(len(rows[e]) == 1 for e in plans + certs)
-    assert count(rows, "/stats/plans") == x.plans + 1
-    assert count(rows, "/stats/moves") == x.moves_events + 1
     # one row per move (and one for the start)
     assert len(rows["/cspace/robot"]) == x.moves + 1
     assert len(rows.get("/cspace/trajectory", [])) == x.moves_events
