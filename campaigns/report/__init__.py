@@ -9,7 +9,9 @@ columns of ``results.csv``, described in docs/campaigns.md) and writes
   did not end ok, and links to the plots;
 * ``plots/*.png``: moves against the omniscient shortest path, path changes against the
   known forbidden points, the breadth-first ratio, and each of them against every grid
-  key.
+  key (:mod:`.plots`); box plots of the counts and of the baselines' ratios per grid
+  cell, the claims and outcomes per cell, and runs paired across a grid key's values
+  (:mod:`.cells`).
 
 Statistics are over the runs whose outcome is ``ok`` (produced, and the trace ACCEPTED
 by the verifier): a rejected trace proves nothing, so its counts are not mixed in.
@@ -24,8 +26,9 @@ files there that this report did not write (a previous report's) are removed.
 matplotlib (the ``campaign`` extra) is imported only when there is something to plot,
 with the Agg backend and figures made without pyplot, so no window ever opens.
 
-Three modules: :mod:`.rows` reads the rows (and writes their values, for both
-others), :mod:`.summary` makes summary.md, :mod:`.plots` draws the figures.
+Four modules: :mod:`.rows` reads the rows (and writes their values, for the
+others), :mod:`.summary` makes summary.md, :mod:`.plots` and :mod:`.cells` draw the
+figures.
 docs/campaigns-report.md is the reader's account; the theorem's bound is the proof's
 argument in docs/model.md ("Why the run terminates") and invariant ``distinct`` of
 docs/invariants.md.

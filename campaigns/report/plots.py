@@ -12,7 +12,6 @@ a checksum of the run id: the same rows give the same bytes.
 
 from __future__ import annotations
 
-import itertools
 import re
 import statistics
 import zlib
@@ -47,6 +46,7 @@ KNOWN = "distinct known forbidden points (lattice points)"
 MOVES_RATIO = "moves / omniscient shortest path (ratio)"
 BOUND_RATIO = "path changes / known forbidden points (ratio)"
 BF_RATIO = "breadth-first moves / Algorithm's moves (ratio)"
+LONG_TAIL = 10.0  # largest / median at or above this: a log axis (:func:`long_tail`)
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,9 @@ def write_plots(runs: Sequence[Run], keys: Sequence[str], folder: Path,
                 title: str) -> list[Plot]:
     """Draw the plots that have data into ``folder`` and remove the PNG files there that
     were not drawn now; matplotlib is imported only when some plot has data."""
-    todo = plan_plots(runs, keys, title)
+    from graspcert.campaigns.report.cells import plan_cell_plots  # it draws with this module
+
+    todo = [*plan_plots(runs, keys, title), *plan_cell_plots(runs, keys, title)]
     if todo:
         import matplotlib
         matplotlib.use("Agg")
@@ -176,21 +178,21 @@ def _drawer(draw: Callable[[Figure, int, Axis, list[Run], str], None], i: int, a
 
 
 def make_axis(key: str, values: Sequence[Value]) -> Axis | None:
-    """The axis of a grid key for the ok runs' values: numeric when every value present
-    is a number (blanks are then left out), else categories in :func:`order`; None when
-    there is nothing to place."""
+    """The axis of a grid key for the ok runs' values: one evenly spaced category per
+    value, in :func:`order` (numbers by value); ``numeric`` when every value present is a
+    number (blanks are then left out, and the medians are joined by a line).  Each
+    value's runs spread less than half the way to the next value, so a run is never
+    read as another value's.  None when there is nothing to place."""
     distinct = sorted(set(values), key=order)
     present = [v for v in distinct if v is not None]
-    if present and all(isinstance(v, int | float) and not isinstance(v, bool)
-                       for v in present):
-        xs = [float(v) for v in present]
-        gaps = [b - a for a, b in itertools.pairwise(xs) if b > a]
-        spread = 0.2 * min(gaps) if gaps else 0.05 * max(abs(xs[0]), 1.0)
-        return Axis(key, True, dict(zip(present, xs, strict=True)), (), spread)
+    numeric = bool(present) and all(isinstance(v, int | float) and not isinstance(v, bool)
+                                    for v in present)
+    if numeric:
+        distinct = [v for v in distinct if v is not None]
     if not distinct:
         return None
     pos = {v: float(j) for j, v in enumerate(distinct)}
-    return Axis(key, False, pos, [(p, show(v)) for v, p in pos.items()], 0.3)
+    return Axis(key, numeric, pos, [(p, show(v)) for v, p in pos.items()], 0.3)
 
 
 def _jitter(run: str) -> float:
@@ -199,8 +201,9 @@ def _jitter(run: str) -> float:
     return zlib.crc32(run.encode()) / 2**31 - 1.0
 
 
-def _suptitle(fig: Figure, title: str, what: str, n: int) -> None:
-    fig.suptitle(f"{title}: {what} ({plural(n, 'ok run')})")
+def _suptitle(fig: Figure, title: str, what: str, n: int, one: str = "ok run",
+              many: str | None = None) -> None:
+    fig.suptitle(f"{title}: {what} ({plural(n, one, many)})")
 
 
 def _scatter(ax: Axes, xs: Sequence[float], ys: Sequence[float], colour: str, label: str,
@@ -276,6 +279,27 @@ def _path_changes_vs_known(fig: Figure, runs: Sequence[Run], title: str) -> None
     _legend(fig)
 
 
+def long_tail(ax: Axes, values: Sequence[float], *, axis: str = "y") -> None:
+    """A log axis where the tail is long (largest at least ten times the median): a log
+    scale when every value is positive, else one linear up to 1 (counts of 0 stay)."""
+    positive = [v for v in values if v > 0]
+    if not positive or max(positive) < LONG_TAIL * statistics.median(positive):
+        return
+    from matplotlib.ticker import FuncFormatter
+
+    setter = ax.set_yscale if axis == "y" else ax.set_xscale
+    if len(positive) == len(values):
+        setter("log")
+    else:
+        setter("symlog", linthresh=1.0)
+        if axis == "y":
+            ax.set_ylim(bottom=0.0)
+        else:
+            ax.set_xlim(left=0.0)
+    fmt = FuncFormatter(lambda v, _: f"{v:g}")
+    (ax.yaxis if axis == "y" else ax.xaxis).set_major_formatter(fmt)
+
+
 def _log_if_positive(ax: Axes, values: Iterable[float]) -> None:
     """A log scale for a ratio axis when every value is positive (breadth-first ratios
     span orders of magnitude), its ticks written as plain numbers (0.5, 1, 10)."""
@@ -304,12 +328,12 @@ def _setup_x(ax: Axes, axis: Axis) -> None:
         top = max(ax.get_ylim()[1], 1.0)
         ax.set_ylim(-0.04 * top, top)
     ax.set_xlabel(f"{axis.key} (grid value)")
-    if not axis.numeric:
-        names = [s for _, s in axis.ticks]
-        crowded = max(map(len, names)) > 16 or sum(map(len, names)) > 48
-        ax.set_xticks([p for p, _ in axis.ticks], names, rotation=30 if crowded else 0)
-        ax.set_xlim(-0.6, len(axis.ticks) - 0.4)
-        ax.grid(False, axis="x")
+    names = [s for _, s in axis.ticks]
+    crowded = max(map(len, names)) > 16 or sum(map(len, names)) > 48
+    ax.set_xticks([p for p, _ in axis.ticks], names, rotation=30 if crowded else 0,
+                  ha="right" if crowded else "center")
+    ax.set_xlim(-0.6, len(axis.ticks) - 0.4)
+    ax.grid(False, axis="x")
 
 
 def _strip(ax: Axes, i: int, axis: Axis, runs: Sequence[Run], get: Callable[[Run], float | None],
@@ -323,14 +347,17 @@ def _strip(ax: Axes, i: int, axis: Axis, runs: Sequence[Run], get: Callable[[Run
 
 
 def _medians(ax: Axes, i: int, axis: Axis, have: Sequence[tuple[Run, float]], colour: str,
-             label: str, marker: str = "D") -> None:
+             label: str, marker: str = "D", below: bool = False) -> None:
+    """Each grid value's median, its value written beside it (``below`` for a second
+    series of medians on the same axes, so the two labels do not meet)."""
     at = sorted({axis.position[r.cell[i]] for r, _ in have})
     meds = [statistics.median([v for r, v in have if axis.position[r.cell[i]] == x])
             for x in at]
     ax.plot(at, meds, color=colour, marker=marker, markersize=6, linewidth=1.2 if axis.numeric
             else 0.0, markerfacecolor="white" if marker != "D" else colour, label=label)
     for x, m in zip(at, meds, strict=True):  # the median's value beside its marker
-        ax.annotate(number(m), (x, m), xytext=(7, 4), textcoords="offset points",
+        ax.annotate(number(m), (x, m), xytext=(7, -13 if below else 4),
+                    textcoords="offset points",
                     color=colour, fontsize=8,
                     bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
                           "alpha": 0.8})
@@ -341,12 +368,15 @@ def _moves_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: str) -> N
     _strip(left, i, axis, runs, lambda r: r.moves, BLUE, "Algorithm's moves")
     omni = [(r, r.omniscient) for r in runs if r.omniscient is not None]
     if omni:
-        _medians(left, i, axis, omni, GREY, "omniscient path, median", marker="s")
+        _medians(left, i, axis, omni, GREY, "omniscient path, median", marker="s",
+                 below=True)
+    long_tail(left, [v for r in runs for v in (r.moves, r.omniscient) if v is not None])
     left.set_ylabel(MOVES)
     _setup_x(left, axis)
     ratios = [r for r in runs if r.moves_ratio is not None]
     if ratios:
         _strip(right, i, axis, ratios, lambda r: r.moves_ratio, GREEN, "moves / omniscient")
+        long_tail(right, [r.moves_ratio for r in ratios if r.moves_ratio is not None])
         right.axhline(1.0, color=BLACK, linewidth=1.0, linestyle="--",
                       label="1: the omniscient path")
     else:
@@ -361,6 +391,7 @@ def _moves_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: str) -> N
 def _path_changes_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: str) -> None:
     left, right = fig.subplots(1, 2)
     _strip(left, i, axis, runs, lambda r: r.path_changes, BLUE, "path changes")
+    long_tail(left, [r.path_changes for r in runs if r.path_changes is not None])
     left.set_ylabel(PATH_CHANGES)
     _setup_x(left, axis)
     ratios = [r for r in runs if r.bound_ratio is not None]

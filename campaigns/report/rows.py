@@ -35,10 +35,12 @@ class Run:
     cell: tuple[Value, ...]  # the grid values, in the order of the grid keys
     moves: float | None
     path_changes: float | None
+    sensor_calls: float | None
     known_forbidden: float | None
     omniscient: float | None
     breadth_first: float | None
     cpu_s: float | None
+    scene: tuple[str | None, ...] = ()  # scenario, family, seed, index: which world it is
 
     @property
     def ok(self) -> bool:
@@ -73,10 +75,12 @@ def read_row(i: int, row: Mapping[str, object], keys: Sequence[str]) -> Run:
         cell=tuple(grid_value(row.get(k)) for k in keys),
         moves=_number(row.get("moves")),
         path_changes=_number(row.get("path_changes")),
+        sensor_calls=_number(row.get("sensor_calls")),
         known_forbidden=_number(row.get("known_forbidden")),
         omniscient=_number(row.get("omniscient")),
         breadth_first=_number(row.get("breadth_first")),
         cpu_s=_number(row.get("cpu_s")),
+        scene=tuple(_text(row.get(k)) for k in ("scenario", "family", "seed", "index")),
     )
 
 

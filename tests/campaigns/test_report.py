@@ -23,6 +23,7 @@ from graspcert.campaigns.report.plots import plot_stems
 from graspcert.campaigns.report.rows import number, stats
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+CELLS = {"cells-counts.png", "cells-outcomes.png", "cells-baselines.png"}  # per grid cell
 RADIUS = "sensor.radius"
 
 
@@ -134,12 +135,13 @@ def test_plots_exist_are_png_and_linked(tmp_path: Path) -> None:
     text, out = report(tmp_path, hand_rows(), [RADIUS])
     expected = {"moves-vs-omniscient.png", "path-changes-vs-known-forbidden.png",
                 "breadth-first-ratio.png", "moves-by-sensor.radius.png",
-                "path-changes-by-sensor.radius.png", "breadth-first-ratio-by-sensor.radius.png"}
+                "path-changes-by-sensor.radius.png", "breadth-first-ratio-by-sensor.radius.png",
+                *CELLS}
     assert {p.name for p in (out / "plots").iterdir()} == expected
     assert set(linked_plots(text)) == expected
     for name in expected:
         width, height = png_size(out / "plots" / name)
-        assert width >= 600 and height >= 400
+        assert width >= 600 and height >= 250  # the outcome bars of two cells are low
 
 
 def test_determinism(tmp_path: Path) -> None:
@@ -151,7 +153,7 @@ def test_determinism(tmp_path: Path) -> None:
     _, two = report(tmp_path, rows, keys, "two")
     files = sorted(p.relative_to(one) for p in one.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(two) for p in two.rglob("*") if p.is_file())
-    assert len(files) == 1 + 3 + 2 * 3
+    assert len(files) == 1 + 3 + 2 * 3 + len(CELLS)  # no pairs: every run its own scene
     for f in files:
         assert (one / f).read_bytes() == (two / f).read_bytes(), f
 
@@ -180,9 +182,9 @@ def test_no_grid_keys_one_cell(tmp_path: Path) -> None:
     # 0.125 0.25 0.5 1 -> median 0.375
     assert table(text, "all") == ["all", "6", "4", "9 (6–20)", "1.5 (0–4)", "2 (1–2)",
                                   "2 (1.5–4)", "0.375 (0.125–1)"]
-    assert sorted(p.name for p in (out / "plots").iterdir()) == [
+    assert sorted(p.name for p in (out / "plots").iterdir()) == sorted([
         "breadth-first-ratio.png", "moves-vs-omniscient.png",
-        "path-changes-vs-known-forbidden.png"]
+        "path-changes-vs-known-forbidden.png", *CELLS])
 
 
 def test_one_run(tmp_path: Path) -> None:
@@ -192,7 +194,7 @@ def test_one_run(tmp_path: Path) -> None:
     assert table(text, "0.3") == ["0.3", "1", "1", "3", "1", "1", "3", "0.01"]
     assert "Holds on 1 of 1 ok run with both counts." in text
     assert "shortest path on 1." in text
-    assert len(list((out / "plots").glob("*.png"))) == 6
+    assert len(list((out / "plots").glob("*.png"))) == 6 + len(CELLS)
     for p in (out / "plots").glob("*.png"):
         png_size(p)
 
@@ -205,8 +207,9 @@ def test_no_baselines(tmp_path: Path) -> None:
     assert "Breadth-first exploration: not in these rows" in text
     assert table(text, "0.1")[5:7] == ["—", "—"]  # moves / omniscient, breadth-first
     names = sorted(p.name for p in (out / "plots").iterdir())
-    assert names == ["moves-by-sensor.radius.png", "path-changes-by-sensor.radius.png",
-                     "path-changes-vs-known-forbidden.png"]
+    assert names == ["cells-counts.png", "cells-outcomes.png", "moves-by-sensor.radius.png",
+                     "path-changes-by-sensor.radius.png",
+                     "path-changes-vs-known-forbidden.png"]  # no baselines' plot
     assert sorted(linked_plots(text)) == names
 
 
@@ -275,7 +278,7 @@ def test_category_keys_and_stale_plots(tmp_path: Path) -> None:
     assert "moves-by-old.png" not in names  # a previous report's plot is gone
     assert {"moves-by-flag.png", "moves-by-odd-key-with-chars.png",
             "breadth-first-ratio-by-options.target_order.png"} <= names
-    assert len(names) == 3 + 3 * 3
+    assert len(names) == 3 + 3 * 3 + len(CELLS)
     # booleans in TOML spelling (false before true), lists as their JSON text
     assert "| first | true | [1, 2] |" in text and "| nearest | false | [3] |" in text
 
