@@ -82,12 +82,21 @@ def _object_targets(lattice: Lattice, world: PlanarArmWorld, obj: tuple[float, f
             f"{MAX_ENUMERATED} scanned for grasp configurations; list targets.configurations"
         )
     found: list[np.ndarray] = []
+    nearest = math.inf  # the tip's least distance to the object (floats: for the message)
     chunk = 1 << 20
     for start in range(0, lattice.size, chunk):
         flats = np.arange(start, min(start + chunk, lattice.size), dtype=np.int64)
         pts = lattice.unflat_many(flats)
         found.append(pts[world.grasps(pts, obj, tol)])
+        gap = world.tips(pts) - np.asarray(obj, dtype=np.float64)
+        nearest = min(nearest, float(np.sqrt(np.einsum("ij,ij->i", gap, gap).min())))
     allp = np.concatenate(found) if found else np.zeros((0, lattice.dim), dtype=np.int64)
+    if not len(allp):
+        raise ScenarioError(
+            f"targets: the target list B_T is empty: no lattice configuration puts the "
+            f"tip within {tol:g} of targets.object; the nearest the tip comes to the "
+            f"object is {nearest:.4g}, over all {lattice.size:,} configurations: move the "
+            "object within reach or raise targets.tolerance")
     return [tuple(int(x) for x in row) for row in allp]
 
 

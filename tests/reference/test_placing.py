@@ -23,7 +23,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspcert.reference.scenario import ScenarioError, StartForbidden, parse
-from tests.support import subprocess_env
+from tests.support import ROOT, subprocess_env
 from tests.support.urdf_text import joint, link, robot
 
 R = 0.1  # every sphere's radius
@@ -182,3 +182,27 @@ def test_empty_b_t_says_how_near_the_tool_gets(obj: list[float], tol: float) -> 
         b = re.search(r"stays at least ([0-9.e+-]+) m from the object", msg)
         assert b, msg
         assert tol <= float(b.group(1)) <= true_min * (1 + 1e-3)
+
+
+@pytest.mark.parametrize(("obj", "tol"), [([2.5, 1.1], 0.06), ([0.0, 0.0], 0.05),
+                                          ([0.95, 1.1], 0.001)])
+def test_empty_b_t_of_a_planar_arm_says_how_near_the_tip_gets(obj: list[float],
+                                                               tol: float) -> None:
+    data = tomllib.loads((ROOT / "scenarios" / "two-link-reach.toml").read_text())
+    data["targets"]["object"], data["targets"]["tolerance"] = obj, tol
+    sp, links = data["space"], data["robot"]["links"]
+    a, b = (np.linspace(lo, hi, n) for lo, hi, n in
+            zip(sp["lower"], sp["upper"], sp["points"], strict=True))
+    q0, q1 = np.meshgrid(a, b, indexing="ij")
+    x = links[0] * np.cos(q0) + links[1] * np.cos(q0 + q1)
+    y = links[0] * np.sin(q0) + links[1] * np.sin(q0 + q1)
+    true_min = float(np.hypot(x - obj[0], y - obj[1]).min())
+    assert true_min > tol  # the scene is what the test says: no grasp
+    with pytest.raises(ScenarioError) as e:
+        parse(data)
+    msg = str(e.value)
+    assert msg.startswith("targets: the target list B_T is empty: ") and "\n" not in msg
+    m = re.search(r"the nearest the tip comes to the object is ([0-9.e+-]+), over all "
+                  r"3,721 configurations", msg)
+    assert m is not None, msg
+    assert float(m.group(1)) == pytest.approx(true_min, rel=1e-3)
