@@ -11,8 +11,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from graspcert.reference.lattice import Lattice
 from graspcert.reference.scenario import Scenario, StartForbidden
+from graspcert.reference.scenario_robots import as_spatial
+from graspcert.reference.spatial_bounds import arm_reach
 
 TEMPLATES: dict[str, str] = {
     "cspace": '''\
@@ -206,14 +207,15 @@ def unit_warnings(sc: Scenario) -> list[str]:
         out.append(f"the sensor ball holds {len(sc.stencil):,} offsets, more than the "
                    f"{math.prod(lat.points):,} points of X: every reading covers all of X "
                    "(is sensor.radius in joint units?)")
-    far = _out_of_reach(spec, lat)
+    far = _out_of_reach(sc)
     if far is not None:
         out.append(far)
     return out
 
 
-def _out_of_reach(spec: dict[str, Any], lat: Lattice) -> str | None:
+def _out_of_reach(sc: Scenario) -> str | None:
     """The first obstacle no configuration can meet, in words, or None."""
+    spec, lat = sc.spec, sc.lattice
     obstacles = spec.get("obstacles", [])
     if spec["robot"]["kind"] == "cspace":
         for i, ob in enumerate(obstacles):
@@ -223,6 +225,8 @@ def _out_of_reach(spec: dict[str, Any], lat: Lattice) -> str | None:
                 return (f"obstacle {i} (a box) lies outside X: no configuration meets it "
                         "(are its numbers in joint units?)")
         return None
+    if spec["robot"]["kind"] == "urdf":
+        return _urdf_out_of_reach(sc)
     if spec["robot"]["kind"] != "planar-arm":
         return None
     reach = sum(spec["robot"]["links"])
@@ -238,6 +242,27 @@ def _out_of_reach(spec: dict[str, Any], lat: Lattice) -> str | None:
             return (f"obstacle {i} lies {gap:g} from the base, beyond the arm's reach of "
                     f"{reach:g}: no configuration meets it (a unit mix-up, such as "
                     "millimetres in a metres world?)")
+    return None
+
+
+def _urdf_out_of_reach(sc: Scenario) -> str | None:
+    """A urdf arm's first obstacle beyond the reach of its bodies (floats, advice)."""
+    world = as_spatial(sc.world)
+    if world is None:
+        return None
+    reach = arm_reach(world.lattice, world.arm, world.tool)
+    obstacles: list[tuple[str, float]] = []
+    for box in world.boxes:
+        gap = math.hypot(*(max(lo, -hi, 0.0)  # the box's nearest point to the base
+                           for lo, hi in zip(box.lower, box.upper, strict=True)))
+        obstacles.append(("a box", gap))
+    for ball in world.spheres:
+        obstacles.append(("a sphere", math.hypot(*ball.center) - ball.radius))
+    for i, (what, gap) in enumerate(obstacles):
+        if gap > reach:
+            return (f"obstacle {i} ({what}) lies {gap:g} m from the base, beyond the "
+                    f"{reach:.3g} m the arm's bodies can reach: no configuration meets it "
+                    "(a unit mix-up, such as millimetres in a metres world?)")
     return None
 
 

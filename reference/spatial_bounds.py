@@ -110,3 +110,22 @@ def error_bounds(lattice: Lattice, arm: UrdfArm, bodies: Sequence[Body],
     pos += prim_shift + u * tool_len + TINY + rot * scale
     pos += 24.0 * u * max(scale, 1.0) * products
     return ErrorBounds(scale, sum(qmax) + len(arm.steps), 1.01 * rot, 1.01 * pos)
+
+
+def arm_reach(lattice: Lattice, arm: UrdfArm, tool: tuple[float, float, float]) -> float:
+    """How far from the base any point of the arm's bodies or its tool point can get,
+    over X: at most the lengths of the chain's joint origins, the prismatic joints'
+    largest travel, and the farthest reach of a primitive (or the tool point) from its
+    link's frame.  Floats, a little over the truth: for warnings only (a scene written
+    in the wrong unit), never for a decision."""
+    from graspcert.reference.spatial_bodies import arm_body
+
+    qmax = [max(abs(lo), abs(hi)) for lo, hi in zip(lattice.lower, lattice.upper, strict=True)]
+    reach = 0.0
+    for s in arm.steps:
+        reach += norm3(s.origin[:3, 3])
+        if s.motion not in ("none", "rotate"):  # a slide
+            reach += abs(s.offset) + (abs(s.scale) * qmax[s.column] if s.column >= 0 else 0.0)
+    far = max((norm3(o[:3, 3]) + arm_body(arm, p).bound
+               for p, o in enumerate(arm.primitive_origins)), default=0.0)
+    return 1.01 * (reach + max(far, norm3(tool))) + TINY

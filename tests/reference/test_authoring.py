@@ -190,3 +190,48 @@ def test_no_built_in_is_warned_of_a_unit(name: str) -> None:
     from graspcert.authoring import unit_warnings
 
     assert unit_warnings(load_scenario(name)) == []
+
+
+@pytest.mark.parametrize(("obstacle", "warned"), [
+    ({"box": {"lower": [400.0, -100.0, 0.0], "upper": [500.0, 100.0, 300.0]}},
+     "obstacle 0 (a box) lies 400 m from the base, beyond the"),
+    ({"sphere": {"center": [0.0, 0.0, 2000.0], "radius": 50.0}},
+     "obstacle 0 (a sphere) lies 1950 m from the base, beyond the"),
+])
+def test_check_warns_of_a_urdf_obstacle_out_of_reach(obstacle: dict[str, object],
+                                                     warned: str) -> None:
+    """Issue 22: millimetres in a metres world, for a urdf arm too."""
+    import tomllib
+
+    from graspcert.authoring import check, template
+    from graspcert.reference.scenario import parse
+
+    data = tomllib.loads(template("urdf", "x", "x.toml"))
+    data["obstacles"] = [obstacle]
+    warnings = check(parse(data)).warnings
+    assert any(warned in w and "millimetres" in w for w in warnings), warnings
+
+
+def test_a_urdf_arms_reach_holds_the_tip() -> None:
+    """arm_reach is over the truth: at no lattice configuration (400 drawn) is the tip
+    link's origin farther from the base, by the verifier's own kinematics; so the
+    warning above does not fire for an obstacle the arm's end could meet."""
+    import numpy as np
+
+    from graspcert import load_scenario
+    from graspcert.reference.scenario_robots import as_spatial
+    from graspcert.reference.spatial_bounds import arm_reach
+    from graspcert.reference.urdf import BUILTIN_ARMS, builtin_path
+    from graspcert.verifier.world.urdf_reader import parse_urdf
+
+    world = as_spatial(load_scenario("ur5-enclosed").world)
+    assert world is not None
+    reach = arm_reach(world.lattice, world.arm, world.tool)
+    _, base, tip = BUILTIN_ARMS["ur5"]
+    arm = parse_urdf(builtin_path("ur5").read_bytes(), base, tip)
+    rng = np.random.default_rng(7)
+    lat = world.lattice
+    pts = np.stack([rng.integers(0, n, 400) for n in lat.points], axis=1)
+    _, pos = arm.tip_frame(lat.values(pts))
+    assert float(np.linalg.norm(pos, axis=1).max()) <= reach
+    assert reach < 3.0  # and not absurdly loose for a UR5 (about 1 m of reach)
