@@ -67,6 +67,17 @@ class Projection:
         return out
 
 
+def key_side(width: int, height: int) -> int:
+    """The length a 2-D view's key and its left margin are laid out on: the box's longer
+    side (the key is some 16 lines of that length, whatever the box's shape)."""
+    return max(width, height)
+
+
+def key_bottom(width: int, height: int, lines: int) -> float:
+    """Where a key of ``lines`` lines ends, below the top of the box."""
+    return (lines + 0.5) * key_side(width, height) / 16
+
+
 def margins(width: int, height: int) -> tuple[float, float]:
     """A 2-D view's gap between the box and its axis arrows, and about one line of text,
     both in lattice steps (a box is drawn some 20 lines tall, whatever its size)."""
@@ -230,10 +241,13 @@ class Frame:
             labels=[self.labels[a] for a in axes], show_labels=True, colors=S.AXIS,
             radii=0.03), static=True)
 
-    def legend(self, path: str, x: float, height: int,
+    def legend(self, path: str, width: int, height: int,
                entries: Sequence[tuple[str, S.Rgba]]) -> None:
-        """A colour key beside a 2-D view: each meaning written in its own colour."""
-        step = height / 16
+        """A colour key right of a 2-D view's box, each meaning written in its own colour,
+        laid out on the box's longer side (:func:`key_side`): a wide, low box keeps its
+        key clear of its data and its lines apart."""
+        side = key_side(width, height)
+        x, step = width + S.LEGEND_X * side, side / 16
         xy = np.array([[x, (i + 0.5) * step] for i in range(len(entries))], dtype=np.float32)
         self.rec.log(path, rr.Points2D(xy, radii=0.0, colors=[c for _, c in entries],
                                        labels=[t for t, _ in entries], show_labels=True,

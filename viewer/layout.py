@@ -18,7 +18,15 @@ import rerun.blueprint as rrb
 import rerun.blueprint.encodings as rrbe
 
 from graspcert.viewer import style as S
-from graspcert.viewer.draw import EVENT, MOVE, RECENT_LINES, Frame, margins
+from graspcert.viewer.draw import (
+    EVENT,
+    MOVE,
+    RECENT_LINES,
+    Frame,
+    key_bottom,
+    key_side,
+    margins,
+)
 from graspcert.viewer.fields import Point
 from graspcert.viewer.slices import Plane
 from graspcert.viewer.spatial import Scene
@@ -49,7 +57,8 @@ def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool,
             origin="cspace", name=title, background=S.BACKGROUND[:3],
             contents=["+ $origin/**", "- /cspace/plans/**", "- /cspace/sensor/balls"])
     else:
-        cspace = _view_2d("cspace", title, proj.extent(0), proj.extent(1))
+        cspace = _view_2d("cspace", title, proj.extent(0), proj.extent(1),
+                          len(S.CSPACE_LEGEND))
     counts = rrb.Horizontal(*(
         _plot(name, keys, corner, peak, last) for name, keys, corner in COUNT_PLOTS))
     recent = rrb.TextDocumentView(
@@ -76,7 +85,8 @@ def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool,
     top: rrb.Container | rrb.View | None = None
     if plane is not None:
         (a, b), (w, hgt) = plane.axes, plane.shape
-        sliced = _view_2d("slice", f"Slice through the robot: joints {a},{b}", w, hgt)
+        sliced = _view_2d("slice", f"Slice through the robot: joints {a},{b}", w, hgt,
+                          len(S.SLICE_LEGEND))
         if f.scene is not None:  # the slice in front, the projection a tab behind
             top = rrb.Tabs(sliced, cspace, active_tab=0)
         else:
@@ -128,14 +138,18 @@ def _workspace_view(sc: Scene, q0: Point) -> rrb.Spatial3DView:
                                        eye_up=[0.0, 0.0, 1.0]))
 
 
-def _view_2d(origin: str, name: str, width: int, height: int) -> rrb.Spatial2DView:
-    """A 2-D view framed on its box, the axis labels below and left, the key right."""
+def _view_2d(origin: str, name: str, width: int, height: int,
+             key_lines: int) -> rrb.Spatial2DView:
+    """A 2-D view framed on its box, the axis labels below and left, the key right (all
+    of it: below the box too when the box is wide and low)."""
     gap, u = margins(width, height)
+    side = key_side(width, height)
     return rrb.Spatial2DView(
         origin=origin, name=name, background=S.BACKGROUND[:3],
         visual_bounds=rrb.VisualBounds2D(
-            x_range=[-gap - 0.2 * height, width + (2 * S.LEGEND_X + 0.02) * height],
-            y_range=[-gap - 2.6 * u, height + gap + 2.2 * u]))
+            x_range=[-gap - 0.2 * side, width + (2 * S.LEGEND_X + 0.02) * side],
+            y_range=[-gap - 2.6 * u,
+                     max(height + gap + 2.2 * u, key_bottom(width, height, key_lines) + u)]))
 
 
 def _plot(name: str, keys: Sequence[str], corner: Corner, peak: Mapping[str, int] | None,

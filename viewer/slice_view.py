@@ -44,7 +44,7 @@ class SliceView:
                                                   radii=S.R_BOUNDS, draw_order=S.D_BOUNDS),
                   static=True)
         f.axes_2d("slice/axes", a, b, w, hgt)
-        f.legend("slice/legend", w + S.LEGEND_X * hgt, hgt, S.SLICE_LEGEND)
+        f.legend("slice/legend", w, hgt, S.SLICE_LEGEND)
         f.rec.log("slice/targets", target_classes(), static=True)
         f.square("slice/start", self.xy([q0]), False, color=S.START, half=S.R_START,
                  label="start q0", draw_order=S.D_START)

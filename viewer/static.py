@@ -37,7 +37,7 @@ def draw_static(f: Frame) -> None:
         a0, a1 = proj.axes[0], proj.axes[1]
         if a0 is not None and a1 is not None:
             f.axes_2d("cspace/axes", a0, a1, w, hgt)
-        f.legend("cspace/legend", w + S.LEGEND_X * hgt, hgt, S.CSPACE_LEGEND)
+        f.legend("cspace/legend", w, hgt, S.CSPACE_LEGEND)
     _truth(f)
     rec.log("cspace/targets", target_classes(), static=True)
     for key, name, color in S.SERIES:

@@ -11,6 +11,7 @@ edges.  That is what a person reads off the plot at that moment.
 
 from __future__ import annotations
 
+import itertools
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
@@ -210,3 +211,46 @@ def test_the_event_panel_ends_at_the_cursor(name: str, tmp_path: Path) -> None:
                    if line.startswith("#")]
         assert numbers[0] == seq and max(numbers) == seq, (seq, numbers[:3])
         assert numbers == sorted(numbers, reverse=True)
+
+
+def _cspace_key_and_bounds(rrd: Path) -> tuple[list[list[float]], dict[str, list[float]]]:
+    reader = RrdReader(rrd)
+    bounds = None
+    for ch in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        if ch.entity_path.endswith("/VisualBounds2D"):  # a cspace robot's only 2-D view
+            assert bounds is None
+            bounds = ch.to_record_batch().column("VisualBounds2D:range").to_pylist()[-1][0]
+    key = None
+    for ch in reader.stream().to_chunks():
+        if ch.entity_path == "/cspace/legend":
+            key = ch.to_record_batch().column("Points2D:positions").to_pylist()[0]
+    assert bounds is not None and key is not None
+    return key, bounds
+
+
+@pytest.mark.parametrize("points", [[80, 10], [10, 80], [30, 30], [200, 3]])
+def test_the_colour_key_stays_clear_of_the_box_and_in_view(points: list[int],
+                                                          tmp_path: Path) -> None:
+    """Issue 22: in a wide, low box the key sat on the data and its lines ran into each
+    other.  Now the key is right of the box, inside the view's bounds, its lines apart
+    by at least a fortieth of the view's height, for any shape of box."""
+    import graspcert
+
+    w, h = points
+    sc = graspcert.scenario_from_dict({
+        "name": "shape", "space": {"lower": [0.0, 0.0], "upper": [w - 1.0, h - 1.0],
+                                   "points": points},
+        "robot": {"kind": "cspace"}, "sensor": {"radius": 1.5},
+        "start": {"q": [0.0, 0.0]}, "targets": {"configurations": [[w - 1.0, h - 1.0]]}})
+    trace = tmp_path / "t.jsonl"
+    graspcert.run(sc, trace)
+    rrd = tmp_path / "t.rrd"
+    save_rrd(trace, rrd)
+    key, bounds = _cspace_key_and_bounds(rrd)
+    (x0, x1), (y0, y1) = bounds["x_range"], bounds["y_range"]
+    for x, y in key:
+        assert x > w + 0.15 * max(w, h)  # clear of the box's right side
+        assert x0 < x < x1 and y0 < y < y1
+    ys = sorted(y for _, y in key)
+    assert min(b - a for a, b in itertools.pairwise(ys)) >= (y1 - y0) / 40
+    assert x0 <= -0.15 * max(w, h)  # room for the joint's label left of the box
