@@ -322,6 +322,9 @@ class Events:
         # each ghost its own entity, logged once: the rows grow with the stops, not their square
         f.poses(f"workspace/ghosts/{run.path_changes:04d}", [at], S.GHOST_3D,
                 labels=[f"q^n at {fmt(at)}"])
+        old = run.path_changes - S.GHOSTS_SHOWN  # the latest few only: they do not pile up
+        if f.scene is not None and old >= 1:
+            f.rec.log(f"workspace/ghosts/{old:04d}", rr.Clear(recursive=True))
         f.text(f"blocked at {fmt(at)}: the next path point {fmt(nxt)} is forbidden; "
                f"path-changing point q^n := {fmt(at)} (Algorithm 1 STEP 4, case 2)",
                level="WARN")

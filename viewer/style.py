@@ -67,6 +67,7 @@ TIP_TRAIL: Rgba = (150, 170, 200, 160)
 # workspace of a spatial (urdf) arm, 3-D, metres
 ARM_3D: Rgba = (200, 212, 232, 255)  # the collision bodies at the current configuration
 GHOST_3D: Rgba = (170, 150, 45, 255)  # the arm at each path-changing point (dim wireframe)
+GHOSTS_SHOWN = 3  # the ghosts of the latest path-changing points drawn at a time
 TARGET_ARM_3D: Rgba = (70, 220, 100, 90)  # the arm at the current q^T (wireframe)
 OBSTACLE_3D: Rgba = (160, 140, 230, 200)  # obstacles: edges, over a faint see-through fill
 TOLERANCE_3D: Rgba = (255, 200, 0, 120)  # the ball of radius tolerance round the object

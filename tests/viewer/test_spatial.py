@@ -157,6 +157,22 @@ def test_panda_recording_reads_back(tmp_path: Path, panda: list[Record]) -> None
     check_pose(rows, "/workspace/target_arm", arm, joint_values(h, [h["targets"][0]]))
 
 
+def test_only_the_latest_ghosts_stay(tmp_path: Path) -> None:
+    """Issue 22: the ghosts piled up.  At each path change past the third, the ghost
+    three before it is cleared (recursively, at that change's event), so at most three
+    are drawn at any time."""
+    from graspcert.viewer import style as S
+
+    records = T.panda_records(stops=(1, 1, 1, 1, 1))
+    rows, _ = convert(tmp_path, records)
+    stops = [r["seq"] for r in records if r.get("type") == "blocked"]
+    assert len(stops) == 5 and S.GHOSTS_SHOWN == 3
+    for k in range(1, 6):
+        cleared = [r["event"] for r in rows.get(f"/workspace/ghosts/{k:04d}", [])
+                   if r.get("Clear:is_recursive") is not None]
+        assert cleared == ([stops[k + 2]] if k + 3 <= 5 else []), (k, cleared)
+
+
 def test_panda_static_scene(tmp_path: Path, panda: list[Record]) -> None:
     rows, _ = convert(tmp_path, panda)
     sc = panda[0]["scenario"]
