@@ -13,7 +13,6 @@ from typing import Any
 
 from graspcert.reference.scenario import Scenario, StartForbidden
 from graspcert.reference.scenario_robots import as_spatial
-from graspcert.reference.spatial_bounds import arm_reach
 
 TEMPLATES: dict[str, str] = {
     "cspace": '''\
@@ -247,6 +246,8 @@ def _out_of_reach(sc: Scenario) -> str | None:
 
 def _urdf_out_of_reach(sc: Scenario) -> str | None:
     """A urdf arm's first obstacle beyond the reach of its bodies (floats, advice)."""
+    from graspcert.reference.spatial_bounds import arm_reach  # the urdf kind's, loaded
+
     world = as_spatial(sc.world)
     if world is None:
         return None

@@ -33,11 +33,11 @@ from graspcert.campaigns.report.plots import (
     VERMILLION,
     Draw,
     Plot,
-    _legend,
-    _log_if_positive,
-    _suptitle,
+    legend_below,
+    log_if_positive,
     long_tail,
     plot_stems,
+    suptitle,
 )
 from graspcert.campaigns.report.rows import Run, Value, number, order, plural, show
 
@@ -152,7 +152,7 @@ def _boxes(ax: Axes, runs: Sequence[Run], cells: Sequence[tuple[Value, ...]],
     ax.grid(False, axis="x")
     values = [v for d in data for v in d]
     if ratio:
-        _log_if_positive(ax, values)
+        log_if_positive(ax, values)
     else:
         long_tail(ax, values)
     return values
@@ -168,7 +168,7 @@ def _counts(fig: Figure, ok: Sequence[Run], cells: Sequence[tuple[Value, ...]],
         else:
             ax.text(0.5, 0.5, f"no {name} in these runs", ha="center", va="center",
                     transform=ax.transAxes)
-    _suptitle(fig, title, "counts per grid cell, its runs under its label", len(ok))
+    suptitle(fig, title, "counts per grid cell, its runs under its label", len(ok))
 
 
 def _outcomes(fig: Figure, runs: Sequence[Run], cells: Sequence[tuple[Value, ...]],
@@ -199,8 +199,8 @@ def _outcomes(fig: Figure, runs: Sequence[Run], cells: Sequence[tuple[Value, ...
     ax.set_xlim(0, 100)
     ax.set_xlabel("share of the cell's runs (%)")
     ax.grid(False, axis="y")
-    _suptitle(fig, title, "claims and outcomes per grid cell", len(runs), "run")
-    _legend(fig)
+    suptitle(fig, title, "claims and outcomes per grid cell", len(runs), "run")
+    legend_below(fig)
 
 
 def _share(r: Run) -> str:
@@ -224,8 +224,8 @@ def _baselines(fig: Figure, ok: Sequence[Run], cells: Sequence[tuple[Value, ...]
         else:
             ax.text(0.5, 0.5, f"no {name} in these runs", ha="center", va="center",
                     transform=ax.transAxes)
-    _suptitle(fig, title, "the baselines against the Algorithm, per grid cell", len(ok))
-    _legend(fig)
+    suptitle(fig, title, "the baselines against the Algorithm, per grid cell", len(ok))
+    legend_below(fig)
 
 
 def _paired_drawer(key: str, base: Value, pairs: dict[Value, list[tuple[Run, Run]]],
@@ -257,6 +257,6 @@ def _paired(fig: Figure, key: str, base: Value, pairs: dict[Value, list[tuple[Ru
             ax.set_ylabel(f"{name}, {key} = {show(other)}", fontsize=9)
             med = number(statistics.median(ratios)) if ratios else "—"
             ax.set_title(f"median ratio {med} ({plural(len(ratios), 'pair')})", fontsize=9)
-    _suptitle(fig, title, f"paired by {key}: the same scene and other grid values",
+    suptitle(fig, title, f"paired by {key}: the same scene and other grid values",
               sum(len(m) for m in pairs.values()), "pair of ok runs", "pairs of ok runs")
-    _legend(fig)
+    legend_below(fig)

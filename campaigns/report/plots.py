@@ -201,7 +201,7 @@ def _jitter(run: str) -> float:
     return zlib.crc32(run.encode()) / 2**31 - 1.0
 
 
-def _suptitle(fig: Figure, title: str, what: str, n: int, one: str = "ok run",
+def suptitle(fig: Figure, title: str, what: str, n: int, one: str = "ok run",
               many: str | None = None) -> None:
     fig.suptitle(f"{title}: {what} ({plural(n, one, many)})")
 
@@ -238,7 +238,7 @@ def _diagonal(ax: Axes, xs: Sequence[float], ys: Sequence[float], label: str) ->
     ax.set_ylim(-0.02 * top, top)
 
 
-def _legend(fig: Figure) -> None:
+def legend_below(fig: Figure) -> None:
     """One legend for the figure, below the axes (outside the data and clear of the
     title), markers opaque and larger."""
     handles: dict[str, Any] = {}
@@ -260,8 +260,8 @@ def _moves_vs_omniscient(fig: Figure, runs: Sequence[Run], title: str) -> None:
               "y = x: the omniscient path")
     ax.set_xlabel(OMNISCIENT)
     ax.set_ylabel(MOVES)
-    _suptitle(fig, title, "moves against the omniscient shortest path", len(runs))
-    _legend(fig)
+    suptitle(fig, title, "moves against the omniscient shortest path", len(runs))
+    legend_below(fig)
 
 
 def _path_changes_vs_known(fig: Figure, runs: Sequence[Run], title: str) -> None:
@@ -275,8 +275,8 @@ def _path_changes_vs_known(fig: Figure, runs: Sequence[Run], title: str) -> None
               [r.path_changes or 0.0 for r in runs], "y = x: the theorem's bound")
     ax.set_xlabel(KNOWN)
     ax.set_ylabel(PATH_CHANGES)
-    _suptitle(fig, title, "path changes against the known forbidden points", len(runs))
-    _legend(fig)
+    suptitle(fig, title, "path changes against the known forbidden points", len(runs))
+    legend_below(fig)
 
 
 def long_tail(ax: Axes, values: Sequence[float], *, axis: str = "y") -> None:
@@ -300,7 +300,7 @@ def long_tail(ax: Axes, values: Sequence[float], *, axis: str = "y") -> None:
     (ax.yaxis if axis == "y" else ax.xaxis).set_major_formatter(fmt)
 
 
-def _log_if_positive(ax: Axes, values: Iterable[float]) -> None:
+def log_if_positive(ax: Axes, values: Iterable[float]) -> None:
     """A log scale for a ratio axis when every value is positive (breadth-first ratios
     span orders of magnitude), its ticks written as plain numbers (0.5, 1, 10)."""
     if all(v > 0 for v in values):
@@ -314,11 +314,11 @@ def _bf_vs_moves(fig: Figure, runs: Sequence[Run], title: str) -> None:
     ax = fig.subplots()
     _by_claim(ax, runs, lambda r: r.moves or 0.0, lambda r: r.bf_ratio or 0.0)
     ax.axhline(1.0, color=BLACK, linewidth=1.0, linestyle="--", label="1: as far as the Algorithm")
-    _log_if_positive(ax, (r.bf_ratio or 0.0 for r in runs))
+    log_if_positive(ax, (r.bf_ratio or 0.0 for r in runs))
     ax.set_xlabel(MOVES)
     ax.set_ylabel(BF_RATIO)
-    _suptitle(fig, title, "breadth-first exploration against the Algorithm", len(runs))
-    _legend(fig)
+    suptitle(fig, title, "breadth-first exploration against the Algorithm", len(runs))
+    legend_below(fig)
 
 
 def _setup_x(ax: Axes, axis: Axis) -> None:
@@ -384,8 +384,8 @@ def _moves_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: str) -> N
                    va="center", transform=right.transAxes)
     right.set_ylabel(MOVES_RATIO)
     _setup_x(right, axis)
-    _suptitle(fig, title, f"moves by {axis.key}", len(runs))
-    _legend(fig)
+    suptitle(fig, title, f"moves by {axis.key}", len(runs))
+    legend_below(fig)
 
 
 def _path_changes_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: str) -> None:
@@ -405,16 +405,16 @@ def _path_changes_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: st
                    transform=right.transAxes)
     right.set_ylabel(BOUND_RATIO)
     _setup_x(right, axis)
-    _suptitle(fig, title, f"path changes by {axis.key}", len(runs))
-    _legend(fig)
+    suptitle(fig, title, f"path changes by {axis.key}", len(runs))
+    legend_below(fig)
 
 
 def _bf_by(fig: Figure, i: int, axis: Axis, runs: list[Run], title: str) -> None:
     ax = fig.subplots()
     _strip(ax, i, axis, runs, lambda r: r.bf_ratio, BLUE, "breadth-first / moves")
     ax.axhline(1.0, color=BLACK, linewidth=1.0, linestyle="--", label="1: as far as the Algorithm")
-    _log_if_positive(ax, (r.bf_ratio or 0.0 for r in runs))
+    log_if_positive(ax, (r.bf_ratio or 0.0 for r in runs))
     ax.set_ylabel(BF_RATIO)
     _setup_x(ax, axis)
-    _suptitle(fig, title, f"breadth-first exploration by {axis.key}", len(runs))
-    _legend(fig)
+    suptitle(fig, title, f"breadth-first exploration by {axis.key}", len(runs))
+    legend_below(fig)

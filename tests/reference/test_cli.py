@@ -337,9 +337,12 @@ def test_interrupt_inside_a_record_waits_for_the_record(tmp_path: Path) -> None:
             real.close()
 
     writer._out = Interrupted()  # type: ignore[assignment]
+    # the handler before: Python's default, or SIG_IGN in a process started in the
+    # background by a shell without job control (which ignores SIGINT for it)
+    before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt), deferred_interrupts():
         writer.header({"q0": [1, 2]})
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is before  # restored
     writer.close()
     with gzip.open(out, "rt") as f:
         lines = f.read().splitlines()
