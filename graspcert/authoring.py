@@ -246,7 +246,8 @@ def _out_of_reach(sc: Scenario) -> str | None:
 
 def _urdf_out_of_reach(sc: Scenario) -> str | None:
     """A urdf arm's first obstacle beyond the reach of its bodies (floats, advice)."""
-    from graspcert.reference.spatial_bounds import arm_reach  # the urdf kind's, loaded
+    from graspcert.reference.spatial_bodies import ObstacleBox  # the urdf kind's, loaded
+    from graspcert.reference.spatial_bounds import arm_reach
 
     world = as_spatial(sc.world)
     if world is None:
@@ -254,8 +255,11 @@ def _urdf_out_of_reach(sc: Scenario) -> str | None:
     reach = arm_reach(world.lattice, world.arm, world.tool)
     obstacles: list[tuple[str, float]] = []
     for box in world.boxes:
-        gap = math.hypot(*(max(lo, -hi, 0.0)  # the box's nearest point to the base
-                           for lo, hi in zip(box.lower, box.upper, strict=True)))
+        if isinstance(box, ObstacleBox):
+            gap = math.hypot(*(max(lo, -hi, 0.0)  # the box's nearest point to the base
+                               for lo, hi in zip(box.lower, box.upper, strict=True)))
+        else:  # a posed box: its centre's distance, less half its diagonal
+            gap = math.hypot(*box.position) - math.hypot(*box.size) / 2
         obstacles.append(("a box", gap))
     for ball in world.spheres:
         obstacles.append(("a sphere", math.hypot(*ball.center) - ball.radius))

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
-from graspcert.reference.lattice import ADJACENCIES, Lattice
+from graspcert.reference.lattice import ADJACENCIES, Lattice, exact
 from graspcert.reference.scenario_fields import (
     ARM_KEYS,
     NUMBER_LIMIT,
@@ -25,6 +25,7 @@ from graspcert.reference.scenario_fields import (
     Stage,
     check_choice,
     no_unknown,
+    number,
     numbers,
     positive,
     quiet,
@@ -214,7 +215,13 @@ def read_obstacles(
             continue
         if not isinstance(body, dict):
             raise ScenarioError(f"{k}: expected a table")
-        if shape == "box":
+        if shape == "box" and kind == "urdf" and ("size" in body or "pose" in body):
+            shapes.append(_posed_box(body, k, spatial.ObstaclePosedBox))
+            box = shapes[-1]
+            norm.append({"box": {"size": list(box.size), "pose": {
+                "position": list(box.position),
+                "quaternion": dict(zip("wxyz", box.quaternion, strict=True))}}})
+        elif shape == "box":
             no_unknown(body, {"lower", "upper"}, k)
             lo = numbers(f"{k}.lower", require(body, "lower", k), n)
             hi = numbers(f"{k}.upper", require(body, "upper", k), n)
@@ -235,6 +242,29 @@ def read_obstacles(
                 shapes.append(Ball(c, r) if shape == "ball" else Circle((c[0], c[1]), r))
             norm.append({shape: {"center": list(c), "radius": r}})
     return shapes, norm
+
+
+def _posed_box(body: dict[str, Any], k: str, make: Any) -> Any:
+    """``box = { size = [sx, sy, sz], pose = { position = [x, y, z], quaternion = { w, x,
+    y, z } } }``: a box of those full side lengths, centred at the position and turned
+    by the quaternion (any norm but 0; docs/spatial.md, "Obstacles at any pose")."""
+    no_unknown(body, {"size", "pose"}, k)
+    size = numbers(f"{k}.size", require(body, "size", k), 3)
+    for i, s in enumerate(size):
+        if s < 0:
+            raise ScenarioError(f"{k}.size[{i}]: a side length must be ≥ 0, got {s:g}")
+    pose = table(body, "pose", {"position", "quaternion"}, f"{k}.")
+    pos = numbers(f"{k}.pose.position", require(pose, "position", f"{k}.pose"), 3)
+    raw = require(pose, "quaternion", f"{k}.pose")
+    qk = f"{k}.pose.quaternion"
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{qk}: expected a table {{ w = …, x = …, y = …, z = … }} "
+                            "(named, so the order of its parts is never in doubt)")
+    no_unknown(raw, {"w", "x", "y", "z"}, qk)
+    q = tuple(number(f"{qk}.{c}", require(raw, c, qk)) for c in "wxyz")
+    if all(exact(v) == 0 for v in q):
+        raise ScenarioError(f"{qk}: a quaternion of norm 0 is no rotation")
+    return make((size[0], size[1], size[2]), (pos[0], pos[1], pos[2]), q)
 
 
 def _read_robot(

@@ -30,7 +30,12 @@ from graspcert.reference.scenario_fields import (
 )
 from graspcert.reference.scenario_robots import read_lattice, read_obstacles
 from graspcert.reference.scenario_srdf import Srdf, header_srdf, read_srdf
-from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
+from graspcert.reference.spatial import (
+    ObstacleBox,
+    ObstaclePosedBox,
+    ObstacleSphere,
+    SpatialArmWorld,
+)
 from graspcert.reference.urdf import (
     BUILTIN_ARMS,
     BUILTIN_COVER_PAIRS,
@@ -232,7 +237,7 @@ def read_urdf_world(
     on_stage(f"building the world: {len(shapes):,} obstacles")
     world = SpatialArmWorld(
         lattice, robot.arm, tool=robot.tool,
-        boxes=tuple(s for s in shapes if isinstance(s, ObstacleBox)),
+        boxes=tuple(s for s in shapes if isinstance(s, ObstacleBox | ObstaclePosedBox)),
         spheres=tuple(s for s in shapes if isinstance(s, ObstacleSphere)),
         self_collision=robot.self_collision, allowed_pairs=robot.allowed_pairs)
     return lattice, world, robot.spec, norm, robot

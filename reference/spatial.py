@@ -60,9 +60,11 @@ from graspcert.reference.lattice import IntArray, Lattice, Point, exact
 from graspcert.reference.spatial_bodies import (
     Meeting,
     ObstacleBox,
+    ObstaclePosedBox,
     ObstacleSphere,
     PairTest,
     arm_body,
+    obstacle_arrays,
     obstacle_body,
 )
 from graspcert.reference.spatial_bounds import error_bounds
@@ -73,7 +75,8 @@ from graspcert.reference.spatial_mesh_exact import MeshCore, exact_pair, rationa
 from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf_arm import UrdfArm
 
-__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstacleSphere", "SpatialArmWorld"]
+__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstaclePosedBox", "ObstacleSphere",
+           "SpatialArmWorld"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -121,7 +124,7 @@ class SpatialArmWorld:
 
     def __init__(self, lattice: Lattice, arm: UrdfArm, *,
                  tool: tuple[float, float, float] = (0.0, 0.0, 0.0),
-                 boxes: tuple[ObstacleBox, ...] = (),
+                 boxes: tuple[ObstacleBox | ObstaclePosedBox, ...] = (),
                  spheres: tuple[ObstacleSphere, ...] = (),
                  self_collision: bool = True,
                  allowed_pairs: frozenset[frozenset[str]] = frozenset(),
@@ -147,7 +150,8 @@ class SpatialArmWorld:
 
         self._steps = arm.steps
         self._lower_q = tuple(exact(v) for v in lattice.lower)
-        obstacles: list[ObstacleBox | ObstacleSphere] = [*self.boxes, *self.spheres]
+        obstacles: list[ObstacleBox | ObstaclePosedBox | ObstacleSphere] = [
+            *self.boxes, *self.spheres]
         self._obstacle_kinds = ["box"] * len(self.boxes) + ["sphere"] * len(self.spheres)
         bodies = [arm_body(arm, p) for p in range(len(arm.primitives))]
         bodies += [obstacle_body(ob, j) for j, ob in enumerate(obstacles)]
@@ -245,14 +249,9 @@ class SpatialArmWorld:
         self._radius = np.array([b.radius for b in bodies], dtype=np.float64)
         self._bound = np.array([b.bound for b in bodies], dtype=np.float64)
         self._kind = np.array([b.kind for b in bodies], dtype=np.int64)
-        obs = [b for b in bodies if b.obstacle >= 0]
-        self._obs_centre = np.array([[float(c) for c in b.centre_q] for b in obs],
-                                    dtype=np.float64).reshape(-1, 3)
-        # the broad phase's obstacle boxes (O, 2, 3): the box itself, or the sphere's
-        # centre ± radius, widened by m1 (far beyond the rounding of these few floats)
-        ext = self._half[self._n_prim:] + self._radius[self._n_prim:, None]
-        grow = ext + self.m1
-        self._obs_box = np.stack([self._obs_centre - grow, self._obs_centre + grow], axis=1)
+        # the obstacles' centres and turns, and the broad phase's boxes round them
+        self._obs_centre, self._obs_rot, self._obs_box = obstacle_arrays(
+            bodies, self._n_prim, self.m1)
 
     # --- exact machinery --------------------------------------------------------------
 
@@ -269,10 +268,10 @@ class SpatialArmWorld:
             rot, centre = compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
             return MeshCore(b.mesh, centre, rot)
         half = (f.num(b.half_q[0]), f.num(b.half_q[1]), f.num(b.half_q[2]))
-        if b.prim < 0:
-            ident, _ = poses.identity()
+        if b.prim < 0:  # an obstacle: its centre and its turn, as given (rows)
+            turn = tuple((f.num(r[0]), f.num(r[1]), f.num(r[2])) for r in b.rot_q)
             c = (f.num(b.centre_q[0]), f.num(b.centre_q[1]), f.num(b.centre_q[2]))
-            return sg.Core(b.kind, c, ident, half)
+            return sg.Core(b.kind, c, (turn[0], turn[1], turn[2]), half)
         link = poses.pose(self.arm.primitive_links[b.prim])
         rot, centre = compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
         return sg.Core(b.kind, centre, rot, half)
@@ -388,7 +387,7 @@ class SpatialArmWorld:
         centre[:, :np_] = poses[:, :, :3, 3]
         rot[:, :np_] = poses[:, :, :3, :3]
         centre[:, np_:] = self._obs_centre[obs][None]
-        rot[:, np_:] = np.eye(3)
+        rot[:, np_:] = self._obs_rot[obs][None]
         return centre, rot, where
 
     def _nearby(self, poses: FloatArray) -> IntArray:

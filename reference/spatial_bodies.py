@@ -39,6 +39,36 @@ class ObstacleBox:
 
 
 @dataclass(frozen=True)
+class ObstaclePosedBox:
+    """A closed box at any pose in the base frame: its full side lengths ``size``, its
+    centre ``position`` and its turn, the unit or non-unit quaternion ``quaternion``
+    (w, x, y, z) (docs/spatial.md, "Obstacles at any pose")."""
+
+    size: tuple[float, float, float]
+    position: tuple[float, float, float]
+    quaternion: tuple[float, float, float, float]
+
+
+Row = tuple[Fraction, Fraction, Fraction]
+Rows = tuple[Row, Row, Row]
+_0, _1 = Fraction(0), Fraction(1)
+IDENTITY_Q: Rows = ((_1, _0, _0), (_0, _1, _0), (_0, _0, _1))
+
+
+def quaternion_rows(w: Fraction, x: Fraction, y: Fraction, z: Fraction) -> Rows:
+    """The rotation of the quaternion (w, x, y, z) ≠ 0, exactly: the quaternion's
+    rotation matrix in its homogeneous form divided by w² + x² + y² + z², which needs no
+    square root and is exactly orthogonal with determinant 1 for any rational q."""
+    n = w * w + x * x + y * y + z * z
+    if n == 0:
+        raise ValueError("a quaternion of norm 0 is no rotation")
+    ww, xx, yy, zz = w * w, x * x, y * y, z * z
+    return (((ww + xx - yy - zz) / n, 2 * (x * y - w * z) / n, 2 * (x * z + w * y) / n),
+            (2 * (x * y + w * z) / n, (ww - xx + yy - zz) / n, 2 * (y * z - w * x) / n),
+            (2 * (x * z - w * y) / n, 2 * (y * z + w * x) / n, (ww - xx - yy + zz) / n))
+
+
+@dataclass(frozen=True)
 class ObstacleSphere:
     """A closed ball in the base frame."""
 
@@ -59,6 +89,7 @@ class Body:
     obstacle: int = -1
     centre_q: tuple[Fraction, Fraction, Fraction] = (Fraction(0),) * 3  # obstacles
     mesh: MeshBody | None = None  # a mesh primitive (kind MESH; half: its box round 0)
+    rot_q: Rows = IDENTITY_Q  # an obstacle's turn, rows (a posed box's; else identity)
 
     @property
     def bound(self) -> float:
@@ -106,9 +137,19 @@ def arm_body(arm: UrdfArm, p: int) -> Body:
     return Body(sf.BOX, h, (q[0] / 2, q[1] / 2, q[2] / 2), 0.0, z, prim=p)
 
 
-def obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> Body:
-    """The body of ``obstacles[j]``, its centre kept as decimals (``centre_q``)."""
+def obstacle_body(ob: ObstacleBox | ObstaclePosedBox | ObstacleSphere, j: int) -> Body:
+    """The body of ``obstacles[j]``, its centre kept as decimals (``centre_q``), a posed
+    box's turn as the exact rotation of its quaternion (``rot_q``)."""
     z = Fraction(0)
+    if isinstance(ob, ObstaclePosedBox):
+        if not all(s >= 0 for s in ob.size):
+            raise ValueError(f"obstacles[{j}]: a box needs sizes ≥ 0")
+        hq = tuple(exact(s) / 2 for s in ob.size)
+        cq = tuple(exact(v) for v in ob.position)
+        w, x, y, zq = (exact(v) for v in ob.quaternion)
+        return Body(sf.BOX, (float(hq[0]), float(hq[1]), float(hq[2])), (hq[0], hq[1], hq[2]),
+                     0.0, z, obstacle=j, centre_q=(cq[0], cq[1], cq[2]),
+                     rot_q=quaternion_rows(w, x, y, zq))
     if isinstance(ob, ObstacleSphere):
         c = tuple(exact(v) for v in ob.center)
         if not ob.radius >= 0:
@@ -124,3 +165,20 @@ def obstacle_body(ob: ObstacleBox | ObstacleSphere, j: int) -> Body:
     return Body(sf.BOX, (float(hq[0]), float(hq[1]), float(hq[2])), (hq[0], hq[1], hq[2]),
                  0.0, z, obstacle=j, centre_q=(cq[0], cq[1], cq[2]))
 
+
+
+def obstacle_arrays(bodies: tuple[Body, ...], n_prim: int, m1: float,
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The obstacles' float centres (O, 3) and rotations (O, 3, 3), each entry the float
+    of the exact one, and the broad phase's boxes (O, 2, 3): round the centre, the
+    extent of the turned box (|R|·half) or the sphere's radius, widened by m1 (far
+    beyond the rounding of these few floats)."""
+    obs = bodies[n_prim:]
+    centre = np.array([[float(c) for c in b.centre_q] for b in obs],
+                      dtype=np.float64).reshape(-1, 3)
+    rot = np.array([[[float(v) for v in row] for row in b.rot_q] for b in obs],
+                   dtype=np.float64).reshape(-1, 3, 3)
+    half = np.array([b.half for b in obs], dtype=np.float64).reshape(-1, 3)
+    radius = np.array([b.radius for b in obs], dtype=np.float64)
+    grow = np.einsum("oij,oj->oi", np.abs(rot), half) + radius[:, None] + m1
+    return centre, rot, np.stack([centre - grow, centre + grow], axis=1)

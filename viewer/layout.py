@@ -32,6 +32,7 @@ from graspcert.viewer.slices import Plane
 from graspcert.viewer.spatial import Scene
 
 Corner = Literal["LeftTop", "RightTop", "LeftBottom"]
+LABEL_CHAR = 0.017  # a label character's width, in lengths of a 2-D view's longer side
 COUNT_PLOTS: tuple[tuple[str, tuple[str, ...], Corner], ...] = (  # name, stats/ keys, key corner
     ("|Q|, moves", ("known_q", "moves"), "LeftTop"),
     ("Plans", ("plans", "path_changes"), "LeftTop"),
@@ -57,8 +58,9 @@ def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool,
             origin="cspace", name=title, background=S.BACKGROUND[:3],
             contents=["+ $origin/**", "- /cspace/plans/**", "- /cspace/sensor/balls"])
     else:
+        y_axis = proj.axes[1]
         cspace = _view_2d("cspace", title, proj.extent(0), proj.extent(1),
-                          len(S.CSPACE_LEGEND))
+                          len(S.CSPACE_LEGEND), f.labels[y_axis] if y_axis is not None else "")
     counts = rrb.Horizontal(*(
         _plot(name, keys, corner, peak, last) for name, keys, corner in COUNT_PLOTS))
     recent = rrb.TextDocumentView(
@@ -86,7 +88,7 @@ def blueprint(f: Frame, plane: Plane | None, q0: Point, *, compact: bool,
     if plane is not None:
         (a, b), (w, hgt) = plane.axes, plane.shape
         sliced = _view_2d("slice", f"Slice through the robot: joints {a},{b}", w, hgt,
-                          len(S.SLICE_LEGEND))
+                          len(S.SLICE_LEGEND), f.labels[b])
         if f.scene is not None:  # the slice in front, the projection a tab behind
             top = rrb.Tabs(sliced, cspace, active_tab=0)
         else:
@@ -138,16 +140,19 @@ def _workspace_view(sc: Scene, q0: Point) -> rrb.Spatial3DView:
                                        eye_up=[0.0, 0.0, 1.0]))
 
 
-def _view_2d(origin: str, name: str, width: int, height: int,
-             key_lines: int) -> rrb.Spatial2DView:
+def _view_2d(origin: str, name: str, width: int, height: int, key_lines: int,
+             y_label: str) -> rrb.Spatial2DView:
     """A 2-D view framed on its box, the axis labels below and left, the key right (all
-    of it: below the box too when the box is wide and low)."""
+    of it: below the box too when the box is wide and low).  The left margin holds half
+    the y axis's label, which is centred over the arrow (its width estimated at
+    LABEL_CHAR of the box's longer side per character)."""
     gap, u = margins(width, height)
     side = key_side(width, height)
+    left = max(0.2 * side, (len(y_label) + 2) * LABEL_CHAR * side / 2 + 0.03 * side)
     return rrb.Spatial2DView(
         origin=origin, name=name, background=S.BACKGROUND[:3],
         visual_bounds=rrb.VisualBounds2D(
-            x_range=[-gap - 0.2 * side, width + (2 * S.LEGEND_X + 0.02) * side],
+            x_range=[-gap - left, width + (2 * S.LEGEND_X + 0.02) * side],
             y_range=[-gap - 2.6 * u,
                      max(height + gap + 2.2 * u, key_bottom(width, height, key_lines) + u)]))
 

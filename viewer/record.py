@@ -296,7 +296,8 @@ class TraceViewer:
             arm = shape.scene.arm
             f.text(f"workspace: {arm.robot or 'the arm'} from {arm.base!r} to {arm.tip!r}, "
                    f"{len(arm.bodies)} collision primitives, "
-                   f"{len(shape.scene.boxes) + len(shape.scene.spheres)} obstacles "
+                   f"{len(shape.scene.boxes) + len(shape.scene.spheres) + len(shape.scene.posed)} "
+                   "obstacles "
                    "(posed with the verifier's kinematics)")
 
 

@@ -135,6 +135,8 @@ class Scene:
     spheres: tuple[tuple[Vec3, float], ...]  # (centre, radius)
     object: Vec3 | None
     tolerance: float
+    # boxes at any pose: centre, half sizes, the unit quaternion x, y, z, w (Rerun's order)
+    posed: tuple[tuple[Vec3, Vec3, tuple[float, float, float, float]], ...] = ()
 
     @property
     def n(self) -> int:
@@ -204,6 +206,9 @@ class Scene:
             pts.append(np.array([lo, hi]))
         for c, r in self.spheres:
             pts.append(np.array([c]) + np.array([[-r] * 3, [r] * 3]))
+        for c, h, _ in self.posed:  # the ball round a turned box
+            r = float(np.linalg.norm(h))
+            pts.append(np.array([c]) + np.array([[-r] * 3, [r] * 3]))
         if self.object is not None:
             pts.append(np.array([self.object]))
         _, body = self.arm.body_frames(self.values([q0]))
@@ -213,13 +218,18 @@ class Scene:
         return allp.min(axis=0), allp.max(axis=0)
 
 
-def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec3, float], ...]]:
+Posed = tuple[Vec3, Vec3, tuple[float, float, float, float]]
+
+
+def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec3, float], ...],
+                                  tuple[Posed, ...]]:
     if raw is None:
-        return (), ()
+        return (), (), ()
     if not isinstance(raw, list):
         raise SceneError(f"scenario.obstacles: a list expected, got {raw!r:.40}")
     boxes: list[tuple[Vec3, Vec3]] = []
     spheres: list[tuple[Vec3, float]] = []
+    posed: list[Posed] = []
     for i, ob in enumerate(raw):
         key = f"scenario.obstacles[{i}]"
         if not isinstance(ob, dict) or len(ob) != 1:
@@ -227,7 +237,9 @@ def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec
         (shape, body), = ob.items()
         if not isinstance(body, dict):
             raise SceneError(f"{key}.{shape}: an object expected")
-        if shape == "box":
+        if shape == "box" and "pose" in body:
+            posed.append(_posed(body, f"{key}.box"))
+        elif shape == "box":
             lo, hi = _vec3(body.get("lower"), f"{key}.box.lower"), \
                 _vec3(body.get("upper"), f"{key}.box.upper")
             if any(a > b for a, b in zip(lo, hi, strict=True)):
@@ -241,7 +253,23 @@ def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec
         else:
             raise SceneError(f"{key}: {shape!r:.30} is not an obstacle of a urdf world "
                              "(box or sphere)")
-    return tuple(boxes), tuple(spheres)
+    return tuple(boxes), tuple(spheres), tuple(posed)
+
+
+def _posed(body: dict[str, Any], key: str) -> Posed:
+    """A box at any pose, as drawn: centre, half sizes, the unit quaternion (x, y, z, w)."""
+    size = _vec3(body.get("size"), f"{key}.size")
+    pose = body.get("pose")
+    if not isinstance(pose, dict) or not isinstance(pose.get("quaternion"), dict):
+        raise SceneError(f"{key}.pose: {{position, quaternion {{w, x, y, z}}}} expected")
+    q = pose["quaternion"]
+    w, x, y, z = (_num(q.get(c), f"{key}.pose.quaternion.{c}") for c in "wxyz")
+    norm = math.hypot(w, x, y, z)
+    if not norm > 0:
+        raise SceneError(f"{key}.pose.quaternion: norm 0, no rotation")
+    half = (size[0] / 2, size[1] / 2, size[2] / 2)
+    return (_vec3(pose.get("position"), f"{key}.pose.position"), half,
+            (x / norm, y / norm, z / norm, w / norm))
 
 
 def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
@@ -288,7 +316,7 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
     upper = np.array(_nums(space.get("upper"), "scenario.space.upper", n))
     pts = np.array(sizes, dtype=np.float64)
     step = np.where(pts > 1, (upper - lower) / np.maximum(pts - 1, 1), 0.0)
-    boxes, spheres = _obstacles(sc.get("obstacles"))
+    boxes, spheres, posed = _obstacles(sc.get("obstacles"))
     tg = sc.get("targets")
     obj: Vec3 | None = None
     tol = 0.0
@@ -297,7 +325,7 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
         tol = _num(tg.get("tolerance", 0.0), "scenario.targets.tolerance")
         if tol < 0:
             raise SceneError(f"scenario.targets.tolerance: {tol} is below 0")
-    return Scene(arm, lower, step, np.array(tool), boxes, spheres, obj, tol)
+    return Scene(arm, lower, step, np.array(tool), boxes, spheres, obj, tol, posed)
 
 
 def is_spatial(header: Mapping[str, Any]) -> bool:

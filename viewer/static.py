@@ -129,6 +129,12 @@ def _workspace_3d(f: Frame, sc: Scene) -> None:
         rec.log("workspace/obstacles/boxes", rr.Boxes3D(
             mins=lo, sizes=hi - lo, colors=S.OBSTACLE_3D, radii=S.R_WIRE,
             fill_mode="TransparentFillMajorWireframe"), static=True)
+    if sc.posed:
+        rec.log("workspace/obstacles/posed", rr.Boxes3D(
+            centers=[c for c, _, _ in sc.posed], half_sizes=[h for _, h, _ in sc.posed],
+            quaternions=[rr.Quaternion(xyzw=q) for _, _, q in sc.posed],
+            colors=S.OBSTACLE_3D, radii=S.R_WIRE,
+            fill_mode="TransparentFillMajorWireframe"), static=True)
     if sc.spheres:
         rec.log("workspace/obstacles/spheres", rr.Ellipsoids3D(
             centers=[c for c, _ in sc.spheres], half_sizes=[[r] * 3 for _, r in sc.spheres],

@@ -15,7 +15,8 @@ The model is the one of docs/spatial.md and docs/model.md:
   the axis divided by its exact length; a revolute or continuous joint turns about
   it by the value (Rodrigues), a prismatic one slides along it;
 * a URDF sphere is its centre grown by its radius, a URDF box is the box; obstacle
-  boxes are axis-aligned, obstacle spheres balls; touching counts as meeting;
+  boxes are axis-aligned or posed (a quaternion's rotation, by the unit-quaternion
+  formula on q/|q|), obstacle spheres balls; touching counts as meeting;
 * a planar arm: joint i's absolute angle is the sum of the first i values, P_i =
   P_{i−1} + l_i (cos θ_i, sin θ_i), links are closed segments.
 
@@ -445,6 +446,9 @@ class Scene3:
     obj: tuple[float, float, float] = (0.0, 0.0, 0.0)
     tol: float = 1.0
     note: str = field(default="", compare=False)
+    # boxes at any pose: (full sizes, centre, quaternion w x y z), decimals as written
+    posed: tuple[tuple[tuple[str, str, str], tuple[str, str, str],
+                       tuple[str, str, str, str]], ...] = ()
 
     def values(self, row: Sequence[int]) -> list[Fraction]:
         out = []
@@ -495,8 +499,24 @@ def _ball_vs_box(c: V3, r: Fraction, pose: Pose, size: Sequence[str]) -> Tri:
     return (d2 - r * r).le0()
 
 
+def quaternion_pose(at: Sequence[str], quat: Sequence[str], prec: int) -> Pose:
+    """A posed box's pose: its centre and the quaternion's rotation, by the textbook
+    formula for a unit quaternion applied to q / |q| (the rows are rational: |q|²
+    divides each entry), as intervals."""
+    w, x, y, z = (dec(v) for v in quat)
+    n = w * w + x * x + y * y + z * z
+    rows = [[1 - 2 * (y * y + z * z) / n, 2 * (x * y - z * w) / n, 2 * (x * z + y * w) / n],
+            [2 * (x * y + z * w) / n, 1 - 2 * (x * x + z * z) / n, 2 * (y * z - x * w) / n],
+            [2 * (x * z - y * w) / n, 2 * (y * z + x * w) / n, 1 - 2 * (x * x + y * y) / n]]
+    return ([[Iv.of(v, prec) for v in row] for row in rows], [Iv.of(dec(v), prec) for v in at])
+
+
 def _arm_vs_obstacle(pose: Pose, p: Prim, kind: str, ob: Any) -> Tri:
     t = pose[1]
+    if kind == "posed":
+        size, at, quat = ob
+        assert p.shape == "sphere", "box–posed box pairs are not generated"
+        return _ball_vs_box(t, dec(p.size[0]), quaternion_pose(at, quat, t[0].prec), size)
     if kind == "box":
         lo, hi = ob
         assert p.shape == "sphere", "box–box pairs are not generated"
@@ -523,6 +543,7 @@ def forbidden3(scene: Scene3, row: Sequence[int]) -> Tri:
     values = scene.values(row)
     bodies = scene.bodies()
     obstacles = [("box", b) for b in scene.boxes] + [("sphere", s) for s in scene.spheres]
+    obstacles += [("posed", b) for b in scene.posed]
     pairs = scene.self_pairs()
 
     def test(prec: int) -> Tri:

@@ -392,16 +392,31 @@ def extreme_chains(draw: Any) -> Scene3:
 def producer_world(scene: Scene3, broad_phase: bool = True) -> Any:
     """The producer's world for a scene (raises what the producer raises)."""
     from graspcert.reference.lattice import Lattice
-    from graspcert.reference.spatial import ObstacleBox, ObstacleSphere, SpatialArmWorld
+    from graspcert.reference.spatial import (
+        ObstacleBox,
+        ObstaclePosedBox,
+        ObstacleSphere,
+        SpatialArmWorld,
+    )
     from graspcert.reference.urdf import loads_urdf
 
     arm = loads_urdf(scene.chain.urdf(), scene.chain.base, scene.chain.tip)
     return SpatialArmWorld(Lattice(scene.lower, scene.upper, scene.points), arm,
                            tool=scene.tool,
-                           boxes=tuple(ObstacleBox(lo, hi) for lo, hi in scene.boxes),
+                           boxes=(*(ObstacleBox(lo, hi) for lo, hi in scene.boxes),
+                                  *(ObstaclePosedBox(_f3(s), _f3(a), _f4(q))
+                                    for s, a, q in scene.posed)),
                            spheres=tuple(ObstacleSphere(c, r) for c, r in scene.spheres),
                            self_collision=scene.self_collision, allowed_pairs=scene.allowed,
                            broad_phase=broad_phase)
+
+
+def _f3(v: Any) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _f4(v: Any) -> tuple[float, float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]), float(v[3]))
 
 
 def verifier_world(scene: Scene3, broad_phase: bool = True) -> Any:
@@ -413,6 +428,7 @@ def verifier_world(scene: Scene3, broad_phase: bool = True) -> Any:
     arm = parse_urdf(scene.chain.urdf(), scene.chain.base, scene.chain.tip)
     return SpatialWorld(arm, Lattice(scene.lower, scene.upper, scene.points, "axis"),
                         tool=scene.tool, boxes=list(scene.boxes), spheres=list(scene.spheres),
+                        posed=[(_f3(s), _f3(a), _f4(q)) for s, a, q in scene.posed],
                         self_collision=scene.self_collision, allowed_pairs=scene.allowed,
                         broad_phase=broad_phase)
 

@@ -35,6 +35,8 @@ class WorldSpec:
     kind: str  # "cspace", "planar-arm" or "urdf"
     boxes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = ()  # cspace, urdf (3-D)
     balls: tuple[tuple[tuple[float, ...], float], ...] = ()  # cspace; urdf: its spheres
+    # urdf: boxes at any pose, (size, position, quaternion w x y z)
+    posed: tuple[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]], ...] = ()
     circles: tuple[tuple[tuple[float, float], float], ...] = ()
     polygons: tuple[tuple[tuple[float, float], ...], ...] = ()
     links: tuple[float, ...] = ()
@@ -252,6 +254,7 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
         raise FormatError("scenario.obstacles: expected a list")
     boxes: list[tuple[tuple[float, ...], tuple[float, ...]]] = []
     spheres: list[tuple[tuple[float, ...], float]] = []
+    posed: list[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]] = []
     for j, ob in enumerate(obstacles):
         key = f"scenario.obstacles[{j}]"
         if type(ob) is not dict or len(ob) != 1:
@@ -261,6 +264,9 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
             raise FormatError(f"{key}.{shape}: not an obstacle of a urdf robot")
         key = f"{key}.{shape}"
         b = F.obj(body, key)
+        if shape == "box" and ("size" in b or "pose" in b):
+            posed.append(_posed_box(b, key))
+            continue
         extra = sorted(set(b) - ({"lower", "upper"} if shape == "box" else {"center", "radius"}))
         if extra:
             raise FormatError(f"{key}.{extra[0]}: unknown field")
@@ -283,7 +289,8 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
         tol = F.num(F.need(tspec, "tolerance", "scenario.targets"), "scenario.targets.tolerance")
         if not tol > 0:
             raise FormatError(f"scenario.targets.tolerance: must be positive, got {tol:g}")
-    spec = WorldSpec("urdf", boxes=tuple(boxes), balls=tuple(spheres), self_collision=selfc,
+    spec = WorldSpec("urdf", boxes=tuple(boxes), balls=tuple(spheres), posed=tuple(posed),
+                     self_collision=selfc,
                      grasp_object=obj, grasp_tolerance=tol, arm=arm, tool=(tx, ty, tz),
                      allowed_pairs=frozenset(frozenset(p) for p in pairs))
     _geometry_in_range(spec, lattice)
@@ -311,6 +318,8 @@ def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
         named += [(f"box {j}", c) for c in (*lo, *hi)]
     for j, (c3, r) in enumerate(spec.balls):
         named += [(f"{ball} {j}", c) for c in c3] + [(f"{ball} {j} radius", r)]
+    for j, (size, pos, quat) in enumerate(spec.posed):
+        named += [(f"posed box {j}", c) for c in (*size, *pos, *quat)]
     named += [(f"scenario.robot.tool[{i}]", c) for i, c in enumerate(spec.tool)]
     if spec.grasp_object is not None:
         named += [("scenario.targets.object", c) for c in spec.grasp_object]
@@ -355,3 +364,29 @@ def _segments_meet(e: tuple[tuple[float, float], tuple[float, float]],
             or (d3 == 0 and on(p1, p2, p3)) or (d4 == 0 and on(p1, p2, p4)))
 
 
+
+
+def _posed_box(b: dict[str, Any], key: str
+               ) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    """A box at any pose: ``{size, pose: {position, quaternion: {w, x, y, z}}}``, its
+    sizes not negative and its quaternion not 0 (docs/spatial.md)."""
+    extra = sorted(set(b) - {"size", "pose"})
+    if extra:
+        raise FormatError(f"{key}.{extra[0]}: unknown field")
+    size = F.nums(F.need(b, "size", key), f"{key}.size", 3)
+    if any(not s >= 0 for s in size):
+        raise FormatError(f"{key}.size: a side length is negative")
+    pose = F.obj(F.need(b, "pose", key), f"{key}.pose")
+    extra = sorted(set(pose) - {"position", "quaternion"})
+    if extra:
+        raise FormatError(f"{key}.pose.{extra[0]}: unknown field")
+    pos = F.nums(F.need(pose, "position", f"{key}.pose"), f"{key}.pose.position", 3)
+    quat = F.obj(F.need(pose, "quaternion", f"{key}.pose"), f"{key}.pose.quaternion")
+    extra = sorted(set(quat) - set("wxyz"))
+    if extra:
+        raise FormatError(f"{key}.pose.quaternion.{extra[0]}: unknown field")
+    q = tuple(F.num(F.need(quat, c, f"{key}.pose.quaternion"), f"{key}.pose.quaternion.{c}")
+              for c in "wxyz")
+    if all(v == 0 for v in q):
+        raise FormatError(f"{key}.pose.quaternion: norm 0, no rotation")
+    return size, pos, q

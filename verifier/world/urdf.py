@@ -84,10 +84,8 @@ from graspcert.verifier.world.urdf_mesh import (
 )
 from graspcert.verifier.world.urdf_mesh_local import MeshIndex, meshes_apart
 from graspcert.verifier.world.urdf_numbers import (
-    ZERO,
     angle_bits,
     dot,
-    eye,
     sgn,
     sub,
 )
@@ -103,6 +101,7 @@ from graspcert.verifier.world.urdf_pairs import (
     f_sb,
     f_ss,
     fdot,
+    obstacle_cores,
 )
 from graspcert.verifier.world.urdf_poses import ExactPoses
 from graspcert.verifier.world.urdf_reader import SpatialArm
@@ -124,6 +123,7 @@ Vec3 = tuple[float, float, float]
 
 Box3 = tuple[Vec3, Vec3]
 Sphere3 = tuple[Vec3, float]
+Posed3 = tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]  # size, at, wxyz
 
 
 class SpatialWorld:
@@ -135,7 +135,8 @@ class SpatialWorld:
 
     def __init__(self, arm: SpatialArm, lattice: Lattice, *, tool: Vec3,
                  boxes: Sequence[Box3], spheres: Sequence[Sphere3], self_collision: bool,
-                 allowed_pairs: Collection[frozenset[str]], broad_phase: bool = True) -> None:
+                 allowed_pairs: Collection[frozenset[str]], broad_phase: bool = True,
+                 posed: Sequence[Posed3] = ()) -> None:
         self.arm = arm
         self.broad_phase = broad_phase
         self.lattice = lattice
@@ -159,35 +160,24 @@ class SpatialWorld:
             else:
                 radii.append(0.0)
                 halves.append((b.size[0] / 2, b.size[1] / 2, b.size[2] / 2))
-        centres: list[Vec3] = []
-        self.q_obstacles: list[Core] = []
-        for lo, hi in boxes:
-            kinds.append(BOX)
-            radii.append(0.0)
-            centres.append(tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True)))  # type: ignore[arg-type]
-            halves.append(tuple((b - a) / 2 for a, b in zip(lo, hi, strict=True)))  # type: ignore[arg-type]
-            qlo, qhi = [exact(x) for x in lo], [exact(x) for x in hi]
-            self.q_obstacles.append((BOX, ([(a + b) / 2 for a, b in zip(qlo, qhi, strict=True)],
-                                           eye(),
-                                           [(b - a) / 2 for a, b in zip(qlo, qhi, strict=True)]),
-                                     ZERO))
-        for c, r in spheres:
-            kinds.append(POINT)
-            radii.append(float(r))
-            centres.append(c)
-            halves.append((0.0, 0.0, 0.0))
-            self.q_obstacles.append((POINT, [exact(x) for x in c], exact(r)))
+        # the obstacles (boxes, posed boxes, spheres): float and exact cores, turns
+        obs = obstacle_cores(boxes, posed, spheres)
+        kinds += obs.kinds
+        radii += obs.radii
+        halves += obs.halves
+        self.q_obstacles: list[Core] = obs.exact
+        self.obs_rot = obs.turns
         self.n_arm = n_arm
         self.kind = np.array(kinds, dtype=np.int64)
         self.radius = np.array(radii, dtype=np.float64)
         self.half = np.array(halves, dtype=np.float64).reshape(-1, 3)
-        self.obs_centre = np.array(centres, dtype=np.float64).reshape(-1, 3)
+        self.obs_centre = obs.centres
         ext = np.where(self.kind == SEGMENT, self.half[:, 2],
                        np.where(self.kind >= BOX, np.linalg.norm(self.half, axis=1), 0.0))
         self.rho = self.radius + ext  # bounding sphere radius about the core's centre
         # the pairs tested: every arm primitive with every obstacle, and the self pairs
         pairs: list[tuple[int, int]] = [(i, n_arm + o) for i in range(n_arm)
-                                        for o in range(len(boxes) + len(spheres))]
+                                        for o in range(len(obs.kinds))]
         allowed = {frozenset(p) for p in allowed_pairs}
         self.self_pairs = 0
         if self_collision:
@@ -213,7 +203,9 @@ class SpatialWorld:
         # the float pass's error bound (verifier.world.urdf_bound); off when none is given
         bound = float_bound(arm, lattice, self.q_tool,
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
-                            [([exact(x) for x in c], exact(r)) for c, r in spheres])
+                            [([exact(x) for x in c], exact(r)) for c, r in spheres],
+                            [(c[0], c[2]) for k, c, _ in obs.exact[len(boxes):]
+                             if k == BOX])
         self.scale, self.float_ok = bound.scale, bound.usable
         # the first interval precision: enough for the integer part of the largest angle
         # (an rpy of 1e300 needs a thousand bits before its cosine is known at all), so
@@ -229,9 +221,10 @@ class SpatialWorld:
         self.margin = TOLERANCE * bound.scale + bound.error
         # the broad phase (:meth:`_near_pairs`): pair i * n_obstacles + o is arm
         # primitive i against obstacle o; each obstacle's box, widened by the slack
-        self.n_obstacles = len(boxes) + len(spheres)
+        self.n_obstacles = len(obs.kinds)
         self.slack = 4 * self.margin + ROUNDING * self.scale
-        reach = self.half[n_arm:] + self.radius[n_arm:, None]
+        reach = (np.einsum("oij,oj->oi", np.abs(self.obs_rot), self.half[n_arm:])
+                 + self.radius[n_arm:, None])  # a turned box's extent along the base axes
         self.obs_lo = self.obs_centre - reach - self.slack
         self.obs_hi = self.obs_centre + reach + self.slack
 
@@ -274,7 +267,8 @@ class SpatialWorld:
         cen = self.obs_centre if obstacles is None else self.obs_centre[obstacles]
         m = len(cen)
         c = np.concatenate([pos, np.broadcast_to(cen, (count, m, 3))], axis=1)
-        r = np.concatenate([rot, np.broadcast_to(np.eye(3), (count, m, 3, 3))], axis=1)
+        turn = self.obs_rot if obstacles is None else self.obs_rot[obstacles]
+        r = np.concatenate([rot, np.broadcast_to(turn, (count, m, 3, 3))], axis=1)
         return c, r
 
     def _gather(self, cen: Floats, rot: Floats, ns: IntRows, at: IntRows, i: IntRows,

@@ -56,9 +56,18 @@ effect of that on a distance: at most ||R~ - R|| times a length below 4 S.
    partial sum, below (1 + ρ*) Σ.
 8. An obstacle's float centre and half sizes ((lo + hi)/2, (hi - lo)/2 of the float
    ends) are within 3u (|lo| + |hi|) + TINY per coordinate of the exact ones.
+9. A posed box's float centre c~, half sizes h~ and turn R~ are the floats of the
+   exact c, h and R (R the quaternion's rational rotation), entry by entry: within
+   u|.| + TINY each, so ||R~ - R|| <= √3 u + 3 TINY <= ROT_ERROR.  A float point
+   c~ + R~ h' of it is then within u|c| + ROT_ERROR |h| + (1 + ROT_ERROR)(u|h| + TINY)
+   + 64 u |h| (the matrix-vector product) + u (|c| + |h|) (the sum) + 4 TINY of the
+   exact point, below 2u|c| + (ROT_ERROR + 66u)|h|_1 + 8 TINY; twice that is taken.
+   Its reach is |c| + |h|_1.  The kernels use R~'s transpose as its inverse, off by
+   ||R~ - R||: the orthonormality term below takes max(ρ*, ROT_ERROR).
 
 The bound E is the largest of these errors (7 over the arm's cores and the tool, 8
-over the obstacles) plus 8 ρ* S (fact 4's orthonormality, twice for both cores).
+and 9 over the obstacles) plus 8 max(ρ*, ROT_ERROR) S (fact 4's orthonormality,
+twice for both cores; fact 9's for a posed box).
 The bound is computed in float64 from non-negative terms, fewer than 10^6
 operations, so the computed value is at least (1 - 10^6 u) of the real one; it is
 multiplied by SAFETY.  The world then takes margin = TOLERANCE·S + E, so for the
@@ -148,8 +157,11 @@ def value_errors(arm: SpatialArm, lattice: Lattice) -> list[tuple[float, float]]
 
 def float_bound(arm: SpatialArm, lattice: Lattice, tool: Sequence[Fraction],
                 boxes: Sequence[tuple[Sequence[Fraction], Sequence[Fraction]]],
-                spheres: Sequence[tuple[Sequence[Fraction], Fraction]]) -> FloatBound:
-    """S and E for this arm, lattice, tool and obstacles (the exact decimals)."""
+                spheres: Sequence[tuple[Sequence[Fraction], Fraction]],
+                posed: Sequence[tuple[Sequence[Fraction], Sequence[Fraction]]] = (),
+                ) -> FloatBound:
+    """S and E for this arm, lattice, tool and obstacles (the exact decimals; a posed
+    box as its centre and half sizes, its turn being covered by fact 9)."""
     log_growth = 0.0  # log of prod(1 + e_k) over every factor (fact 4)
     vectors: list[tuple[float, float]] = []  # (T_k, f_k) of every translation (fact 7)
 
@@ -200,12 +212,17 @@ def float_bound(arm: SpatialArm, lattice: Lattice, tool: Sequence[Fraction],
         ends = _norm(lo) + _norm(hi)
         obstacle_reach = max(obstacle_reach, ends)
         obstacle_error = max(obstacle_error, 2 * (3 * U * ends + TINY))  # centre, half
+    for centre, hq in posed:  # fact 9
+        c, h = _norm(centre), sum(abs(to_float(v)) for v in hq)
+        obstacle_reach = max(obstacle_reach, c + h)
+        obstacle_error = max(obstacle_error,
+                             2 * (2 * U * c + (ROT_ERROR + 66 * U) * h + 8 * TINY))
     for centre, r in spheres:
         reach = _norm(centre) + to_float(r)
         obstacle_reach = max(obstacle_reach, reach)
         obstacle_error = max(obstacle_error, U * reach + 2 * TINY)
         radii += to_float(r)
     scale = 1.0 + total + radii + obstacle_reach
-    error = SAFETY * (max(arm_error, obstacle_error) + 8 * rho * scale)
+    error = SAFETY * (max(arm_error, obstacle_error) + 8 * max(rho, ROT_ERROR) * scale)
     usable = scale <= SCALE_CAP and math.isfinite(error) and error <= USABLE * scale
     return FloatBound(scale, error, usable)

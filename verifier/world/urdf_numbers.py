@@ -217,6 +217,17 @@ def eye() -> M3:
     return [[ONE, ZERO, ZERO], [ZERO, ONE, ZERO], [ZERO, ZERO, ONE]]
 
 
+def quaternion_turn(w: Fraction, x: Fraction, y: Fraction, z: Fraction) -> M3:
+    """Rows of the rotation of the quaternion (w, x, y, z), not 0, exactly: the
+    homogeneous quaternion matrix over w² + x² + y² + z² (orthogonal, determinant 1,
+    rational: no square root is taken)."""
+    n = w * w + x * x + y * y + z * z
+    a, b, c, d = w * w, x * x, y * y, z * z
+    return [[(a + b - c - d) / n, 2 * (x * y - w * z) / n, 2 * (x * z + w * y) / n],
+            [2 * (x * y + w * z) / n, (a - b + c - d) / n, 2 * (y * z - w * x) / n],
+            [2 * (x * z - w * y) / n, 2 * (y * z + w * x) / n, (a - b - c + d) / n]]
+
+
 
 # --- the URDF conventions over these numbers (docs/urdf.md) ------------------------
 

@@ -25,12 +25,14 @@ zero vector (parallel edges) never separates and is skipped.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from graspcert.verifier.lattice import exact
 from graspcert.verifier.world.common import Floats
 from graspcert.verifier.world.urdf_numbers import (
     M3,
@@ -42,10 +44,12 @@ from graspcert.verifier.world.urdf_numbers import (
     col,
     cross,
     dot,
+    eye,
     mid,
     nabs,
     nmax,
     nmin,
+    quaternion_turn,
     scale,
     sgn,
     sub,
@@ -55,6 +59,58 @@ from graspcert.verifier.world.urdf_numbers import (
 POINT, SEGMENT, BOX = 0, 1, 2
 
 Core = tuple[int, Any, Num]  # (kind, data, radius); data per kind, see exact_test
+
+
+@dataclass(frozen=True)
+class Obstacles:
+    """The obstacles' cores, boxes first, then posed boxes, then spheres: their kinds,
+    radii and half sizes (floats), centres (O, 3) and turns (O, 3, 3) as the floats of
+    the exact numbers, and the exact cores (Fractions)."""
+
+    kinds: list[int]
+    radii: list[float]
+    halves: list[tuple[float, float, float]]
+    centres: Floats
+    turns: Floats
+    exact: list[Core]
+
+
+def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
+                   posed: Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]],
+                   spheres: Sequence[tuple[Sequence[float], float]]) -> Obstacles:
+    """Each obstacle as a core: an axis-aligned box its centre and half sizes with the
+    identity; a posed box its position, half its sizes and the exact rotation of its
+    quaternion (:func:`quaternion_turn`); a sphere its centre and radius."""
+    kinds: list[int] = []
+    halves: list[tuple[float, float, float]] = []
+    cores: list[Core] = []
+    for lo, hi in boxes:
+        qlo, qhi = [exact(x) for x in lo], [exact(x) for x in hi]
+        cores.append((BOX, ([(a + b) / 2 for a, b in zip(qlo, qhi, strict=True)], eye(),
+                            [(b - a) / 2 for a, b in zip(qlo, qhi, strict=True)]), ZERO))
+    for size, at, quat in posed:
+        w, x, y, z = (exact(v) for v in quat)
+        cores.append((BOX, ([exact(v) for v in at], quaternion_turn(w, x, y, z),
+                            [exact(v) / 2 for v in size]), ZERO))
+    for c, rs in spheres:
+        cores.append((POINT, [exact(x) for x in c], exact(rs)))
+    radii = [0.0] * (len(cores) - len(spheres)) + [float(rs) for _, rs in spheres]
+    centres: list[list[float]] = []
+    turns: list[list[list[float]]] = []
+    for kind, data, _ in cores:
+        kinds.append(kind)
+        if kind == BOX:
+            centre, rows, half = data
+            halves.append((float(half[0]), float(half[1]), float(half[2])))
+            turns.append([[float(v) for v in row] for row in rows])
+        else:
+            centre = data
+            halves.append((0.0, 0.0, 0.0))
+            turns.append([[float(i == j) for j in range(3)] for i in range(3)])
+        centres.append([float(v) for v in centre])
+    return Obstacles(kinds, radii, halves,
+                     np.array(centres, dtype=np.float64).reshape(-1, 3),
+                     np.array(turns, dtype=np.float64).reshape(-1, 3, 3), cores)
 
 
 # =============================================================== exact kernels
