@@ -28,8 +28,8 @@ def _lazy(module: str, name: str) -> Callable[[argparse.Namespace], int]:
     return handler
 
 DESCRIPTION = ("The graspcert command: run scenarios, list, write, check and place them, run the "
-               "demo, view a trace in Rerun, run campaigns of verified runs, and (graspcert "
-               "verify) hand a trace to graspcert-verify.")
+               "demo, import a MoveIt scene, view a trace in Rerun, run campaigns of verified "
+               "runs, and (graspcert verify) hand a trace to graspcert-verify.")
 
 _FORCE_HELP = "write over an existing file that is not a graspcert trace or Rerun recording"
 
@@ -94,6 +94,16 @@ def build_parser() -> argparse.ArgumentParser:
                     "inside X (default: the scenario's start.q)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")
     fk.set_defaults(func=_lazy("placing", "cmd_fk"))
+    im = sub.add_parser("import-scene", help="a MoveIt .scene file's boxes and spheres as "
+                        "a scenario's obstacles (docs/scenes.md)")
+    im.add_argument("scene", help="the scene file (SCENE.scene, MoveIt's text format)")
+    im.add_argument("--robot", required=True, metavar="SCENARIO",
+                    help="a urdf scenario (a built-in name or a file) whose robot, lattice, "
+                    "sensor, start and targets the new scenario keeps")
+    im.add_argument("-o", "--output", required=True, metavar="OUT.toml",
+                    help="the scenario file to write")
+    im.add_argument("--force", action="store_true", help="write over an existing file")
+    im.set_defaults(func=_lazy("scenes", "cmd_import_scene"))
     d = sub.add_parser("demo", help="run the default built-in scenario")
     d.add_argument("--dir", default="graspcert-demo", help="output folder (default graspcert-demo)")
     d.add_argument("--force", action="store_true", help=_FORCE_HELP)

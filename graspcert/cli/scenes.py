@@ -1,0 +1,98 @@
+"""``graspcert import-scene``: a MoveIt ``.scene`` file's world as a scenario
+(:mod:`graspcert.scenes`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from graspcert import scenarios
+from graspcert.cli.policy import UsageError
+
+
+def cmd_import_scene(a: argparse.Namespace) -> int:
+    """``graspcert import-scene SCENE.scene --robot SCENARIO -o OUT.toml``: the scene's
+    boxes and spheres as the obstacles of SCENARIO (a built-in name or a ``urdf``
+    scenario file), its robot, lattice, sensor, start and targets kept; what is not
+    imported is listed in one warning."""
+    from graspcert.campaigns.toml_out import dumps
+    from graspcert.reference.scenario import ScenarioError, parse
+    from graspcert.scenes import SceneError, import_scene, lines_of, read_scene_file
+
+    out = Path(a.output)
+    if out.suffix != ".toml":
+        raise UsageError(f"-o {out}: a scenario file name ends in .toml")
+    if out.exists() and not a.force:
+        raise UsageError(f"-o {out}: exists; give --force to write over it")
+    if not out.parent.is_dir():
+        raise UsageError(f"-o {out}: folder {out.parent} does not exist")
+    base, folder = _scenario_tables(a.robot)
+    try:
+        scene = read_scene_file(Path(a.scene))
+        data = import_scene(scene, base)
+    except (SceneError, ScenarioError) as e:
+        raise UsageError(str(e)) from None
+    _absolute_files(data, folder)
+    tables = dumps({k: v for k, v in data.items() if k != "obstacles"})
+    obstacles = "".join(f"\n[[obstacles]]\n{kind} = {_inline(body)}\n"
+                        for ob in data["obstacles"] for kind, body in ob.items())
+    out.write_text(f"# imported by graspcert import-scene from {a.scene}, the robot of "
+                   f"{a.robot}\n" + tables + obstacles, encoding="utf-8")
+    print(f"wrote {out}: the scene {scene.name!r}, "
+          f"{', '.join(lines_of(scene.obstacles)) or 'no obstacles'}, with the robot of "
+          f"{a.robot}")
+    if scene.skipped:
+        shown = ", ".join(scene.skipped[:6]) + (" …" if len(scene.skipped) > 6 else "")
+        print(f"graspcert: warning: not imported ({len(scene.skipped)}): {shown} (only "
+              "boxes and spheres are imported so far)", file=sys.stderr)
+    try:
+        parse(data, folder=out.parent)
+    except ScenarioError as e:
+        print(f"graspcert: warning: {out} does not load yet: {e} (edit it, then graspcert "
+              f"check {out})", file=sys.stderr)
+    return 0
+
+
+def _scenario_tables(name: str) -> tuple[dict[str, Any], Path]:
+    """A scenario's tables and its folder: a built-in by name, or a file."""
+    path = Path(name)
+    if name in scenarios.names() and not path.is_file():
+        path = scenarios.path(name)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise UsageError(f"--robot {name}: no built-in of that name, and the file cannot be "
+                         f"read ({e.strerror or 'error'})") from None
+    try:
+        return tomllib.loads(text), path.resolve().parent
+    except tomllib.TOMLDecodeError as e:
+        raise UsageError(f"--robot {name}: not valid TOML ({e})") from None
+
+
+def _absolute_files(data: dict[str, Any], folder: Path) -> None:
+    """A URDF or SRDF named by a relative path keeps meaning the same file from the
+    written scenario's folder (built-in arm names and package:// URIs are left alone)."""
+    from graspcert.reference.urdf import BUILTIN_ARMS
+
+    robot = data.get("robot") or {}
+    for key in ("urdf", "srdf"):
+        v = robot.get(key)
+        if isinstance(v, str) and "://" not in v and v not in BUILTIN_ARMS:
+            p = Path(v)
+            if not p.is_absolute():
+                robot[key] = str((folder / p).resolve())
+
+
+def _inline(v: Any) -> str:
+    """A TOML inline value: tables as ``{ k = v, … }``, lists, numbers as Python writes
+    them (the shortest text that reads back as the same float)."""
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_inline(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, list):
+        return "[" + ", ".join(_inline(x) for x in v) + "]"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(float(v)) if isinstance(v, float) else str(v)

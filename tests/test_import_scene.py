@@ -1,0 +1,212 @@
+"""``graspcert import-scene`` (issue 23): MoveIt ``.scene`` files of this project's own
+making become scenarios whose every lattice point is judged as the test's oracle judges.
+
+The scenes are written here, in both variants of the text format (with and without
+object poses); a box turned at an object's pose, a sphere, and shapes not imported yet
+(a cylinder, a mesh) that the command lists in its warning.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspcert
+from graspcert import verifier
+from graspcert.cli import main
+from graspcert.scenes import SceneError, read_scene
+from tests.support.exact_oracle import Scene3, forbidden3
+from tests.test_posed_boxes import _arm
+
+NEW_FORMAT = """a shelf and a ball
+* shelf
+0.2 -0.3 0
+0 0 0.6 0.8
+2
+box
+0.1 0.2 0.3
+0.25 0 0.05
+0 0 0 1
+0.5 0.5 0.5 1
+cylinder
+0.02 0.4
+0 0 0
+0.7071067811865476 0 0 0.7071067811865476
+0 0 1 1
+1
+hook
+0 0 0.1
+0 0 0 1
+* ball
+0 0 0
+0 0 0 1
+1
+sphere
+0.06
+-0.3 0.35 0
+0 0 0 1
+1 0 0 1
+0
+* stone
+0 0 0
+0 0 0 1
+1
+mesh
+4 4
+0 0 0
+1 0 0
+0 1 0
+0 0 1
+0 1 2
+0 1 3
+0 2 3
+1 2 3
+2 2 2
+0 0 0 1
+0 0 0 1
+0
+.
+"""
+
+OLD_FORMAT = """old style
+* block
+1
+box
+0.2 0.2 0.2
+0.4 0.1 0
+0 0 0.6 0.8
+0 0 0 0
+* pebble
+1
+sphere
+0.05
+0 -0.45 0
+0 0 0 1
+0 0 0 0
+.
+"""
+
+
+def test_the_newer_format_composes_the_object_pose() -> None:
+    scene = read_scene(NEW_FORMAT)
+    assert scene.name == "a shelf and a ball"
+    assert scene.skipped == ["cylinder of 'shelf'", "mesh of 'stone'"]
+    box, ball = scene.obstacles
+    # the shelf's pose turns by q = (w 0.8, z 0.6): R = [[0.28, -0.96, 0], [0.96, 0.28, 0],
+    # [0, 0, 1]]; its box at (0.25, 0, 0.05) in the object lands at
+    # (0.2 + 0.28·0.25, -0.3 + 0.96·0.25, 0.05)
+    b = box["box"]
+    assert b["size"] == [0.1, 0.2, 0.3]
+    assert b["pose"]["position"] == pytest.approx([0.27, -0.06, 0.05], abs=1e-15)
+    assert b["pose"]["quaternion"] == pytest.approx({"w": 0.8, "x": 0.0, "y": 0.0, "z": 0.6})
+    assert ball == {"sphere": {"center": [-0.3, 0.35, 0.0], "radius": 0.06}}
+
+
+def test_the_older_format_keeps_the_numbers_as_written() -> None:
+    scene = read_scene(OLD_FORMAT)
+    assert scene.obstacles == [
+        {"box": {"size": [0.2, 0.2, 0.2], "pose": {"position": [0.4, 0.1, 0.0], "quaternion": {
+            "w": 0.8, "x": 0.0, "y": 0.0, "z": 0.6}}}},
+        {"sphere": {"center": [0.0, -0.45, 0.0], "radius": 0.05}}]
+    assert scene.skipped == []
+
+
+def _base(tmp_path: Path) -> Path:
+    """A urdf scenario for the test's two-sphere arm (tests/test_posed_boxes.py)."""
+    (tmp_path / "arm.urdf").write_text(_arm().urdf(), encoding="utf-8")
+    (tmp_path / "base.toml").write_text("""name = "two spheres"
+[space]
+lower = [-3.0, -1.0]
+upper = [3.0, 1.0]
+points = [25, 9]
+[robot]
+kind = "urdf"
+urdf = "arm.urdf"
+base = "base"
+tip = "l2"
+self_collision = false
+[sensor]
+radius = 0.3
+[start]
+q = [-3.0, -1.0]
+[targets]
+configurations = [[3.0, 1.0]]
+""", encoding="utf-8")
+    return tmp_path / "base.toml"
+
+
+@pytest.mark.parametrize("text", [NEW_FORMAT, OLD_FORMAT], ids=["new", "old"])
+def test_an_imported_scene_is_judged_as_the_oracle_judges_it(
+        text: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    base = _base(tmp_path)
+    src = tmp_path / "s.scene"
+    src.write_text(text, encoding="utf-8")
+    out = tmp_path / "sub" / "s.toml"
+    out.parent.mkdir()
+    assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert ("not imported (2): cylinder of 'shelf', mesh of 'stone'" in err) == (text == NEW_FORMAT)
+    sc = graspcert.load_scenario(out)  # the URDF, named relative to base.toml, still found
+    data = tomllib.loads(out.read_text(encoding="utf-8"))
+    posed = tuple((tuple(repr(v) for v in o["box"]["size"]),
+                   tuple(repr(v) for v in o["box"]["pose"]["position"]),
+                   tuple(repr(o["box"]["pose"]["quaternion"][c]) for c in "wxyz"))
+                  for o in data["obstacles"] if "box" in o)
+    spheres = tuple((tuple(o["sphere"]["center"]), o["sphere"]["radius"])
+                    for o in data["obstacles"] if "sphere" in o)
+    oracle = Scene3(_arm(), lower=(-3.0, -1.0), upper=(3.0, 1.0), points=(25, 9),
+                    spheres=spheres, posed=posed)
+    rows = oracle.rows()
+    known = [(r, t) for r in rows if (t := forbidden3(oracle, r)) is not None]
+    assert len(known) > 0.9 * len(rows)
+    pts = np.array([r for r, _ in known], dtype=np.int64)
+    assert sc.world.forbidden(pts).tolist() == [bool(t) for _, t in known]
+    assert any(t for _, t in known) and not all(t for _, t in known)
+    trace = tmp_path / "t.jsonl"
+    graspcert.run(sc, trace)
+    assert verifier.check(trace).accepted
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    (NEW_FORMAT[:-3], "the file ends while reading"),
+    ('{"world": {}}', "not a MoveIt .scene file"),
+    ("", "the first line, the scene's name, is missing"),
+    (OLD_FORMAT.replace("0.2 0.2 0.2", "0.2 -0.2 0.2"), "a size is negative"),
+    (OLD_FORMAT.replace("box", "torus"), "'torus': not a shape of a .scene file"),
+    (OLD_FORMAT.replace("0 0 0.6 0.8", "0 0 0 0"), "a quaternion of norm 0"),
+    (OLD_FORMAT.replace("0.05\n", "x\n"), "'x' is not a number"),
+    (OLD_FORMAT.replace("* block\n1", "* block\none"), "'one' is not a whole number"),
+    (OLD_FORMAT.replace("* pebble", "? pebble"), "expected '* name' or '.'"),
+])
+def test_a_bad_scene_is_one_line_and_exit_2(text: str, message: str, tmp_path: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SceneError) as e:
+        read_scene(text)
+    assert message in str(e.value) and "\n" not in str(e.value)
+    src = tmp_path / "bad.scene"
+    src.write_text(text, encoding="utf-8")
+    out = tmp_path / "out.toml"
+    assert main(["import-scene", str(src), "--robot", "ur5-enclosed", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and not out.exists()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["x.yaml", "--robot", "ur5-enclosed", "-o", "o.toml"], "a MoveIt scene file ends in .scene"),
+    (["s.scene", "--robot", "two-link-detour", "-o", "o.toml"], "must be of kind urdf"),
+    (["s.scene", "--robot", "nowhere.toml", "-o", "o.toml"], "--robot nowhere.toml: no built-in"),
+    (["s.scene", "--robot", "ur5-enclosed", "-o", "o.txt"], "a scenario file name ends in .toml"),
+])
+def test_bad_arguments_are_one_line(args: list[str], message: str, tmp_path: Path,
+                                    capsys: pytest.CaptureFixture[str],
+                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.scene").write_text(OLD_FORMAT, encoding="utf-8")
+    (tmp_path / "x.yaml").write_text("world: {}\n", encoding="utf-8")
+    assert main(["import-scene", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "o.toml").exists()
