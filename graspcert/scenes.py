@@ -9,7 +9,8 @@ the newer variant a subframe count and subframes follow; a line ``.`` ends the f
 (boxes at their pose, docs/spatial.md "Obstacles at any pose"); cylinders, cones, meshes
 and planes are not imported yet, and are listed (:attr:`Scene.skipped`).
 :func:`import_scene` puts them in a scenario whose robot, lattice, sensor, start and
-targets come from another one.
+targets come from another one.  A PlanningScene message in YAML is read by
+:mod:`graspcert.scenes_yaml` into the same :class:`Scene`.
 
 Numbers are kept as written where no composition is needed: a shape of an object at
 the identity pose (the old format, or a zero object pose) keeps its own numbers; an
@@ -22,7 +23,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,7 @@ class Scene:
     name: str
     obstacles: list[dict[str, Any]] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)  # "cylinder of 'pole'", ...
+    joints: dict[str, float] = field(default_factory=dict)  # a robot state's, by name
 
 
 class _Words:
@@ -165,14 +167,19 @@ def _shape(words: _Words, scene: Scene, name: str, i: int,
     if any(s < 0 for s in sizes):
         raise SceneError(f"line {words.line}: {what}: a size is negative")
     if outer is not None and not _identity(outer):
-        at, quat = _compose(outer, (at, quat))
+        at, quat = compose(outer, (at, quat))
     if kind == "sphere":
         if not sizes[0] > 0:
             raise SceneError(f"line {words.line}: {what}: the radius must be > 0")
         scene.obstacles.append({"sphere": {"center": list(at), "radius": sizes[0]}})
         return
-    scene.obstacles.append({"box": {"size": sizes, "pose": {
-        "position": list(at), "quaternion": dict(zip("wxyz", quat, strict=True))}}})
+    scene.obstacles.append(posed_box(sizes, at, quat))
+
+
+def posed_box(size: list[float], at: Vec, quat: Quat) -> dict[str, Any]:
+    """A scenario's ``box`` at a pose (docs/spatial.md, "Obstacles at any pose")."""
+    return {"box": {"size": size, "pose": {
+        "position": list(at), "quaternion": dict(zip("wxyz", quat, strict=True))}}}
 
 
 def _identity(pose: tuple[Vec, Quat]) -> bool:
@@ -180,7 +187,7 @@ def _identity(pose: tuple[Vec, Quat]) -> bool:
     return px == py == pz == 0 and x == y == z == 0 and w > 0
 
 
-def _compose(outer: tuple[Vec, Quat], inner: tuple[Vec, Quat]) -> tuple[Vec, Quat]:
+def compose(outer: tuple[Vec, Quat], inner: tuple[Vec, Quat]) -> tuple[Vec, Quat]:
     """outer ∘ inner, in float64: the inner position turned by the outer (unit) rotation
     plus the outer position; the Hamilton product of the quaternions."""
     (t, (w, x, y, z)), (p, (w2, x2, y2, z2)) = outer, inner
@@ -194,9 +201,11 @@ def _compose(outer: tuple[Vec, Quat], inner: tuple[Vec, Quat]) -> tuple[Vec, Qua
     return (at[0], at[1], at[2]), q
 
 
-def import_scene(scene: Scene, base: Mapping[str, Any]) -> dict[str, Any]:
+def import_scene(scene: Scene, base: Mapping[str, Any],
+                 joints: Sequence[str] = ()) -> dict[str, Any]:
     """The scenario ``base`` (a ``urdf`` scenario's tables) with the scene's obstacles
-    and name."""
+    and name, and its robot state as the start when that names every chain joint
+    (``joints``, in the lattice's order)."""
     if (base.get("robot") or {}).get("kind") != "urdf":
         raise ScenarioError("--robot: the scenario's robot must be of kind urdf (a scene is "
                             "3-D, in metres)")
@@ -205,13 +214,24 @@ def import_scene(scene: Scene, base: Mapping[str, Any]) -> dict[str, Any]:
     out["description"] = (f"The MoveIt scene {scene.name!r} ({len(scene.obstacles)} "
                           f"obstacles), with the robot of {base.get('name', 'a scenario')!r}.")
     out["obstacles"] = scene.obstacles
+    if scene.joints:
+        missing = [j for j in joints if j not in scene.joints]
+        if joints and not missing:
+            out["start"] = {"q": [scene.joints[j] for j in joints]}
+        else:
+            scene.skipped.append(f"the robot state (no position for {missing[0]!r})"
+                                 if missing else "the robot state")
     return out
 
 
-def read_scene_file(path: Path) -> Scene:
-    """:func:`read_scene` of a file; one-line :class:`SceneError` for an unreadable one."""
-    if path.suffix.lower() not in (".scene",):
-        raise SceneError(f"{path}: a MoveIt scene file ends in .scene")
+def read_scene_file(path: Path, base: str = "") -> Scene:
+    """:func:`read_scene` of a ``.scene`` file, or a PlanningScene YAML's
+    (:mod:`graspcert.scenes_yaml`, its frames resolved to ``base``); one-line
+    :class:`SceneError` for an unreadable one."""
+    suffix = path.suffix.lower()
+    if suffix not in (".scene", ".yaml", ".yml"):
+        raise SceneError(f"{path}: a MoveIt scene file ends in .scene (the text format) or "
+                         ".yaml (a PlanningScene message)")
     try:
         data = path.read_bytes()
     except OSError as e:
@@ -221,9 +241,28 @@ def read_scene_file(path: Path) -> Scene:
     except UnicodeDecodeError:
         raise SceneError(f"{path}: not a text file (not UTF-8)") from None
     try:
-        return read_scene(text)
+        if suffix == ".scene":
+            return read_scene(text)
+        from graspcert.scenes_yaml import read_planning_scene
+
+        return read_planning_scene(_yaml(text), base)
     except SceneError as e:
         raise SceneError(f"{path}: {e}") from None
+
+
+def _yaml(text: str) -> Any:
+    """A YAML document (PyYAML, the ``scenes`` extra), one-line errors."""
+    try:
+        import yaml
+    except ImportError:
+        raise SceneError("reading YAML needs PyYAML: pip install 'graspcert[scenes]'") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise SceneError(f"not valid YAML{where} "
+                         f"({getattr(e, 'problem', None) or 'unreadable'})") from None
 
 
 def lines_of(obstacles: list[dict[str, Any]]) -> Iterator[str]:

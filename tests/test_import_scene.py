@@ -195,7 +195,7 @@ def test_a_bad_scene_is_one_line_and_exit_2(text: str, message: str, tmp_path: P
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["x.yaml", "--robot", "ur5-enclosed", "-o", "o.toml"], "a MoveIt scene file ends in .scene"),
+    (["x.txt", "--robot", "ur5-enclosed", "-o", "o.toml"], "a MoveIt scene file ends in .scene"),
     (["s.scene", "--robot", "two-link-detour", "-o", "o.toml"], "must be of kind urdf"),
     (["s.scene", "--robot", "nowhere.toml", "-o", "o.toml"], "--robot nowhere.toml: no built-in"),
     (["s.scene", "--robot", "ur5-enclosed", "-o", "o.txt"], "a scenario file name ends in .toml"),
@@ -205,8 +205,104 @@ def test_bad_arguments_are_one_line(args: list[str], message: str, tmp_path: Pat
                                     monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     (tmp_path / "s.scene").write_text(OLD_FORMAT, encoding="utf-8")
-    (tmp_path / "x.yaml").write_text("world: {}\n", encoding="utf-8")
+    (tmp_path / "x.txt").write_text("world: {}\n", encoding="utf-8")
     assert main(["import-scene", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1
     assert not (tmp_path / "o.toml").exists()
+
+
+PLANNING_SCENE = """name: on a table
+robot_model_name: two spheres
+fixed_frame_transforms:
+  - header: {frame_id: base}
+    child_frame_id: table
+    transform:
+      translation: {x: 0.1, y: 0.0, z: -0.05}
+      rotation: {x: 0.0, y: 0.0, z: 0.6, w: 0.8}
+robot_state:
+  joint_state:
+    name: [j1, j2]
+    position: [-2.5, 0.25]
+world:
+  collision_objects:
+    - header: {frame_id: table}
+      id: crate
+      pose:
+        position: {x: 0.3, y: 0.2, z: 0.0}
+        orientation: {x: 0.0, y: 0.0, z: 0.0, w: 1.0}
+      primitives:
+        - {type: 1, dimensions: [0.1, 0.2, 0.3]}
+        - {type: 3, dimensions: [0.3, 0.02]}
+      primitive_poses:
+        - position: {x: 0.0, y: 0.0, z: 0.05}
+          orientation: {x: 0.0, y: 0.0, z: 0.0, w: 1.0}
+        - position: {x: 0.0, y: 0.0, z: 0.0}
+          orientation: {x: 0.7071067811865476, y: 0.0, z: 0.0, w: 0.7071067811865476}
+      operation: 0
+    - header: {frame_id: base}
+      id: ball
+      primitives:
+        - {type: 2, dimensions: [0.06]}
+      primitive_poses:
+        - position: {x: 0.0, y: -0.45, z: 0.0}
+          orientation: {x: 0.0, y: 0.0, z: 0.0, w: 1.0}
+"""
+
+
+def test_a_planning_scene_resolves_its_frames_and_its_start(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    base = _base(tmp_path)
+    src = tmp_path / "s.yaml"
+    src.write_text(PLANNING_SCENE, encoding="utf-8")
+    out = tmp_path / "s.toml"
+    assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 0
+    assert "not imported (1): cylinder of 'crate'" in capsys.readouterr().err
+    data = tomllib.loads(out.read_text(encoding="utf-8"))
+    assert data["start"] == {"q": [-2.5, 0.25]}
+    box, ball = data["obstacles"]
+    # the table turns by (w 0.8, z 0.6): R = [[0.28, -0.96, 0], [0.96, 0.28, 0], [0, 0, 1]];
+    # the crate's box at (0.3, 0.2, 0.05) on the table is at
+    # (0.1 + 0.28·0.3 − 0.96·0.2, 0.96·0.3 + 0.28·0.2, −0.05 + 0.05) in the base frame
+    assert box["box"]["pose"]["position"] == pytest.approx([-0.008, 0.344, 0.0], abs=1e-15)
+    assert box["box"]["pose"]["quaternion"] == pytest.approx(
+        {"w": 0.8, "x": 0.0, "y": 0.0, "z": 0.6})
+    assert ball == {"sphere": {"center": [0.0, -0.45, 0.0], "radius": 0.06}}
+    sc = graspcert.load_scenario(out)
+    oracle = Scene3(_arm(), lower=(-3.0, -1.0), upper=(3.0, 1.0), points=(25, 9),
+                    spheres=(((0.0, -0.45, 0.0), 0.06),),
+                    posed=((tuple(repr(v) for v in box["box"]["size"]),
+                            tuple(repr(v) for v in box["box"]["pose"]["position"]),
+                            tuple(repr(box["box"]["pose"]["quaternion"][c]) for c in "wxyz")),))
+    known = [(r, t) for r in oracle.rows() if (t := forbidden3(oracle, r)) is not None]
+    pts = np.array([r for r, _ in known], dtype=np.int64)
+    assert sc.world.forbidden(pts).tolist() == [bool(t) for _, t in known]
+    assert sum(bool(t) for _, t in known) > 0
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (("frame_id: table}\n      id: crate", "frame_id: camera}\n      id: crate"),
+     "frame 'camera' is not the arm's base 'base' and no fixed_frame_transforms lead to it"),
+    (("world:\n", "wrld:\n"), "not a PlanningScene: 'wrld' key"),
+    (("{type: 2, dimensions: [0.06]}", "{type: 7, dimensions: [0.06]}"),
+     "7 is not a SolidPrimitive type"),
+    (("{type: 2, dimensions: [0.06]}", "{type: 2, dimensions: [0.06, 1]}"),
+     "a sphere has 1, got 2"),
+    (("operation: 0", "operation: 1"), "only ADD (0) objects"),
+    (("w: 0.8}", "w: 0.0}"), "norm 0"),
+    (("name: on a table\n", "name: [on a table\n"), "not valid YAML at line"),
+])
+def test_a_bad_planning_scene_is_one_line(change: tuple[str, str], message: str,
+                                         tmp_path: Path,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    base = _base(tmp_path)
+    text = PLANNING_SCENE.replace(*change)
+    assert text != PLANNING_SCENE
+    if change[0] == "w: 0.8}":
+        text = text.replace("z: 0.6, w: 0.0}", "z: 0.0, w: 0.0}")
+    src = tmp_path / "bad.yaml"
+    src.write_text(text, encoding="utf-8")
+    out = tmp_path / "out.toml"
+    assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and not out.exists(), err

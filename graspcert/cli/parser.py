@@ -94,9 +94,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "inside X (default: the scenario's start.q)")
     fk.add_argument("--json", action="store_true", help="print one JSON object")
     fk.set_defaults(func=_lazy("placing", "cmd_fk"))
-    im = sub.add_parser("import-scene", help="a MoveIt .scene file's boxes and spheres as "
+    im = sub.add_parser("import-scene", help="a MoveIt scene's boxes and spheres as "
                         "a scenario's obstacles (docs/scenes.md)")
-    im.add_argument("scene", help="the scene file (SCENE.scene, MoveIt's text format)")
+    im.add_argument("scene", help="the scene file: SCENE.scene (MoveIt's text format) or "
+                    "SCENE.yaml (a moveit_msgs/PlanningScene)")
     im.add_argument("--robot", required=True, metavar="SCENARIO",
                     help="a urdf scenario (a built-in name or a file) whose robot, lattice, "
                     "sensor, start and targets the new scenario keeps")

@@ -1,5 +1,5 @@
-"""``graspcert import-scene``: a MoveIt ``.scene`` file's world as a scenario
-(:mod:`graspcert.scenes`)."""
+"""``graspcert import-scene``: a MoveIt scene's world as a scenario: a ``.scene`` file
+(:mod:`graspcert.scenes`) or a PlanningScene in YAML (:mod:`graspcert.scenes_yaml`)."""
 
 from __future__ import annotations
 
@@ -31,8 +31,9 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
         raise UsageError(f"-o {out}: folder {out.parent} does not exist")
     base, folder = _scenario_tables(a.robot)
     try:
-        scene = read_scene_file(Path(a.scene))
-        data = import_scene(scene, base)
+        frame, joints = _arm_of(base, folder)
+        scene = read_scene_file(Path(a.scene), frame)
+        data = import_scene(scene, base, joints)
     except (SceneError, ScenarioError) as e:
         raise UsageError(str(e)) from None
     _absolute_files(data, folder)
@@ -54,6 +55,20 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
         print(f"graspcert: warning: {out} does not load yet: {e} (edit it, then graspcert "
               f"check {out})", file=sys.stderr)
     return 0
+
+
+def _arm_of(base: dict[str, Any], folder: Path) -> tuple[str, list[str]]:
+    """The arm's base link (the frame the scene is read in) and chain joints, read from
+    the ``--robot`` scenario's robot table (the URDF, not the whole scenario)."""
+    from graspcert.reference.scenario import ScenarioError
+    from graspcert.reference.scenario_urdf import read_urdf_robot
+
+    rb = base.get("robot")
+    if not isinstance(rb, dict) or rb.get("kind") != "urdf":
+        raise ScenarioError("--robot: the scenario's robot must be of kind urdf (a scene is "
+                            "3-D, in metres)")
+    arm = read_urdf_robot(rb, folder).arm
+    return arm.base, [j.name for j in arm.joints]
 
 
 def _scenario_tables(name: str) -> tuple[dict[str, Any], Path]:
