@@ -245,12 +245,12 @@ def read_scene_file(path: Path, base: str = "") -> Scene:
             return read_scene(text)
         from graspcert.scenes_yaml import read_planning_scene
 
-        return read_planning_scene(_yaml(text), base)
+        return read_planning_scene(yaml_document(text), base)
     except SceneError as e:
         raise SceneError(f"{path}: {e}") from None
 
 
-def _yaml(text: str) -> Any:
+def yaml_document(text: str) -> Any:
     """A YAML document (PyYAML, the ``scenes`` extra), one-line errors."""
     try:
         import yaml

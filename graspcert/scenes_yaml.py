@@ -35,24 +35,24 @@ def read_planning_scene(data: Any, base: str) -> Scene:
                          "moveit_msgs/PlanningScene)")
     scene = Scene(str(data.get("name") or "planning scene"))
     frames = _frames(data.get("fixed_frame_transforms") or [], base)
-    world = _map(data["world"], "world")
-    for i, ob in enumerate(_list(world.get("collision_objects") or [],
+    world = as_map(data["world"], "world")
+    for i, ob in enumerate(as_list(world.get("collision_objects") or [],
                                  "world.collision_objects")):
-        _object(_map(ob, f"world.collision_objects[{i}]"), i, scene, frames, base)
+        _object(as_map(ob, f"world.collision_objects[{i}]"), i, scene, frames, base)
     if (world.get("octomap") or {}).get("octomap", {}).get("data"):
         scene.skipped.append("the octomap")
     state = data.get("robot_state") or {}
-    attached = _list(_map(state, "robot_state").get("attached_collision_objects") or [],
+    attached = as_list(as_map(state, "robot_state").get("attached_collision_objects") or [],
                      "robot_state.attached_collision_objects")
     scene.skipped += [f"attached object {a.get('object', {}).get('id', i)!r}"
                       for i, a in enumerate(attached) if isinstance(a, Mapping)]
-    js = _map(state.get("joint_state") or {}, "robot_state.joint_state")
-    names = _list(js.get("name") or [], "robot_state.joint_state.name")
-    values = _list(js.get("position") or [], "robot_state.joint_state.position")
+    js = as_map(state.get("joint_state") or {}, "robot_state.joint_state")
+    names = as_list(js.get("name") or [], "robot_state.joint_state.name")
+    values = as_list(js.get("position") or [], "robot_state.joint_state.position")
     if len(names) != len(values):
         raise SceneError(f"robot_state.joint_state: {len(names)} names and {len(values)} "
                          "positions")
-    scene.joints = {str(n): _num(v, f"robot_state.joint_state.position[{k}]")
+    scene.joints = {str(n): as_number(v, f"robot_state.joint_state.position[{k}]")
                     for k, (n, v) in enumerate(zip(names, values, strict=True))}
     return scene
 
@@ -69,26 +69,26 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
     if ob.get("operation", ADD) != ADD:
         raise SceneError(f"{where}: operation {ob.get('operation')!r}: only ADD (0) objects "
                          "make a world (a diff is not a scene)")
-    frame = str(_map(ob.get("header") or {}, f"{where}.header").get("frame_id") or "")
+    frame = str(as_map(ob.get("header") or {}, f"{where}.header").get("frame_id") or "")
     outer = frames.get(frame.lstrip("/") or base)
     if outer is None:
         known = ", ".join(sorted(frames)) or "none"
         raise SceneError(f"{where}: frame {frame!r} is not the arm's base {base!r} and no "
                          f"fixed_frame_transforms lead to it (frames known: {known})")
     if "pose" in ob:
-        outer = compose(outer, _pose(ob["pose"], f"{where}.pose"))
-    prims = _list(ob.get("primitives") or [], f"{where}.primitives")
-    poses = _list(ob.get("primitive_poses") or [], f"{where}.primitive_poses")
+        outer = compose(outer, as_pose(ob["pose"], f"{where}.pose"))
+    prims = as_list(ob.get("primitives") or [], f"{where}.primitives")
+    poses = as_list(ob.get("primitive_poses") or [], f"{where}.primitive_poses")
     if len(prims) != len(poses):
         raise SceneError(f"{where}: {len(prims)} primitives and {len(poses)} primitive_poses")
     for k, (p, pose) in enumerate(zip(prims, poses, strict=True)):
         pk = f"{where}.primitives[{k}]"
-        p = _map(p, pk)
+        p = as_map(p, pk)
         kind = PRIMITIVES.get(p.get("type"))  # type: ignore[arg-type]
         if kind is None:
             raise SceneError(f"{pk}.type: {p.get('type')!r} is not a SolidPrimitive type "
                              "(1 box, 2 sphere, 3 cylinder, 4 cone)")
-        dims = [_num(d, f"{pk}.dimensions") for d in _list(p.get("dimensions") or [],
+        dims = [as_number(d, f"{pk}.dimensions") for d in as_list(p.get("dimensions") or [],
                                                             f"{pk}.dimensions")]
         if kind in ("cylinder", "cone"):
             scene.skipped.append(f"{kind} of {name!r}")
@@ -96,7 +96,7 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
         need = 3 if kind == "box" else 1
         if len(dims) != need:
             raise SceneError(f"{pk}.dimensions: a {kind} has {need}, got {len(dims)}")
-        at, quat = compose(outer, _pose(pose, f"{where}.primitive_poses[{k}]"))
+        at, quat = compose(outer, as_pose(pose, f"{where}.primitive_poses[{k}]"))
         if kind == "sphere":
             if not dims[0] > 0:
                 raise SceneError(f"{pk}.dimensions: the radius must be > 0")
@@ -105,22 +105,22 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
             if any(d < 0 for d in dims):
                 raise SceneError(f"{pk}.dimensions: a size is negative")
             scene.obstacles.append(posed_box(dims, at, quat))
-    scene.skipped += [f"mesh of {name!r}"] * len(_list(ob.get("meshes") or [],
+    scene.skipped += [f"mesh of {name!r}"] * len(as_list(ob.get("meshes") or [],
                                                          f"{where}.meshes"))
 
 
 def _frames(raw: Any, base: str) -> dict[str, tuple[Vec, Quat]]:
     """Each frame that fixed transforms lead to from ``base``, and its pose in it."""
     edges: dict[str, tuple[str, tuple[Vec, Quat]]] = {}
-    for k, t in enumerate(_list(raw, "fixed_frame_transforms")):
+    for k, t in enumerate(as_list(raw, "fixed_frame_transforms")):
         key = f"fixed_frame_transforms[{k}]"
-        t = _map(t, key)
-        parent = str(_map(t.get("header") or {}, f"{key}.header").get("frame_id") or "")
+        t = as_map(t, key)
+        parent = str(as_map(t.get("header") or {}, f"{key}.header").get("frame_id") or "")
         child = str(t.get("child_frame_id") or "")
         if not child:
             raise SceneError(f"{key}: no child_frame_id")
-        tf = _map(t.get("transform"), f"{key}.transform")
-        edges[child.lstrip("/")] = (parent.lstrip("/"), _pose(
+        tf = as_map(t.get("transform"), f"{key}.transform")
+        edges[child.lstrip("/")] = (parent.lstrip("/"), as_pose(
             {"position": tf.get("translation"), "orientation": tf.get("rotation")},
             f"{key}.transform"))
     out: dict[str, tuple[Vec, Quat]] = {base: ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))}
@@ -134,30 +134,30 @@ def _frames(raw: Any, base: str) -> dict[str, tuple[Vec, Quat]]:
     return out
 
 
-def _pose(raw: Any, where: str) -> tuple[Vec, Quat]:
-    pose = _map(raw, where)
-    p = _map(pose.get("position") or {}, f"{where}.position")
-    o = _map(pose.get("orientation") or {"w": 1.0}, f"{where}.orientation")
-    at = tuple(_num(p.get(c, 0.0), f"{where}.position.{c}") for c in "xyz")
-    w, x, y, z = (_num(o.get(c, 0.0), f"{where}.orientation.{c}") for c in "wxyz")
+def as_pose(raw: Any, where: str) -> tuple[Vec, Quat]:
+    pose = as_map(raw, where)
+    p = as_map(pose.get("position") or {}, f"{where}.position")
+    o = as_map(pose.get("orientation") or {"w": 1.0}, f"{where}.orientation")
+    at = tuple(as_number(p.get(c, 0.0), f"{where}.position.{c}") for c in "xyz")
+    w, x, y, z = (as_number(o.get(c, 0.0), f"{where}.orientation.{c}") for c in "wxyz")
     if w == x == y == z == 0:
         raise SceneError(f"{where}.orientation: a quaternion of norm 0 is no rotation")
     return (at[0], at[1], at[2]), (w, x, y, z)
 
 
-def _map(v: Any, where: str) -> Mapping[str, Any]:
+def as_map(v: Any, where: str) -> Mapping[str, Any]:
     if not isinstance(v, Mapping):
         raise SceneError(f"{where}: expected a mapping, got {type(v).__name__}")
     return v
 
 
-def _list(v: Any, where: str) -> Sequence[Any]:
+def as_list(v: Any, where: str) -> Sequence[Any]:
     if not isinstance(v, list):
         raise SceneError(f"{where}: expected a list, got {type(v).__name__}")
     return v
 
 
-def _num(v: Any, where: str) -> float:
+def as_number(v: Any, where: str) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
         raise SceneError(f"{where}: {v!r} is not a finite number")
     return float(v)

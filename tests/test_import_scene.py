@@ -8,6 +8,7 @@ object poses); a box turned at an object's pose, a sphere, and shapes not import
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
@@ -304,5 +305,79 @@ def test_a_bad_planning_scene_is_one_line(change: tuple[str, str], message: str,
     src.write_text(text, encoding="utf-8")
     out = tmp_path / "out.toml"
     assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and not out.exists(), err
+
+
+def _request(start: list[float], goal: str) -> str:
+    return f"""group_name: arm
+start_state:
+  joint_state:
+    name: [j1, j2]
+    position: [{start[0]}, {start[1]}]
+goal_constraints:
+  - {goal}
+"""
+
+
+JOINT_GOAL = ("joint_constraints: [{joint_name: j1, position: 2.9, tolerance_above: 0.01}, "
+              "{joint_name: j2, position: 0.6}]")
+POSITION_GOAL = ("position_constraints: [{link_name: l2, constraint_region: {primitives: "
+                 "[{type: 2, dimensions: [0.1]}], primitive_poses: [{position: "
+                 "{x: 0.5, y: 0.0, z: 0.0}}]}}]")
+EMPTY_WORLD = "name: empty\nworld: {collision_objects: []}\n"
+
+
+def test_a_problem_set_runs_as_a_campaign_with_every_trace_accepted(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 23's bar: a small problem set of the project's own making (scenes and
+    requests as MotionBenchMaker lays them out) imported and run as a campaign."""
+    from graspcert.campaigns import driver
+    from graspcert.campaigns.spec import load
+
+    base = _base(tmp_path)
+    folder = tmp_path / "two_spheres_set"
+    folder.mkdir()
+    (folder / "scene0001.yaml").write_text(PLANNING_SCENE, encoding="utf-8")
+    (folder / "request0001.yaml").write_text(_request([-2.9, -0.1], JOINT_GOAL))
+    (folder / "scene0002.yaml").write_text(EMPTY_WORLD, encoding="utf-8")
+    (folder / "request0002.yaml").write_text(_request([-2.0, 0.0], POSITION_GOAL))
+    moved_ball = PLANNING_SCENE.replace("x: 0.0, y: -0.45", "x: 0.6, y: 0.0")
+    (folder / "scene0003.yaml").write_text(moved_ball, encoding="utf-8")
+    (folder / "request0003.yaml").write_text(_request([2.0, 0.0], JOINT_GOAL))
+    out = tmp_path / "imported"
+    assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(out)]) == 0
+    printed = capsys.readouterr()
+    assert "wrote 3 scenarios" in printed.out
+    assert "2 of 3 problems had a start or goal moved onto the lattice" in printed.err
+    one = tomllib.loads((out / "problems" / "two_spheres_set-0001.toml").read_text())
+    assert one["start"] == {"q": [-3.0, 0.0]}  # -2.9 and -0.1 moved to the lattice
+    assert one["targets"] == {"configurations": [[3.0, 0.5]]}
+    two = tomllib.loads((out / "problems" / "two_spheres_set-0002.toml").read_text())
+    assert two["targets"] == {"object": [0.5, 0.0, 0.0], "tolerance": 0.1}
+    assert two.get("obstacles", []) == []  # the empty world
+    summary = driver.run(load(out / "campaign.toml"), tmp_path / "results", jobs=1,
+                         progress=driver.Progress(3, stream=open(os.devnull, "w")))  # noqa: SIM115
+    assert summary.outcomes == {"ok": 3}, summary.outcomes
+
+
+@pytest.mark.parametrize(("files", "message"), [
+    ({"scene0001.yaml": EMPTY_WORLD}, "problem 0001: no request file beside it"),
+    ({}, "no sceneNNNN.yaml and requestNNNN.yaml files"),
+    ({"scene0001.yaml": EMPTY_WORLD, "request0001.yaml": _request([0.0, 0.0], "{}")},
+     "neither joint nor position constraints"),
+    ({"scene0001.yaml": EMPTY_WORLD,
+      "request0001.yaml": _request([0.0, 0.0], JOINT_GOAL).replace("j2]", "j9]")},
+     "start_state: no position for the chain joint 'j2'"),
+])
+def test_a_bad_problem_set_is_one_line(files: dict[str, str], message: str, tmp_path: Path,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    base = _base(tmp_path)
+    folder = tmp_path / "set"
+    folder.mkdir()
+    for name, text in files.items():
+        (folder / name).write_text(text, encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1 and not out.exists(), err

@@ -105,6 +105,17 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the scenario file to write")
     im.add_argument("--force", action="store_true", help="write over an existing file")
     im.set_defaults(func=_lazy("scenes", "cmd_import_scene"))
+    ip = sub.add_parser("import-problems", help="a problem set (sceneNNNN.yaml and "
+                        "requestNNNN.yaml files) as scenarios and a campaign (docs/scenes.md)")
+    ip.add_argument("folder", help="the problem set's folder")
+    ip.add_argument("--robot", required=True, metavar="SCENARIO",
+                    help="a urdf scenario (a built-in name or a file) whose robot, lattice "
+                    "and sensor every problem's scenario keeps")
+    ip.add_argument("-o", "--output", required=True, metavar="DIR",
+                    help="the folder to write: problems/*.toml and campaign.toml")
+    ip.add_argument("--force", action="store_true", help="write into a folder that is "
+                    "not empty")
+    ip.set_defaults(func=_lazy("scenes", "cmd_import_problems"))
     d = sub.add_parser("demo", help="run the default built-in scenario")
     d.add_argument("--dir", default="graspcert-demo", help="output folder (default graspcert-demo)")
     d.add_argument("--force", action="store_true", help=_FORCE_HELP)

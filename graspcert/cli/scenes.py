@@ -18,7 +18,6 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
     boxes and spheres as the obstacles of SCENARIO (a built-in name or a ``urdf``
     scenario file), its robot, lattice, sensor, start and targets kept; what is not
     imported is listed in one warning."""
-    from graspcert.campaigns.toml_out import dumps
     from graspcert.reference.scenario import ScenarioError, parse
     from graspcert.scenes import SceneError, import_scene, lines_of, read_scene_file
 
@@ -37,11 +36,9 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
     except (SceneError, ScenarioError) as e:
         raise UsageError(str(e)) from None
     _absolute_files(data, folder)
-    tables = dumps({k: v for k, v in data.items() if k != "obstacles"})
-    obstacles = "".join(f"\n[[obstacles]]\n{kind} = {_inline(body)}\n"
-                        for ob in data["obstacles"] for kind, body in ob.items())
-    out.write_text(f"# imported by graspcert import-scene from {a.scene}, the robot of "
-                   f"{a.robot}\n" + tables + obstacles, encoding="utf-8")
+    out.write_text(scenario_text(data, f"# imported by graspcert import-scene from "
+                                       f"{a.scene}, the robot of {a.robot}"),
+                   encoding="utf-8")
     print(f"wrote {out}: the scene {scene.name!r}, "
           f"{', '.join(lines_of(scene.obstacles)) or 'no obstacles'}, with the robot of "
           f"{a.robot}")
@@ -55,6 +52,62 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
         print(f"graspcert: warning: {out} does not load yet: {e} (edit it, then graspcert "
               f"check {out})", file=sys.stderr)
     return 0
+
+
+def cmd_import_problems(a: argparse.Namespace) -> int:
+    """``graspcert import-problems FOLDER --robot SCENARIO -o DIR``: every numbered scene
+    and request of a problem set as a scenario in DIR/problems/, and DIR/campaign.toml
+    over them (:mod:`graspcert.problems`)."""
+    from graspcert.problems import Grid, import_problems
+    from graspcert.reference.scenario import ScenarioError
+    from graspcert.scenes import SceneError
+
+    folder, out = Path(a.folder), Path(a.output)
+    if not folder.is_dir():
+        raise UsageError(f"{folder}: not a folder of sceneNNNN.yaml and requestNNNN.yaml")
+    if out.exists() and any(out.iterdir()) and not a.force:
+        raise UsageError(f"-o {out}: exists and is not empty; give --force to write into it")
+    base, base_folder = _scenario_tables(a.robot)
+    try:
+        frame, joints = _arm_of(base, base_folder)
+        space = base.get("space") or {}
+        grid = Grid(tuple(space["lower"]), tuple(space["upper"]), tuple(space["points"]))
+        problems = import_problems(folder, base, frame, joints, grid)
+    except (SceneError, ScenarioError) as e:
+        raise UsageError(str(e)) from None
+    except (KeyError, TypeError):
+        raise UsageError(f"--robot {a.robot}: no usable [space] lower, upper, points") from None
+    (out / "problems").mkdir(parents=True, exist_ok=True)
+    for p in problems:
+        _absolute_files(p.data, base_folder)
+        (out / "problems" / f"{p.name}.toml").write_text(scenario_text(
+            p.data, f"# imported by graspcert import-problems from {folder}, the robot of "
+            f"{a.robot}" + "".join(f"\n# {n}" for n in p.notes)), encoding="utf-8")
+    family = problems[0].name.rsplit("-", 1)[0]
+    (out / "campaign.toml").write_text(
+        f'# the problem set {folder}, imported by graspcert import-problems\n'
+        f'name = "{family}"\n'
+        f'description = "The {len(problems)} problems of {folder.name}, with the robot of '
+        f'{a.robot}."\n'
+        'scenarios = ["problems/*.toml"]\n\n[compare]\nomniscient = true\n',
+        encoding="utf-8")
+    moved = sum(any("moved" in n for n in p.notes) for p in problems)
+    print(f"wrote {len(problems)} scenarios in {out / 'problems'} and {out / 'campaign.toml'}"
+          f" (run it: graspcert campaign {out / 'campaign.toml'} -o RESULTS)")
+    if moved:
+        print(f"graspcert: warning: {moved} of {len(problems)} problems had a start or goal "
+              "moved onto the lattice (each file's comments say by how much)", file=sys.stderr)
+    return 0
+
+
+def scenario_text(data: dict[str, Any], header: str) -> str:
+    """A scenario's TOML: its tables, then each obstacle on one line (inline tables)."""
+    from graspcert.campaigns.toml_out import dumps
+
+    tables = dumps({k: v for k, v in data.items() if k != "obstacles"})
+    obstacles = "".join(f"\n[[obstacles]]\n{kind} = {_inline(body)}\n"
+                        for ob in data["obstacles"] for kind, body in ob.items())
+    return f"{header}\n{tables}{obstacles}"
 
 
 def _arm_of(base: dict[str, Any], folder: Path) -> tuple[str, list[str]]:
