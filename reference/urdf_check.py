@@ -76,7 +76,11 @@ def check_structure(data: bytes, where: str) -> None:
     """Refuse, in one line naming ``where`` and the element, a document that is not
     XML, whose root is not ``<robot>``, or whose robot, links or joints lack a
     required attribute or hold a word where a number belongs."""
-    from lxml import etree  # type: ignore[import-untyped]  # comes with yourdfpy
+    try:
+        from lxml import etree  # type: ignore[import-untyped]  # comes with yourdfpy
+    except ImportError:
+        raise _error(f"{where}: URDF arms need the optional extra: "
+                     "pip install 'graspcert[urdf]'") from None
 
     try:
         root = etree.parse(io.BytesIO(data)).getroot()

@@ -417,3 +417,18 @@ def test_progress_is_off_when_stderr_cannot_say(monkeypatch: pytest.MonkeyPatch)
     for stream in (closed, None, object()):
         monkeypatch.setattr(sys, "stderr", stream)
         assert not shown(as_json=False)
+
+
+def test_a_urdf_run_without_the_extra_says_so_in_one_line(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """Without the urdf extra (lxml and yourdfpy not installed), a urdf scenario is one
+    line naming the extra, exit 2, not a traceback (found trying the README without it)."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "lxml", None)  # import lxml now raises ImportError
+    monkeypatch.setitem(sys.modules, "yourdfpy", None)
+    from graspcert.cli import main
+
+    assert main(["check", "ur5-enclosed"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "pip install 'graspcert[urdf]'" in err and len(err.splitlines()) == 1, err
