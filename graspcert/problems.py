@@ -10,8 +10,11 @@ scenario of the ``--robot`` scenario's robot and lattice:
   scenario's start) as the start;
 * the request's first goal: its ``joint_constraints`` as ``targets.configurations``
   (one configuration), or its ``position_constraints`` as ``targets.object`` (the
-  constraint region's centre, plus the link offset) with the region's size as the
-  tolerance (a sphere's radius, a box's half shortest side).
+  constraint region's centre, in the base frame through the scene's frames) with the
+  region's size as the tolerance (a sphere's radius, a box's half shortest side); the
+  grasp is the ``--robot`` scenario's tool point within it, so a ``target_point_offset``
+  is refused (set ``robot.tool`` there instead), and orientation constraints are not
+  taken (a note says so).
 
 Joint values that are not lattice points (a benchmark's are not) are moved to the
 nearest lattice point, and the largest such move is reported per problem: what is
@@ -28,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from graspcert.scenes import SceneError, import_scene, read_scene_file, yaml_document
+from graspcert.scenes import SceneError, compose, import_scene, read_scene_file, yaml_document
 from graspcert.scenes_yaml import as_list, as_map, as_number, as_pose
 
 NUMBERED = re.compile(r"^(scene|request)(\d+)\.ya?ml$")
@@ -95,8 +98,12 @@ def import_problems(folder: Path, base: Mapping[str, Any], frame: str,
         data["name"] = name
         problem = Problem(name, data)
         try:
-            request = as_map(yaml_document(request_file.read_text(encoding="utf-8")), "the request")
-            _request(request, data, joints, grid, problem)
+            text = request_file.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            raise SceneError(f"{request_file}: cannot read it as text ({e})") from None
+        try:
+            request = as_map(yaml_document(text), "the request")
+            _request(request, data, joints, grid, problem, scene.frames)
         except SceneError as e:
             raise SceneError(f"{request_file}: {e}") from None
         if "start" in data:
@@ -112,7 +119,7 @@ def import_problems(folder: Path, base: Mapping[str, Any], frame: str,
 
 
 def _request(request: Mapping[str, Any], data: dict[str, Any], joints: Sequence[str],
-             grid: Grid, problem: Problem) -> None:
+             grid: Grid, problem: Problem, frames: Mapping[str, Any]) -> None:
     """The request's start and first goal into the scenario's tables."""
     state = as_map(request.get("start_state") or {}, "start_state")
     js = as_map(state.get("joint_state") or {}, "start_state.joint_state")
@@ -131,6 +138,8 @@ def _request(request: Mapping[str, Any], data: dict[str, Any], joints: Sequence[
     goal = as_map(goals[0], "goal_constraints[0]")
     if len(goals) > 1:
         problem.notes.append(f"only the first of {len(goals)} goals is taken")
+    if goal.get("orientation_constraints"):
+        problem.notes.append("the goal's orientation constraints are not taken")
     jc = as_list(goal.get("joint_constraints") or [], "goal_constraints[0].joint_constraints")
     pc = as_list(goal.get("position_constraints") or [],
                "goal_constraints[0].position_constraints")
@@ -147,6 +156,16 @@ def _request(request: Mapping[str, Any], data: dict[str, Any], joints: Sequence[
             problem.notes.append(f"the goal moved by up to {moved:.3g} onto the lattice")
     elif pc:
         c = as_map(pc[0], "goal_constraints[0].position_constraints[0]")
+        offset = as_map(c.get("target_point_offset") or {}, "target_point_offset")
+        if any(as_number(offset.get(k, 0.0), "target_point_offset") != 0 for k in "xyz"):
+            raise SceneError("position_constraints[0].target_point_offset: not taken (the "
+                             "grasp is the --robot scenario's tool point: set robot.tool)")
+        frame = str(as_map(c.get("header") or {}, "position_constraints[0].header")
+                    .get("frame_id") or "").lstrip("/")
+        outer = frames.get(frame) if frame else ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))
+        if outer is None:
+            raise SceneError(f"position_constraints[0]: frame {frame!r} is not reached from "
+                             f"the arm's base (frames known: {', '.join(sorted(frames))})")
         region = as_map(c.get("constraint_region") or {}, "constraint_region")
         prims = as_list(region.get("primitives") or [], "constraint_region.primitives")
         poses = as_list(region.get("primitive_poses") or [], "constraint_region.primitive_poses")
@@ -162,7 +181,7 @@ def _request(request: Mapping[str, Any], data: dict[str, Any], joints: Sequence[
             tol = min(dims) / 2
         else:
             raise SceneError("constraint_region: a sphere (type 2) or a box (type 1) expected")
-        (at, _) = as_pose(poses[0], "constraint_region.primitive_poses[0]")
+        (at, _) = compose(outer, as_pose(poses[0], "constraint_region.primitive_poses[0]"))
         if not tol > 0 or not all(math.isfinite(v) for v in at):
             raise SceneError("constraint_region: an empty region")
         data["targets"] = {"object": list(at), "tolerance": tol}

@@ -47,6 +47,7 @@ class Scene:
     obstacles: list[dict[str, Any]] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)  # "cylinder of 'pole'", ...
     joints: dict[str, float] = field(default_factory=dict)  # a robot state's, by name
+    frames: dict[str, tuple[Vec, Quat]] = field(default_factory=dict)  # each in the base
 
 
 class _Words:
@@ -59,7 +60,8 @@ class _Words:
 
     @property
     def line(self) -> int:
-        return self._items[min(self._at, len(self._items) - 1)][0] if self._items else 0
+        """The line of the word read last."""
+        return self._items[max(0, min(self._at, len(self._items)) - 1)][0] if self._items else 0
 
     def next(self, what: str) -> str:
         if self._at >= len(self._items):

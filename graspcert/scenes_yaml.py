@@ -34,18 +34,22 @@ def read_planning_scene(data: Any, base: str) -> Scene:
                          f"{' key' if unknown else ''} (expected the fields of "
                          "moveit_msgs/PlanningScene)")
     scene = Scene(str(data.get("name") or "planning scene"))
-    frames = _frames(data.get("fixed_frame_transforms") or [], base)
+    frames = scene.frames = _frames(data.get("fixed_frame_transforms") or [], base)
     world = as_map(data["world"], "world")
     for i, ob in enumerate(as_list(world.get("collision_objects") or [],
                                  "world.collision_objects")):
         _object(as_map(ob, f"world.collision_objects[{i}]"), i, scene, frames, base)
-    if (world.get("octomap") or {}).get("octomap", {}).get("data"):
+    octomap = world.get("octomap")
+    inner = octomap.get("octomap") if isinstance(octomap, Mapping) else None
+    if isinstance(inner, Mapping) and inner.get("data"):
         scene.skipped.append("the octomap")
     state = data.get("robot_state") or {}
     attached = as_list(as_map(state, "robot_state").get("attached_collision_objects") or [],
-                     "robot_state.attached_collision_objects")
-    scene.skipped += [f"attached object {a.get('object', {}).get('id', i)!r}"
-                      for i, a in enumerate(attached) if isinstance(a, Mapping)]
+                       "robot_state.attached_collision_objects")
+    for i, a in enumerate(attached):
+        body = a.get("object") if isinstance(a, Mapping) else None
+        ident = body.get("id", i) if isinstance(body, Mapping) else i
+        scene.skipped.append(f"attached object {ident!r}")
     js = as_map(state.get("joint_state") or {}, "robot_state.joint_state")
     names = as_list(js.get("name") or [], "robot_state.joint_state.name")
     values = as_list(js.get("position") or [], "robot_state.joint_state.position")
@@ -84,7 +88,8 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
     for k, (p, pose) in enumerate(zip(prims, poses, strict=True)):
         pk = f"{where}.primitives[{k}]"
         p = as_map(p, pk)
-        kind = PRIMITIVES.get(p.get("type"))  # type: ignore[arg-type]
+        code = p.get("type")
+        kind = PRIMITIVES.get(code) if isinstance(code, int) else None
         if kind is None:
             raise SceneError(f"{pk}.type: {p.get('type')!r} is not a SolidPrimitive type "
                              "(1 box, 2 sphere, 3 cylinder, 4 cone)")
@@ -110,8 +115,10 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
 
 
 def _frames(raw: Any, base: str) -> dict[str, tuple[Vec, Quat]]:
-    """Each frame that fixed transforms lead to from ``base``, and its pose in it."""
-    edges: dict[str, tuple[str, tuple[Vec, Quat]]] = {}
+    """Each frame that fixed transforms lead to from ``base``, either way along each
+    transform (a parent of the base, such as ``world``, through the inverse), and its
+    pose in the base frame."""
+    edges: dict[str, list[tuple[str, tuple[Vec, Quat]]]] = {}
     for k, t in enumerate(as_list(raw, "fixed_frame_transforms")):
         key = f"fixed_frame_transforms[{k}]"
         t = as_map(t, key)
@@ -120,18 +127,28 @@ def _frames(raw: Any, base: str) -> dict[str, tuple[Vec, Quat]]:
         if not child:
             raise SceneError(f"{key}: no child_frame_id")
         tf = as_map(t.get("transform"), f"{key}.transform")
-        edges[child.lstrip("/")] = (parent.lstrip("/"), as_pose(
-            {"position": tf.get("translation"), "orientation": tf.get("rotation")},
-            f"{key}.transform"))
+        pose = as_pose({"position": tf.get("translation"), "orientation": tf.get("rotation")},
+                       f"{key}.transform")
+        a, b = parent.lstrip("/"), child.lstrip("/")
+        edges.setdefault(a, []).append((b, pose))  # b's pose in a
+        edges.setdefault(b, []).append((a, _inverse(pose)))  # a's pose in b
     out: dict[str, tuple[Vec, Quat]] = {base: ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))}
-    changed = True
-    while changed:  # at most one pass per frame
-        changed = False
-        for child, (parent, pose) in edges.items():
-            if child not in out and parent in out:
-                out[child] = compose(out[parent], pose)
-                changed = True
+    todo = [base]
+    while todo:  # breadth first from the base: each frame once
+        at = todo.pop(0)
+        for other, pose in edges.get(at, []):
+            if other not in out:
+                out[other] = compose(out[at], pose)
+                todo.append(other)
     return out
+
+
+def _inverse(pose: tuple[Vec, Quat]) -> tuple[Vec, Quat]:
+    """The inverse pose, in float64: the conjugate turn, the position turned back."""
+    (tx, ty, tz), (w, x, y, z) = pose
+    back = (w, -x, -y, -z)
+    (px, py, pz), _ = compose(((0.0, 0.0, 0.0), back), ((-tx, -ty, -tz), (1.0, 0.0, 0.0, 0.0)))
+    return (px, py, pz), back
 
 
 def as_pose(raw: Any, where: str) -> tuple[Vec, Quat]:
@@ -158,6 +175,10 @@ def as_list(v: Any, where: str) -> Sequence[Any]:
 
 
 def as_number(v: Any, where: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise SceneError(f"{where}: {v!r} is not a finite number")
+    try:
+        ok = not isinstance(v, bool) and isinstance(v, int | float) and math.isfinite(v)
+    except OverflowError:  # an integer beyond any float
+        ok = False
+    if not ok:
+        raise SceneError(f"{where}: {str(v)[:40]!r} is not a finite number")
     return float(v)

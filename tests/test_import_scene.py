@@ -381,3 +381,95 @@ def test_a_bad_problem_set_is_one_line(files: dict[str, str], message: str, tmp_
     assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1 and not out.exists(), err
+
+
+def test_frames_are_followed_either_way_along_a_transform(tmp_path: Path) -> None:
+    """MoveIt's usual set-up: the planning frame 'world' is the parent of the arm's base;
+    an object in 'world' is placed through the transform's inverse."""
+    from graspcert.scenes_yaml import read_planning_scene
+
+    data = {"fixed_frame_transforms": [{"header": {"frame_id": "world"},
+                                        "child_frame_id": "base",
+                                        "transform": {"translation": {"x": 1.0, "y": 2.0},
+                                                      "rotation": {"z": 1.0, "w": 0.0}}}],
+            "world": {"collision_objects": [{"header": {"frame_id": "world"}, "id": "b",
+                                             "primitives": [{"type": 2, "dimensions": [0.1]}],
+                                             "primitive_poses": [{"position": {"x": 1.5}}]}]}}
+    scene = read_planning_scene(data, "base")
+    # base = world turned 180° about z at (1, 2): world (1.5, 0, 0) is base (-0.5, 2, 0)
+    assert scene.obstacles[0]["sphere"]["center"] == pytest.approx([-0.5, 2.0, 0.0], abs=1e-15)
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (("{type: 2, dimensions: [0.06]}", "{type: [1], dimensions: [0.06]}"),
+     "is not a SolidPrimitive type"),
+    (("dimensions: [0.06]", "dimensions: [1" + "0" * 400 + "]"), "is not a finite number"),
+])
+def test_odd_yaml_values_are_one_line(change: tuple[str, str], message: str) -> None:
+    from graspcert.scenes import yaml_document
+    from graspcert.scenes_yaml import read_planning_scene
+
+    with pytest.raises(SceneError) as e:
+        read_planning_scene(yaml_document(PLANNING_SCENE.replace(*change)), "base")
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def test_odd_but_harmless_yaml_is_read() -> None:
+    from graspcert.scenes import yaml_document
+    from graspcert.scenes_yaml import read_planning_scene
+
+    text = PLANNING_SCENE.replace("world:\n", "world:\n  octomap: [1, 2]\n").replace(
+        "robot_state:\n", "robot_state:\n  attached_collision_objects: [{object: null}]\n")
+    scene = read_planning_scene(yaml_document(text), "base")
+    assert "attached object 0" in scene.skipped and len(scene.obstacles) == 2
+
+
+def test_an_error_names_the_line_of_the_bad_word() -> None:
+    bad = OLD_FORMAT.replace("0 0 0.6 0.8", "0 0 0.6 zero")
+    with pytest.raises(SceneError) as e:
+        read_scene(bad)
+    line = next(i for i, t in enumerate(bad.splitlines(), start=1) if "zero" in t)
+    assert f"line {line}:" in str(e.value)
+
+
+def test_a_position_goal_in_a_frame_and_an_offset(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    base = _base(tmp_path)
+    folder = tmp_path / "set"
+    folder.mkdir()
+    (folder / "scene0001.yaml").write_text(PLANNING_SCENE, encoding="utf-8")
+    in_table = POSITION_GOAL.replace("{link_name: l2,",
+                                     "{link_name: l2, header: {frame_id: table},")
+    (folder / "request0001.yaml").write_text(_request([-2.0, 0.0], in_table), encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(out)]) == 0
+    data = tomllib.loads((out / "problems" / "set-0001.toml").read_text())
+    # the table frame: (0.1, 0, -0.05) turned by (w 0.8, z 0.6); (0.5, 0, 0) on it is
+    # (0.1 + 0.28·0.5, 0.96·0.5, -0.05)
+    assert data["targets"]["object"] == pytest.approx([0.24, 0.48, -0.05], abs=1e-15)
+    offset = POSITION_GOAL.replace("{link_name: l2,",
+                                   "{link_name: l2, target_point_offset: {x: 0.1},")
+    (folder / "request0001.yaml").write_text(_request([-2.0, 0.0], offset), encoding="utf-8")
+    assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(out),
+                 "--force"]) == 2
+    assert "target_point_offset: not taken" in capsys.readouterr().err
+
+
+def test_force_replaces_an_earlier_import_and_a_file_is_not_a_folder(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    base = _base(tmp_path)
+    folder = tmp_path / "set"
+    folder.mkdir()
+    (folder / "scene0001.yaml").write_text(EMPTY_WORLD, encoding="utf-8")
+    (folder / "request0001.yaml").write_text(_request([-2.0, 0.0], JOINT_GOAL))
+    out = tmp_path / "out"
+    (out / "problems").mkdir(parents=True)
+    (out / "problems" / "stale-0009.toml").write_text("name = 'old'\n")
+    assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(out),
+                 "--force"]) == 0
+    assert sorted(p.name for p in (out / "problems").iterdir()) == ["set-0001.toml"]
+    capsys.readouterr()
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(afile)]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err

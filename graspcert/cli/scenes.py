@@ -30,7 +30,7 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
         raise UsageError(f"-o {out}: folder {out.parent} does not exist")
     base, folder = _scenario_tables(a.robot)
     try:
-        frame, joints = _arm_of(base, folder)
+        frame, joints, _ = _arm_of(base, folder)
         scene = read_scene_file(Path(a.scene), frame)
         data = import_scene(scene, base, joints)
     except (SceneError, ScenarioError) as e:
@@ -58,45 +58,58 @@ def cmd_import_problems(a: argparse.Namespace) -> int:
     """``graspcert import-problems FOLDER --robot SCENARIO -o DIR``: every numbered scene
     and request of a problem set as a scenario in DIR/problems/, and DIR/campaign.toml
     over them (:mod:`graspcert.problems`)."""
+    from graspcert.campaigns.toml_out import dumps
     from graspcert.problems import Grid, import_problems
-    from graspcert.reference.scenario import ScenarioError
+    from graspcert.reference.scenario import ScenarioError, parse
+    from graspcert.reference.scenario_robots import read_lattice
     from graspcert.scenes import SceneError
 
     folder, out = Path(a.folder), Path(a.output)
     if not folder.is_dir():
         raise UsageError(f"{folder}: not a folder of sceneNNNN.yaml and requestNNNN.yaml")
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out}: exists and is not a folder")
     if out.exists() and any(out.iterdir()) and not a.force:
         raise UsageError(f"-o {out}: exists and is not empty; give --force to write into it")
     base, base_folder = _scenario_tables(a.robot)
     try:
-        frame, joints = _arm_of(base, base_folder)
-        space = base.get("space") or {}
-        grid = Grid(tuple(space["lower"]), tuple(space["upper"]), tuple(space["points"]))
+        frame, joints, chain = _arm_of(base, base_folder)
+        lat = read_lattice(base, chain)  # the bounds default to the joints' limits
+        grid = Grid(lat.lower, lat.upper, lat.points)
         problems = import_problems(folder, base, frame, joints, grid)
     except (SceneError, ScenarioError) as e:
         raise UsageError(str(e)) from None
-    except (KeyError, TypeError):
-        raise UsageError(f"--robot {a.robot}: no usable [space] lower, upper, points") from None
     (out / "problems").mkdir(parents=True, exist_ok=True)
+    for old in (out / "problems").glob("*.toml"):  # an earlier import's, with --force
+        old.unlink()
+    unloadable = 0
     for p in problems:
         _absolute_files(p.data, base_folder)
+        try:
+            parse(p.data, folder=out / "problems")
+        except ScenarioError as e:
+            unloadable += 1
+            p.notes.append(f"does not load as written: {e}")
         (out / "problems" / f"{p.name}.toml").write_text(scenario_text(
             p.data, f"# imported by graspcert import-problems from {folder}, the robot of "
             f"{a.robot}" + "".join(f"\n# {n}" for n in p.notes)), encoding="utf-8")
     family = problems[0].name.rsplit("-", 1)[0]
-    (out / "campaign.toml").write_text(
-        f'# the problem set {folder}, imported by graspcert import-problems\n'
-        f'name = "{family}"\n'
-        f'description = "The {len(problems)} problems of {folder.name}, with the robot of '
-        f'{a.robot}."\n'
-        'scenarios = ["problems/*.toml"]\n\n[compare]\nomniscient = true\n',
-        encoding="utf-8")
+    spec = {"name": family,
+            "description": f"The {len(problems)} problems of {folder.name}, with the robot "
+                           f"of {a.robot}.",
+            "scenarios": ["problems/*.toml"], "compare": {"omniscient": True}}
+    (out / "campaign.toml").write_text("# a problem set, imported by graspcert "
+                                       "import-problems\n" + dumps(spec), encoding="utf-8")
     moved = sum(any("moved" in n for n in p.notes) for p in problems)
     print(f"wrote {len(problems)} scenarios in {out / 'problems'} and {out / 'campaign.toml'}"
           f" (run it: graspcert campaign {out / 'campaign.toml'} -o RESULTS)")
     if moved:
         print(f"graspcert: warning: {moved} of {len(problems)} problems had a start or goal "
               "moved onto the lattice (each file's comments say by how much)", file=sys.stderr)
+    if unloadable:
+        print(f"graspcert: warning: {unloadable} of {len(problems)} problems do not load as "
+              "written (a start inside an obstacle, a goal out of reach; each file's "
+              "comments say why); the campaign will report them", file=sys.stderr)
     return 0
 
 
@@ -110,9 +123,10 @@ def scenario_text(data: dict[str, Any], header: str) -> str:
     return f"{header}\n{tables}{obstacles}"
 
 
-def _arm_of(base: dict[str, Any], folder: Path) -> tuple[str, list[str]]:
-    """The arm's base link (the frame the scene is read in) and chain joints, read from
-    the ``--robot`` scenario's robot table (the URDF, not the whole scenario)."""
+def _arm_of(base: dict[str, Any], folder: Path) -> tuple[str, list[str], Any]:
+    """The arm's base link (the frame the scene is read in), its chain joints' names and
+    the joints themselves, read from the ``--robot`` scenario's robot table (the URDF,
+    not the whole scenario)."""
     from graspcert.reference.scenario import ScenarioError
     from graspcert.reference.scenario_urdf import read_urdf_robot
 
@@ -121,7 +135,7 @@ def _arm_of(base: dict[str, Any], folder: Path) -> tuple[str, list[str]]:
         raise ScenarioError("--robot: the scenario's robot must be of kind urdf (a scene is "
                             "3-D, in metres)")
     arm = read_urdf_robot(rb, folder).arm
-    return arm.base, [j.name for j in arm.joints]
+    return arm.base, [j.name for j in arm.joints], arm.joints
 
 
 def _scenario_tables(name: str) -> tuple[dict[str, Any], Path]:
