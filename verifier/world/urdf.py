@@ -11,7 +11,8 @@ margins), the exact poses, the decision sequence below and the grasp tests.
 **The sets.**  Every collision primitive is a *core* grown by a radius: a point (URDF
 sphere, obstacle sphere), a segment (a URDF cylinder, judged as its capsule: the
 segment from z = -length/2 to +length/2 of its frame), or a box (a URDF box in its
-frame, an obstacle box axis-aligned), r = 0 for boxes.  Two primitives meet iff the
+frame; an obstacle box axis-aligned, or at a pose turned by its quaternion's exact
+rational rotation), r = 0 for boxes.  Two primitives meet iff the
 distance between their cores is <= r1 + r2; touching meets.  A configuration is
 FORBIDDEN iff an arm primitive meets an obstacle, or (self-collision) primitives of two
 links meet that are distinct, not joined by one joint, and not an allowed pair.
@@ -127,7 +128,7 @@ Posed3 = tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]  # size,
 
 
 class SpatialWorld:
-    """A spatial arm (docs/spatial.md) among axis-aligned boxes and spheres, decided
+    """A spatial arm (docs/spatial.md) among boxes (axis-aligned or posed) and spheres, decided
     exactly (module docstring).  Counters as :class:`graspcert.verifier.world.PlanarArmWorld`:
     ``exact_decided`` (configurations and grasp tests the exact path settled),
     ``undecided_count`` and ``undecided`` (the first KEEP_UNDECIDED rows left UNSURE);
@@ -331,8 +332,9 @@ class SpatialWorld:
         of the float point c~ + R~·h', which lies in [c~ - |R~|·h, c~ + |R~|·h]; the
         exact primitive (core grown by r) so lies in that box grown by r + E.  The
         box is computed in float64 from numbers below 4 S: each bound is off by a few
-        ulps of 4 S, less than ROUNDING * S; the exact obstacle lies in its float box
-        (a decimal's float is within an ulp of it) up to the same.  ``slack`` = 4 E +
+        ulps of 4 S, less than ROUNDING * S; the exact obstacle lies in its float box,
+        c~ ± (|R~|·h + r), within E (fact 8 of verifier.world.urdf_bound for an
+        axis-aligned box or a sphere, fact 9 for a posed one).  ``slack`` = 4 E +
         ROUNDING * S covers each side with room (E >= 1e-9 S, thousands of times these
         roundings, as ROUNDING is for the distances), so widened boxes that are apart
         in float64 hold exact sets that are apart: the pair's exact test says apart,
