@@ -263,7 +263,7 @@ def _urdf_out_of_reach(sc: Scenario) -> str | None:
         obstacles.append(("a box", gap))
     for ball in world.spheres:
         obstacles.append(("a sphere", math.hypot(*ball.center) - ball.radius))
-    for i, (what, gap) in enumerate(obstacles):
+    for i, (what, gap) in zip(world.obstacle_numbers, obstacles, strict=True):
         if gap > reach:
             return (f"obstacle {i} ({what}) lies {gap:g} m from the base, beyond the "
                     f"{reach:.3g} m the arm's bodies can reach: no configuration meets it "

@@ -239,5 +239,8 @@ def read_urdf_world(
         lattice, robot.arm, tool=robot.tool,
         boxes=tuple(s for s in shapes if isinstance(s, ObstacleBox | ObstaclePosedBox)),
         spheres=tuple(s for s in shapes if isinstance(s, ObstacleSphere)),
+        # each one's index among the scenario's obstacles, for the messages that name it
+        numbers=tuple([i for i, s in enumerate(shapes) if not isinstance(s, ObstacleSphere)]
+                      + [i for i, s in enumerate(shapes) if isinstance(s, ObstacleSphere)]),
         self_collision=robot.self_collision, allowed_pairs=robot.allowed_pairs)
     return lattice, world, robot.spec, norm, robot

@@ -128,7 +128,7 @@ class SpatialArmWorld:
                  spheres: tuple[ObstacleSphere, ...] = (),
                  self_collision: bool = True,
                  allowed_pairs: frozenset[frozenset[str]] = frozenset(),
-                 broad_phase: bool = True) -> None:
+                 broad_phase: bool = True, numbers: tuple[int, ...] = ()) -> None:
         if lattice.dim != arm.n:
             raise ValueError(f"the lattice has {lattice.dim} axes, the arm {arm.n} joints")
         self.lattice, self.arm = lattice, arm
@@ -153,6 +153,7 @@ class SpatialArmWorld:
         obstacles: list[ObstacleBox | ObstaclePosedBox | ObstacleSphere] = [
             *self.boxes, *self.spheres]
         self._obstacle_kinds = ["box"] * len(self.boxes) + ["sphere"] * len(self.spheres)
+        self.obstacle_numbers = numbers or tuple(range(len(obstacles)))  # as the scenario has
         bodies = [arm_body(arm, p) for p in range(len(arm.primitives))]
         bodies += [obstacle_body(ob, j) for j, ob in enumerate(obstacles)]
         self._bodies = tuple(bodies)
@@ -210,7 +211,8 @@ class SpatialArmWorld:
         for p in range(n_prim):
             link = arm.primitives[p].link
             for j, kind in enumerate(self._obstacle_kinds):  # root: the base, link 0
-                add(p, n_prim + j, f"link {link!r} meets obstacles[{j}] ({kind})", 0)
+                add(p, n_prim + j, f"link {link!r} meets obstacles[{self.obstacle_numbers[j]}] "
+                    f"({kind})", 0)
         for a, b in self.self_pairs:
             for p in range(n_prim):
                 if arm.primitives[p].link != a:
@@ -249,9 +251,8 @@ class SpatialArmWorld:
         self._radius = np.array([b.radius for b in bodies], dtype=np.float64)
         self._bound = np.array([b.bound for b in bodies], dtype=np.float64)
         self._kind = np.array([b.kind for b in bodies], dtype=np.int64)
-        # the obstacles' centres and turns, and the broad phase's boxes round them
         self._obs_centre, self._obs_rot, self._obs_box = obstacle_arrays(
-            bodies, self._n_prim, self.m1)
+            bodies, self._n_prim, self.m1)  # centres, turns, the broad phase's boxes
 
     # --- exact machinery --------------------------------------------------------------
 

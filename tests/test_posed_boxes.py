@@ -204,3 +204,15 @@ def test_a_bad_posed_box_is_one_line(box: dict[str, Any], message: str) -> None:
     with pytest.raises(ScenarioError) as e:
         graspcert.scenario_from_dict(_ur5({"box": box}))
     assert message in str(e.value) and "\n" not in str(e.value), str(e.value)
+
+
+def test_a_message_names_the_obstacle_by_its_place_in_the_scenario() -> None:
+    """The world keeps boxes before spheres; a message still names the scenario's own
+    index (a sphere written first used to shift every box's number)."""
+    from graspcert.reference.scenario import StartForbidden
+
+    far = {"sphere": {"center": [5.0, 5.0, 5.0], "radius": 0.1}}
+    around_the_base = {"box": {"lower": [-0.1, -0.1, -0.1], "upper": [0.1, 0.1, 0.1]}}
+    with pytest.raises(StartForbidden) as e:
+        graspcert.scenario_from_dict(_ur5(far, around_the_base))
+    assert "obstacles[1] (box)" in str(e.value) and "obstacles[0]" not in str(e.value)
