@@ -170,7 +170,7 @@ def _check_polygon_vertices(key: str, verts: tuple[tuple[float, ...], ...]) -> N
 
 
 def read_obstacles(
-    data: dict[str, Any], kind: str, n: int, on_stage: Stage = quiet
+    data: dict[str, Any], kind: str, n: int, on_stage: Stage = quiet, folder: Path | None = None
 ) -> tuple[list[Any], list[dict[str, Any]]]:
     raw = data.get("obstacles", [])
     if not isinstance(raw, list):
@@ -178,9 +178,10 @@ def read_obstacles(
     shapes: list[Any] = []
     norm: list[dict[str, Any]] = []
     allowed = {"cspace": {"box", "ball"}, "planar-arm": {"circle", "polygon"},
-               "urdf": {"box", "sphere"}}[kind]
+               "urdf": {"box", "sphere", "mesh"}}[kind]
     if kind == "urdf":  # the 3-D bodies: imported only for this kind
         from graspcert.reference import spatial_bodies as spatial
+        from graspcert.reference.scenario_meshes import read_mesh_obstacle
     for j, ob in enumerate(raw):
         if j % STAGE_EVERY == 0:
             on_stage(f"reading obstacles: {j:,} of {len(raw):,}")
@@ -215,7 +216,11 @@ def read_obstacles(
             continue
         if not isinstance(body, dict):
             raise ScenarioError(f"{k}: expected a table")
-        if shape == "box" and kind == "urdf" and ("size" in body or "pose" in body):
+        if shape == "mesh":
+            mesh, entry = read_mesh_obstacle(body, k, folder, read_pose)
+            shapes.append(mesh)
+            norm.append(entry)
+        elif shape == "box" and kind == "urdf" and ("size" in body or "pose" in body):
             shapes.append(_posed_box(body, k, spatial.ObstaclePosedBox))
             box = shapes[-1]
             norm.append({"box": {"size": list(box.size), "pose": {
@@ -253,10 +258,20 @@ def _posed_box(body: dict[str, Any], k: str, make: Any) -> Any:
     for i, s in enumerate(size):
         if s < 0:
             raise ScenarioError(f"{k}.size[{i}]: a side length must be ≥ 0, got {s:g}")
-    pose = table(body, "pose", {"position", "quaternion"}, f"{k}.")
-    pos = numbers(f"{k}.pose.position", require(pose, "position", f"{k}.pose"), 3)
-    raw = require(pose, "quaternion", f"{k}.pose")
-    qk = f"{k}.pose.quaternion"
+    pos, q = read_pose(require(body, "pose", k), f"{k}.pose")
+    return make((size[0], size[1], size[2]), pos, q)
+
+
+def read_pose(pose: object, k: str) -> tuple[tuple[float, float, float],
+                                               tuple[float, float, float, float]]:
+    """``{ position = [x, y, z], quaternion = { w, x, y, z } }``: the position, and the
+    quaternion (any norm but 0), named so that the order of its parts is never in doubt."""
+    if not isinstance(pose, dict):
+        raise ScenarioError(f"{k}: expected a table {{ position = […], quaternion = {{…}} }}")
+    no_unknown(pose, {"position", "quaternion"}, k)
+    pos = numbers(f"{k}.position", require(pose, "position", k), 3)
+    raw = require(pose, "quaternion", k)
+    qk = f"{k}.quaternion"
     if not isinstance(raw, dict):
         raise ScenarioError(f"{qk}: expected a table {{ w = …, x = …, y = …, z = … }} "
                             "(named, so the order of its parts is never in doubt)")
@@ -264,7 +279,7 @@ def _posed_box(body: dict[str, Any], k: str, make: Any) -> Any:
     q = tuple(number(f"{qk}.{c}", require(raw, c, qk)) for c in "wxyz")
     if all(exact(v) == 0 for v in q):
         raise ScenarioError(f"{qk}: a quaternion of norm 0 is no rotation")
-    return make((size[0], size[1], size[2]), (pos[0], pos[1], pos[2]), q)
+    return (pos[0], pos[1], pos[2]), (q[0], q[1], q[2], q[3])
 
 
 def _read_robot(

@@ -1,4 +1,4 @@
-"""The producer's spatial world: a URDF arm among boxes and spheres (docs/spatial.md).
+"""The producer's spatial world: a URDF arm among boxes, spheres, meshes (docs/spatial.md).
 
 Ground truth for the ``urdf`` world kind.  Which configurations are forbidden, and
 which grasp, is decided exactly for the model of docs/spatial.md ("Which sets meet",
@@ -60,6 +60,7 @@ from graspcert.reference.lattice import IntArray, Lattice, Point, exact
 from graspcert.reference.spatial_bodies import (
     Meeting,
     ObstacleBox,
+    ObstacleMesh,
     ObstaclePosedBox,
     ObstacleSphere,
     PairTest,
@@ -75,8 +76,8 @@ from graspcert.reference.spatial_mesh_exact import MeshCore, exact_pair, rationa
 from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf_arm import UrdfArm
 
-__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstaclePosedBox", "ObstacleSphere",
-           "SpatialArmWorld"]
+__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstacleMesh", "ObstaclePosedBox",
+           "ObstacleSphere", "SpatialArmWorld"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -126,6 +127,7 @@ class SpatialArmWorld:
                  tool: tuple[float, float, float] = (0.0, 0.0, 0.0),
                  boxes: tuple[ObstacleBox | ObstaclePosedBox, ...] = (),
                  spheres: tuple[ObstacleSphere, ...] = (),
+                 meshes: tuple[ObstacleMesh, ...] = (),
                  self_collision: bool = True,
                  allowed_pairs: frozenset[frozenset[str]] = frozenset(),
                  broad_phase: bool = True, numbers: tuple[int, ...] = ()) -> None:
@@ -133,7 +135,7 @@ class SpatialArmWorld:
             raise ValueError(f"the lattice has {lattice.dim} axes, the arm {arm.n} joints")
         self.lattice, self.arm = lattice, arm
         self.tool = (float(tool[0]), float(tool[1]), float(tool[2]))
-        self.boxes, self.spheres = tuple(boxes), tuple(spheres)
+        self.boxes, self.spheres, self.meshes = tuple(boxes), tuple(spheres), tuple(meshes)
         self.self_collision = self_collision
         self.broad_phase = broad_phase
         self.allowed_pairs = frozenset(allowed_pairs)
@@ -141,18 +143,14 @@ class SpatialArmWorld:
             for name in pair:
                 if name not in arm.links:
                     raise ValueError(f"allowed_pairs: {name!r} is not a link of the arm's body")
-        self.exact_decided = 0
-        self.exact_grasps = 0
-        self.exact_checks = 0
-        self.judged = 0
-        self.mesh_entries = 0
-        self.mesh_open = 0
+        self.exact_decided = self.exact_grasps = self.exact_checks = self.judged = 0
+        self.mesh_entries = self.mesh_open = 0
 
         self._steps = arm.steps
         self._lower_q = tuple(exact(v) for v in lattice.lower)
-        obstacles: list[ObstacleBox | ObstaclePosedBox | ObstacleSphere] = [
-            *self.boxes, *self.spheres]
-        self._obstacle_kinds = ["box"] * len(self.boxes) + ["sphere"] * len(self.spheres)
+        obstacles = [*self.boxes, *self.spheres, *self.meshes]
+        self._obstacle_kinds = (["box"] * len(self.boxes) + ["sphere"] * len(self.spheres)
+                                + ["mesh"] * len(self.meshes))
         self.obstacle_numbers = numbers or tuple(range(len(obstacles)))  # as the scenario has
         bodies = [arm_body(arm, p) for p in range(len(arm.primitives))]
         bodies += [obstacle_body(ob, j) for j, ob in enumerate(obstacles)]
@@ -264,18 +262,17 @@ class SpatialArmWorld:
     def _core(self, poses: Poses, body: int) -> sg.Core | MeshCore:
         f = poses.f
         b = self._bodies[body]
-        if b.mesh is not None:
-            link = poses.pose(self.arm.primitive_links[b.prim])
-            rot, centre = compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
-            return MeshCore(b.mesh, centre, rot)
-        half = (f.num(b.half_q[0]), f.num(b.half_q[1]), f.num(b.half_q[2]))
         if b.prim < 0:  # an obstacle: its centre and its turn, as given (rows)
             turn = tuple((f.num(r[0]), f.num(r[1]), f.num(r[2])) for r in b.rot_q)
-            c = (f.num(b.centre_q[0]), f.num(b.centre_q[1]), f.num(b.centre_q[2]))
-            return sg.Core(b.kind, c, (turn[0], turn[1], turn[2]), half)
-        link = poses.pose(self.arm.primitive_links[b.prim])
-        rot, centre = compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
-        return sg.Core(b.kind, centre, rot, half)
+            rot = (turn[0], turn[1], turn[2])
+            centre = (f.num(b.centre_q[0]), f.num(b.centre_q[1]), f.num(b.centre_q[2]))
+        else:
+            link = poses.pose(self.arm.primitive_links[b.prim])
+            rot, centre = compose(link, poses.origin(self.arm.primitive_exact_origins[b.prim]))
+        if b.mesh is not None:
+            return MeshCore(b.mesh, centre, rot)
+        return sg.Core(b.kind, centre, rot, (f.num(b.half_q[0]), f.num(b.half_q[1]),
+                                             f.num(b.half_q[2])))
 
     def _judge(self, poses: Poses, t: PairTest) -> sg.Tri:
         f = poses.f

@@ -17,6 +17,7 @@ import numpy as np
 
 from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import exact
+from graspcert.reference.meshes import Mesh
 from graspcert.reference.spatial_mesh import MESH, MeshBody, mesh_body
 from graspcert.reference.urdf_arm import UrdfArm
 
@@ -66,6 +67,19 @@ def quaternion_rows(w: Fraction, x: Fraction, y: Fraction, z: Fraction) -> Rows:
     return (((ww + xx - yy - zz) / n, 2 * (x * y - w * z) / n, 2 * (x * z + w * y) / n),
             (2 * (x * y + w * z) / n, (ww - xx + yy - zz) / n, 2 * (y * z - w * x) / n),
             (2 * (x * z - w * y) / n, 2 * (y * z + w * x) / n, (ww - xx - yy + zz) / n))
+
+
+@dataclass(frozen=True)
+class ObstacleMesh:
+    """A closed mesh at any pose in the base frame: the solid it bounds (docs/spatial.md,
+    "Meshes: which set a mesh stands for"), its vertices the file's exact decimals times
+    the scale, placed at ``position`` and turned by ``quaternion`` (w, x, y, z) exactly
+    as a posed box is ("Obstacles at any pose")."""
+
+    uri: str
+    mesh: Mesh
+    position: tuple[float, float, float]
+    quaternion: tuple[float, float, float, float]
 
 
 @dataclass(frozen=True)
@@ -137,10 +151,21 @@ def arm_body(arm: UrdfArm, p: int) -> Body:
     return Body(sf.BOX, h, (q[0] / 2, q[1] / 2, q[2] / 2), 0.0, z, prim=p)
 
 
-def obstacle_body(ob: ObstacleBox | ObstaclePosedBox | ObstacleSphere, j: int) -> Body:
+Obstacle = ObstacleBox | ObstaclePosedBox | ObstacleSphere | ObstacleMesh
+
+
+def obstacle_body(ob: Obstacle, j: int) -> Body:
     """The body of ``obstacles[j]``, its centre kept as decimals (``centre_q``), a posed
-    box's turn as the exact rotation of its quaternion (``rot_q``)."""
+    box's or a mesh's turn as the exact rotation of its quaternion (``rot_q``); a mesh
+    is its solid in its own frame, as an arm's mesh primitive is, the box round that
+    frame's origin holding it being its core for the broad phase."""
     z = Fraction(0)
+    if isinstance(ob, ObstacleMesh):
+        mb = mesh_body(ob.uri, ob.mesh)
+        cq = tuple(exact(v) for v in ob.position)
+        w, x, y, zq = (exact(v) for v in ob.quaternion)
+        return Body(MESH, mb.half, mb.half_q, 0.0, z, obstacle=j, mesh=mb,
+                    centre_q=(cq[0], cq[1], cq[2]), rot_q=quaternion_rows(w, x, y, zq))
     if isinstance(ob, ObstaclePosedBox):
         if not all(s >= 0 for s in ob.size):
             raise ValueError(f"obstacles[{j}]: a box needs sizes ≥ 0")

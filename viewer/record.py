@@ -294,10 +294,10 @@ class TraceViewer:
                    "of " + str(len(shape.sizes)) + " (choose others with --joints)")
         if shape.scene is not None:
             arm = shape.scene.arm
+            scn = shape.scene
+            count = len(scn.boxes) + len(scn.spheres) + len(scn.posed) + len(scn.meshes)
             f.text(f"workspace: {arm.robot or 'the arm'} from {arm.base!r} to {arm.tip!r}, "
-                   f"{len(arm.bodies)} collision primitives, "
-                   f"{len(shape.scene.boxes) + len(shape.scene.spheres) + len(shape.scene.posed)} "
-                   "obstacles "
+                   f"{len(arm.bodies)} collision primitives, {count} obstacles "
                    "(posed with the verifier's kinematics)")
 
 

@@ -19,12 +19,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from graspcert.verifier.world.urdf_mesh_read import MeshRefused, entry_bytes
+from graspcert.verifier.world.urdf_mesh_read import MeshRefused, entry_bytes, read_mesh
 from graspcert.verifier.world.urdf_reader import SpatialArm, UrdfRefused, parse_urdf
 
 Floats = npt.NDArray[np.float64]
@@ -137,6 +138,8 @@ class Scene:
     tolerance: float
     # boxes at any pose: centre, half sizes, the unit quaternion x, y, z, w (Rerun's order)
     posed: tuple[tuple[Vec3, Vec3, tuple[float, float, float, float]], ...] = ()
+    # meshes at their pose: the vertices in the base frame (V, 3), the triangles (T, 3)
+    meshes: tuple[tuple[Floats, npt.NDArray[np.int64]], ...] = ()
 
     @property
     def n(self) -> int:
@@ -209,6 +212,7 @@ class Scene:
         for c, h, _ in self.posed:  # the ball round a turned box
             r = float(np.linalg.norm(h))
             pts.append(np.array([c]) + np.array([[-r] * 3, [r] * 3]))
+        pts += [v for v, _ in self.meshes]
         if self.object is not None:
             pts.append(np.array([self.object]))
         _, body = self.arm.body_frames(self.values([q0]))
@@ -219,17 +223,19 @@ class Scene:
 
 
 Posed = tuple[Vec3, Vec3, tuple[float, float, float, float]]
+Placed = tuple[Floats, npt.NDArray[np.int64]]
 
 
 def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec3, float], ...],
-                                  tuple[Posed, ...]]:
+                                  tuple[Posed, ...], tuple[Placed, ...]]:
     if raw is None:
-        return (), (), ()
+        return (), (), (), ()
     if not isinstance(raw, list):
         raise SceneError(f"scenario.obstacles: a list expected, got {raw!r:.40}")
     boxes: list[tuple[Vec3, Vec3]] = []
     spheres: list[tuple[Vec3, float]] = []
     posed: list[Posed] = []
+    meshes: list[Placed] = []
     for i, ob in enumerate(raw):
         key = f"scenario.obstacles[{i}]"
         if not isinstance(ob, dict) or len(ob) != 1:
@@ -237,7 +243,9 @@ def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec
         (shape, body), = ob.items()
         if not isinstance(body, dict):
             raise SceneError(f"{key}.{shape}: an object expected")
-        if shape == "box" and "pose" in body:
+        if shape == "mesh":
+            meshes.append(_mesh(body, f"{key}.mesh"))
+        elif shape == "box" and "pose" in body:
             posed.append(_posed(body, f"{key}.box"))
         elif shape == "box":
             lo, hi = _vec3(body.get("lower"), f"{key}.box.lower"), \
@@ -252,8 +260,27 @@ def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec
             spheres.append((_vec3(body.get("center"), f"{key}.sphere.center"), r))
         else:
             raise SceneError(f"{key}: {shape!r:.30} is not an obstacle of a urdf world "
-                             "(box or sphere)")
-    return tuple(boxes), tuple(spheres), tuple(posed)
+                             "(box, sphere or mesh)")
+    return tuple(boxes), tuple(spheres), tuple(posed), tuple(meshes)
+
+
+def _mesh(body: dict[str, Any], key: str) -> Placed:
+    """A mesh obstacle, as drawn: its vertices placed in the base frame by its pose (the
+    unit quaternion's rotation, in float64), its triangles; read from the header's bytes
+    by the verifier's reader."""
+    c, _, (x, y, z, w) = _posed({"size": [0.0, 0.0, 0.0], "pose": body.get("pose")}, key)
+    scale = _vec3(body.get("scale"), f"{key}.scale")
+    uri = _str(body.get("file"), f"{key}.file")
+    try:
+        data = entry_bytes({k: body.get(k) for k in ("sha256", "zlib")})
+        shape = read_mesh(data, uri, (Fraction(repr(scale[0])), Fraction(repr(scale[1])),
+                                      Fraction(repr(scale[2]))))
+    except MeshRefused as e:
+        raise SceneError(f"{key}: {e}") from None
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return shape.floats @ rot.T + np.array(c), np.asarray(shape.triangles, dtype=np.int64)
 
 
 def _posed(body: dict[str, Any], key: str) -> Posed:
@@ -316,7 +343,7 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
     upper = np.array(_nums(space.get("upper"), "scenario.space.upper", n))
     pts = np.array(sizes, dtype=np.float64)
     step = np.where(pts > 1, (upper - lower) / np.maximum(pts - 1, 1), 0.0)
-    boxes, spheres, posed = _obstacles(sc.get("obstacles"))
+    boxes, spheres, posed, placed = _obstacles(sc.get("obstacles"))
     tg = sc.get("targets")
     obj: Vec3 | None = None
     tol = 0.0
@@ -325,7 +352,7 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
         tol = _num(tg.get("tolerance", 0.0), "scenario.targets.tolerance")
         if tol < 0:
             raise SceneError(f"scenario.targets.tolerance: {tol} is below 0")
-    return Scene(arm, lower, step, np.array(tool), boxes, spheres, obj, tol, posed)
+    return Scene(arm, lower, step, np.array(tool), boxes, spheres, obj, tol, posed, placed)
 
 
 def is_spatial(header: Mapping[str, Any]) -> bool:

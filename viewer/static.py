@@ -135,6 +135,10 @@ def _workspace_3d(f: Frame, sc: Scene) -> None:
             quaternions=[rr.Quaternion(xyzw=q) for _, _, q in sc.posed],
             colors=S.OBSTACLE_3D, radii=S.R_WIRE,
             fill_mode="TransparentFillMajorWireframe"), static=True)
+    for i, (verts, tris) in enumerate(sc.meshes):
+        rec.log(f"workspace/obstacles/meshes/{i}", rr.Mesh3D(
+            vertex_positions=verts.astype(np.float32), triangle_indices=tris,
+            albedo_factor=S.OBSTACLE_3D), static=True)
     if sc.spheres:
         rec.log("workspace/obstacles/spheres", rr.Ellipsoids3D(
             centers=[c for c, _ in sc.spheres], half_sizes=[[r] * 3 for _, r in sc.spheres],

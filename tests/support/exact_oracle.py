@@ -449,6 +449,9 @@ class Scene3:
     # boxes at any pose: (full sizes, centre, quaternion w x y z), decimals as written
     posed: tuple[tuple[tuple[str, str, str], tuple[str, str, str],
                        tuple[str, str, str, str]], ...] = ()
+    # convex meshes at any pose (tests/support/mesh_oracle.py): vertices, triangles wound
+    # outward, position, quaternion w x y z; decimals as written
+    meshes: tuple[Any, ...] = ()
 
     def values(self, row: Sequence[int]) -> list[Fraction]:
         out = []
@@ -513,6 +516,10 @@ def quaternion_pose(at: Sequence[str], quat: Sequence[str], prec: int) -> Pose:
 
 def _arm_vs_obstacle(pose: Pose, p: Prim, kind: str, ob: Any) -> Tri:
     t = pose[1]
+    if kind == "mesh":
+        from tests.support.mesh_oracle import ball_vs_convex_mesh
+        assert p.shape == "sphere", "box–mesh pairs are not generated"
+        return ball_vs_convex_mesh(t, dec(p.size[0]), ob)
     if kind == "posed":
         size, at, quat = ob
         assert p.shape == "sphere", "box–posed box pairs are not generated"
@@ -543,7 +550,7 @@ def forbidden3(scene: Scene3, row: Sequence[int]) -> Tri:
     values = scene.values(row)
     bodies = scene.bodies()
     obstacles = [("box", b) for b in scene.boxes] + [("sphere", s) for s in scene.spheres]
-    obstacles += [("posed", b) for b in scene.posed]
+    obstacles += [("posed", b) for b in scene.posed] + [("mesh", m) for m in scene.meshes]
     pairs = scene.self_pairs()
 
     def test(prec: int) -> Tri:

@@ -392,8 +392,10 @@ def extreme_chains(draw: Any) -> Scene3:
 def producer_world(scene: Scene3, broad_phase: bool = True) -> Any:
     """The producer's world for a scene (raises what the producer raises)."""
     from graspcert.reference.lattice import Lattice
+    from graspcert.reference.meshes import read_mesh
     from graspcert.reference.spatial import (
         ObstacleBox,
+        ObstacleMesh,
         ObstaclePosedBox,
         ObstacleSphere,
         SpatialArmWorld,
@@ -401,14 +403,24 @@ def producer_world(scene: Scene3, broad_phase: bool = True) -> Any:
     from graspcert.reference.urdf import loads_urdf
 
     arm = loads_urdf(scene.chain.urdf(), scene.chain.base, scene.chain.tip)
+    meshes = tuple(ObstacleMesh(f"mesh{i}.obj", read_mesh(obj_text(m), f"mesh{i}.obj"),
+                                _f3(m[2]), _f4(m[3])) for i, m in enumerate(scene.meshes))
     return SpatialArmWorld(Lattice(scene.lower, scene.upper, scene.points), arm,
                            tool=scene.tool,
                            boxes=(*(ObstacleBox(lo, hi) for lo, hi in scene.boxes),
                                   *(ObstaclePosedBox(_f3(s), _f3(a), _f4(q))
                                     for s, a, q in scene.posed)),
                            spheres=tuple(ObstacleSphere(c, r) for c, r in scene.spheres),
-                           self_collision=scene.self_collision, allowed_pairs=scene.allowed,
+                           meshes=meshes, self_collision=scene.self_collision,
+                           allowed_pairs=scene.allowed,
                            broad_phase=broad_phase)
+
+
+def obj_text(m: Any) -> bytes:
+    """A Scene3 mesh obstacle's OBJ file: its vertices' decimals as written, its faces."""
+    lines = [f"v {x} {y} {z}" for x, y, z in m[0]]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in m[1]]
+    return ("\n".join(lines) + "\n").encode()
 
 
 def _f3(v: Any) -> tuple[float, float, float]:
@@ -423,12 +435,17 @@ def verifier_world(scene: Scene3, broad_phase: bool = True) -> Any:
     """The verifier's world for a scene (raises what the verifier raises)."""
     from graspcert.verifier.lattice import Lattice
     from graspcert.verifier.world.urdf import SpatialWorld
+    from graspcert.verifier.world.urdf_mesh_read import read_mesh
     from graspcert.verifier.world.urdf_reader import parse_urdf
 
     arm = parse_urdf(scene.chain.urdf(), scene.chain.base, scene.chain.tip)
+    one = (Fraction(1), Fraction(1), Fraction(1))
+    meshes = [(read_mesh(obj_text(m), f"mesh{i}.obj", one), _f3(m[2]), _f4(m[3]))
+              for i, m in enumerate(scene.meshes)]
     return SpatialWorld(arm, Lattice(scene.lower, scene.upper, scene.points, "axis"),
                         tool=scene.tool, boxes=list(scene.boxes), spheres=list(scene.spheres),
                         posed=[(_f3(s), _f3(a), _f4(q)) for s, a, q in scene.posed],
+                        meshes=meshes,
                         self_collision=scene.self_collision, allowed_pairs=scene.allowed,
                         broad_phase=broad_phase)
 

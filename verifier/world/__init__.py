@@ -38,7 +38,7 @@ def build(spec: WorldSpec, lattice: Lattice) -> World:
         return SpatialWorld(spec.arm, lattice, tool=_xyz(spec.tool),
                             boxes=[(_xyz(lo), _xyz(hi)) for lo, hi in spec.boxes],
                             spheres=[(_xyz(c), r) for c, r in spec.balls],
-                            posed=list(spec.posed),
+                            posed=list(spec.posed), meshes=list(spec.meshes),
                             self_collision=spec.self_collision,
                             allowed_pairs=spec.allowed_pairs)
     return PlanarArmWorld(spec, lattice)

@@ -20,7 +20,7 @@ from graspcert.verifier import fields as F
 from graspcert.verifier.fields import FormatError
 from graspcert.verifier.lattice import Lattice, exact
 from graspcert.verifier.records import Header, type_header
-from graspcert.verifier.world.urdf_mesh_read import MeshRefused, entry_bytes
+from graspcert.verifier.world.urdf_mesh_read import MeshRefused, MeshShape, entry_bytes, read_mesh
 from graspcert.verifier.world.urdf_reader import SpatialArm, UrdfRefused, parse_urdf
 
 GEOMETRY_LIMIT = 1e100  # the largest magnitude of a geometry number (a scenario's range)
@@ -37,6 +37,8 @@ class WorldSpec:
     balls: tuple[tuple[tuple[float, ...], float], ...] = ()  # cspace; urdf: its spheres
     # urdf: boxes at any pose, (size, position, quaternion w x y z)
     posed: tuple[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]], ...] = ()
+    # urdf: closed meshes at any pose, (shape, position, quaternion w x y z)
+    meshes: tuple[tuple[MeshShape, tuple[float, ...], tuple[float, ...]], ...] = ()
     circles: tuple[tuple[tuple[float, float], float], ...] = ()
     polygons: tuple[tuple[tuple[float, float], ...], ...] = ()
     links: tuple[float, ...] = ()
@@ -255,15 +257,19 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
     boxes: list[tuple[tuple[float, ...], tuple[float, ...]]] = []
     spheres: list[tuple[tuple[float, ...], float]] = []
     posed: list[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]] = []
+    placed: list[tuple[MeshShape, tuple[float, ...], tuple[float, ...]]] = []
     for j, ob in enumerate(obstacles):
         key = f"scenario.obstacles[{j}]"
         if type(ob) is not dict or len(ob) != 1:
-            raise FormatError(f"{key}: expected one of box, sphere")
+            raise FormatError(f"{key}: expected one of box, sphere, mesh")
         ((shape, body),) = ob.items()
-        if shape not in ("box", "sphere"):
+        if shape not in ("box", "sphere", "mesh"):
             raise FormatError(f"{key}.{shape}: not an obstacle of a urdf robot")
         key = f"{key}.{shape}"
         b = F.obj(body, key)
+        if shape == "mesh":
+            placed.append(_mesh(b, key))
+            continue
         if shape == "box" and ("size" in b or "pose" in b):
             posed.append(_posed_box(b, key))
             continue
@@ -290,6 +296,7 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
         if not tol > 0:
             raise FormatError(f"scenario.targets.tolerance: must be positive, got {tol:g}")
     spec = WorldSpec("urdf", boxes=tuple(boxes), balls=tuple(spheres), posed=tuple(posed),
+                     meshes=tuple(placed),
                      self_collision=selfc,
                      grasp_object=obj, grasp_tolerance=tol, arm=arm, tool=(tx, ty, tz),
                      allowed_pairs=frozenset(frozenset(p) for p in pairs))
@@ -320,6 +327,8 @@ def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
         named += [(f"{ball} {j}", c) for c in c3] + [(f"{ball} {j} radius", r)]
     for j, (size, pos, quat) in enumerate(spec.posed):
         named += [(f"posed box {j}", c) for c in (*size, *pos, *quat)]
+    for j, (_, pos, quat) in enumerate(spec.meshes):
+        named += [(f"mesh {j}", c) for c in (*pos, *quat)]
     named += [(f"scenario.robot.tool[{i}]", c) for i, c in enumerate(spec.tool)]
     if spec.grasp_object is not None:
         named += [("scenario.targets.object", c) for c in spec.grasp_object]
@@ -376,17 +385,43 @@ def _posed_box(b: dict[str, Any], key: str
     size = F.nums(F.need(b, "size", key), f"{key}.size", 3)
     if any(not s >= 0 for s in size):
         raise FormatError(f"{key}.size: a side length is negative")
-    pose = F.obj(F.need(b, "pose", key), f"{key}.pose")
+    pos, q = _pose(F.need(b, "pose", key), f"{key}.pose")
+    return size, pos, q
+
+
+def _pose(raw: Any, key: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """``{position, quaternion: {w, x, y, z}}``, the quaternion not 0."""
+    pose = F.obj(raw, key)
     extra = sorted(set(pose) - {"position", "quaternion"})
     if extra:
-        raise FormatError(f"{key}.pose.{extra[0]}: unknown field")
-    pos = F.nums(F.need(pose, "position", f"{key}.pose"), f"{key}.pose.position", 3)
-    quat = F.obj(F.need(pose, "quaternion", f"{key}.pose"), f"{key}.pose.quaternion")
+        raise FormatError(f"{key}.{extra[0]}: unknown field")
+    pos = F.nums(F.need(pose, "position", key), f"{key}.position", 3)
+    quat = F.obj(F.need(pose, "quaternion", key), f"{key}.quaternion")
     extra = sorted(set(quat) - set("wxyz"))
     if extra:
-        raise FormatError(f"{key}.pose.quaternion.{extra[0]}: unknown field")
-    q = tuple(F.num(F.need(quat, c, f"{key}.pose.quaternion"), f"{key}.pose.quaternion.{c}")
+        raise FormatError(f"{key}.quaternion.{extra[0]}: unknown field")
+    q = tuple(F.num(F.need(quat, c, f"{key}.quaternion"), f"{key}.quaternion.{c}")
               for c in "wxyz")
     if all(v == 0 for v in q):
-        raise FormatError(f"{key}.pose.quaternion: norm 0, no rotation")
-    return size, pos, q
+        raise FormatError(f"{key}.quaternion: norm 0, no rotation")
+    return pos, q
+
+
+def _mesh(b: dict[str, Any], key: str
+          ) -> tuple[MeshShape, tuple[float, ...], tuple[float, ...]]:
+    """A closed mesh at a pose: ``{file, scale, pose, sha256, zlib}``, the bytes checked
+    against their hash and read by the verifier's own reader (a scale of 0 refused)."""
+    extra = sorted(set(b) - {"file", "scale", "pose", "sha256", "zlib"})
+    if extra:
+        raise FormatError(f"{key}.{extra[0]}: unknown field")
+    uri = F.string(F.need(b, "file", key), f"{key}.file")
+    sx, sy, sz = (exact(v) for v in F.nums(F.need(b, "scale", key), f"{key}.scale", 3))
+    if 0 in (sx, sy, sz):
+        raise FormatError(f"{key}.scale: a scale of 0 leaves no solid")
+    pos, q = _pose(F.need(b, "pose", key), f"{key}.pose")
+    try:
+        data = entry_bytes({k: F.need(b, k, key) for k in ("sha256", "zlib")})
+        shape = read_mesh(data, uri, (sx, sy, sz))
+    except MeshRefused as e:
+        raise FormatError(f"{key}: {e}") from None
+    return shape, pos, q

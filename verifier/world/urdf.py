@@ -1,4 +1,4 @@
-"""Ground truth for the ``urdf`` world: a spatial serial arm among boxes and spheres.
+"""Ground truth for the ``urdf`` world: a spatial serial arm among boxes, spheres, meshes.
 
 The verifier's own judgement of docs/spatial.md ("Which sets meet", "Deciding
 exactly"), written apart from the producer: the arm comes from
@@ -12,8 +12,8 @@ margins), the exact poses, the decision sequence below and the grasp tests.
 sphere, obstacle sphere), a segment (a URDF cylinder, judged as its capsule: the
 segment from z = -length/2 to +length/2 of its frame), or a box (a URDF box in its
 frame; an obstacle box axis-aligned, or at a pose turned by its quaternion's exact
-rational rotation), r = 0 for boxes.  Two primitives meet iff the
-distance between their cores is <= r1 + r2; touching meets.  A configuration is
+rational rotation), r = 0 for boxes; a mesh (an arm's, or an obstacle's at its pose) is its
+solid.  Two meet iff their cores' distance is <= r1 + r2; touching meets.  A configuration is
 FORBIDDEN iff an arm primitive meets an obstacle, or (self-collision) primitives of two
 links meet that are distinct, not joined by one joint, and not an allowed pair.
 
@@ -83,7 +83,9 @@ from graspcert.verifier.world.urdf_mesh import (
     full_plan,
     place,
 )
+from graspcert.verifier.world.urdf_mesh_exact import ExactMesh
 from graspcert.verifier.world.urdf_mesh_local import MeshIndex, meshes_apart
+from graspcert.verifier.world.urdf_mesh_read import MeshShape
 from graspcert.verifier.world.urdf_numbers import (
     angle_bits,
     dot,
@@ -125,10 +127,11 @@ Vec3 = tuple[float, float, float]
 Box3 = tuple[Vec3, Vec3]
 Sphere3 = tuple[Vec3, float]
 Posed3 = tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]  # size, at, wxyz
+Meshed3 = tuple[MeshShape, tuple[float, ...], tuple[float, ...]]  # shape, at, wxyz
 
 
 class SpatialWorld:
-    """A spatial arm (docs/spatial.md) among boxes (axis-aligned or posed) and spheres, decided
+    """A spatial arm (docs/spatial.md) among boxes (axis-aligned or posed), spheres, meshes, decided
     exactly (module docstring).  Counters as :class:`graspcert.verifier.world.PlanarArmWorld`:
     ``exact_decided`` (configurations and grasp tests the exact path settled),
     ``undecided_count`` and ``undecided`` (the first KEEP_UNDECIDED rows left UNSURE);
@@ -137,7 +140,7 @@ class SpatialWorld:
     def __init__(self, arm: SpatialArm, lattice: Lattice, *, tool: Vec3,
                  boxes: Sequence[Box3], spheres: Sequence[Sphere3], self_collision: bool,
                  allowed_pairs: Collection[frozenset[str]], broad_phase: bool = True,
-                 posed: Sequence[Posed3] = ()) -> None:
+                 posed: Sequence[Posed3] = (), meshes: Sequence[Meshed3] = ()) -> None:
         self.arm = arm
         self.broad_phase = broad_phase
         self.lattice = lattice
@@ -161,12 +164,13 @@ class SpatialWorld:
             else:
                 radii.append(0.0)
                 halves.append((b.size[0] / 2, b.size[1] / 2, b.size[2] / 2))
-        # the obstacles (boxes, posed boxes, spheres): float and exact cores, turns
-        obs = obstacle_cores(boxes, posed, spheres)
+        # the obstacles (boxes, posed boxes, spheres, meshes): float and exact cores, turns
+        obs = obstacle_cores(boxes, posed, spheres, meshes)
         kinds += obs.kinds
         radii += obs.radii
         halves += obs.halves
-        self.q_obstacles: list[Core] = obs.exact
+        self.q_obstacles: list[Core] = [(MESH, ExactMesh(d[0], d[2], d[1]), r) if k == MESH
+                                        else (k, d, r) for k, d, r in obs.exact]
         self.obs_rot = obs.turns
         self.n_arm = n_arm
         self.kind = np.array(kinds, dtype=np.int64)
@@ -199,14 +203,16 @@ class SpatialWorld:
         self.rid = np.array([ids.setdefault(r, len(ids)) for r in self.radius.tolist()],
                             dtype=np.int64)
         self.code = 4 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
-        self.meshes = [b.mesh for b in arm.bodies]  # a mesh primitive's shape, else None
+        # a mesh primitive's or obstacle's shape, else None
+        self.meshes = [b.mesh for b in arm.bodies] + [d[0] if k == MESH else None
+                                                      for k, d, _ in obs.exact]
         self.index = [None if m is None else MeshIndex.of(m) for m in self.meshes]
         # the float pass's error bound (verifier.world.urdf_bound); off when none is given
         bound = float_bound(arm, lattice, self.q_tool,
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
                             [([exact(x) for x in c], exact(r)) for c, r in spheres],
                             [(c[0], c[2]) for k, c, _ in obs.exact[len(boxes):]
-                             if k == BOX])
+                             if k == BOX] + [([exact(v) for v in c], m.half) for m, c, _ in meshes])
         self.scale, self.float_ok = bound.scale, bound.usable
         # the first interval precision: enough for the integer part of the largest angle
         # (an rpy of 1e300 needs a thousand bits before its cosine is known at all), so
@@ -286,7 +292,7 @@ class SpatialWorld:
     def _float_side(self, cen: Floats, rot: Floats, n: int, at: int,
                     i: int) -> FloatMesh | tuple[int, tuple[Floats, ...], float]:
         """Core i (column ``at`` of row ``n``) in float64: a placed mesh, or a core."""
-        shape = self.meshes[i] if i < self.n_arm else None
+        shape = self.meshes[i]
         if shape is not None:
             return place(shape, rot[n, at], cen[n, at])
         kind = int(self.kind[i])

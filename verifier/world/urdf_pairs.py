@@ -63,9 +63,11 @@ Core = tuple[int, Any, Num]  # (kind, data, radius); data per kind, see exact_te
 
 @dataclass(frozen=True)
 class Obstacles:
-    """The obstacles' cores, boxes first, then posed boxes, then spheres: their kinds,
-    radii and half sizes (floats), centres (O, 3) and turns (O, 3, 3) as the floats of
-    the exact numbers, and the exact cores (Fractions)."""
+    """The obstacles' cores, boxes first, then posed boxes, then spheres, then meshes:
+    their kinds, radii and half sizes (floats; a mesh's the symmetric box round its
+    frame's origin holding it), centres (O, 3) and turns (O, 3, 3) as the floats of the
+    exact numbers, and the exact cores (Fractions; a mesh's data is (its shape, its
+    centre, its turn's rows), for the mesh kernels to place)."""
 
     kinds: list[int]
     radii: list[float]
@@ -75,12 +77,18 @@ class Obstacles:
     exact: list[Core]
 
 
+MESH_KIND = 3  # a mesh obstacle's kind (verifier.world.urdf_mesh.MESH)
+
+
 def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
                    posed: Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]],
-                   spheres: Sequence[tuple[Sequence[float], float]]) -> Obstacles:
+                   spheres: Sequence[tuple[Sequence[float], float]],
+                   meshes: Sequence[tuple[Any, Sequence[float], Sequence[float]]] = (),
+                   ) -> Obstacles:
     """Each obstacle as a core: an axis-aligned box its centre and half sizes with the
     identity; a posed box its position, half its sizes and the exact rotation of its
-    quaternion (:func:`quaternion_turn`); a sphere its centre and radius."""
+    quaternion (:func:`quaternion_turn`); a sphere its centre and radius; a mesh (its
+    shape, position, quaternion) its shape at that position and turn."""
     kinds: list[int] = []
     halves: list[tuple[float, float, float]] = []
     cores: list[Core] = []
@@ -94,7 +102,12 @@ def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
                             [exact(v) / 2 for v in size]), ZERO))
     for c, rs in spheres:
         cores.append((POINT, [exact(x) for x in c], exact(rs)))
-    radii = [0.0] * (len(cores) - len(spheres)) + [float(rs) for _, rs in spheres]
+    for shape, at, quat in meshes:
+        w, x, y, z = (exact(v) for v in quat)
+        cores.append((MESH_KIND, (shape, [exact(v) for v in at], quaternion_turn(w, x, y, z)),
+                      ZERO))
+    radii = [0.0] * (len(cores) - len(spheres) - len(meshes)) + [float(r) for _, r in spheres]
+    radii += [0.0] * len(meshes)
     centres: list[list[float]] = []
     turns: list[list[list[float]]] = []
     for kind, data, _ in cores:
@@ -102,11 +115,14 @@ def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
         if kind == BOX:
             centre, rows, half = data
             halves.append((float(half[0]), float(half[1]), float(half[2])))
-            turns.append([[float(v) for v in row] for row in rows])
+        elif kind == MESH_KIND:
+            _, centre, rows = data
+            h = data[0].half
+            halves.append((float(h[0]), float(h[1]), float(h[2])))
         else:
-            centre = data
+            centre, rows = data, eye()
             halves.append((0.0, 0.0, 0.0))
-            turns.append([[float(i == j) for j in range(3)] for i in range(3)])
+        turns.append([[float(v) for v in row] for row in rows])
         centres.append([float(v) for v in centre])
     return Obstacles(kinds, radii, halves,
                      np.array(centres, dtype=np.float64).reshape(-1, 3),
