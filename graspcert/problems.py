@@ -44,6 +44,7 @@ class Problem:
     name: str
     data: dict[str, Any]
     notes: list[str] = field(default_factory=list)
+    meshes: dict[str, str] = field(default_factory=dict)  # its mesh obstacles' OBJ files
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,7 @@ def import_problems(folder: Path, base: Mapping[str, Any], frame: str,
         data = import_scene(scene, base, joints)
         name = f"{family}-{number}"
         data["name"] = name
-        problem = Problem(name, data)
+        problem = Problem(name, data, meshes=scene.meshes)
         try:
             text = request_file.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as e:

@@ -5,9 +5,11 @@ name, then objects, each ``* name``, in the newer variant its pose (a line of th
 numbers, a line of a quaternion x y z w), then a shape count, and per shape its kind and
 sizes, its pose (in the newer variant relative to the object's), and an RGBA colour; in
 the newer variant a subframe count and subframes follow; a line ``.`` ends the file.
-:func:`read_scene` turns boxes and spheres into ``[[obstacles]]`` of a ``urdf`` scenario
-(boxes at their pose, docs/spatial.md "Obstacles at any pose"); cylinders, cones, meshes
-and planes are not imported yet, and are listed (:attr:`Scene.skipped`).
+:func:`read_scene` turns boxes, spheres and meshes into ``[[obstacles]]`` of a ``urdf``
+scenario (boxes at their pose, docs/spatial.md "Obstacles at any pose"; a mesh as an OBJ
+file of its vertices as written and its triangles, "Mesh obstacles", refused when it is
+not closed); cylinders, cones and planes are not imported yet, and are listed
+(:attr:`Scene.skipped`).
 :func:`import_scene` puts them in a scenario whose robot, lattice, sensor, start and
 targets come from another one.  A PlanningScene message in YAML is read by
 :mod:`graspcert.scenes_yaml` into the same :class:`Scene`.
@@ -48,6 +50,34 @@ class Scene:
     skipped: list[str] = field(default_factory=list)  # "cylinder of 'pole'", ...
     joints: dict[str, float] = field(default_factory=dict)  # a robot state's, by name
     frames: dict[str, tuple[Vec, Quat]] = field(default_factory=dict)  # each in the base
+    meshes: dict[str, str] = field(default_factory=dict)  # a mesh obstacle's file: OBJ text
+
+    def add_mesh(self, name: str, vertices: Sequence[Sequence[str]],
+                 triangles: Sequence[Sequence[int]], at: Vec, quat: Quat, what: str) -> None:
+        """A mesh obstacle: its OBJ text (the vertices' numbers as written, the triangles
+        as given) under a file name of its own, and its ``[[obstacles]]`` table naming the
+        file; :class:`SceneError` for a triangle naming no vertex or a mesh not closed."""
+        edges: dict[tuple[int, int], int] = {}
+        for t in triangles:
+            if len(t) != 3 or any(not 0 <= i < len(vertices) for i in t):
+                raise SceneError(f"{what}: the triangle {list(t)} names a vertex it does not "
+                                 f"have ({len(vertices)} vertices)")
+            for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+                edges[(min(a, b), max(a, b))] = edges.get((min(a, b), max(a, b)), 0) + 1
+        bad = sum(1 for n in edges.values() if n != 2)
+        if not triangles or bad:
+            raise SceneError(f"{what}: not a closed mesh ({bad} of {len(edges)} edges not in "
+                             "exactly two triangles): it bounds no solid")
+        stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-") or "mesh"
+        file = f"{stem}.obj"
+        k = 1
+        while file in self.meshes:
+            k += 1
+            file = f"{stem}-{k}.obj"
+        self.meshes[file] = "".join(f"v {x} {y} {z}\n" for x, y, z in vertices) + "".join(
+            f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in triangles)
+        self.obstacles.append({"mesh": {"file": file, "pose": {
+            "position": list(at), "quaternion": dict(zip("wxyz", quat, strict=True))}}})
 
 
 class _Words:
@@ -80,6 +110,13 @@ class _Words:
             raise SceneError(f"line {self.line}: {what}: {word!r} is not finite")
         return v
 
+    def decimal(self, what: str) -> str:
+        """A number's word as written when it is a plain decimal, else its float's repr
+        (an OBJ file's reader takes the decimal it reads exactly)."""
+        v = self.number(what)
+        word = self._items[self._at - 1][1]
+        return word if re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", word) else repr(v)
+
     def count(self, what: str) -> int:
         word = self.next(what)
         if not re.fullmatch(r"\d+", word):
@@ -99,7 +136,7 @@ class _Words:
 
 
 def read_scene(text: str) -> Scene:
-    """The boxes and spheres of a ``.scene`` file's text; :class:`SceneError` (one line)
+    """The boxes, spheres and meshes of a ``.scene`` file's text; :class:`SceneError` (one line)
     for a file that is not one, or is cut short."""
     lines = text.splitlines()
     if not lines or not lines[0].strip():
@@ -148,12 +185,12 @@ def _shape(words: _Words, scene: Scene, name: str, i: int,
            outer: tuple[Vec, Quat] | None) -> None:
     kind = words.next(f"shape {i} of {name!r}")
     what = f"the {kind} of {name!r}"
+    verts: list[tuple[str, ...]] = []
+    tris: list[tuple[int, ...]] = []
     if kind == "mesh":
         nv, nt = words.count(f"{what}: vertices"), words.count(f"{what}: triangles")
-        for _ in range(3 * nv):
-            words.number(f"{what}: a vertex")
-        for _ in range(3 * nt):
-            words.count(f"{what}: a triangle")
+        verts = [tuple(words.decimal(f"{what}: a vertex") for _ in range(3)) for _ in range(nv)]
+        tris = [tuple(words.count(f"{what}: a triangle") for _ in range(3)) for _ in range(nt)]
         sizes: list[float] = []
     elif kind in SHAPE_WORDS:
         sizes = [words.number(f"{what}: its size") for _ in range(SHAPE_WORDS[kind])]
@@ -163,13 +200,16 @@ def _shape(words: _Words, scene: Scene, name: str, i: int,
     at, quat = _pose(words, f"the pose of {what}")
     for _ in range(4):
         words.number(f"the colour of {what}")
-    if kind not in ("box", "sphere"):
+    if kind not in ("box", "sphere", "mesh"):
         scene.skipped.append(f"{kind} of {name!r}")
         return
     if any(s < 0 for s in sizes):
         raise SceneError(f"line {words.line}: {what}: a size is negative")
     if outer is not None and not _identity(outer):
         at, quat = compose(outer, (at, quat))
+    if kind == "mesh":
+        scene.add_mesh(name, verts, tris, at, quat, f"line {words.line}: {what}")
+        return
     if kind == "sphere":
         if not sizes[0] > 0:
             raise SceneError(f"line {words.line}: {what}: the radius must be > 0")

@@ -3,13 +3,14 @@
 The message's world holds collision objects: each an ``id``, a ``header.frame_id``, an
 object ``pose`` (newer messages; the identity when absent), ``primitives`` with their
 ``primitive_poses`` (relative to the object's pose) and ``meshes`` with ``mesh_poses``.
-:func:`read_planning_scene` keeps boxes (type 1) and spheres (type 2), as
-:mod:`graspcert.scenes` does for the ``.scene`` text format; cylinders (3), cones (4),
-meshes, attached objects and an octomap are listed as not imported.  A frame other than
-the arm's base is resolved through the message's ``fixed_frame_transforms`` (each a
-``TransformStamped``: parent ``header.frame_id``, ``child_frame_id``, ``transform``), or
-refused naming the frame.  The robot state's joint positions, when they name the arm's
-chain joints, become the start.  docs/scenes.md gives the rules.
+:func:`read_planning_scene` keeps boxes (type 1), spheres (type 2) and meshes (as OBJ
+files, :meth:`graspcert.scenes.Scene.add_mesh`), as :mod:`graspcert.scenes` does for the
+``.scene`` text format; cylinders (3), cones (4), attached objects and an octomap are
+listed as not imported.  A frame other than the arm's base is resolved through the
+message's ``fixed_frame_transforms`` (each a ``TransformStamped``: parent
+``header.frame_id``, ``child_frame_id``, ``transform``), or refused naming the frame.
+The robot state's joint positions, when they name the arm's chain joints, become the
+start. docs/scenes.md gives the rules.
 """
 
 from __future__ import annotations
@@ -110,8 +111,24 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
             if any(d < 0 for d in dims):
                 raise SceneError(f"{pk}.dimensions: a size is negative")
             scene.obstacles.append(posed_box(dims, at, quat))
-    scene.skipped += [f"mesh of {name!r}"] * len(as_list(ob.get("meshes") or [],
-                                                         f"{where}.meshes"))
+    meshes = as_list(ob.get("meshes") or [], f"{where}.meshes")
+    mesh_poses = as_list(ob.get("mesh_poses") or [], f"{where}.mesh_poses")
+    if len(meshes) != len(mesh_poses):
+        raise SceneError(f"{where}: {len(meshes)} meshes and {len(mesh_poses)} mesh_poses")
+    for k, (m, pose) in enumerate(zip(meshes, mesh_poses, strict=True)):
+        mk = f"{where}.meshes[{k}]"
+        m = as_map(m, mk)
+        verts = [tuple(repr(as_number(as_map(v, f"{mk}.vertices").get(c), f"{mk}.vertices"))
+                       for c in "xyz") for v in as_list(m.get("vertices") or [], f"{mk}.vertices")]
+        tris = []
+        for t in as_list(m.get("triangles") or [], f"{mk}.triangles"):
+            ids = as_list(as_map(t, f"{mk}.triangles").get("vertex_indices"),
+                          f"{mk}.triangles.vertex_indices")
+            if any(isinstance(i, bool) or not isinstance(i, int) for i in ids):
+                raise SceneError(f"{mk}.triangles: vertex_indices must be whole numbers")
+            tris.append(tuple(ids))
+        at, quat = compose(outer, as_pose(pose, f"{where}.mesh_poses[{k}]"))
+        scene.add_mesh(name, verts, tris, at, quat, mk)
 
 
 def _frames(raw: Any, base: str) -> dict[str, tuple[Vec, Quat]]:

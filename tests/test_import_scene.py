@@ -2,8 +2,9 @@
 making become scenarios whose every lattice point is judged as the test's oracle judges.
 
 The scenes are written here, in both variants of the text format (with and without
-object poses); a box turned at an object's pose, a sphere, and shapes not imported yet
-(a cylinder, a mesh) that the command lists in its warning.
+object poses), and as a PlanningScene in YAML: a box turned at an object's pose, a
+sphere, a mesh (written out as an OBJ file beside the scenario), and a shape not imported
+yet (a cylinder) that the command lists in its warning.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import os
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -52,20 +54,20 @@ sphere
 1 0 0 1
 0
 * stone
-0 0 0
+0.1 0.1 0
 0 0 0 1
 1
 mesh
 4 4
 0 0 0
-1 0 0
-0 1 0
-0 0 1
-0 1 2
+0.4 0 0
+0 0.4 0
+0 0 0.4
+0 2 1
 0 1 3
-0 2 3
+0 3 2
 1 2 3
-2 2 2
+0.1 0.1 -0.2
 0 0 0 1
 0 0 0 1
 0
@@ -94,8 +96,13 @@ sphere
 def test_the_newer_format_composes_the_object_pose() -> None:
     scene = read_scene(NEW_FORMAT)
     assert scene.name == "a shelf and a ball"
-    assert scene.skipped == ["cylinder of 'shelf'", "mesh of 'stone'"]
-    box, ball = scene.obstacles
+    assert scene.skipped == ["cylinder of 'shelf'"]
+    box, ball, stone = scene.obstacles
+    # the stone's mesh at (0.1, 0.1, -0.2) in an object at (0.1, 0.1, 0): (0.2, 0.2, -0.2)
+    assert stone == {"mesh": {"file": "stone.obj", "pose": {
+        "position": [0.2, 0.2, -0.2], "quaternion": {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}}}}
+    assert scene.meshes == {"stone.obj": "v 0 0 0\nv 0.4 0 0\nv 0 0.4 0\nv 0 0 0.4\n"
+                                         "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"}
     # the shelf's pose turns by q = (w 0.8, z 0.6): R = [[0.28, -0.96, 0], [0.96, 0.28, 0],
     # [0, 0, 1]]; its box at (0.25, 0, 0.05) in the object lands at
     # (0.2 + 0.28·0.25, -0.3 + 0.96·0.25, 0.05)
@@ -149,7 +156,7 @@ def test_an_imported_scene_is_judged_as_the_oracle_judges_it(
     out.parent.mkdir()
     assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert ("not imported (2): cylinder of 'shelf', mesh of 'stone'" in err) == (text == NEW_FORMAT)
+    assert ("not imported (1): cylinder of 'shelf'" in err) == (text == NEW_FORMAT)
     sc = graspcert.load_scenario(out)  # the URDF, named relative to base.toml, still found
     data = tomllib.loads(out.read_text(encoding="utf-8"))
     posed = tuple((tuple(repr(v) for v in o["box"]["size"]),
@@ -158,8 +165,11 @@ def test_an_imported_scene_is_judged_as_the_oracle_judges_it(
                   for o in data["obstacles"] if "box" in o)
     spheres = tuple((tuple(o["sphere"]["center"]), o["sphere"]["radius"])
                     for o in data["obstacles"] if "sphere" in o)
+    meshes = tuple(_mesh_of(out.parent / o["mesh"]["file"], o["mesh"]["pose"])
+                   for o in data["obstacles"] if "mesh" in o)
+    assert len(meshes) == (text == NEW_FORMAT)
     oracle = Scene3(_arm(), lower=(-3.0, -1.0), upper=(3.0, 1.0), points=(25, 9),
-                    spheres=spheres, posed=posed)
+                    spheres=spheres, posed=posed, meshes=meshes)
     rows = oracle.rows()
     known = [(r, t) for r in rows if (t := forbidden3(oracle, r)) is not None]
     assert len(known) > 0.9 * len(rows)
@@ -171,8 +181,20 @@ def test_an_imported_scene_is_judged_as_the_oracle_judges_it(
     assert verifier.check(trace).accepted
 
 
+def _mesh_of(path: Path, pose: dict[str, Any]) -> Any:
+    """An imported mesh obstacle in the oracle's terms (its OBJ file's words as written;
+    the test's solids are convex and wound outward)."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    verts = tuple(tuple(ln.split()[1:]) for ln in lines if ln.startswith("v "))
+    tris = tuple(tuple(int(i) - 1 for i in ln.split()[1:]) for ln in lines if ln.startswith("f "))
+    return (verts, tris, tuple(repr(v) for v in pose["position"]),
+            tuple(repr(pose["quaternion"][c]) for c in "wxyz"))
+
+
 @pytest.mark.parametrize(("text", "message"), [
     (NEW_FORMAT[:-3], "the file ends while reading"),
+    (NEW_FORMAT.replace("0 2 1\n0 1 3", "0 2 1\n0 1 2"), "not a closed mesh"),
+    (NEW_FORMAT.replace("1 2 3\n0.1", "1 2 4\n0.1"), "names a vertex it does not have"),
     ('{"world": {}}', "not a MoveIt .scene file"),
     ("", "the first line, the scene's name, is missing"),
     (OLD_FORMAT.replace("0.2 0.2 0.2", "0.2 -0.2 0.2"), "a size is negative"),
@@ -340,7 +362,7 @@ def test_a_problem_set_runs_as_a_campaign_with_every_trace_accepted(
     folder.mkdir()
     (folder / "scene0001.yaml").write_text(PLANNING_SCENE, encoding="utf-8")
     (folder / "request0001.yaml").write_text(_request([-2.9, -0.1], JOINT_GOAL))
-    (folder / "scene0002.yaml").write_text(EMPTY_WORLD, encoding="utf-8")
+    (folder / "scene0002.yaml").write_text(MESH_SCENE, encoding="utf-8")
     (folder / "request0002.yaml").write_text(_request([-2.0, 0.0], POSITION_GOAL))
     moved_ball = PLANNING_SCENE.replace("x: 0.0, y: -0.45", "x: 0.6, y: 0.0")
     (folder / "scene0003.yaml").write_text(moved_ball, encoding="utf-8")
@@ -355,7 +377,9 @@ def test_a_problem_set_runs_as_a_campaign_with_every_trace_accepted(
     assert one["targets"] == {"configurations": [[3.0, 0.5]]}
     two = tomllib.loads((out / "problems" / "two_spheres_set-0002.toml").read_text())
     assert two["targets"] == {"object": [0.5, 0.0, 0.0], "tolerance": 0.1}
-    assert two.get("obstacles", []) == []  # the empty world
+    (rock,) = two["obstacles"]  # a mesh, its OBJ file beside the problem's scenario
+    assert rock["mesh"]["file"] == "two_spheres_set-0002.meshes/rock.obj"
+    assert (out / "problems" / rock["mesh"]["file"]).is_file()
     summary = driver.run(load(out / "campaign.toml"), tmp_path / "results", jobs=1,
                          progress=driver.Progress(3, stream=open(os.devnull, "w")))  # noqa: SIM115
     assert summary.outcomes == {"ok": 3}, summary.outcomes
@@ -473,3 +497,55 @@ def test_force_replaces_an_earlier_import_and_a_file_is_not_a_folder(
     afile.write_text("x")
     assert main(["import-problems", str(folder), "--robot", str(base), "-o", str(afile)]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err
+
+
+MESH_SCENE = """name: a rock
+fixed_frame_transforms:
+  - header: {frame_id: base}
+    child_frame_id: table
+    transform:
+      translation: {x: 0.1, y: 0.0, z: 0.0}
+      rotation: {x: 0.0, y: 0.0, z: 0.6, w: 0.8}
+world:
+  collision_objects:
+    - header: {frame_id: table}
+      id: rock
+      meshes:
+        - vertices: [{x: 0, y: 0, z: 0}, {x: 0.4, y: 0, z: 0}, {x: 0, y: 0.4, z: 0},
+                     {x: 0, y: 0, z: 0.4}]
+          triangles: [{vertex_indices: [0, 2, 1]}, {vertex_indices: [0, 1, 3]},
+                      {vertex_indices: [0, 3, 2]}, {vertex_indices: [1, 2, 3]}]
+      mesh_poses:
+        - position: {x: 0.25, y: 0.0, z: -0.2}
+          orientation: {x: 0.0, y: 0.0, z: 0.0, w: 1.0}
+"""
+
+
+def test_a_planning_scene_mesh_becomes_an_obj_file_judged_as_the_oracle_judges(
+        tmp_path: Path) -> None:
+    base = _base(tmp_path)
+    src = tmp_path / "rock.yaml"
+    src.write_text(MESH_SCENE, encoding="utf-8")
+    out = tmp_path / "rock.toml"
+    assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 0
+    data = tomllib.loads(out.read_text(encoding="utf-8"))
+    (ob,) = data["obstacles"]
+    assert ob["mesh"]["file"] == "rock.meshes/rock.obj"
+    assert (tmp_path / "rock.meshes" / "rock.obj").read_text().startswith(
+        "v 0.0 0.0 0.0\nv 0.4 0.0 0.0\n")
+    # (0.25, 0, −0.2) on the table turned by (w 0.8, z 0.6) and moved by (0.1, 0, 0)
+    assert ob["mesh"]["pose"]["position"] == pytest.approx([0.17, 0.24, -0.2], abs=1e-15)
+    sc = graspcert.load_scenario(out)
+    oracle = Scene3(_arm(), lower=(-3.0, -1.0), upper=(3.0, 1.0), points=(25, 9),
+                    meshes=(_mesh_of(tmp_path / ob["mesh"]["file"], ob["mesh"]["pose"]),))
+    known = [(r, t) for r in oracle.rows() if (t := forbidden3(oracle, r)) is not None]
+    pts = np.array([r for r, _ in known], dtype=np.int64)
+    assert sc.world.forbidden(pts).tolist() == [bool(t) for _, t in known]
+    assert any(t for _, t in known) and not all(t for _, t in known)
+    # an open mesh is refused with one line
+    bad = tmp_path / "open.yaml"
+    bad.write_text(MESH_SCENE.replace("{vertex_indices: [1, 2, 3]}", "{vertex_indices: [1, 2, 0]}"),
+                   encoding="utf-8")
+    assert main(["import-scene", str(bad), "--robot", str(base), "-o",
+                 str(tmp_path / "open.toml")]) == 2
+    assert not (tmp_path / "open.toml").exists()

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tomllib
 from pathlib import Path
@@ -15,7 +16,7 @@ from graspcert.cli.policy import UsageError
 
 def cmd_import_scene(a: argparse.Namespace) -> int:
     """``graspcert import-scene SCENE.scene --robot SCENARIO -o OUT.toml``: the scene's
-    boxes and spheres as the obstacles of SCENARIO (a built-in name or a ``urdf``
+    boxes, spheres and meshes as the obstacles of SCENARIO (a built-in name or a ``urdf``
     scenario file), its robot, lattice, sensor, start and targets kept; what is not
     imported is listed in one warning."""
     from graspcert.reference.scenario import ScenarioError, parse
@@ -36,6 +37,7 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
     except (SceneError, ScenarioError) as e:
         raise UsageError(str(e)) from None
     _absolute_files(data, folder)
+    write_meshes(data, scene.meshes, out.parent, f"{out.stem}.meshes")
     out.write_text(scenario_text(data, f"# imported by graspcert import-scene from "
                                        f"{a.scene}, the robot of {a.robot}"),
                    encoding="utf-8")
@@ -45,7 +47,7 @@ def cmd_import_scene(a: argparse.Namespace) -> int:
     if scene.skipped:
         shown = ", ".join(scene.skipped[:6]) + (" …" if len(scene.skipped) > 6 else "")
         print(f"graspcert: warning: not imported ({len(scene.skipped)}): {shown} (only "
-              "boxes and spheres are imported so far)", file=sys.stderr)
+              "boxes, spheres and meshes are imported so far)", file=sys.stderr)
     try:
         parse(data, folder=out.parent)
     except ScenarioError as e:
@@ -85,6 +87,7 @@ def cmd_import_problems(a: argparse.Namespace) -> int:
     unloadable = 0
     for p in problems:
         _absolute_files(p.data, base_folder)
+        write_meshes(p.data, p.meshes, out / "problems", f"{p.name}.meshes")
         try:
             parse(p.data, folder=out / "problems")
         except ScenarioError as e:
@@ -111,6 +114,22 @@ def cmd_import_problems(a: argparse.Namespace) -> int:
               "written (a start inside an obstacle, a goal out of reach; each file's "
               "comments say why); the campaign will report them", file=sys.stderr)
     return 0
+
+
+def write_meshes(data: dict[str, Any], meshes: dict[str, str], folder: Path, sub: str) -> None:
+    """Each mesh obstacle's OBJ text as a file in ``folder/sub`` (made afresh), and its
+    ``file`` key as that path relative to ``folder``, the scenario's own."""
+    if not meshes:
+        return
+    where = folder / sub
+    where.mkdir(exist_ok=True)
+    for old in where.glob("*.obj"):  # an earlier import's, with --force
+        old.unlink()
+    for name, text in meshes.items():
+        (where / name).write_text(text, encoding="utf-8")
+    for ob in data["obstacles"]:
+        if "mesh" in ob:
+            ob["mesh"]["file"] = f"{sub}/{ob['mesh']['file']}"
 
 
 def scenario_text(data: dict[str, Any], header: str) -> str:
@@ -177,4 +196,6 @@ def _inline(v: Any) -> str:
         return "[" + ", ".join(_inline(x) for x in v) + "]"
     if isinstance(v, bool):
         return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)  # a basic TOML string: JSON's escapes are TOML's
     return repr(float(v)) if isinstance(v, float) else str(v)
