@@ -5,11 +5,11 @@ name, then objects, each ``* name``, in the newer variant its pose (a line of th
 numbers, a line of a quaternion x y z w), then a shape count, and per shape its kind and
 sizes, its pose (in the newer variant relative to the object's), and an RGBA colour; in
 the newer variant a subframe count and subframes follow; a line ``.`` ends the file.
-:func:`read_scene` turns boxes, spheres and meshes into ``[[obstacles]]`` of a ``urdf``
-scenario (boxes at their pose, docs/spatial.md "Obstacles at any pose"; a mesh as an OBJ
-file of its vertices as written and its triangles, "Mesh obstacles", refused when it is
-not closed); cylinders, cones and planes are not imported yet, and are listed
-(:attr:`Scene.skipped`).
+:func:`read_scene` turns boxes, spheres, cylinders and meshes into ``[[obstacles]]`` of a
+``urdf`` scenario (boxes and cylinders at their pose, docs/spatial.md "Obstacles at any
+pose", "Cylinder obstacles"; a mesh as an OBJ file of its vertices as written and its
+triangles, "Mesh obstacles", refused when it is not closed); cones and planes are not
+imported yet, and are listed (:attr:`Scene.skipped`).
 :func:`import_scene` puts them in a scenario whose robot, lattice, sensor, start and
 targets come from another one.  A PlanningScene message in YAML is read by
 :mod:`graspcert.scenes_yaml` into the same :class:`Scene`.
@@ -136,8 +136,8 @@ class _Words:
 
 
 def read_scene(text: str) -> Scene:
-    """The boxes, spheres and meshes of a ``.scene`` file's text; :class:`SceneError` (one line)
-    for a file that is not one, or is cut short."""
+    """The boxes, spheres, cylinders and meshes of a ``.scene`` file's text;
+    :class:`SceneError` (one line) for a file that is not one, or is cut short."""
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise SceneError("not a MoveIt .scene file: the first line, the scene's name, is "
@@ -200,7 +200,7 @@ def _shape(words: _Words, scene: Scene, name: str, i: int,
     at, quat = _pose(words, f"the pose of {what}")
     for _ in range(4):
         words.number(f"the colour of {what}")
-    if kind not in ("box", "sphere", "mesh"):
+    if kind not in ("box", "sphere", "mesh", "cylinder"):
         scene.skipped.append(f"{kind} of {name!r}")
         return
     if any(s < 0 for s in sizes):
@@ -209,6 +209,11 @@ def _shape(words: _Words, scene: Scene, name: str, i: int,
         at, quat = compose(outer, (at, quat))
     if kind == "mesh":
         scene.add_mesh(name, verts, tris, at, quat, f"line {words.line}: {what}")
+        return
+    if kind == "cylinder":  # radius, then length, as MoveIt writes it
+        if not sizes[0] > 0:
+            raise SceneError(f"line {words.line}: {what}: the radius must be > 0")
+        scene.obstacles.append(posed_cylinder(sizes[0], sizes[1], at, quat))
         return
     if kind == "sphere":
         if not sizes[0] > 0:
@@ -221,6 +226,12 @@ def _shape(words: _Words, scene: Scene, name: str, i: int,
 def posed_box(size: list[float], at: Vec, quat: Quat) -> dict[str, Any]:
     """A scenario's ``box`` at a pose (docs/spatial.md, "Obstacles at any pose")."""
     return {"box": {"size": size, "pose": {
+        "position": list(at), "quaternion": dict(zip("wxyz", quat, strict=True))}}}
+
+
+def posed_cylinder(radius: float, length: float, at: Vec, quat: Quat) -> dict[str, Any]:
+    """A scenario's solid ``cylinder`` at a pose (docs/spatial.md, "Cylinder obstacles")."""
+    return {"cylinder": {"radius": radius, "length": length, "pose": {
         "position": list(at), "quaternion": dict(zip("wxyz", quat, strict=True))}}}
 
 

@@ -3,10 +3,11 @@
 The message's world holds collision objects: each an ``id``, a ``header.frame_id``, an
 object ``pose`` (newer messages; the identity when absent), ``primitives`` with their
 ``primitive_poses`` (relative to the object's pose) and ``meshes`` with ``mesh_poses``.
-:func:`read_planning_scene` keeps boxes (type 1), spheres (type 2) and meshes (as OBJ
-files, :meth:`graspcert.scenes.Scene.add_mesh`), as :mod:`graspcert.scenes` does for the
-``.scene`` text format; cylinders (3), cones (4), attached objects and an octomap are
-listed as not imported.  A frame other than the arm's base is resolved through the
+:func:`read_planning_scene` keeps boxes (type 1), spheres (type 2), cylinders (type 3,
+dimensions height then radius) and meshes (as OBJ files,
+:meth:`graspcert.scenes.Scene.add_mesh`), as :mod:`graspcert.scenes` does for the
+``.scene`` text format; cones (4), attached objects and an octomap are listed as not
+imported.  A frame other than the arm's base is resolved through the
 message's ``fixed_frame_transforms`` (each a ``TransformStamped``: parent
 ``header.frame_id``, ``child_frame_id``, ``transform``), or refused naming the frame.
 The robot state's joint positions, when they name the arm's chain joints, become the
@@ -19,7 +20,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from graspcert.scenes import Quat, Scene, SceneError, Vec, compose, posed_box
+from graspcert.scenes import Quat, Scene, SceneError, Vec, compose, posed_box, posed_cylinder
 
 PRIMITIVES = {1: "box", 2: "sphere", 3: "cylinder", 4: "cone"}
 ADD = 0  # CollisionObject.operation
@@ -96,14 +97,19 @@ def _object(ob: Mapping[str, Any], i: int, scene: Scene, frames: Mapping[str, An
                              "(1 box, 2 sphere, 3 cylinder, 4 cone)")
         dims = [as_number(d, f"{pk}.dimensions") for d in as_list(p.get("dimensions") or [],
                                                             f"{pk}.dimensions")]
-        if kind in ("cylinder", "cone"):
+        if kind == "cone":
             scene.skipped.append(f"{kind} of {name!r}")
             continue
-        need = 3 if kind == "box" else 1
+        need = {"box": 3, "sphere": 1, "cylinder": 2}[kind]
         if len(dims) != need:
             raise SceneError(f"{pk}.dimensions: a {kind} has {need}, got {len(dims)}")
         at, quat = compose(outer, as_pose(pose, f"{where}.primitive_poses[{k}]"))
-        if kind == "sphere":
+        if kind == "cylinder":  # SolidPrimitive: [CYLINDER_HEIGHT, CYLINDER_RADIUS]
+            if not dims[1] > 0 or dims[0] < 0:
+                raise SceneError(f"{pk}.dimensions: a cylinder's height must be >= 0 and "
+                                 "its radius > 0")
+            scene.obstacles.append(posed_cylinder(dims[1], dims[0], at, quat))
+        elif kind == "sphere":
             if not dims[0] > 0:
                 raise SceneError(f"{pk}.dimensions: the radius must be > 0")
             scene.obstacles.append({"sphere": {"center": list(at), "radius": dims[0]}})

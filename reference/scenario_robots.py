@@ -178,7 +178,7 @@ def read_obstacles(
     shapes: list[Any] = []
     norm: list[dict[str, Any]] = []
     allowed = {"cspace": {"box", "ball"}, "planar-arm": {"circle", "polygon"},
-               "urdf": {"box", "sphere", "mesh"}}[kind]
+               "urdf": {"box", "sphere", "mesh", "cylinder"}}[kind]
     if kind == "urdf":  # the 3-D bodies: imported only for this kind
         from graspcert.reference import spatial_bodies as spatial
         from graspcert.reference.scenario_meshes import read_mesh_obstacle
@@ -216,7 +216,17 @@ def read_obstacles(
             continue
         if not isinstance(body, dict):
             raise ScenarioError(f"{k}: expected a table")
-        if shape == "mesh":
+        if shape == "cylinder":
+            no_unknown(body, {"radius", "length", "pose"}, k)
+            r = positive(f"{k}.radius", require(body, "radius", k))
+            length = number(f"{k}.length", require(body, "length", k))
+            if length < 0:
+                raise ScenarioError(f"{k}.length: must be ≥ 0, got {length!r}")
+            pos, q = read_pose(require(body, "pose", k), f"{k}.pose")
+            shapes.append(spatial.ObstacleCylinder(r, length, pos, q))
+            norm.append({"cylinder": {"radius": r, "length": length, "pose": {
+                "position": list(pos), "quaternion": dict(zip("wxyz", q, strict=True))}}})
+        elif shape == "mesh":
             mesh, entry = read_mesh_obstacle(body, k, folder, read_pose)
             shapes.append(mesh)
             norm.append(entry)

@@ -32,6 +32,7 @@ from graspcert.reference.scenario_robots import read_lattice, read_obstacles
 from graspcert.reference.scenario_srdf import Srdf, header_srdf, read_srdf
 from graspcert.reference.spatial import (
     ObstacleBox,
+    ObstacleCylinder,
     ObstacleMesh,
     ObstaclePosedBox,
     ObstacleSphere,
@@ -236,13 +237,14 @@ def read_urdf_world(
     lattice = read_lattice(data, robot.arm.joints)
     shapes, norm = read_obstacles(data, "urdf", 3, on_stage, folder)
     on_stage(f"building the world: {len(shapes):,} obstacles")
-    order = [(ObstacleBox, ObstaclePosedBox), (ObstacleSphere,), (ObstacleMesh,)]
+    order = [(ObstacleBox, ObstaclePosedBox), (ObstacleSphere,), (ObstacleMesh,),
+             (ObstacleCylinder,)]
     kept = [[i for i, s in enumerate(shapes) if isinstance(s, kinds)] for kinds in order]
     world = SpatialArmWorld(
         lattice, robot.arm, tool=robot.tool,
         boxes=tuple(shapes[i] for i in kept[0]), spheres=tuple(shapes[i] for i in kept[1]),
-        meshes=tuple(shapes[i] for i in kept[2]),
+        meshes=tuple(shapes[i] for i in kept[2]), cylinders=tuple(shapes[i] for i in kept[3]),
         # each one's index among the scenario's obstacles, for the messages that name it
-        numbers=tuple(kept[0] + kept[1] + kept[2]),
+        numbers=tuple(kept[0] + kept[1] + kept[2] + kept[3]),
         self_collision=robot.self_collision, allowed_pairs=robot.allowed_pairs)
     return lattice, world, robot.spec, norm, robot

@@ -38,11 +38,9 @@ two fingers).  If such a pair meets, every configuration is forbidden.
 B_T (:meth:`SpatialArmWorld.grasp_targets`) is found by the pruned prefix walk of
 docs/spatial.md ("B_T without a full scan").
 
-The world is this module; beside it are what it judges (``spatial_bodies``: the
-obstacles, the bodies, the pair tests), its error bounds (``spatial_bounds``), the
-exact path's poses (``spatial_poses``), the grasp test and the B_T walk
-(``spatial_grasp``), and the geometry kernels (``spatial_float`` in float64,
-``spatial_geometry`` rigorously).
+Beside this module: ``spatial_bodies`` (obstacles, bodies, pairs), ``spatial_bounds``,
+``spatial_poses``, ``spatial_grasp`` (B_T) and the kernels (``spatial_float``;
+``spatial_geometry``, ``spatial_mesh_exact``, ``spatial_cylinder`` rigorously).
 """
 
 from __future__ import annotations
@@ -58,8 +56,10 @@ from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.exact_trig import MAX_PRECISION, START_PRECISION, UndecidedSign
 from graspcert.reference.lattice import IntArray, Lattice, Point, exact
 from graspcert.reference.spatial_bodies import (
+    KIND_WORDS,
     Meeting,
     ObstacleBox,
+    ObstacleCylinder,
     ObstacleMesh,
     ObstaclePosedBox,
     ObstacleSphere,
@@ -69,6 +69,7 @@ from graspcert.reference.spatial_bodies import (
     obstacle_body,
 )
 from graspcert.reference.spatial_bounds import error_bounds
+from graspcert.reference.spatial_cylinder import CYLINDER
 from graspcert.reference.spatial_exact import ExactField
 from graspcert.reference.spatial_grasp import Nearest, grasp_targets, grasps_from
 from graspcert.reference.spatial_mesh import MESH, mesh_core, mesh_mesh
@@ -76,8 +77,8 @@ from graspcert.reference.spatial_mesh_exact import MeshCore, exact_pair, rationa
 from graspcert.reference.spatial_poses import Poses, compose
 from graspcert.reference.urdf_arm import UrdfArm
 
-__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstacleMesh", "ObstaclePosedBox",
-           "ObstacleSphere", "SpatialArmWorld"]
+__all__ = ["BLOCK", "BROAD_ROWS", "Meeting", "ObstacleBox", "ObstacleCylinder", "ObstacleMesh",
+           "ObstaclePosedBox", "ObstacleSphere", "SpatialArmWorld"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -88,7 +89,7 @@ BROAD_ROWS = 256  # consecutive rows that share one broad-phase query (as refere
 
 class _Pairs:
     """Tests as the float pass wants them: body indices ``ta``, ``tb``, radius sums,
-    prefilter reaches, kind codes (4·kind(a) + kind(b)); for the broad phase, the
+    prefilter reaches, kind codes (8·kind(a) + kind(b)); for the broad phase, the
     arm primitive and obstacle of each test with an obstacle (those come first, as
     :meth:`SpatialArmWorld._make_tests` makes them: ``obstacle_tests`` of them)."""
 
@@ -100,7 +101,7 @@ class _Pairs:
         self.tb = np.array([t.b for t in tests], dtype=np.int64)
         self.rsum = world._radius[self.ta] + world._radius[self.tb]
         self.reach = world._bound[self.ta] + world._bound[self.tb] + world.m1
-        self.code = 4 * world._kind[self.ta] + world._kind[self.tb]
+        self.code = 8 * world._kind[self.ta] + world._kind[self.tb]
         obs = [max(bodies[t.a].obstacle, bodies[t.b].obstacle) for t in tests]
         self.obstacle_tests = sum(1 for o in obs if o >= 0)
         assert all(o >= 0 for o in obs[:self.obstacle_tests])
@@ -126,8 +127,8 @@ class SpatialArmWorld:
     def __init__(self, lattice: Lattice, arm: UrdfArm, *,
                  tool: tuple[float, float, float] = (0.0, 0.0, 0.0),
                  boxes: tuple[ObstacleBox | ObstaclePosedBox, ...] = (),
-                 spheres: tuple[ObstacleSphere, ...] = (),
-                 meshes: tuple[ObstacleMesh, ...] = (),
+                 spheres: tuple[ObstacleSphere, ...] = (), meshes: tuple[ObstacleMesh, ...] = (),
+                 cylinders: tuple[ObstacleCylinder, ...] = (),
                  self_collision: bool = True,
                  allowed_pairs: frozenset[frozenset[str]] = frozenset(),
                  broad_phase: bool = True, numbers: tuple[int, ...] = ()) -> None:
@@ -135,7 +136,8 @@ class SpatialArmWorld:
             raise ValueError(f"the lattice has {lattice.dim} axes, the arm {arm.n} joints")
         self.lattice, self.arm = lattice, arm
         self.tool = (float(tool[0]), float(tool[1]), float(tool[2]))
-        self.boxes, self.spheres, self.meshes = tuple(boxes), tuple(spheres), tuple(meshes)
+        self.boxes, self.spheres = tuple(boxes), tuple(spheres)
+        self.meshes, self.cylinders = tuple(meshes), tuple(cylinders)
         self.self_collision = self_collision
         self.broad_phase = broad_phase
         self.allowed_pairs = frozenset(allowed_pairs)
@@ -148,9 +150,8 @@ class SpatialArmWorld:
 
         self._steps = arm.steps
         self._lower_q = tuple(exact(v) for v in lattice.lower)
-        obstacles = [*self.boxes, *self.spheres, *self.meshes]
-        self._obstacle_kinds = (["box"] * len(self.boxes) + ["sphere"] * len(self.spheres)
-                                + ["mesh"] * len(self.meshes))
+        obstacles = [*self.boxes, *self.spheres, *self.meshes, *self.cylinders]
+        self._obstacle_kinds = [KIND_WORDS[type(ob)] for ob in obstacles]
         self.obstacle_numbers = numbers or tuple(range(len(obstacles)))  # as the scenario has
         bodies = [arm_body(arm, p) for p in range(len(arm.primitives))]
         bodies += [obstacle_body(ob, j) for j, ob in enumerate(obstacles)]
@@ -450,13 +451,15 @@ class SpatialArmWorld:
                 continue
             tid = sel[cols]
             a, b = ta[tid], tb[tid]
-            if code % 4 == MESH:
-                meet, apart = self._float_mesh(code // 4, rows, tid, a, b, centre, rot, ca, cb)
+            if code % 8 == CYLINDER:  # no float kernel: every near entry is judged exactly
+                meet = apart = np.zeros(len(rows), dtype=bool)
+            elif code % 8 == MESH:
+                meet, apart = self._float_mesh(code // 8, rows, tid, a, b, centre, rot, ca, cb)
             else:
                 meet, apart = sf.float_meet(
-                    code // 4, code % 4, centre[rows, ca[tid]], rot[rows, ca[tid]],
+                    code // 8, code % 8, centre[rows, ca[tid]], rot[rows, ca[tid]],
                     self._half[a], centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b],
-                    rsum[tid], self.m1, self.m2p if code // 4 == sf.POINT else self.m2)
+                    rsum[tid], self.m1, self.m2p if code // 8 == sf.POINT else self.m2)
             meets[rows[meet]] = True
             hits[rows[meet], tid[meet]] = True
             open_ = ~meet & ~apart

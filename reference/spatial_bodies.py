@@ -18,6 +18,7 @@ import numpy as np
 from graspcert.reference import spatial_float as sf
 from graspcert.reference.lattice import exact
 from graspcert.reference.meshes import Mesh
+from graspcert.reference.spatial_cylinder import CYLINDER
 from graspcert.reference.spatial_mesh import MESH, MeshBody, mesh_body
 from graspcert.reference.urdf_arm import UrdfArm
 
@@ -78,6 +79,18 @@ class ObstacleMesh:
 
     uri: str
     mesh: Mesh
+    position: tuple[float, float, float]
+    quaternion: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class ObstacleCylinder:
+    """A closed solid cylinder at any pose in the base frame (docs/spatial.md, "Cylinder
+    obstacles"): ``radius``, full ``length`` along its local z axis, centred at
+    ``position`` and turned by ``quaternion`` (w, x, y, z) as a posed box is."""
+
+    radius: float
+    length: float
     position: tuple[float, float, float]
     quaternion: tuple[float, float, float, float]
 
@@ -151,7 +164,9 @@ def arm_body(arm: UrdfArm, p: int) -> Body:
     return Body(sf.BOX, h, (q[0] / 2, q[1] / 2, q[2] / 2), 0.0, z, prim=p)
 
 
-Obstacle = ObstacleBox | ObstaclePosedBox | ObstacleSphere | ObstacleMesh
+Obstacle = ObstacleBox | ObstaclePosedBox | ObstacleSphere | ObstacleMesh | ObstacleCylinder
+KIND_WORDS = {ObstacleBox: "box", ObstaclePosedBox: "box", ObstacleSphere: "sphere",
+              ObstacleMesh: "mesh", ObstacleCylinder: "cylinder"}  # for messages
 
 
 def obstacle_body(ob: Obstacle, j: int) -> Body:
@@ -160,6 +175,15 @@ def obstacle_body(ob: Obstacle, j: int) -> Body:
     is its solid in its own frame, as an arm's mesh primitive is, the box round that
     frame's origin holding it being its core for the broad phase."""
     z = Fraction(0)
+    if isinstance(ob, ObstacleCylinder):  # its own kind, the radius a size, not a growth
+        if not (ob.radius > 0 and ob.length >= 0):
+            raise ValueError(f"obstacles[{j}]: a cylinder needs a radius > 0 and a length ≥ 0")
+        rq, lq = exact(ob.radius), exact(ob.length) / 2
+        cq = tuple(exact(v) for v in ob.position)
+        w, x, y, zq = (exact(v) for v in ob.quaternion)
+        return Body(CYLINDER, (ob.radius, ob.radius, float(lq)), (rq, rq, lq), 0.0, z,
+                    obstacle=j, centre_q=(cq[0], cq[1], cq[2]),
+                    rot_q=quaternion_rows(w, x, y, zq))
     if isinstance(ob, ObstacleMesh):
         mb = mesh_body(ob.uri, ob.mesh)
         cq = tuple(exact(v) for v in ob.position)

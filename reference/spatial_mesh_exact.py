@@ -33,6 +33,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from graspcert.reference import spatial_cylinder
 from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.spatial_exact import rational
@@ -344,8 +345,38 @@ def mesh_mesh(f: sg.Field, ma: MeshCore, mb: MeshCore) -> Tri:
     return None if unsure else False
 
 
+def mesh_cylinder(f: sg.Field, m: MeshCore, cyl: sg.Core) -> Tri:
+    """The posed mesh's solid meets the cylinder obstacle: a triangle meets it
+    (``reference/spatial_cylinder.py``, a polytope of radius 0), or the cylinder's centre
+    lies in the solid (a mesh inside the cylinder has its triangles inside it)."""
+    rt = _transpose(m.axes)
+    here = sg.Core(cyl.kind, _local(m, cyl.centre), sg.mmul(rt, cyl.axes), cyl.half)
+    lo, hi = [], []
+    for i in range(3):
+        ext = sum((abs(here.axes[i][j]) * here.half[j] for j in range(3)), f.zero)
+        lo.append(_enclose(here.centre[i] - ext)[0])
+        hi.append(_enclose(here.centre[i] + ext)[1])
+    unsure = False
+    for t in _candidates(m.body, lo, hi):
+        corners = [spatial_cylinder.local(here, v) for v in _verts(f, m.body, t)]
+        got = spatial_cylinder.polytope_meets(f, corners, [(0, 1), (1, 2), (0, 2)],
+                                              here.half[0], here.half[2])
+        if got is True:
+            return True
+        unsure = unsure or got is None
+    if any(h_ < m.body.box_lo[i] or l_ > m.body.box_hi[i] for i, (l_, h_)
+           in enumerate(_enclose(x) for x in here.centre)):
+        return None if unsure else False
+    got = inside(f, m.body, here.centre)
+    return True if got is True else (None if unsure else got)
+
+
 def exact_pair(f: sg.Field, a: sg.Core | MeshCore, b: sg.Core | MeshCore, r: sg.Num) -> sg.Tri:
-    """The pair's exact test (kinds ordered: a mesh comes second)."""
+    """The pair's exact test (kinds ordered: a mesh, then a cylinder, comes second)."""
+    if isinstance(b, sg.Core) and b.kind == spatial_cylinder.CYLINDER:
+        if isinstance(a, MeshCore):
+            return mesh_cylinder(f, a, b)
+        return spatial_cylinder.meets(f, a, b, r)
     if isinstance(b, MeshCore):
         if isinstance(a, MeshCore):
             return mesh_mesh(f, a, b)

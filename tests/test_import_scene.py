@@ -3,8 +3,8 @@ making become scenarios whose every lattice point is judged as the test's oracle
 
 The scenes are written here, in both variants of the text format (with and without
 object poses), and as a PlanningScene in YAML: a box turned at an object's pose, a
-sphere, a mesh (written out as an OBJ file beside the scenario), and a shape not imported
-yet (a cylinder) that the command lists in its warning.
+sphere, a cylinder lying on its side, a mesh (written out as an OBJ file beside the
+scenario), and a shape not imported yet (a cone) that the command lists in its warning.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ NEW_FORMAT = """a shelf and a ball
 * shelf
 0.2 -0.3 0
 0 0 0.6 0.8
-2
+3
 box
 0.1 0.2 0.3
 0.25 0 0.05
@@ -38,6 +38,11 @@ cylinder
 0.02 0.4
 0 0 0
 0.7071067811865476 0 0 0.7071067811865476
+0 0 1 1
+cone
+0.02 0.1
+0 0 0.3
+0 0 0 1
 0 0 1 1
 1
 hook
@@ -96,8 +101,10 @@ sphere
 def test_the_newer_format_composes_the_object_pose() -> None:
     scene = read_scene(NEW_FORMAT)
     assert scene.name == "a shelf and a ball"
-    assert scene.skipped == ["cylinder of 'shelf'"]
-    box, ball, stone = scene.obstacles
+    assert scene.skipped == ["cone of 'shelf'"]
+    box, pole, ball, stone = scene.obstacles
+    # the cylinder (radius 0.02, length 0.4) lies on its side: turned 90° about x
+    assert pole["cylinder"]["radius"] == 0.02 and pole["cylinder"]["length"] == 0.4
     # the stone's mesh at (0.1, 0.1, -0.2) in an object at (0.1, 0.1, 0): (0.2, 0.2, -0.2)
     assert stone == {"mesh": {"file": "stone.obj", "pose": {
         "position": [0.2, 0.2, -0.2], "quaternion": {"w": 1.0, "x": 0.0, "y": 0.0, "z": 0.0}}}}
@@ -156,7 +163,7 @@ def test_an_imported_scene_is_judged_as_the_oracle_judges_it(
     out.parent.mkdir()
     assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert ("not imported (1): cylinder of 'shelf'" in err) == (text == NEW_FORMAT)
+    assert ("not imported (1): cone of 'shelf'" in err) == (text == NEW_FORMAT)
     sc = graspcert.load_scenario(out)  # the URDF, named relative to base.toml, still found
     data = tomllib.loads(out.read_text(encoding="utf-8"))
     posed = tuple((tuple(repr(v) for v in o["box"]["size"]),
@@ -168,8 +175,13 @@ def test_an_imported_scene_is_judged_as_the_oracle_judges_it(
     meshes = tuple(_mesh_of(out.parent / o["mesh"]["file"], o["mesh"]["pose"])
                    for o in data["obstacles"] if "mesh" in o)
     assert len(meshes) == (text == NEW_FORMAT)
+    cylinders = tuple((repr(o["cylinder"]["radius"]), repr(o["cylinder"]["length"]),
+                       tuple(repr(v) for v in o["cylinder"]["pose"]["position"]),
+                       tuple(repr(o["cylinder"]["pose"]["quaternion"][c]) for c in "wxyz"))
+                      for o in data["obstacles"] if "cylinder" in o)
+    assert len(cylinders) == (text == NEW_FORMAT)
     oracle = Scene3(_arm(), lower=(-3.0, -1.0), upper=(3.0, 1.0), points=(25, 9),
-                    spheres=spheres, posed=posed, meshes=meshes)
+                    spheres=spheres, posed=posed, meshes=meshes, cylinders=cylinders)
     rows = oracle.rows()
     known = [(r, t) for r in rows if (t := forbidden3(oracle, r)) is not None]
     assert len(known) > 0.9 * len(rows)
@@ -280,10 +292,12 @@ def test_a_planning_scene_resolves_its_frames_and_its_start(
     src.write_text(PLANNING_SCENE, encoding="utf-8")
     out = tmp_path / "s.toml"
     assert main(["import-scene", str(src), "--robot", str(base), "-o", str(out)]) == 0
-    assert "not imported (1): cylinder of 'crate'" in capsys.readouterr().err
+    assert "not imported" not in capsys.readouterr().err
     data = tomllib.loads(out.read_text(encoding="utf-8"))
     assert data["start"] == {"q": [-2.5, 0.25]}
-    box, ball = data["obstacles"]
+    box, pole, ball = data["obstacles"]
+    # SolidPrimitive cylinder dimensions: [height, radius]
+    assert (pole["cylinder"]["length"], pole["cylinder"]["radius"]) == (0.3, 0.02)
     # the table turns by (w 0.8, z 0.6): R = [[0.28, -0.96, 0], [0.96, 0.28, 0], [0, 0, 1]];
     # the crate's box at (0.3, 0.2, 0.05) on the table is at
     # (0.1 + 0.28·0.3 − 0.96·0.2, 0.96·0.3 + 0.28·0.2, −0.05 + 0.05) in the base frame
@@ -296,7 +310,11 @@ def test_a_planning_scene_resolves_its_frames_and_its_start(
                     spheres=(((0.0, -0.45, 0.0), 0.06),),
                     posed=((tuple(repr(v) for v in box["box"]["size"]),
                             tuple(repr(v) for v in box["box"]["pose"]["position"]),
-                            tuple(repr(box["box"]["pose"]["quaternion"][c]) for c in "wxyz")),))
+                            tuple(repr(box["box"]["pose"]["quaternion"][c]) for c in "wxyz")),),
+                    cylinders=((repr(pole["cylinder"]["radius"]), repr(pole["cylinder"]["length"]),
+                                tuple(repr(v) for v in pole["cylinder"]["pose"]["position"]),
+                                tuple(repr(pole["cylinder"]["pose"]["quaternion"][c])
+                                      for c in "wxyz")),))
     known = [(r, t) for r in oracle.rows() if (t := forbidden3(oracle, r)) is not None]
     pts = np.array([r for r, _ in known], dtype=np.int64)
     assert sc.world.forbidden(pts).tolist() == [bool(t) for _, t in known]
@@ -445,7 +463,7 @@ def test_odd_but_harmless_yaml_is_read() -> None:
     text = PLANNING_SCENE.replace("world:\n", "world:\n  octomap: [1, 2]\n").replace(
         "robot_state:\n", "robot_state:\n  attached_collision_objects: [{object: null}]\n")
     scene = read_planning_scene(yaml_document(text), "base")
-    assert "attached object 0" in scene.skipped and len(scene.obstacles) == 2
+    assert "attached object 0" in scene.skipped and len(scene.obstacles) == 3
 
 
 def test_an_error_names_the_line_of_the_bad_word() -> None:

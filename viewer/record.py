@@ -295,7 +295,8 @@ class TraceViewer:
         if shape.scene is not None:
             arm = shape.scene.arm
             scn = shape.scene
-            count = len(scn.boxes) + len(scn.spheres) + len(scn.posed) + len(scn.meshes)
+            count = (len(scn.boxes) + len(scn.spheres) + len(scn.posed) + len(scn.meshes)
+                     + len(scn.cylinders))
             f.text(f"workspace: {arm.robot or 'the arm'} from {arm.base!r} to {arm.tip!r}, "
                    f"{len(arm.bodies)} collision primitives, {count} obstacles "
                    "(posed with the verifier's kinematics)")

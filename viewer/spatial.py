@@ -140,6 +140,8 @@ class Scene:
     posed: tuple[tuple[Vec3, Vec3, tuple[float, float, float, float]], ...] = ()
     # meshes at their pose: the vertices in the base frame (V, 3), the triangles (T, 3)
     meshes: tuple[tuple[Floats, npt.NDArray[np.int64]], ...] = ()
+    # cylinders at any pose: centre, (radius, length), the unit quaternion x, y, z, w
+    cylinders: tuple[Posed, ...] = ()
 
     @property
     def n(self) -> int:
@@ -213,6 +215,9 @@ class Scene:
             r = float(np.linalg.norm(h))
             pts.append(np.array([c]) + np.array([[-r] * 3, [r] * 3]))
         pts += [v for v, _ in self.meshes]
+        for c, (r, length, _), _ in self.cylinders:  # the ball round a cylinder
+            ball = float(np.hypot(r, length / 2))
+            pts.append(np.array([c]) + np.array([[-ball] * 3, [ball] * 3]))
         if self.object is not None:
             pts.append(np.array([self.object]))
         _, body = self.arm.body_frames(self.values([q0]))
@@ -227,15 +232,16 @@ Placed = tuple[Floats, npt.NDArray[np.int64]]
 
 
 def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec3, float], ...],
-                                  tuple[Posed, ...], tuple[Placed, ...]]:
+                                  tuple[Posed, ...], tuple[Placed, ...], tuple[Posed, ...]]:
     if raw is None:
-        return (), (), (), ()
+        return (), (), (), (), ()
     if not isinstance(raw, list):
         raise SceneError(f"scenario.obstacles: a list expected, got {raw!r:.40}")
     boxes: list[tuple[Vec3, Vec3]] = []
     spheres: list[tuple[Vec3, float]] = []
     posed: list[Posed] = []
     meshes: list[Placed] = []
+    cylinders: list[Posed] = []
     for i, ob in enumerate(raw):
         key = f"scenario.obstacles[{i}]"
         if not isinstance(ob, dict) or len(ob) != 1:
@@ -245,6 +251,12 @@ def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec
             raise SceneError(f"{key}.{shape}: an object expected")
         if shape == "mesh":
             meshes.append(_mesh(body, f"{key}.mesh"))
+        elif shape == "cylinder":
+            r = _num(body.get("radius"), f"{key}.cylinder.radius")
+            length = _num(body.get("length"), f"{key}.cylinder.length")
+            c, _, q = _posed({"size": [0.0, 0.0, 0.0], "pose": body.get("pose")},
+                             f"{key}.cylinder")
+            cylinders.append((c, (r, length, 0.0), q))
         elif shape == "box" and "pose" in body:
             posed.append(_posed(body, f"{key}.box"))
         elif shape == "box":
@@ -260,8 +272,8 @@ def _obstacles(raw: Any) -> tuple[tuple[tuple[Vec3, Vec3], ...], tuple[tuple[Vec
             spheres.append((_vec3(body.get("center"), f"{key}.sphere.center"), r))
         else:
             raise SceneError(f"{key}: {shape!r:.30} is not an obstacle of a urdf world "
-                             "(box, sphere or mesh)")
-    return tuple(boxes), tuple(spheres), tuple(posed), tuple(meshes)
+                             "(box, sphere, mesh or cylinder)")
+    return tuple(boxes), tuple(spheres), tuple(posed), tuple(meshes), tuple(cylinders)
 
 
 def _mesh(body: dict[str, Any], key: str) -> Placed:
@@ -343,7 +355,7 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
     upper = np.array(_nums(space.get("upper"), "scenario.space.upper", n))
     pts = np.array(sizes, dtype=np.float64)
     step = np.where(pts > 1, (upper - lower) / np.maximum(pts - 1, 1), 0.0)
-    boxes, spheres, posed, placed = _obstacles(sc.get("obstacles"))
+    boxes, spheres, posed, placed, cylinders = _obstacles(sc.get("obstacles"))
     tg = sc.get("targets")
     obj: Vec3 | None = None
     tol = 0.0
@@ -352,7 +364,8 @@ def read_scene(header: Mapping[str, Any], sizes: Sequence[int]) -> Scene:
         tol = _num(tg.get("tolerance", 0.0), "scenario.targets.tolerance")
         if tol < 0:
             raise SceneError(f"scenario.targets.tolerance: {tol} is below 0")
-    return Scene(arm, lower, step, np.array(tool), boxes, spheres, obj, tol, posed, placed)
+    return Scene(arm, lower, step, np.array(tool), boxes, spheres, obj, tol, posed, placed,
+                 cylinders)
 
 
 def is_spatial(header: Mapping[str, Any]) -> bool:

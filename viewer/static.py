@@ -135,6 +135,13 @@ def _workspace_3d(f: Frame, sc: Scene) -> None:
             quaternions=[rr.Quaternion(xyzw=q) for _, _, q in sc.posed],
             colors=S.OBSTACLE_3D, radii=S.R_WIRE,
             fill_mode="TransparentFillMajorWireframe"), static=True)
+    if sc.cylinders:
+        rec.log("workspace/obstacles/cylinders", rr.Cylinders3D(
+            centers=[c for c, _, _ in sc.cylinders], radii=[s[0] for _, s, _ in sc.cylinders],
+            lengths=[s[1] for _, s, _ in sc.cylinders],
+            quaternions=[rr.Quaternion(xyzw=q) for _, _, q in sc.cylinders],
+            colors=S.OBSTACLE_3D, line_radii=S.R_WIRE,
+            fill_mode="TransparentFillMajorWireframe"), static=True)
     for i, (verts, tris) in enumerate(sc.meshes):
         rec.log(f"workspace/obstacles/meshes/{i}", rr.Mesh3D(
             vertex_positions=verts.astype(np.float32), triangle_indices=tris,

@@ -262,7 +262,8 @@ def compose(a: Pose, b: Pose) -> Pose:
 
 @dataclass(frozen=True)
 class Prim:
-    """A collision element: ``sphere`` (radius) or ``box`` (three full sizes)."""
+    """A collision element: ``sphere`` (radius), ``box`` (three full sizes) or
+    ``cylinder`` (radius, length; not judged by the oracle)."""
 
     shape: str
     size: tuple[str, ...]
@@ -272,6 +273,8 @@ class Prim:
     def xml(self) -> str:
         if self.shape == "sphere":
             geo = f'<sphere radius="{self.size[0]}"/>'
+        elif self.shape == "cylinder":  # (radius, length); the sides judge its capsule
+            geo = f'<cylinder radius="{self.size[0]}" length="{self.size[1]}"/>'
         else:
             geo = f'<box size="{" ".join(self.size)}"/>'
         return (f'<collision><origin xyz="{" ".join(self.xyz)}" rpy="{" ".join(self.rpy)}"/>'
@@ -452,6 +455,9 @@ class Scene3:
     # convex meshes at any pose (tests/support/mesh_oracle.py): vertices, triangles wound
     # outward, position, quaternion w x y z; decimals as written
     meshes: tuple[Any, ...] = ()
+    # solid cylinders at any pose (tests/support/cylinder_oracle.py): radius, length,
+    # position, quaternion w x y z; decimals as written
+    cylinders: tuple[Any, ...] = ()
 
     def values(self, row: Sequence[int]) -> list[Fraction]:
         out = []
@@ -516,6 +522,10 @@ def quaternion_pose(at: Sequence[str], quat: Sequence[str], prec: int) -> Pose:
 
 def _arm_vs_obstacle(pose: Pose, p: Prim, kind: str, ob: Any) -> Tri:
     t = pose[1]
+    if kind == "cylinder":
+        from tests.support.cylinder_oracle import ball_vs_cylinder
+        assert p.shape == "sphere", "box–cylinder pairs are not generated"
+        return ball_vs_cylinder(t, dec(p.size[0]), ob)
     if kind == "mesh":
         from tests.support.mesh_oracle import ball_vs_convex_mesh
         assert p.shape == "sphere", "box–mesh pairs are not generated"
@@ -551,6 +561,7 @@ def forbidden3(scene: Scene3, row: Sequence[int]) -> Tri:
     bodies = scene.bodies()
     obstacles = [("box", b) for b in scene.boxes] + [("sphere", s) for s in scene.spheres]
     obstacles += [("posed", b) for b in scene.posed] + [("mesh", m) for m in scene.meshes]
+    obstacles += [("cylinder", c) for c in scene.cylinders]
     pairs = scene.self_pairs()
 
     def test(prec: int) -> Tri:

@@ -395,6 +395,7 @@ def producer_world(scene: Scene3, broad_phase: bool = True) -> Any:
     from graspcert.reference.meshes import read_mesh
     from graspcert.reference.spatial import (
         ObstacleBox,
+        ObstacleCylinder,
         ObstacleMesh,
         ObstaclePosedBox,
         ObstacleSphere,
@@ -412,6 +413,9 @@ def producer_world(scene: Scene3, broad_phase: bool = True) -> Any:
                                     for s, a, q in scene.posed)),
                            spheres=tuple(ObstacleSphere(c, r) for c, r in scene.spheres),
                            meshes=meshes, self_collision=scene.self_collision,
+                           cylinders=tuple(ObstacleCylinder(float(r), float(length), _f3(a),
+                                                            _f4(q))
+                                           for r, length, a, q in scene.cylinders),
                            allowed_pairs=scene.allowed,
                            broad_phase=broad_phase)
 
@@ -445,7 +449,8 @@ def verifier_world(scene: Scene3, broad_phase: bool = True) -> Any:
     return SpatialWorld(arm, Lattice(scene.lower, scene.upper, scene.points, "axis"),
                         tool=scene.tool, boxes=list(scene.boxes), spheres=list(scene.spheres),
                         posed=[(_f3(s), _f3(a), _f4(q)) for s, a, q in scene.posed],
-                        meshes=meshes,
+                        meshes=meshes, cylinders=[((float(r), float(n)), _f3(a), _f4(q))
+                                                  for r, n, a, q in scene.cylinders],
                         self_collision=scene.self_collision, allowed_pairs=scene.allowed,
                         broad_phase=broad_phase)
 

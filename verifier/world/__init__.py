@@ -39,6 +39,7 @@ def build(spec: WorldSpec, lattice: Lattice) -> World:
                             boxes=[(_xyz(lo), _xyz(hi)) for lo, hi in spec.boxes],
                             spheres=[(_xyz(c), r) for c, r in spec.balls],
                             posed=list(spec.posed), meshes=list(spec.meshes),
+                            cylinders=list(spec.cylinders),
                             self_collision=spec.self_collision,
                             allowed_pairs=spec.allowed_pairs)
     return PlanarArmWorld(spec, lattice)

@@ -39,6 +39,8 @@ class WorldSpec:
     posed: tuple[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]], ...] = ()
     # urdf: closed meshes at any pose, (shape, position, quaternion w x y z)
     meshes: tuple[tuple[MeshShape, tuple[float, ...], tuple[float, ...]], ...] = ()
+    # urdf: solid cylinders at any pose, ((radius, length), position, quaternion w x y z)
+    cylinders: tuple[tuple[tuple[float, float], tuple[float, ...], tuple[float, ...]], ...] = ()
     circles: tuple[tuple[tuple[float, float], float], ...] = ()
     polygons: tuple[tuple[tuple[float, float], ...], ...] = ()
     links: tuple[float, ...] = ()
@@ -258,17 +260,21 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
     spheres: list[tuple[tuple[float, ...], float]] = []
     posed: list[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]] = []
     placed: list[tuple[MeshShape, tuple[float, ...], tuple[float, ...]]] = []
+    cylinders: list[tuple[tuple[float, float], tuple[float, ...], tuple[float, ...]]] = []
     for j, ob in enumerate(obstacles):
         key = f"scenario.obstacles[{j}]"
         if type(ob) is not dict or len(ob) != 1:
-            raise FormatError(f"{key}: expected one of box, sphere, mesh")
+            raise FormatError(f"{key}: expected one of box, sphere, mesh, cylinder")
         ((shape, body),) = ob.items()
-        if shape not in ("box", "sphere", "mesh"):
+        if shape not in ("box", "sphere", "mesh", "cylinder"):
             raise FormatError(f"{key}.{shape}: not an obstacle of a urdf robot")
         key = f"{key}.{shape}"
         b = F.obj(body, key)
         if shape == "mesh":
             placed.append(_mesh(b, key))
+            continue
+        if shape == "cylinder":
+            cylinders.append(_cylinder(b, key))
             continue
         if shape == "box" and ("size" in b or "pose" in b):
             posed.append(_posed_box(b, key))
@@ -296,7 +302,7 @@ def _urdf(robot: dict[str, Any], obstacles: Any, tspec: dict[str, Any],
         if not tol > 0:
             raise FormatError(f"scenario.targets.tolerance: must be positive, got {tol:g}")
     spec = WorldSpec("urdf", boxes=tuple(boxes), balls=tuple(spheres), posed=tuple(posed),
-                     meshes=tuple(placed),
+                     meshes=tuple(placed), cylinders=tuple(cylinders),
                      self_collision=selfc,
                      grasp_object=obj, grasp_tolerance=tol, arm=arm, tool=(tx, ty, tz),
                      allowed_pairs=frozenset(frozenset(p) for p in pairs))
@@ -329,6 +335,8 @@ def _geometry_in_range(spec: WorldSpec, lattice: Lattice) -> None:
         named += [(f"posed box {j}", c) for c in (*size, *pos, *quat)]
     for j, (_, pos, quat) in enumerate(spec.meshes):
         named += [(f"mesh {j}", c) for c in (*pos, *quat)]
+    for j, ((radius, length), pos, quat) in enumerate(spec.cylinders):
+        named += [(f"cylinder {j}", c) for c in (radius, length, *pos, *quat)]
     named += [(f"scenario.robot.tool[{i}]", c) for i, c in enumerate(spec.tool)]
     if spec.grasp_object is not None:
         named += [("scenario.targets.object", c) for c in spec.grasp_object]
@@ -405,6 +413,23 @@ def _pose(raw: Any, key: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
     if all(v == 0 for v in q):
         raise FormatError(f"{key}.quaternion: norm 0, no rotation")
     return pos, q
+
+
+def _cylinder(b: dict[str, Any], key: str
+              ) -> tuple[tuple[float, float], tuple[float, ...], tuple[float, ...]]:
+    """A solid cylinder at a pose: ``{radius, length, pose}``, the radius > 0, the
+    length (full, along its z axis) >= 0."""
+    extra = sorted(set(b) - {"radius", "length", "pose"})
+    if extra:
+        raise FormatError(f"{key}.{extra[0]}: unknown field")
+    radius = F.num(F.need(b, "radius", key), f"{key}.radius")
+    length = F.num(F.need(b, "length", key), f"{key}.length")
+    if not radius > 0:
+        raise FormatError(f"{key}.radius: must be > 0")
+    if not length >= 0:
+        raise FormatError(f"{key}.length: must be >= 0")
+    pos, q = _pose(F.need(b, "pose", key), f"{key}.pose")
+    return (radius, length), pos, q
 
 
 def _mesh(b: dict[str, Any], key: str

@@ -41,12 +41,10 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
 Each pair is judged in the frame of a root link
 (:class:`graspcert.verifier.world.urdf_poses.ExactPoses`): the base against an obstacle,
 the lowest common ancestor of the two links for a self pair.  Mesh primitives are
-:mod:`graspcert.verifier.world.urdf_mesh`'s: a float plan per row and pair, then its
-open triangles and rays in the exact systems.
-
-The rational step comes after one interval pass rather than after the last: its answer
-is exact either way, and an exactly touching pair (rational cores, typically) would
-otherwise pay for every precision up to the cap.
+:mod:`graspcert.verifier.world.urdf_mesh`'s (a float plan per row and pair, then its open
+triangles and rays exactly); a cylinder obstacle has no float kernel: its near pairs go
+to step 2 (:mod:`graspcert.verifier.world.urdf_cylinder`).  The rational step comes after
+one interval pass: exact either way, it spares an exact touch every precision.
 """
 
 from __future__ import annotations
@@ -73,6 +71,7 @@ from graspcert.verifier.world.common import (
     joint_values,
 )
 from graspcert.verifier.world.urdf_bound import SCALE_CAP, float_bound
+from graspcert.verifier.world.urdf_cylinder import CYLINDER
 from graspcert.verifier.world.urdf_mesh import (
     MESH,
     FloatMesh,
@@ -81,6 +80,7 @@ from graspcert.verifier.world.urdf_mesh import (
     exact_decide,
     float_plan,
     full_plan,
+    mesh_cylinder,
     place,
 )
 from graspcert.verifier.world.urdf_mesh_exact import ExactMesh
@@ -140,7 +140,8 @@ class SpatialWorld:
     def __init__(self, arm: SpatialArm, lattice: Lattice, *, tool: Vec3,
                  boxes: Sequence[Box3], spheres: Sequence[Sphere3], self_collision: bool,
                  allowed_pairs: Collection[frozenset[str]], broad_phase: bool = True,
-                 posed: Sequence[Posed3] = (), meshes: Sequence[Meshed3] = ()) -> None:
+                 posed: Sequence[Posed3] = (), meshes: Sequence[Meshed3] = (),
+                 cylinders: Sequence[Posed3] = ()) -> None:
         self.arm = arm
         self.broad_phase = broad_phase
         self.lattice = lattice
@@ -165,7 +166,7 @@ class SpatialWorld:
                 radii.append(0.0)
                 halves.append((b.size[0] / 2, b.size[1] / 2, b.size[2] / 2))
         # the obstacles (boxes, posed boxes, spheres, meshes): float and exact cores, turns
-        obs = obstacle_cores(boxes, posed, spheres, meshes)
+        obs = obstacle_cores(boxes, posed, spheres, meshes, cylinders)  # (r, length), at, q
         kinds += obs.kinds
         radii += obs.radii
         halves += obs.halves
@@ -202,7 +203,7 @@ class SpatialWorld:
         ids: dict[float, int] = {}  # a number per radius (a NaN one each), to group cores
         self.rid = np.array([ids.setdefault(r, len(ids)) for r in self.radius.tolist()],
                             dtype=np.int64)
-        self.code = 4 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
+        self.code = 8 * self.kind[self.pi] + self.kind[self.pj]  # the pair's two kinds
         # a mesh primitive's or obstacle's shape, else None
         self.meshes = [b.mesh for b in arm.bodies] + [d[0] if k == MESH else None
                                                       for k, d, _ in obs.exact]
@@ -210,9 +211,7 @@ class SpatialWorld:
         # the float pass's error bound (verifier.world.urdf_bound); off when none is given
         bound = float_bound(arm, lattice, self.q_tool,
                             [([exact(x) for x in lo], [exact(x) for x in hi]) for lo, hi in boxes],
-                            [([exact(x) for x in c], exact(r)) for c, r in spheres],
-                            [(c[0], c[2]) for k, c, _ in obs.exact[len(boxes):]
-                             if k == BOX] + [([exact(v) for v in c], m.half) for m, c, _ in meshes])
+                            [([exact(x) for x in c], exact(r)) for c, r in spheres], obs.placed)
         self.scale, self.float_ok = bound.scale, bound.usable
         # the first interval precision: enough for the integer part of the largest angle
         # (an rpy of 1e300 needs a thousand bits before its cosine is known at all), so
@@ -329,10 +328,8 @@ class SpatialWorld:
     def _near_pairs(self, rot: Floats, pos: Floats) -> IntRows | None:
         """The broad phase, for the float frames of some rows' arm cores (``rot``
         (N, A, 3, 3), ``pos`` (N, A, 3)): the pairs that may meet at one of them, in
-        order (None: all of them).  Every self pair is kept; an arm core and an
-        obstacle are kept unless their boxes, each widened by ``slack``, are apart
-        along an axis.
-
+        order (None: all).  Every self pair is kept; an arm core and an obstacle are
+        kept unless their boxes, each widened by ``slack``, are apart along an axis.
         Why a dropped pair is apart at every row, exactly.  Every point of an exact
         core, c + R·h' with |h'| <= h componentwise, lies within E (the margin)
         of the float point c~ + R~·h', which lies in [c~ - |R~|·h, c~ + |R~|·h]; the
@@ -340,7 +337,8 @@ class SpatialWorld:
         box is computed in float64 from numbers below 4 S: each bound is off by a few
         ulps of 4 S, less than ROUNDING * S; the exact obstacle lies in its float box,
         c~ ± (|R~|·h + r), within E (fact 8 of verifier.world.urdf_bound for an
-        axis-aligned box or a sphere, fact 9 for a posed one).  ``slack`` = 4 E +
+        axis-aligned box or a sphere, fact 9 for a posed box, a mesh or a cylinder, whose
+        half sizes (r, r, h) hold it).  ``slack`` = 4 E +
         ROUNDING * S covers each side with room (E >= 1e-9 S, thousands of times these
         roundings, as ROUNDING is for the distances), so widened boxes that are apart
         in float64 hold exact sets that are apart: the pair's exact test says apart,
@@ -399,10 +397,11 @@ class SpatialWorld:
             near = ~(dist > (self.prho[sel])[None, :] + slack1)  # NaN: near
             done = np.zeros(count, dtype=bool)  # a pair already meets
             for code in distinct(codes).tolist():
-                ka, kb = divmod(int(code), 4)
+                ka, kb = divmod(int(code), 8)
                 qs = np.flatnonzero(codes == code)
                 ns, ks = np.nonzero(near[:, qs] & ~done[:, None])
-                if len(ns) == 0:
+                if len(ns) == 0 or kb == CYLINDER:  # a near cylinder is open (step 2)
+                    status[ns, qs[ks]] = -1
                     continue
                 qq = qs[ks]
                 if kb == MESH:  # urdf_mesh: per mesh and radius, rows and cores at once
@@ -526,7 +525,7 @@ class SpatialWorld:
                         v = exact_decide(plans[q], b[1], a[1] if a[0] == MESH else a,
                                          root == 0)
                     else:
-                        v = exact_test(a, b)
+                        v = mesh_cylinder(a[1], b) if a[0] == MESH else exact_test(a, b)
                 except NotRational:
                     v = None
                 if v == 1:

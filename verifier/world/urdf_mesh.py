@@ -88,6 +88,7 @@ from typing import Any
 import numpy as np
 
 from graspcert.verifier.world.common import Floats, IntRows
+from graspcert.verifier.world.urdf_cylinder import polytope_test, to_frame
 from graspcert.verifier.world.urdf_mesh_exact import (
     ExactMesh,
     Verdict,
@@ -509,3 +510,28 @@ def exact_decide(plan: Plan, m: ExactMesh, other: ExactMesh | Core,
 
 __all__ = ["BOX", "MESH", "POINT", "SEGMENT", "ExactMesh", "FloatMesh", "Plan", "Ray",
            "batch_status", "exact_decide", "float_plan", "full_plan", "place"]
+
+
+def mesh_cylinder(m: ExactMesh, cyl: Core) -> Verdict:
+    """A posed mesh's solid against a cylinder obstacle's core (CYLINDER, (centre, turn,
+    (r, r, h)), 0): a triangle meets the cylinder (a flat one as its segment, as a
+    polytope of two corners), or the cylinder's centre lies in the solid; a mesh inside
+    the cylinder has its triangles there.  Every triangle is judged (no float plan)."""
+    data = cyl[1]
+    r, h = data[2][0], data[2][2]
+    unknown = False
+    for k in range(len(m.shape.triangles)):
+        if m.shape.flat[k]:
+            ends = m.segment(k)
+            corners = [to_frame(data, ends[0]), to_frame(data, add(ends[0], ends[1]))]
+            v = polytope_test(corners, [(0, 1)], r, h)
+        else:
+            corners = [to_frame(data, p) for p in m.corners(k)]
+            v = polytope_test(corners, [(0, 1), (1, 2), (0, 2)], r, h)
+        if v == 1:
+            return 1
+        unknown |= v is None
+    inside = _inside(data[0], m, Ray(0, -1, 0, 0, np.flatnonzero(~m.shape.flat)))
+    if inside == 1:
+        return 1
+    return None if unknown or inside is None else 0

@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from graspcert.verifier.lattice import exact
 from graspcert.verifier.world.common import Floats
+from graspcert.verifier.world.urdf_cylinder import CYLINDER, cylinder_test
 from graspcert.verifier.world.urdf_numbers import (
     M3,
     ONE,
@@ -75,6 +76,7 @@ class Obstacles:
     centres: Floats
     turns: Floats
     exact: list[Core]
+    placed: list[tuple[list[Fraction], list[Fraction]]]  # turned ones: centre, half sizes
 
 
 MESH_KIND = 3  # a mesh obstacle's kind (verifier.world.urdf_mesh.MESH)
@@ -84,11 +86,14 @@ def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
                    posed: Sequence[tuple[Sequence[float], Sequence[float], Sequence[float]]],
                    spheres: Sequence[tuple[Sequence[float], float]],
                    meshes: Sequence[tuple[Any, Sequence[float], Sequence[float]]] = (),
-                   ) -> Obstacles:
+                   cylinders: Sequence[tuple[Sequence[float], Sequence[float],
+                                             Sequence[float]]] = ()) -> Obstacles:
     """Each obstacle as a core: an axis-aligned box its centre and half sizes with the
     identity; a posed box its position, half its sizes and the exact rotation of its
     quaternion (:func:`quaternion_turn`); a sphere its centre and radius; a mesh (its
-    shape, position, quaternion) its shape at that position and turn."""
+    shape, position, quaternion) its shape at that position and turn; a cylinder
+    ((radius, length), position, quaternion) its centre, turn and (r, r, length/2), its
+    own kind (:mod:`graspcert.verifier.world.urdf_cylinder`)."""
     kinds: list[int] = []
     halves: list[tuple[float, float, float]] = []
     cores: list[Core] = []
@@ -106,13 +111,20 @@ def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
         w, x, y, z = (exact(v) for v in quat)
         cores.append((MESH_KIND, (shape, [exact(v) for v in at], quaternion_turn(w, x, y, z)),
                       ZERO))
-    radii = [0.0] * (len(cores) - len(spheres) - len(meshes)) + [float(r) for _, r in spheres]
-    radii += [0.0] * len(meshes)
+    for (radius, length), at, quat in cylinders:
+        w, x, y, z = (exact(v) for v in quat)
+        rq = exact(radius)
+        cores.append((CYLINDER, ([exact(v) for v in at], quaternion_turn(w, x, y, z),
+                                 [rq, rq, exact(length) / 2]), ZERO))
+    radii = ([0.0] * (len(boxes) + len(posed)) + [float(rs) for _, rs in spheres]
+             + [0.0] * (len(meshes) + len(cylinders)))
+    placed = [(c[0], c[2]) for k, c, _ in cores[len(boxes):] if k in (BOX, CYLINDER)]
+    placed += [([exact(v) for v in at], m.half) for m, at, _ in meshes]
     centres: list[list[float]] = []
     turns: list[list[list[float]]] = []
     for kind, data, _ in cores:
         kinds.append(kind)
-        if kind == BOX:
+        if kind in (BOX, CYLINDER):
             centre, rows, half = data
             halves.append((float(half[0]), float(half[1]), float(half[2])))
         elif kind == MESH_KIND:
@@ -126,7 +138,7 @@ def obstacle_cores(boxes: Sequence[tuple[Sequence[float], Sequence[float]]],
         centres.append([float(v) for v in centre])
     return Obstacles(kinds, radii, halves,
                      np.array(centres, dtype=np.float64).reshape(-1, 3),
-                     np.array(turns, dtype=np.float64).reshape(-1, 3, 3), cores)
+                     np.array(turns, dtype=np.float64).reshape(-1, 3, 3), cores, placed)
 
 
 # =============================================================== exact kernels
@@ -295,6 +307,8 @@ def exact_test(a: Core, b: Core) -> int | None:
         a, b = b, a
     ka, da, ra = a
     kb, db, rb = b
+    if kb == CYLINDER:
+        return cylinder_test(ka, da, ra, db)
     if (ka, kb) == (BOX, BOX):
         return e_bb(*da, *db)
     if (ka, kb) == (POINT, POINT):
