@@ -1,16 +1,19 @@
 """Problem sets as a benchmark: families of MoveIt scenes and requests of this project's
 own making, imported with ``graspcert import-problems`` and run as campaigns.
 
-    python benchmarks/problem_sets.py                  # 2 families x 12 problems; results file
+    python benchmarks/problem_sets.py                  # 3 families x 12 problems; results file
     python benchmarks/problem_sets.py --count 4 --no-write
 
-Two families of problems for the built-in UR5 on the lattice of ``ur5-enclosed``,
+Three families of problems for the built-in UR5 on the lattice of ``ur5-enclosed``,
 written as a benchmark suite ships them (``sceneNNNN.yaml`` PlanningScene messages,
 ``requestNNNN.yaml`` MotionPlanRequest messages), from a seeded random generator:
 
 * ``crate``: the crate of ``ur5-enclosed`` whose six plates are each turned by up to
   ``--turn`` radians about a random axis (boxes at a pose), a joint goal anywhere;
 * ``pillars``: three to six boxes standing at random, turned about z, and a sphere,
+  a joint goal anywhere;
+* ``bottles``: a board, three to five bottles standing on it (solid cylinders, a few
+  leaning) and a stone (a closed mesh, an octahedron stretched at random and turned),
   a joint goal anywhere.
 
 Per family: the share of runs grasped and proved impossible (cannot-grasp), the
@@ -66,6 +69,30 @@ def _box(ident: str, size: tuple[float, ...], at: tuple[float, ...],
             f"orientation: {{x: {q[0]}, y: {q[1]}, z: {q[2]}, w: {q[3]}}}}}]\n")
 
 
+def _cylinder(ident: str, height: float, radius: float, at: tuple[float, ...],
+              q: tuple[float, float, float, float]) -> str:
+    return (f"    - id: {ident}\n      header: {{frame_id: base_link}}\n"
+            f"      primitives: [{{type: 3, dimensions: [{height}, {radius}]}}]\n"
+            f"      primitive_poses: [{{position: {{x: {at[0]}, y: {at[1]}, z: {at[2]}}}, "
+            f"orientation: {{x: {q[0]}, y: {q[1]}, z: {q[2]}, w: {q[3]}}}}}]\n")
+
+
+OCTAHEDRON = ([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)],
+              [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5),
+               (0, 3, 5)])
+
+
+def _stone(ident: str, half: tuple[float, ...], at: tuple[float, ...],
+           q: tuple[float, float, float, float]) -> str:
+    verts = ", ".join(f"{{x: {v[0] * half[0]}, y: {v[1] * half[1]}, z: {v[2] * half[2]}}}"
+                      for v in OCTAHEDRON[0])
+    tris = ", ".join(f"{{vertex_indices: [{a}, {b}, {c}]}}" for a, b, c in OCTAHEDRON[1])
+    return (f"    - id: {ident}\n      header: {{frame_id: base_link}}\n"
+            f"      meshes: [{{vertices: [{verts}], triangles: [{tris}]}}]\n"
+            f"      mesh_poses: [{{position: {{x: {at[0]}, y: {at[1]}, z: {at[2]}}}, "
+            f"orientation: {{x: {q[0]}, y: {q[1]}, z: {q[2]}, w: {q[3]}}}}}]\n")
+
+
 def _scene(objects: str) -> str:
     return f"name: generated\nworld:\n  collision_objects:\n{objects}"
 
@@ -89,6 +116,17 @@ def write_family(folder: Path, family: str, count: int, rng: random.Random,
                 size = tuple(round(b - a, 4) for a, b in zip(lo, hi, strict=True))
                 at = tuple(round((a + b) / 2, 4) for a, b in zip(lo, hi, strict=True))
                 objects += _box(f"plate{i}", size, at, _quat(axis, rng.uniform(-turn, turn)))
+        elif family == "bottles":
+            objects += _box("board", (0.5, 0.9, 0.02), (0.6, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))
+            for i in range(rng.randint(3, 5)):
+                at = (round(rng.uniform(0.4, 0.8), 3), round(rng.uniform(-0.4, 0.4), 3), 0.235)
+                lean = _quat((rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0),
+                             rng.uniform(0.0, 0.2))
+                objects += _cylinder(f"bottle{i}", 0.25, 0.035, at, lean)
+            half = tuple(round(rng.uniform(0.04, 0.1), 3) for _ in range(3))
+            at = (round(rng.uniform(0.4, 0.8), 3), round(rng.uniform(-0.4, 0.4), 3), 0.3)
+            axis = (rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))
+            objects += _stone("stone", half, at, _quat(axis, rng.uniform(-math.pi, math.pi)))
         else:
             for i in range(rng.randint(3, 6)):
                 at = (round(rng.uniform(0.2, 0.9), 3), round(rng.uniform(-0.6, 0.6), 3), 0.3)
@@ -146,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="graspcert-problems-") as tmp:
         table = [run_family(Path(tmp), f, a.count, a.seed, a.turn, a.jobs)
-                 for f in ("crate", "pillars")]
+                 for f in ("crate", "pillars", "bottles")]
     head = list(table[0])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(row[h] for h in head) + " |" for row in table]

@@ -289,7 +289,12 @@ def _clip(f: sg.Field, v: list[Vec], edges: list[tuple[int, int]], h: Num
 def polytope_meets(f: sg.Field, v: list[Vec], edges: list[tuple[int, int]], r: Num,
                    h: Num) -> Tri:
     """The polytope of corners ``v`` (in the cylinder's frame) and ``edges`` meets the
-    cylinder of radius r, half length h."""
+    cylinder of radius r, half length h.  Apart at once when every corner lies surely
+    beyond one face of the cylinder's box."""
+    for k, bound in ((0, r), (1, r), (2, h)):
+        if all(sg.le(p[k], bound) is False for p in v) or all(
+                sg.le(-bound, p[k]) is False for p in v):
+            return False
     surely, maybe = _clip(f, v, edges, h)
     if not maybe:
         return False

@@ -297,3 +297,21 @@ def test_a_mesh_link_flat_on_a_cap(tmp_path: Path, lift: str, scale: str, meets:
     assert bool(sc.world.forbidden(row)[0]) is meets
     assert bool(sc.world.forbidden_exact(row)[0]) is meets
     assert world.classify(row)[0] == (vw.FORBIDDEN if meets else vw.FREE)
+
+
+def test_a_header_whose_cylinder_was_changed_is_rejected_by_ground_truth(tmp_path: Path) -> None:
+    """The run sensed the pole as written; a header claiming a fatter pole disagrees with
+    what the sensor readings say is free, and ground truth names it."""
+    import json
+
+    sc = graspcert.scenario_from_dict(_ur5(POLE))
+    trace = tmp_path / "t.jsonl"
+    graspcert.run(sc, trace)
+    lines = trace.read_text().splitlines()
+    head = json.loads(lines[0])
+    head["scenario"]["obstacles"][0]["cylinder"]["radius"] = 0.3
+    forged = tmp_path / "forged.jsonl"
+    forged.write_text("\n".join([json.dumps(head), *lines[1:]]) + "\n")
+    report = verifier.check(forged)
+    assert not report.accepted
+    assert {v.invariant for v in report.violations} == {"ground-truth"}, report.violations

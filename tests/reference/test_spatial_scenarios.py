@@ -103,7 +103,7 @@ BAD: list[tuple[str, dict[str, Any], str]] = [
     ("above a limit", _with(UR5, ("space.upper.5", 6.3)),
      "space.upper[5]: 6.3 is above the limit 6.283185307179586 of joint 'wrist_3_joint'"),
     ("circle", _with(UR5, ("obstacles.0", {"circle": {"center": [0, 0], "radius": 1}})),
-     "obstacles[0].circle: not an obstacle of a urdf robot (allowed: box, sphere)"),
+     "obstacles[0].circle: not an obstacle of a urdf robot (allowed: box, cylinder, mesh, sphere)"),
     ("ball", _with(UR5, ("obstacles.0", {"ball": {"center": [0, 0, 0], "radius": 1}})),
      "obstacles[0].ball: not an obstacle of a urdf robot"),
     ("flat box", _with(UR5, ("obstacles.0.box.lower", [1.0, 1.0])),

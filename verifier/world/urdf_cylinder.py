@@ -292,7 +292,12 @@ def _part(corners: list[V3], edges: Sequence[tuple[int, int]], h: Num
 def polytope_test(corners: list[V3], edges: Sequence[tuple[int, int]], r: Num, h: Num
                   ) -> Verdict:
     """A polytope (corners in the cylinder's frame, edges as index pairs) against the
-    cylinder of radius r and half length h."""
+    cylinder of radius r and half length h.  First the cheap test: every corner surely
+    beyond one face of the cylinder's box (|x|, |y| <= r, |z| <= h) is apart."""
+    for k, bound in ((0, r), (1, r), (2, h)):
+        if all(sgn(p[k] - bound) == 1 for p in corners) or all(
+                sgn(p[k] + bound) == -1 for p in corners):
+            return 0
     sure, maybe = _part(corners, edges, h)
     if not maybe:
         return 0
