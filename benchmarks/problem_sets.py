@@ -141,6 +141,14 @@ def write_family(folder: Path, family: str, count: int, rng: random.Random,
         (folder / f"request{k:04d}.yaml").write_text(_request(goal), encoding="utf-8")
 
 
+FAMILIES = """The families (the script's docstring): `crate`, the six plates of ur5-enclosed's
+crate each turned a little (boxes at a pose); `pillars`, boxes standing at random, turned
+about z, and a sphere; `bottles`, a board with three to five solid cylinders on it, some
+leaning, and a stone that is a closed mesh. Cylinder pairs have no float pass and are
+decided by the exact path (docs/spatial.md, "Cylinder obstacles"); the run's CPU seconds
+include it."""
+
+
 def _median(values: list[float]) -> str:
     return f"{statistics.median(values):.3g}" if values else "—"
 
@@ -196,8 +204,8 @@ def main(argv: list[str] | None = None) -> int:
         out = ROOT / "benchmarks" / "results" / "problem-sets.md"
         out.write_text(f"# Problem sets as campaigns\n\nMade by `{cmd}` (seed {a.seed}, "
                        f"{a.count} problems per family, UR5 on the lattice of "
-                       "ur5-enclosed; medians; shares of all runs).\n\n" + text + "\n",
-                       encoding="utf-8")
+                       "ur5-enclosed; medians; shares of all runs).\n\n" + text + "\n\n"
+                       + FAMILIES + "\n", encoding="utf-8")
         print(f"wrote {out}")
     return 0
 

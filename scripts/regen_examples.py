@@ -16,8 +16,10 @@ import graspcert  # noqa: E402
 from graspcert import scenarios  # noqa: E402
 
 # the 6-joint scene is a benchmark (benchmarks/run_bench.py), not an example; the panda
-# shelf takes seconds to load (tests/reference/test_scenarios.py, NO_EXAMPLE)
-EXAMPLES = [n for n in scenarios.names() if n not in ("six-joint-giga", "panda-shelf")]
+# shelf takes seconds to load; the vendors' arms' traces would carry the vendors' meshes
+# (tests/reference/test_scenarios.py, NO_EXAMPLE)
+EXAMPLES = [n for n in scenarios.names()
+            if n not in ("six-joint-giga", "panda-shelf", "panda-vendor-shelf", "ur5-vendor-wall")]
 
 
 def main() -> int:

@@ -143,9 +143,16 @@ def _workspace_3d(f: Frame, sc: Scene) -> None:
             colors=S.OBSTACLE_3D, line_radii=S.R_WIRE,
             fill_mode="TransparentFillMajorWireframe"), static=True)
     for i, (verts, tris) in enumerate(sc.meshes):
+        a, b, c = verts[tris[:, 0]], verts[tris[:, 1]], verts[tris[:, 2]]
+        faces = np.cross(b - a, c - a)
+        normals = np.zeros_like(verts)
+        for k in range(3):  # each vertex: the sum of its faces' normals, for the shading
+            np.add.at(normals, tris[:, k], faces)
+        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
         rec.log(f"workspace/obstacles/meshes/{i}", rr.Mesh3D(
             vertex_positions=verts.astype(np.float32), triangle_indices=tris,
-            albedo_factor=S.OBSTACLE_3D), static=True)
+            vertex_normals=normals.astype(np.float32), albedo_factor=S.OBSTACLE_3D),
+            static=True)
     if sc.spheres:
         rec.log("workspace/obstacles/spheres", rr.Ellipsoids3D(
             centers=[c for c, _ in sc.spheres], half_sizes=[[r] * 3 for _, r in sc.spheres],

@@ -38,6 +38,7 @@ EXPECTED = {
     "panda-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
     "ur5-enclosed": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
     "ur5-self-collision": ("cannot-grasp", lambda t: t["path_changes"] >= 10),
+    "ur5-bottles": ("cannot-grasp", lambda t: t["path_changes"] >= 3 and t["targets_left"] == 0),
     # vendors' arms as example-robot-data installs them (the robots extra): meshes, SRDFs
     "panda-vendor-shelf": ("grasped", lambda t: t["path_changes"] >= 1),
     "ur5-vendor-wall": ("grasped", lambda t: t["path_changes"] >= 1),
