@@ -263,6 +263,12 @@ def _urdf_out_of_reach(sc: Scenario) -> str | None:
         obstacles.append(("a box", gap))
     for ball in world.spheres:
         obstacles.append(("a sphere", math.hypot(*ball.center) - ball.radius))
+    for mesh in world.meshes:  # its position's distance, less its farthest vertex's
+        far = max(math.hypot(*(float(c) for c in v)) for v in mesh.mesh.vertices)
+        obstacles.append(("a mesh", math.hypot(*mesh.position) - far))
+    for cyl in world.cylinders:
+        obstacles.append(("a cylinder", math.hypot(*cyl.position)
+                          - math.hypot(cyl.radius, cyl.length / 2)))
     for i, (what, gap) in zip(world.obstacle_numbers, obstacles, strict=True):
         if gap > reach:
             return (f"obstacle {i} ({what}) lies {gap:g} m from the base, beyond the "

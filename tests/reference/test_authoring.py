@@ -197,6 +197,13 @@ def test_no_built_in_is_warned_of_a_unit(name: str) -> None:
      "obstacle 0 (a box) lies 400 m from the base, beyond the"),
     ({"sphere": {"center": [0.0, 0.0, 2000.0], "radius": 50.0}},
      "obstacle 0 (a sphere) lies 1950 m from the base, beyond the"),
+    ({"cylinder": {"radius": 30.0, "length": 80.0, "pose": {
+        "position": [0.0, 300.0, 400.0], "quaternion": {"w": 1, "x": 0, "y": 0, "z": 0}}}},
+     "obstacle 0 (a cylinder) lies 450 m from the base, beyond the"),
+    ({"mesh": {"file": str(scenarios.path("ur5-bottles").parent / "ur5-bottles-stone.obj"),
+               "pose": {"position": [0.0, 0.0, 900.09], "quaternion": {
+                   "w": 1, "x": 0, "y": 0, "z": 0}}}},
+     "obstacle 0 (a mesh) lies 900 m from the base, beyond the"),
 ])
 def test_check_warns_of_a_urdf_obstacle_out_of_reach(obstacle: dict[str, object],
                                                      warned: str) -> None:
