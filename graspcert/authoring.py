@@ -82,8 +82,9 @@ tolerance = 0.06
 ''',
     "urdf": '''\
 # A spatial arm from URDF (the built-in UR5; "panda" is the other, or a file path):
-# obstacles are boxes and spheres in metres in the arm's base frame
-# (docs/scenarios.md and docs/spatial.md).  Run it:  graspcert run {file}
+# obstacles are boxes (axis-aligned or at a pose), spheres, solid cylinders and closed
+# meshes, in metres in the arm's base frame (docs/scenarios.md and docs/spatial.md).
+# Run it:  graspcert run {file}
 name = "{name}"
 description = """A UR5 turns its base to reach over a low wall for an object."""
 
@@ -98,6 +99,13 @@ urdf = "ur5"
 
 [[obstacles]]                 # a box: its lowest and highest corners
 box = {{ lower = [0.30, -0.60, -0.10], upper = [0.34, 0.60, 0.15] }}
+# a box at a pose, a cylinder (along its z axis) and a mesh file, for example:
+# box = {{ size = [0.04, 1.2, 0.25], pose = {{ position = [0.32, 0.0, 0.025],
+#         quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
+# cylinder = {{ radius = 0.03, length = 0.3, pose = {{ position = [0.5, 0.3, 0.15],
+#              quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
+# mesh = {{ file = "rock.stl", pose = {{ position = [0.5, -0.3, 0.1],
+#          quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
 
 [sensor]
 radius = 0.6
