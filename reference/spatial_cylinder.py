@@ -39,7 +39,7 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from flint import arb
+from flint import ctx
 
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.spatial_float import BOX, POINT, SEGMENT
@@ -147,27 +147,32 @@ def _conditions(a: Vec, d: Vec, r: Num, h: Num, grow: Num) -> list[list[Poly]]:
 
 def _segment_balls(f: sg.Field, a: Vec, d: Vec, r: Num, h: Num, grow: Num) -> Tri:
     """Cut [0, 1] until a piece surely meets, or every piece is surely apart; each
-    condition on a piece [m − w, m + w] is enclosed in its mean-value form
-    p(m) + p'([m ± w])·[± w], whose width shrinks with w² near a simple root."""
+    condition on a piece T = [lo, hi] with midpoint m is enclosed in its mean-value form
+    p(m) + p'(T)·(T − m), whose width shrinks with the piece's square near a simple
+    root.  A piece narrower than 2^-(precision + 8) that is still open stays open: the
+    answer is then None (an exact touch is the rational step's)."""
     conds = _conditions(a, d, r, h, grow)
     slopes = [[[i * c for i, c in enumerate(p)][1:] for p in conj] for conj in conds]
+    finest = Fraction(1, 1 << (ctx.prec + 8))  # a narrower piece is left open, not cut
     todo = [(Fraction(0), Fraction(1))]
-    pieces = 0
+    pieces, open_ = 0, False
     while todo:
         lo, hi = todo.pop(0)
         pieces += 1
         if pieces > MAX_PIECES:
             return None
-        mid, half = (lo + hi) / 2, (hi - lo) / 2
-        m, w = f.num(mid), arb(0, float(half) * (1 + 2.0 ** -40))
-        v = sg.tri_or([sg.tri_and([sg.le(_value(p, m) + _value(dp, m + w) * w, f.zero)
+        mid = (lo + hi) / 2
+        m, t = f.num(mid), f.num(lo).union(f.num(hi))  # t holds the whole piece
+        v = sg.tri_or([sg.tri_and([sg.le(_value(p, m) + _value(dp, t) * (t - m), f.zero)
                                    for p, dp in zip(conj, dconj, strict=True)])
                        for conj, dconj in zip(conds, slopes, strict=True)])
         if v is True:
             return True
-        if v is None:
+        if v is None and hi - lo < finest:
+            open_ = True  # an exact touch, or beyond this precision: the next system's
+        elif v is None:
             todo += [(lo, mid), (mid, hi)]
-    return False
+    return None if open_ else False
 
 
 def _min_quadratic(q: Poly, lo: Fraction, hi: Fraction) -> Fraction:

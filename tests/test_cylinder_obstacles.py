@@ -315,3 +315,45 @@ def test_a_header_whose_cylinder_was_changed_is_rejected_by_ground_truth(tmp_pat
     report = verifier.check(forged)
     assert not report.accepted
     assert {v.invariant for v in report.violations} == {"ground-truth"}, report.violations
+
+
+ENDS = [  # a capsule touching the cylinder exactly at an end of its segment, or at t = 1/2
+    ((0, 0, 1), (0, 0, 1), Fraction(1, 2)),  # on the cap, at t = 0
+    ((0, 0, 1), (1, 0, 1), Fraction(1, 2)),
+    ((1, 0, 0), (1, 0, 0), Fraction(1, 2)),  # on the side
+    ((2, 0, 0), (-1, 0, 0), Fraction(1, 2)),  # at t = 1
+    ((-1, 1, 0), (2, 0, 0), Fraction(1, 2)),  # at t = 1/2
+]
+
+
+@pytest.mark.parametrize(("a", "d", "grow"), ENDS)
+def test_a_capsule_touching_at_a_piece_end_is_never_called_apart(
+        a: tuple[int, ...], d: tuple[int, ...], grow: Fraction) -> None:
+    """Both sides' segment kernels, on the cylinder r = h = 1/2: exact Fractions say
+    meets; balls and intervals may not tell (the touch is a point) but must not say
+    apart.  (The producer's pieces once lost their width to a float underflow after a
+    thousand halvings and called such a touch apart.)"""
+    from flint import ctx
+
+    from graspcert.reference import spatial_cylinder as producer
+    from graspcert.reference.spatial_geometry import Field
+    from graspcert.verifier.world import urdf_cylinder as checker
+    from graspcert.verifier.world.common import mpi_of
+    from graspcert.verifier.world.urdf_numbers import IV
+
+    half = Fraction(1, 2)
+    qa, qd = [Fraction(x) for x in a], [Fraction(x) for x in d]
+    assert producer._segment_exact(tuple(qa), tuple(qd), half, half, grow) is True
+    assert checker._segment_rational(qa, qd, half, half, grow) == 1
+    with ctx.workprec(128):
+        f = Field(False)
+        got = producer._segment_balls(f, tuple(f.num(x) for x in qa),
+                                      tuple(f.num(x) for x in qd), f.num(half), f.num(half),
+                                      f.num(grow))
+    assert got in (True, None)
+
+    def iv(x: Fraction) -> IV:
+        return IV(mpi_of(x, 128), 128)
+
+    assert checker._segment_pieces([iv(x) for x in qa], [iv(x) for x in qd], iv(half),
+                                   iv(half), iv(grow)) in (1, None)

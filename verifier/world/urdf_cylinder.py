@@ -176,10 +176,12 @@ def _segment_pieces(a: V3, d: V3, r: Num, h: Num, grow: Num) -> Verdict:
              [_plus(rho2, [-(r + grow) * (r + grow)]), _plus(z2, [-h * h])]] + [[p] for p in tori]
     slopes = [[[k * c for k, c in enumerate(p)][1:] for p in conj] for conj in conds]
     prec = next(x.prec for x in [*a, *d, r, h, grow] if isinstance(x, IV))
+    finest = Fraction(1, 1 << (prec + 8))  # narrower and still open: left to the next system
     queue = [(Fraction(0), Fraction(1))]
+    left_open = False
     for _ in range(PIECE_CAP):
         if not queue:
-            return 0
+            return None if left_open else 0
         lo, hi = queue.pop(0)
         m = (lo + hi) / 2
         piece = IV((mpi_of(lo, prec)[0], mpi_of(hi, prec)[1]), prec)
@@ -189,9 +191,11 @@ def _segment_pieces(a: V3, d: V3, r: Num, h: Num, grow: Num) -> Verdict:
                   for conj, dconj in zip(conds, slopes, strict=True)])
         if v == 1:
             return 1
-        if v is None:
+        if v is None and hi - lo < finest:
+            left_open = True
+        elif v is None:
             queue += [(lo, m), (m, hi)]
-    return None if queue else 0
+    return None
 
 
 def _least(p: Poly, lo: Fraction, hi: Fraction) -> Fraction:
