@@ -357,3 +357,24 @@ def test_a_capsule_touching_at_a_piece_end_is_never_called_apart(
 
     assert checker._segment_pieces([iv(x) for x in qa], [iv(x) for x in qd], iv(half),
                                    iv(half), iv(grow)) in (1, None)
+
+
+def test_a_polytope_whose_heights_are_uncertain_is_not_judged_as_exact() -> None:
+    """The verifier's polytope test: the corners' xy are exact zeros but one corner's z
+    is an interval round the cap's height 1/2.  Its projected points are all Fractions,
+    yet the part in the slab is not known: the answer must be open, not 'meets' (the
+    exact branch once looked at the projected points only)."""
+    from mpmath.libmp import from_rational, round_ceiling, round_floor
+
+    from graspcert.verifier.world import urdf_cylinder as checker
+    from graspcert.verifier.world.urdf_numbers import IV
+
+    lo, hi = Fraction(1, 2) - Fraction(1, 2 ** 100), Fraction(1, 2) + Fraction(1, 2 ** 100)
+    z = IV((from_rational(lo.numerator, lo.denominator, 128, round_floor),
+            from_rational(hi.numerator, hi.denominator, 128, round_ceiling)), 128)
+    zero = Fraction(0)
+    assert checker.polytope_test([[zero, zero, z], [zero, zero, Fraction(1)]], [(0, 1)],
+                                 Fraction(1), Fraction(1, 2)) is None
+    above = Fraction(1, 2) + Fraction(1, 2 ** 101)
+    assert checker.polytope_test([[zero, zero, above], [zero, zero, Fraction(1)]], [(0, 1)],
+                                 Fraction(1), Fraction(1, 2)) == 0

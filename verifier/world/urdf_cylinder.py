@@ -305,8 +305,8 @@ def polytope_test(corners: list[V3], edges: Sequence[tuple[int, int]], r: Num, h
     sure, maybe = _part(corners, edges, h)
     if not maybe:
         return 0
-    if _exact([c for p in maybe for c in p] + [r]):
-        return int(_hull_distance2(maybe) <= _q(r) * _q(r))
+    if _exact([c for p in corners for c in p] + [r, h]):  # every number, z's too:
+        return int(_hull_distance2(maybe) <= _q(r) * _q(r))  # then sure is maybe
     if sure:
         ws = [Fraction(x) for x in _nearest_weights(sure)]
         total = sum(ws, Fraction(0))
