@@ -305,6 +305,9 @@ def polytope_meets(f: sg.Field, v: list[Vec], edges: list[tuple[int, int]], r: N
         return False
     if f.rational:
         return bool(_hull_d2(surely) <= r * r)
+    # the witness is sought in a slab thinner by a hair (its part lies in the true one):
+    # a corner exactly on a cap's plane, not exact in binary, is then surely beyond it
+    surely = _clip(f, v, edges, h - (abs(h) + 1) * f.num(Fraction(1, 1 << (ctx.prec // 2))))[0]
     fl = np.array([[sg.mid_float(x), sg.mid_float(y)] for x, y in surely]).reshape(-1, 2)
     if len(fl):
         w = _weights(fl)

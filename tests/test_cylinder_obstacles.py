@@ -378,3 +378,35 @@ def test_a_polytope_whose_heights_are_uncertain_is_not_judged_as_exact() -> None
     above = Fraction(1, 2) + Fraction(1, 2 ** 101)
     assert checker.polytope_test([[zero, zero, above], [zero, zero, Fraction(1)]], [(0, 1)],
                                  Fraction(1), Fraction(1, 2)) == 0
+
+
+def test_a_polytope_with_corners_on_a_caps_plane_is_found_to_meet_in_balls() -> None:
+    """A box as tall as the cylinder (its corners on the caps' planes, at heights not exact
+    in binary) overlapping it deeply, and a segment from a cap's rim plane down through
+    it: meeting is shown in balls and intervals, not only by the rational step (the
+    witness is sought in a slab a hair thinner)."""
+    from flint import ctx
+
+    from graspcert.reference import spatial_cylinder as producer
+    from graspcert.reference.spatial_geometry import Field
+    from graspcert.verifier.world import urdf_cylinder as checker
+    from graspcert.verifier.world.common import mpi_of
+    from graspcert.verifier.world.urdf_numbers import IV
+
+    box = [(x, y, z) for x in (Fraction(0), Fraction(3, 5)) for y in (Fraction(-1, 10),
+                                                                   Fraction(1, 10))
+           for z in (Fraction(-7, 20), Fraction(7, 20))]
+    edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
+             if sum(a != b for a, b in zip(box[i], box[j], strict=True)) == 1]
+    rod = [(Fraction(0), Fraction(0), Fraction(7, 10)), (Fraction(2), Fraction(0),
+                                                          Fraction(-5, 4))]
+    cases = [(box, edges, Fraction(1, 2), Fraction(7, 20)),
+             (rod, [(0, 1)], Fraction(2, 3), Fraction(7, 10))]
+    for corners, es, r, h in cases:
+        with ctx.workprec(128):
+            f = Field(False)
+            assert producer.polytope_meets(f, [tuple(f.num(c) for c in p) for p in corners],
+                                           es, f.num(r), f.num(h)) is True
+        ivs = [[IV(mpi_of(c, 128), 128) for c in p] for p in corners]
+        assert checker.polytope_test(ivs, es, IV(mpi_of(r, 128), 128),
+                                     IV(mpi_of(h, 128), 128)) == 1

@@ -54,6 +54,7 @@ from graspcert.verifier.world.urdf_numbers import (
     col,
     dot,
     mid,
+    nabs,
     scale,
     sgn,
     sub,
@@ -307,6 +308,10 @@ def polytope_test(corners: list[V3], edges: Sequence[tuple[int, int]], r: Num, h
         return 0
     if _exact([c for p in corners for c in p] + [r, h]):  # every number, z's too:
         return int(_hull_distance2(maybe) <= _q(r) * _q(r))  # then sure is maybe
+    # a witness within a slab a hair thinner (a subset): a corner exactly on a cap's
+    # plane, not exact in binary, is surely outside it, and its part is found
+    prec = next(x.prec for p in corners for x in [*p, r, h] if isinstance(x, IV))
+    sure = _part(corners, edges, h - (nabs(h) + 1) * Fraction(1, 1 << (prec // 2)))[0]
     if sure:
         ws = [Fraction(x) for x in _nearest_weights(sure)]
         total = sum(ws, Fraction(0))
