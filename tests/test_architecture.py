@@ -68,7 +68,7 @@ LAYERS: dict[str, list[str]] = {
                                  "urdf_mesh", "urdf_mesh_exact | urdf_mesh_float | urdf_mesh_local",
                                  "urdf_bound | urdf_pairs | spec | search | planar_exact",
                                  "urdf_reader | urdf_cylinder", "urdf_numbers | urdf_mesh_read",
-                                 "urdf_trig",
+                                 "urdf_trig | urdf_mesh_hull",
                                  "common"],
 }
 

@@ -338,3 +338,85 @@ configurations = [[3.6, -0.3, 1.5, -1.2, -1.2, 0.3]]
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "obstacles[0].mesh" in lines[0] and "nowhere.stl" in lines[0]
     assert not (tmp_path / "t.jsonl").exists()
+
+
+CLOSED_TETRA = ("v 0 0 0\nv 0.3 0 0\nv 0 0.3 0\nv 0 0 0.3\n"
+                "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+POINTS = ("v 0 0 0\nv 0.3 0 0\nv 0 0.3 0\nv 0 0 0.3\nv 0.05 0.05 0.05\n"
+          "f 1 2 3\nf 1 2 4\nf 1 3 4\nf 5 2 3\n")  # open; the fifth corner is inside
+
+
+def test_hull_true_takes_the_convex_hull_of_an_open_file(tmp_path: Path) -> None:
+    """``hull = true``: the solid is the convex hull of the file's vertices, built
+    exactly by each side (reference/mesh_hull.py, verifier/world/urdf_mesh_hull.py), of
+    the corners of its triangles.  An open file of four triangles and five corners, one
+    inside, is the tetrahedron: judged exactly as the closed tetrahedron at every
+    lattice point, by both sides."""
+    (tmp_path / "tetra.obj").write_text(CLOSED_TETRA)
+    (tmp_path / "points.obj").write_text(POINTS)
+    pose = {"position": [0.35, 0.1, 0.2], "quaternion": {"w": 2.0, "x": 0.0, "y": 1.0,
+                                                         "z": 1.0}}
+    closed = graspcert.scenario_from_dict(_ur5({"mesh": {"file": str(tmp_path / "tetra.obj"),
+                                                         "pose": pose}}))
+    hulled = graspcert.scenario_from_dict(_ur5({"mesh": {"file": str(tmp_path / "points.obj"),
+                                                         "pose": pose, "hull": True}}))
+    rows = np.array(np.meshgrid(*(range(n) for n in hulled.lattice.points), indexing="ij"),
+                    dtype=np.int64).reshape(hulled.lattice.dim, -1).T
+    forbidden = hulled.world.forbidden(rows)
+    assert forbidden.tolist() == closed.world.forbidden(rows).tolist()
+    assert forbidden.any() and not forbidden.all()
+    agree(hulled, rows)
+    trace = tmp_path / "t.jsonl"
+    graspcert.run(hulled, trace)
+    header = read_all(trace)[0]
+    assert header["scenario"]["obstacles"][0]["mesh"]["hull"] is True
+    assert verifier.check(trace).accepted
+    with pytest.raises(ScenarioError, match="is open"):  # the same file without hull
+        graspcert.scenario_from_dict(_ur5({"mesh": {"file": str(tmp_path / "points.obj"),
+                                                    "pose": pose}}))
+
+
+def test_hull_of_a_flat_file_is_one_line(tmp_path: Path) -> None:
+    (tmp_path / "flat.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n")
+    with pytest.raises(ScenarioError) as e:
+        graspcert.scenario_from_dict(_ur5({"mesh": {"file": str(tmp_path / "flat.obj"),
+                                                    "hull": True}}))
+    assert "hull: the vertices lie in one plane" in str(e.value) and "\n" not in str(e.value)
+    with pytest.raises(ScenarioError) as e:
+        graspcert.scenario_from_dict(_ur5({"mesh": {"file": str(tmp_path / "flat.obj"),
+                                                    "hull": "yes"}}))
+    assert "obstacles[0].mesh.hull: expected true or false" in str(e.value)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(*(st.integers(-4, 4),) * 3), min_size=4, max_size=30),
+       st.sampled_from([1, 2, 3, 10]))
+def test_both_hulls_are_closed_outward_and_hold_every_point(
+        raw: list[tuple[int, int, int]], den: int) -> None:
+    """Each side's exact hull of a point set (many of them coplanar or collinear: small
+    integers): closed, every face with every point on or behind it, and the two sides
+    keep the same points as the hull's vertices."""
+    from graspcert.reference.mesh_hull import convex_hull
+    from graspcert.reference.meshes import Mesh, MeshError, open_edges
+    from graspcert.verifier.world.urdf_mesh_hull import HullRefused, hull_of
+
+    pts = list(dict.fromkeys(tuple(Fraction(c, den) for c in p) for p in raw))
+    try:
+        mine = convex_hull(Mesh(tuple(pts), ()), "points")
+    except MeshError:
+        with pytest.raises(HullRefused):
+            hull_of(pts, "points")
+        return
+    kept, tris = hull_of(pts, "points")
+    assert not open_edges(mine)
+    for verts, faces in ((mine.vertices, mine.triangles), ([pts[k] for k in kept], tris)):
+        edges: dict[tuple[int, int], int] = {}
+        for a, b, c in faces:
+            for u, v in ((a, b), (b, c), (c, a)):
+                edges[(u, v)] = edges.get((u, v), 0) + 1
+        assert all(edges.get((v, u)) == 1 and n == 1 for (u, v), n in edges.items())
+        for a, b, c in faces:
+            pa, pb, pc = verts[a], verts[b], verts[c]
+            n = np.cross(np.array(pb, dtype=object) - pa, np.array(pc, dtype=object) - pa)
+            assert all((np.array(p, dtype=object) - pa) @ n <= 0 for p in pts)
+    assert set(mine.vertices) == {pts[k] for k in kept}

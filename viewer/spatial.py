@@ -286,7 +286,7 @@ def _mesh(body: dict[str, Any], key: str) -> Placed:
     try:
         data = entry_bytes({k: body.get(k) for k in ("sha256", "zlib")})
         shape = read_mesh(data, uri, (Fraction(repr(scale[0])), Fraction(repr(scale[1])),
-                                      Fraction(repr(scale[2]))))
+                                      Fraction(repr(scale[2]))), body.get("hull") is True)
     except MeshRefused as e:
         raise SceneError(f"{key}: {e}") from None
     rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],

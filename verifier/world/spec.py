@@ -434,9 +434,10 @@ def _cylinder(b: dict[str, Any], key: str
 
 def _mesh(b: dict[str, Any], key: str
           ) -> tuple[MeshShape, tuple[float, ...], tuple[float, ...]]:
-    """A closed mesh at a pose: ``{file, scale, pose, sha256, zlib}``, the bytes checked
-    against their hash and read by the verifier's own reader (a scale of 0 refused)."""
-    extra = sorted(set(b) - {"file", "scale", "pose", "sha256", "zlib"})
+    """A closed mesh at a pose: ``{file, scale, pose, sha256, zlib}`` (and ``hull``: the
+    convex hull of its vertices), the bytes checked against their hash and read by the
+    verifier's own reader (a scale of 0 refused)."""
+    extra = sorted(set(b) - {"file", "scale", "pose", "hull", "sha256", "zlib"})
     if extra:
         raise FormatError(f"{key}.{extra[0]}: unknown field")
     uri = F.string(F.need(b, "file", key), f"{key}.file")
@@ -444,9 +445,12 @@ def _mesh(b: dict[str, Any], key: str
     if 0 in (sx, sy, sz):
         raise FormatError(f"{key}.scale: a scale of 0 leaves no solid")
     pos, q = _pose(F.need(b, "pose", key), f"{key}.pose")
+    hull = b.get("hull", False)
+    if type(hull) is not bool:
+        raise FormatError(f"{key}.hull: expected true or false")
     try:
         data = entry_bytes({k: F.need(b, k, key) for k in ("sha256", "zlib")})
-        shape = read_mesh(data, uri, (sx, sy, sz))
+        shape = read_mesh(data, uri, (sx, sy, sz), hull)
     except MeshRefused as e:
         raise FormatError(f"{key}: {e}") from None
     return shape, pos, q

@@ -48,6 +48,7 @@ import numpy as np
 import numpy.typing as npt
 
 from graspcert.verifier.world.common import to_float
+from graspcert.verifier.world.urdf_mesh_hull import HullRefused, hull_of
 
 MAX_TRIANGLES = 2_000_000
 INFLATE_CAP = 2 ** 30  # bytes: a mesh entry inflating beyond this is refused
@@ -315,8 +316,10 @@ def _shell_refs(count: int, tris: list[tuple[int, int, int]]) -> tuple[int, ...]
     return tuple(sorted({find(a) for a, _, _ in tris}))
 
 
-def read_mesh(data: bytes, uri: str, scale: Q3) -> MeshShape:
-    """The closed mesh of a file's bytes, each vertex times ``scale``.
+def read_mesh(data: bytes, uri: str, scale: Q3, hull: bool = False) -> MeshShape:
+    """The closed mesh of a file's bytes, each vertex times ``scale``; with ``hull``, the
+    convex hull of its vertices instead (:mod:`graspcert.verifier.world.urdf_mesh_hull`),
+    the file then need not be closed.
 
     With no zero in ``scale``, scaling is one to one: corners are merged as read (a
     float32 and its Fraction are equal and hash alike) and only the distinct ones are
@@ -337,6 +340,14 @@ def read_mesh(data: bytes, uri: str, scale: Q3) -> MeshShape:
             tris.append((ids[0], ids[1], ids[2]))
     if not tris:
         raise MeshRefused(f"{where}: no triangle with three distinct vertices")
+    if hull:
+        every = [scaled(v) if one_to_one else cast(Q3, v) for v in index]
+        try:
+            kept, hull_tris = hull_of(every, where)
+        except HullRefused as e:
+            raise MeshRefused(str(e)) from None
+        index = {cast(N3, every[k]): j for j, k in enumerate(kept)}  # scaled already
+        tris, one_to_one = hull_tris, False
     edges: Counter[tuple[int, int]] = Counter()
     for a, b, c in tris:
         for u, v in ((a, b), (b, c), (c, a)):
