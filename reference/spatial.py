@@ -7,17 +7,14 @@ which grasp, is decided exactly for the model of docs/spatial.md ("Which sets me
 0. with ``broad_phase`` (the default), per group of BROAD_ROWS consecutive rows, the
    (primitive, obstacle) pairs whose boxes, widened by m1, are apart are left out
    (:meth:`SpatialArmWorld._nearby`; docs/spatial.md "Broad phase: many obstacles");
-1. a float64 pass, vectorised over configurations and primitive pairs, with a
-   bounding-sphere prefilter; it answers a pair only where the answer is clear by a
-   margin proven to bound its rounding error for the numbers given
-   (:func:`graspcert.reference.spatial_bounds.error_bounds`,
-   :func:`graspcert.reference.spatial_float.margins`), never on an inf or a NaN; for a
-   world whose bounds are not finite, or whose scale is beyond 2²⁰⁰, the float pass
-   is off and every test goes to step 2;
-2. the pairs it leaves open, per configuration, in python-flint ``arb`` balls: the
-   poses rebuilt from the decimals (joint value ``lower + k·step`` as a Fraction,
-   cosines and sines in arb, axes normalised in arb), from 128 bits doubling up to
-   16384;
+1. a float64 pass, vectorised, with a bounding-sphere prefilter; it answers a pair
+   only where the answer is clear by a margin proven to bound its rounding error
+   (:func:`graspcert.reference.spatial_bounds.error_bounds`, ``spatial_float.margins``),
+   never on an inf or a NaN (a cylinder by the sets round it and in it:
+   ``spatial_cylinder.float_cylinder``); with bounds not finite, or a scale beyond
+   2²⁰⁰, it is off and every test goes to step 2;
+2. the pairs it leaves open, per configuration, in python-flint ``arb`` balls, the
+   poses rebuilt from the decimals (``lower + k·step`` as a Fraction), 128 to 16384 bits;
 3. what is still open, exactly: the two cores are rebuilt in
    :class:`graspcert.reference.spatial_exact.ExpRoot` (cosines, sines and reciprocal roots as
    symbols, in a form unique for the number), and when every number describing them
@@ -69,7 +66,7 @@ from graspcert.reference.spatial_bodies import (
     obstacle_body,
 )
 from graspcert.reference.spatial_bounds import error_bounds
-from graspcert.reference.spatial_cylinder import CYLINDER
+from graspcert.reference.spatial_cylinder import CYLINDER, float_cylinder
 from graspcert.reference.spatial_exact import ExactField
 from graspcert.reference.spatial_grasp import Nearest, grasp_targets, grasps_from
 from graspcert.reference.spatial_mesh import MESH, mesh_core, mesh_mesh
@@ -451,8 +448,11 @@ class SpatialArmWorld:
                 continue
             tid = sel[cols]
             a, b = ta[tid], tb[tid]
-            if code % 8 == CYLINDER:  # no float kernel: every near entry is judged exactly
-                meet = apart = np.zeros(len(rows), dtype=bool)
+            if code % 8 == CYLINDER:  # by the sets round it and in it (spatial_cylinder)
+                meet, apart = float_cylinder(
+                    code // 8, centre[rows, ca[tid]], rot[rows, ca[tid]], self._half[a],
+                    centre[rows, cb[tid]], rot[rows, cb[tid]], self._half[b],
+                    self._radius[a], self.m1, self.m2, self.m2p)
             elif code % 8 == MESH:
                 meet, apart = self._float_mesh(code // 8, rows, tid, a, b, centre, rot, ca, cb)
             else:

@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from flint import ctx
 
+from graspcert.reference import spatial_float as sf
 from graspcert.reference import spatial_geometry as sg
 from graspcert.reference.spatial_float import BOX, POINT, SEGMENT
 
@@ -394,3 +395,35 @@ def _hull_d2(pts: list[tuple[Num, Num]]) -> Fraction:
         q = (u[0] + t * e[0], u[1] + t * e[1])
         best = min(best, q[0] * q[0] + q[1] * q[1])
     return Fraction(best)
+
+
+# ------------------------------------------------------------------ the float pass
+
+
+def float_cylinder(kind: int, ca: np.ndarray, ra: np.ndarray, ha: np.ndarray,
+                   cc: np.ndarray, rc: np.ndarray, hc: np.ndarray, grow: np.ndarray,
+                   m1: float, m2: float, m2p: float) -> tuple[np.ndarray, np.ndarray]:
+    """(surely meet, surely apart) of arm cores (kind ``kind``: centres, turns, half
+    sizes, radii ``grow``) against cylinders (centres, turns, half sizes (r, r, h)) in
+    float64, by sets whose answers carry over: apart from the cylinder's box (r, r, h) or
+    from its capsule (its axis segment grown by r), both holding it, is apart; meeting the
+    box (0.7 r, 0.7 r, h) inside it (0.7 < 1/√2) is meeting.  Each is a box or a segment
+    at the cylinder's pose, judged by :func:`graspcert.reference.spatial_float.float_meet`
+    with its margins (the cylinder's float centre and turn are those of a posed box).  A
+    mesh core is left open."""
+    none = np.zeros(len(ca), dtype=bool)
+    if kind not in (POINT, SEGMENT, BOX):
+        return none, none
+    r, h = hc[:, 0], hc[:, 2]
+
+    def judge(kb: int, hb: np.ndarray, rsum: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if kind <= kb:
+            return sf.float_meet(kind, kb, ca, ra, ha, cc, rc, hb, rsum, m1,
+                                 m2p if kind == POINT else m2)
+        return sf.float_meet(kb, kind, cc, rc, hb, ca, ra, ha, rsum, m1, m2)
+
+    _, apart_box = judge(BOX, hc, grow)
+    _, apart_cap = judge(SEGMENT, np.stack([0 * r, 0 * r, h], axis=1), grow + r)
+    meet, _ = judge(BOX, np.stack([0.7 * r, 0.7 * r, h], axis=1), grow)
+    apart = apart_box | apart_cap
+    return meet & ~apart, apart

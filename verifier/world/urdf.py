@@ -22,29 +22,24 @@ links meet that are distinct, not joined by one joint, and not an allowed pair.
 0. the broad phase (:meth:`SpatialWorld._near_pairs`, docs/spatial.md "Broad phase:
    many obstacles"): per group of BROAD_ROWS consecutive rows, the (primitive,
    obstacle) pairs whose widened boxes are apart are dropped, being apart exactly;
-1. float64, vectorised over configurations and primitive pairs, behind a bounding
-   sphere prefilter; a pair is settled only beyond the margin
-   (:mod:`graspcert.verifier.world.urdf_bound`) (which bounds the float error of every core point)
-   plus a bound on the rounding of the distance computation itself, else it stays open;
-2. the open pairs of a configuration, in interval arithmetic (mpmath's interval
-   primitives, ``mpmath.libmp.libmpi``, the arithmetic of ``mpmath.iv``) from the
-   exact decimals: a joint value is ``lower + k * step`` as a Fraction, cos, sin and
-   sqrt are interval enclosures; 128 bits, then
-3. the two cores rebuilt exactly, in :class:`graspcert.verifier.world.urdf_trig.TrigSum` (cosines,
-   sines and reciprocal axis lengths kept symbolically, in an expansion unique for
-   the number); if every number describing them (a point's centre, a segment's ends,
-   a box's centre and axes) is rational, the same formulas in Fractions, where the
-   solver's x^ is the exact minimiser and the bounds coincide; otherwise the interval
-   precision doubles up to PRECISION_CAP bits;
+1. float64, vectorised, behind a bounding sphere prefilter: a pair is settled only
+   beyond the margin (:mod:`graspcert.verifier.world.urdf_bound`, the float error of every
+   core point) plus the rounding of the distance itself, else it stays open;
+2. the open pairs of a configuration in intervals (``mpmath.libmp.libmpi``) from the
+   exact decimals (a joint value ``lower + k * step`` as a Fraction); 128 bits, then
+3. the cores rebuilt exactly (:class:`graspcert.verifier.world.urdf_trig.TrigSum`: cosines,
+   sines, reciprocal axis lengths kept symbolically, an expansion unique for the number)
+   and, if every number describing them is rational, judged in Fractions (the solver's x^
+   the exact minimiser); otherwise the interval precision doubles up to PRECISION_CAP;
 4. anything still open is UNSURE (counted; the first KEEP_UNDECIDED kept).
 
 Each pair is judged in the frame of a root link
 (:class:`graspcert.verifier.world.urdf_poses.ExactPoses`): the base against an obstacle,
 the lowest common ancestor of the two links for a self pair.  Mesh primitives are
 :mod:`graspcert.verifier.world.urdf_mesh`'s (a float plan per row and pair, then its open
-triangles and rays exactly); a cylinder obstacle has no float kernel: its near pairs go
-to step 2 (:mod:`graspcert.verifier.world.urdf_cylinder`).  The rational step comes after
-one interval pass: exact either way, it spares an exact touch every precision.
+triangles and rays exactly); a cylinder obstacle's, step 1 by the box and capsule round it
+and a box in it (``urdf_pairs.f_cylinder``), then :mod:`graspcert.verifier.world.urdf_cylinder`.
+The rational step comes after one interval pass: it spares an exact touch every precision.
 """
 
 from __future__ import annotations
@@ -99,6 +94,7 @@ from graspcert.verifier.world.urdf_pairs import (
     Core,
     exact_test,
     f_bb,
+    f_cylinder,
     f_pb,
     f_ps,
     f_sb,
@@ -338,9 +334,8 @@ class SpatialWorld:
         ulps of 4 S, less than ROUNDING * S; the exact obstacle lies in its float box,
         c~ ± (|R~|·h + r), within E (fact 8 of verifier.world.urdf_bound for an
         axis-aligned box or a sphere, fact 9 for a posed box, a mesh or a cylinder, whose
-        half sizes (r, r, h) hold it).  ``slack`` = 4 E +
-        ROUNDING * S covers each side with room (E >= 1e-9 S, thousands of times these
-        roundings, as ROUNDING is for the distances), so widened boxes that are apart
+        half sizes (r, r, h) hold it).  ``slack`` = 4 E + ROUNDING * S covers each side
+        with room (E >= 1e-9 S, thousands of times these roundings), so boxes apart
         in float64 hold exact sets that are apart: the pair's exact test says apart,
         and a verdict, FREE or FORBIDDEN, is the one without the broad phase.  Any
         non-finite number in the rows' frames keeps every pair; a comparison with a
@@ -400,10 +395,16 @@ class SpatialWorld:
                 ka, kb = divmod(int(code), 8)
                 qs = np.flatnonzero(codes == code)
                 ns, ks = np.nonzero(near[:, qs] & ~done[:, None])
-                if len(ns) == 0 or kb == CYLINDER:  # a near cylinder is open (step 2)
-                    status[ns, qs[ks]] = -1
+                if len(ns) == 0:
                     continue
                 qq = qs[ks]
+                if kb == CYLINDER:  # by the sets round it and in it (urdf_pairs.f_cylinder)
+                    got = f_cylinder(ka, self._gather(cen, rot, ns, ci[qq], pi[qq], ka),
+                                     cen[ns, cj[qq]], rot[ns, cj[qq]], self.half[pj[qq]],
+                                     self.psum[sel[qq]], big, slack1, slack2)
+                    status[ns, qq] = got
+                    done[ns[got == 1]] = not full
+                    continue
                 if kb == MESH:  # urdf_mesh: per mesh and radius, rows and cores at once
                     got = np.zeros(len(ns), dtype=np.int8)
                     key = qq if ka == MESH else pj[qq] * len(self.radius) + self.rid[pi[qq]]

@@ -521,3 +521,43 @@ def f_bb(c1: Floats, r1: Floats, h1: Floats, c2: Floats, r2: Floats, h2: Floats,
                           _depth(s2, v2, a1, b1, h1[todo]).max(axis=1))
         out[todo[deep > slack]] = 1
     return out
+
+
+def f_cylinder(ka: int, arm: tuple[Floats, ...], cen: Floats, rot: Floats, half: Floats,
+               grow: Floats, big: float, slack1: float, slack2: float
+               ) -> npt.NDArray[np.int8]:
+    """The float pass against cylinder obstacles (centres, turns, half sizes (r, r, h)),
+    by sets whose answers carry over: an arm core (kind ``ka``, gathered; grown by
+    ``grow``) apart from the cylinder's box (half sizes (r, r, h)) or from its capsule
+    (the axis segment grown by r) is apart from it, both holding it; one meeting the box
+    of half sizes (0.7 r, 0.7 r, h), inside it (0.7 < 1/√2), meets it.  Those are a box
+    and a segment at the cylinder's pose, whose float error fact 9 of
+    verifier.world.urdf_bound bounds (the half sizes (r, r, h) hold both), judged by the
+    kernels above with the margins of every pair.  1 meets, 0 apart, -1 open; a mesh
+    arm core stays open."""
+    out = np.full(len(cen), -1, dtype=np.int8)
+    if ka not in (POINT, SEGMENT, BOX):
+        return out
+    r = half[:, 0]
+    z = rot[:, :, 2] * half[:, 2:3]
+    cap_a, cap_d = cen - z, 2.0 * z
+    inner = np.stack([0.7 * r, 0.7 * r, half[:, 2]], axis=1)
+    if ka == BOX:
+        bc, br, bh = arm[0], arm[1], arm[2]
+        apart = f_bb(bc, br, bh, cen, rot, half, slack1) == 0
+        meet = f_bb(bc, br, bh, cen, rot, inner, slack1) == 1
+        lo = f_sb(cap_a, cap_d, bc, br, bh)[0]
+    else:
+        p, d = arm[0], (arm[1] if ka == SEGMENT else arm[0])
+
+        def to_box(h: Floats) -> tuple[Floats, Floats]:
+            return f_pb(p, cen, rot, h) if ka == POINT else f_sb(p, d, cen, rot, h)
+
+        apart = to_box(half)[0] > (grow + big) ** 2 + slack2
+        inner_r = grow - big
+        meet = (inner_r > 0) & (to_box(inner)[1] <= inner_r * inner_r - slack2)
+        lo = (f_ps(p, cap_a, cap_d) if ka == POINT else f_ss(p, d, cap_a, cap_d))[0]
+    apart |= lo > (grow + r + big) ** 2 + slack2
+    out[apart] = 0
+    out[meet & ~apart] = 1
+    return out
