@@ -31,7 +31,8 @@ from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError
 from graspcert.traces.io import read_all, schema
 from graspcert.verifier import world as vw
-from tests.support.exact_oracle import Chain, Joint, Prim, Scene3, forbidden3
+from tests.support.agree import oracle_agrees, ur5_among
+from tests.support.exact_oracle import Chain, Joint, Prim, Scene3
 from tests.support.extreme_scenes import producer_world
 from tests.support.extreme_scenes import verifier_world as verifier_scene_world
 
@@ -73,14 +74,7 @@ def cylinder_scenes(draw: st.DrawFn, first: Prim = SPHERE) -> Scene3:
           suppress_health_check=[HealthCheck.too_slow])
 @given(cylinder_scenes())
 def test_turned_cylinders_are_judged_as_the_oracle_judges(scene: Scene3) -> None:
-    known = [(r, t) for r in scene.rows() if (t := forbidden3(scene, r)) is not None]
-    pts = np.array([r for r, _ in known], dtype=np.int64)
-    want = [bool(t) for _, t in known]
-    assert known
-    for broad in (True, False):
-        assert producer_world(scene, broad).forbidden(pts).tolist() == want, (broad, scene)
-        ver = verifier_scene_world(scene, broad).classify(pts)
-        assert (ver == vw.FORBIDDEN).tolist() == want and not (ver == vw.UNSURE).any(), scene
+    assert oracle_agrees(scene) > 0
 
 
 @settings(max_examples=15, deadline=None, derandomize=True,
@@ -172,12 +166,7 @@ def test_a_capsule_crossing_over_a_rim_touches_it_at_one_inner_point() -> None:
 
 
 def _ur5(*obstacles: dict[str, Any]) -> dict[str, Any]:
-    return {"name": "cylinders", "space": {"lower": [0.0, -1.5, 0.3, -2.4, -1.8, -0.3],
-                                           "upper": [3.6, -0.3, 1.5, -1.2, -1.2, 0.3],
-                                           "points": [7, 3, 3, 2, 2, 2]},
-            "robot": {"kind": "urdf", "urdf": "ur5"}, "obstacles": list(obstacles),
-            "sensor": {"radius": 1.3}, "start": {"q": [0.0, -0.9, 0.9, -2.4, -1.8, -0.3]},
-            "targets": {"configurations": [[3.6, -0.3, 1.5, -1.2, -1.2, 0.3]]}}
+    return ur5_among("cylinders", *obstacles)
 
 
 POLE = {"cylinder": {"radius": 0.12, "length": 0.6, "pose": {

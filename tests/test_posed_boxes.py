@@ -29,8 +29,8 @@ from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError
 from graspcert.traces.io import read_all, schema
 from graspcert.verifier import world as vw
-from tests.support.agree import agree, verifier_world
-from tests.support.exact_oracle import Chain, Joint, Prim, Scene3, forbidden3
+from tests.support.agree import agree, oracle_agrees, ur5_among, verifier_world
+from tests.support.exact_oracle import Chain, Joint, Prim, Scene3
 from tests.support.extreme_scenes import producer_world
 from tests.support.extreme_scenes import verifier_world as verifier_scene_world
 
@@ -61,25 +61,11 @@ def posed_scenes(draw: st.DrawFn) -> Scene3:
                   posed=tuple(boxes))
 
 
-def _oracle_agrees(scene: Scene3) -> int:
-    """Every side's verdict equals the oracle's on the points it decides; their number."""
-    rows = scene.rows()
-    known = [(r, t) for r in rows if (t := forbidden3(scene, r)) is not None]
-    pts = np.array([r for r, _ in known], dtype=np.int64)
-    want = [bool(t) for _, t in known]
-    for broad in (True, False):
-        prod = producer_world(scene, broad).forbidden(pts)
-        ver = verifier_scene_world(scene, broad).classify(pts)
-        assert prod.tolist() == want, (broad, scene)
-        assert (ver == vw.FORBIDDEN).tolist() == want and not (ver == vw.UNSURE).any(), scene
-    return len(known)
-
-
 @settings(max_examples=40, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(posed_scenes())
 def test_turned_boxes_are_judged_as_the_oracle_judges(scene: Scene3) -> None:
-    assert _oracle_agrees(scene) > 0
+    assert oracle_agrees(scene) > 0
 
 
 def _touching(offset: str) -> Scene3:
@@ -139,12 +125,7 @@ def test_a_sphere_on_a_turned_edge_and_corner(where: str) -> None:
 
 
 def _ur5(*obstacles: dict[str, Any]) -> dict[str, Any]:
-    return {"name": "posed", "space": {"lower": [0.0, -1.5, 0.3, -2.4, -1.8, -0.3],
-                                       "upper": [3.6, -0.3, 1.5, -1.2, -1.2, 0.3],
-                                       "points": [7, 3, 3, 2, 2, 2]},
-            "robot": {"kind": "urdf", "urdf": "ur5"}, "obstacles": list(obstacles),
-            "sensor": {"radius": 1.3}, "start": {"q": [0.0, -0.9, 0.9, -2.4, -1.8, -0.3]},
-            "targets": {"configurations": [[3.6, -0.3, 1.5, -1.2, -1.2, 0.3]]}}
+    return ur5_among("posed", *obstacles)
 
 
 def _posed(size: list[float], at: list[float], q: dict[str, float]) -> dict[str, Any]:

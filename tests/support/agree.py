@@ -49,3 +49,33 @@ def load_chain(chain: dict[str, Any]) -> Scenario:
         except ScenarioError as e:
             assume("is forbidden" not in str(e) and "is empty" not in str(e))
             raise
+
+
+def ur5_among(name: str, *obstacles: dict[str, Any]) -> dict[str, Any]:
+    """A small UR5 scenario (7·3·3·2·2·2 points, a configuration target) among the given
+    obstacles: the obstacle tests' (tests/test_posed_boxes.py, test_mesh_obstacles.py,
+    test_cylinder_obstacles.py) common scene."""
+    return {"name": name, "space": {"lower": [0.0, -1.5, 0.3, -2.4, -1.8, -0.3],
+                                    "upper": [3.6, -0.3, 1.5, -1.2, -1.2, 0.3],
+                                    "points": [7, 3, 3, 2, 2, 2]},
+            "robot": {"kind": "urdf", "urdf": "ur5"}, "obstacles": list(obstacles),
+            "sensor": {"radius": 1.3}, "start": {"q": [0.0, -0.9, 0.9, -2.4, -1.8, -0.3]},
+            "targets": {"configurations": [[3.6, -0.3, 1.5, -1.2, -1.2, 0.3]]}}
+
+
+def oracle_agrees(scene: Any) -> int:
+    """Both sides' verdicts on a Scene3 (tests/support/exact_oracle.py), broad phase on
+    and off, equal the oracle's on every lattice point it decides, with none left
+    UNSURE; the number of those points."""
+    from tests.support.exact_oracle import forbidden3
+    from tests.support.extreme_scenes import producer_world
+    from tests.support.extreme_scenes import verifier_world as scene_world
+
+    known = [(r, t) for r in scene.rows() if (t := forbidden3(scene, r)) is not None]
+    pts = np.array([r for r, _ in known], dtype=np.int64)
+    want = [bool(t) for _, t in known]
+    for broad in (True, False):
+        assert producer_world(scene, broad).forbidden(pts).tolist() == want, (broad, scene)
+        ver = scene_world(scene, broad).classify(pts)
+        assert (ver == vw.FORBIDDEN).tolist() == want and not (ver == vw.UNSURE).any(), scene
+    return len(known)
