@@ -188,6 +188,16 @@ def test_urdf_numbers_agree_with_the_oracle(scene: Scene3, broad: bool) -> None:
     _agree_urdf(scene, broad)
 
 
+@settings(SEARCH, max_examples=30)
+@given(scene=extreme_chains(cylinders_only=True), broad=st.booleans())
+def test_cylinders_at_extreme_numbers_agree_with_the_oracle(scene: Scene3, broad: bool) -> None:
+    """Issue 23: arms of spheres among solid cylinders placed at the relative gaps of the
+    search (down to 1e-14) beside a cylinder's side or over a cap, at every magnitude:
+    both sides, their float passes included, judge as the oracle (its square root in
+    intervals)."""
+    _agree_urdf(scene, broad)
+
+
 def _agree_urdf(scene: Scene3, broad: bool) -> None:
     """Refused alike (the mimic rule) or judged as the oracle judges: every decided
     lattice point's verdict and grasp on both sides, and B_T by both walks."""

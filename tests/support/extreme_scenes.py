@@ -236,7 +236,7 @@ def _f(x: Fraction) -> float:
 
 
 def _obstacle_near(draw: Any, scene: Scene3, keys: list[str], row: tuple[int, ...],
-                   boxes_ok: bool) -> dict[str, Any] | None:
+                   boxes_ok: bool, cylinder: bool = False) -> dict[str, Any] | None:
     key = draw(st.sampled_from(keys))
     got = _prim_position(draw, scene, key, row)
     if got is None:
@@ -246,6 +246,8 @@ def _obstacle_near(draw: Any, scene: Scene3, keys: list[str], row: tuple[int, ..
     ro = dec(draw(st.sampled_from(OBSTACLE_RADII)))
     if p.shape == "sphere":
         rp = dec(p.size[0])
+        if boxes_ok and (cylinder or draw(st.integers(0, 3)) == 0):  # a cylinder's side, a cap
+            return _cylinder_near(draw, c, rp, gap, ro)
         if boxes_ok and draw(st.booleans()):
             a, s = draw(st.integers(0, 2)), draw(st.sampled_from((-1, 1)))
             face = c[a] + s * rp * (1 + gap)
@@ -280,12 +282,44 @@ def _obstacle_near(draw: Any, scene: Scene3, keys: list[str], row: tuple[int, ..
     return {"sphere": (cf, float(ro))}
 
 
+CYLINDER_TURNS = (("1", "0", "0", "0"), ("2", "0", "0", "1"), ("1", "1", "0", "0"),
+                  ("3", "1", "-1", "2"), ("0.5", "-0.3", "0.7", "1"))
+
+
+def _cylinder_near(draw: Any, c: list[Fraction], rp: Fraction, gap: Fraction,
+                   rc: Fraction) -> dict[str, Any] | None:
+    """A solid cylinder of radius rc, turned by a rational quaternion, placed so that the
+    sphere's centre c lies (1 + gap)·rp from its side (along (3/5, 4/5, 0) of its frame)
+    or from a cap (along its axis, over the disc)."""
+    from tests.support.exact_oracle import dec as decimal
+
+    quat = draw(st.sampled_from(CYLINDER_TURNS))
+    w, x, y, z = (decimal(v) for v in quat)
+    n = w * w + x * x + y * y + z * z
+    rot = [[(w * w + x * x - y * y - z * z) / n, 2 * (x * y - w * z) / n, 2 * (x * z + w * y) / n],
+           [2 * (x * y + w * z) / n, (w * w - x * x + y * y - z * z) / n, 2 * (y * z - w * x) / n],
+           [2 * (x * z - w * y) / n, 2 * (y * z + w * x) / n, (w * w - x * x - y * y + z * z) / n]]
+    rc = dec(repr(float(rc)))
+    length = dec(repr(float(rc * draw(st.sampled_from((0, 1, 3))))))
+    half = length / 2
+    reach = rp * (1 + gap)
+    local = ([Fraction(3, 5) * (rc + reach), Fraction(4, 5) * (rc + reach), Fraction(0)]
+             if draw(st.booleans()) else [Fraction(0), Fraction(0), half + reach])
+    centre = [c[i] - sum(rot[i][k] * local[k] for k in range(3)) for i in range(3)]
+    cf = tuple(_f(v) for v in centre)
+    if not _fits(cf) or not float(rc) <= HEADER_LIMIT or not float(length) <= HEADER_LIMIT:
+        return None
+    return {"cylinder": (repr(float(rc)), repr(float(length)), tuple(repr(v) for v in cf),
+                         quat)}
+
+
 @st.composite
-def extreme_chains(draw: Any) -> Scene3:
+def extreme_chains(draw: Any, cylinders_only: bool = False) -> Scene3:
     """A 2-joint chain base → l1 → l2 (tip), maybe with mimic links off l1, among
-    obstacles placed near it, with a grasp object near its tool point."""
+    obstacles placed near it, with a grasp object near its tool point; with
+    ``cylinders_only``, an arm of spheres among solid cylinders."""
     x = Extremes(draw)
-    boxes_ok = draw(st.booleans())  # arm boxes allowed (then no obstacle boxes)
+    boxes_ok = not cylinders_only and draw(st.booleans())  # arm boxes (no obstacle boxes)
     kinds = [draw(st.sampled_from(("revolute", "revolute", "continuous", "prismatic")))
              for _ in range(2)]
     ranges = [x.pick(NORMAL_PRISMATIC, PRISMATIC) if k == "prismatic"
@@ -352,15 +386,18 @@ def extreme_chains(draw: Any) -> Scene3:
     keys = [f"{n}/{i}" for n, ps in links.items() for i in range(len(ps))]
     boxes: list[Any] = []
     spheres: list[Any] = []
+    cylinders: list[Any] = []
     for _ in range(draw(st.integers(1, 3))):
-        ob = _obstacle_near(draw, scene, keys, draw(st.sampled_from(rows)), not arm_boxes)
+        ob = _obstacle_near(draw, scene, keys, draw(st.sampled_from(rows)), not arm_boxes,
+                            cylinders_only)
         if ob is None:
             continue
-        (boxes if "box" in ob else spheres).append(ob.get("box", ob.get("sphere")))
+        ((kind, body),) = ob.items()
+        {"box": boxes, "sphere": spheres, "cylinder": cylinders}[kind].append(body)
     tool = x.pick(((0.0, 0.0, 0.0), (0.1, 0.0, 0.0)),
                   ((1e-300, 0.0, 0.0), (0.1, 0.30000000000000004, 0.0), (5e-324, 0.0, 3e-162)))
     scene = Scene3(chain, lower, upper, points, tuple(boxes), tuple(spheres), self_collision,
-                   allowed, tool)
+                   allowed, tool, cylinders=tuple(cylinders))
     # the object near the tool point at a pivot, at a gap of the tolerance
     tol = dec(x.pick(("0.01", "0.5"), TOLERANCES))
     pivot = draw(st.sampled_from(rows))
@@ -383,7 +420,7 @@ def extreme_chains(draw: Any) -> Scene3:
     else:
         tol = Fraction(1)
     return Scene3(chain, lower, upper, points, tuple(boxes), tuple(spheres), self_collision,
-                  allowed, tool, obj, float(tol))
+                  allowed, tool, obj, float(tol), cylinders=tuple(cylinders))
 
 
 # ------------------------------------------------------------------------- both sides' worlds
