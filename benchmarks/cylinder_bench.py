@@ -1,5 +1,6 @@
-"""What a cylinder obstacle costs: it has no float pass (docs/spatial.md, "Cylinder
-obstacles"), so every configuration near one is judged by the exact path.
+"""What a cylinder obstacle costs: its float pass is by the box and capsule round it and
+a box in it (docs/spatial.md, "Cylinder obstacles"), and a configuration near its curved
+side or rim is judged by the exact path.
 
     python benchmarks/cylinder_bench.py                 # writes benchmarks/results/cylinders.md
     python benchmarks/cylinder_bench.py --repeat 1 --no-write

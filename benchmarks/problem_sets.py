@@ -144,9 +144,9 @@ def write_family(folder: Path, family: str, count: int, rng: random.Random,
 FAMILIES = """The families (the script's docstring): `crate`, the six plates of ur5-enclosed's
 crate each turned a little (boxes at a pose); `pillars`, boxes standing at random, turned
 about z, and a sphere; `bottles`, a board with three to five solid cylinders on it, some
-leaning, and a stone that is a closed mesh. Cylinder pairs have no float pass and are
-decided by the exact path (docs/spatial.md, "Cylinder obstacles"); the run's CPU seconds
-include it."""
+leaning, and a stone that is a closed mesh. A configuration near a cylinder's curved side
+or rim is decided by the exact path (docs/spatial.md, "Cylinder obstacles"); the run's CPU
+seconds include it."""
 
 
 def _median(values: list[float]) -> str:
