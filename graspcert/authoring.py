@@ -99,13 +99,16 @@ urdf = "ur5"
 
 [[obstacles]]                 # a box: its lowest and highest corners
 box = {{ lower = [0.30, -0.60, -0.10], upper = [0.34, 0.60, 0.15] }}
-# a box at a pose, a cylinder (along its z axis) and a mesh file, for example:
-# box = {{ size = [0.04, 1.2, 0.25], pose = {{ position = [0.32, 0.0, 0.025],
-#         quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
-# cylinder = {{ radius = 0.03, length = 0.3, pose = {{ position = [0.5, 0.3, 0.15],
-#              quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
-# mesh = {{ file = "rock.stl", pose = {{ position = [0.5, -0.3, 0.1],
-#          quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
+# more obstacles, each in a [[obstacles]] table of its own, for example:
+# [[obstacles]]               # a box at a pose (a quaternion w, x, y, z turns it)
+# box = {{ size = [0.04, 1.2, 0.25], pose = {{ position = [0.32, 0.0, 0.025], \
+quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
+# [[obstacles]]               # a solid cylinder, along its own z axis
+# cylinder = {{ radius = 0.03, length = 0.3, pose = {{ position = [0.5, 0.3, 0.15], \
+quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
+# [[obstacles]]               # the solid of a closed mesh file (or hull = true)
+# mesh = {{ file = "rock.stl", pose = {{ position = [0.5, -0.3, 0.1], \
+quaternion = {{ w = 1, x = 0, y = 0, z = 0 }} }} }}
 
 [sensor]
 radius = 0.6
