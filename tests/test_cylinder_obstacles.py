@@ -31,7 +31,7 @@ from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError
 from graspcert.traces.io import read_all, schema
 from graspcert.verifier import world as vw
-from tests.support.agree import oracle_agrees, ur5_among
+from tests.support.agree import drawn, oracle_agrees, ur5_among
 from tests.support.exact_oracle import Chain, Joint, Prim, Scene3
 from tests.support.extreme_scenes import producer_world
 from tests.support.extreme_scenes import verifier_world as verifier_scene_world
@@ -193,20 +193,8 @@ def test_a_ur5_near_a_cylinder_runs_and_is_accepted(tmp_path: Path) -> None:
 
 
 def test_the_viewer_draws_the_cylinder(tmp_path: Path) -> None:
-    from rerun.chunk import RrdReader
-
-    from graspcert.viewer.record import save_rrd
-
     sc = graspcert.scenario_from_dict(_ur5(POLE))
-    trace, rrd = tmp_path / "t.jsonl", tmp_path / "t.rrd"
-    graspcert.run(sc, trace)
-    save_rrd(trace, rrd)
-    found: dict[str, Any] = {}
-    for ch in RrdReader(rrd).stream().to_chunks():
-        if ch.entity_path == "/workspace/obstacles/cylinders":
-            batch = ch.to_record_batch()
-            found = {n: batch.column(n).to_pylist()[0] for n in batch.schema.names
-                     if n.startswith("Cylinders3D:")}
+    found = drawn(sc, tmp_path, "/workspace/obstacles/cylinders", "Cylinders3D")
     assert found["Cylinders3D:centers"] == [pytest.approx([0.45, 0.2, 0.25])]
     assert found["Cylinders3D:lengths"] == [pytest.approx(0.6)]
     assert found["Cylinders3D:radii"] == [pytest.approx(0.12)]

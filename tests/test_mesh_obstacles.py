@@ -34,7 +34,7 @@ from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError
 from graspcert.traces.io import read_all, schema
 from graspcert.verifier import world as vw
-from tests.support.agree import agree, oracle_agrees, ur5_among
+from tests.support.agree import agree, drawn, oracle_agrees, ur5_among
 from tests.support.exact_oracle import Chain, Joint, Prim, Scene3
 from tests.support.extreme_scenes import producer_world
 from tests.support.extreme_scenes import verifier_world as verifier_scene_world
@@ -248,20 +248,8 @@ def test_the_header_carries_the_bytes_and_the_verifier_checks_them(rock: Path,
 
 
 def test_the_viewer_draws_the_mesh_at_its_pose(rock: Path, tmp_path: Path) -> None:
-    from rerun.chunk import RrdReader
-
-    from graspcert.viewer.record import save_rrd
-
     sc = graspcert.scenario_from_dict(_ur5(_mesh(rock)))
-    trace, rrd = tmp_path / "t.jsonl", tmp_path / "t.rrd"
-    graspcert.run(sc, trace)
-    save_rrd(trace, rrd)
-    found: dict[str, Any] = {}
-    for ch in RrdReader(rrd).stream().to_chunks():
-        if ch.entity_path == "/workspace/obstacles/meshes/0":
-            batch = ch.to_record_batch()
-            found = {n: batch.column(n).to_pylist()[0] for n in batch.schema.names
-                     if n.startswith("Mesh3D:")}
+    found = drawn(sc, tmp_path, "/workspace/obstacles/meshes/0", "Mesh3D")
     verts = np.array(found["Mesh3D:vertex_positions"])
     assert len(verts) == 14 and len(found["Mesh3D:triangle_indices"]) == 20
     w, x, y, z = 0.9238795, 0.0, 0.1, 0.3826834

@@ -29,7 +29,7 @@ from graspcert import verifier
 from graspcert.reference.scenario import ScenarioError
 from graspcert.traces.io import read_all, schema
 from graspcert.verifier import world as vw
-from tests.support.agree import agree, oracle_agrees, ur5_among, verifier_world
+from tests.support.agree import agree, drawn, oracle_agrees, ur5_among, verifier_world
 from tests.support.exact_oracle import Chain, Joint, Prim, Scene3
 from tests.support.extreme_scenes import producer_world
 from tests.support.extreme_scenes import verifier_world as verifier_scene_world
@@ -202,20 +202,8 @@ def test_a_message_names_the_obstacle_by_its_place_in_the_scenario() -> None:
 def test_the_viewer_draws_a_posed_box_turned(tmp_path: Any) -> None:
     """The 3-D workspace draws a posed box at its centre, half sizes and unit quaternion
     (x, y, z, w, Rerun's order), from the trace's header."""
-    from rerun.chunk import RrdReader
-
-    from graspcert.viewer.record import save_rrd
-
     sc = graspcert.scenario_from_dict(_ur5(TURNED))
-    trace, rrd = tmp_path / "t.jsonl", tmp_path / "t.rrd"
-    graspcert.run(sc, trace)
-    save_rrd(trace, rrd)
-    found = {}
-    for ch in RrdReader(rrd).stream().to_chunks():
-        if ch.entity_path == "/workspace/obstacles/posed":
-            batch = ch.to_record_batch()
-            found = {n: batch.column(n).to_pylist()[0] for n in batch.schema.names
-                     if n.startswith("Boxes3D:")}
+    found = drawn(sc, tmp_path, "/workspace/obstacles/posed", "Boxes3D")
     assert found["Boxes3D:centers"] == [pytest.approx([0.45, 0.2, 0.25])]
     assert found["Boxes3D:half_sizes"] == [pytest.approx([0.025, 0.45, 0.35])]
     w, x, y, z = 0.9238795, 0.0, 0.1, 0.3826834

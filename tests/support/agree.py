@@ -79,3 +79,23 @@ def oracle_agrees(scene: Any) -> int:
         ver = scene_world(scene, broad).classify(pts)
         assert (ver == vw.FORBIDDEN).tolist() == want and not (ver == vw.UNSURE).any(), scene
     return len(known)
+
+
+def drawn(sc: Any, folder: Any, entity: str, archetype: str) -> dict[str, Any]:
+    """Run ``sc``, record its trace for Rerun (``save_rrd``) and read back the first
+    value of each ``archetype:`` component logged at ``entity`` (empty if none)."""
+    from rerun.chunk import RrdReader
+
+    from graspcert.api import run
+    from graspcert.viewer.record import save_rrd
+
+    trace, rrd = folder / "t.jsonl", folder / "t.rrd"
+    run(sc, trace)
+    save_rrd(trace, rrd)
+    found: dict[str, Any] = {}
+    for ch in RrdReader(rrd).stream().to_chunks():
+        if ch.entity_path == entity:
+            batch = ch.to_record_batch()
+            found = {n: batch.column(n).to_pylist()[0] for n in batch.schema.names
+                     if n.startswith(f"{archetype}:")}
+    return found
